@@ -1,0 +1,35 @@
+"""``netsim validate FILE...``: check scenario files, report every problem."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from typing import Any
+
+from netsim.errors import InputError
+
+
+def register(sub: Any) -> None:
+    p: argparse.ArgumentParser = sub.add_parser(
+        "validate", help="check scenario files and report every problem (exit 2 if any)"
+    )
+    p.add_argument("files", nargs="+", metavar="FILE", help="scenario YAML files")
+    p.add_argument("-q", "--quiet", action="store_true", help="print only problems")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from netsim.scenario import load_scenario, summary
+
+    failed = False
+    for name in args.files:
+        try:
+            scenario = load_scenario(name)
+        except InputError as exc:
+            failed = True
+            for problem in exc.problems:
+                print(problem, file=sys.stderr)
+            continue
+        if not args.quiet:
+            print(f"{name}: valid ({summary(scenario)})")
+    return 2 if failed else 0

@@ -1,0 +1,1 @@
+"""Power: the DC traction power network, its nodal solver and the energy ledger."""

@@ -1,0 +1,1 @@
+"""Service: live publishing (Zenoh), recordings (Rerun) and batch runs (Dask)."""

@@ -1,0 +1,1 @@
+"""Traffic: train longitudinal dynamics, driving and braking, and (later) the SUMO adapter."""

@@ -1,0 +1,8 @@
+#!/usr/bin/env bash
+# The project's whole check: lint, format, types, tests. Used by the README and .ci/run.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+ruff check netsim tests benchmarks
+ruff format --check netsim tests benchmarks
+mypy
+python -m pytest -q "$@"
