@@ -1,0 +1,67 @@
+"""Text table (laid out like seed 001's Table 2) and JSON of a braking result."""
+
+from __future__ import annotations
+
+import json
+
+from netsim.traffic.braking.case import BrakingCase
+from netsim.traffic.braking.result import BrakingResult
+
+__all__ = ["format_json", "format_table"]
+
+_EVALUATED = {
+    "upper": "φ, w at the upper speed of each interval",
+    "mean": "φ, w at the mean speed of each interval",
+    "lower": "φ, w at the lower speed of each interval",
+}
+
+
+def _method_line(case: BrakingCase, result: BrakingResult) -> str:
+    if result.method == "simulation":
+        dt = case.simulation.time_step_s
+        how = f"time-stepped RK4, dt = {dt:g} s; φ, w distance-weighted means"
+    else:
+        how = _EVALUATED[case.evaluate_at]
+    return (
+        f"method: {result.method} ({how}); 1+γ = {result.rotating_mass_factor:g}, "
+        f"ξ = {result.xi:.2f} (km/h)/h per N/kN, ϑ = {case.braking_ratio:g}, "
+        f"i = {case.gradient_permille:g} ‰"
+    )
+
+
+def format_table(case: BrakingCase, result: BrakingResult) -> str:
+    """Per-interval table and totals, for a terminal."""
+    lines = []
+    if case.name:
+        lines.append(case.name)
+    lines.append(_method_line(case, result))
+    lines.append("")
+    lines.append(
+        f"{'φ_kh':>7} {'w_os N/kN':>10} {'v_b km/h':>9} {'v_s km/h':>9} {'ΔS m':>9} {'Δt s':>7}"
+    )
+    for row in result.intervals.rows():
+        lines.append(
+            f"{row['friction']:7.4f} {row['resistance_n_per_kn']:10.3f} {row['from_kmh']:9.1f} "
+            f"{row['to_kmh']:9.1f} {row['distance_m']:9.3f} {row['time_s']:7.2f}"
+        )
+    if case.include_preparation:
+        prep = (
+            f"t_h = {result.preparation_time_s:.2f} s, S_i = {result.preparation_distance_m:.2f} m"
+        )
+    else:
+        prep = "not included (include_preparation: false)"
+    lines += [
+        "",
+        f"preparation                      {prep}",
+        f"actual braking distance S_h      {result.actual_distance_m:10.2f} m",
+        f"total braking distance S_t       {result.total_distance_m:10.2f} m",
+        f"total braking time               {result.total_time_s:10.2f} s",
+        f"mean deceleration (eq. 13)       {result.mean_deceleration_m_per_s2:10.3f} m/s²",
+        f"energy absorbed by the brakes    {result.brake_energy_mj:10.1f} MJ",
+    ]
+    return "\n".join(lines)
+
+
+def format_json(case: BrakingCase, result: BrakingResult) -> str:
+    data = {"case": case.name, **result.to_json()}
+    return json.dumps(data, indent=2, ensure_ascii=False)

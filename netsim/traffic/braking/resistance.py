@@ -1,0 +1,39 @@
+"""Specific running resistance w_os(v) of the train in N/kN.
+
+Seed 001, eq. (10): w_os = w' + w'' with
+    w'  = 2.4 + 0.011 v + 0.00035 v²                 (motor units / locomotive part)
+    w'' = 0.7 + (3 + 0.108 v + 0.0025 v²) / m_vo     (cars; m_vo = car mass in t)
+v in km/h. NOTE: the w column printed in seed 001's Table 2 does not follow this
+formula (see docs/validation.md); cases reproducing Table 2 give that column as a table.
+"""
+
+from __future__ import annotations
+
+import functools
+
+import numpy as np
+
+from netsim.traffic.braking.curves import Curve, FloatArray, TabulatedCurve
+
+__all__ = ["resistance_curve", "w_seed001"]
+
+
+def w_seed001(speed_kmh: FloatArray, *, car_mass_t: float) -> FloatArray:
+    """Seed 001 eq. (10): specific running resistance w' + w'' in N/kN."""
+    v = np.asarray(speed_kmh, dtype=np.float64)
+    w_motor = 2.4 + 0.011 * v + 0.00035 * v**2
+    w_cars = 0.7 + (3.0 + 0.108 * v + 0.0025 * v**2) / car_mass_t
+    return np.asarray(w_motor + w_cars, dtype=np.float64)
+
+
+def resistance_curve(
+    *, formula: str | None, car_mass_t: float | None, table: list[list[float]] | None
+) -> Curve:
+    """The resistance curve a case asks for: ``formula: seed001`` (with car mass) or a table."""
+    if table is not None:
+        return TabulatedCurve.from_rows(table)
+    if formula == "seed001":
+        if car_mass_t is None:
+            raise ValueError("formula seed001 needs car_mass_t")
+        return functools.partial(w_seed001, car_mass_t=car_mass_t)
+    raise ValueError(f"unknown resistance formula {formula!r}")
