@@ -33,7 +33,9 @@ class Sweep:
 
 def sweep_speeds_kmh(case: BrakingCase) -> FloatArray:
     """Initial speeds from ``plot.min_kmh`` up to the case's ``from_kmh`` (always included)."""
-    low = max(case.plot.min_kmh, case.to_kmh + case.plot.step_kmh)
+    low = case.plot.min_kmh
+    if low <= case.to_kmh:
+        low = case.to_kmh + case.plot.step_kmh
     speeds = np.arange(low, case.from_kmh, case.plot.step_kmh, dtype=np.float64)
     return np.append(speeds[speeds < case.from_kmh - 1e-9], case.from_kmh)
 

@@ -1,0 +1,147 @@
+"""The time-stepped simulation against the interval method, closed forms and energy."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from netsim.errors import SolverError
+from netsim.traffic.braking import braking_interval, braking_simulation, load_case, solve
+from netsim.traffic.braking import simulation as sim_module
+from netsim.traffic.braking.motion import G_M_PER_S2
+from netsim.traffic.braking.simulation import simulate_stops
+from netsim.traffic.braking.sweep import sweep_initial_speed
+
+from .conftest import TABLE2_DIR, constant_table, make_case
+
+STEPS_KMH = [20.0, 10.0, 5.0, 2.5, 1.25]
+
+
+def _continuous(**overrides: object) -> dict[str, object]:
+    """Seed 001 formulas (continuous φ and w), ξ pinned so both methods share the constant."""
+    return {"xi": 117.0, "include_preparation": False} | overrides
+
+
+@pytest.fixture(scope="module")
+def reference() -> float:
+    return braking_simulation(make_case(method="simulation", **_continuous())).actual_distance_m
+
+
+def test_interval_mean_speed_converges_to_simulation_at_second_order(reference: float) -> None:
+    errors = []
+    for step in STEPS_KMH:
+        result = braking_interval(make_case(step_kmh=step, evaluate_at="mean", **_continuous()))
+        errors.append(abs(result.actual_distance_m - reference))
+    ratios = np.array(errors[:-1]) / np.array(errors[1:])
+    assert np.all(ratios > 3.5)
+    assert np.all(ratios < 4.5)
+    assert errors[-1] / reference < 2e-6
+
+
+def test_interval_upper_and_lower_bracket_the_simulation_at_first_order(reference: float) -> None:
+    """φ falls and the net force falls with speed here: upper-speed values overestimate S."""
+    uppers, lowers = [], []
+    for step in STEPS_KMH:
+        uppers.append(braking_interval(make_case(step_kmh=step, **_continuous())).actual_distance_m)
+        lower = make_case(step_kmh=step, evaluate_at="lower", **_continuous())
+        lowers.append(braking_interval(lower).actual_distance_m)
+    up, low = np.array(uppers) - reference, reference - np.array(lowers)
+    assert np.all(up > 0) and np.all(low > 0)
+    np.testing.assert_allclose(up[:-1] / up[1:], 2.0, rtol=0.15)
+    np.testing.assert_allclose(low[:-1] / low[1:], 2.0, rtol=0.15)
+
+
+def test_time_converges_too(reference: float) -> None:
+    sim = braking_simulation(make_case(method="simulation", **_continuous()))
+    fine = braking_interval(make_case(step_kmh=0.5, evaluate_at="mean", **_continuous()))
+    assert fine.total_time_s == pytest.approx(sim.total_time_s, rel=1e-5)
+    assert sim.actual_distance_m == reference
+
+
+def test_time_step_convergence() -> None:
+    coarse = braking_simulation(
+        make_case(method="simulation", simulation={"time_step_s": 0.2}, **_continuous())
+    )
+    fine = braking_simulation(
+        make_case(method="simulation", simulation={"time_step_s": 0.005}, **_continuous())
+    )
+    assert coarse.actual_distance_m == pytest.approx(fine.actual_distance_m, rel=1e-6)
+
+
+@pytest.mark.parametrize("grade", [-10.0, 0.0, 15.0])
+def test_energy_balance(grade: float) -> None:
+    """½m(1+γ)v0² = brake work + resistance work + m·g·i·S (SI, no ξ pinned)."""
+    case = make_case(method="simulation", include_preparation=False, gradient_permille=grade)
+    result = braking_simulation(case)
+    m = case.mass_t * 1e3
+    kinetic = 0.5 * m * case.rotating_mass_factor * (case.from_kmh / 3.6) ** 2
+    table = result.intervals
+    resistance = m * G_M_PER_S2 / 1000 * float(np.sum(table.resistance_n_per_kn * table.distance_m))
+    gravity = m * G_M_PER_S2 * grade / 1000 * result.actual_distance_m
+    assert result.brake_energy_mj * 1e6 + resistance + gravity == pytest.approx(kinetic, rel=1e-6)
+
+
+def test_preparation_is_coasting_with_gradient() -> None:
+    """Brakes off for t_h under constant w and i: v and x follow constant acceleration."""
+    w, grade, t_h = 4.0, -20.0, 3.337
+    case = make_case(
+        method="simulation",
+        gradient_permille=grade,
+        preparation_time_s=t_h,
+        friction={"table": constant_table(0.25)},
+        resistance={"table": constant_table(w)},
+    )
+    result = braking_simulation(case)
+    a = -G_M_PER_S2 * (w + grade) / 1000 / case.rotating_mass_factor  # > 0: speeding up
+    v0 = case.from_kmh / 3.6
+    assert result.preparation_distance_m == pytest.approx(v0 * t_h + 0.5 * a * t_h**2, rel=1e-12)
+    assert result.intervals.from_kmh[0] == pytest.approx((v0 + a * t_h) * 3.6, rel=1e-12)
+    interval = braking_interval(case)
+    assert interval.preparation_distance_m == pytest.approx(v0 * t_h)
+    assert result.preparation_distance_m > interval.preparation_distance_m
+
+
+def test_batch_equals_single_runs_and_factor_order() -> None:
+    case = make_case(method="simulation", plot={"min_kmh": 40, "step_kmh": 40})
+    sweep = sweep_initial_speed(case, (1.084, 1.041))
+    np.testing.assert_allclose(sweep.speeds_kmh, [40, 80, 120, 160])
+    single = braking_simulation(case)
+    assert sweep.distance_m[0, -1] == pytest.approx(single.total_distance_m, rel=1e-12)
+    assert sweep.time_s[0, -1] == pytest.approx(single.total_time_s, rel=1e-12)
+    mid = braking_simulation(
+        case.model_copy(update={"from_kmh": 80.0, "rotating_mass_factor": 1.041})
+    )
+    assert sweep.distance_m[1, 1] == pytest.approx(mid.total_distance_m, rel=1e-12)
+    assert np.all(sweep.distance_m[1] < sweep.distance_m[0])
+    assert np.all(np.diff(sweep.distance_m, axis=1) > 0)
+
+
+def test_interval_sweep_matches_single_runs() -> None:
+    case = make_case(plot={"min_kmh": 20, "step_kmh": 30})
+    sweep = sweep_initial_speed(case, (1.084,))
+    np.testing.assert_allclose(sweep.speeds_kmh, [20, 50, 80, 110, 140, 160])
+    for k, v in enumerate(sweep.speeds_kmh):
+        result = braking_interval(case.model_copy(update={"from_kmh": float(v)}))
+        assert sweep.distance_m[0, k] == result.total_distance_m
+
+
+def test_table2_case_simulated_is_shorter_than_interval() -> None:
+    """Table 2 takes φ at the upper speed (its lowest φ): continuous φ stops sooner."""
+    case = load_case(TABLE2_DIR / "kiss-table2-existing.yaml")
+    interval = solve(case)
+    simulated = solve(case.model_copy(update={"method": "simulation"}))
+    assert simulated.actual_distance_m < interval.actual_distance_m
+    assert simulated.actual_distance_m == pytest.approx(interval.actual_distance_m, rel=0.015)
+
+
+def test_train_that_cannot_stop_raises(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(sim_module, "MAX_TIME_S", 5.0)
+    with pytest.raises(SolverError, match="not stopped"):
+        simulate_stops(
+            np.array([100.0]),
+            preparation_time_s=np.array([0.0]),
+            final_speed_kmh=0.0,
+            accel_on=lambda v: np.full_like(v, 0.01),
+            accel_off=np.zeros_like,
+            time_step_s=0.1,
+        )
