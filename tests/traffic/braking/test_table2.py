@@ -9,8 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from netsim.loading import parse_document, read_document, validate
-from netsim.traffic.braking import BrakingCase, load_case, solve
+from netsim.traffic.braking import load_case, solve
 from netsim.traffic.braking.friction import phi_seed001
 from tests.conftest import CliRunner
 
@@ -68,28 +67,39 @@ def test_friction_formula_against_printed_column() -> None:
     assert phi[-1] == pytest.approx(0.36)
 
 
-def _paper_exact(name: str, xi: float) -> BrakingCase:
-    """The shipped case with the unrounded φ formula and Table 1's rounded ξ."""
-    doc = read_document(TABLE2_DIR / name)
-    data = dict(doc.data, xi=xi, friction={"formula": "seed001"})
-    return validate(BrakingCase, parse_document(json.dumps(data), name))
-
-
 @pytest.mark.parametrize(
     ("name", "xi", "total", "printed"),
     [
-        ("kiss-table2-existing.yaml", 117.0, 670.779, TABLE2_EXISTING_M),
-        ("kiss-table2-innovative.yaml", 122.0, 643.286, TABLE2_INNOVATIVE_M),
+        ("kiss-table2-existing-exact.yaml", 117.0, 670.779, TABLE2_EXISTING_M),
+        ("kiss-table2-innovative-exact.yaml", 122.0, 643.286, TABLE2_INNOVATIVE_M),
     ],
 )
 def test_table2_is_exactly_reproduced_with_unrounded_phi_and_table1_xi(
     name: str, xi: float, total: float, printed: list[float]
 ) -> None:
     """Finding: Table 2 used φ unrounded at the upper speed, printed w, ξ = 117 / 122."""
-    result = solve(_paper_exact(name, xi))
+    case = load_case(TABLE2_DIR / name)
+    assert case.xi == xi and case.friction.formula == "seed001"
+    result = solve(case)
     # every printed distance to within one unit of its last printed digit
     np.testing.assert_allclose(result.intervals.distance_m, printed, atol=0.0012)
     assert result.actual_distance_m == pytest.approx(total, abs=0.003)
+    # ξ = 127/(1+γ) scales every interval by ξ·(1+γ)/127 (−0.14 % existing, ±0 innovative)
+    plain = solve(case.model_copy(update={"xi": None}))
+    scale = xi * case.rotating_mass_factor / 127
+    assert plain.actual_distance_m == pytest.approx(result.actual_distance_m * scale, rel=1e-12)
+
+
+@pytest.mark.parametrize("path", sorted(TABLE2_DIR.glob("*.yaml")), ids=lambda p: p.name)
+def test_every_shipped_case_solves_by_both_methods(path: Path) -> None:
+    case = load_case(path)
+    interval = solve(case.model_copy(update={"method": "interval"}))
+    simulated = solve(case.model_copy(update={"method": "simulation"}))
+    for result in (interval, simulated):
+        assert result.total_distance_m == pytest.approx(
+            result.actual_distance_m + result.preparation_distance_m
+        )
+    assert simulated.total_distance_m == pytest.approx(interval.total_distance_m, rel=0.02)
 
 
 def test_table2_ratio_pins_xi_from_table1() -> None:
