@@ -21,7 +21,12 @@ def register(sub: Any) -> None:
     p: argparse.ArgumentParser = sub.add_parser(
         "brake",
         help="braking distance and time of a train (seed 001 interval method or simulation)",
-        description=__doc__,
+        description=(
+            "Braking distance and time of a train from a YAML case (docs/braking.md): "
+            "seed 001's interval method or a time-stepped simulation. Prints a table like "
+            "seed 001's Table 2, or JSON with --json; --plot draws braking distance and time "
+            "against initial speed. Bad cases exit with status 2."
+        ),
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("case", metavar="CASE", help="braking case YAML file")
