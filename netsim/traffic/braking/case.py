@@ -40,7 +40,9 @@ Positive = Annotated[float, Field(gt=0)]
 Table = list[list[float]]
 
 
-def _check_rows(rows: Table, *, what: str, low: float, high: float | None) -> Table:
+def _check_rows(
+    rows: Table, *, what: str, low: float, high: float | None, low_inclusive: bool = False
+) -> Table:
     """Rows ``[speed_kmh, value]``: ≥ 2, speeds ≥ 0 and strictly increasing, values in range."""
     if len(rows) < 2:
         raise ValueError(f"needs at least two [v_kmh, {what}] rows")
@@ -57,9 +59,9 @@ def _check_rows(rows: Table, *, what: str, low: float, high: float | None) -> Ta
     if rows[0][0] < 0:
         raise ValueError(f"speeds must be ≥ 0 km/h, got {rows[0][0]:g}")
     for k, (v, value) in enumerate(rows):
-        upper_ok = high is None or value < high
-        if not (value > low and upper_ok):
-            bound = f"in ({low:g}, {high:g})" if high is not None else f"> {low:g}"
+        lower_ok = value >= low if low_inclusive else value > low
+        if not (lower_ok and (high is None or value < high)):
+            bound = f"in ({low:g}, {high:g})" if high is not None else f"≥ {low:g}"
             raise ValueError(f"{what} must be {bound}, got {value:g} at {v:g} km/h (row {k})")
     return rows
 
@@ -94,7 +96,11 @@ class ResistanceSpec(StrictModel):
     @field_validator("table")
     @classmethod
     def _table(cls, rows: Table | None) -> Table | None:
-        return None if rows is None else _check_rows(rows, what="w_n_per_kn", low=-1e-12, high=None)
+        return (
+            None
+            if rows is None
+            else _check_rows(rows, what="w_n_per_kn", low=0.0, high=None, low_inclusive=True)
+        )
 
     @model_validator(mode="after")
     def _one_source(self) -> Self:

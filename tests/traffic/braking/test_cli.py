@@ -69,6 +69,18 @@ MALFORMED: list[tuple[str, dict[str, Any] | str, list[str]]] = [
         base_case(resistance={"formula": "seed001"}),
         ["resistance", "car_mass_t"],
     ),
+    (
+        "negative resistance",
+        base_case(resistance={"table": [[0, -1.0], [160, 11.0]]}),
+        ["resistance.table", "w_n_per_kn must be ≥ 0", "-1"],
+    ),
+    (
+        "negative preparation time on a steep climb",
+        base_case(
+            brake_type="freight_pneumatic", axles=320, gradient_permille=100, braking_ratio=0.3
+        ),
+        ["brake_type", "negative time", "preparation_time_s"],
+    ),
     ("unknown friction formula", base_case(friction={"formula": "kiss"}), ["friction.formula"]),
     ("string for a number", base_case(mass_t="236 t"), ["mass_t", "expected a number"]),
     ("broken YAML", "mass_t: [236\nfrom_kmh: 160\n", ["not valid YAML"]),
