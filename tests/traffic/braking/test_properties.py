@@ -80,6 +80,10 @@ def test_more_brake_shorter_distance_steeper_descent_longer(params: dict[str, ob
     base = braking_interval(case)
     stronger = braking_interval(case.model_copy(update={"braking_ratio": case.braking_ratio * 1.1}))
     steeper_case = case.model_copy(update={"gradient_permille": case.gradient_permille - 2.0})
-    assert stronger.total_distance_m < base.total_distance_m
+    assert stronger.actual_distance_m < base.actual_distance_m
+    if case.gradient_permille <= 0:
+        assert stronger.total_distance_m < base.total_distance_m
+    # on a climb a stronger brake lengthens t_h = a − c·i/b_t (eq. 8), so at low speed the
+    # total can grow: a property of the empirical formula (docs/braking.md)
     if not check_case(steeper_case):
         assert braking_interval(steeper_case).total_distance_m > base.total_distance_m
