@@ -118,6 +118,8 @@ class SimulationSpec(StrictModel):
     """Options of ``method: simulation``."""
 
     time_step_s: Annotated[float, Field(gt=0, le=1.0)] = 0.01
+    #: linear rise of the brake force after t_h (0: all at once, as seed 001 assumes)
+    brake_build_up_s: Annotated[float, Field(ge=0, le=60.0)] = 0.0
 
 
 class PlotSpec(StrictModel):

@@ -26,16 +26,25 @@ __all__ = ["accelerations", "braking_simulation", "solve"]
 def accelerations(
     case: BrakingCase, kappa: FloatArray | float, *, friction: Curve, resistance: Curve
 ) -> tuple[Acceleration, Acceleration]:
-    """dv/dt (m/s², v in m/s) with brakes acting and with brakes not yet acting."""
+    """dv/dt (m/s², v in m/s, t since brake onset) with brakes acting and not yet acting.
 
-    def off(v: FloatArray) -> FloatArray:
+    With ``simulation.brake_build_up_s`` > 0 the brake force rises linearly from zero at
+    the onset to its full value after that time.
+    """
+
+    build_up_s = case.simulation.brake_build_up_s
+
+    def off(v: FloatArray, t: FloatArray) -> FloatArray:
         vk = v * 3.6
         return np.asarray(-kappa * (resistance(vk) + case.gradient_permille), dtype=np.float64)
 
-    def on(v: FloatArray) -> FloatArray:
+    def on(v: FloatArray, t: FloatArray) -> FloatArray:
         vk = v * 3.6
-        force = 1000.0 * case.braking_ratio * friction(vk) + resistance(vk) + case.gradient_permille
-        return np.asarray(-kappa * force, dtype=np.float64)
+        share = np.clip(t / build_up_s, 0.0, 1.0) if build_up_s > 0 else 1.0
+        brake = 1000.0 * case.braking_ratio * friction(vk) * share
+        return np.asarray(
+            -kappa * (brake + resistance(vk) + case.gradient_permille), dtype=np.float64
+        )
 
     return on, off
 

@@ -7,7 +7,8 @@ discretisation) and W = w(v)·m·g/1000. Per unit mass this is dv/dt = −κ·(b
 with κ = g/(1000(1+γ)) (see ``motion``). The preparation phase is modelled as
 coasting for t_h (brakes off, resistance and gravity acting, so the speed rises on a
 descent), after which the brakes of the whole train act at once — the paper's own
-simplification, but without its assumption of a constant speed during t_h.
+simplification, but without its assumption of a constant speed during t_h — or, with
+``simulation.brake_build_up_s`` > 0, build up linearly over that time.
 
 Integration: classical RK4 with a fixed step (case ``simulation.time_step_s``); the
 preparation phase is split into equal steps that end exactly at t_h; the last step
@@ -29,20 +30,24 @@ from netsim.traffic.braking.curves import FloatArray
 
 __all__ = ["StopBatch", "rk4_step", "simulate_stops"]
 
-Acceleration = Callable[[FloatArray], FloatArray]
+#: dv/dt in m/s² from (speed in m/s, time since the brakes started to act in s), per train
+Acceleration = Callable[[FloatArray, FloatArray], FloatArray]
 #: give up if a train has not stopped after this simulated time
 MAX_TIME_S = 3600.0
 
 
 def rk4_step(
-    speed_m_per_s: FloatArray, dt_s: FloatArray | float, acceleration: Acceleration
+    speed_m_per_s: FloatArray,
+    time_s: FloatArray,
+    dt_s: FloatArray | float,
+    acceleration: Acceleration,
 ) -> tuple[FloatArray, FloatArray]:
-    """One RK4 step of dv/dt = a(v), dx/dt = v: returns ``(Δv, Δx)``."""
-    v = speed_m_per_s
-    k1 = acceleration(v)
-    k2 = acceleration(v + 0.5 * dt_s * k1)
-    k3 = acceleration(v + 0.5 * dt_s * k2)
-    k4 = acceleration(v + dt_s * k3)
+    """One RK4 step of dv/dt = a(v, t), dx/dt = v: returns ``(Δv, Δx)``."""
+    v, t = speed_m_per_s, time_s
+    k1 = acceleration(v, t)
+    k2 = acceleration(v + 0.5 * dt_s * k1, t + 0.5 * dt_s)
+    k3 = acceleration(v + 0.5 * dt_s * k2, t + 0.5 * dt_s)
+    k4 = acceleration(v + dt_s * k3, t + dt_s)
     dv = dt_s / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
     # dx/dt = v: the stage velocities are v, v + dt/2·k1, v + dt/2·k2, v + dt·k3
     dx = dt_s * v + dt_s**2 / 6.0 * (k1 + k2 + k3)
@@ -70,8 +75,10 @@ def _coast(
     x = np.zeros_like(v)
     steps = math.ceil(float(np.max(t_prep_s, initial=0.0)) / dt_s - 1e-9)
     h = t_prep_s / max(steps, 1)
+    t = np.zeros_like(v)
     for _ in range(steps):
-        dv, dx = rk4_step(v, h, accel_off)
+        dv, dx = rk4_step(v, t, h, accel_off)
+        t = t + h
         v = np.maximum(v + dv, 0.0)
         x = x + dx
     return v, x
@@ -89,9 +96,9 @@ def simulate_stops(
 ) -> StopBatch:
     """Integrate every train from its initial speed until it reaches ``final_speed_kmh``.
 
-    ``accel_on``/``accel_off`` map speeds in m/s (array over trains) to accelerations in
-    m/s² with brakes acting / not yet acting. Raises :class:`SolverError` if a train
-    has not slowed to the final speed within ``MAX_TIME_S``.
+    ``accel_on``/``accel_off`` map speeds in m/s and the time since brake onset (arrays
+    over trains) to accelerations in m/s² with brakes acting / not yet acting. Raises
+    :class:`SolverError` if a train has not slowed to the final speed within ``MAX_TIME_S``.
     """
     v0 = np.asarray(initial_speed_kmh, dtype=np.float64) / 3.6
     v, x_prep = _coast(
@@ -106,7 +113,7 @@ def simulate_stops(
     while np.any(active):
         if float(np.max(t[active])) > MAX_TIME_S:
             raise SolverError(f"a train has not stopped after {MAX_TIME_S:g} s of braking")
-        dv, dx = rk4_step(v, time_step_s, accel_on)
+        dv, dx = rk4_step(v, t, time_step_s, accel_on)
         v_new = v + dv
         ends = active & (v_new <= v_end)
         # last step: cut where v reaches v_end, v taken linear in time within the step

@@ -6,7 +6,13 @@ import numpy as np
 import pytest
 
 from netsim.errors import SolverError
-from netsim.traffic.braking import braking_interval, braking_simulation, load_case, solve
+from netsim.traffic.braking import (
+    BrakingCase,
+    braking_interval,
+    braking_simulation,
+    load_case,
+    solve,
+)
 from netsim.traffic.braking import simulation as sim_module
 from netsim.traffic.braking.motion import G_M_PER_S2
 from netsim.traffic.braking.simulation import simulate_stops
@@ -141,7 +147,49 @@ def test_train_that_cannot_stop_raises(monkeypatch: pytest.MonkeyPatch) -> None:
             np.array([100.0]),
             preparation_time_s=np.array([0.0]),
             final_speed_kmh=0.0,
-            accel_on=lambda v: np.full_like(v, 0.01),
-            accel_off=np.zeros_like,
+            accel_on=lambda v, t: np.full_like(v, 0.01),
+            accel_off=lambda v, t: np.zeros_like(v),
             time_step_s=0.1,
         )
+
+
+def _ramp_case(build_up_s: float, t_h: float) -> BrakingCase:
+    return make_case(
+        method="simulation",
+        gradient_permille=0,
+        preparation_time_s=t_h,
+        friction={"table": constant_table(0.25)},
+        resistance={"table": constant_table(4.0)},
+        simulation={"time_step_s": 0.01, "brake_build_up_s": build_up_s},
+    )
+
+
+def test_linear_brake_build_up_matches_closed_form() -> None:
+    """Ramp 0 → B over t_b after t_h, constant w: piecewise-polynomial motion, exact."""
+    t_h, t_b = 2.0, 3.333
+    case = _ramp_case(t_b, t_h)
+    kappa = G_M_PER_S2 / 1000 / case.rotating_mass_factor
+    a_r, a_b = kappa * 4.0, kappa * 1000 * 0.25 * 0.65
+    v0 = case.from_kmh / 3.6
+    v_h = v0 - a_r * t_h
+    x_ramp = v_h * t_b - a_r * t_b**2 / 2 - a_b * t_b**2 / 6
+    v_b = v_h - a_r * t_b - a_b * t_b / 2
+    braking = x_ramp + v_b**2 / (2 * (a_r + a_b))
+    time = t_h + t_b + v_b / (a_r + a_b)
+    result = braking_simulation(case)
+    assert result.actual_distance_m == pytest.approx(braking, rel=1e-7)
+    assert result.total_time_s == pytest.approx(time, rel=1e-7)
+
+
+def test_build_up_equals_step_at_half_time_minus_a_b_tb2_over_24() -> None:
+    """Equivalent response time t_h + t_b/2 (EN 14531 style): same speed after the build-up,
+    distance longer by exactly a_b·t_b²/24."""
+    t_h, t_b = 2.0, 4.0
+    ramp = braking_simulation(_ramp_case(t_b, t_h))
+    step = braking_simulation(_ramp_case(0.0, t_h + t_b / 2))
+    case = _ramp_case(t_b, t_h)
+    a_b = G_M_PER_S2 / 1000 / case.rotating_mass_factor * 1000 * 0.25 * 0.65
+    assert step.total_distance_m - ramp.total_distance_m == pytest.approx(
+        a_b * t_b**2 / 24, rel=1e-5
+    )
+    assert step.total_time_s == pytest.approx(ramp.total_time_s, abs=1e-6)
