@@ -10,9 +10,12 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from netsim.errors import InputError, Problem
+
+if TYPE_CHECKING:
+    from netsim.traffic.braking import BrakingCase
 
 __all__ = ["register", "run"]
 
@@ -41,6 +44,11 @@ def register(sub: Any) -> None:
         help="extra rotating-mass factor for --plot (repeatable)",
     )
     p.add_argument(
+        "--compare",
+        action="store_true",
+        help="run both methods and print them side by side (with --json: both results)",
+    )
+    p.add_argument(
         "--method",
         choices=["interval", "simulation"],
         help="override the case's method",
@@ -66,6 +74,19 @@ def _check_plot_path(name: str) -> Path:
     return path
 
 
+def _print_comparison(case: BrakingCase, *, as_json: bool) -> None:
+    from netsim.traffic.braking import solve  # noqa: PLC0415
+    from netsim.traffic.braking.report import (  # noqa: PLC0415
+        format_comparison,
+        format_comparison_json,
+    )
+
+    interval = solve(case.model_copy(update={"method": "interval"}))
+    simulated = solve(case.model_copy(update={"method": "simulation"}))
+    fmt = format_comparison_json if as_json else format_comparison
+    print(fmt(case, interval, simulated))
+
+
 def run(args: argparse.Namespace) -> int:
     from netsim.traffic.braking import format_json, format_table, load_case, solve  # noqa: PLC0415
 
@@ -76,8 +97,11 @@ def run(args: argparse.Namespace) -> int:
     factors = _plot_factors(
         case.rotating_mass_factor, case.plot.rotating_mass_factors, args.rotating_mass_factor
     )
-    result = solve(case)
-    print(format_json(case, result) if args.json else format_table(case, result))
+    if args.compare:
+        _print_comparison(case, as_json=args.json)
+    else:
+        result = solve(case)
+        print(format_json(case, result) if args.json else format_table(case, result))
     if plot_path is not None:
         from netsim.traffic.braking.plot import plot_sweep  # noqa: PLC0415
         from netsim.traffic.braking.sweep import sweep_initial_speed  # noqa: PLC0415

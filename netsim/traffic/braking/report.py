@@ -7,7 +7,7 @@ import json
 from netsim.traffic.braking.case import BrakingCase
 from netsim.traffic.braking.result import BrakingResult
 
-__all__ = ["format_json", "format_table"]
+__all__ = ["format_comparison", "format_comparison_json", "format_json", "format_table"]
 
 _EVALUATED = {
     "upper": "φ, w at the upper speed of each interval",
@@ -64,4 +64,35 @@ def format_table(case: BrakingCase, result: BrakingResult) -> str:
 
 def format_json(case: BrakingCase, result: BrakingResult) -> str:
     data = {"case": case.name, **result.to_json()}
+    return json.dumps(data, indent=2, ensure_ascii=False)
+
+
+_COMPARED = (
+    ("preparation_distance_m", "preparation distance S_i", "m"),
+    ("preparation_time_s", "preparation time t_h", "s"),
+    ("actual_distance_m", "actual braking distance S_h", "m"),
+    ("total_distance_m", "total braking distance S_t", "m"),
+    ("total_time_s", "total braking time", "s"),
+    ("mean_deceleration_m_per_s2", "mean deceleration (eq. 13)", "m/s²"),
+    ("brake_energy_mj", "energy absorbed by the brakes", "MJ"),
+)
+
+
+def format_comparison(case: BrakingCase, interval: BrakingResult, simulated: BrakingResult) -> str:
+    """Both methods side by side, with the simulation's difference to the interval method."""
+    lines = [case.name] if case.name else []
+    lines.append(f"{'':32} {'interval':>11} {'simulation':>11} {'difference':>11} {'':>8}")
+    first = interval.to_json()
+    second = simulated.to_json()
+    for key, label, unit in _COMPARED:
+        a, b = float(first[key]), float(second[key])
+        rel = f"{100 * (b - a) / a:+7.2f} %" if a else ""
+        lines.append(f"{label:32} {a:11.3f} {b:11.3f} {b - a:+11.3f} {unit:5} {rel}")
+    return "\n".join(lines)
+
+
+def format_comparison_json(
+    case: BrakingCase, interval: BrakingResult, simulated: BrakingResult
+) -> str:
+    data = {"case": case.name, "interval": interval.to_json(), "simulation": simulated.to_json()}
     return json.dumps(data, indent=2, ensure_ascii=False)

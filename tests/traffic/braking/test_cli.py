@@ -163,3 +163,14 @@ def test_method_override_and_simulation_json(run_cli: CliRunner) -> None:
     assert sum(r["distance_m"] for r in data["intervals"]) == pytest.approx(
         data["actual_distance_m"]
     )
+
+
+def test_compare_runs_both_methods(run_cli: CliRunner) -> None:
+    path = str(TABLE2_DIR / "kiss-formula10.yaml")
+    both = json.loads(run_cli("brake", path, "--compare", "--json").out)
+    for method in ("interval", "simulation"):
+        alone = json.loads(run_cli("brake", path, "--method", method, "--json").out)
+        assert both[method] == alone
+    text = run_cli("brake", path, "--compare")
+    assert text.code == 0, text.err
+    assert "actual braking distance" in text.out and "simulation" in text.out
