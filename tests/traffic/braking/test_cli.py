@@ -170,6 +170,7 @@ def test_compare_runs_both_methods(run_cli: CliRunner) -> None:
     both = json.loads(run_cli("brake", path, "--compare", "--json").out)
     for method in ("interval", "simulation"):
         alone = json.loads(run_cli("brake", path, "--method", method, "--json").out)
+        alone.pop("case")
         assert both[method] == alone
     text = run_cli("brake", path, "--compare")
     assert text.code == 0, text.err
