@@ -106,6 +106,8 @@ def run(args: argparse.Namespace) -> int:
         from netsim.traffic.braking.plot import plot_sweep  # noqa: PLC0415
         from netsim.traffic.braking.sweep import sweep_initial_speed  # noqa: PLC0415
 
-        plot_sweep(sweep_initial_speed(case, factors), plot_path, title=case.name)
+        title = f"{case.name or args.case} ({case.method} method)"
+        sweep = sweep_initial_speed(case, factors)
+        plot_sweep(sweep, plot_path, title=title, with_preparation=case.include_preparation)
         print(f"wrote {plot_path}", file=sys.stderr)
     return 0

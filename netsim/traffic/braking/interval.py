@@ -58,7 +58,7 @@ def case_preparation_time_s(case: BrakingCase) -> float:
     if not case.include_preparation:
         return 0.0
     if case.preparation_time_s is not None:
-        return case.preparation_time_s + 0.0
+        return float(case.preparation_time_s)
     phi = float(case_friction(case)(np.array([case.from_kmh]))[0])
     return preparation_time_s(
         case.brake_type,

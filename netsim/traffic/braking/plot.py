@@ -9,7 +9,9 @@ from netsim.traffic.braking.sweep import Sweep
 __all__ = ["plot_sweep"]
 
 
-def plot_sweep(sweep: Sweep, path: Path, *, title: str | None = None) -> None:
+def plot_sweep(
+    sweep: Sweep, path: Path, *, title: str | None = None, with_preparation: bool = True
+) -> None:
     """Two panels (distance, time) with one line per rotating-mass factor; Agg backend."""
     import matplotlib  # noqa: PLC0415
 
@@ -22,7 +24,12 @@ def plot_sweep(sweep: Sweep, path: Path, *, title: str | None = None) -> None:
         label = f"1+γ = {factor:g}"
         ax_s.plot(sweep.speeds_kmh, sweep.distance_m[f], marker="o", markersize=3, label=label)
         ax_t.plot(sweep.speeds_kmh, sweep.time_s[f], marker="o", markersize=3, label=label)
-    ax_s.set(xlabel="initial speed (km/h)", ylabel="braking distance (m)", title="Braking distance")
+    what = "S_i + S_h" if with_preparation else "S_h, no preparation"
+    ax_s.set(
+        xlabel="initial speed (km/h)",
+        ylabel=f"braking distance, {what} (m)",
+        title="Braking distance",
+    )
     ax_t.set(xlabel="initial speed (km/h)", ylabel="braking time (s)", title="Braking time")
     for ax in (ax_s, ax_t):
         ax.grid(True, alpha=0.4)
