@@ -57,8 +57,11 @@ def mean_deceleration_m_per_s2(
     S is the actual braking distance (brakes acting), v_b in m/s. With i < 0 (downhill)
     the gravity term is added: a is the deceleration the brakes and the running
     resistance produce, i.e. what they would give on the level. For a final speed
-    above zero the kinetic term is (v_b² − v_e²)/(2S).
+    above zero the kinetic term is (v_b² − v_e²)/(2S). If the brakes never act (the train
+    already reached the final speed while they were being prepared, S = 0) it is 0.
     """
+    if actual_distance_m <= 0.0:
+        return 0.0
     vb = initial_speed_kmh / 3.6
     ve = final_speed_kmh / 3.6
     grade = gradient_permille / 1000.0

@@ -193,3 +193,16 @@ def test_build_up_equals_step_at_half_time_minus_a_b_tb2_over_24() -> None:
         a_b * t_b**2 / 24, rel=1e-5
     )
     assert step.total_time_s == pytest.approx(ramp.total_time_s, abs=1e-6)
+
+
+def test_train_slowed_to_final_speed_during_preparation() -> None:
+    """Uphill with auto-stop: coasting alone reaches to_kmh before the brakes act."""
+    case = make_case(
+        method="simulation", from_kmh=20, to_kmh=19, gradient_permille=40, auto_stop=True
+    )
+    result = braking_simulation(case)
+    assert result.actual_distance_m == 0.0
+    assert result.mean_deceleration_m_per_s2 == 0.0
+    assert len(result.intervals.distance_m) == 0
+    assert result.total_time_s == result.preparation_time_s
+    assert result.preparation_distance_m < case.from_kmh / 3.6 * result.preparation_time_s
