@@ -25,6 +25,7 @@ from netsim.traffic.braking.resistance import resistance_curve
 
 __all__ = [
     "BrakingCase",
+    "DavisSpec",
     "FrictionSpec",
     "PlotSpec",
     "ResistanceSpec",
@@ -86,12 +87,22 @@ class FrictionSpec(StrictModel):
         return self
 
 
+class DavisSpec(StrictModel):
+    """Whole-train running resistance R(v) = A + B·v + C·v², R in N, v in m/s."""
+
+    a_n: Annotated[float, Field(ge=0)]
+    b_n_per_m_per_s: Annotated[float, Field(ge=0)]
+    c_n_per_m_per_s2: Annotated[float, Field(ge=0)]
+
+
 class ResistanceSpec(StrictModel):
-    """Running resistance w_os(v) in N/kN: ``formula: seed001`` + ``car_mass_t``, or a table."""
+    """Running resistance w_os(v) in N/kN: ``formula: seed001`` + ``car_mass_t``, a table,
+    or ``davis`` coefficients of the whole train (converted with ``mass_t``)."""
 
     formula: Literal["seed001"] | None = None
     car_mass_t: Positive | None = None
     table: Table | None = None
+    davis: DavisSpec | None = None
 
     @field_validator("table")
     @classmethod
@@ -104,10 +115,11 @@ class ResistanceSpec(StrictModel):
 
     @model_validator(mode="after")
     def _one_source(self) -> Self:
-        if (self.formula is None) == (self.table is None):
+        given = [self.formula, self.table, self.davis]
+        if sum(x is not None for x in given) != 1:
             raise ValueError(
-                "give exactly one of 'formula: seed001' (with car_mass_t) "
-                "or 'table: [[v_kmh, w], ...]'"
+                "give exactly one of 'formula: seed001' (with car_mass_t), "
+                "'table: [[v_kmh, w], ...]' or 'davis: {a_n, b_n_per_m_per_s, c_n_per_m_per_s2}'"
             )
         if self.formula is not None and self.car_mass_t is None:
             raise ValueError("formula seed001 needs car_mass_t (mass of one car in t)")
@@ -183,7 +195,14 @@ def case_friction(case: BrakingCase) -> Curve:
 
 def case_resistance(case: BrakingCase) -> Curve:
     spec = case.resistance
-    return resistance_curve(formula=spec.formula, car_mass_t=spec.car_mass_t, table=spec.table)
+    davis = spec.davis
+    return resistance_curve(
+        formula=spec.formula,
+        car_mass_t=spec.car_mass_t,
+        table=spec.table,
+        davis=None if davis is None else (davis.a_n, davis.b_n_per_m_per_s, davis.c_n_per_m_per_s2),
+        mass_t=case.mass_t,
+    )
 
 
 def specific_force_n_per_kn(

@@ -81,6 +81,21 @@ MALFORMED: list[tuple[str, dict[str, Any] | str, list[str]]] = [
         ),
         ["brake_type", "negative time", "preparation_time_s"],
     ),
+    (
+        "negative Davis coefficient",
+        base_case(resistance={"davis": {"a_n": -5, "b_n_per_m_per_s": 0, "c_n_per_m_per_s2": 1}}),
+        ["resistance.davis.a_n", "greater than or equal to 0"],
+    ),
+    (
+        "Davis and a table at once",
+        base_case(
+            resistance={
+                "table": [[0, 1.0], [160, 5.0]],
+                "davis": {"a_n": 5, "b_n_per_m_per_s": 0, "c_n_per_m_per_s2": 1},
+            }
+        ),
+        ["resistance", "exactly one"],
+    ),
     ("unknown friction formula", base_case(friction={"formula": "kiss"}), ["friction.formula"]),
     ("string for a number", base_case(mass_t="236 t"), ["mass_t", "expected a number"]),
     ("broken YAML", "mass_t: [236\nfrom_kmh: 160\n", ["not valid YAML"]),
