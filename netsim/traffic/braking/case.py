@@ -11,7 +11,7 @@ documented key by key in docs/braking.md.
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated, Literal, Self
+from typing import Annotated, Any, Literal, Self
 
 import numpy as np
 from pydantic import Field, ValidationInfo, field_validator, model_validator
@@ -67,11 +67,18 @@ def _check_rows(
     return rows
 
 
+def _bare_table(data: Any) -> Any:
+    """Accept ``friction: [[v, phi], ...]`` as shorthand for ``friction: {table: [...]}``."""
+    return {"table": data} if isinstance(data, list) else data
+
+
 class FrictionSpec(StrictModel):
     """Brake-block friction φ_kh(v): ``formula: seed001`` or ``table: [[v_kmh, phi], ...]``."""
 
     formula: Literal["seed001"] | None = None
     table: Table | None = None
+
+    _shorthand = model_validator(mode="before")(_bare_table)
 
     @field_validator("table")
     @classmethod
@@ -103,6 +110,8 @@ class ResistanceSpec(StrictModel):
     car_mass_t: Positive | None = None
     table: Table | None = None
     davis: DavisSpec | None = None
+
+    _shorthand = model_validator(mode="before")(_bare_table)
 
     @field_validator("table")
     @classmethod

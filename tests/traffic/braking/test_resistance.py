@@ -41,3 +41,12 @@ def test_constant_davis_equals_constant_table(method: str) -> None:
     table = make_case(method=method, resistance={"table": constant_table(w)})
     solve = braking_simulation if method == "simulation" else braking_interval
     assert solve(davis).total_distance_m == pytest.approx(solve(table).total_distance_m, rel=1e-12)
+
+
+def test_bare_lists_are_tables() -> None:
+    """``friction: [[v, phi], ...]`` is shorthand for ``friction: {table: [...]}``."""
+    rows_phi, rows_w = [[0, 0.3], [100, 0.26], [200, 0.24]], [[0, 1.5], [200, 9.0]]
+    short = make_case(friction=rows_phi, resistance=rows_w)
+    long = make_case(friction={"table": rows_phi}, resistance={"table": rows_w})
+    assert short == long
+    assert braking_interval(short).total_distance_m == braking_interval(long).total_distance_m
