@@ -8,6 +8,7 @@ error into a :class:`~netsim.errors.Problem` naming file, field path and line.
 
 from __future__ import annotations
 
+import contextlib
 import difflib
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
@@ -80,20 +81,16 @@ def _plain(node: Any, path: PathKey, lines: dict[PathKey, int]) -> Any:
         out: dict[Any, Any] = {}
         for key, value in node.items():
             child = (*path, key if isinstance(key, str | int) else str(key))
-            try:
+            with contextlib.suppress(KeyError, TypeError, AttributeError):
                 lines[child] = node.lc.key(key)[0] + 1
-            except (KeyError, TypeError, AttributeError):
-                pass
             out[key] = _plain(value, child, lines)
         return out
     if isinstance(node, CommentedSeq):
         items = []
         for i, value in enumerate(node):
             child = (*path, i)
-            try:
+            with contextlib.suppress(KeyError, TypeError, AttributeError, IndexError):
                 lines[child] = node.lc.item(i)[0] + 1
-            except (KeyError, TypeError, AttributeError, IndexError):
-                pass
             items.append(_plain(value, child, lines))
         return items
     if isinstance(node, bool):
@@ -160,13 +157,10 @@ def _data_path(data: Any, loc: tuple[str | int, ...]) -> PathKey:
         elif isinstance(node, list) and isinstance(part, int) and 0 <= part < len(node):
             out.append(part)
             node = node[part]
-        elif isinstance(node, Mapping | list):
-            # a key the data does not have: a missing field or a union/function tag
-            if isinstance(part, str) and not _is_tag(part):
-                out.append(part)
-                node = None
-        else:
-            continue
+        elif isinstance(node, Mapping | list) and isinstance(part, str) and not _is_tag(part):
+            # a key the data does not have: a missing field (union/function tags are skipped)
+            out.append(part)
+            node = None
     return tuple(out)
 
 
@@ -228,7 +222,9 @@ def validate(
     several included files); by default everything is attributed to ``doc``.
     """
     if not isinstance(doc.data, Mapping):
-        raise InputError.single(doc.file, "", f"expected a mapping at top level, got {_describe(doc.data)}")
+        raise InputError.single(
+            doc.file, "", f"expected a mapping at top level, got {_describe(doc.data)}"
+        )
     try:
         return model.model_validate(doc.data)
     except ValidationError as exc:

@@ -32,7 +32,7 @@ EXIT_BAD_INPUT = 2
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="netsim",
-        description="Multi-train railway network simulation with a coupled DC traction power solver.",
+        description="Railway network simulation with a coupled DC traction power solver.",
     )
     parser.add_argument("--version", action="version", version=f"netsim {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
