@@ -150,15 +150,21 @@ def _data_path(data: Any, loc: tuple[str | int, ...]) -> PathKey:
     """Drop the parts of a pydantic ``loc`` that are not keys of the data (union tags etc.)."""
     out: list[str | int] = []
     node = data
-    for part in loc:
+    for i, part in enumerate(loc):
         if isinstance(node, Mapping) and part in node:
             out.append(part)
             node = node[part]
         elif isinstance(node, list) and isinstance(part, int) and 0 <= part < len(node):
             out.append(part)
             node = node[part]
-        elif isinstance(node, Mapping | list) and isinstance(part, str) and not _is_tag(part):
-            # a key the data does not have: a missing field (union/function tags are skipped)
+        elif (
+            isinstance(node, Mapping)
+            and isinstance(part, str)
+            and not _is_tag(part)
+            and not any(later in node for later in loc[i + 1 :])
+        ):
+            # a key the data does not have: a missing field. Parts followed by a key the
+            # data does have are union tags (e.g. the discriminator value) and are skipped.
             out.append(part)
             node = None
     return tuple(out)
