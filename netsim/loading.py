@@ -146,6 +146,14 @@ _FRIENDLY: dict[str, str] = {
 }
 
 
+_BOUNDS: dict[str, str] = {
+    "greater_than": ">",
+    "greater_than_equal": ">=",
+    "less_than": "<",
+    "less_than_equal": "<=",
+}
+
+
 def _data_path(data: Any, loc: tuple[str | int, ...]) -> PathKey:
     """Drop the parts of a pydantic ``loc`` that are not keys of the data (union tags etc.)."""
     out: list[str | int] = []
@@ -161,10 +169,12 @@ def _data_path(data: Any, loc: tuple[str | int, ...]) -> PathKey:
             isinstance(node, Mapping)
             and isinstance(part, str)
             and not _is_tag(part)
+            and part not in node.values()
             and not any(later in node for later in loc[i + 1 :])
         ):
             # a key the data does not have: a missing field. Parts followed by a key the
-            # data does have are union tags (e.g. the discriminator value) and are skipped.
+            # data does have, or equal to one of its values (a discriminator), are union
+            # tags and are skipped.
             out.append(part)
             node = None
     return tuple(out)
@@ -189,6 +199,16 @@ def _message(err: ErrorDetails) -> str:
         got = err.get("input")
         shown = "" if kind == "missing" else f", got {_describe(got)}"
         return _FRIENDLY[kind] + shown
+    if kind in ("too_short", "too_long"):
+        ctx = err.get("ctx") or {}
+        if kind == "too_short":
+            return f"needs at least {ctx.get('min_length')} item(s), got {ctx.get('actual_length')}"
+        return f"allows at most {ctx.get('max_length')} item(s), got {ctx.get('actual_length')}"
+    bound = _BOUNDS.get(kind)
+    if bound is not None:
+        ctx = err.get("ctx") or {}
+        limit = next(iter(ctx.values()), "?")
+        return f"must be {bound} {limit}, got {_describe(err.get('input'))}"
     msg = err["msg"]
     if msg.startswith("Value error, "):
         msg = msg[len("Value error, ") :]

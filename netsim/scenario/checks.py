@@ -1,0 +1,315 @@
+"""Cross-field checks of a validated scenario: references, order, coverage, consistency.
+
+Field-level checks live in the models; what needs more than one field — a station
+that does not exist, ranges that overlap, a circulation that does not connect —
+is checked here. Every problem is collected, none stops the others.
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections import Counter
+from collections.abc import Callable, Iterable, Sequence
+
+from netsim.errors import Problem
+from netsim.loading import Document, PathKey, format_path
+from netsim.scenario.line import Line
+from netsim.scenario.model import Scenario
+from netsim.scenario.schedule import Trip, expand_trips
+
+__all__ = ["check_scenario"]
+
+
+class _Collector:
+    def __init__(self, locate: Callable[[PathKey], Document]) -> None:
+        self.locate = locate
+        self.problems: list[Problem] = []
+
+    def add(self, path: PathKey, message: str) -> None:
+        doc = self.locate(path)
+        self.problems.append(Problem(doc.file, format_path(path), message, doc.line_of(path)))
+
+
+def _duplicates(ids: Iterable[str]) -> set[str]:
+    return {i for i, n in Counter(ids).items() if n > 1}
+
+
+def _unique(c: _Collector, base: PathKey, ids: Sequence[str], what: str) -> None:
+    dup = _duplicates(ids)
+    for i, ident in enumerate(ids):
+        if ident in dup:
+            c.add((*base, i, "id"), f"duplicate {what} id '{ident}'")
+
+
+def _track_refs(c: _Collector, path: PathKey, tracks: Sequence[str], known: set[str]) -> None:
+    for i, t in enumerate(tracks):
+        if t not in known:
+            c.add((*path, i), f"unknown track '{t}' (tracks are: {', '.join(sorted(known))})")
+
+
+def _within(c: _Collector, path: PathKey, value: float, length: float) -> None:
+    if value > length:
+        c.add(path, f"{value:g} m is beyond the end of the line ({length:g} m)")
+
+
+def _check_ranges(c: _Collector, name: str, ranges: Sequence[object], length: float) -> None:
+    last_to, last_i = -1.0, -1
+    for i, r in enumerate(ranges):
+        frm, to = getattr(r, "from_m"), getattr(r, "to_m")  # noqa: B009
+        _within(c, ("line", name, i, "to_m"), to, length)
+        if frm < last_to:
+            c.add(
+                ("line", name, i, "from_m"),
+                f"ranges must be in order and not overlap ({frm:g} m starts before "
+                f"{name}[{last_i}] ends at {last_to:g} m)",
+            )
+        last_to, last_i = to, i
+
+
+def _check_line(c: _Collector, line: Line) -> None:
+    tracks = set(line.track_ids())
+    _unique(c, ("line", "tracks"), [t.id for t in line.tracks], "track")
+    _unique(c, ("line", "stations"), [s.id for s in line.stations], "station")
+    _unique(c, ("line", "crossovers"), [x.id for x in line.crossovers], "crossover")
+    for i, (a, b) in enumerate(zip(line.stations, line.stations[1:], strict=False)):
+        if b.chainage_m <= a.chainage_m:
+            c.add(
+                ("line", "stations", i + 1, "chainage_m"),
+                f"stations must be in order of increasing chainage ('{b.id}' at "
+                f"{b.chainage_m:g} m after '{a.id}' at {a.chainage_m:g} m)",
+            )
+    for i, s in enumerate(line.stations):
+        _within(c, ("line", "stations", i, "chainage_m"), s.chainage_m, line.length_m)
+        for j, p in enumerate(s.platforms):
+            _track_refs(c, ("line", "stations", i, "platforms", j, "track"), [p.track], tracks)
+            if not 0 <= p.stop_position_m <= line.length_m:
+                c.add(
+                    ("line", "stations", i, "platforms", j, "stop_position_m"),
+                    f"stop position {p.stop_position_m:g} m is outside the line "
+                    f"(0–{line.length_m:g} m)",
+                )
+    _check_ranges(c, "gradients", line.gradients, line.length_m)
+    _check_ranges(c, "curves", line.curves, line.length_m)
+    _check_speed_limits(c, line, tracks)
+    if line.signals.positions_m is not None:
+        for track, positions in line.signals.positions_m.items():
+            if track not in tracks:
+                c.add(("line", "signals", "positions_m", track), f"unknown track '{track}'")
+            for j, (x0, x1) in enumerate(itertools.pairwise(positions)):
+                if x1 <= x0:
+                    c.add(
+                        ("line", "signals", "positions_m", track, j + 1),
+                        f"signal positions must increase ({x1:g} m after {x0:g} m)",
+                    )
+            for j, x in enumerate(positions):
+                _within(c, ("line", "signals", "positions_m", track, j), x, line.length_m)
+    for i, xo in enumerate(line.crossovers):
+        _track_refs(c, ("line", "crossovers", i, "from_track"), [xo.from_track], tracks)
+        _track_refs(c, ("line", "crossovers", i, "to_track"), [xo.to_track], tracks)
+        _within(c, ("line", "crossovers", i, "chainage_m"), xo.chainage_m, line.length_m)
+
+
+def _check_speed_limits(c: _Collector, line: Line, tracks: set[str]) -> None:
+    for i, lim in enumerate(line.speed_limits):
+        _within(c, ("line", "speed_limits", i, "to_m"), lim.to_m, line.length_m)
+        if lim.tracks is not None:
+            _track_refs(c, ("line", "speed_limits", i, "tracks"), lim.tracks, tracks)
+    for track in sorted(tracks):
+        spans = sorted(
+            (lim.from_m, lim.to_m)
+            for lim in line.speed_limits
+            if lim.tracks is None or track in lim.tracks
+        )
+        reach = 0.0
+        for frm, to in spans:
+            if frm > reach:
+                break
+            reach = max(reach, to)
+        if reach < line.length_m:
+            c.add(
+                ("line", "speed_limits"),
+                f"speed limits of track '{track}' do not cover the line: nothing given from "
+                f"{reach:g} m (the line is {line.length_m:g} m long)",
+            )
+
+
+def _check_power(c: _Collector, sc: Scenario) -> None:
+    ps, line = sc.power_supply, sc.line
+    tracks = set(line.track_ids())
+    cond_tracks = [cd.track for cd in ps.conductors]
+    for i, t in enumerate(cond_tracks):
+        _track_refs(c, ("power_supply", "conductors", i, "track"), [t], tracks)
+    for i, t in enumerate(cond_tracks):
+        if cond_tracks.count(t) > 1:
+            c.add(("power_supply", "conductors", i, "track"), f"track '{t}' has two conductors")
+    for t in sorted(tracks - set(cond_tracks)):
+        c.add(("power_supply", "conductors"), f"track '{t}' has no conductor (catenary and rail)")
+    ids = [
+        *(s.id for s in ps.substations),
+        *(p.id for p in ps.paralleling_posts),
+        *(g.id for g in ps.section_gaps),
+        *(s.id for s in ps.storage),
+    ]
+    dup = _duplicates(ids)
+    groups: list[tuple[str, Sequence[object]]] = [
+        ("substations", ps.substations),
+        ("paralleling_posts", ps.paralleling_posts),
+        ("storage", ps.storage),
+    ]
+    for name, items in groups:
+        for i, item in enumerate(items):
+            base = ("power_supply", name, i)
+            if getattr(item, "id") in dup:  # noqa: B009
+                c.add((*base, "id"), f"duplicate power-supply element id '{getattr(item, 'id')}'")  # noqa: B009
+            _track_refs(c, (*base, "tracks"), getattr(item, "tracks"), tracks)  # noqa: B009
+            _within(c, (*base, "chainage_m"), getattr(item, "chainage_m"), line.length_m)  # noqa: B009
+    for i, g in enumerate(ps.section_gaps):
+        _track_refs(c, ("power_supply", "section_gaps", i, "track"), [g.track], tracks)
+        _within(c, ("power_supply", "section_gaps", i, "chainage_m"), g.chainage_m, line.length_m)
+    nominal = line.electrification.nominal_voltage_v
+    for i, s in enumerate(ps.substations):
+        if not nominal <= s.no_load_voltage_v <= 1.5 * nominal:
+            c.add(
+                ("power_supply", "substations", i, "no_load_voltage_v"),
+                f"{s.no_load_voltage_v:g} V is implausible for a {nominal:g} V line "
+                f"(expected {nominal:g}–{1.5 * nominal:g} V)",
+            )
+    if ps.max_voltage_v is not None and ps.max_voltage_v <= nominal:
+        c.add(("power_supply", "max_voltage_v"), f"must be above the nominal {nominal:g} V")
+    if ps.min_voltage_v is not None and ps.min_voltage_v >= nominal:
+        c.add(("power_supply", "min_voltage_v"), f"must be below the nominal {nominal:g} V")
+
+
+def _check_rolling_stock(c: _Collector, sc: Scenario) -> None:
+    nominal = sc.line.electrification.nominal_voltage_v
+    for rs_id, rs in sc.rolling_stock.items():
+        if rs.max_regen_voltage_v is not None and rs.max_regen_voltage_v <= nominal:
+            c.add(
+                ("rolling_stock", rs_id, "max_regen_voltage_v"),
+                f"{rs.max_regen_voltage_v:g} V must be above the line's nominal {nominal:g} V",
+            )
+
+
+def _check_services(c: _Collector, sc: Scenario) -> None:
+    line = sc.line
+    stations = {s.id: s for s in line.stations}
+    tracks = {t.id: t for t in line.tracks}
+    for i, sv in enumerate(sc.timetable.services):
+        base = ("timetable", "services", i)
+        if sv.rolling_stock not in sc.rolling_stock:
+            known = ", ".join(sorted(sc.rolling_stock))
+            c.add(
+                (*base, "rolling_stock"),
+                f"unknown rolling stock '{sv.rolling_stock}' (known: {known})",
+            )
+        chain = []
+        for j, st in enumerate(sv.route):
+            if st not in stations:
+                c.add((*base, "route", j), f"unknown station '{st}'")
+            else:
+                chain.append(stations[st].chainage_m)
+        if len(chain) == len(sv.route):
+            up = chain[-1] > chain[0]
+            steps = itertools.pairwise(chain)
+            if not all((b > a) if up else (b < a) for a, b in steps):
+                c.add(
+                    (*base, "route"),
+                    "route must run in one direction along the line "
+                    "(station chainages must all increase or all decrease)",
+                )
+            direction = "up" if up else "down"
+            if sv.track is not None and sv.track in tracks:
+                allowed = tracks[sv.track].direction
+                if allowed not in ("both", direction):
+                    c.add(
+                        (*base, "track"),
+                        f"track '{sv.track}' runs {allowed}, the service runs {direction}",
+                    )
+            elif sv.track is None and not any(
+                t.direction in ("both", direction) for t in line.tracks
+            ):
+                c.add((*base, "track"), f"no track runs {direction}; name one")
+        if sv.track is not None and sv.track not in tracks:
+            c.add((*base, "track"), f"unknown track '{sv.track}'")
+        _check_stops(c, base, sv.route, sv.departure, sv.stops)
+
+
+def _check_stops(
+    c: _Collector, base: PathKey, route: Sequence[str], departure: float, stops: Sequence[object]
+) -> None:
+    position = {st: k for k, st in enumerate(route)}
+    last_index, last_time = -1, departure
+    for j, stop in enumerate(stops):
+        station = getattr(stop, "station")  # noqa: B009
+        if station not in position:
+            c.add((*base, "stops", j, "station"), f"station '{station}' is not on the route")
+            continue
+        if position[station] <= last_index:
+            c.add((*base, "stops", j, "station"), "stops must follow the order of the route")
+        last_index = position[station]
+        for key in ("arrival", "departure"):
+            t = getattr(stop, key)
+            if t is None:
+                continue
+            if t < last_time:
+                c.add((*base, "stops", j, key), "times must not decrease along the route")
+            last_time = t
+
+
+def _check_circulations(c: _Collector, sc: Scenario, trips: Sequence[Trip]) -> None:
+    by_id = {t.id: t for t in trips}
+    stations = {s.id: s for s in sc.line.stations}
+    used: dict[str, str] = {}
+    for i, circ in enumerate(sc.timetable.circulations):
+        base = ("timetable", "circulations", i)
+        for j, sid in enumerate(circ.services):
+            if sid not in by_id:
+                c.add((*base, "services", j), f"unknown service '{sid}'")
+            elif sid in used:
+                c.add(
+                    (*base, "services", j),
+                    f"service '{sid}' is already in circulation '{used[sid]}'",
+                )
+            else:
+                used[sid] = circ.id
+        pairs = zip(circ.services, circ.services[1:], strict=False)
+        for j, (a_id, b_id) in enumerate(pairs):
+            a, b = by_id.get(a_id), by_id.get(b_id)
+            if a is None or b is None:
+                continue
+            where = (*base, "services", j + 1)
+            if a.route[-1] != b.route[0]:
+                c.add(
+                    where, f"'{b_id}' starts at '{b.route[0]}' but '{a_id}' ends at '{a.route[-1]}'"
+                )
+                continue
+            if a.rolling_stock != b.rolling_stock:
+                c.add(where, f"'{a_id}' and '{b_id}' use different rolling stock")
+            terminus = stations.get(a.route[-1])
+            if terminus is not None and a.direction != b.direction and not terminus.turnback:
+                c.add(where, f"reversing at '{terminus.id}', which has no turnback")
+            arrival = a.arrival_s if a.arrival_s is not None else a.departure_s
+            if b.departure_s < arrival + circ.min_turnaround_s:
+                c.add(
+                    where,
+                    f"'{b_id}' departs {b.departure_s - arrival:g} s after '{a_id}' "
+                    f"arrives; min_turnaround_s is {circ.min_turnaround_s:g}",
+                )
+
+
+def check_scenario(sc: Scenario, locate: Callable[[PathKey], Document]) -> list[Problem]:
+    """Every cross-field problem of a scenario whose fields are individually valid."""
+    c = _Collector(locate)
+    _check_line(c, sc.line)
+    _check_power(c, sc)
+    _check_rolling_stock(c, sc)
+    _check_services(c, sc)
+    if not c.problems:
+        trips = expand_trips(sc.timetable, sc.line)
+        dup = _duplicates(t.id for t in trips)
+        for d in sorted(dup):
+            c.add(
+                ("timetable", "services"), f"service id '{d}' occurs twice after expanding repeats"
+            )
+        _check_circulations(c, sc, trips)
+    return c.problems

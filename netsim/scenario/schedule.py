@@ -1,0 +1,99 @@
+"""Timetable expansion: repeated services become individual trips with times in seconds."""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+
+from netsim.scenario.line import Line
+from netsim.scenario.timetable import Service, Timetable
+
+__all__ = ["Trip", "TripStop", "expand_trips", "service_direction"]
+
+_TRAILING_NUMBER = re.compile(r"^(.*?)(\d+)$")
+
+
+@dataclass(frozen=True, slots=True)
+class TripStop:
+    station: str
+    arrival_s: float | None
+    departure_s: float | None
+    dwell_s: float
+
+
+@dataclass(frozen=True, slots=True)
+class Trip:
+    """One run of one service: the unit the engine will hand to SUMO."""
+
+    id: str
+    service: str
+    rolling_stock: str
+    units: int
+    track: str | None
+    direction: str
+    route: tuple[str, ...]
+    departure_s: float
+    stops: tuple[TripStop, ...]
+
+    @property
+    def arrival_s(self) -> float | None:
+        return self.stops[-1].arrival_s if self.stops else None
+
+
+def service_direction(service: Service, line: Line) -> str:
+    """``"up"`` when the route runs towards increasing chainage, else ``"down"``."""
+    first, last = line.station(service.route[0]), line.station(service.route[-1])
+    if first is None or last is None:
+        return "up"
+    return "up" if last.chainage_m > first.chainage_m else "down"
+
+
+def _copy_id(base: str, k: int, step: int) -> str:
+    if k == 0:
+        return base
+    m = _TRAILING_NUMBER.match(base)
+    if m is None:
+        return f"{base}-{k}"
+    digits = m.group(2)
+    return f"{m.group(1)}{int(digits) + k * step:0{len(digits)}d}"
+
+
+def _stops(service: Service, shift: float) -> tuple[TripStop, ...]:
+    out = []
+    for stop in service.stops:
+        arr = None if stop.arrival is None else stop.arrival + shift
+        dep = None if stop.departure is None else stop.departure + shift
+        dwell = stop.dwell_s
+        if dwell is None:
+            dwell = (dep - arr) if (arr is not None and dep is not None) else 0.0
+        out.append(TripStop(stop.station, arr, dep, dwell))
+    return tuple(out)
+
+
+def expand_trips(timetable: Timetable, line: Line) -> list[Trip]:
+    """Every trip of the timetable in departure order (repeats expanded)."""
+    trips = []
+    for service in timetable.services:
+        copies = 1
+        if service.repeat is not None:
+            period = service.repeat.every_min * 60.0
+            copies = int((service.repeat.until - service.departure) // period) + 1
+        direction = service_direction(service, line)
+        for k in range(copies):
+            shift = 0.0 if service.repeat is None else k * service.repeat.every_min * 60.0
+            step = 1 if service.repeat is None else service.repeat.number_step
+            trips.append(
+                Trip(
+                    id=_copy_id(service.id, k, step),
+                    service=service.id,
+                    rolling_stock=service.rolling_stock,
+                    units=service.units,
+                    track=service.track,
+                    direction=direction,
+                    route=tuple(service.route),
+                    departure_s=service.departure + shift,
+                    stops=_stops(service, shift),
+                )
+            )
+    trips.sort(key=lambda t: (t.departure_s, t.id))
+    return trips
