@@ -21,8 +21,8 @@
 # The stopping pattern (Arezzo, Chiusi, Orvieto, Orte) is hypothetical: in reality such
 # trains leave the Direttissima at the interconnections for the old line. Slots are
 # chosen so that no train catches up the one ahead of it: interpolating the timed
-# points linearly, consecutive trains stay ≥ 3 min apart everywhere (the 4 min after
-# departure from the terminus shrink to 3.3 min at worst).
+# points linearly, consecutive trains stay ≥ 3 min apart everywhere (3.3 min at worst
+# towards Firenze, 5 min towards Roma).
 timetable:
   services:
     # Frecciarossa, Roma Tiburtina only, hourly at :00: 17 trips, FR9501 … FR9533
@@ -65,20 +65,20 @@ timetable:
         - {station: RM_TIB, arrival: "08:34", departure: "08:36"}
         - {station: RM_TER, arrival: "08:42"}
       repeat: {every_min: 120, until: "21:15", number_step: 2}
-    # stopping pattern (Arezzo, Chiusi, Orvieto, Orte), every 2 h at :04 (even hours): 9 trips, FR9801 … FR9817
+    # stopping pattern (Arezzo, Chiusi, Orvieto, Orte), every 2 h at :05 (even hours): 9 trips, FR9801 … FR9817
     - id: FR9801
       rolling_stock: etr1000
       route: [FI_SMN, ARZ, CHI, ORV, ORT, RM_TIB, RM_TER]
-      departure: "06:04"
+      departure: "06:05"
       stops:
-        - {station: FI_SMN, departure: "06:04"}
-        - {station: ARZ, arrival: "06:28", departure: "06:30"}
-        - {station: CHI, arrival: "06:46", departure: "06:48"}
-        - {station: ORV, arrival: "07:01", departure: "07:03"}
-        - {station: ORT, arrival: "07:16", departure: "07:18"}
-        - {station: RM_TIB, arrival: "07:38", departure: "07:40"}
-        - {station: RM_TER, arrival: "07:46"}
-      repeat: {every_min: 120, until: "22:04", number_step: 2}
+        - {station: FI_SMN, departure: "06:05"}
+        - {station: ARZ, arrival: "06:29", departure: "06:31"}
+        - {station: CHI, arrival: "06:47", departure: "06:49"}
+        - {station: ORV, arrival: "07:02", departure: "07:04"}
+        - {station: ORT, arrival: "07:17", departure: "07:19"}
+        - {station: RM_TIB, arrival: "07:39", departure: "07:41"}
+        - {station: RM_TER, arrival: "07:47"}
+      repeat: {every_min: 120, until: "22:05", number_step: 2}
     # Frecciarossa, Roma Tiburtina only, hourly at :10: 17 trips, FR9500 … FR9532
     - id: FR9500
       rolling_stock: etr1000
@@ -119,20 +119,20 @@ timetable:
         - {station: ARZ, arrival: "08:26", departure: "08:28"}
         - {station: FI_SMN, arrival: "08:51"}
       repeat: {every_min: 120, until: "21:25", number_step: 2}
-    # stopping pattern (Orte, Orvieto, Chiusi, Arezzo), every 2 h at :14 (even hours): 9 trips, FR9800 … FR9816
+    # stopping pattern (Orte, Orvieto, Chiusi, Arezzo), every 2 h at :15 (even hours): 9 trips, FR9800 … FR9816
     - id: FR9800
       rolling_stock: etr1000
       route: [RM_TER, RM_TIB, ORT, ORV, CHI, ARZ, FI_SMN]
-      departure: "06:14"
+      departure: "06:15"
       stops:
-        - {station: RM_TER, departure: "06:14"}
-        - {station: RM_TIB, arrival: "06:20", departure: "06:22"}
-        - {station: ORT, arrival: "06:42", departure: "06:44"}
-        - {station: ORV, arrival: "06:57", departure: "06:59"}
-        - {station: CHI, arrival: "07:12", departure: "07:14"}
-        - {station: ARZ, arrival: "07:30", departure: "07:32"}
-        - {station: FI_SMN, arrival: "07:55"}
-      repeat: {every_min: 120, until: "22:14", number_step: 2}
+        - {station: RM_TER, departure: "06:15"}
+        - {station: RM_TIB, arrival: "06:21", departure: "06:23"}
+        - {station: ORT, arrival: "06:43", departure: "06:45"}
+        - {station: ORV, arrival: "06:58", departure: "07:00"}
+        - {station: CHI, arrival: "07:13", departure: "07:15"}
+        - {station: ARZ, arrival: "07:31", departure: "07:33"}
+        - {station: FI_SMN, arrival: "07:56"}
+      repeat: {every_min: 120, until: "22:15", number_step: 2}
   # Four units' whole days: each reverses at a terminus (Firenze SMN and Roma Termini
   # are turnback stations) after at least 20 min (estimate: cleaning, crew change),
   # taking the first free departure. The other trips are run by units not modelled
