@@ -138,6 +138,8 @@ def parse_document(text: str, name: str) -> Document:
 _FRIENDLY: dict[str, str] = {
     "missing": "required field is missing",
     "dict_type": "expected a mapping",
+    "model_type": "expected a mapping",
+    "model_attributes_type": "expected a mapping",
     "list_type": "expected a list",
     "float_type": "expected a number",
     "int_type": "expected an integer",
@@ -204,6 +206,15 @@ def _message(err: ErrorDetails) -> str:
         if kind == "too_short":
             return f"needs at least {ctx.get('min_length')} item(s), got {ctx.get('actual_length')}"
         return f"allows at most {ctx.get('max_length')} item(s), got {ctx.get('actual_length')}"
+    if kind == "union_tag_invalid":
+        ctx = err.get("ctx") or {}
+        return (
+            f"{ctx.get('discriminator', 'tag')} must be one of {ctx.get('expected_tags')}"
+            f", got {ctx.get('tag')!r}"
+        )
+    if kind == "literal_error":
+        ctx = err.get("ctx") or {}
+        return f"expected {ctx.get('expected')}, got {_describe(err.get('input'))}"
     bound = _BOUNDS.get(kind)
     if bound is not None:
         ctx = err.get("ctx") or {}
@@ -226,14 +237,29 @@ def _describe(value: Any) -> str:
     return text if len(text) <= 40 else text[:37] + "..."
 
 
-def problems_from(exc: ValidationError, doc: Document, prefix: PathKey = ()) -> list[Problem]:
+_TYPE_ERRORS = frozenset(
+    {"dict_type", "model_type", "list_type", "float_type", "int_type", "string_type", "bool_type"}
+)
+
+
+def _relevant(errors: list[ErrorDetails], data: Any) -> list[tuple[PathKey, ErrorDetails]]:
+    """Pair errors with their data paths; where a union reports several branches at one
+    path, keep the errors that say what is wrong with the value over "wrong type" ones."""
+    located = [(_data_path(data, tuple(err["loc"])), err) for err in errors]
+    specific = {path for path, err in located if err["type"] not in _TYPE_ERRORS}
+    return [
+        (path, err)
+        for path, err in located
+        if err["type"] not in _TYPE_ERRORS or path not in specific
+    ]
+
+
+def problems_from(exc: ValidationError, doc: Document) -> list[Problem]:
     """Translate a pydantic error into problems located in ``doc``."""
-    problems = []
-    for err in exc.errors():
-        loc = (*prefix, *err["loc"])
-        path = _data_path(doc.data, loc)
-        problems.append(Problem(doc.file, format_path(path), _message(err), doc.line_of(path)))
-    return problems
+    return [
+        Problem(doc.file, format_path(path), _message(err), doc.line_of(path))
+        for path, err in _relevant(exc.errors(), doc.data)
+    ]
 
 
 def validate(
@@ -257,8 +283,7 @@ def validate(
         if locate is None:
             raise InputError(problems_from(exc, doc)) from None
         problems = []
-        for err in exc.errors():
-            path = _data_path(doc.data, tuple(err["loc"]))
+        for path, err in _relevant(exc.errors(), doc.data):
             src = locate(path)
             problems.append(Problem(src.file, format_path(path), _message(err), src.line_of(path)))
         raise InputError(problems) from None

@@ -16,6 +16,7 @@ from netsim.loading import Document, PathKey, format_path
 from netsim.scenario.line import Line
 from netsim.scenario.model import Scenario
 from netsim.scenario.schedule import Trip, expand_trips
+from netsim.scenario.timetable import format_time
 
 __all__ = ["check_scenario"]
 
@@ -45,6 +46,11 @@ def _track_refs(c: _Collector, path: PathKey, tracks: Sequence[str], known: set[
     for i, t in enumerate(tracks):
         if t not in known:
             c.add((*path, i), f"unknown track '{t}' (tracks are: {', '.join(sorted(known))})")
+
+
+def _track_ref(c: _Collector, path: PathKey, track: str, known: set[str]) -> None:
+    if track not in known:
+        c.add(path, f"unknown track '{track}' (tracks are: {', '.join(sorted(known))})")
 
 
 def _within(c: _Collector, path: PathKey, value: float, length: float) -> None:
@@ -81,7 +87,7 @@ def _check_line(c: _Collector, line: Line) -> None:
     for i, s in enumerate(line.stations):
         _within(c, ("line", "stations", i, "chainage_m"), s.chainage_m, line.length_m)
         for j, p in enumerate(s.platforms):
-            _track_refs(c, ("line", "stations", i, "platforms", j, "track"), [p.track], tracks)
+            _track_ref(c, ("line", "stations", i, "platforms", j, "track"), p.track, tracks)
             if not 0 <= p.stop_position_m <= line.length_m:
                 c.add(
                     ("line", "stations", i, "platforms", j, "stop_position_m"),
@@ -104,8 +110,8 @@ def _check_line(c: _Collector, line: Line) -> None:
             for j, x in enumerate(positions):
                 _within(c, ("line", "signals", "positions_m", track, j), x, line.length_m)
     for i, xo in enumerate(line.crossovers):
-        _track_refs(c, ("line", "crossovers", i, "from_track"), [xo.from_track], tracks)
-        _track_refs(c, ("line", "crossovers", i, "to_track"), [xo.to_track], tracks)
+        _track_ref(c, ("line", "crossovers", i, "from_track"), xo.from_track, tracks)
+        _track_ref(c, ("line", "crossovers", i, "to_track"), xo.to_track, tracks)
         _within(c, ("line", "crossovers", i, "chainage_m"), xo.chainage_m, line.length_m)
 
 
@@ -138,7 +144,7 @@ def _check_power(c: _Collector, sc: Scenario) -> None:
     tracks = set(line.track_ids())
     cond_tracks = [cd.track for cd in ps.conductors]
     for i, t in enumerate(cond_tracks):
-        _track_refs(c, ("power_supply", "conductors", i, "track"), [t], tracks)
+        _track_ref(c, ("power_supply", "conductors", i, "track"), t, tracks)
     for i, t in enumerate(cond_tracks):
         if cond_tracks.count(t) > 1:
             c.add(("power_supply", "conductors", i, "track"), f"track '{t}' has two conductors")
@@ -164,7 +170,7 @@ def _check_power(c: _Collector, sc: Scenario) -> None:
             _track_refs(c, (*base, "tracks"), getattr(item, "tracks"), tracks)  # noqa: B009
             _within(c, (*base, "chainage_m"), getattr(item, "chainage_m"), line.length_m)  # noqa: B009
     for i, g in enumerate(ps.section_gaps):
-        _track_refs(c, ("power_supply", "section_gaps", i, "track"), [g.track], tracks)
+        _track_ref(c, ("power_supply", "section_gaps", i, "track"), g.track, tracks)
         _within(c, ("power_supply", "section_gaps", i, "chainage_m"), g.chainage_m, line.length_m)
     nominal = line.electrification.nominal_voltage_v
     for i, s in enumerate(ps.substations):
@@ -292,8 +298,9 @@ def _check_circulations(c: _Collector, sc: Scenario, trips: Sequence[Trip]) -> N
             if b.departure_s < arrival + circ.min_turnaround_s:
                 c.add(
                     where,
-                    f"'{b_id}' departs {b.departure_s - arrival:g} s after '{a_id}' "
-                    f"arrives; min_turnaround_s is {circ.min_turnaround_s:g}",
+                    f"'{b_id}' departs at {format_time(b.departure_s)}, but '{a_id}' arrives "
+                    f"at {format_time(arrival)} and needs min_turnaround_s = "
+                    f"{circ.min_turnaround_s:g} s to turn",
                 )
 
 
