@@ -2,7 +2,7 @@
 # The project's whole check: lint, format, types, tests. Used by the README and .ci/run.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-ruff check netsim tests benchmarks
-ruff format --check netsim tests benchmarks
+ruff check .
+ruff format --check .
 mypy
 python -m pytest -q "$@"
