@@ -10,13 +10,14 @@ from __future__ import annotations
 import itertools
 from collections import Counter
 from collections.abc import Callable, Iterable, Sequence
+from typing import Protocol
 
 from netsim.errors import Problem
 from netsim.loading import Document, PathKey, format_path
 from netsim.scenario.line import Line
 from netsim.scenario.model import Scenario
 from netsim.scenario.schedule import Trip, expand_trips
-from netsim.scenario.timetable import format_time
+from netsim.scenario.timetable import Stop, format_time
 
 __all__ = ["check_scenario"]
 
@@ -58,10 +59,28 @@ def _within(c: _Collector, path: PathKey, value: float, length: float) -> None:
         c.add(path, f"{value:g} m is beyond the end of the line ({length:g} m)")
 
 
-def _check_ranges(c: _Collector, name: str, ranges: Sequence[object], length: float) -> None:
+class _Span(Protocol):
+    @property
+    def from_m(self) -> float: ...
+    @property
+    def to_m(self) -> float: ...
+
+
+class _Sited(Protocol):
+    """A power-supply element at one chainage tied to some tracks."""
+
+    @property
+    def id(self) -> str: ...
+    @property
+    def chainage_m(self) -> float: ...
+    @property
+    def tracks(self) -> list[str]: ...
+
+
+def _check_ranges(c: _Collector, name: str, ranges: Sequence[_Span], length: float) -> None:
     last_to, last_i = -1.0, -1
     for i, r in enumerate(ranges):
-        frm, to = getattr(r, "from_m"), getattr(r, "to_m")  # noqa: B009
+        frm, to = r.from_m, r.to_m
         _within(c, ("line", name, i, "to_m"), to, length)
         if frm < last_to:
             c.add(
@@ -157,7 +176,7 @@ def _check_power(c: _Collector, sc: Scenario) -> None:
         *(s.id for s in ps.storage),
     ]
     dup = _duplicates(ids)
-    groups: list[tuple[str, Sequence[object]]] = [
+    groups: list[tuple[str, Sequence[_Sited]]] = [
         ("substations", ps.substations),
         ("paralleling_posts", ps.paralleling_posts),
         ("storage", ps.storage),
@@ -165,10 +184,10 @@ def _check_power(c: _Collector, sc: Scenario) -> None:
     for name, items in groups:
         for i, item in enumerate(items):
             base = ("power_supply", name, i)
-            if getattr(item, "id") in dup:  # noqa: B009
-                c.add((*base, "id"), f"duplicate power-supply element id '{getattr(item, 'id')}'")  # noqa: B009
-            _track_refs(c, (*base, "tracks"), getattr(item, "tracks"), tracks)  # noqa: B009
-            _within(c, (*base, "chainage_m"), getattr(item, "chainage_m"), line.length_m)  # noqa: B009
+            if item.id in dup:
+                c.add((*base, "id"), f"duplicate power-supply element id '{item.id}'")
+            _track_refs(c, (*base, "tracks"), item.tracks, tracks)
+            _within(c, (*base, "chainage_m"), item.chainage_m, line.length_m)
     for i, g in enumerate(ps.section_gaps):
         _track_ref(c, ("power_supply", "section_gaps", i, "track"), g.track, tracks)
         _within(c, ("power_supply", "section_gaps", i, "chainage_m"), g.chainage_m, line.length_m)
@@ -241,20 +260,19 @@ def _check_services(c: _Collector, sc: Scenario) -> None:
 
 
 def _check_stops(
-    c: _Collector, base: PathKey, route: Sequence[str], departure: float, stops: Sequence[object]
+    c: _Collector, base: PathKey, route: Sequence[str], departure: float, stops: Sequence[Stop]
 ) -> None:
     position = {st: k for k, st in enumerate(route)}
     last_index, last_time = -1, departure
     for j, stop in enumerate(stops):
-        station = getattr(stop, "station")  # noqa: B009
+        station = stop.station
         if station not in position:
             c.add((*base, "stops", j, "station"), f"station '{station}' is not on the route")
             continue
         if position[station] <= last_index:
             c.add((*base, "stops", j, "station"), "stops must follow the order of the route")
         last_index = position[station]
-        for key in ("arrival", "departure"):
-            t = getattr(stop, key)
+        for key, t in (("arrival", stop.arrival), ("departure", stop.departure)):
             if t is None:
                 continue
             if t < last_time:
