@@ -10,12 +10,14 @@ from __future__ import annotations
 import itertools
 from collections import Counter
 from collections.abc import Callable, Iterable, Sequence
+from typing import Protocol
 
 from netsim.errors import Problem
 from netsim.loading import Document, PathKey, format_path
 from netsim.scenario.line import Line
 from netsim.scenario.model import Scenario
 from netsim.scenario.schedule import Trip, expand_trips
+from netsim.scenario.timetable import Stop, format_time
 
 __all__ = ["check_scenario"]
 
@@ -47,15 +49,38 @@ def _track_refs(c: _Collector, path: PathKey, tracks: Sequence[str], known: set[
             c.add((*path, i), f"unknown track '{t}' (tracks are: {', '.join(sorted(known))})")
 
 
+def _track_ref(c: _Collector, path: PathKey, track: str, known: set[str]) -> None:
+    if track not in known:
+        c.add(path, f"unknown track '{track}' (tracks are: {', '.join(sorted(known))})")
+
+
 def _within(c: _Collector, path: PathKey, value: float, length: float) -> None:
     if value > length:
         c.add(path, f"{value:g} m is beyond the end of the line ({length:g} m)")
 
 
-def _check_ranges(c: _Collector, name: str, ranges: Sequence[object], length: float) -> None:
+class _Span(Protocol):
+    @property
+    def from_m(self) -> float: ...
+    @property
+    def to_m(self) -> float: ...
+
+
+class _Sited(Protocol):
+    """A power-supply element at one chainage tied to some tracks."""
+
+    @property
+    def id(self) -> str: ...
+    @property
+    def chainage_m(self) -> float: ...
+    @property
+    def tracks(self) -> list[str]: ...
+
+
+def _check_ranges(c: _Collector, name: str, ranges: Sequence[_Span], length: float) -> None:
     last_to, last_i = -1.0, -1
     for i, r in enumerate(ranges):
-        frm, to = getattr(r, "from_m"), getattr(r, "to_m")  # noqa: B009
+        frm, to = r.from_m, r.to_m
         _within(c, ("line", name, i, "to_m"), to, length)
         if frm < last_to:
             c.add(
@@ -81,7 +106,7 @@ def _check_line(c: _Collector, line: Line) -> None:
     for i, s in enumerate(line.stations):
         _within(c, ("line", "stations", i, "chainage_m"), s.chainage_m, line.length_m)
         for j, p in enumerate(s.platforms):
-            _track_refs(c, ("line", "stations", i, "platforms", j, "track"), [p.track], tracks)
+            _track_ref(c, ("line", "stations", i, "platforms", j, "track"), p.track, tracks)
             if not 0 <= p.stop_position_m <= line.length_m:
                 c.add(
                     ("line", "stations", i, "platforms", j, "stop_position_m"),
@@ -104,8 +129,8 @@ def _check_line(c: _Collector, line: Line) -> None:
             for j, x in enumerate(positions):
                 _within(c, ("line", "signals", "positions_m", track, j), x, line.length_m)
     for i, xo in enumerate(line.crossovers):
-        _track_refs(c, ("line", "crossovers", i, "from_track"), [xo.from_track], tracks)
-        _track_refs(c, ("line", "crossovers", i, "to_track"), [xo.to_track], tracks)
+        _track_ref(c, ("line", "crossovers", i, "from_track"), xo.from_track, tracks)
+        _track_ref(c, ("line", "crossovers", i, "to_track"), xo.to_track, tracks)
         _within(c, ("line", "crossovers", i, "chainage_m"), xo.chainage_m, line.length_m)
 
 
@@ -138,7 +163,7 @@ def _check_power(c: _Collector, sc: Scenario) -> None:
     tracks = set(line.track_ids())
     cond_tracks = [cd.track for cd in ps.conductors]
     for i, t in enumerate(cond_tracks):
-        _track_refs(c, ("power_supply", "conductors", i, "track"), [t], tracks)
+        _track_ref(c, ("power_supply", "conductors", i, "track"), t, tracks)
     for i, t in enumerate(cond_tracks):
         if cond_tracks.count(t) > 1:
             c.add(("power_supply", "conductors", i, "track"), f"track '{t}' has two conductors")
@@ -151,7 +176,7 @@ def _check_power(c: _Collector, sc: Scenario) -> None:
         *(s.id for s in ps.storage),
     ]
     dup = _duplicates(ids)
-    groups: list[tuple[str, Sequence[object]]] = [
+    groups: list[tuple[str, Sequence[_Sited]]] = [
         ("substations", ps.substations),
         ("paralleling_posts", ps.paralleling_posts),
         ("storage", ps.storage),
@@ -159,12 +184,12 @@ def _check_power(c: _Collector, sc: Scenario) -> None:
     for name, items in groups:
         for i, item in enumerate(items):
             base = ("power_supply", name, i)
-            if getattr(item, "id") in dup:  # noqa: B009
-                c.add((*base, "id"), f"duplicate power-supply element id '{getattr(item, 'id')}'")  # noqa: B009
-            _track_refs(c, (*base, "tracks"), getattr(item, "tracks"), tracks)  # noqa: B009
-            _within(c, (*base, "chainage_m"), getattr(item, "chainage_m"), line.length_m)  # noqa: B009
+            if item.id in dup:
+                c.add((*base, "id"), f"duplicate power-supply element id '{item.id}'")
+            _track_refs(c, (*base, "tracks"), item.tracks, tracks)
+            _within(c, (*base, "chainage_m"), item.chainage_m, line.length_m)
     for i, g in enumerate(ps.section_gaps):
-        _track_refs(c, ("power_supply", "section_gaps", i, "track"), [g.track], tracks)
+        _track_ref(c, ("power_supply", "section_gaps", i, "track"), g.track, tracks)
         _within(c, ("power_supply", "section_gaps", i, "chainage_m"), g.chainage_m, line.length_m)
     nominal = line.electrification.nominal_voltage_v
     for i, s in enumerate(ps.substations):
@@ -235,20 +260,19 @@ def _check_services(c: _Collector, sc: Scenario) -> None:
 
 
 def _check_stops(
-    c: _Collector, base: PathKey, route: Sequence[str], departure: float, stops: Sequence[object]
+    c: _Collector, base: PathKey, route: Sequence[str], departure: float, stops: Sequence[Stop]
 ) -> None:
     position = {st: k for k, st in enumerate(route)}
     last_index, last_time = -1, departure
     for j, stop in enumerate(stops):
-        station = getattr(stop, "station")  # noqa: B009
+        station = stop.station
         if station not in position:
             c.add((*base, "stops", j, "station"), f"station '{station}' is not on the route")
             continue
         if position[station] <= last_index:
             c.add((*base, "stops", j, "station"), "stops must follow the order of the route")
         last_index = position[station]
-        for key in ("arrival", "departure"):
-            t = getattr(stop, key)
+        for key, t in (("arrival", stop.arrival), ("departure", stop.departure)):
             if t is None:
                 continue
             if t < last_time:
@@ -292,8 +316,9 @@ def _check_circulations(c: _Collector, sc: Scenario, trips: Sequence[Trip]) -> N
             if b.departure_s < arrival + circ.min_turnaround_s:
                 c.add(
                     where,
-                    f"'{b_id}' departs {b.departure_s - arrival:g} s after '{a_id}' "
-                    f"arrives; min_turnaround_s is {circ.min_turnaround_s:g}",
+                    f"'{b_id}' departs at {format_time(b.departure_s)}, but '{a_id}' arrives "
+                    f"at {format_time(arrival)} and needs min_turnaround_s = "
+                    f"{circ.min_turnaround_s:g} s to turn",
                 )
 
 
