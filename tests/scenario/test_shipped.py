@@ -6,9 +6,11 @@ from __future__ import annotations
 
 import functools
 import itertools
+import typing
 
 import numpy as np
 import pytest
+from pydantic import BaseModel
 
 from netsim.scenario import Scenario, Trip, expand_trips, load_scenario, parse_time
 from netsim.scenario.rolling_stock import RollingStock
@@ -326,3 +328,31 @@ def test_kiss_line_and_service() -> None:
         assert np.diff(base).max() <= 30 * 60
     full = {t.route for t in _trips(KISS)}
     assert len(full) > 2  # peak extras with a shorter route besides the two full ones
+
+
+# --- the format's documentation -----------------------------------------------------
+
+
+def _models(cls: type[BaseModel], seen: set[type[BaseModel]]) -> None:
+    if cls in seen:
+        return
+    seen.add(cls)
+    for field in cls.model_fields.values():
+        stack = [field.annotation]
+        while stack:
+            t = stack.pop()
+            stack.extend(typing.get_args(t))
+            if isinstance(t, type) and issubclass(t, BaseModel):
+                _models(t, seen)
+
+
+def test_docs_name_every_field_of_the_format() -> None:
+    """docs/scenario.md must document each field of each scenario model (as `name`)."""
+    doc = (REPO / "docs" / "scenario.md").read_text(encoding="utf-8")
+    models: set[type[BaseModel]] = set()
+    _models(Scenario, models)
+    assert len(models) > 30
+    missing = [
+        f"{m.__name__}.{name}" for m in models for name in m.model_fields if f"`{name}`" not in doc
+    ]
+    assert not missing
