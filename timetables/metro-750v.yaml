@@ -9,7 +9,7 @@
 # and says so. Timetable and circulations: metro-750v/timetable.yaml.
 name: metro-750v
 description: >-
-  Fictional 20.4 km double-track 750 V DC third-rail metro, 20 stations ~1.05 km apart,
+  Fictional 20.6 km double-track 750 V DC third-rail metro, 20 stations ~1.05 km apart,
   9 diode substations every 2.5 km, one supercapacitor and one battery; 522 trips
   05:30–23:30, 2.5 min headway in the peaks, 30 units.
 include:
@@ -27,8 +27,8 @@ line:
   tracks:
     - {id: "1", direction: up, name: towards Sud}
     - {id: "2", direction: down, name: towards Nord}
-  # Stations 950–1200 m apart (estimate, typical urban metro spacing); stop at the
-  # station chainage on both tracks (the default), 100 m platforms for 86 m trains.
+  # Stations 950–1200 m apart (estimate, typical urban metro spacing); trains stop with
+  # their head at the station chainage on both tracks (no platforms listed: the default).
   stations:
     - {id: S01, name: Nord (terminus), chainage_m: 300, turnback: true}
     - {id: S02, name: Ospedale, chainage_m: 1350}

@@ -7,6 +7,7 @@ from __future__ import annotations
 import functools
 import itertools
 import typing
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -356,3 +357,28 @@ def test_docs_name_every_field_of_the_format() -> None:
         f"{m.__name__}.{name}" for m in models for name in m.model_fields if f"`{name}`" not in doc
     ]
     assert not missing
+
+
+def _broken_variants(tiny: str) -> dict[str, str]:
+    """The broken copies of tiny.yaml whose messages docs/scenario.md quotes."""
+    broken = (
+        tiny.replace("speed_kmh: [0, 60, 100, 160]", "speed_kmh: [0, 60, 50, 160]")
+        .replace("    max_speed_kmh: 160", "    max_speed: 160")
+        .replace('departure: "08:02"\n', 'departure: "8:61"\n')
+    )
+    typo = tiny.replace("route: [ALPHA, BETA]", "route: [ALPHA, BETTA]")
+    return {"broken.yaml": broken, "typo.yaml": typo}
+
+
+def test_docs_quote_real_validation_messages(run_cli: CliRunner, tmp_path: Path) -> None:
+    doc = (REPO / "docs" / "scenario.md").read_text(encoding="utf-8")
+    tiny = (TIMETABLES / "tiny.yaml").read_text(encoding="utf-8")
+    for name, text in _broken_variants(tiny).items():
+        (tmp_path / name).write_text(text, encoding="utf-8")
+        res = run_cli("validate", name, cwd=tmp_path)
+        assert res.code == 2
+        lines = res.err.strip().splitlines()
+        assert len(lines) >= 2
+        for line in lines:
+            field_and_message = line.split(": ", 1)[1]  # drop "file:line"
+            assert field_and_message in doc, line
