@@ -80,6 +80,10 @@ line:
     - {from_m: 230000, to_m: 241500, gradient_permille: -0.8}  # estimate: to Settebagni
     - {from_m: 241500, to_m: 252000, gradient_permille: 0.9}   # estimate: Roma node
     - {from_m: 252000, to_m: 256500, gradient_permille: 3.3}   # estimate: Tiburtina–Termini
+  # Structures (comments only: the format has no tunnel field, see docs/scenario.md):
+  # San Donato tunnel (~11 km) after Rovezzano, modelled at ~11–22 km; Paglia viaduct
+  # (~5.4 km) north of Orvieto, modelled at ~145–150 km. Lengths as commonly cited,
+  # positions estimates.
   # Curves: estimates. The 250 km/h sections have large radii (≥ 3000 m); the nodes are tight.
   curves:
     - {from_m: 500, to_m: 1500, radius_m: 400}       # estimate: SMN throat
