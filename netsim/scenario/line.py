@@ -82,6 +82,9 @@ class Curve(_Range):
 
 
 class SpeedLimit(_Range):
+    """A permitted speed over a chainage range. Limits may overlap: where several cover
+    a point of a track, the lowest applies (list the line speed, then lower limits)."""
+
     speed_kmh: Positive
     tracks: list[Id] | None = Field(default=None, description="default: every track")
 
