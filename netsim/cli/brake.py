@@ -75,8 +75,8 @@ def _check_plot_path(name: str) -> Path:
 
 
 def _print_comparison(case: BrakingCase, *, as_json: bool) -> None:
-    from netsim.traffic.braking import solve  # noqa: PLC0415
-    from netsim.traffic.braking.report import (  # noqa: PLC0415
+    from netsim.traffic.braking import solve
+    from netsim.traffic.braking.report import (
         format_comparison,
         format_comparison_json,
     )
@@ -88,7 +88,7 @@ def _print_comparison(case: BrakingCase, *, as_json: bool) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from netsim.traffic.braking import format_json, format_table, load_case, solve  # noqa: PLC0415
+    from netsim.traffic.braking import format_json, format_table, load_case, solve
 
     case = load_case(args.case)
     if args.method:
@@ -103,8 +103,8 @@ def run(args: argparse.Namespace) -> int:
         result = solve(case)
         print(format_json(case, result) if args.json else format_table(case, result))
     if plot_path is not None:
-        from netsim.traffic.braking.plot import plot_sweep  # noqa: PLC0415
-        from netsim.traffic.braking.sweep import sweep_initial_speed  # noqa: PLC0415
+        from netsim.traffic.braking.plot import plot_sweep
+        from netsim.traffic.braking.sweep import sweep_initial_speed
 
         title = f"{case.name or args.case} ({case.method} method)"
         sweep = sweep_initial_speed(case, factors)

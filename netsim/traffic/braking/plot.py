@@ -13,10 +13,10 @@ def plot_sweep(
     sweep: Sweep, path: Path, *, title: str | None = None, with_preparation: bool = True
 ) -> None:
     """Two panels (distance, time) with one line per rotating-mass factor; Agg backend."""
-    import matplotlib  # noqa: PLC0415
+    import matplotlib
 
     matplotlib.use("Agg")
-    from matplotlib.figure import Figure  # noqa: PLC0415
+    from matplotlib.figure import Figure
 
     fig = Figure(figsize=(11, 4.5), layout="constrained")
     ax_s, ax_t = fig.subplots(1, 2)

@@ -21,11 +21,11 @@ def _without(key: str) -> dict[str, Any]:
 
 
 MALFORMED: list[tuple[str, dict[str, Any] | str, list[str]]] = [
-    ("negative mass", base_case(mass_t=-236), ["mass_t", "greater than 0"]),
-    ("factor below 1", base_case(rotating_mass_factor=0.95), ["rotating_mass_factor", "1"]),
+    ("negative mass", base_case(mass_t=-236), ["mass_t", "must be > 0", "-236"]),
+    ("factor below 1", base_case(rotating_mass_factor=0.95), ["rotating_mass_factor", "must be >= 1", "0.95"]),
     ("from not above to", base_case(from_kmh=50, to_kmh=80), ["to_kmh", "from_kmh"]),
     ("from equals to", base_case(from_kmh=50, to_kmh=50), ["to_kmh", "from_kmh"]),
-    ("zero step", base_case(step_kmh=0), ["step_kmh", "greater than 0"]),
+    ("zero step", base_case(step_kmh=0), ["step_kmh", "must be > 0", "got 0"]),
     ("unknown brake type", base_case(brake_type="magnetic"), ["brake_type", "electropneumatic"]),
     (
         "friction speeds not increasing",
@@ -84,7 +84,7 @@ MALFORMED: list[tuple[str, dict[str, Any] | str, list[str]]] = [
     (
         "negative Davis coefficient",
         base_case(resistance={"davis": {"a_n": -5, "b_n_per_m_per_s": 0, "c_n_per_m_per_s2": 1}}),
-        ["resistance.davis.a_n", "greater than or equal to 0"],
+        ["resistance.davis.a_n", "must be >= 0", "-5"],
     ),
     (
         "Davis and a table at once",
