@@ -22,7 +22,11 @@ def _without(key: str) -> dict[str, Any]:
 
 MALFORMED: list[tuple[str, dict[str, Any] | str, list[str]]] = [
     ("negative mass", base_case(mass_t=-236), ["mass_t", "must be > 0", "-236"]),
-    ("factor below 1", base_case(rotating_mass_factor=0.95), ["rotating_mass_factor", "must be >= 1", "0.95"]),
+    (
+        "factor below 1",
+        base_case(rotating_mass_factor=0.95),
+        ["rotating_mass_factor", "must be >= 1", "0.95"],
+    ),
     ("from not above to", base_case(from_kmh=50, to_kmh=80), ["to_kmh", "from_kmh"]),
     ("from equals to", base_case(from_kmh=50, to_kmh=50), ["to_kmh", "from_kmh"]),
     ("zero step", base_case(step_kmh=0), ["step_kmh", "must be > 0", "got 0"]),
