@@ -22,6 +22,7 @@ from netsim.traffic.braking.curves import Curve
 from netsim.traffic.braking.friction import friction_curve
 from netsim.traffic.braking.preparation import preparation_time_s
 from netsim.traffic.braking.resistance import resistance_curve
+from netsim.traffic.braking.rolling import resolve_rolling_stock
 
 __all__ = [
     "BrakingCase",
@@ -29,6 +30,7 @@ __all__ = [
     "FrictionSpec",
     "PlotSpec",
     "ResistanceSpec",
+    "RollingStockRef",
     "SimulationSpec",
     "case_friction",
     "case_resistance",
@@ -153,11 +155,19 @@ class PlotSpec(StrictModel):
     step_kmh: Positive = 10.0
 
 
+class RollingStockRef(StrictModel):
+    """A rolling stock of a scenario file (path relative to the case file)."""
+
+    scenario: str
+    id: str
+
+
 class BrakingCase(StrictModel):
     """One braking problem (seed 001's method or a time-stepped simulation)."""
 
     name: str | None = None
     method: Literal["interval", "simulation"] = "interval"
+    rolling_stock: RollingStockRef | None = None
     mass_t: Positive
     rotating_mass_factor: Annotated[float, Field(ge=1.0, le=3.0)]
     xi: Positive | None = None
@@ -289,6 +299,7 @@ def check_case(case: BrakingCase) -> list[tuple[str, str]]:
 def load_case(path: str | Path, *, display: str | None = None) -> BrakingCase:
     """Read and validate a braking case file; raise :class:`InputError` on any problem."""
     doc: Document = read_document(path, display=display)
+    doc = resolve_rolling_stock(doc, base_dir=Path(path).parent)
     case = validate(BrakingCase, doc)
     problems = check_case(case)
     if problems:
