@@ -94,6 +94,12 @@ class Traction(StrictModel):
 class ElectricBrake(StrictModel):
     effort: EffortTable
     max_power_w: Positive = Field(description="maximum electric braking power at the wheel, W")
+    rheostat_max_power_w: NonNegative | None = Field(
+        default=None,
+        description="on-board braking resistor rating (electrical side), W; absent: no resistor, "
+        "so regeneration the line refuses cuts the electric brake and the pneumatic brake "
+        "takes over",
+    )
 
 
 class PneumaticBrake(StrictModel):

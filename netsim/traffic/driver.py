@@ -1,0 +1,207 @@
+"""The driver: follow the most restrictive speed profile, vectorised over trains.
+
+Per step each train aims at the lowest of
+- its static envelope (line limits, train maximum and their braking curves) read at
+  the position it would reach in one step at its current speed,
+- in ``CRUISE`` mode a cruising speed and a fraction of the envelope,
+- every active target (position, speed) — a stop point (speed 0) or what SUMO reports
+  (a red signal): once the braking curve to the target, computed with the planning
+  deceleration and the gradient, would be crossed within the step, the train applies
+  exactly the constant deceleration that meets the target, (v² − v_t²)/(2·d);
+- in ``COAST`` mode, from the coasting point before a target (where coasting at the
+  current natural deceleration down to (1 − coast_speed_drop)·v and then braking at
+  the planning deceleration just meets the target), no traction.
+The wanted acceleration becomes a mean force over the step; the first-order lag is
+inverted to find the effort request that produces that mean (clipped to the limits).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from enum import IntEnum
+
+import numpy as np
+from numpy.typing import NDArray
+
+from netsim.traffic.efforts import StepContext
+from netsim.traffic.envelope import SpeedEnvelopes
+from netsim.traffic.fleet import Fleet
+from netsim.traffic.forces import G_M_PER_S2
+from netsim.traffic.line_profile import LineProfile
+from netsim.traffic.state import Commands, TrainState
+
+__all__ = [
+    "STOP_TOLERANCE_M",
+    "DriverAction",
+    "DriverMode",
+    "DriverState",
+    "drive",
+    "new_driver",
+    "set_target",
+]
+
+FloatArray = NDArray[np.float64]
+
+#: a train this close to a stop target (speed 0) has arrived and holds its brakes
+STOP_TOLERANCE_M = 0.3
+#: number of target slots per train (e.g. 0: next stop, 1: what SUMO reports)
+TARGET_SLOTS = 2
+_EPS = 1e-9
+
+
+class DriverMode(IntEnum):
+    FULL = 0  # maximum traction up to the limit
+    CRUISE = 1  # hold a cruising speed / a fraction of the limit
+    COAST = 2  # coast from a computed point before targets, then brake
+
+
+class DriverAction(IntEnum):
+    ACCELERATE = 0
+    CRUISE = 1
+    COAST = 2
+    BRAKE = 3
+
+
+@dataclass(slots=True)
+class DriverState:
+    mode: NDArray[np.int8]
+    cruise_speed_m_per_s: FloatArray  # inf: none
+    cruise_fraction: FloatArray  # of the envelope speed
+    coast_speed_drop: FloatArray  # COAST: share of speed lost coasting before braking
+    envelope_row: NDArray[np.intp]  # from SpeedEnvelopes.row_offset
+    target_position_m: FloatArray  # shape (TARGET_SLOTS, n); NaN: none
+    target_speed_m_per_s: FloatArray
+    target_elevation_m: FloatArray  # train's mean elevation with its head at the target
+    action: NDArray[np.int8]
+
+
+def new_driver(
+    fleet: Fleet,
+    envelope_row: NDArray[np.intp],
+    *,
+    mode: DriverMode = DriverMode.FULL,
+    cruise_speed_m_per_s: float = np.inf,
+    cruise_fraction: float = 1.0,
+    coast_speed_drop: float = 0.2,
+) -> DriverState:
+    n = fleet.n
+    nan = np.full((TARGET_SLOTS, n), np.nan)
+    return DriverState(
+        mode=np.full(n, int(mode), dtype=np.int8),
+        cruise_speed_m_per_s=np.full(n, cruise_speed_m_per_s),
+        cruise_fraction=np.full(n, cruise_fraction),
+        coast_speed_drop=np.full(n, coast_speed_drop),
+        envelope_row=np.asarray(envelope_row, dtype=np.intp),
+        target_position_m=nan,
+        target_speed_m_per_s=np.zeros((TARGET_SLOTS, n)),
+        target_elevation_m=np.zeros((TARGET_SLOTS, n)),
+        action=np.zeros(n, dtype=np.int8),
+    )
+
+
+def set_target(
+    driver: DriverState,
+    fleet: Fleet,
+    state: TrainState,
+    profile: LineProfile,
+    *,
+    slot: int,
+    trains: NDArray[np.intp],
+    position_m: FloatArray,
+    speed_m_per_s: FloatArray,
+) -> None:
+    """Set (or clear with NaN positions) a target for some trains; called on change only."""
+    pos = np.asarray(position_m, dtype=np.float64)
+    tail = pos - state.direction[trains] * fleet.length_m[trains]
+    safe = np.nan_to_num(pos)
+    elevation = 0.5 * (profile.elevation_at(safe) + profile.elevation_at(np.nan_to_num(tail)))
+    driver.target_position_m[slot, trains] = pos
+    driver.target_speed_m_per_s[slot, trains] = speed_m_per_s
+    driver.target_elevation_m[slot, trains] = elevation
+
+
+def _target_acceleration(
+    fleet: Fleet, state: TrainState, ctx: StepContext, driver: DriverState, dt_s: float
+) -> tuple[FloatArray, FloatArray]:
+    """(acceleration the targets impose, distance margin before the coasting point)."""
+    v = ctx.speed_m_per_s
+    v2 = v * v
+    dist = state.direction * (driver.target_position_m - state.position_m)
+    vt = driver.target_speed_m_per_s
+    vt2 = vt * vt
+    b = fleet.planning_deceleration_m_per_s2
+    g_eff = G_M_PER_S2 * fleet.mass_kg / fleet.inertial_mass_kg
+    lift = 2.0 * g_eff * (driver.target_elevation_m - ctx.mean_elevation_m)
+    ahead = dist - v * dt_s
+    with np.errstate(invalid="ignore"):
+        binding = vt2 + 2.0 * b * ahead + lift < v2
+        arrived = (dist < STOP_TOLERANCE_M) & (vt <= 0.0)
+        need = (vt2 - v2) / (2.0 * np.maximum(dist, _EPS))
+        acc = np.where(arrived, -np.inf, np.where(binding, need, np.inf))
+        # coasting point: coast down to v_b = (1 − drop)·v, then brake at b
+        natural = (ctx.resistance_n + ctx.grade_force_n + ctx.curve_force_n) / (
+            fleet.inertial_mass_kg
+        )
+        vb2 = np.maximum(((1.0 - driver.coast_speed_drop) * v) ** 2, vt2)
+        coast_dist = np.where(natural > 1e-3, (v2 - vb2) / (2.0 * natural), 0.0)
+        margin = ahead - coast_dist - (vb2 - vt2 - lift) / (2.0 * b)
+        margin = np.where(np.isnan(margin) | (v2 <= vt2), np.inf, margin)
+    return np.nan_to_num(acc, nan=np.inf).min(axis=0), margin.min(axis=0)
+
+
+def drive(
+    fleet: Fleet,
+    state: TrainState,
+    ctx: StepContext,
+    driver: DriverState,
+    envelopes: SpeedEnvelopes,
+    *,
+    dt_s: float,
+    out: Commands,
+) -> Commands:
+    """Fill ``out`` with this step's requests and ``driver.action`` with the action."""
+    v = ctx.speed_m_per_s
+    look = state.position_m + state.direction * v * dt_s
+    v_env = np.sqrt(envelopes.lookup_v2(driver.envelope_row, look))
+    cruise = driver.mode == DriverMode.CRUISE
+    v_set = np.where(
+        cruise, np.minimum(v_env * driver.cruise_fraction, driver.cruise_speed_m_per_s), v_env
+    )
+    acc_target, coast_margin = _target_acceleration(fleet, state, ctx, driver, dt_s)
+    acc = np.minimum((v_set - v) / dt_s, acc_target)
+    m = fleet.inertial_mass_kg
+    passive = ctx.resistance_n + ctx.grade_force_n + ctx.curve_force_n
+    coasting = (driver.mode == DriverMode.COAST) & (coast_margin <= 0.0)
+    acc = np.where(coasting, np.minimum(acc, -passive / m), acc)
+    need = m * acc + passive  # mean traction − brake the step needs, N
+
+    alpha, phi = fleet.lag_coefficients(dt_s)
+    gain = 1.0 / (1.0 - phi)
+    tmax = ctx.traction_max_n
+    t_mean = np.clip(need, 0.0, tmax)
+    t_req = np.clip((t_mean - state.traction_n * phi) * gain, 0.0, tmax)
+    emergency = -need > ctx.brake_max_service_n * (1.0 + 1e-9)
+    bmax = np.where(emergency, ctx.brake_max_emergency_n, ctx.brake_max_service_n)
+    b_mean = np.clip(-need, 0.0, bmax)
+    b_req = np.clip((b_mean - state.brake_n * phi) * gain, 0.0, bmax)
+    hold = (v <= 0.0) & (need <= 0.0)
+    b_req = np.where(hold, bmax, b_req)
+    np.divide(t_req, tmax, out=out.traction_fraction, where=tmax > 0)
+    out.traction_fraction[tmax <= 0] = 0.0
+    np.divide(b_req, bmax, out=out.brake_fraction, where=bmax > 0)
+    np.copyto(out.emergency, emergency)
+    _classify(driver, t_req, b_req, tmax, coasting)
+    return out
+
+
+def _classify(
+    driver: DriverState,
+    t_req: FloatArray,
+    b_req: FloatArray,
+    tmax: FloatArray,
+    coasting: NDArray[np.bool_],
+) -> None:
+    action = np.where(t_req >= 0.999 * tmax, DriverAction.ACCELERATE, DriverAction.CRUISE)
+    action = np.where((t_req <= 0.0) | coasting, DriverAction.COAST, action)
+    action = np.where(b_req > 0.0, DriverAction.BRAKE, action)
+    driver.action[:] = action

@@ -1,0 +1,235 @@
+"""From the state and the driver's requests to the efforts and electrical power of one step.
+
+``observe`` evaluates everything that depends only on the state at the start of the
+step (limits at the current speed, resistance, gradient); the driver reads it, then
+``prepare_efforts`` turns requests into applied efforts through the first-order lag,
+blends the braking effort and computes what each train asks of the line.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from netsim.traffic.fleet import Fleet, SpeedColumn
+from netsim.traffic.forces import G_M_PER_S2, davis_resistance_n, grid_lookup
+from netsim.traffic.line_profile import LineProfile
+from netsim.traffic.state import Commands, TrainState
+
+__all__ = [
+    "EffortPlan",
+    "ElectricalSplit",
+    "StepContext",
+    "blend_brake",
+    "electrical_split",
+    "observe",
+    "prepare_efforts",
+]
+
+FloatArray = NDArray[np.float64]
+
+
+@dataclass(slots=True)
+class StepContext:
+    """Start-of-step quantities shared by the driver and the physics (all N or W per train)."""
+
+    speed_m_per_s: FloatArray
+    traction_max_n: FloatArray
+    electric_brake_max_n: FloatArray
+    brake_max_service_n: FloatArray
+    brake_max_emergency_n: FloatArray
+    mechanical_efficiency: FloatArray
+    resistance_n: FloatArray  # Davis at the start speed
+    grade_force_n: FloatArray  # m·g·i_mean, > 0 uphill
+    curve_force_n: FloatArray  # m·g·c_mean, ≥ 0
+    mean_elevation_m: FloatArray
+
+
+def observe(fleet: Fleet, state: TrainState, profile: LineProfile) -> StepContext:
+    v = state.speed_m_per_s
+    tab = grid_lookup(
+        fleet.speed_tables, fleet.speed_row_offset, fleet.n_speed, fleet.speed_step_m_per_s, v
+    )
+    tmax = tab[:, SpeedColumn.TRACTION_MAX_N]
+    emax = tab[:, SpeedColumn.ELECTRIC_BRAKE_MAX_N]
+    adh = tab[:, SpeedColumn.BRAKE_ADHESION_N]
+    tail = state.position_m - state.direction * fleet.length_m
+    grade, curve, mean_h = profile.train_slopes(state.position_m, tail, fleet.length_m)
+    weight = fleet.mass_kg * G_M_PER_S2
+    return StepContext(
+        speed_m_per_s=v,
+        traction_max_n=tmax,
+        electric_brake_max_n=emax,
+        brake_max_service_n=np.minimum(adh, emax + fleet.pneumatic_service_n),
+        brake_max_emergency_n=np.minimum(adh, emax + fleet.pneumatic_emergency_n),
+        mechanical_efficiency=tab[:, SpeedColumn.MECHANICAL_EFFICIENCY],
+        resistance_n=davis_resistance_n(
+            v, fleet.davis_a_n, fleet.davis_b_n_per_m_per_s, fleet.davis_c_n_per_m_per_s2
+        ),
+        grade_force_n=weight * grade,
+        curve_force_n=weight * curve,
+        mean_elevation_m=mean_h,
+    )
+
+
+def blend_brake(
+    fleet: Fleet, brake_n: FloatArray, electric_max_n: FloatArray, pneumatic_max_n: FloatArray
+) -> FloatArray:
+    """Electric share of a total braking effort.
+
+    electric_first: all electric up to its effort/power limit, the rest pneumatic;
+    proportional: both brakes at the same fraction of their own maximum;
+    pneumatic_only: compiled with a zero electric limit, so zero regeneration.
+    """
+    first = np.minimum(brake_n, electric_max_n)
+    total = electric_max_n + pneumatic_max_n
+    share = np.divide(electric_max_n, total, out=np.zeros_like(total), where=total > 0)
+    out: FloatArray = np.where(
+        fleet.proportional_blending, np.minimum(brake_n * share, electric_max_n), first
+    )
+    return out
+
+
+@dataclass(slots=True)
+class ElectricalSplit:
+    """Electrical powers of one step, W (all ≥ 0 except ``storage_w``: > 0 discharging)."""
+
+    motor_w: FloatArray  # drawn by the traction converters
+    generated_w: FloatArray  # returned by the converters while braking electrically
+    storage_w: FloatArray
+    line_draw_w: FloatArray
+    regen_offered_w: FloatArray
+    electrical_efficiency_traction: FloatArray
+    electrical_efficiency_brake: FloatArray
+
+
+def _electrical_efficiency(
+    fleet: Fleet, current_a: FloatArray
+) -> FloatArray:
+    return grid_lookup(
+        fleet.electrical_efficiency,
+        fleet.current_row_offset,
+        fleet.n_current,
+        fleet.current_step_a,
+        current_a,
+    )
+
+
+def electrical_split(
+    fleet: Fleet,
+    state: TrainState,
+    *,
+    wheel_traction_w: FloatArray,
+    wheel_electric_brake_w: FloatArray,
+    mechanical_efficiency: FloatArray,
+    dt_s: float,
+) -> ElectricalSplit:
+    """Seed 000 eq. 6, W_e = W_aux + W_storage + W_line, with the efficiency chain
+    P_motor = P_wheel/(η_m·η_e) in traction and P_gen = P_wheel·η_m·η_e in braking.
+
+    η_e is read at the converter current estimated from the last pantograph voltage
+    (P_wheel/η_m/V), one evaluation, not iterated.
+    """
+    eta_m = mechanical_efficiency
+    voltage = np.maximum(state.pantograph_voltage_v, 1.0)
+    eta_t = _electrical_efficiency(fleet, wheel_traction_w / (eta_m * voltage))
+    eta_b = _electrical_efficiency(fleet, wheel_electric_brake_w * eta_m / voltage)
+    motor = wheel_traction_w / (eta_m * eta_t)
+    generated = wheel_electric_brake_w * (eta_m * eta_b)
+    net = motor - generated + fleet.auxiliary_power_w
+    if fleet.has_storage:
+        storage = _storage_power(fleet, state, net, dt_s)
+        net = net - storage
+    else:
+        storage = np.zeros_like(net)
+    return ElectricalSplit(
+        motor_w=motor,
+        generated_w=generated,
+        storage_w=storage,
+        line_draw_w=np.maximum(net, 0.0),
+        regen_offered_w=np.maximum(-net, 0.0),
+        electrical_efficiency_traction=eta_t,
+        electrical_efficiency_brake=eta_b,
+    )
+
+
+def _storage_power(fleet: Fleet, state: TrainState, net_w: FloatArray, dt_s: float) -> FloatArray:
+    """On-board storage first: it covers demand (discharge) and takes surplus (charge)
+    within its power and state-of-charge limits; > 0 discharging."""
+    cap = fleet.storage_capacity_j
+    eff = fleet.storage_efficiency
+    available_w = np.maximum(state.storage_soc - fleet.storage_soc_min, 0.0) * cap * eff / dt_s
+    room_w = np.maximum(fleet.storage_soc_max - state.storage_soc, 0.0) * cap / eff / dt_s
+    limit = fleet.storage_max_power_w
+    discharge = np.minimum(np.minimum(np.maximum(net_w, 0.0), limit), available_w)
+    charge = np.minimum(np.minimum(np.maximum(-net_w, 0.0), limit), room_w)
+    out: FloatArray = discharge - charge
+    return out
+
+
+@dataclass(slots=True)
+class EffortPlan:
+    """Efforts of one step (means over the step and end values after the lag), and the
+    electrical demand; ``apply_line_response`` may reduce traction and electric braking."""
+
+    dt_s: float
+    traction_mean_n: FloatArray
+    traction_end_n: FloatArray
+    brake_mean_n: FloatArray
+    brake_end_n: FloatArray
+    electric_brake_mean_n: FloatArray
+    pneumatic_brake_mean_n: FloatArray
+    pneumatic_max_n: FloatArray
+    electrical: ElectricalSplit
+    regen_accepted_fraction: FloatArray  # of the offered regeneration, set by the line
+    rheostat_fraction: FloatArray
+
+
+def _lagged(
+    start: FloatArray, target: FloatArray, alpha: FloatArray, phi: FloatArray
+) -> tuple[FloatArray, FloatArray]:
+    diff = start - target
+    return target + diff * phi, target + diff * alpha
+
+
+def prepare_efforts(
+    fleet: Fleet, state: TrainState, ctx: StepContext, commands: Commands, *, dt_s: float
+) -> EffortPlan:
+    """Requested fractions → effort targets → lagged efforts → blending → electrical demand.
+
+    Traction and braking efforts follow their targets with the first-order lag of
+    time constant τ (seed 000), integrated exactly over the step.
+    """
+    alpha, phi = fleet.lag_coefficients(dt_s)
+    traction_target = np.clip(commands.traction_fraction, 0.0, 1.0) * ctx.traction_max_n
+    brake_max = np.where(commands.emergency, ctx.brake_max_emergency_n, ctx.brake_max_service_n)
+    brake_target = np.clip(commands.brake_fraction, 0.0, 1.0) * brake_max
+    t_mean, t_end = _lagged(state.traction_n, traction_target, alpha, phi)
+    b_mean, b_end = _lagged(state.brake_n, brake_target, alpha, phi)
+    pn_max = np.where(commands.emergency, fleet.pneumatic_emergency_n, fleet.pneumatic_service_n)
+    electric = blend_brake(fleet, b_mean, ctx.electric_brake_max_n, pn_max)
+    v = ctx.speed_m_per_s
+    split = electrical_split(
+        fleet,
+        state,
+        wheel_traction_w=t_mean * v,
+        wheel_electric_brake_w=electric * v,
+        mechanical_efficiency=ctx.mechanical_efficiency,
+        dt_s=dt_s,
+    )
+    n = fleet.n
+    return EffortPlan(
+        dt_s=dt_s,
+        traction_mean_n=t_mean,
+        traction_end_n=t_end,
+        brake_mean_n=b_mean,
+        brake_end_n=b_end,
+        electric_brake_mean_n=electric,
+        pneumatic_brake_mean_n=b_mean - electric,
+        pneumatic_max_n=pn_max,
+        electrical=split,
+        regen_accepted_fraction=np.ones(n),
+        rheostat_fraction=np.zeros(n),
+    )

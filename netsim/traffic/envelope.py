@@ -1,0 +1,109 @@
+"""Static speed envelopes: the highest speed allowed at each chainage, braking curves included.
+
+An envelope belongs to one (track, direction, train type): it combines the line's
+speed limits (a limit holds from where the head enters it until the tail has left
+it), the train's maximum speed, and braking curves computed backwards from every
+lower limit with the train's planning deceleration b and the gradient:
+
+    v(x)² = v(x')² + 2·b·s + 2·g/(1+γ)·(H(x') − H(x))
+
+between a point x and a later point x' at distance s along the travel direction, H
+the train's mean elevation. It is sampled as v² on a uniform chainage grid; every
+node takes the lowest limit within one grid step of it, so linear interpolation
+between nodes never exceeds the true envelope. Built once (not per step); per step
+the driver does one gather.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from netsim.traffic.forces import G_M_PER_S2
+from netsim.traffic.line_profile import LineProfile, SpeedLimit
+
+__all__ = ["EnvelopeSpec", "SpeedEnvelopes", "build_envelopes"]
+
+FloatArray = NDArray[np.float64]
+KMH = 1.0 / 3.6
+
+
+@dataclass(frozen=True, slots=True)
+class EnvelopeSpec:
+    direction: float  # +1 up, −1 down
+    length_m: float
+    max_speed_m_per_s: float
+    deceleration_m_per_s2: float
+    rotating_mass_factor: float
+    limits: Sequence[SpeedLimit] | None = None  # default: the profile's
+
+
+@dataclass(frozen=True, slots=True)
+class SpeedEnvelopes:
+    start_m: float
+    step_m: float
+    n_nodes: int
+    permitted_v2: FloatArray  # shape (n_envelopes·n_nodes,), envelope-major
+
+    def row_offset(self, envelope_index: NDArray[np.intp]) -> NDArray[np.intp]:
+        """Row offsets for trains using envelopes ``envelope_index`` (for the driver)."""
+        out: NDArray[np.intp] = np.asarray(envelope_index, dtype=np.intp) * self.n_nodes
+        return out
+
+    def lookup_v2(self, row_offset: NDArray[np.intp], position_m: FloatArray) -> FloatArray:
+        pos = np.clip((position_m - self.start_m) / self.step_m, 0.0, self.n_nodes - 1.000001)
+        base = pos.astype(np.intp)
+        frac = pos - base
+        base += row_offset
+        lo = self.permitted_v2[base]
+        out: FloatArray = lo + (self.permitted_v2[base + 1] - lo) * frac
+        return out
+
+
+def _static_limit_v(
+    nodes: FloatArray, spec: EnvelopeSpec, limits: Sequence[SpeedLimit], step_m: float
+) -> FloatArray:
+    v = np.full_like(nodes, spec.max_speed_m_per_s)
+    for lim in limits:
+        lo, hi = lim.from_m, lim.to_m
+        if spec.direction > 0:
+            hi += spec.length_m
+        else:
+            lo -= spec.length_m
+        inside = (nodes >= lo - step_m) & (nodes <= hi + step_m)
+        v[inside] = np.minimum(v[inside], lim.speed_kmh * KMH)
+    return v
+
+
+def _one_envelope(profile: LineProfile, spec: EnvelopeSpec, nodes: FloatArray, step_m: float) -> FloatArray:
+    limits = profile.speed_limits if spec.limits is None else spec.limits
+    v2 = _static_limit_v(nodes, spec, limits, step_m) ** 2
+    tail = nodes - spec.direction * spec.length_m
+    mean_h = 0.5 * (profile.elevation_at(nodes) + profile.elevation_at(tail))
+    travel = spec.direction * (nodes - nodes[0])  # distance along travel, up to a constant
+    phi = 2.0 * spec.deceleration_m_per_s2 * travel + 2.0 * G_M_PER_S2 / (
+        spec.rotating_mass_factor
+    ) * mean_h
+    order = np.argsort(travel)  # increasing in travel direction
+    key = (v2 + phi)[order]
+    suffix_min = np.minimum.accumulate(key[::-1])[::-1]
+    out = np.empty_like(v2)
+    out[order] = suffix_min - phi[order]
+    return np.maximum(out, 0.0)
+
+
+def build_envelopes(
+    profile: LineProfile, specs: Sequence[EnvelopeSpec], *, step_m: float = 5.0
+) -> SpeedEnvelopes:
+    n_nodes = int(np.ceil((profile.end_m - profile.start_m) / step_m)) + 1
+    nodes = profile.start_m + np.arange(n_nodes) * step_m
+    rows = [_one_envelope(profile, spec, nodes, step_m) for spec in specs]
+    return SpeedEnvelopes(
+        start_m=profile.start_m,
+        step_m=step_m,
+        n_nodes=n_nodes,
+        permitted_v2=np.concatenate([np.zeros(0), *rows]),
+    )

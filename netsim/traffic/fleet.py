@@ -1,0 +1,273 @@
+"""Compile rolling stock into a structure of arrays, one entry per train (a ``Fleet``).
+
+Every speed-dependent characteristic (traction limit, electric-brake limit, adhesion
+limit, mechanical efficiency) is resampled once onto a common speed grid so that a
+per-step lookup for all trains is one index computation and one gather; likewise the
+electrical efficiency on a current grid and the traction current limitation on a
+voltage grid. The maximum efforts already include the power limit (P/v) and the
+adhesion limit (seed 000 eq. 1–3): traction ≤ k_m·m·g·μ(v), total braking ≤ m·g·μ(v).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from enum import IntEnum
+
+import numpy as np
+from numpy.typing import NDArray
+
+from netsim.scenario.rolling_stock import (
+    CurtiusKnifflerAdhesion,
+    MullerAdhesion,
+    RollingStock,
+    TableAdhesion,
+)
+from netsim.scenario.tables import CurrentLimitTable, EfficiencyByCurrent, EfficiencyBySpeed
+from netsim.traffic.forces import G_M_PER_S2, curtius_kniffler_mu, muller_mu
+
+__all__ = ["Blending", "Fleet", "SpeedColumn", "compile_fleet"]
+
+FloatArray = NDArray[np.float64]
+KMH = 1.0 / 3.6
+
+
+class Blending(IntEnum):
+    """How a braking request is shared between the electric and the pneumatic brake."""
+
+    ELECTRIC_FIRST = 0
+    PROPORTIONAL = 1
+    PNEUMATIC_ONLY = 2
+
+
+class SpeedColumn(IntEnum):
+    """Columns of ``Fleet.speed_tables``."""
+
+    TRACTION_MAX_N = 0
+    ELECTRIC_BRAKE_MAX_N = 1
+    BRAKE_ADHESION_N = 2
+    MECHANICAL_EFFICIENCY = 3
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class Fleet:
+    """Per-train constants (arrays of length ``n``) and resampled tables."""
+
+    names: tuple[str, ...]
+    mass_kg: FloatArray
+    inertial_mass_kg: FloatArray  # m·(1+γ)
+    length_m: FloatArray
+    max_speed_m_per_s: FloatArray
+    davis_a_n: FloatArray
+    davis_b_n_per_m_per_s: FloatArray
+    davis_c_n_per_m_per_s2: FloatArray
+    effort_time_constant_s: FloatArray
+    auxiliary_power_w: FloatArray
+    pneumatic_service_n: FloatArray
+    pneumatic_emergency_n: FloatArray
+    planning_deceleration_m_per_s2: FloatArray
+    proportional_blending: NDArray[np.bool_]
+    rheostat_max_power_w: FloatArray  # 0 = no on-board resistor
+    max_regen_voltage_v: FloatArray  # NaN = the power supply's rule
+    storage_capacity_j: FloatArray  # 0 = no on-board storage
+    storage_max_power_w: FloatArray
+    storage_efficiency: FloatArray
+    storage_soc_min: FloatArray
+    storage_soc_max: FloatArray
+    storage_soc_initial: FloatArray
+    speed_step_m_per_s: float
+    n_speed: int
+    speed_tables: FloatArray  # shape (n·n_speed, 4), rows train-major, columns SpeedColumn
+    current_step_a: float
+    n_current: int
+    electrical_efficiency: FloatArray  # shape (n·n_current,)
+    voltage_step_v: float
+    n_voltage: int
+    traction_power_fraction: FloatArray  # shape (n·n_voltage,), current limitation
+    speed_row_offset: NDArray[np.intp]
+    current_row_offset: NDArray[np.intp]
+    voltage_row_offset: NDArray[np.intp]
+    _lag_cache: dict[float, tuple[FloatArray, FloatArray]] = field(default_factory=dict)
+
+    @property
+    def n(self) -> int:
+        return len(self.names)
+
+    @property
+    def has_storage(self) -> bool:
+        return bool(np.any(self.storage_capacity_j > 0))
+
+    def lag_coefficients(self, dt_s: float) -> tuple[FloatArray, FloatArray]:
+        """(α, φ) of the first-order effort lag over a step of ``dt_s``.
+
+        With target F* and start value F0: end value F* + (F0−F*)·α, step mean
+        F* + (F0−F*)·φ, α = exp(−dt/τ), φ = τ/dt·(1−α); τ = 0 gives α = φ = 0.
+        """
+        cached = self._lag_cache.get(dt_s)
+        if cached is None:
+            tau = self.effort_time_constant_s
+            with np.errstate(divide="ignore"):
+                alpha = np.where(tau > 0, np.exp(-dt_s / np.where(tau > 0, tau, 1.0)), 0.0)
+            phi = np.where(tau > 0, tau / dt_s * (1.0 - alpha), 0.0)
+            cached = (alpha, phi)
+            self._lag_cache[dt_s] = cached
+        return cached
+
+
+def _adhesion_mu(adhesion: object, speed_kmh: FloatArray) -> FloatArray:
+    if isinstance(adhesion, MullerAdhesion):
+        return muller_mu(speed_kmh, mu0=adhesion.mu0, k_per_kmh=adhesion.k_per_kmh)
+    if isinstance(adhesion, CurtiusKnifflerAdhesion):
+        return curtius_kniffler_mu(speed_kmh, scale=adhesion.scale)
+    if isinstance(adhesion, TableAdhesion):
+        return np.interp(speed_kmh, adhesion.speed_kmh, adhesion.mu)
+    raise TypeError(f"unknown adhesion model {adhesion!r}")
+
+
+def _power_capped_effort(
+    speed_kmh: FloatArray, table_kmh: list[float], force_kn: list[float], max_power_w: float
+) -> FloatArray:
+    effort = np.interp(speed_kmh, table_kmh, force_kn) * 1000.0
+    v = speed_kmh * KMH
+    with np.errstate(divide="ignore"):
+        power_cap = np.where(v > 0, max_power_w / np.where(v > 0, v, 1.0), np.inf)
+    return np.minimum(effort, power_cap)
+
+
+def _speed_table(rs: RollingStock, speed_kmh: FloatArray) -> FloatArray:
+    mass = rs.mass_kg
+    mu = _adhesion_mu(rs.adhesion, speed_kmh)
+    tr = rs.traction
+    traction = _power_capped_effort(
+        speed_kmh, tr.effort.speed_kmh, tr.effort.force_kn, tr.max_power_w
+    )
+    traction = np.minimum(traction, tr.motored_weight_share * mass * G_M_PER_S2 * mu)
+    electric = rs.braking.electric
+    if electric is None or rs.braking.blending == "pneumatic_only":
+        ebrake = np.zeros_like(speed_kmh)
+    else:
+        ebrake = _power_capped_effort(
+            speed_kmh, electric.effort.speed_kmh, electric.effort.force_kn, electric.max_power_w
+        )
+    mech = rs.efficiency.mechanical
+    if isinstance(mech, EfficiencyBySpeed):
+        eta_m = np.interp(speed_kmh, mech.speed_kmh, mech.efficiency)
+    else:
+        eta_m = np.full_like(speed_kmh, mech)
+    return np.column_stack([traction, ebrake, mass * G_M_PER_S2 * mu, eta_m])
+
+
+def _electrical_row(rs: RollingStock, current_a: FloatArray) -> FloatArray:
+    elec = rs.efficiency.electrical
+    if isinstance(elec, EfficiencyByCurrent):
+        return np.interp(current_a, elec.current_a, elec.efficiency)
+    return np.full_like(current_a, elec)
+
+
+def _limitation_row(table: CurrentLimitTable | None, voltage_v: FloatArray) -> FloatArray:
+    if table is None:
+        return np.ones_like(voltage_v)
+    return np.interp(voltage_v, table.voltage_v, table.power_fraction)
+
+
+def _grid(top: float, step: float) -> FloatArray:
+    n = int(np.ceil(top / step)) + 2
+    return np.arange(n, dtype=np.float64) * step
+
+
+def compile_fleet(
+    rolling_stocks: Sequence[RollingStock],
+    *,
+    names: Sequence[str] | None = None,
+    speed_step_kmh: float = 0.5,
+    current_step_a: float = 5.0,
+    voltage_step_v: float = 5.0,
+    default_current_limitation: CurrentLimitTable | None = None,
+) -> Fleet:
+    """One ``Fleet`` entry per element of ``rolling_stocks`` (one per train, types may repeat).
+
+    ``default_current_limitation`` applies to trains whose rolling stock has none
+    (the power supply's rule); with neither, traction is never limited by voltage.
+    """
+    rs_list = list(rolling_stocks)
+    train_names = tuple(names) if names is not None else tuple(str(i) for i in range(len(rs_list)))
+    if len(train_names) != len(rs_list):
+        raise ValueError("names and rolling_stocks must have the same length")
+    top_kmh = max((rs.max_speed_kmh for rs in rs_list), default=1.0)
+    speed_kmh = _grid(top_kmh, speed_step_kmh)
+    top_current = max(
+        [3000.0]
+        + [
+            rs.efficiency.electrical.current_a[-1]
+            for rs in rs_list
+            if isinstance(rs.efficiency.electrical, EfficiencyByCurrent)
+        ]
+    )
+    current = _grid(top_current, current_step_a)
+    limitations = [rs.traction_current_limitation or default_current_limitation for rs in rs_list]
+    top_voltage = max([1.0] + [t.voltage_v[-1] for t in limitations if t is not None])
+    voltage = _grid(top_voltage, voltage_step_v)
+
+    def arr(values: Sequence[float]) -> FloatArray:
+        return np.asarray(values, dtype=np.float64)
+
+    mass = arr([rs.mass_kg for rs in rs_list])
+    factor = arr([rs.rotating_mass_factor for rs in rs_list])
+    pneumatic = [rs.braking.pneumatic for rs in rs_list]
+    storage = [rs.onboard_storage for rs in rs_list]
+    electric = [rs.braking.electric for rs in rs_list]
+    empty_table = np.zeros((0, len(SpeedColumn)))
+    return Fleet(
+        names=train_names,
+        mass_kg=mass,
+        inertial_mass_kg=mass * factor,
+        length_m=arr([rs.length_m for rs in rs_list]),
+        max_speed_m_per_s=arr([rs.max_speed_kmh * KMH for rs in rs_list]),
+        davis_a_n=arr([rs.davis.a_n for rs in rs_list]),
+        davis_b_n_per_m_per_s=arr([rs.davis.b_n_per_m_per_s for rs in rs_list]),
+        davis_c_n_per_m_per_s2=arr([rs.davis.c_n_per_m_per_s2 for rs in rs_list]),
+        effort_time_constant_s=arr([rs.effort_time_constant_s for rs in rs_list]),
+        auxiliary_power_w=arr([rs.auxiliary_power_w for rs in rs_list]),
+        # "the deceleration it alone gives the loaded train on the level": F = m(1+γ)·a
+        pneumatic_service_n=mass * factor * arr([p.service_deceleration_m_per_s2 for p in pneumatic]),
+        pneumatic_emergency_n=mass
+        * factor
+        * arr([p.emergency_deceleration_m_per_s2 for p in pneumatic]),
+        planning_deceleration_m_per_s2=arr(
+            [rs.braking.service_deceleration_m_per_s2 for rs in rs_list]
+        ),
+        proportional_blending=np.array(
+            [rs.braking.blending == "proportional" for rs in rs_list], dtype=bool
+        ),
+        rheostat_max_power_w=arr(
+            [0.0 if e is None or e.rheostat_max_power_w is None else e.rheostat_max_power_w
+             for e in electric]
+        ),
+        max_regen_voltage_v=arr(
+            [np.nan if rs.max_regen_voltage_v is None else rs.max_regen_voltage_v for rs in rs_list]
+        ),
+        storage_capacity_j=arr([0.0 if s is None else s.capacity_kwh * 3.6e6 for s in storage]),
+        storage_max_power_w=arr([0.0 if s is None else s.max_power_w for s in storage]),
+        storage_efficiency=arr([1.0 if s is None else s.efficiency for s in storage]),
+        storage_soc_min=arr([0.0 if s is None else s.soc_min for s in storage]),
+        storage_soc_max=arr([0.0 if s is None else s.soc_max for s in storage]),
+        storage_soc_initial=arr([0.0 if s is None else s.soc_initial for s in storage]),
+        speed_step_m_per_s=speed_step_kmh * KMH,
+        n_speed=len(speed_kmh),
+        speed_tables=np.concatenate(
+            [empty_table] + [_speed_table(rs, speed_kmh) for rs in rs_list], axis=0
+        ),
+        current_step_a=current_step_a,
+        n_current=len(current),
+        electrical_efficiency=np.concatenate(
+            [np.zeros(0)] + [_electrical_row(rs, current) for rs in rs_list]
+        ),
+        voltage_step_v=voltage_step_v,
+        n_voltage=len(voltage),
+        traction_power_fraction=np.concatenate(
+            [np.zeros(0)] + [_limitation_row(t, voltage) for t in limitations]
+        ),
+        speed_row_offset=np.arange(len(rs_list), dtype=np.intp) * len(speed_kmh),
+        current_row_offset=np.arange(len(rs_list), dtype=np.intp) * len(current),
+        voltage_row_offset=np.arange(len(rs_list), dtype=np.intp) * len(voltage),
+    )

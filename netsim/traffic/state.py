@@ -1,0 +1,128 @@
+"""Mutable per-train state (structure of arrays), driver commands and the energy ledger."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+
+import numpy as np
+from numpy.typing import NDArray
+
+from netsim.traffic.fleet import Fleet
+
+__all__ = ["Commands", "EnergyLedger", "TrainState", "new_state", "sync_from_sumo"]
+
+FloatArray = NDArray[np.float64]
+
+
+@dataclass(slots=True)
+class EnergyLedger:
+    """Energy per train since the start, J (all accounts ≥ 0 except the three noted).
+
+    Mechanical (closes to round-off every step):
+        ΔKE = traction_wheel − electric_brake_wheel − pneumatic_heat − resistance − gradient
+              + correction
+    Electrical, at the pantograph (closes to round-off every step):
+        line_traction − regen_accepted + storage_discharge − storage_charge
+            = traction_wheel − electric_brake_wheel + conversion_loss + auxiliaries + rheostat
+    """
+
+    traction_wheel_j: FloatArray
+    electric_brake_wheel_j: FloatArray
+    pneumatic_heat_j: FloatArray
+    resistance_j: FloatArray  # Davis + curve
+    gradient_j: FloatArray  # signed: > 0 climbing
+    correction_j: FloatArray  # signed: kinetic energy imposed by SUMO (sync_from_sumo)
+    line_traction_j: FloatArray  # drawn from the line at the pantograph
+    regen_offered_j: FloatArray  # offered to the line
+    regen_accepted_j: FloatArray
+    rheostat_j: FloatArray  # burned in on-board resistors
+    auxiliaries_j: FloatArray
+    conversion_loss_j: FloatArray  # gear + converter/motor losses, both directions
+    storage_charge_j: FloatArray  # into on-board storage (electrical side)
+    storage_discharge_j: FloatArray  # out of on-board storage (electrical side)
+
+    @classmethod
+    def zeros(cls, n: int) -> EnergyLedger:
+        return cls(*(np.zeros(n) for _ in fields(cls)))
+
+    def as_dict(self) -> dict[str, FloatArray]:
+        return {f.name: getattr(self, f.name) for f in fields(self)}
+
+
+@dataclass(slots=True)
+class TrainState:
+    """What changes from step to step. Position is the chainage of the train's head."""
+
+    time_s: float
+    position_m: FloatArray
+    direction: FloatArray  # +1 up (chainage increasing), −1 down
+    speed_m_per_s: FloatArray
+    traction_n: FloatArray  # applied after the lag
+    brake_n: FloatArray  # applied total brake after the lag
+    electric_brake_n: FloatArray  # last step's mean electric share
+    pneumatic_brake_n: FloatArray
+    storage_soc: FloatArray
+    pantograph_voltage_v: FloatArray  # last voltage the line reported
+    kinetic_initial_j: FloatArray
+    energy: EnergyLedger
+
+    def kinetic_energy_j(self, fleet: Fleet) -> FloatArray:
+        out: FloatArray = 0.5 * fleet.inertial_mass_kg * self.speed_m_per_s**2
+        return out
+
+
+@dataclass(slots=True)
+class Commands:
+    """Per-train requests for one step: fractions of the maximum effort at the current speed."""
+
+    traction_fraction: FloatArray
+    brake_fraction: FloatArray
+    emergency: NDArray[np.bool_]
+
+    @classmethod
+    def zeros(cls, n: int) -> Commands:
+        return cls(np.zeros(n), np.zeros(n), np.zeros(n, dtype=bool))
+
+
+def new_state(
+    fleet: Fleet,
+    *,
+    position_m: FloatArray,
+    direction: FloatArray | None = None,
+    speed_m_per_s: FloatArray | None = None,
+    pantograph_voltage_v: float = 3000.0,
+) -> TrainState:
+    n = fleet.n
+    speed = np.zeros(n) if speed_m_per_s is None else np.asarray(speed_m_per_s, float).copy()
+    state = TrainState(
+        time_s=0.0,
+        position_m=np.asarray(position_m, dtype=np.float64).copy(),
+        direction=np.ones(n) if direction is None else np.asarray(direction, float).copy(),
+        speed_m_per_s=speed,
+        traction_n=np.zeros(n),
+        brake_n=np.zeros(n),
+        electric_brake_n=np.zeros(n),
+        pneumatic_brake_n=np.zeros(n),
+        storage_soc=fleet.storage_soc_initial.copy(),
+        pantograph_voltage_v=np.full(n, pantograph_voltage_v),
+        kinetic_initial_j=np.zeros(n),
+        energy=EnergyLedger.zeros(n),
+    )
+    state.kinetic_initial_j = state.kinetic_energy_j(fleet)
+    return state
+
+
+def sync_from_sumo(
+    fleet: Fleet, state: TrainState, *, speed_m_per_s: FloatArray, position_m: FloatArray
+) -> None:
+    """Replace speed and position by what SUMO reports (the truth, e.g. it braked for a signal).
+
+    The kinetic-energy difference is booked in ``energy.correction_j`` (negative when SUMO
+    slowed the train: braking netsim did not model), so the mechanical balance still closes.
+    Gradient work for the position jump is not re-booked (positions agree to centimetres
+    while SUMO follows netsim's speed).
+    """
+    before = state.kinetic_energy_j(fleet)
+    np.copyto(state.speed_m_per_s, speed_m_per_s)
+    np.copyto(state.position_m, position_m)
+    state.energy.correction_j += state.kinetic_energy_j(fleet) - before
