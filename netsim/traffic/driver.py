@@ -26,7 +26,6 @@ from numpy.typing import NDArray
 from netsim.traffic.efforts import StepContext
 from netsim.traffic.envelope import SpeedEnvelopes
 from netsim.traffic.fleet import Fleet
-from netsim.traffic.forces import G_M_PER_S2
 from netsim.traffic.line_profile import LineProfile
 from netsim.traffic.state import Commands, TrainState
 
@@ -47,6 +46,8 @@ STOP_TOLERANCE_M = 0.3
 #: number of target slots per train (e.g. 0: next stop, 1: what SUMO reports)
 TARGET_SLOTS = 2
 _EPS = 1e-9
+#: bound on wanted accelerations, m/s² (keeps forces finite; far above any brake)
+_MAX_ACC = 100.0
 
 
 class DriverMode(IntEnum):
@@ -55,11 +56,21 @@ class DriverMode(IntEnum):
     COAST = 2  # coast from a computed point before targets, then brake
 
 
+_CRUISE = int(DriverMode.CRUISE)
+_COAST = int(DriverMode.COAST)
+
+
 class DriverAction(IntEnum):
     ACCELERATE = 0
     CRUISE = 1
     COAST = 2
     BRAKE = 3
+
+
+_ACT_ACCELERATE = int(DriverAction.ACCELERATE)
+_ACT_CRUISE = int(DriverAction.CRUISE)
+_ACT_COAST = int(DriverAction.COAST)
+_ACT_BRAKE = int(DriverAction.BRAKE)
 
 
 @dataclass(slots=True)
@@ -121,32 +132,40 @@ def set_target(
 
 
 def _target_acceleration(
-    fleet: Fleet, state: TrainState, ctx: StepContext, driver: DriverState, dt_s: float
+    fleet: Fleet,
+    state: TrainState,
+    ctx: StepContext,
+    driver: DriverState,
+    dt_s: float,
+    *,
+    coast: bool,
 ) -> tuple[FloatArray, FloatArray]:
-    """(acceleration the targets impose, distance margin before the coasting point)."""
+    """(acceleration the targets impose, distance left before the coasting point).
+
+    Inactive targets (NaN position) give +inf / NaN and drop out of the minimum.
+    """
     v = ctx.speed_m_per_s
     v2 = v * v
     dist = state.direction * (driver.target_position_m - state.position_m)
-    vt = driver.target_speed_m_per_s
-    vt2 = vt * vt
-    b = fleet.planning_deceleration_m_per_s2
-    g_eff = G_M_PER_S2 * fleet.mass_kg / fleet.inertial_mass_kg
-    lift = 2.0 * g_eff * (driver.target_elevation_m - ctx.mean_elevation_m)
+    vt2 = driver.target_speed_m_per_s**2
+    b2 = fleet.planning_deceleration_2_m_per_s2
+    lift = fleet.gravity_share_2g * (driver.target_elevation_m - ctx.mean_elevation_m)
     ahead = dist - v * dt_s
-    with np.errstate(invalid="ignore"):
-        binding = vt2 + 2.0 * b * ahead + lift < v2
-        arrived = (dist < STOP_TOLERANCE_M) & (vt <= 0.0)
-        need = (vt2 - v2) / (2.0 * np.maximum(dist, _EPS))
-        acc = np.where(arrived, -np.inf, np.where(binding, need, np.inf))
-        # coasting point: coast down to v_b = (1 − drop)·v, then brake at b
-        natural = (ctx.resistance_n + ctx.grade_force_n + ctx.curve_force_n) / (
-            fleet.inertial_mass_kg
-        )
-        vb2 = np.maximum(((1.0 - driver.coast_speed_drop) * v) ** 2, vt2)
-        coast_dist = np.where(natural > 1e-3, (v2 - vb2) / (2.0 * natural), 0.0)
-        margin = ahead - coast_dist - (vb2 - vt2 - lift) / (2.0 * b)
-        margin = np.where(np.isnan(margin) | (v2 <= vt2), np.inf, margin)
-    return np.nan_to_num(acc, nan=np.inf).min(axis=0), margin.min(axis=0)
+    # v² above the braking curve at the position reached in one step: brake to the target
+    binding = vt2 + b2 * ahead + lift < v2
+    need = (vt2 - v2) / (2.0 * np.maximum(dist, _EPS))
+    acc = np.where(binding, np.maximum(need, -_MAX_ACC), np.inf)
+    acc[(dist < STOP_TOLERANCE_M) & (vt2 <= 0.0)] = -_MAX_ACC  # arrived: hold
+    acc_min = np.minimum(acc[0], acc[1])
+    if not coast:
+        return acc_min, np.full_like(v, np.inf)
+    # coasting point: coast down to v_b = (1 − drop)·v, then brake at b
+    natural = ctx.passive_n / fleet.inertial_mass_kg
+    vb2 = np.maximum(((1.0 - driver.coast_speed_drop) * v) ** 2, vt2)
+    coast_dist = (v2 - vb2) / (2.0 * np.maximum(natural, 1e-3))
+    margin = ahead - coast_dist - (vb2 - vt2 - lift) / b2
+    margin[v2 <= vt2] = np.inf
+    return acc_min, np.fmin(margin[0], margin[1])
 
 
 def drive(
@@ -163,32 +182,37 @@ def drive(
     v = ctx.speed_m_per_s
     look = state.position_m + state.direction * v * dt_s
     v_env = np.sqrt(envelopes.lookup_v2(driver.envelope_row, look))
-    cruise = driver.mode == DriverMode.CRUISE
-    v_set = np.where(
-        cruise, np.minimum(v_env * driver.cruise_fraction, driver.cruise_speed_m_per_s), v_env
+    v_cruise = np.minimum(v_env * driver.cruise_fraction, driver.cruise_speed_m_per_s)
+    cruise = driver.mode == _CRUISE
+    v_set = np.where(cruise, v_cruise, v_env)
+    coast_mode = driver.mode == _COAST
+    any_coast = bool(coast_mode.any())
+    acc_target, coast_margin = _target_acceleration(
+        fleet, state, ctx, driver, dt_s, coast=any_coast
     )
-    acc_target, coast_margin = _target_acceleration(fleet, state, ctx, driver, dt_s)
     acc = np.minimum((v_set - v) / dt_s, acc_target)
     m = fleet.inertial_mass_kg
-    passive = ctx.resistance_n + ctx.grade_force_n + ctx.curve_force_n
-    coasting = (driver.mode == DriverMode.COAST) & (coast_margin <= 0.0)
-    acc = np.where(coasting, np.minimum(acc, -passive / m), acc)
+    passive = ctx.passive_n
+    if any_coast:
+        coasting = coast_mode & (coast_margin <= 0.0)
+        acc = np.where(coasting, np.minimum(acc, -passive / m), acc)
+    else:
+        coasting = coast_mode
     need = m * acc + passive  # mean traction − brake the step needs, N
 
-    alpha, phi = fleet.lag_coefficients(dt_s)
+    _alpha, phi = fleet.lag_coefficients(dt_s)
     gain = 1.0 / (1.0 - phi)
     tmax = ctx.traction_max_n
-    t_mean = np.clip(need, 0.0, tmax)
-    t_req = np.clip((t_mean - state.traction_n * phi) * gain, 0.0, tmax)
+    t_mean = np.minimum(np.maximum(need, 0.0), tmax)
+    t_req = np.minimum(np.maximum((t_mean - state.traction_n * phi) * gain, 0.0), tmax)
     emergency = -need > ctx.brake_max_service_n * (1.0 + 1e-9)
     bmax = np.where(emergency, ctx.brake_max_emergency_n, ctx.brake_max_service_n)
-    b_mean = np.clip(-need, 0.0, bmax)
-    b_req = np.clip((b_mean - state.brake_n * phi) * gain, 0.0, bmax)
+    b_mean = np.minimum(np.maximum(-need, 0.0), bmax)
+    b_req = np.minimum(np.maximum((b_mean - state.brake_n * phi) * gain, 0.0), bmax)
     hold = (v <= 0.0) & (need <= 0.0)
-    b_req = np.where(hold, bmax, b_req)
-    np.divide(t_req, tmax, out=out.traction_fraction, where=tmax > 0)
-    out.traction_fraction[tmax <= 0] = 0.0
-    np.divide(b_req, bmax, out=out.brake_fraction, where=bmax > 0)
+    b_req[hold] = bmax[hold]
+    np.divide(t_req, np.maximum(tmax, _EPS), out=out.traction_fraction)
+    np.divide(b_req, np.maximum(bmax, _EPS), out=out.brake_fraction)
     np.copyto(out.emergency, emergency)
     _classify(driver, t_req, b_req, tmax, coasting)
     return out
@@ -201,7 +225,8 @@ def _classify(
     tmax: FloatArray,
     coasting: NDArray[np.bool_],
 ) -> None:
-    action = np.where(t_req >= 0.999 * tmax, DriverAction.ACCELERATE, DriverAction.CRUISE)
-    action = np.where((t_req <= 0.0) | coasting, DriverAction.COAST, action)
-    action = np.where(b_req > 0.0, DriverAction.BRAKE, action)
-    driver.action[:] = action
+    action = driver.action
+    action[:] = _ACT_CRUISE
+    action[t_req >= 0.999 * tmax] = _ACT_ACCELERATE
+    action[(t_req <= 0.0) | coasting] = _ACT_COAST
+    action[b_req > 0.0] = _ACT_BRAKE

@@ -44,6 +44,7 @@ class StepContext:
     resistance_n: FloatArray  # Davis at the start speed
     grade_force_n: FloatArray  # m·g·i_mean, > 0 uphill
     curve_force_n: FloatArray  # m·g·c_mean, ≥ 0
+    passive_n: FloatArray  # resistance + grade + curve: what decelerates a coasting train
     mean_elevation_m: FloatArray
 
 
@@ -58,6 +59,11 @@ def observe(fleet: Fleet, state: TrainState, profile: LineProfile) -> StepContex
     tail = state.position_m - state.direction * fleet.length_m
     grade, curve, mean_h = profile.train_slopes(state.position_m, tail, fleet.length_m)
     weight = fleet.mass_kg * G_M_PER_S2
+    resistance = davis_resistance_n(
+        v, fleet.davis_a_n, fleet.davis_b_n_per_m_per_s, fleet.davis_c_n_per_m_per_s2
+    )
+    grade_n = weight * grade
+    curve_n = weight * curve
     return StepContext(
         speed_m_per_s=v,
         traction_max_n=tmax,
@@ -65,11 +71,10 @@ def observe(fleet: Fleet, state: TrainState, profile: LineProfile) -> StepContex
         brake_max_service_n=np.minimum(adh, emax + fleet.pneumatic_service_n),
         brake_max_emergency_n=np.minimum(adh, emax + fleet.pneumatic_emergency_n),
         mechanical_efficiency=tab[:, SpeedColumn.MECHANICAL_EFFICIENCY],
-        resistance_n=davis_resistance_n(
-            v, fleet.davis_a_n, fleet.davis_b_n_per_m_per_s, fleet.davis_c_n_per_m_per_s2
-        ),
-        grade_force_n=weight * grade,
-        curve_force_n=weight * curve,
+        resistance_n=resistance,
+        grade_force_n=grade_n,
+        curve_force_n=curve_n,
+        passive_n=resistance + grade_n + curve_n,
         mean_elevation_m=mean_h,
     )
 
@@ -84,6 +89,8 @@ def blend_brake(
     pneumatic_only: compiled with a zero electric limit, so zero regeneration.
     """
     first = np.minimum(brake_n, electric_max_n)
+    if not fleet.any_proportional:
+        return first
     total = electric_max_n + pneumatic_max_n
     share = np.divide(electric_max_n, total, out=np.zeros_like(total), where=total > 0)
     out: FloatArray = np.where(
@@ -105,9 +112,7 @@ class ElectricalSplit:
     electrical_efficiency_brake: FloatArray
 
 
-def _electrical_efficiency(
-    fleet: Fleet, current_a: FloatArray
-) -> FloatArray:
+def _electrical_efficiency(fleet: Fleet, current_a: FloatArray) -> FloatArray:
     return grid_lookup(
         fleet.electrical_efficiency,
         fleet.current_row_offset,
@@ -133,9 +138,12 @@ def electrical_split(
     (P_wheel/η_m/V), one evaluation, not iterated.
     """
     eta_m = mechanical_efficiency
-    voltage = np.maximum(state.pantograph_voltage_v, 1.0)
-    eta_t = _electrical_efficiency(fleet, wheel_traction_w / (eta_m * voltage))
-    eta_b = _electrical_efficiency(fleet, wheel_electric_brake_w * eta_m / voltage)
+    if fleet.electrical_efficiency_constant is not None:
+        eta_t = eta_b = fleet.electrical_efficiency_constant
+    else:
+        voltage = np.maximum(state.pantograph_voltage_v, 1.0)
+        eta_t = _electrical_efficiency(fleet, wheel_traction_w / (eta_m * voltage))
+        eta_b = _electrical_efficiency(fleet, wheel_electric_brake_w * eta_m / voltage)
     motor = wheel_traction_w / (eta_m * eta_t)
     generated = wheel_electric_brake_w * (eta_m * eta_b)
     net = motor - generated + fleet.auxiliary_power_w
@@ -203,9 +211,11 @@ def prepare_efforts(
     time constant τ (seed 000), integrated exactly over the step.
     """
     alpha, phi = fleet.lag_coefficients(dt_s)
-    traction_target = np.clip(commands.traction_fraction, 0.0, 1.0) * ctx.traction_max_n
+    traction_target = np.minimum(np.maximum(commands.traction_fraction, 0.0), 1.0)
+    traction_target *= ctx.traction_max_n
     brake_max = np.where(commands.emergency, ctx.brake_max_emergency_n, ctx.brake_max_service_n)
-    brake_target = np.clip(commands.brake_fraction, 0.0, 1.0) * brake_max
+    brake_target = np.minimum(np.maximum(commands.brake_fraction, 0.0), 1.0)
+    brake_target *= brake_max
     t_mean, t_end = _lagged(state.traction_n, traction_target, alpha, phi)
     b_mean, b_end = _lagged(state.brake_n, brake_target, alpha, phi)
     pn_max = np.where(commands.emergency, fleet.pneumatic_emergency_n, fleet.pneumatic_service_n)

@@ -9,8 +9,8 @@ lower limit with the train's planning deceleration b and the gradient:
 
 between a point x and a later point x' at distance s along the travel direction, H
 the train's mean elevation. It is sampled as v² on a uniform chainage grid; every
-node takes the lowest limit within one grid step of it, so linear interpolation
-between nodes never exceeds the true envelope. Built once (not per step); per step
+node takes the lowest limit within one grid step of it, so reading the nearest node
+never exceeds a limit. Built once (not per step); per step
 the driver does one gather.
 """
 
@@ -54,12 +54,15 @@ class SpeedEnvelopes:
         return out
 
     def lookup_v2(self, row_offset: NDArray[np.intp], position_m: FloatArray) -> FloatArray:
-        pos = np.clip((position_m - self.start_m) / self.step_m, 0.0, self.n_nodes - 1.000001)
-        base = pos.astype(np.intp)
-        frac = pos - base
-        base += row_offset
-        lo = self.permitted_v2[base]
-        out: FloatArray = lo + (self.permitted_v2[base + 1] - lo) * frac
+        """Permitted v² at the nearest node (nodes already hold the lowest limit within
+        one step, so the nearest node never exceeds a limit)."""
+        pos = np.minimum(
+            np.maximum((position_m - self.start_m) * (1.0 / self.step_m) + 0.5, 0.0),
+            self.n_nodes - 1,
+        )
+        idx = pos.astype(np.intp)
+        idx += row_offset
+        out: FloatArray = self.permitted_v2[idx]
         return out
 
 
@@ -78,15 +81,18 @@ def _static_limit_v(
     return v
 
 
-def _one_envelope(profile: LineProfile, spec: EnvelopeSpec, nodes: FloatArray, step_m: float) -> FloatArray:
+def _one_envelope(
+    profile: LineProfile, spec: EnvelopeSpec, nodes: FloatArray, step_m: float
+) -> FloatArray:
     limits = profile.speed_limits if spec.limits is None else spec.limits
     v2 = _static_limit_v(nodes, spec, limits, step_m) ** 2
     tail = nodes - spec.direction * spec.length_m
     mean_h = 0.5 * (profile.elevation_at(nodes) + profile.elevation_at(tail))
     travel = spec.direction * (nodes - nodes[0])  # distance along travel, up to a constant
-    phi = 2.0 * spec.deceleration_m_per_s2 * travel + 2.0 * G_M_PER_S2 / (
-        spec.rotating_mass_factor
-    ) * mean_h
+    phi = (
+        2.0 * spec.deceleration_m_per_s2 * travel
+        + 2.0 * G_M_PER_S2 / (spec.rotating_mass_factor) * mean_h
+    )
     order = np.argsort(travel)  # increasing in travel direction
     key = (v2 + phi)[order]
     suffix_min = np.minimum.accumulate(key[::-1])[::-1]
@@ -96,10 +102,10 @@ def _one_envelope(profile: LineProfile, spec: EnvelopeSpec, nodes: FloatArray, s
 
 
 def build_envelopes(
-    profile: LineProfile, specs: Sequence[EnvelopeSpec], *, step_m: float = 5.0
+    profile: LineProfile, specs: Sequence[EnvelopeSpec], *, step_m: float = 2.0
 ) -> SpeedEnvelopes:
     n_nodes = int(np.ceil((profile.end_m - profile.start_m) / step_m)) + 1
-    nodes = profile.start_m + np.arange(n_nodes) * step_m
+    nodes = profile.start_m + np.arange(n_nodes, dtype=np.float64) * step_m
     rows = [_one_envelope(profile, spec, nodes, step_m) for spec in specs]
     return SpeedEnvelopes(
         start_m=profile.start_m,

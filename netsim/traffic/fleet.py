@@ -66,6 +66,7 @@ class Fleet:
     pneumatic_service_n: FloatArray
     pneumatic_emergency_n: FloatArray
     planning_deceleration_m_per_s2: FloatArray
+    gravity_share_2g: FloatArray  # 2·g/(1+γ): v² gained per metre of rise (braking curves)
     proportional_blending: NDArray[np.bool_]
     rheostat_max_power_w: FloatArray  # 0 = no on-board resistor
     max_regen_voltage_v: FloatArray  # NaN = the power supply's rule
@@ -84,9 +85,13 @@ class Fleet:
     voltage_step_v: float
     n_voltage: int
     traction_power_fraction: FloatArray  # shape (n·n_voltage,), current limitation
+    electrical_efficiency_constant: FloatArray | None  # set when no train has a table
     speed_row_offset: NDArray[np.intp]
     current_row_offset: NDArray[np.intp]
     voltage_row_offset: NDArray[np.intp]
+    any_storage: bool
+    any_proportional_blending: bool
+    planning_deceleration_2_m_per_s2: FloatArray  # 2·b, for braking curves
     _lag_cache: dict[float, tuple[FloatArray, FloatArray]] = field(default_factory=dict)
 
     @property
@@ -95,7 +100,11 @@ class Fleet:
 
     @property
     def has_storage(self) -> bool:
-        return bool(np.any(self.storage_capacity_j > 0))
+        return self.any_storage
+
+    @property
+    def any_proportional(self) -> bool:
+        return self.any_proportional_blending
 
     def lag_coefficients(self, dt_s: float) -> tuple[FloatArray, FloatArray]:
         """(α, φ) of the first-order effort lag over a step of ``dt_s``.
@@ -170,6 +179,13 @@ def _limitation_row(table: CurrentLimitTable | None, voltage_v: FloatArray) -> F
     return np.interp(voltage_v, table.voltage_v, table.power_fraction)
 
 
+def _constant_electrical(rs_list: Sequence[RollingStock]) -> FloatArray | None:
+    values = [rs.efficiency.electrical for rs in rs_list]
+    if any(isinstance(v, EfficiencyByCurrent) for v in values):
+        return None
+    return np.asarray(values, dtype=np.float64)
+
+
 def _grid(top: float, step: float) -> FloatArray:
     n = int(np.ceil(top / step)) + 2
     return np.arange(n, dtype=np.float64) * step
@@ -179,17 +195,26 @@ def compile_fleet(
     rolling_stocks: Sequence[RollingStock],
     *,
     names: Sequence[str] | None = None,
-    speed_step_kmh: float = 0.5,
-    current_step_a: float = 5.0,
-    voltage_step_v: float = 5.0,
+    speed_step_kmh: float = 0.05,
+    current_step_a: float = 1.0,
+    voltage_step_v: float = 1.0,
     default_current_limitation: CurrentLimitTable | None = None,
 ) -> Fleet:
     """One ``Fleet`` entry per element of ``rolling_stocks`` (one per train, types may repeat).
+
+    Tables are read at the nearest grid node: with 0.05 km/h steps an effort in the
+    constant-power zone (P/v) is off by at most 0.025 % at 100 km/h (0.25 % at 10 km/h,
+    where tables are usually flat); 1 A and 1 V steps for efficiency and current limit.
 
     ``default_current_limitation`` applies to trains whose rolling stock has none
     (the power supply's rule); with neither, traction is never limited by voltage.
     """
     rs_list = list(rolling_stocks)
+    # tables are stored once per distinct rolling stock; trains point at their type's rows
+    keys = [rs.model_dump_json() for rs in rs_list]
+    first_of: dict[str, int] = {}
+    type_of = np.array([first_of.setdefault(k, len(first_of)) for k in keys], dtype=np.intp)
+    types = [rs_list[keys.index(k)] for k in first_of]
     train_names = tuple(names) if names is not None else tuple(str(i) for i in range(len(rs_list)))
     if len(train_names) != len(rs_list):
         raise ValueError("names and rolling_stocks must have the same length")
@@ -204,7 +229,7 @@ def compile_fleet(
         ]
     )
     current = _grid(top_current, current_step_a)
-    limitations = [rs.traction_current_limitation or default_current_limitation for rs in rs_list]
+    limitations = [rs.traction_current_limitation or default_current_limitation for rs in types]
     top_voltage = max([1.0] + [t.voltage_v[-1] for t in limitations if t is not None])
     voltage = _grid(top_voltage, voltage_step_v)
 
@@ -229,19 +254,24 @@ def compile_fleet(
         effort_time_constant_s=arr([rs.effort_time_constant_s for rs in rs_list]),
         auxiliary_power_w=arr([rs.auxiliary_power_w for rs in rs_list]),
         # "the deceleration it alone gives the loaded train on the level": F = m(1+γ)·a
-        pneumatic_service_n=mass * factor * arr([p.service_deceleration_m_per_s2 for p in pneumatic]),
+        pneumatic_service_n=mass
+        * factor
+        * arr([p.service_deceleration_m_per_s2 for p in pneumatic]),
         pneumatic_emergency_n=mass
         * factor
         * arr([p.emergency_deceleration_m_per_s2 for p in pneumatic]),
         planning_deceleration_m_per_s2=arr(
             [rs.braking.service_deceleration_m_per_s2 for rs in rs_list]
         ),
+        gravity_share_2g=2.0 * G_M_PER_S2 / factor,
         proportional_blending=np.array(
             [rs.braking.blending == "proportional" for rs in rs_list], dtype=bool
         ),
         rheostat_max_power_w=arr(
-            [0.0 if e is None or e.rheostat_max_power_w is None else e.rheostat_max_power_w
-             for e in electric]
+            [
+                0.0 if e is None or e.rheostat_max_power_w is None else e.rheostat_max_power_w
+                for e in electric
+            ]
         ),
         max_regen_voltage_v=arr(
             [np.nan if rs.max_regen_voltage_v is None else rs.max_regen_voltage_v for rs in rs_list]
@@ -255,19 +285,24 @@ def compile_fleet(
         speed_step_m_per_s=speed_step_kmh * KMH,
         n_speed=len(speed_kmh),
         speed_tables=np.concatenate(
-            [empty_table] + [_speed_table(rs, speed_kmh) for rs in rs_list], axis=0
+            [empty_table] + [_speed_table(rs, speed_kmh) for rs in types], axis=0
         ),
         current_step_a=current_step_a,
         n_current=len(current),
         electrical_efficiency=np.concatenate(
-            [np.zeros(0)] + [_electrical_row(rs, current) for rs in rs_list]
+            [np.zeros(0)] + [_electrical_row(rs, current) for rs in types]
         ),
         voltage_step_v=voltage_step_v,
         n_voltage=len(voltage),
         traction_power_fraction=np.concatenate(
             [np.zeros(0)] + [_limitation_row(t, voltage) for t in limitations]
         ),
-        speed_row_offset=np.arange(len(rs_list), dtype=np.intp) * len(speed_kmh),
-        current_row_offset=np.arange(len(rs_list), dtype=np.intp) * len(current),
-        voltage_row_offset=np.arange(len(rs_list), dtype=np.intp) * len(voltage),
+        electrical_efficiency_constant=_constant_electrical(rs_list),
+        any_storage=any(s is not None for s in storage),
+        any_proportional_blending=any(rs.braking.blending == "proportional" for rs in rs_list),
+        planning_deceleration_2_m_per_s2=2.0
+        * arr([rs.braking.service_deceleration_m_per_s2 for rs in rs_list]),
+        speed_row_offset=type_of * len(speed_kmh),
+        current_row_offset=type_of * len(current),
+        voltage_row_offset=type_of * len(voltage),
     )

@@ -58,19 +58,16 @@ def grid_lookup(
     step: float,
     x: FloatArray,
 ) -> FloatArray:
-    """Linear interpolation of per-train tables sampled on a common uniform grid.
+    """Per-train tables sampled on a common uniform grid, read at the nearest node.
 
     ``table`` is train-major: rows ``row_offset[i] .. row_offset[i] + n_points - 1``
-    belong to train ``i`` (1-D for one column, 2-D for several). Beyond the grid the
-    last value holds. One floor, one gather of two neighbours, one blend.
+    belong to train ``i`` (1-D for one column, 2-D for several). Below 0 the first and
+    beyond the grid the last value holds. One index computation and one gather; the
+    grid is fine enough (see ``compile_fleet``) that the nearest node is as good as
+    interpolating.
     """
-    pos = np.clip(x / step, 0.0, n_points - 1.000001)
-    base = pos.astype(np.intp)
-    frac = pos - base
-    base += row_offset
-    lo = table[base]
-    hi = table[base + 1]
-    if table.ndim == 2:
-        frac = frac[:, None]
-    out: FloatArray = lo + (hi - lo) * frac
+    pos = np.minimum(np.maximum(x * (1.0 / step) + 0.5, 0.0), n_points - 1)
+    idx = pos.astype(np.intp)
+    idx += row_offset
+    out: FloatArray = table[idx]
     return out

@@ -64,6 +64,10 @@ class LineProfile:
     curve_integral_m: FloatArray  # ∫ 0.8/R dx, metres of equivalent rise
     speed_limits: tuple[SpeedLimit, ...]
 
+    @property
+    def has_curves(self) -> bool:
+        return bool(self.curve_integral_m[-1] > 0)
+
     @classmethod
     def from_ranges(
         cls,
@@ -116,8 +120,11 @@ class LineProfile:
         n = len(head_m)
         both = np.concatenate([head_m, tail_m])
         h = np.interp(both, self.elevation_knots_m, self.elevation_m)
-        k = np.interp(both, self.curve_knots_m, self.curve_integral_m)
         grade = (h[:n] - h[n:]) / length_m
-        curve = np.abs(k[:n] - k[n:]) / length_m
+        if self.has_curves:
+            k = np.interp(both, self.curve_knots_m, self.curve_integral_m)
+            curve = np.abs(k[:n] - k[n:]) / length_m
+        else:
+            curve = np.zeros(n)
         mean_h = 0.5 * (h[:n] + h[n:])
         return grade, curve, mean_h

@@ -33,9 +33,7 @@ def advance(fleet: Fleet, state: TrainState, plan: EffortPlan, ctx: StepContext)
     dt = plan.dt_s
     m_inertial = fleet.inertial_mass_kg
     v0 = ctx.speed_m_per_s
-    fixed = (
-        plan.traction_mean_n - plan.brake_mean_n - ctx.grade_force_n - ctx.curve_force_n
-    )
+    fixed = plan.traction_mean_n - plan.brake_mean_n - ctx.grade_force_n - ctx.curve_force_n
     r0 = ctx.resistance_n
     a0 = (fixed - r0) / m_inertial
     v_pred = np.maximum(v0 + a0 * dt, 0.0)
@@ -45,8 +43,8 @@ def advance(fleet: Fleet, state: TrainState, plan: EffortPlan, ctx: StepContext)
     r_mean = 0.5 * (r0 + r1)
     a_mean = (fixed - r_mean) / m_inertial
     v1 = v0 + a_mean * dt
-    stops = v1 < 0.0
-    t_move = np.where(stops, np.divide(v0, -a_mean, out=np.zeros_like(v0), where=stops), dt)
+    # a train that would reverse stops at t = v0/(−a_mean) inside the step
+    t_move = np.where(v1 < 0.0, v0 / np.maximum(-a_mean, 1e-12), dt)
     v1 = np.maximum(v1, 0.0)
     ds = 0.5 * (v0 + v1) * t_move
 
@@ -97,9 +95,7 @@ def _book_electrical(
     e.conversion_loss_j += (motor - wheel_t) + (wheel_b - generated)
 
 
-def _storage_energy(
-    fleet: Fleet, state: TrainState, net_j: FloatArray, dt_s: float
-) -> FloatArray:
+def _storage_energy(fleet: Fleet, state: TrainState, net_j: FloatArray, dt_s: float) -> FloatArray:
     """Storage energy of the step (electrical side, > 0 discharging) with the plan's policy;
     updates the state of charge."""
     cap = fleet.storage_capacity_j

@@ -41,12 +41,20 @@ class EnergyLedger:
     storage_charge_j: FloatArray  # into on-board storage (electrical side)
     storage_discharge_j: FloatArray  # out of on-board storage (electrical side)
 
+    values: FloatArray  # shape (n_accounts, n); every field above is a row view of it
+
     @classmethod
     def zeros(cls, n: int) -> EnergyLedger:
-        return cls(*(np.zeros(n) for _ in fields(cls)))
+        names = [f.name for f in fields(cls) if f.name != "values"]
+        values = np.zeros((len(names), n))
+        rows: dict[str, FloatArray] = {name: values[i] for i, name in enumerate(names)}
+        return cls(**rows, values=values)
 
     def as_dict(self) -> dict[str, FloatArray]:
-        return {f.name: getattr(self, f.name) for f in fields(self)}
+        return {f.name: getattr(self, f.name) for f in fields(self) if f.name != "values"}
+
+    def total_kwh(self) -> dict[str, float]:
+        return {name: float(v.sum()) / 3.6e6 for name, v in self.as_dict().items()}
 
 
 @dataclass(slots=True)
