@@ -43,8 +43,13 @@ FloatArray = NDArray[np.float64]
 
 #: a train this close to a stop target (speed 0) has arrived and holds its brakes
 STOP_TOLERANCE_M = 0.3
-#: number of target slots per train (e.g. 0: next stop, 1: what SUMO reports)
-TARGET_SLOTS = 2
+#: target slots per train: 0 next stop, 1 what SUMO reports; 2 is the envelope's next
+#: binding lower limit, refreshed by the driver every step
+TARGET_SLOTS = 3
+_ENVELOPE_SLOT = 2
+#: the driver aims this far below a limit so that grade changes within a step and the
+#: effort lag never carry it over (0.2 km/h)
+SPEED_MARGIN_M_PER_S = 0.2 / 3.6
 _EPS = 1e-9
 #: bound on wanted accelerations, m/s² (keeps forces finite; far above any brake)
 _MAX_ACC = 100.0
@@ -156,7 +161,7 @@ def _target_acceleration(
     need = (vt2 - v2) / (2.0 * np.maximum(dist, _EPS))
     acc = np.where(binding, np.maximum(need, -_MAX_ACC), np.inf)
     acc[(dist < STOP_TOLERANCE_M) & (vt2 <= 0.0)] = -_MAX_ACC  # arrived: hold
-    acc_min = np.minimum(acc[0], acc[1])
+    acc_min = np.minimum(np.minimum(acc[0], acc[1]), acc[2])
     if not coast:
         return acc_min, np.full_like(v, np.inf)
     # coasting point: coast down to v_b = (1 − drop)·v, then brake at b
@@ -165,7 +170,7 @@ def _target_acceleration(
     coast_dist = (v2 - vb2) / (2.0 * np.maximum(natural, 1e-3))
     margin = ahead - coast_dist - (vb2 - vt2 - lift) / b2
     margin[v2 <= vt2] = np.inf
-    return acc_min, np.fmin(margin[0], margin[1])
+    return acc_min, np.fmin(np.fmin(margin[0], margin[1]), margin[2])
 
 
 def drive(
@@ -181,7 +186,14 @@ def drive(
     """Fill ``out`` with this step's requests and ``driver.action`` with the action."""
     v = ctx.speed_m_per_s
     look = state.position_m + state.direction * v * dt_s
-    v_env = np.sqrt(envelopes.lookup_v2(driver.envelope_row, look))
+    v_env = envelopes.limit_m_per_s[envelopes.node_index(driver.envelope_row, look)]
+    v_env -= SPEED_MARGIN_M_PER_S
+    node = envelopes.node_index(driver.envelope_row, state.position_m)
+    np.take(envelopes.next_position_m, node, out=driver.target_position_m[_ENVELOPE_SLOT])
+    target_v = driver.target_speed_m_per_s[_ENVELOPE_SLOT]
+    np.take(envelopes.next_speed_m_per_s, node, out=target_v)
+    target_v -= SPEED_MARGIN_M_PER_S
+    np.take(envelopes.next_elevation_m, node, out=driver.target_elevation_m[_ENVELOPE_SLOT])
     v_cruise = np.minimum(v_env * driver.cruise_fraction, driver.cruise_speed_m_per_s)
     cruise = driver.mode == _CRUISE
     v_set = np.where(cruise, v_cruise, v_env)
@@ -190,7 +202,7 @@ def drive(
     acc_target, coast_margin = _target_acceleration(
         fleet, state, ctx, driver, dt_s, coast=any_coast
     )
-    acc = np.minimum((v_set - v) / dt_s, acc_target)
+    acc = np.minimum((v_set - v) / (dt_s + fleet.effort_time_constant_s), acc_target)
     m = fleet.inertial_mass_kg
     passive = ctx.passive_n
     if any_coast:

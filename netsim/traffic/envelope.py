@@ -43,26 +43,38 @@ class EnvelopeSpec:
 
 @dataclass(frozen=True, slots=True)
 class SpeedEnvelopes:
+    """Per node (envelope-major flat arrays): the braking envelope v², the static limit,
+    and the next *binding* lower limit ahead — where the envelope touches a lower limit —
+    as a target (position, speed, train's mean elevation there; NaN position: none).
+    The driver brakes to that target exactly, as to a stop point."""
+
     start_m: float
     step_m: float
     n_nodes: int
-    permitted_v2: FloatArray  # shape (n_envelopes·n_nodes,), envelope-major
+    permitted_v2: FloatArray
+    limit_m_per_s: FloatArray
+    next_position_m: FloatArray
+    next_speed_m_per_s: FloatArray
+    next_elevation_m: FloatArray
 
     def row_offset(self, envelope_index: NDArray[np.intp]) -> NDArray[np.intp]:
         """Row offsets for trains using envelopes ``envelope_index`` (for the driver)."""
         out: NDArray[np.intp] = np.asarray(envelope_index, dtype=np.intp) * self.n_nodes
         return out
 
-    def lookup_v2(self, row_offset: NDArray[np.intp], position_m: FloatArray) -> FloatArray:
-        """Permitted v² at the nearest node (nodes already hold the lowest limit within
-        one step, so the nearest node never exceeds a limit)."""
+    def node_index(self, row_offset: NDArray[np.intp], position_m: FloatArray) -> NDArray[np.intp]:
+        """Nearest node of each train (nodes hold the lowest limit within one step, so
+        the nearest node never exceeds a limit)."""
         pos = np.minimum(
             np.maximum((position_m - self.start_m) * (1.0 / self.step_m) + 0.5, 0.0),
             self.n_nodes - 1,
         )
         idx = pos.astype(np.intp)
         idx += row_offset
-        out: FloatArray = self.permitted_v2[idx]
+        return idx
+
+    def lookup_v2(self, row_offset: NDArray[np.intp], position_m: FloatArray) -> FloatArray:
+        out: FloatArray = self.permitted_v2[self.node_index(row_offset, position_m)]
         return out
 
 
@@ -83,22 +95,40 @@ def _static_limit_v(
 
 def _one_envelope(
     profile: LineProfile, spec: EnvelopeSpec, nodes: FloatArray, step_m: float
-) -> FloatArray:
+) -> tuple[FloatArray, ...]:
+    """(permitted v², static limit, next target position, speed, elevation) per node."""
     limits = profile.speed_limits if spec.limits is None else spec.limits
-    v2 = _static_limit_v(nodes, spec, limits, step_m) ** 2
-    tail = nodes - spec.direction * spec.length_m
-    mean_h = 0.5 * (profile.elevation_at(nodes) + profile.elevation_at(tail))
-    travel = spec.direction * (nodes - nodes[0])  # distance along travel, up to a constant
-    phi = (
-        2.0 * spec.deceleration_m_per_s2 * travel
-        + 2.0 * G_M_PER_S2 / (spec.rotating_mass_factor) * mean_h
-    )
-    order = np.argsort(travel)  # increasing in travel direction
-    key = (v2 + phi)[order]
+    # work in travel order: index 0 is where a train running this way starts
+    order = np.argsort(spec.direction * nodes, kind="stable")
+    x = nodes[order]
+    v_lim = _static_limit_v(x, spec, limits, step_m)
+    tail = x - spec.direction * spec.length_m
+    mean_h = 0.5 * (profile.elevation_at(x) + profile.elevation_at(tail))
+    travel = np.abs(x - x[0])
+    phi = 2.0 * spec.deceleration_m_per_s2 * travel + 2.0 * G_M_PER_S2 / (
+        spec.rotating_mass_factor
+    ) * mean_h
+    key = v_lim**2 + phi
     suffix_min = np.minimum.accumulate(key[::-1])[::-1]
-    out = np.empty_like(v2)
-    out[order] = suffix_min - phi[order]
-    return np.maximum(out, 0.0)
+    env = np.maximum(suffix_min - phi, 0.0)
+    # binding lower limits: the envelope touches the limit where the limit drops
+    drop = np.zeros(len(x), dtype=bool)
+    drop[1:] = v_lim[1:] < v_lim[:-1]
+    anchor = drop & (key <= suffix_min)
+    n = len(x)
+    idx = np.where(anchor, np.arange(n), n)
+    # first anchor strictly ahead of each node
+    after = np.append(np.minimum.accumulate(idx[::-1])[::-1], n)[1:]
+    has = after < n
+    safe = np.where(has, after, 0)
+    tpos = np.where(has, x[safe], np.nan)
+    rows = (env, v_lim, tpos, v_lim[safe], mean_h[safe])
+    out = []
+    for row in rows:
+        back = np.empty_like(row)
+        back[order] = row
+        out.append(back)
+    return tuple(out)
 
 
 def build_envelopes(
@@ -106,10 +136,18 @@ def build_envelopes(
 ) -> SpeedEnvelopes:
     n_nodes = int(np.ceil((profile.end_m - profile.start_m) / step_m)) + 1
     nodes = profile.start_m + np.arange(n_nodes, dtype=np.float64) * step_m
-    rows = [_one_envelope(profile, spec, nodes, step_m) for spec in specs]
+    parts = [_one_envelope(profile, spec, nodes, step_m) for spec in specs]
+
+    def cat(k: int) -> FloatArray:
+        return np.concatenate([np.zeros(0), *(p[k] for p in parts)])
+
     return SpeedEnvelopes(
         start_m=profile.start_m,
         step_m=step_m,
         n_nodes=n_nodes,
-        permitted_v2=np.concatenate([np.zeros(0), *rows]),
+        permitted_v2=cat(0),
+        limit_m_per_s=cat(1),
+        next_position_m=cat(2),
+        next_speed_m_per_s=cat(3),
+        next_elevation_m=cat(4),
     )
