@@ -89,7 +89,7 @@ def main() -> None:
         voltage = np.full(n, 3000.0)
         for _ in range(args.steps):
             t0 = time.perf_counter()
-            ctx = observe(fleet, state, profile)
+            ctx = observe(fleet, state, profile, dt_s=1.0)
             t1 = time.perf_counter()
             drive(fleet, state, ctx, driver, envelopes, dt_s=1.0, out=cmd)
             t2 = time.perf_counter()

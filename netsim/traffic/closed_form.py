@@ -95,7 +95,9 @@ def _run(
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Times, speeds, positions and applied traction after every step."""
     fleet = compile_fleet([rs])
-    state = new_state(fleet, position_m=np.array([position_m]), speed_m_per_s=np.array([speed_m_per_s]))
+    state = new_state(
+        fleet, position_m=np.array([position_m]), speed_m_per_s=np.array([speed_m_per_s])
+    )
     cmd = Commands.zeros(1)
     cmd.traction_fraction[:] = traction
     cmd.brake_fraction[:] = brake
@@ -103,7 +105,7 @@ def _run(
     out = np.zeros((4, steps + 1))
     out[:, 0] = (0.0, speed_m_per_s, position_m, 0.0)
     for k in range(1, steps + 1):
-        ctx = observe(fleet, state, profile)
+        ctx = observe(fleet, state, profile, dt_s=dt_s)
         plan = prepare_efforts(fleet, state, ctx, cmd, dt_s=dt_s)
         advance(fleet, state, plan, ctx)
         out[:, k] = (state.time_s, state.speed_m_per_s[0], state.position_m[0], state.traction_n[0])
@@ -114,13 +116,22 @@ def constant_force(dt_s: float = 1.0, duration_s: float = 200.0) -> CheckResult:
     force_n = 100e3
     rs = test_stock(force_kn=force_n / 1000.0)
     t, v, x, _ = _run(
-        rs, LineProfile.flat(length_m=1e6), dt_s=dt_s, duration_s=duration_s,
-        position_m=0.0, speed_m_per_s=0.0, traction=1.0, brake=0.0,
+        rs,
+        LineProfile.flat(length_m=1e6),
+        dt_s=dt_s,
+        duration_s=duration_s,
+        position_m=0.0,
+        speed_m_per_s=0.0,
+        traction=1.0,
+        brake=0.0,
     )
     a = force_n / M_INERTIAL
     return CheckResult(
-        "constant force", dt_s, duration_s,
-        float(np.max(np.abs(v - a * t))), float(np.max(np.abs(x - 0.5 * a * t**2))),
+        "constant force",
+        dt_s,
+        duration_s,
+        float(np.max(np.abs(v - a * t))),
+        float(np.max(np.abs(x - 0.5 * a * t**2))),
     )
 
 
@@ -128,16 +139,25 @@ def coasting(dt_s: float = 1.0, duration_s: float = 1000.0) -> CheckResult:
     a_n, c_n, v0 = 4000.0, 7.0, 80.0
     rs = test_stock(a_n=a_n, c_n=c_n)
     t, v, x, _ = _run(
-        rs, LineProfile.flat(length_m=1e6), dt_s=dt_s, duration_s=duration_s,
-        position_m=0.0, speed_m_per_s=v0, traction=0.0, brake=0.0,
+        rs,
+        LineProfile.flat(length_m=1e6),
+        dt_s=dt_s,
+        duration_s=duration_s,
+        position_m=0.0,
+        speed_m_per_s=v0,
+        traction=0.0,
+        brake=0.0,
     )
     theta0 = math.atan(v0 * math.sqrt(c_n / a_n))
     theta = theta0 - t * math.sqrt(a_n * c_n) / M_INERTIAL
     v_exact = math.sqrt(a_n / c_n) * np.tan(theta)
     x_exact = M_INERTIAL / c_n * np.log(np.cos(theta) / math.cos(theta0))
     return CheckResult(
-        "coasting A + C·v²", dt_s, duration_s,
-        float(np.max(np.abs(v - v_exact))), float(np.max(np.abs(x - x_exact))),
+        "coasting A + C·v²",
+        dt_s,
+        duration_s,
+        float(np.max(np.abs(v - v_exact))),
+        float(np.max(np.abs(x - x_exact))),
         f"v {v0:g} → {v[-1]:.2f} m/s",
     )
 
@@ -154,16 +174,25 @@ def braking_on_gradient(
     stop_time = v0 / total
     duration = math.ceil(stop_time / dt_s) * dt_s + 5 * dt_s
     t, v, x, _ = _run(
-        rs, profile, dt_s=dt_s, duration_s=duration,
-        position_m=1000.0, speed_m_per_s=v0, traction=0.0, brake=1.0,
+        rs,
+        profile,
+        dt_s=dt_s,
+        duration_s=duration,
+        position_m=1000.0,
+        speed_m_per_s=v0,
+        traction=0.0,
+        brake=1.0,
     )
     tm = np.minimum(t, stop_time)
     v_exact = v0 - total * tm
     x_exact = 1000.0 + v0 * tm - 0.5 * total * tm**2
     s_exact = v0**2 / (2 * total)
     return CheckResult(
-        f"braking to a stop on {gradient_permille:+g} ‰", dt_s, duration,
-        float(np.max(np.abs(v - v_exact))), float(np.max(np.abs(x - x_exact))),
+        f"braking to a stop on {gradient_permille:+g} ‰",
+        dt_s,
+        duration,
+        float(np.max(np.abs(v - v_exact))),
+        float(np.max(np.abs(x - x_exact))),
         f"stopping distance {x[-1] - 1000.0:.6f} m, closed form {s_exact:.6f} m",
         x[-1] - 1000.0,
     )
@@ -173,8 +202,14 @@ def effort_lag(dt_s: float = 1.0, tau_s: float = 5.0, duration_s: float = 60.0) 
     force_n = 100e3
     rs = test_stock(force_kn=force_n / 1000.0, tau_s=tau_s)
     t, v, x, f = _run(
-        rs, LineProfile.flat(length_m=1e6), dt_s=dt_s, duration_s=duration_s,
-        position_m=0.0, speed_m_per_s=0.0, traction=1.0, brake=0.0,
+        rs,
+        LineProfile.flat(length_m=1e6),
+        dt_s=dt_s,
+        duration_s=duration_s,
+        position_m=0.0,
+        speed_m_per_s=0.0,
+        traction=1.0,
+        brake=0.0,
     )
     a = force_n / M_INERTIAL
     decay = 1.0 - np.exp(-t / tau_s)
@@ -182,9 +217,13 @@ def effort_lag(dt_s: float = 1.0, tau_s: float = 5.0, duration_s: float = 60.0) 
     x_exact = a * (0.5 * t**2 - tau_s * t + tau_s**2 * decay)
     at_tau = float(np.interp(tau_s, t, f)) / force_n
     return CheckResult(
-        f"first-order lag τ = {tau_s:g} s", dt_s, duration_s,
-        float(np.max(np.abs(v - v_exact))), float(np.max(np.abs(x - x_exact))),
-        f"applied effort at t = τ: {100 * at_tau:.4f} % (closed form {100 * (1 - math.e**-1):.4f} %)",
+        f"first-order lag τ = {tau_s:g} s",
+        dt_s,
+        duration_s,
+        float(np.max(np.abs(v - v_exact))),
+        float(np.max(np.abs(x - x_exact))),
+        f"applied effort at t = τ: {100 * at_tau:.4f} % "
+        f"(closed form {100 * (1 - math.e**-1):.4f} %)",
         at_tau,
     )
 

@@ -48,16 +48,25 @@ class StepContext:
     mean_elevation_m: FloatArray
 
 
-def observe(fleet: Fleet, state: TrainState, profile: LineProfile) -> StepContext:
+def observe(
+    fleet: Fleet, state: TrainState, profile: LineProfile, *, dt_s: float = 0.0
+) -> StepContext:
+    """Start-of-step limits and forces. The gradient and curve terms are read with the
+    head at the mid-step position predicted from the current speed (x + d·v·dt/2), which
+    makes the gradient work second-order accurate across gradient changes; ``dt_s = 0``
+    reads them where the train is. Speed-dependent limits (P/v, adhesion) are read at the
+    mid-step speed extrapolated with the last step's acceleration, for the same reason."""
     v = state.speed_m_per_s
+    v_mid = v + state.acceleration_m_per_s2 * (0.5 * dt_s)
     tab = grid_lookup(
-        fleet.speed_tables, fleet.speed_row_offset, fleet.n_speed, fleet.speed_step_m_per_s, v
+        fleet.speed_tables, fleet.speed_row_offset, fleet.n_speed, fleet.speed_step_m_per_s, v_mid
     )
     tmax = tab[:, SpeedColumn.TRACTION_MAX_N]
     emax = tab[:, SpeedColumn.ELECTRIC_BRAKE_MAX_N]
     adh = tab[:, SpeedColumn.BRAKE_ADHESION_N]
-    tail = state.position_m - state.direction * fleet.length_m
-    grade, curve, mean_h = profile.train_slopes(state.position_m, tail, fleet.length_m)
+    head = state.position_m + state.direction * v * (0.5 * dt_s)
+    tail = head - state.direction * fleet.length_m
+    grade, curve, mean_h = profile.train_slopes(head, tail, fleet.length_m)
     weight = fleet.mass_kg * G_M_PER_S2
     resistance = davis_resistance_n(
         v, fleet.davis_a_n, fleet.davis_b_n_per_m_per_s, fleet.davis_c_n_per_m_per_s2
@@ -191,8 +200,7 @@ class EffortPlan:
     pneumatic_brake_mean_n: FloatArray
     pneumatic_max_n: FloatArray
     electrical: ElectricalSplit
-    regen_accepted_fraction: FloatArray  # of the offered regeneration, set by the line
-    rheostat_fraction: FloatArray
+    accepted_regen_w: FloatArray  # what the line takes at most (inf: ideal line)
 
 
 def _lagged(
@@ -240,6 +248,5 @@ def prepare_efforts(
         pneumatic_brake_mean_n=b_mean - electric,
         pneumatic_max_n=pn_max,
         electrical=split,
-        regen_accepted_fraction=np.ones(n),
-        rheostat_fraction=np.zeros(n),
+        accepted_regen_w=np.full(n, np.inf),
     )

@@ -105,9 +105,10 @@ def _one_envelope(
     tail = x - spec.direction * spec.length_m
     mean_h = 0.5 * (profile.elevation_at(x) + profile.elevation_at(tail))
     travel = np.abs(x - x[0])
-    phi = 2.0 * spec.deceleration_m_per_s2 * travel + 2.0 * G_M_PER_S2 / (
-        spec.rotating_mass_factor
-    ) * mean_h
+    phi = (
+        2.0 * spec.deceleration_m_per_s2 * travel
+        + 2.0 * G_M_PER_S2 / (spec.rotating_mass_factor) * mean_h
+    )
     key = v_lim**2 + phi
     suffix_min = np.minimum.accumulate(key[::-1])[::-1]
     env = np.maximum(suffix_min - phi, 0.0)

@@ -87,9 +87,5 @@ def apply_line_response(
         mechanical_efficiency=ctx.mechanical_efficiency,
         dt_s=plan.dt_s,
     )
-    new_offered = plan.electrical.regen_offered_w
-    plan.regen_accepted_fraction = np.divide(
-        accepted, new_offered, out=np.ones_like(accepted), where=new_offered > 0
-    ).clip(0.0, 1.0)
-    plan.rheostat_fraction = 1.0 - plan.regen_accepted_fraction
+    plan.accepted_regen_w = accepted
     return burned

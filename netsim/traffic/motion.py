@@ -57,6 +57,7 @@ def advance(fleet: Fleet, state: TrainState, plan: EffortPlan, ctx: StepContext)
     _book_electrical(fleet, state, plan, ctx, ds)
 
     state.position_m += state.direction * ds
+    state.acceleration_m_per_s2 = (v1 - v0) * (1.0 / dt)
     state.speed_m_per_s = v1
     state.traction_n = plan.traction_end_n
     state.brake_n = plan.brake_end_n
@@ -89,8 +90,9 @@ def _book_electrical(
     offered = np.maximum(-net, 0.0)
     e.line_traction_j += np.maximum(net, 0.0)
     e.regen_offered_j += offered
-    e.regen_accepted_j += offered * plan.regen_accepted_fraction
-    e.rheostat_j += offered * plan.rheostat_fraction
+    accepted = np.minimum(offered, plan.accepted_regen_w * dt)
+    e.regen_accepted_j += accepted
+    e.rheostat_j += offered - accepted
     e.auxiliaries_j += aux
     e.conversion_loss_j += (motor - wheel_t) + (wheel_b - generated)
 

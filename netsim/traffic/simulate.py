@@ -54,7 +54,7 @@ def step(
 ) -> StepResult:
     """Advance every train by ``dt_s``. With ``driver`` and ``envelopes`` the driver fills
     ``commands``; otherwise ``commands`` are used as given."""
-    ctx = observe(fleet, state, profile)
+    ctx = observe(fleet, state, profile, dt_s=dt_s)
     if driver is not None:
         if envelopes is None:
             raise ValueError("a driver needs envelopes")

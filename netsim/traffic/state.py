@@ -65,6 +65,7 @@ class TrainState:
     position_m: FloatArray
     direction: FloatArray  # +1 up (chainage increasing), −1 down
     speed_m_per_s: FloatArray
+    acceleration_m_per_s2: FloatArray  # mean over the last step
     traction_n: FloatArray  # applied after the lag
     brake_n: FloatArray  # applied total brake after the lag
     electric_brake_n: FloatArray  # last step's mean electric share
@@ -107,6 +108,7 @@ def new_state(
         position_m=np.asarray(position_m, dtype=np.float64).copy(),
         direction=np.ones(n) if direction is None else np.asarray(direction, float).copy(),
         speed_m_per_s=speed,
+        acceleration_m_per_s2=np.zeros(n),
         traction_n=np.zeros(n),
         brake_n=np.zeros(n),
         electric_brake_n=np.zeros(n),

@@ -68,42 +68,45 @@ def rng() -> np.random.Generator:
     return np.random.default_rng(1234)
 
 
-def etr1000_dict() -> dict[str, Any]:
+def etr1000_dict(**overrides: Any) -> dict[str, Any]:
     """ETR1000-like set on 3 kV DC (train-dynamics notes): 501 t in service, 202 m,
     370 kN start, 6.9 MW, 5 MW electric braking (seed 000), OSRD's high-speed Davis set
     per kg times the mass, 1 + γ = 1.04, half the weight on motored axles."""
     mass_kg = 501_000.0
-    return stock_dict(
-        name="ETR1000-like",
-        tare_mass_t=454.0,
-        load_mass_t=47.0,
-        length_m=202.0,
-        rotating_mass_factor=1.04,
-        max_speed_kmh=300.0,
-        davis={
-            "a_n": 0.0076 * mass_kg,
-            "b_n_per_m_per_s": 0.0002736 * mass_kg,
-            "c_n_per_m_per_s2": 0.000014256 * mass_kg,
-        },
-        traction={
-            "effort": {"speed_kmh": [0.0, 300.0], "force_kn": [370.0, 370.0]},
-            "max_power_w": 6.9e6,
-            "motored_weight_share": 0.5,
-        },
-        braking={
-            "electric": {
-                "effort": {"speed_kmh": [0.0, 300.0], "force_kn": [300.0, 300.0]},
-                "max_power_w": 5.0e6,
+    return (
+        stock_dict(
+            name="ETR1000-like",
+            tare_mass_t=454.0,
+            load_mass_t=47.0,
+            length_m=202.0,
+            rotating_mass_factor=1.04,
+            max_speed_kmh=300.0,
+            davis={
+                "a_n": 0.0076 * mass_kg,
+                "b_n_per_m_per_s": 0.0002736 * mass_kg,
+                "c_n_per_m_per_s2": 0.000014256 * mass_kg,
             },
-            "pneumatic": {
-                "service_deceleration_m_per_s2": 0.9,
-                "emergency_deceleration_m_per_s2": 1.2,
+            traction={
+                "effort": {"speed_kmh": [0.0, 300.0], "force_kn": [370.0, 370.0]},
+                "max_power_w": 6.9e6,
+                "motored_weight_share": 0.5,
             },
-            "blending": "electric_first",
-            "service_deceleration_m_per_s2": 0.6,
-        },
-        adhesion={"model": "muller", "mu0": 0.3, "k_per_kmh": 0.008},
-        auxiliary_power_w=200_000.0,
+            braking={
+                "electric": {
+                    "effort": {"speed_kmh": [0.0, 300.0], "force_kn": [300.0, 300.0]},
+                    "max_power_w": 5.0e6,
+                },
+                "pneumatic": {
+                    "service_deceleration_m_per_s2": 0.9,
+                    "emergency_deceleration_m_per_s2": 1.2,
+                },
+                "blending": "electric_first",
+                "service_deceleration_m_per_s2": 0.6,
+            },
+            adhesion={"model": "muller", "mu0": 0.3, "k_per_kmh": 0.008},
+            auxiliary_power_w=200_000.0,
+        )
+        | overrides
     )
 
 
@@ -152,8 +155,14 @@ def drive_run(
     driver = new_driver(fleet, envelopes.row_offset(np.arange(n)), mode=mode)
     if stop_m is not None:
         set_target(
-            driver, fleet, state, profile, slot=0, trains=np.arange(n),
-            position_m=np.asarray(stop_m, float), speed_m_per_s=np.zeros(n),
+            driver,
+            fleet,
+            state,
+            profile,
+            slot=0,
+            trains=np.arange(n),
+            position_m=np.asarray(stop_m, float),
+            speed_m_per_s=np.zeros(n),
         )
     cmd = Commands.zeros(n)
     hist: list[tuple[float, np.ndarray, np.ndarray, np.ndarray]] = [
@@ -161,19 +170,35 @@ def drive_run(
     ]
     moved = False
     for _ in range(round(duration_s / dt_s)):
-        step(fleet, state, profile, dt_s=dt_s, commands=cmd, driver=driver,
-             envelopes=envelopes, line=line)
+        step(
+            fleet,
+            state,
+            profile,
+            dt_s=dt_s,
+            commands=cmd,
+            driver=driver,
+            envelopes=envelopes,
+            line=line,
+        )
         hist.append(
-            (state.time_s, state.position_m.copy(), state.speed_m_per_s.copy(),
-             driver.action.copy())
+            (
+                state.time_s,
+                state.position_m.copy(),
+                state.speed_m_per_s.copy(),
+                driver.action.copy(),
+            )
         )
         moved = moved or bool(np.all(state.speed_m_per_s > 1.0))
         if until_stopped and moved and np.all(state.speed_m_per_s == 0.0):
             break
     return Run(
-        fleet, state, driver,
-        np.array([h[0] for h in hist]), np.array([h[1] for h in hist]),
-        np.array([h[2] for h in hist]), np.array([h[3] for h in hist]),
+        fleet,
+        state,
+        driver,
+        np.array([h[0] for h in hist]),
+        np.array([h[1] for h in hist]),
+        np.array([h[2] for h in hist]),
+        np.array([h[3] for h in hist]),
     )
 
 

@@ -31,10 +31,14 @@ def _instant(make_stock: StockFactory, blending: str) -> object:
     return make_stock(
         effort_time_constant_s=0.0,
         braking={
-            "electric": {"effort": {"speed_kmh": [0.0, 200.0], "force_kn": [200.0, 200.0]},
-                         "max_power_w": 5.0e6},
-            "pneumatic": {"service_deceleration_m_per_s2": 0.8,
-                          "emergency_deceleration_m_per_s2": 1.2},
+            "electric": {
+                "effort": {"speed_kmh": [0.0, 200.0], "force_kn": [200.0, 200.0]},
+                "max_power_w": 5.0e6,
+            },
+            "pneumatic": {
+                "service_deceleration_m_per_s2": 0.8,
+                "emergency_deceleration_m_per_s2": 1.2,
+            },
             "blending": blending,
         },
         adhesion={"model": "muller", "mu0": 0.5, "k_per_kmh": 0.0},
@@ -49,7 +53,9 @@ def test_electric_first_uses_electric_up_to_its_power_limit(make_stock: StockFac
     total = plan.brake_mean_n
     np.testing.assert_allclose(total / ctx.brake_max_service_n, [0.1, 0.3, 1.0])
     assert ctx.brake_max_service_n[0] == pytest.approx(total_max, rel=1e-3)
-    np.testing.assert_allclose(plan.electric_brake_mean_n, np.minimum(total, ctx.electric_brake_max_n))
+    np.testing.assert_allclose(
+        plan.electric_brake_mean_n, np.minimum(total, ctx.electric_brake_max_n)
+    )
     assert plan.pneumatic_brake_mean_n[0] == 0.0  # 10 %: all electric
     assert plan.pneumatic_brake_mean_n[2] == pytest.approx(M_INERTIAL * 0.8, rel=1e-3)
 
@@ -63,7 +69,7 @@ def test_proportional_keeps_both_brakes_at_the_same_share(make_stock: StockFacto
 
 
 def test_pneumatic_only_regenerates_nothing(make_stock: StockFactory) -> None:
-    ctx, plan = _split(_instant(make_stock, "pneumatic_only"), [0.2, 1.0])
+    _, plan = _split(_instant(make_stock, "pneumatic_only"), [0.2, 1.0])
     np.testing.assert_array_equal(plan.electric_brake_mean_n, 0.0)
     np.testing.assert_array_equal(plan.electrical.regen_offered_w, 0.0)
     assert plan.brake_mean_n[1] == pytest.approx(M_INERTIAL * 0.8)
@@ -77,7 +83,8 @@ def test_emergency_uses_the_emergency_pneumatic_effort(make_stock: StockFactory)
 
 
 def test_braking_is_capped_by_adhesion(make_stock: StockFactory) -> None:
-    stock = make_stock(adhesion={"model": "muller", "mu0": 0.08, "k_per_kmh": 0.0},
-                       effort_time_constant_s=0.0)
+    stock = make_stock(
+        adhesion={"model": "muller", "mu0": 0.08, "k_per_kmh": 0.0}, effort_time_constant_s=0.0
+    )
     _, plan = _split(stock, [1.0])
     assert plan.brake_mean_n[0] == pytest.approx(400_000 * 9.80665 * 0.08)

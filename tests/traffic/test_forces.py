@@ -18,8 +18,9 @@ SPEEDS_KMH = np.array([0.0, 20.0, 50.0, 100.0, 150.0, 200.0])  # on the 0.05 km/
 
 def _limits(stock: object) -> tuple[np.ndarray, np.ndarray]:
     fleet = compile_fleet([stock] * len(SPEEDS_KMH))  # type: ignore[list-item]
-    state = new_state(fleet, position_m=np.full(len(SPEEDS_KMH), 500.0),
-                      speed_m_per_s=SPEEDS_KMH / 3.6)
+    state = new_state(
+        fleet, position_m=np.full(len(SPEEDS_KMH), 500.0), speed_m_per_s=SPEEDS_KMH / 3.6
+    )
     ctx = observe(fleet, state, LineProfile.flat(length_m=10_000.0))
     return ctx.traction_max_n, ctx.brake_max_service_n
 
@@ -27,12 +28,12 @@ def _limits(stock: object) -> tuple[np.ndarray, np.ndarray]:
 @pytest.mark.parametrize(
     ("adhesion", "mu"),
     [
-        ({"model": "muller", "mu0": 0.33, "k_per_kmh": 0.008},
-         lambda v: 0.33 / (1 + 0.008 * v)),
-        ({"model": "curtius_kniffler", "scale": 0.9},
-         lambda v: 0.9 * (7.5 / (v + 44) + 0.161)),
-        ({"model": "table", "speed_kmh": [0.0, 100.0, 300.0], "mu": [0.3, 0.2, 0.1]},
-         lambda v: np.interp(v, [0.0, 100.0, 300.0], [0.3, 0.2, 0.1])),
+        ({"model": "muller", "mu0": 0.33, "k_per_kmh": 0.008}, lambda v: 0.33 / (1 + 0.008 * v)),
+        ({"model": "curtius_kniffler", "scale": 0.9}, lambda v: 0.9 * (7.5 / (v + 44) + 0.161)),
+        (
+            {"model": "table", "speed_kmh": [0.0, 100.0, 300.0], "mu": [0.3, 0.2, 0.1]},
+            lambda v: np.interp(v, [0.0, 100.0, 300.0], [0.3, 0.2, 0.1]),
+        ),
     ],
 )
 def test_adhesion_caps_traction_and_braking(make_stock: StockFactory, adhesion, mu) -> None:  # type: ignore[no-untyped-def]
@@ -45,10 +46,14 @@ def test_adhesion_caps_traction_and_braking(make_stock: StockFactory, adhesion, 
             "motored_weight_share": 0.4,
         },
         braking={
-            "electric": {"effort": {"speed_kmh": [0.0, 200.0], "force_kn": [3000.0, 3000.0]},
-                         "max_power_w": 1e12},
-            "pneumatic": {"service_deceleration_m_per_s2": 5.0,
-                          "emergency_deceleration_m_per_s2": 5.0},
+            "electric": {
+                "effort": {"speed_kmh": [0.0, 200.0], "force_kn": [3000.0, 3000.0]},
+                "max_power_w": 1e12,
+            },
+            "pneumatic": {
+                "service_deceleration_m_per_s2": 5.0,
+                "emergency_deceleration_m_per_s2": 5.0,
+            },
         },
     )
     traction, brake = _limits(stock)
@@ -92,7 +97,10 @@ def test_davis_resistance_and_curve_and_gradient(make_stock: StockFactory) -> No
     # train (200 m) entirely on +5 ‰ inside a 500 m curve: m·g·5‰ and m·g·(800/500)‰
     fleet = compile_fleet([make_stock()])
     profile = LineProfile.from_ranges(
-        start_m=0.0, end_m=5000.0, gradients=[(1000.0, 3000.0, 5.0)], curves=[(1000.0, 3000.0, 500.0)]
+        start_m=0.0,
+        end_m=5000.0,
+        gradients=[(1000.0, 3000.0, 5.0)],
+        curves=[(1000.0, 3000.0, 500.0)],
     )
     up = new_state(fleet, position_m=np.array([2000.0]))
     ctx = observe(fleet, up, profile)
