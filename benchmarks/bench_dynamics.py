@@ -1,9 +1,10 @@
 """Benchmark: driver + train physics for N trains, one step (no SUMO, no power solver).
 
-    python benchmarks/bench_dynamics.py [--trains 100] [--steps 2000]
+    python benchmarks/bench_dynamics.py [--trains 10 100 500] [--steps 1000] [--repeats 7]
 
-Prints µs per step for each stage and in total, for an ideal line and with
-``apply_line_response`` (a line that accepts half of the regeneration).
+Prints µs per step (observe + drive + prepare_efforts [+ apply_line_response] + advance)
+for an ideal line and with ``apply_line_response`` (a line that accepts half of the
+regeneration): the best block (least disturbed by other processes) and the median.
 """
 
 from __future__ import annotations
@@ -12,6 +13,7 @@ import argparse
 import sys
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -51,12 +53,7 @@ STOCK = {
 }
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--trains", type=int, default=100)
-    parser.add_argument("--steps", type=int, default=2000)
-    args = parser.parse_args()
-    n = args.trains
+def _setup(n: int) -> tuple[Any, ...]:
     rs = RollingStock.model_validate(STOCK, strict=False)
     fleet = compile_fleet([rs] * n)
     length = 100_000.0
@@ -69,52 +66,74 @@ def main() -> None:
     )
     specs = [EnvelopeSpec(1.0, rs.length_m, rs.max_speed_kmh / 3.6, 0.6, 1.04)]
     envelopes = build_envelopes(profile, specs)
-    rows = envelopes.row_offset(np.zeros(n, dtype=np.intp))
-    for with_line in (False, True):
-        state = new_state(fleet, position_m=np.linspace(0.0, 20_000.0, n))
-        driver = new_driver(fleet, rows)
-        set_target(
-            driver,
-            fleet,
-            state,
-            profile,
-            slot=0,
-            trains=np.arange(n),
-            position_m=np.full(n, length),
-            speed_m_per_s=np.zeros(n),
-        )
-        cmd = Commands.zeros(n)
-        stages = np.zeros(5)
-        half = np.full(n, 0.5)
-        voltage = np.full(n, 3000.0)
-        for _ in range(args.steps):
-            t0 = time.perf_counter()
-            ctx = observe(fleet, state, profile, dt_s=1.0)
-            t1 = time.perf_counter()
-            drive(fleet, state, ctx, driver, envelopes, dt_s=1.0, out=cmd)
-            t2 = time.perf_counter()
-            plan = prepare_efforts(fleet, state, ctx, cmd, dt_s=1.0)
-            t3 = time.perf_counter()
-            if with_line:
-                apply_line_response(
-                    fleet,
-                    state,
-                    plan,
-                    ctx,
-                    pantograph_voltage_v=voltage,
-                    accepted_regen_w=plan.electrical.regen_offered_w * half,
-                )
-            t4 = time.perf_counter()
-            advance(fleet, state, plan, ctx)
-            t5 = time.perf_counter()
-            stages += np.diff([t0, t1, t2, t3, t4, t5])
-        us = stages / args.steps * 1e6
-        label = "with apply_line_response" if with_line else "ideal line"
-        print(
-            f"{n} trains, {label}: observe {us[0]:.1f} µs, drive {us[1]:.1f} µs, "
-            f"prepare {us[2]:.1f} µs, line {us[3]:.1f} µs, advance {us[4]:.1f} µs, "
-            f"total {us.sum():.1f} µs/step"
-        )
+    state = new_state(fleet, position_m=np.linspace(0.0, 20_000.0, n))
+    driver = new_driver(fleet, envelopes.row_offset(np.zeros(n, dtype=np.intp)))
+    set_target(
+        driver,
+        fleet,
+        state,
+        profile,
+        slot=0,
+        trains=np.arange(n),
+        position_m=np.full(n, length),
+        speed_m_per_s=np.zeros(n),
+    )
+    return fleet, profile, envelopes, state, driver
+
+
+def _block(n: int, steps: int, *, with_line: bool) -> np.ndarray:
+    """µs per step of each stage over ``steps`` steps (trains accelerating, cruising,
+    braking: a fresh start each block so every block sees the same mix)."""
+    fleet, profile, envelopes, state, driver = _setup(n)
+    cmd = Commands.zeros(n)
+    stages = np.zeros(5)
+    half = np.full(n, 0.5)
+    voltage = np.full(n, 3000.0)
+    for _ in range(steps):
+        t0 = time.perf_counter()
+        ctx = observe(fleet, state, profile, dt_s=1.0)
+        t1 = time.perf_counter()
+        drive(fleet, state, ctx, driver, envelopes, dt_s=1.0, out=cmd)
+        t2 = time.perf_counter()
+        plan = prepare_efforts(fleet, state, ctx, cmd, dt_s=1.0)
+        t3 = time.perf_counter()
+        if with_line:
+            apply_line_response(
+                fleet,
+                state,
+                plan,
+                ctx,
+                pantograph_voltage_v=voltage,
+                accepted_regen_w=plan.electrical.regen_offered_w * half,
+            )
+        t4 = time.perf_counter()
+        advance(fleet, state, plan, ctx)
+        t5 = time.perf_counter()
+        stages += np.diff([t0, t1, t2, t3, t4, t5])
+    return stages / steps * 1e6
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--trains", type=int, nargs="+", default=[10, 100, 500])
+    parser.add_argument("--steps", type=int, default=1000)
+    parser.add_argument("--repeats", type=int, default=7)
+    args = parser.parse_args()
+    print(f"best and median of {args.repeats} blocks of {args.steps} steps (dt = 1 s)")
+    for n in args.trains:
+        for with_line in (False, True):
+            blocks = np.array(
+                [_block(n, args.steps, with_line=with_line) for _ in range(args.repeats)]
+            )
+            totals = blocks.sum(axis=1)
+            best = blocks[np.argmin(totals)]
+            label = "with apply_line_response" if with_line else "ideal line"
+            print(
+                f"{n:4d} trains, {label:25s} total best {totals.min():7.1f} µs/step, "
+                f"median {np.median(totals):7.1f}  (best: observe {best[0]:.1f}, "
+                f"drive {best[1]:.1f}, prepare {best[2]:.1f}, line {best[3]:.1f}, "
+                f"advance {best[4]:.1f})"
+            )
 
 
 if __name__ == "__main__":

@@ -185,15 +185,20 @@ def drive(
 ) -> Commands:
     """Fill ``out`` with this step's requests and ``driver.action`` with the action."""
     v = ctx.speed_m_per_s
-    look = state.position_m + state.direction * v * dt_s
-    v_env = envelopes.limit_m_per_s[envelopes.node_index(driver.envelope_row, look)]
-    v_env -= SPEED_MARGIN_M_PER_S
+    # static limit here (a lower limit ahead is the envelope target below, so reading the
+    # limit where the train is suffices and is conservative where limits rise)
     node = envelopes.node_index(driver.envelope_row, state.position_m)
-    np.take(envelopes.next_position_m, node, out=driver.target_position_m[_ENVELOPE_SLOT])
+    v_env = envelopes.limit_m_per_s[node]
+    v_env -= SPEED_MARGIN_M_PER_S
+    np.take(
+        envelopes.next_position_m, node, out=driver.target_position_m[_ENVELOPE_SLOT], mode="clip"
+    )
     target_v = driver.target_speed_m_per_s[_ENVELOPE_SLOT]
-    np.take(envelopes.next_speed_m_per_s, node, out=target_v)
+    np.take(envelopes.next_speed_m_per_s, node, out=target_v, mode="clip")
     target_v -= SPEED_MARGIN_M_PER_S
-    np.take(envelopes.next_elevation_m, node, out=driver.target_elevation_m[_ENVELOPE_SLOT])
+    np.take(
+        envelopes.next_elevation_m, node, out=driver.target_elevation_m[_ENVELOPE_SLOT], mode="clip"
+    )
     v_cruise = np.minimum(v_env * driver.cruise_fraction, driver.cruise_speed_m_per_s)
     cruise = driver.mode == _CRUISE
     v_set = np.where(cruise, v_cruise, v_env)
@@ -217,7 +222,7 @@ def drive(
     tmax = ctx.traction_max_n
     t_mean = np.minimum(np.maximum(need, 0.0), tmax)
     t_req = np.minimum(np.maximum((t_mean - state.traction_n * phi) * gain, 0.0), tmax)
-    emergency = -need > ctx.brake_max_service_n * (1.0 + 1e-9)
+    emergency = -need > ctx.brake_max_service_n
     bmax = np.where(emergency, ctx.brake_max_emergency_n, ctx.brake_max_service_n)
     b_mean = np.minimum(np.maximum(-need, 0.0), bmax)
     b_req = np.minimum(np.maximum((b_mean - state.brake_n * phi) * gain, 0.0), bmax)
