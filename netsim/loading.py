@@ -138,11 +138,21 @@ def parse_document(text: str, name: str) -> Document:
 _FRIENDLY: dict[str, str] = {
     "missing": "required field is missing",
     "dict_type": "expected a mapping",
+    "model_type": "expected a mapping",
+    "model_attributes_type": "expected a mapping",
     "list_type": "expected a list",
     "float_type": "expected a number",
     "int_type": "expected an integer",
     "string_type": "expected a string",
     "bool_type": "expected true or false",
+}
+
+
+_BOUNDS: dict[str, str] = {
+    "greater_than": ">",
+    "greater_than_equal": ">=",
+    "less_than": "<",
+    "less_than_equal": "<=",
 }
 
 
@@ -161,10 +171,12 @@ def _data_path(data: Any, loc: tuple[str | int, ...]) -> PathKey:
             isinstance(node, Mapping)
             and isinstance(part, str)
             and not _is_tag(part)
+            and part not in node.values()
             and not any(later in node for later in loc[i + 1 :])
         ):
             # a key the data does not have: a missing field. Parts followed by a key the
-            # data does have are union tags (e.g. the discriminator value) and are skipped.
+            # data does have, or equal to one of its values (a discriminator), are union
+            # tags and are skipped.
             out.append(part)
             node = None
     return tuple(out)
@@ -189,6 +201,25 @@ def _message(err: ErrorDetails) -> str:
         got = err.get("input")
         shown = "" if kind == "missing" else f", got {_describe(got)}"
         return _FRIENDLY[kind] + shown
+    if kind in ("too_short", "too_long"):
+        ctx = err.get("ctx") or {}
+        if kind == "too_short":
+            return f"needs at least {ctx.get('min_length')} item(s), got {ctx.get('actual_length')}"
+        return f"allows at most {ctx.get('max_length')} item(s), got {ctx.get('actual_length')}"
+    if kind == "union_tag_invalid":
+        ctx = err.get("ctx") or {}
+        return (
+            f"{ctx.get('discriminator', 'tag')} must be one of {ctx.get('expected_tags')}"
+            f", got {ctx.get('tag')!r}"
+        )
+    if kind == "literal_error":
+        ctx = err.get("ctx") or {}
+        return f"expected {ctx.get('expected')}, got {_describe(err.get('input'))}"
+    bound = _BOUNDS.get(kind)
+    if bound is not None:
+        ctx = err.get("ctx") or {}
+        limit = next(iter(ctx.values()), "?")
+        return f"must be {bound} {limit}, got {_describe(err.get('input'))}"
     msg = err["msg"]
     if msg.startswith("Value error, "):
         msg = msg[len("Value error, ") :]
@@ -206,14 +237,29 @@ def _describe(value: Any) -> str:
     return text if len(text) <= 40 else text[:37] + "..."
 
 
-def problems_from(exc: ValidationError, doc: Document, prefix: PathKey = ()) -> list[Problem]:
+_TYPE_ERRORS = frozenset(
+    {"dict_type", "model_type", "list_type", "float_type", "int_type", "string_type", "bool_type"}
+)
+
+
+def _relevant(errors: list[ErrorDetails], data: Any) -> list[tuple[PathKey, ErrorDetails]]:
+    """Pair errors with their data paths; where a union reports several branches at one
+    path, keep the errors that say what is wrong with the value over "wrong type" ones."""
+    located = [(_data_path(data, tuple(err["loc"])), err) for err in errors]
+    specific = {path for path, err in located if err["type"] not in _TYPE_ERRORS}
+    return [
+        (path, err)
+        for path, err in located
+        if err["type"] not in _TYPE_ERRORS or path not in specific
+    ]
+
+
+def problems_from(exc: ValidationError, doc: Document) -> list[Problem]:
     """Translate a pydantic error into problems located in ``doc``."""
-    problems = []
-    for err in exc.errors():
-        loc = (*prefix, *err["loc"])
-        path = _data_path(doc.data, loc)
-        problems.append(Problem(doc.file, format_path(path), _message(err), doc.line_of(path)))
-    return problems
+    return [
+        Problem(doc.file, format_path(path), _message(err), doc.line_of(path))
+        for path, err in _relevant(exc.errors(), doc.data)
+    ]
 
 
 def validate(
@@ -237,8 +283,7 @@ def validate(
         if locate is None:
             raise InputError(problems_from(exc, doc)) from None
         problems = []
-        for err in exc.errors():
-            path = _data_path(doc.data, tuple(err["loc"]))
+        for path, err in _relevant(exc.errors(), doc.data):
             src = locate(path)
             problems.append(Problem(src.file, format_path(path), _message(err), src.line_of(path)))
         raise InputError(problems) from None
