@@ -16,13 +16,17 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
 
 from netsim.traffic.forces import CURVE_PERMILLE_METRES
 
-__all__ = ["LineProfile", "SpeedLimit"]
+if TYPE_CHECKING:
+    from netsim.scenario.line import Line
+
+__all__ = ["LineProfile", "SpeedLimit", "profile_from_line"]
 
 FloatArray = NDArray[np.float64]
 
@@ -128,3 +132,22 @@ class LineProfile:
             curve = np.zeros(n)
         mean_h = 0.5 * (h[:n] + h[n:])
         return grade, curve, mean_h
+
+
+def profile_from_line(line: Line, *, track: str) -> LineProfile:
+    """The geometry one track of a scenario ``Line`` shows a train: the line's gradients
+    and curves, and the speed limits that apply to ``track`` (``tracks: None`` = all).
+    Crossover speeds are not included (they belong to the route through the crossover)."""
+    if track not in line.track_ids():
+        raise ValueError(f"unknown track {track!r} (tracks: {', '.join(line.track_ids())})")
+    return LineProfile.from_ranges(
+        start_m=0.0,
+        end_m=line.length_m,
+        gradients=[(g.from_m, g.to_m, g.gradient_permille) for g in line.gradients],
+        curves=[(c.from_m, c.to_m, c.radius_m) for c in line.curves],
+        speed_limits=[
+            (s.from_m, s.to_m, s.speed_kmh)
+            for s in line.speed_limits
+            if s.tracks is None or track in s.tracks
+        ],
+    )
