@@ -155,7 +155,9 @@ def _target_acceleration(
     vt2 = driver.target_speed_m_per_s**2
     b2 = fleet.planning_deceleration_2_m_per_s2
     lift = fleet.gravity_share_2g * (driver.target_elevation_m - ctx.mean_elevation_m)
-    ahead = dist - v * dt_s
+    # look one step ahead, two while already braking (hysteresis: once braking for a
+    # target the train keeps braking at the exact rate instead of alternating)
+    ahead = dist - v * (dt_s * (1.0 + (driver.action == _ACT_BRAKE)))
     # v² above the braking curve at the position reached in one step: brake to the target
     binding = vt2 + b2 * ahead + lift < v2
     need = (vt2 - v2) / (2.0 * np.maximum(dist, _EPS))
@@ -210,12 +212,13 @@ def drive(
     acc = np.minimum((v_set - v) / (dt_s + fleet.effort_time_constant_s), acc_target)
     m = fleet.inertial_mass_kg
     passive = ctx.passive_n
+    need = m * acc + passive  # mean traction − brake the step needs, N
     if any_coast:
+        # coasting: no traction (exactly 0, not −passive/m·m + passive ≈ ±ε)
         coasting = coast_mode & (coast_margin <= 0.0)
-        acc = np.where(coasting, np.minimum(acc, -passive / m), acc)
+        need = np.where(coasting, np.minimum(need, 0.0), need)
     else:
         coasting = coast_mode
-    need = m * acc + passive  # mean traction − brake the step needs, N
 
     _alpha, phi = fleet.lag_coefficients(dt_s)
     gain = 1.0 / (1.0 - phi)

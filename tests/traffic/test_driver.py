@@ -139,6 +139,9 @@ def test_coasting_saves_energy_and_still_stops_on_the_mark() -> None:
     e_coast = coast.state.energy.line_traction_j[0]
     assert e_coast < 0.97 * e_full  # energy saved ...
     assert coast.time_s[-1] > full.time_s[-1]  # ... at the cost of running time
+    # one coasting phase, then braking: no coast/brake/traction chatter
+    changes = np.count_nonzero(np.diff(coast.action[:, 0]))
+    assert changes <= 6, coast.action[:, 0]
 
 
 def test_cruise_holds_the_cruising_speed() -> None:
