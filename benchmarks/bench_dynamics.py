@@ -1,6 +1,6 @@
 """Benchmark: driver + train physics for N trains, one step (no SUMO, no power solver).
 
-    python benchmarks/bench_dynamics.py [--trains 10 100 500] [--steps 1000] [--repeats 7]
+    python benchmarks/bench_dynamics.py [--trains 10 100 500] [--steps 300] [--repeats 20]
 
 Prints µs per step (observe + drive + prepare_efforts [+ apply_line_response] + advance)
 for an ideal line and with ``apply_line_response`` (a line that accepts half of the
@@ -27,6 +27,7 @@ from netsim.traffic.fleet import compile_fleet
 from netsim.traffic.line_coupling import apply_line_response
 from netsim.traffic.line_profile import LineProfile
 from netsim.traffic.motion import advance
+from netsim.traffic.simulate import step
 from netsim.traffic.state import Commands, new_state
 
 STOCK = {
@@ -113,14 +114,30 @@ def _block(n: int, steps: int, *, with_line: bool) -> np.ndarray:
     return stages / steps * 1e6
 
 
+def _block_step(n: int, steps: int) -> float:
+    """µs per call of ``netsim.traffic.simulate.step`` (driver + physics, ideal line),
+    timed as a whole: what an engine loop pays."""
+    fleet, profile, envelopes, state, driver = _setup(n)
+    cmd = Commands.zeros(n)
+    t0 = time.perf_counter()
+    for _ in range(steps):
+        step(fleet, state, profile, dt_s=1.0, commands=cmd, driver=driver, envelopes=envelopes)
+    return (time.perf_counter() - t0) / steps * 1e6
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--trains", type=int, nargs="+", default=[10, 100, 500])
-    parser.add_argument("--steps", type=int, default=1000)
-    parser.add_argument("--repeats", type=int, default=7)
+    parser.add_argument("--steps", type=int, default=300)
+    parser.add_argument("--repeats", type=int, default=20)
     args = parser.parse_args()
     print(f"best and median of {args.repeats} blocks of {args.steps} steps (dt = 1 s)")
     for n in args.trains:
+        whole = np.array([_block_step(n, args.steps) for _ in range(args.repeats)])
+        print(
+            f"{n:4d} trains, simulate.step (driver + physics) best {whole.min():7.1f} µs/step, "
+            f"median {np.median(whole):7.1f}"
+        )
         for with_line in (False, True):
             blocks = np.array(
                 [_block(n, args.steps, with_line=with_line) for _ in range(args.repeats)]

@@ -47,9 +47,7 @@ STOP_TOLERANCE_M = 0.3
 #: binding lower limit, refreshed by the driver every step
 TARGET_SLOTS = 3
 _ENVELOPE_SLOT = 2
-#: the driver aims this far below a limit so that grade changes within a step and the
-#: effort lag never carry it over (0.2 km/h)
-SPEED_MARGIN_M_PER_S = 0.2 / 3.6
+
 _EPS = 1e-9
 #: bound on wanted accelerations, m/s² (keeps forces finite; far above any brake)
 _MAX_ACC = 100.0
@@ -87,6 +85,7 @@ class DriverState:
     envelope_row: NDArray[np.intp]  # from SpeedEnvelopes.row_offset
     target_position_m: FloatArray  # shape (TARGET_SLOTS, n); NaN: none
     target_speed_m_per_s: FloatArray
+    target_v2: FloatArray  # the same, squared (slot 2: from the envelope, with its margin)
     target_elevation_m: FloatArray  # train's mean elevation with its head at the target
     action: NDArray[np.int8]
 
@@ -110,6 +109,7 @@ def new_driver(
         envelope_row=np.asarray(envelope_row, dtype=np.intp),
         target_position_m=nan,
         target_speed_m_per_s=np.zeros((TARGET_SLOTS, n)),
+        target_v2=np.zeros((TARGET_SLOTS, n)),
         target_elevation_m=np.zeros((TARGET_SLOTS, n)),
         action=np.zeros(n, dtype=np.int8),
     )
@@ -133,6 +133,7 @@ def set_target(
     elevation = 0.5 * (profile.elevation_at(safe) + profile.elevation_at(np.nan_to_num(tail)))
     driver.target_position_m[slot, trains] = pos
     driver.target_speed_m_per_s[slot, trains] = speed_m_per_s
+    driver.target_v2[slot, trains] = np.asarray(speed_m_per_s, dtype=np.float64) ** 2
     driver.target_elevation_m[slot, trains] = elevation
 
 
@@ -152,16 +153,16 @@ def _target_acceleration(
     v = ctx.speed_m_per_s
     v2 = v * v
     dist = state.direction * (driver.target_position_m - state.position_m)
-    vt2 = driver.target_speed_m_per_s**2
+    vt2 = driver.target_v2
     b2 = fleet.planning_deceleration_2_m_per_s2
     lift = fleet.gravity_share_2g * (driver.target_elevation_m - ctx.mean_elevation_m)
     # look one step ahead, two while already braking (hysteresis: once braking for a
     # target the train keeps braking at the exact rate instead of alternating)
-    ahead = dist - v * (dt_s * (1.0 + (driver.action == _ACT_BRAKE)))
+    ahead = dist - v * np.where(driver.action == _ACT_BRAKE, 2.0 * dt_s, dt_s)
     # v² above the braking curve at the position reached in one step: brake to the target
     binding = vt2 + b2 * ahead + lift < v2
     need = (vt2 - v2) / (2.0 * np.maximum(dist, _EPS))
-    acc = np.where(binding, np.maximum(need, -_MAX_ACC), np.inf)
+    acc = np.where(binding, need, np.inf)
     acc[(dist < STOP_TOLERANCE_M) & (vt2 <= 0.0)] = -_MAX_ACC  # arrived: hold
     acc_min = np.minimum(np.minimum(acc[0], acc[1]), acc[2])
     if not coast:
@@ -190,14 +191,11 @@ def drive(
     # static limit here (a lower limit ahead is the envelope target below, so reading the
     # limit where the train is suffices and is conservative where limits rise)
     node = envelopes.node_index(driver.envelope_row, state.position_m)
-    v_env = envelopes.limit_m_per_s[node]
-    v_env -= SPEED_MARGIN_M_PER_S
+    v_env = envelopes.aim_m_per_s[node]
     np.take(
         envelopes.next_position_m, node, out=driver.target_position_m[_ENVELOPE_SLOT], mode="clip"
     )
-    target_v = driver.target_speed_m_per_s[_ENVELOPE_SLOT]
-    np.take(envelopes.next_speed_m_per_s, node, out=target_v, mode="clip")
-    target_v -= SPEED_MARGIN_M_PER_S
+    np.take(envelopes.next_aim_v2, node, out=driver.target_v2[_ENVELOPE_SLOT], mode="clip")
     np.take(
         envelopes.next_elevation_m, node, out=driver.target_elevation_m[_ENVELOPE_SLOT], mode="clip"
     )
@@ -220,17 +218,14 @@ def drive(
     else:
         coasting = coast_mode
 
-    _alpha, phi = fleet.lag_coefficients(dt_s)
-    gain = 1.0 / (1.0 - phi)
+    # invert the lag: the request whose step mean is the wanted effort, within limits
+    # (a stopped train that needs ≤ 0 gets −_MAX_ACC from its target: it holds)
+    _alpha, phi, gain = fleet.lag_coefficients(dt_s)
     tmax = ctx.traction_max_n
-    t_mean = np.minimum(np.maximum(need, 0.0), tmax)
-    t_req = np.minimum(np.maximum((t_mean - state.traction_n * phi) * gain, 0.0), tmax)
+    t_req = np.minimum(np.maximum((need - state.traction_n * phi) * gain, 0.0), tmax)
     emergency = -need > ctx.brake_max_service_n
     bmax = np.where(emergency, ctx.brake_max_emergency_n, ctx.brake_max_service_n)
-    b_mean = np.minimum(np.maximum(-need, 0.0), bmax)
-    b_req = np.minimum(np.maximum((b_mean - state.brake_n * phi) * gain, 0.0), bmax)
-    hold = (v <= 0.0) & (need <= 0.0)
-    b_req[hold] = bmax[hold]
+    b_req = np.minimum(np.maximum((-need - state.brake_n * phi) * gain, 0.0), bmax)
     np.divide(t_req, np.maximum(tmax, _EPS), out=out.traction_fraction)
     np.divide(b_req, np.maximum(bmax, _EPS), out=out.brake_fraction)
     np.copyto(out.emergency, emergency)

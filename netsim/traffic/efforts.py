@@ -119,6 +119,8 @@ class ElectricalSplit:
     regen_offered_w: FloatArray
     electrical_efficiency_traction: FloatArray
     electrical_efficiency_brake: FloatArray
+    traction_chain: FloatArray  # 1/(η_m·η_e): pantograph per wheel energy in traction
+    brake_chain: FloatArray  # η_m·η_e: pantograph per wheel energy in electric braking
 
 
 def _electrical_efficiency(fleet: Fleet, current_a: FloatArray) -> FloatArray:
@@ -153,8 +155,10 @@ def electrical_split(
         voltage = np.maximum(state.pantograph_voltage_v, 1.0)
         eta_t = _electrical_efficiency(fleet, wheel_traction_w / (eta_m * voltage))
         eta_b = _electrical_efficiency(fleet, wheel_electric_brake_w * eta_m / voltage)
-    motor = wheel_traction_w / (eta_m * eta_t)
-    generated = wheel_electric_brake_w * (eta_m * eta_b)
+    traction_chain = 1.0 / (eta_m * eta_t)
+    brake_chain = eta_m * eta_b
+    motor = wheel_traction_w * traction_chain
+    generated = wheel_electric_brake_w * brake_chain
     net = motor - generated + fleet.auxiliary_power_w
     if fleet.has_storage:
         storage = _storage_power(fleet, state, net, dt_s)
@@ -169,6 +173,8 @@ def electrical_split(
         regen_offered_w=np.maximum(-net, 0.0),
         electrical_efficiency_traction=eta_t,
         electrical_efficiency_brake=eta_b,
+        traction_chain=traction_chain,
+        brake_chain=brake_chain,
     )
 
 
@@ -201,6 +207,7 @@ class EffortPlan:
     pneumatic_max_n: FloatArray
     electrical: ElectricalSplit
     accepted_regen_w: FloatArray  # what the line takes at most (inf: ideal line)
+    line_limited: bool = False  # set by apply_line_response
 
 
 def _lagged(
@@ -218,7 +225,7 @@ def prepare_efforts(
     Traction and braking efforts follow their targets with the first-order lag of
     time constant τ (seed 000), integrated exactly over the step.
     """
-    alpha, phi = fleet.lag_coefficients(dt_s)
+    alpha, phi, _gain = fleet.lag_coefficients(dt_s)
     traction_target = np.minimum(np.maximum(commands.traction_fraction, 0.0), 1.0)
     traction_target *= ctx.traction_max_n
     brake_max = np.where(commands.emergency, ctx.brake_max_emergency_n, ctx.brake_max_service_n)

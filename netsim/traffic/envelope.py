@@ -56,6 +56,8 @@ class SpeedEnvelopes:
     next_position_m: FloatArray
     next_speed_m_per_s: FloatArray
     next_elevation_m: FloatArray
+    aim_m_per_s: FloatArray  # limit − aim margin: the speed the driver aims at
+    next_aim_v2: FloatArray  # (next lower limit − aim margin)², the target for braking
 
     def row_offset(self, envelope_index: NDArray[np.intp]) -> NDArray[np.intp]:
         """Row offsets for trains using envelopes ``envelope_index`` (for the driver)."""
@@ -133,8 +135,15 @@ def _one_envelope(
 
 
 def build_envelopes(
-    profile: LineProfile, specs: Sequence[EnvelopeSpec], *, step_m: float = 2.0
+    profile: LineProfile,
+    specs: Sequence[EnvelopeSpec],
+    *,
+    step_m: float = 2.0,
+    aim_margin_m_per_s: float = 0.2 / 3.6,
 ) -> SpeedEnvelopes:
+    """Envelopes for ``specs`` on ``profile``; the driver aims ``aim_margin_m_per_s``
+    below every limit (grade changes within a step and the effort lag would otherwise
+    carry a train a few cm/s over)."""
     n_nodes = int(np.ceil((profile.end_m - profile.start_m) / step_m)) + 1
     nodes = profile.start_m + np.arange(n_nodes, dtype=np.float64) * step_m
     parts = [_one_envelope(profile, spec, nodes, step_m) for spec in specs]
@@ -151,4 +160,6 @@ def build_envelopes(
         next_position_m=cat(2),
         next_speed_m_per_s=cat(3),
         next_elevation_m=cat(4),
+        aim_m_per_s=np.maximum(cat(1) - aim_margin_m_per_s, 0.0),
+        next_aim_v2=np.maximum(cat(3) - aim_margin_m_per_s, 0.0) ** 2,
     )

@@ -92,7 +92,7 @@ class Fleet:
     any_storage: bool
     any_proportional_blending: bool
     planning_deceleration_2_m_per_s2: FloatArray  # 2·b, for braking curves
-    _lag_cache: dict[float, tuple[FloatArray, FloatArray]] = field(default_factory=dict)
+    _lag_cache: dict[float, tuple[FloatArray, FloatArray, FloatArray]] = field(default_factory=dict)
 
     @property
     def n(self) -> int:
@@ -106,11 +106,12 @@ class Fleet:
     def any_proportional(self) -> bool:
         return self.any_proportional_blending
 
-    def lag_coefficients(self, dt_s: float) -> tuple[FloatArray, FloatArray]:
-        """(α, φ) of the first-order effort lag over a step of ``dt_s``.
+    def lag_coefficients(self, dt_s: float) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """(α, φ, 1/(1−φ)) of the first-order effort lag over a step of ``dt_s``.
 
         With target F* and start value F0: end value F* + (F0−F*)·α, step mean
-        F* + (F0−F*)·φ, α = exp(−dt/τ), φ = τ/dt·(1−α); τ = 0 gives α = φ = 0.
+        F* + (F0−F*)·φ, α = exp(−dt/τ), φ = τ/dt·(1−α); τ = 0 gives α = φ = 0. The
+        driver inverts the mean with the gain 1/(1−φ).
         """
         cached = self._lag_cache.get(dt_s)
         if cached is None:
@@ -118,7 +119,7 @@ class Fleet:
             with np.errstate(divide="ignore"):
                 alpha = np.where(tau > 0, np.exp(-dt_s / np.where(tau > 0, tau, 1.0)), 0.0)
             phi = np.where(tau > 0, tau / dt_s * (1.0 - alpha), 0.0)
-            cached = (alpha, phi)
+            cached = (alpha, phi, 1.0 / (1.0 - phi))
             self._lag_cache[dt_s] = cached
         return cached
 

@@ -88,4 +88,5 @@ def apply_line_response(
         dt_s=plan.dt_s,
     )
     plan.accepted_regen_w = accepted
+    plan.line_limited = True
     return burned

@@ -15,7 +15,7 @@ Trains running down therefore see every gradient with the opposite sign.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -27,6 +27,9 @@ if TYPE_CHECKING:
     from netsim.scenario.line import Line
 
 __all__ = ["LineProfile", "SpeedLimit", "profile_from_line"]
+
+#: positions up to this far outside a profile read its end values (level, straight)
+_PAD_M = 50_000.0
 
 FloatArray = NDArray[np.float64]
 
@@ -67,10 +70,37 @@ class LineProfile:
     curve_knots_m: FloatArray
     curve_integral_m: FloatArray  # ∫ 0.8/R dx, metres of equivalent rise
     speed_limits: tuple[SpeedLimit, ...]
+    _joined: tuple[FloatArray, FloatArray, float] = field(init=False, repr=False, compare=False)
 
     @property
     def has_curves(self) -> bool:
         return bool(self.curve_integral_m[-1] > 0)
+
+    def __post_init__(self) -> None:
+        # elevation knots, then the curve-integral knots shifted far beyond them, each
+        # part padded by flat ends _PAD long, so that one np.interp reads both
+        pad = _PAD_M
+        shift = 2.0 * (self.end_m - self.start_m) + 4.0 * pad
+        knots = np.concatenate(
+            [
+                [self.start_m - pad],
+                self.elevation_knots_m,
+                [self.end_m + pad, self.start_m - pad + shift],
+                self.curve_knots_m + shift,
+                [self.end_m + pad + shift],
+            ]
+        )
+        values = np.concatenate(
+            [
+                self.elevation_m[:1],
+                self.elevation_m,
+                self.elevation_m[-1:],
+                self.curve_integral_m[:1],
+                self.curve_integral_m,
+                self.curve_integral_m[-1:],
+            ]
+        )
+        object.__setattr__(self, "_joined", (knots, values, shift))
 
     @classmethod
     def from_ranges(
@@ -122,14 +152,19 @@ class LineProfile:
         (h_head + h_tail)/2, exact where the gradient is constant under the train.
         """
         n = len(head_m)
-        both = np.concatenate([head_m, tail_m])
-        h = np.interp(both, self.elevation_knots_m, self.elevation_m)
-        grade = (h[:n] - h[n:]) / length_m
         if self.has_curves:
-            k = np.interp(both, self.curve_knots_m, self.curve_integral_m)
-            curve = np.abs(k[:n] - k[n:]) / length_m
+            # one interpolation for both integrals (see __post_init__)
+            knots, values, shift = self._joined
+            both = np.concatenate([head_m, tail_m, head_m + shift, tail_m + shift])
+            hk = np.interp(both, knots, values)
+            h = hk[: 2 * n]
+            curve = np.abs(hk[2 * n : 3 * n] - hk[3 * n :]) / length_m
         else:
+            h = np.interp(
+                np.concatenate([head_m, tail_m]), self.elevation_knots_m, self.elevation_m
+            )
             curve = np.zeros(n)
+        grade = (h[:n] - h[n:]) / length_m
         mean_h = 0.5 * (h[:n] + h[n:])
         return grade, curve, mean_h
 

@@ -74,11 +74,10 @@ def _book_electrical(
     start-of-step power the line was told): efficiencies as evaluated in the plan."""
     dt = plan.dt_s
     elec = plan.electrical
-    eta_m = ctx.mechanical_efficiency
     wheel_t = plan.traction_mean_n * ds
     wheel_b = plan.electric_brake_mean_n * ds
-    motor = wheel_t / (eta_m * elec.electrical_efficiency_traction)
-    generated = wheel_b * (eta_m * elec.electrical_efficiency_brake)
+    motor = wheel_t * elec.traction_chain
+    generated = wheel_b * elec.brake_chain
     aux = fleet.auxiliary_power_w * dt
     net = motor - generated + aux
     e = state.energy
@@ -90,9 +89,12 @@ def _book_electrical(
     offered = np.maximum(-net, 0.0)
     e.line_traction_j += np.maximum(net, 0.0)
     e.regen_offered_j += offered
-    accepted = np.minimum(offered, plan.accepted_regen_w * dt)
-    e.regen_accepted_j += accepted
-    e.rheostat_j += offered - accepted
+    if plan.line_limited:
+        accepted = np.minimum(offered, plan.accepted_regen_w * dt)
+        e.regen_accepted_j += accepted
+        e.rheostat_j += offered - accepted
+    else:
+        e.regen_accepted_j += offered
     e.auxiliaries_j += aux
     e.conversion_loss_j += (motor - wheel_t) + (wheel_b - generated)
 
