@@ -20,7 +20,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from netsim.scenario.rolling_stock import RollingStock
-from netsim.traffic.driver import drive, new_driver, set_target
+from netsim.traffic.driver import STOP_SLOT, drive, new_driver, set_target
 from netsim.traffic.efforts import observe, prepare_efforts
 from netsim.traffic.envelope import EnvelopeSpec, build_envelopes
 from netsim.traffic.fleet import compile_fleet
@@ -74,7 +74,7 @@ def _setup(n: int) -> tuple[Any, ...]:
         fleet,
         state,
         profile,
-        slot=0,
+        slot=STOP_SLOT,
         trains=np.arange(n),
         position_m=np.full(n, length),
         speed_m_per_s=np.zeros(n),

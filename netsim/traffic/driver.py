@@ -30,6 +30,8 @@ from netsim.traffic.line_profile import LineProfile
 from netsim.traffic.state import Commands, TrainState
 
 __all__ = [
+    "SIGNAL_SLOT",
+    "STOP_SLOT",
     "STOP_TOLERANCE_M",
     "DriverAction",
     "DriverMode",
@@ -43,10 +45,12 @@ FloatArray = NDArray[np.float64]
 
 #: a train this close to a stop target (speed 0) has arrived and holds its brakes
 STOP_TOLERANCE_M = 0.3
-#: target slots per train: 0 next stop, 1 what SUMO reports; 2 is the envelope's next
-#: binding lower limit, refreshed by the driver every step
+#: target slots per train: the envelope's next binding lower limit (refreshed by the
+#: driver every step), the next stop, and what SUMO reports (e.g. a red signal)
+ENVELOPE_SLOT = 0
+STOP_SLOT = 1
+SIGNAL_SLOT = 2
 TARGET_SLOTS = 3
-_ENVELOPE_SLOT = 2
 
 _EPS = 1e-9
 #: bound on wanted accelerations, m/s² (keeps forces finite; far above any brake)
@@ -88,6 +92,7 @@ class DriverState:
     target_v2: FloatArray  # the same, squared (slot 2: from the envelope, with its margin)
     target_elevation_m: FloatArray  # train's mean elevation with its head at the target
     action: NDArray[np.int8]
+    active_slots: int = 2  # 3 once a SIGNAL_SLOT target is set (fewer operations before)
 
 
 def new_driver(
@@ -126,7 +131,10 @@ def set_target(
     position_m: FloatArray,
     speed_m_per_s: FloatArray,
 ) -> None:
-    """Set (or clear with NaN positions) a target for some trains; called on change only."""
+    """Set (or clear with NaN positions) a target for some trains (``slot``: STOP_SLOT or
+    SIGNAL_SLOT); called on change only."""
+    if slot not in (STOP_SLOT, SIGNAL_SLOT):
+        raise ValueError(f"slot must be STOP_SLOT or SIGNAL_SLOT ({slot} given)")
     pos = np.asarray(position_m, dtype=np.float64)
     tail = pos - state.direction[trains] * fleet.length_m[trains]
     safe = np.nan_to_num(pos)
@@ -135,6 +143,8 @@ def set_target(
     driver.target_speed_m_per_s[slot, trains] = speed_m_per_s
     driver.target_v2[slot, trains] = np.asarray(speed_m_per_s, dtype=np.float64) ** 2
     driver.target_elevation_m[slot, trains] = elevation
+    signals = not np.all(np.isnan(driver.target_position_m[SIGNAL_SLOT]))
+    driver.active_slots = SIGNAL_SLOT + 1 if signals else SIGNAL_SLOT
 
 
 def _target_acceleration(
@@ -150,12 +160,13 @@ def _target_acceleration(
 
     Inactive targets (NaN position) give +inf / NaN and drop out of the minimum.
     """
+    k = driver.active_slots
     v = ctx.speed_m_per_s
     v2 = v * v
-    dist = state.direction * (driver.target_position_m - state.position_m)
-    vt2 = driver.target_v2
+    dist = state.direction * (driver.target_position_m[:k] - state.position_m)
+    vt2 = driver.target_v2[:k]
     b2 = fleet.planning_deceleration_2_m_per_s2
-    lift = fleet.gravity_share_2g * (driver.target_elevation_m - ctx.mean_elevation_m)
+    lift = fleet.gravity_share_2g * (driver.target_elevation_m[:k] - ctx.mean_elevation_m)
     # look one step ahead, two while already braking (hysteresis: once braking for a
     # target the train keeps braking at the exact rate instead of alternating)
     ahead = dist - v * np.where(driver.action == _ACT_BRAKE, 2.0 * dt_s, dt_s)
@@ -164,7 +175,9 @@ def _target_acceleration(
     need = (vt2 - v2) / (2.0 * np.maximum(dist, _EPS))
     acc = np.where(binding, need, np.inf)
     acc[(dist < STOP_TOLERANCE_M) & (vt2 <= 0.0)] = -_MAX_ACC  # arrived: hold
-    acc_min = np.minimum(np.minimum(acc[0], acc[1]), acc[2])
+    acc_min = np.minimum(acc[0], acc[1])
+    if k > 2:
+        acc_min = np.minimum(acc_min, acc[2])
     if not coast:
         return acc_min, np.full_like(v, np.inf)
     # coasting point: coast down to v_b = (1 − drop)·v, then brake at b
@@ -173,7 +186,8 @@ def _target_acceleration(
     coast_dist = (v2 - vb2) / (2.0 * np.maximum(natural, 1e-3))
     margin = ahead - coast_dist - (vb2 - vt2 - lift) / b2
     margin[v2 <= vt2] = np.inf
-    return acc_min, np.fmin(np.fmin(margin[0], margin[1]), margin[2])
+    margin_min = np.fmin(margin[0], margin[1])
+    return acc_min, np.fmin(margin_min, margin[2]) if k > 2 else margin_min
 
 
 def drive(
@@ -193,11 +207,11 @@ def drive(
     node = envelopes.node_index(driver.envelope_row, state.position_m)
     v_env = envelopes.aim_m_per_s[node]
     np.take(
-        envelopes.next_position_m, node, out=driver.target_position_m[_ENVELOPE_SLOT], mode="clip"
+        envelopes.next_position_m, node, out=driver.target_position_m[ENVELOPE_SLOT], mode="clip"
     )
-    np.take(envelopes.next_aim_v2, node, out=driver.target_v2[_ENVELOPE_SLOT], mode="clip")
+    np.take(envelopes.next_aim_v2, node, out=driver.target_v2[ENVELOPE_SLOT], mode="clip")
     np.take(
-        envelopes.next_elevation_m, node, out=driver.target_elevation_m[_ENVELOPE_SLOT], mode="clip"
+        envelopes.next_elevation_m, node, out=driver.target_elevation_m[ENVELOPE_SLOT], mode="clip"
     )
     v_cruise = np.minimum(v_env * driver.cruise_fraction, driver.cruise_speed_m_per_s)
     cruise = driver.mode == _CRUISE
@@ -221,15 +235,15 @@ def drive(
     # invert the lag: the request whose step mean is the wanted effort, within limits
     # (a stopped train that needs ≤ 0 gets −_MAX_ACC from its target: it holds)
     _alpha, phi, gain = fleet.lag_coefficients(dt_s)
-    tmax = ctx.traction_max_n
-    t_req = np.minimum(np.maximum((need - state.traction_n * phi) * gain, 0.0), tmax)
-    emergency = -need > ctx.brake_max_service_n
-    bmax = np.where(emergency, ctx.brake_max_emergency_n, ctx.brake_max_service_n)
-    b_req = np.minimum(np.maximum((-need - state.brake_n * phi) * gain, 0.0), bmax)
-    np.divide(t_req, np.maximum(tmax, _EPS), out=out.traction_fraction)
-    np.divide(b_req, np.maximum(bmax, _EPS), out=out.brake_fraction)
-    np.copyto(out.emergency, emergency)
-    _classify(driver, t_req, b_req, tmax, coasting)
+    wanted = np.empty((2, fleet.n))  # mean traction, mean brake
+    wanted[0] = need
+    np.negative(need, out=wanted[1])
+    np.greater(wanted[1], ctx.brake_max_service_n, out=out.emergency)
+    maxima = ctx.effort_max_for(out.emergency)
+    req = (wanted - state.efforts_n * phi) * gain
+    np.minimum(np.maximum(req, 0.0, out=req), maxima, out=req)
+    np.divide(req, np.maximum(maxima, _EPS), out=out.fractions)
+    _classify(driver, req[0], req[1], maxima[0], coasting)
     return out
 
 

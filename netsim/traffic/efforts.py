@@ -36,9 +36,8 @@ class StepContext:
     """Start-of-step quantities shared by the driver and the physics (all N or W per train)."""
 
     speed_m_per_s: FloatArray
-    traction_max_n: FloatArray
+    effort_max_n: FloatArray  # shape (2, n): traction maximum, service braking maximum
     electric_brake_max_n: FloatArray
-    brake_max_service_n: FloatArray
     brake_max_emergency_n: FloatArray
     mechanical_efficiency: FloatArray
     resistance_n: FloatArray  # Davis at the start speed
@@ -46,6 +45,24 @@ class StepContext:
     curve_force_n: FloatArray  # m·g·c_mean, ≥ 0
     passive_n: FloatArray  # resistance + grade + curve: what decelerates a coasting train
     mean_elevation_m: FloatArray
+
+    @property
+    def traction_max_n(self) -> FloatArray:
+        out: FloatArray = self.effort_max_n[0]
+        return out
+
+    @property
+    def brake_max_service_n(self) -> FloatArray:
+        out: FloatArray = self.effort_max_n[1]
+        return out
+
+    def effort_max_for(self, emergency: NDArray[np.bool_]) -> FloatArray:
+        """(2, n) maxima with the emergency braking maximum where ``emergency``."""
+        if not emergency.any():
+            return self.effort_max_n
+        out = self.effort_max_n.copy()
+        out[1] = np.where(emergency, self.brake_max_emergency_n, out[1])
+        return out
 
 
 def observe(
@@ -61,9 +78,11 @@ def observe(
     tab = grid_lookup(
         fleet.speed_tables, fleet.speed_row_offset, fleet.n_speed, fleet.speed_step_m_per_s, v_mid
     )
-    tmax = tab[:, SpeedColumn.TRACTION_MAX_N]
     emax = tab[:, SpeedColumn.ELECTRIC_BRAKE_MAX_N]
     adh = tab[:, SpeedColumn.BRAKE_ADHESION_N]
+    maxima = np.empty((2, fleet.n))
+    maxima[0] = tab[:, SpeedColumn.TRACTION_MAX_N]
+    np.minimum(adh, emax + fleet.pneumatic_service_n, out=maxima[1])
     head = state.position_m + state.direction * v * (0.5 * dt_s)
     tail = head - state.direction * fleet.length_m
     grade, curve, mean_h = profile.train_slopes(head, tail, fleet.length_m)
@@ -75,9 +94,8 @@ def observe(
     curve_n = weight * curve
     return StepContext(
         speed_m_per_s=v,
-        traction_max_n=tmax,
+        effort_max_n=maxima,
         electric_brake_max_n=emax,
-        brake_max_service_n=np.minimum(adh, emax + fleet.pneumatic_service_n),
         brake_max_emergency_n=np.minimum(adh, emax + fleet.pneumatic_emergency_n),
         mechanical_efficiency=tab[:, SpeedColumn.MECHANICAL_EFFICIENCY],
         resistance_n=resistance,
@@ -198,10 +216,8 @@ class EffortPlan:
     electrical demand; ``apply_line_response`` may reduce traction and electric braking."""
 
     dt_s: float
-    traction_mean_n: FloatArray
-    traction_end_n: FloatArray
-    brake_mean_n: FloatArray
-    brake_end_n: FloatArray
+    efforts_mean_n: FloatArray  # shape (2, n): traction, total brake — means over the step
+    efforts_end_n: FloatArray  # shape (2, n): the same at the end of the step
     electric_brake_mean_n: FloatArray
     pneumatic_brake_mean_n: FloatArray
     pneumatic_max_n: FloatArray
@@ -209,12 +225,15 @@ class EffortPlan:
     accepted_regen_w: FloatArray  # what the line takes at most (inf: ideal line)
     line_limited: bool = False  # set by apply_line_response
 
+    @property
+    def traction_mean_n(self) -> FloatArray:
+        out: FloatArray = self.efforts_mean_n[0]
+        return out
 
-def _lagged(
-    start: FloatArray, target: FloatArray, alpha: FloatArray, phi: FloatArray
-) -> tuple[FloatArray, FloatArray]:
-    diff = start - target
-    return target + diff * phi, target + diff * alpha
+    @property
+    def brake_mean_n(self) -> FloatArray:
+        out: FloatArray = self.efforts_mean_n[1]
+        return out
 
 
 def prepare_efforts(
@@ -226,20 +245,24 @@ def prepare_efforts(
     time constant τ (seed 000), integrated exactly over the step.
     """
     alpha, phi, _gain = fleet.lag_coefficients(dt_s)
-    traction_target = np.minimum(np.maximum(commands.traction_fraction, 0.0), 1.0)
-    traction_target *= ctx.traction_max_n
-    brake_max = np.where(commands.emergency, ctx.brake_max_emergency_n, ctx.brake_max_service_n)
-    brake_target = np.minimum(np.maximum(commands.brake_fraction, 0.0), 1.0)
-    brake_target *= brake_max
-    t_mean, t_end = _lagged(state.traction_n, traction_target, alpha, phi)
-    b_mean, b_end = _lagged(state.brake_n, brake_target, alpha, phi)
-    pn_max = np.where(commands.emergency, fleet.pneumatic_emergency_n, fleet.pneumatic_service_n)
+    emergency = commands.emergency
+    target = np.minimum(np.maximum(commands.fractions, 0.0), 1.0)
+    target *= ctx.effort_max_for(emergency)
+    # first-order lag, traction and brake together: mean and end value over the step
+    diff = state.efforts_n - target
+    mean = target + diff * phi
+    end = target + diff * alpha
+    if emergency.any():
+        pn_max = np.where(emergency, fleet.pneumatic_emergency_n, fleet.pneumatic_service_n)
+    else:
+        pn_max = fleet.pneumatic_service_n
+    b_mean = mean[1]
     electric = blend_brake(fleet, b_mean, ctx.electric_brake_max_n, pn_max)
     v = ctx.speed_m_per_s
     split = electrical_split(
         fleet,
         state,
-        wheel_traction_w=t_mean * v,
+        wheel_traction_w=mean[0] * v,
         wheel_electric_brake_w=electric * v,
         mechanical_efficiency=ctx.mechanical_efficiency,
         dt_s=dt_s,
@@ -247,10 +270,8 @@ def prepare_efforts(
     n = fleet.n
     return EffortPlan(
         dt_s=dt_s,
-        traction_mean_n=t_mean,
-        traction_end_n=t_end,
-        brake_mean_n=b_mean,
-        brake_end_n=b_end,
+        efforts_mean_n=mean,
+        efforts_end_n=end,
         electric_brake_mean_n=electric,
         pneumatic_brake_mean_n=b_mean - electric,
         pneumatic_max_n=pn_max,

@@ -107,7 +107,8 @@ class Fleet:
         return self.any_proportional_blending
 
     def lag_coefficients(self, dt_s: float) -> tuple[FloatArray, FloatArray, FloatArray]:
-        """(α, φ, 1/(1−φ)) of the first-order effort lag over a step of ``dt_s``.
+        """(α, φ, 1/(1−φ)) of the first-order effort lag over a step of ``dt_s``, each of
+        shape (2, n) (traction, brake).
 
         With target F* and start value F0: end value F* + (F0−F*)·α, step mean
         F* + (F0−F*)·φ, α = exp(−dt/τ), φ = τ/dt·(1−α); τ = 0 gives α = φ = 0. The
@@ -119,7 +120,9 @@ class Fleet:
             with np.errstate(divide="ignore"):
                 alpha = np.where(tau > 0, np.exp(-dt_s / np.where(tau > 0, tau, 1.0)), 0.0)
             phi = np.where(tau > 0, tau / dt_s * (1.0 - alpha), 0.0)
-            cached = (alpha, phi, 1.0 / (1.0 - phi))
+            # stacked (2, n) like the efforts they apply to (no broadcasting per step)
+            gain = 1.0 / (1.0 - phi)
+            cached = (np.vstack([alpha, alpha]), np.vstack([phi, phi]), np.vstack([gain, gain]))
             self._lag_cache[dt_s] = cached
         return cached
 

@@ -62,8 +62,8 @@ def apply_line_response(
             where=elec.line_draw_w > 0,
         )
         share = np.minimum(share, np.clip(ratio, 0.0, 1.0))
-    plan.traction_mean_n *= share
-    plan.traction_end_n *= share
+    plan.efforts_mean_n[0] *= share
+    plan.efforts_end_n[0] *= share
 
     offered = elec.regen_offered_w
     accepted = np.clip(accepted_regen_w, 0.0, offered)
@@ -76,7 +76,7 @@ def apply_line_response(
     room_n = np.maximum(plan.pneumatic_max_n - plan.pneumatic_brake_mean_n, 0.0)
     plan.electric_brake_mean_n -= cut_n
     plan.pneumatic_brake_mean_n += np.minimum(cut_n, room_n)
-    plan.brake_mean_n = plan.electric_brake_mean_n + plan.pneumatic_brake_mean_n
+    np.add(plan.electric_brake_mean_n, plan.pneumatic_brake_mean_n, out=plan.efforts_mean_n[1])
 
     v = ctx.speed_m_per_s
     plan.electrical = electrical_split(

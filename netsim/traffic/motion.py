@@ -59,8 +59,7 @@ def advance(fleet: Fleet, state: TrainState, plan: EffortPlan, ctx: StepContext)
     state.position_m += state.direction * ds
     state.acceleration_m_per_s2 = (v1 - v0) * (1.0 / dt)
     state.speed_m_per_s = v1
-    state.traction_n = plan.traction_end_n
-    state.brake_n = plan.brake_end_n
+    state.efforts_n = plan.efforts_end_n
     state.electric_brake_n = plan.electric_brake_mean_n
     state.pneumatic_brake_n = plan.pneumatic_brake_mean_n
     state.time_s += dt

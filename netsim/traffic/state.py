@@ -66,14 +66,23 @@ class TrainState:
     direction: FloatArray  # +1 up (chainage increasing), −1 down
     speed_m_per_s: FloatArray
     acceleration_m_per_s2: FloatArray  # mean over the last step
-    traction_n: FloatArray  # applied after the lag
-    brake_n: FloatArray  # applied total brake after the lag
+    efforts_n: FloatArray  # shape (2, n): applied traction, applied total brake (after lag)
     electric_brake_n: FloatArray  # last step's mean electric share
     pneumatic_brake_n: FloatArray
     storage_soc: FloatArray
     pantograph_voltage_v: FloatArray  # last voltage the line reported
     kinetic_initial_j: FloatArray
     energy: EnergyLedger
+
+    @property
+    def traction_n(self) -> FloatArray:
+        out: FloatArray = self.efforts_n[0]
+        return out
+
+    @property
+    def brake_n(self) -> FloatArray:
+        out: FloatArray = self.efforts_n[1]
+        return out
 
     def kinetic_energy_j(self, fleet: Fleet) -> FloatArray:
         out: FloatArray = 0.5 * fleet.inertial_mass_kg * self.speed_m_per_s**2
@@ -82,15 +91,25 @@ class TrainState:
 
 @dataclass(slots=True)
 class Commands:
-    """Per-train requests for one step: fractions of the maximum effort at the current speed."""
+    """Per-train requests for one step: fractions of the maximum effort at the current speed
+    (traction; braking, of the service maximum or with ``emergency`` of the emergency one)."""
 
-    traction_fraction: FloatArray
-    brake_fraction: FloatArray
+    fractions: FloatArray  # shape (2, n): traction, brake
     emergency: NDArray[np.bool_]
+
+    @property
+    def traction_fraction(self) -> FloatArray:
+        out: FloatArray = self.fractions[0]
+        return out
+
+    @property
+    def brake_fraction(self) -> FloatArray:
+        out: FloatArray = self.fractions[1]
+        return out
 
     @classmethod
     def zeros(cls, n: int) -> Commands:
-        return cls(np.zeros(n), np.zeros(n), np.zeros(n, dtype=bool))
+        return cls(np.zeros((2, n)), np.zeros(n, dtype=bool))
 
 
 def new_state(
@@ -109,8 +128,7 @@ def new_state(
         direction=np.ones(n) if direction is None else np.asarray(direction, float).copy(),
         speed_m_per_s=speed,
         acceleration_m_per_s2=np.zeros(n),
-        traction_n=np.zeros(n),
-        brake_n=np.zeros(n),
+        efforts_n=np.zeros((2, n)),
         electric_brake_n=np.zeros(n),
         pneumatic_brake_n=np.zeros(n),
         storage_soc=fleet.storage_soc_initial.copy(),

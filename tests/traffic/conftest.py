@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from netsim.scenario.rolling_stock import RollingStock
-from netsim.traffic.driver import DriverMode, DriverState, new_driver, set_target
+from netsim.traffic.driver import STOP_SLOT, DriverMode, DriverState, new_driver, set_target
 from netsim.traffic.envelope import EnvelopeSpec, build_envelopes
 from netsim.traffic.fleet import Fleet, compile_fleet
 from netsim.traffic.line_profile import LineProfile
@@ -159,7 +159,7 @@ def drive_run(
             fleet,
             state,
             profile,
-            slot=0,
+            slot=STOP_SLOT,
             trains=np.arange(n),
             position_m=np.asarray(stop_m, float),
             speed_m_per_s=np.zeros(n),

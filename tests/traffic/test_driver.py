@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from netsim.scenario.rolling_stock import RollingStock
-from netsim.traffic.driver import DriverAction, DriverMode
+from netsim.traffic.driver import SIGNAL_SLOT, DriverAction, DriverMode
 from netsim.traffic.line_profile import LineProfile
 from tests.traffic.conftest import drive_run, stock_dict
 
@@ -82,7 +82,7 @@ def test_many_trains_at_once_each_stop_at_their_own_point() -> None:
 
 
 def test_a_red_signal_target_stops_the_train_before_it() -> None:
-    # a target (position, 0) in slot 1, as SUMO would report a red signal
+    # a target (position, 0) in SIGNAL_SLOT, as SUMO would report a red signal
     from netsim.traffic.driver import set_target
     from netsim.traffic.simulate import step
     from netsim.traffic.state import Commands
@@ -104,7 +104,7 @@ def test_a_red_signal_target_stops_the_train_before_it() -> None:
         fleet,
         state,
         profile,
-        slot=1,
+        slot=SIGNAL_SLOT,
         trains=np.array([0]),
         position_m=np.array([signal]),
         speed_m_per_s=np.zeros(1),
