@@ -13,6 +13,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from enum import IntEnum
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -195,6 +196,104 @@ def _grid(top: float, step: float) -> FloatArray:
     return np.arange(n, dtype=np.float64) * step
 
 
+def _arr(values: Sequence[float]) -> FloatArray:
+    return np.asarray(values, dtype=np.float64)
+
+
+def _per_train(rs_list: Sequence[RollingStock]) -> dict[str, Any]:
+    """The scalar characteristics of every train as arrays (Fleet fields)."""
+    mass = _arr([rs.mass_kg for rs in rs_list])
+    factor = _arr([rs.rotating_mass_factor for rs in rs_list])
+    pneumatic = [rs.braking.pneumatic for rs in rs_list]
+    storage = [rs.onboard_storage for rs in rs_list]
+    electric = [rs.braking.electric for rs in rs_list]
+    plan_decel = _arr([rs.braking.service_deceleration_m_per_s2 for rs in rs_list])
+    proportional = [rs.braking.blending == "proportional" for rs in rs_list]
+    return {
+        "mass_kg": mass,
+        "inertial_mass_kg": mass * factor,
+        "length_m": _arr([rs.length_m for rs in rs_list]),
+        "max_speed_m_per_s": _arr([rs.max_speed_kmh * KMH for rs in rs_list]),
+        "davis_a_n": _arr([rs.davis.a_n for rs in rs_list]),
+        "davis_b_n_per_m_per_s": _arr([rs.davis.b_n_per_m_per_s for rs in rs_list]),
+        "davis_c_n_per_m_per_s2": _arr([rs.davis.c_n_per_m_per_s2 for rs in rs_list]),
+        "effort_time_constant_s": _arr([rs.effort_time_constant_s for rs in rs_list]),
+        "auxiliary_power_w": _arr([rs.auxiliary_power_w for rs in rs_list]),
+        # "the deceleration it alone gives the loaded train on the level": F = m(1+γ)·a
+        "pneumatic_service_n": mass
+        * factor
+        * _arr([p.service_deceleration_m_per_s2 for p in pneumatic]),
+        "pneumatic_emergency_n": mass
+        * factor
+        * _arr([p.emergency_deceleration_m_per_s2 for p in pneumatic]),
+        "planning_deceleration_m_per_s2": plan_decel,
+        "planning_deceleration_2_m_per_s2": 2.0 * plan_decel,
+        "gravity_share_2g": 2.0 * G_M_PER_S2 / factor,
+        "proportional_blending": np.array(proportional, dtype=bool),
+        "any_proportional_blending": any(proportional),
+        "rheostat_max_power_w": _arr(
+            [
+                0.0 if e is None or e.rheostat_max_power_w is None else e.rheostat_max_power_w
+                for e in electric
+            ]
+        ),
+        "max_regen_voltage_v": _arr(
+            [np.nan if rs.max_regen_voltage_v is None else rs.max_regen_voltage_v for rs in rs_list]
+        ),
+        "storage_capacity_j": _arr([0.0 if s is None else s.capacity_kwh * 3.6e6 for s in storage]),
+        "storage_max_power_w": _arr([0.0 if s is None else s.max_power_w for s in storage]),
+        "storage_efficiency": _arr([1.0 if s is None else s.efficiency for s in storage]),
+        "storage_soc_min": _arr([0.0 if s is None else s.soc_min for s in storage]),
+        "storage_soc_max": _arr([0.0 if s is None else s.soc_max for s in storage]),
+        "storage_soc_initial": _arr([0.0 if s is None else s.soc_initial for s in storage]),
+        "any_storage": any(s is not None for s in storage),
+        "electrical_efficiency_constant": _constant_electrical(rs_list),
+    }
+
+
+def _tables(
+    types: Sequence[RollingStock],
+    type_of: NDArray[np.intp],
+    *,
+    speed_step_kmh: float,
+    current_step_a: float,
+    voltage_step_v: float,
+    default_current_limitation: CurrentLimitTable | None,
+) -> dict[str, Any]:
+    """Speed, current and voltage tables, one block of rows per distinct rolling stock."""
+    speed_kmh = _grid(max((rs.max_speed_kmh for rs in types), default=1.0), speed_step_kmh)
+    currents = [
+        rs.efficiency.electrical.current_a[-1]
+        for rs in types
+        if isinstance(rs.efficiency.electrical, EfficiencyByCurrent)
+    ]
+    current = _grid(max([3000.0, *currents]), current_step_a)
+    limitations = [rs.traction_current_limitation or default_current_limitation for rs in types]
+    top_voltage = max([1.0] + [t.voltage_v[-1] for t in limitations if t is not None])
+    voltage = _grid(top_voltage, voltage_step_v)
+    return {
+        "speed_step_m_per_s": speed_step_kmh * KMH,
+        "n_speed": len(speed_kmh),
+        "speed_tables": np.concatenate(
+            [np.zeros((0, len(SpeedColumn)))] + [_speed_table(rs, speed_kmh) for rs in types],
+            axis=0,
+        ),
+        "current_step_a": current_step_a,
+        "n_current": len(current),
+        "electrical_efficiency": np.concatenate(
+            [np.zeros(0)] + [_electrical_row(rs, current) for rs in types]
+        ),
+        "voltage_step_v": voltage_step_v,
+        "n_voltage": len(voltage),
+        "traction_power_fraction": np.concatenate(
+            [np.zeros(0)] + [_limitation_row(t, voltage) for t in limitations]
+        ),
+        "speed_row_offset": type_of * len(speed_kmh),
+        "current_row_offset": type_of * len(current),
+        "voltage_row_offset": type_of * len(voltage),
+    }
+
+
 def compile_fleet(
     rolling_stocks: Sequence[RollingStock],
     *,
@@ -214,99 +313,20 @@ def compile_fleet(
     (the power supply's rule); with neither, traction is never limited by voltage.
     """
     rs_list = list(rolling_stocks)
+    train_names = tuple(names) if names is not None else tuple(str(i) for i in range(len(rs_list)))
+    if len(train_names) != len(rs_list):
+        raise ValueError("names and rolling_stocks must have the same length")
     # tables are stored once per distinct rolling stock; trains point at their type's rows
     keys = [rs.model_dump_json() for rs in rs_list]
     first_of: dict[str, int] = {}
     type_of = np.array([first_of.setdefault(k, len(first_of)) for k in keys], dtype=np.intp)
     types = [rs_list[keys.index(k)] for k in first_of]
-    train_names = tuple(names) if names is not None else tuple(str(i) for i in range(len(rs_list)))
-    if len(train_names) != len(rs_list):
-        raise ValueError("names and rolling_stocks must have the same length")
-    top_kmh = max((rs.max_speed_kmh for rs in rs_list), default=1.0)
-    speed_kmh = _grid(top_kmh, speed_step_kmh)
-    top_current = max(
-        [3000.0]
-        + [
-            rs.efficiency.electrical.current_a[-1]
-            for rs in rs_list
-            if isinstance(rs.efficiency.electrical, EfficiencyByCurrent)
-        ]
-    )
-    current = _grid(top_current, current_step_a)
-    limitations = [rs.traction_current_limitation or default_current_limitation for rs in types]
-    top_voltage = max([1.0] + [t.voltage_v[-1] for t in limitations if t is not None])
-    voltage = _grid(top_voltage, voltage_step_v)
-
-    def arr(values: Sequence[float]) -> FloatArray:
-        return np.asarray(values, dtype=np.float64)
-
-    mass = arr([rs.mass_kg for rs in rs_list])
-    factor = arr([rs.rotating_mass_factor for rs in rs_list])
-    pneumatic = [rs.braking.pneumatic for rs in rs_list]
-    storage = [rs.onboard_storage for rs in rs_list]
-    electric = [rs.braking.electric for rs in rs_list]
-    empty_table = np.zeros((0, len(SpeedColumn)))
-    return Fleet(
-        names=train_names,
-        mass_kg=mass,
-        inertial_mass_kg=mass * factor,
-        length_m=arr([rs.length_m for rs in rs_list]),
-        max_speed_m_per_s=arr([rs.max_speed_kmh * KMH for rs in rs_list]),
-        davis_a_n=arr([rs.davis.a_n for rs in rs_list]),
-        davis_b_n_per_m_per_s=arr([rs.davis.b_n_per_m_per_s for rs in rs_list]),
-        davis_c_n_per_m_per_s2=arr([rs.davis.c_n_per_m_per_s2 for rs in rs_list]),
-        effort_time_constant_s=arr([rs.effort_time_constant_s for rs in rs_list]),
-        auxiliary_power_w=arr([rs.auxiliary_power_w for rs in rs_list]),
-        # "the deceleration it alone gives the loaded train on the level": F = m(1+γ)·a
-        pneumatic_service_n=mass
-        * factor
-        * arr([p.service_deceleration_m_per_s2 for p in pneumatic]),
-        pneumatic_emergency_n=mass
-        * factor
-        * arr([p.emergency_deceleration_m_per_s2 for p in pneumatic]),
-        planning_deceleration_m_per_s2=arr(
-            [rs.braking.service_deceleration_m_per_s2 for rs in rs_list]
-        ),
-        gravity_share_2g=2.0 * G_M_PER_S2 / factor,
-        proportional_blending=np.array(
-            [rs.braking.blending == "proportional" for rs in rs_list], dtype=bool
-        ),
-        rheostat_max_power_w=arr(
-            [
-                0.0 if e is None or e.rheostat_max_power_w is None else e.rheostat_max_power_w
-                for e in electric
-            ]
-        ),
-        max_regen_voltage_v=arr(
-            [np.nan if rs.max_regen_voltage_v is None else rs.max_regen_voltage_v for rs in rs_list]
-        ),
-        storage_capacity_j=arr([0.0 if s is None else s.capacity_kwh * 3.6e6 for s in storage]),
-        storage_max_power_w=arr([0.0 if s is None else s.max_power_w for s in storage]),
-        storage_efficiency=arr([1.0 if s is None else s.efficiency for s in storage]),
-        storage_soc_min=arr([0.0 if s is None else s.soc_min for s in storage]),
-        storage_soc_max=arr([0.0 if s is None else s.soc_max for s in storage]),
-        storage_soc_initial=arr([0.0 if s is None else s.soc_initial for s in storage]),
-        speed_step_m_per_s=speed_step_kmh * KMH,
-        n_speed=len(speed_kmh),
-        speed_tables=np.concatenate(
-            [empty_table] + [_speed_table(rs, speed_kmh) for rs in types], axis=0
-        ),
+    tables = _tables(
+        types,
+        type_of,
+        speed_step_kmh=speed_step_kmh,
         current_step_a=current_step_a,
-        n_current=len(current),
-        electrical_efficiency=np.concatenate(
-            [np.zeros(0)] + [_electrical_row(rs, current) for rs in types]
-        ),
         voltage_step_v=voltage_step_v,
-        n_voltage=len(voltage),
-        traction_power_fraction=np.concatenate(
-            [np.zeros(0)] + [_limitation_row(t, voltage) for t in limitations]
-        ),
-        electrical_efficiency_constant=_constant_electrical(rs_list),
-        any_storage=any(s is not None for s in storage),
-        any_proportional_blending=any(rs.braking.blending == "proportional" for rs in rs_list),
-        planning_deceleration_2_m_per_s2=2.0
-        * arr([rs.braking.service_deceleration_m_per_s2 for rs in rs_list]),
-        speed_row_offset=type_of * len(speed_kmh),
-        current_row_offset=type_of * len(current),
-        voltage_row_offset=type_of * len(voltage),
+        default_current_limitation=default_current_limitation,
     )
+    return Fleet(names=train_names, **_per_train(rs_list), **tables)

@@ -116,3 +116,25 @@ def test_davis_resistance_and_curve_and_gradient(make_stock: StockFactory) -> No
     assert observe(fleet, half, profile).grade_force_n[0] == pytest.approx(
         400_000 * G * 0.005 * 50 / 200
     )
+
+
+def test_mixed_fleet_reads_each_trains_own_tables(make_stock: StockFactory) -> None:
+    fast = make_stock(max_speed_kmh=200.0)
+    slow = make_stock(
+        max_speed_kmh=120.0,
+        traction={
+            "effort": {"speed_kmh": [0.0, 120.0], "force_kn": [150.0, 100.0]},
+            "max_power_w": 2e6,
+            "motored_weight_share": 1.0,
+        },
+    )
+    speeds = np.array([50.0, 50.0, 100.0, 100.0]) / 3.6
+    mixed = compile_fleet([fast, slow, slow, fast])
+    state = new_state(mixed, position_m=np.full(4, 500.0), speed_m_per_s=speeds)
+    got = observe(mixed, state, LineProfile.flat(length_m=10_000.0)).traction_max_n
+    for i, stock in enumerate([fast, slow, slow, fast]):
+        alone = compile_fleet([stock])
+        one = new_state(alone, position_m=np.array([500.0]), speed_m_per_s=speeds[i : i + 1])
+        expected = observe(alone, one, LineProfile.flat(length_m=10_000.0)).traction_max_n[0]
+        assert got[i] == expected
+    assert got[1] != got[0]  # the types really differ
