@@ -16,6 +16,7 @@ from netsim.traffic.driver import (
     DriverMode,
     DriverState,
     drive,
+    driver_actions,
     new_driver,
     set_target,
 )
@@ -51,6 +52,7 @@ __all__ = [
     "build_envelopes",
     "compile_fleet",
     "drive",
+    "driver_actions",
     "new_driver",
     "new_state",
     "observe",

@@ -37,6 +37,7 @@ __all__ = [
     "DriverMode",
     "DriverState",
     "drive",
+    "driver_actions",
     "new_driver",
     "set_target",
 ]
@@ -91,7 +92,6 @@ class DriverState:
     target_speed_m_per_s: FloatArray
     target_v2: FloatArray  # the same, squared (slot 2: from the envelope, with its margin)
     target_elevation_m: FloatArray  # train's mean elevation with its head at the target
-    action: NDArray[np.int8]
     active_slots: int = 2  # 3 once a SIGNAL_SLOT target is set (fewer operations before)
 
 
@@ -116,7 +116,6 @@ def new_driver(
         target_speed_m_per_s=np.zeros((TARGET_SLOTS, n)),
         target_v2=np.zeros((TARGET_SLOTS, n)),
         target_elevation_m=np.zeros((TARGET_SLOTS, n)),
-        action=np.zeros(n, dtype=np.int8),
     )
 
 
@@ -155,6 +154,7 @@ def _target_acceleration(
     dt_s: float,
     *,
     coast: bool,
+    braking: NDArray[np.bool_],
 ) -> tuple[FloatArray, FloatArray]:
     """(acceleration the targets impose, distance left before the coasting point).
 
@@ -169,7 +169,7 @@ def _target_acceleration(
     lift = fleet.gravity_share_2g * (driver.target_elevation_m[:k] - ctx.mean_elevation_m)
     # look one step ahead, two while already braking (hysteresis: once braking for a
     # target the train keeps braking at the exact rate instead of alternating)
-    ahead = dist - v * np.where(driver.action == _ACT_BRAKE, 2.0 * dt_s, dt_s)
+    ahead = dist - v * np.where(braking, 2.0 * dt_s, dt_s)
     # v² above the braking curve at the position reached in one step: brake to the target
     binding = vt2 + b2 * ahead + lift < v2
     need = (vt2 - v2) / (2.0 * np.maximum(dist, _EPS))
@@ -200,7 +200,8 @@ def drive(
     dt_s: float,
     out: Commands,
 ) -> Commands:
-    """Fill ``out`` with this step's requests and ``driver.action`` with the action."""
+    """Fill ``out`` with this step's requests (reuse the same ``out`` every step: its
+    previous content tells which trains were braking, for the braking hysteresis)."""
     v = ctx.speed_m_per_s
     # static limit here (a lower limit ahead is the envelope target below, so reading the
     # limit where the train is suffices and is conservative where limits rise)
@@ -213,15 +214,18 @@ def drive(
     np.take(
         envelopes.next_elevation_m, node, out=driver.target_elevation_m[ENVELOPE_SLOT], mode="clip"
     )
-    v_cruise = np.minimum(v_env * driver.cruise_fraction, driver.cruise_speed_m_per_s)
     cruise = driver.mode == _CRUISE
-    v_set = np.where(cruise, v_cruise, v_env)
+    if cruise.any():
+        v_cruise = np.minimum(v_env * driver.cruise_fraction, driver.cruise_speed_m_per_s)
+        v_set = np.where(cruise, v_cruise, v_env)
+    else:
+        v_set = v_env
     coast_mode = driver.mode == _COAST
     any_coast = bool(coast_mode.any())
     acc_target, coast_margin = _target_acceleration(
-        fleet, state, ctx, driver, dt_s, coast=any_coast
+        fleet, state, ctx, driver, dt_s, coast=any_coast, braking=out.brake_fraction > 0.0
     )
-    acc = np.minimum((v_set - v) / (dt_s + fleet.effort_time_constant_s), acc_target)
+    acc = np.minimum((v_set - v) * fleet.approach_rate(dt_s), acc_target)
     m = fleet.inertial_mass_kg
     passive = ctx.passive_n
     need = m * acc + passive  # mean traction − brake the step needs, N
@@ -229,8 +233,6 @@ def drive(
         # coasting: no traction (exactly 0, not −passive/m·m + passive ≈ ±ε)
         coasting = coast_mode & (coast_margin <= 0.0)
         need = np.where(coasting, np.minimum(need, 0.0), need)
-    else:
-        coasting = coast_mode
 
     # invert the lag: the request whose step mean is the wanted effort, within limits
     # (a stopped train that needs ≤ 0 gets −_MAX_ACC from its target: it holds)
@@ -243,19 +245,17 @@ def drive(
     req = (wanted - state.efforts_n * phi) * gain
     np.minimum(np.maximum(req, 0.0, out=req), maxima, out=req)
     np.divide(req, np.maximum(maxima, _EPS), out=out.fractions)
-    _classify(driver, req[0], req[1], maxima[0], coasting)
+    out.in_range = True
     return out
 
 
-def _classify(
-    driver: DriverState,
-    t_req: FloatArray,
-    b_req: FloatArray,
-    tmax: FloatArray,
-    coasting: NDArray[np.bool_],
-) -> None:
-    action = driver.action
-    action[:] = _ACT_CRUISE
-    action[t_req >= 0.999 * tmax] = _ACT_ACCELERATE
-    action[(t_req <= 0.0) | coasting] = _ACT_COAST
-    action[b_req > 0.0] = _ACT_BRAKE
+def driver_actions(commands: Commands) -> NDArray[np.int8]:
+    """What each train is doing (``DriverAction`` values), read from its requests:
+    BRAKE with any braking, COAST with neither traction nor braking, ACCELERATE at
+    full traction, CRUISE in between. Computed on demand (≈ 4 µs for 100 trains)."""
+    traction, brake = commands.fractions
+    action = np.full(len(traction), _ACT_CRUISE, dtype=np.int8)
+    action[traction >= 0.999] = _ACT_ACCELERATE
+    action[traction <= 0.0] = _ACT_COAST
+    action[brake > 0.0] = _ACT_BRAKE
+    return action

@@ -38,7 +38,8 @@ class StepContext:
     speed_m_per_s: FloatArray
     effort_max_n: FloatArray  # shape (2, n): traction maximum, service braking maximum
     electric_brake_max_n: FloatArray
-    brake_max_emergency_n: FloatArray
+    brake_adhesion_n: FloatArray  # m·g·μ(v)
+    pneumatic_emergency_n: FloatArray  # the fleet's, for the emergency maximum
     mechanical_efficiency: FloatArray
     resistance_n: FloatArray  # Davis at the start speed
     grade_force_n: FloatArray  # m·g·i_mean, > 0 uphill
@@ -54,6 +55,13 @@ class StepContext:
     @property
     def brake_max_service_n(self) -> FloatArray:
         out: FloatArray = self.effort_max_n[1]
+        return out
+
+    @property
+    def brake_max_emergency_n(self) -> FloatArray:
+        out: FloatArray = np.minimum(
+            self.brake_adhesion_n, self.electric_brake_max_n + self.pneumatic_emergency_n
+        )
         return out
 
     def effort_max_for(self, emergency: NDArray[np.bool_]) -> FloatArray:
@@ -96,7 +104,8 @@ def observe(
         speed_m_per_s=v,
         effort_max_n=maxima,
         electric_brake_max_n=emax,
-        brake_max_emergency_n=np.minimum(adh, emax + fleet.pneumatic_emergency_n),
+        brake_adhesion_n=adh,
+        pneumatic_emergency_n=fleet.pneumatic_emergency_n,
         mechanical_efficiency=tab[:, SpeedColumn.MECHANICAL_EFFICIENCY],
         resistance_n=resistance,
         grade_force_n=grade_n,
@@ -246,12 +255,17 @@ def prepare_efforts(
     """
     alpha, phi, _gain = fleet.lag_coefficients(dt_s)
     emergency = commands.emergency
-    target = np.minimum(np.maximum(commands.fractions, 0.0), 1.0)
-    target *= ctx.effort_max_for(emergency)
-    # first-order lag, traction and brake together: mean and end value over the step
+    maxima = ctx.effort_max_for(emergency)
+    if commands.in_range:
+        target = commands.fractions * maxima
+    else:
+        target = np.minimum(np.maximum(commands.fractions, 0.0), 1.0)
+        target *= maxima
+    # first-order lag, traction and brake together: mean and end value over the step;
+    # the applied effort never exceeds the limit at this speed (adhesion, P/v, table)
     diff = state.efforts_n - target
-    mean = target + diff * phi
-    end = target + diff * alpha
+    mean = np.minimum(target + diff * phi, maxima)
+    end = np.minimum(target + diff * alpha, maxima)
     if emergency.any():
         pn_max = np.where(emergency, fleet.pneumatic_emergency_n, fleet.pneumatic_service_n)
     else:

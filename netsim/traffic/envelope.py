@@ -59,6 +59,10 @@ class SpeedEnvelopes:
     aim_m_per_s: FloatArray  # limit − aim margin: the speed the driver aims at
     next_aim_v2: FloatArray  # (next lower limit − aim margin)², the target for braking
 
+    @property
+    def _index_shift(self) -> float:
+        return 0.5 - self.start_m / self.step_m
+
     def row_offset(self, envelope_index: NDArray[np.intp]) -> NDArray[np.intp]:
         """Row offsets for trains using envelopes ``envelope_index`` (for the driver)."""
         out: NDArray[np.intp] = np.asarray(envelope_index, dtype=np.intp) * self.n_nodes
@@ -68,7 +72,7 @@ class SpeedEnvelopes:
         """Nearest node of each train (nodes hold the lowest limit within one step, so
         the nearest node never exceeds a limit)."""
         pos = np.minimum(
-            np.maximum((position_m - self.start_m) * (1.0 / self.step_m) + 0.5, 0.0),
+            np.maximum(position_m * (1.0 / self.step_m) + self._index_shift, 0.0),
             self.n_nodes - 1,
         )
         idx = pos.astype(np.intp)

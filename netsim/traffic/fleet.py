@@ -94,6 +94,7 @@ class Fleet:
     any_proportional_blending: bool
     planning_deceleration_2_m_per_s2: FloatArray  # 2·b, for braking curves
     _lag_cache: dict[float, tuple[FloatArray, FloatArray, FloatArray]] = field(default_factory=dict)
+    _approach_cache: dict[float, FloatArray] = field(default_factory=dict)
 
     @property
     def n(self) -> int:
@@ -125,6 +126,15 @@ class Fleet:
             gain = 1.0 / (1.0 - phi)
             cached = (np.vstack([alpha, alpha]), np.vstack([phi, phi]), np.vstack([gain, gain]))
             self._lag_cache[dt_s] = cached
+        return cached
+
+    def approach_rate(self, dt_s: float) -> FloatArray:
+        """1/(dt + τ): the driver closes a speed gap at this rate (per second), so the
+        lagged effort does not overshoot a set speed."""
+        cached = self._approach_cache.get(dt_s)
+        if cached is None:
+            cached = 1.0 / (dt_s + self.effort_time_constant_s)
+            self._approach_cache[dt_s] = cached
         return cached
 
 

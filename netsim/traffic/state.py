@@ -96,6 +96,8 @@ class Commands:
 
     fractions: FloatArray  # shape (2, n): traction, brake
     emergency: NDArray[np.bool_]
+    #: set by the driver: fractions are already within 0..1 (no clipping needed)
+    in_range: bool = False
 
     @property
     def traction_fraction(self) -> FloatArray:

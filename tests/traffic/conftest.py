@@ -10,7 +10,14 @@ import numpy as np
 import pytest
 
 from netsim.scenario.rolling_stock import RollingStock
-from netsim.traffic.driver import STOP_SLOT, DriverMode, DriverState, new_driver, set_target
+from netsim.traffic.driver import (
+    STOP_SLOT,
+    DriverMode,
+    DriverState,
+    driver_actions,
+    new_driver,
+    set_target,
+)
 from netsim.traffic.envelope import EnvelopeSpec, build_envelopes
 from netsim.traffic.fleet import Fleet, compile_fleet
 from netsim.traffic.line_profile import LineProfile
@@ -166,7 +173,7 @@ def drive_run(
         )
     cmd = Commands.zeros(n)
     hist: list[tuple[float, np.ndarray, np.ndarray, np.ndarray]] = [
-        (0.0, state.position_m.copy(), state.speed_m_per_s.copy(), driver.action.copy())
+        (0.0, state.position_m.copy(), state.speed_m_per_s.copy(), driver_actions(cmd))
     ]
     moved = False
     for _ in range(round(duration_s / dt_s)):
@@ -185,7 +192,7 @@ def drive_run(
                 state.time_s,
                 state.position_m.copy(),
                 state.speed_m_per_s.copy(),
-                driver.action.copy(),
+                driver_actions(cmd),
             )
         )
         moved = moved or bool(np.all(state.speed_m_per_s > 1.0))

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from netsim.scenario.rolling_stock import RollingStock
-from netsim.traffic.driver import SIGNAL_SLOT, DriverAction, DriverMode
+from netsim.traffic.driver import SIGNAL_SLOT, DriverAction, DriverMode, driver_actions
 from netsim.traffic.line_profile import LineProfile
 from tests.traffic.conftest import drive_run, stock_dict
 
@@ -170,4 +170,4 @@ def test_cruise_holds_the_cruising_speed() -> None:
         speeds.append(state.speed_m_per_s[0])
     assert speeds[-1] == pytest.approx(120 / 3.6, abs=0.05)
     assert max(speeds[-60:]) <= 120 / 3.6 + 1e-6
-    assert driver.action[0] in (DriverAction.CRUISE, DriverAction.BRAKE)
+    assert driver_actions(cmd)[0] in (DriverAction.CRUISE, DriverAction.BRAKE)
