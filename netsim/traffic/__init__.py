@@ -18,6 +18,7 @@ from netsim.traffic.driver import (
     drive,
     driver_actions,
     new_driver,
+    reverse_trains,
     set_target,
 )
 from netsim.traffic.efforts import EffortPlan, StepContext, observe, prepare_efforts
@@ -58,6 +59,7 @@ __all__ = [
     "observe",
     "prepare_efforts",
     "profile_from_line",
+    "reverse_trains",
     "set_target",
     "step",
     "sync_from_sumo",

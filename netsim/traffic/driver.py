@@ -39,6 +39,7 @@ __all__ = [
     "drive",
     "driver_actions",
     "new_driver",
+    "reverse_trains",
     "set_target",
 ]
 
@@ -259,3 +260,25 @@ def driver_actions(commands: Commands) -> NDArray[np.int8]:
     action[traction <= 0.0] = _ACT_COAST
     action[brake > 0.0] = _ACT_BRAKE
     return action
+
+
+def reverse_trains(
+    fleet: Fleet,
+    state: TrainState,
+    driver: DriverState,
+    trains: NDArray[np.intp],
+    *,
+    envelope_row: NDArray[np.intp],
+) -> None:
+    """Turn stopped trains round (a reversal at a terminus): the head moves to where the
+    tail was, the direction flips, the trains take the envelope rows of the other
+    direction (``SpeedEnvelopes.row_offset``) and their stop and signal targets are
+    cleared (set the next ones with ``set_target``)."""
+    if np.any(state.speed_m_per_s[trains] > 0.0):
+        raise ValueError("only stopped trains can reverse")
+    state.position_m[trains] -= state.direction[trains] * fleet.length_m[trains]
+    state.direction[trains] *= -1.0
+    driver.envelope_row[trains] = envelope_row
+    driver.target_position_m[STOP_SLOT:, trains] = np.nan
+    signals = not np.all(np.isnan(driver.target_position_m[SIGNAL_SLOT]))
+    driver.active_slots = SIGNAL_SLOT + 1 if signals else SIGNAL_SLOT

@@ -171,3 +171,41 @@ def test_cruise_holds_the_cruising_speed() -> None:
     assert speeds[-1] == pytest.approx(120 / 3.6, abs=0.05)
     assert max(speeds[-60:]) <= 120 / 3.6 + 1e-6
     assert driver_actions(cmd)[0] in (DriverAction.CRUISE, DriverAction.BRAKE)
+
+
+def test_reversal_at_a_terminus_then_back_to_the_start() -> None:
+    from netsim.traffic.driver import STOP_SLOT, reverse_trains, set_target
+    from netsim.traffic.envelope import EnvelopeSpec, build_envelopes
+    from netsim.traffic.simulate import step
+    from netsim.traffic.state import Commands
+
+    profile = _line(5.0)
+    out = drive_run(
+        [_stock()], profile, dt_s=1.0, duration_s=2000.0, position_m=[1000.0], stop_m=[12_000.0]
+    )
+    fleet, state, driver = out.fleet, out.state, out.driver
+    specs = [EnvelopeSpec(d, 200.0, 200 / 3.6, 0.6, 1.05) for d in (1.0, -1.0)]
+    env = build_envelopes(profile, specs)
+    driver.envelope_row[:] = env.row_offset(np.array([0]))
+    reverse_trains(fleet, state, driver, np.array([0]), envelope_row=env.row_offset(np.array([1])))
+    assert state.direction[0] == -1.0
+    assert state.position_m[0] == pytest.approx(12_000.0 - 200.0, abs=1.0)  # head at the old tail
+    set_target(
+        driver,
+        fleet,
+        state,
+        profile,
+        slot=STOP_SLOT,
+        trains=np.array([0]),
+        position_m=np.array([1000.0]),
+        speed_m_per_s=np.zeros(1),
+    )
+    cmd = Commands.zeros(1)
+    over = 0.0
+    for _ in range(2000):
+        step(fleet, state, profile, dt_s=1.0, commands=cmd, driver=driver, envelopes=env)
+        over = max(over, float(state.speed_m_per_s[0] - _limit_at(state.position_m, -1.0)[0]))
+        if state.speed_m_per_s[0] == 0.0 and abs(state.position_m[0] - 1000.0) < 1.0:
+            break
+    assert abs(state.position_m[0] - 1000.0) < 1.0
+    assert over <= 1e-9
