@@ -55,6 +55,7 @@ SIGNAL_SLOT = 2
 TARGET_SLOTS = 3
 
 _EPS = 1e-9
+_TRACTION_BRAKE_SIGN = np.array([1.0, -1.0])
 #: bound on wanted accelerations, m/s² (keeps forces finite; far above any brake)
 _MAX_ACC = 100.0
 
@@ -238,12 +239,11 @@ def drive(
     # invert the lag: the request whose step mean is the wanted effort, within limits
     # (a stopped train that needs ≤ 0 gets −_MAX_ACC from its target: it holds)
     _alpha, phi, gain = fleet.lag_coefficients(dt_s)
-    wanted = np.empty((2, fleet.n))  # mean traction, mean brake
-    wanted[0] = need
-    np.negative(need, out=wanted[1])
-    np.greater(wanted[1], ctx.brake_max_service_n, out=out.emergency)
+    np.less(need, -ctx.brake_max_service_n, out=out.emergency)
     maxima = ctx.effort_max_for(out.emergency)
-    req = (wanted - state.efforts_n * phi) * gain
+    req = np.multiply.outer(_TRACTION_BRAKE_SIGN, need)  # (2, n): mean traction, mean brake
+    req -= state.efforts_n * phi
+    req *= gain
     np.minimum(np.maximum(req, 0.0, out=req), maxima, out=req)
     np.divide(req, np.maximum(maxima, _EPS), out=out.fractions)
     out.in_range = True

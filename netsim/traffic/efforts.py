@@ -14,7 +14,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from netsim.traffic.fleet import Fleet, SpeedColumn
-from netsim.traffic.forces import G_M_PER_S2, davis_resistance_n, grid_lookup
+from netsim.traffic.forces import davis_resistance_n, grid_lookup
 from netsim.traffic.line_profile import LineProfile
 from netsim.traffic.state import Commands, TrainState
 
@@ -29,6 +29,9 @@ __all__ = [
 ]
 
 FloatArray = NDArray[np.float64]
+_EMERGENCY = int(SpeedColumn.BRAKE_MAX_EMERGENCY_N)
+_ELECTRIC = int(SpeedColumn.ELECTRIC_BRAKE_MAX_N)
+_MECHANICAL = int(SpeedColumn.MECHANICAL_EFFICIENCY)
 
 
 @dataclass(slots=True)
@@ -37,9 +40,8 @@ class StepContext:
 
     speed_m_per_s: FloatArray
     effort_max_n: FloatArray  # shape (2, n): traction maximum, service braking maximum
+    brake_max_emergency_n: FloatArray
     electric_brake_max_n: FloatArray
-    brake_adhesion_n: FloatArray  # m·g·μ(v)
-    pneumatic_emergency_n: FloatArray  # the fleet's, for the emergency maximum
     mechanical_efficiency: FloatArray
     resistance_n: FloatArray  # Davis at the start speed
     grade_force_n: FloatArray  # m·g·i_mean, > 0 uphill
@@ -55,13 +57,6 @@ class StepContext:
     @property
     def brake_max_service_n(self) -> FloatArray:
         out: FloatArray = self.effort_max_n[1]
-        return out
-
-    @property
-    def brake_max_emergency_n(self) -> FloatArray:
-        out: FloatArray = np.minimum(
-            self.brake_adhesion_n, self.electric_brake_max_n + self.pneumatic_emergency_n
-        )
         return out
 
     def effort_max_for(self, emergency: NDArray[np.bool_]) -> FloatArray:
@@ -86,15 +81,12 @@ def observe(
     tab = grid_lookup(
         fleet.speed_tables, fleet.speed_row_offset, fleet.n_speed, fleet.speed_step_m_per_s, v_mid
     )
-    emax = tab[:, SpeedColumn.ELECTRIC_BRAKE_MAX_N]
-    adh = tab[:, SpeedColumn.BRAKE_ADHESION_N]
-    maxima = np.empty((2, fleet.n))
-    maxima[0] = tab[:, SpeedColumn.TRACTION_MAX_N]
-    np.minimum(adh, emax + fleet.pneumatic_service_n, out=maxima[1])
+    # columns 0, 1 (traction, service brake) as a (2, n) view: see SpeedColumn
+    maxima = tab[:, :2].T
     head = state.position_m + state.direction * v * (0.5 * dt_s)
     tail = head - state.direction * fleet.length_m
     grade, curve, mean_h = profile.train_slopes(head, tail, fleet.length_m)
-    weight = fleet.mass_kg * G_M_PER_S2
+    weight = fleet.weight_n
     resistance = davis_resistance_n(
         v, fleet.davis_a_n, fleet.davis_b_n_per_m_per_s, fleet.davis_c_n_per_m_per_s2
     )
@@ -103,10 +95,9 @@ def observe(
     return StepContext(
         speed_m_per_s=v,
         effort_max_n=maxima,
-        electric_brake_max_n=emax,
-        brake_adhesion_n=adh,
-        pneumatic_emergency_n=fleet.pneumatic_emergency_n,
-        mechanical_efficiency=tab[:, SpeedColumn.MECHANICAL_EFFICIENCY],
+        brake_max_emergency_n=tab[:, _EMERGENCY],
+        electric_brake_max_n=tab[:, _ELECTRIC],
+        mechanical_efficiency=tab[:, _MECHANICAL],
         resistance_n=resistance,
         grade_force_n=grade_n,
         curve_force_n=curve_n,
@@ -255,7 +246,8 @@ def prepare_efforts(
     """
     alpha, phi, _gain = fleet.lag_coefficients(dt_s)
     emergency = commands.emergency
-    maxima = ctx.effort_max_for(emergency)
+    any_emergency = bool(emergency.any())
+    maxima = ctx.effort_max_for(emergency) if any_emergency else ctx.effort_max_n
     if commands.in_range:
         target = commands.fractions * maxima
     else:
@@ -266,7 +258,7 @@ def prepare_efforts(
     diff = state.efforts_n - target
     mean = np.minimum(target + diff * phi, maxima)
     end = np.minimum(target + diff * alpha, maxima)
-    if emergency.any():
+    if any_emergency:
         pn_max = np.where(emergency, fleet.pneumatic_emergency_n, fleet.pneumatic_service_n)
     else:
         pn_max = fleet.pneumatic_service_n

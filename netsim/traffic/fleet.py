@@ -42,12 +42,14 @@ class Blending(IntEnum):
 
 
 class SpeedColumn(IntEnum):
-    """Columns of ``Fleet.speed_tables``."""
+    """Columns of ``Fleet.speed_tables`` (use ``int(...)`` in hot code: an IntEnum index
+    costs a microsecond)."""
 
-    TRACTION_MAX_N = 0
-    ELECTRIC_BRAKE_MAX_N = 1
-    BRAKE_ADHESION_N = 2
-    MECHANICAL_EFFICIENCY = 3
+    TRACTION_MAX_N = 0  # min(table, P/v, k_m·m·g·μ)
+    BRAKE_MAX_SERVICE_N = 1  # min(m·g·μ, electric max + pneumatic service)
+    BRAKE_MAX_EMERGENCY_N = 2  # min(m·g·μ, electric max + pneumatic emergency)
+    ELECTRIC_BRAKE_MAX_N = 3  # min(table, P/v)
+    MECHANICAL_EFFICIENCY = 4
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -68,6 +70,7 @@ class Fleet:
     pneumatic_emergency_n: FloatArray
     planning_deceleration_m_per_s2: FloatArray
     gravity_share_2g: FloatArray  # 2·g/(1+γ): v² gained per metre of rise (braking curves)
+    weight_n: FloatArray  # m·g
     proportional_blending: NDArray[np.bool_]
     rheostat_max_power_w: FloatArray  # 0 = no on-board resistor
     max_regen_voltage_v: FloatArray  # NaN = the power supply's rule
@@ -79,7 +82,7 @@ class Fleet:
     storage_soc_initial: FloatArray
     speed_step_m_per_s: float
     n_speed: int
-    speed_tables: FloatArray  # shape (n·n_speed, 4), rows train-major, columns SpeedColumn
+    speed_tables: FloatArray  # shape (n_types·n_speed, 5), type-major, columns SpeedColumn
     current_step_a: float
     n_current: int
     electrical_efficiency: FloatArray  # shape (n·n_current,)
@@ -178,7 +181,13 @@ def _speed_table(rs: RollingStock, speed_kmh: FloatArray) -> FloatArray:
         eta_m = np.interp(speed_kmh, mech.speed_kmh, mech.efficiency)
     else:
         eta_m = np.full_like(speed_kmh, mech)
-    return np.column_stack([traction, ebrake, mass * G_M_PER_S2 * mu, eta_m])
+    # pneumatic effort: "the deceleration it alone gives the loaded train on the level"
+    inertial = mass * rs.rotating_mass_factor
+    pneumatic = rs.braking.pneumatic
+    adhesion = mass * G_M_PER_S2 * mu
+    service = np.minimum(adhesion, ebrake + inertial * pneumatic.service_deceleration_m_per_s2)
+    emergency = np.minimum(adhesion, ebrake + inertial * pneumatic.emergency_deceleration_m_per_s2)
+    return np.column_stack([traction, service, emergency, ebrake, eta_m])
 
 
 def _electrical_row(rs: RollingStock, current_a: FloatArray) -> FloatArray:
@@ -239,6 +248,7 @@ def _per_train(rs_list: Sequence[RollingStock]) -> dict[str, Any]:
         "planning_deceleration_m_per_s2": plan_decel,
         "planning_deceleration_2_m_per_s2": 2.0 * plan_decel,
         "gravity_share_2g": 2.0 * G_M_PER_S2 / factor,
+        "weight_n": mass * G_M_PER_S2,
         "proportional_blending": np.array(proportional, dtype=bool),
         "any_proportional_blending": any(proportional),
         "rheostat_max_power_w": _arr(
