@@ -1,13 +1,14 @@
 """The driver: follow the most restrictive speed profile, vectorised over trains.
 
 Per step each train aims at the lowest of
-- its static envelope (line limits, train maximum and their braking curves) read at
-  the position it would reach in one step at its current speed,
-- in ``CRUISE`` mode a cruising speed and a fraction of the envelope,
-- every active target (position, speed) — a stop point (speed 0) or what SUMO reports
-  (a red signal): once the braking curve to the target, computed with the planning
-  deceleration and the gradient, would be crossed within the step, the train applies
-  exactly the constant deceleration that meets the target, (v² − v_t²)/(2·d);
+- the static limit where it is (line limits and the train's maximum, less a small aim
+  margin), approached with the time constant dt + τ,
+- in ``CRUISE`` mode a cruising speed and a fraction of that limit,
+- every active target (position, speed) — the envelope's next binding lower limit, a
+  stop point (speed 0), what SUMO reports (a red signal): once the braking curve to the
+  target, computed with the planning deceleration and the gradient, would be crossed
+  within the step, the train applies exactly the constant deceleration that meets the
+  target, (v² − v_t²)/(2·d);
 - in ``COAST`` mode, from the coasting point before a target (where coasting at the
   current natural deceleration down to (1 − coast_speed_drop)·v and then braking at
   the planning deceleration just meets the target), no traction.

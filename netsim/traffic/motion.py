@@ -3,8 +3,9 @@
     m(1+γ)·dv/dt = F_T − F_B − R(v) − m·g·i_mean − m·g·c_mean       (seed 000 eq. 4)
 
 Efforts are their exact means over the step (the lag is integrated analytically in
-``prepare_efforts``), the gradient and curve terms are taken at the start of the step,
-and the speed-dependent Davis resistance is integrated with Heun's method (RK2). A
+``prepare_efforts``), the gradient and curve terms are those ``observe`` read at the
+predicted mid-step position (constant over the step), and the speed-dependent Davis
+resistance is integrated with Heun's method (RK2). A
 train that would reverse stops inside the step: the time of stop is interpolated with
 the step's mean acceleration, so constant-deceleration stops are exact, and speeds
 never go negative (a stopped train is held by its brakes).

@@ -96,7 +96,8 @@ class Commands:
 
     fractions: FloatArray  # shape (2, n): traction, brake
     emergency: NDArray[np.bool_]
-    #: set by the driver: fractions are already within 0..1 (no clipping needed)
+    #: set by ``drive``: fractions are already within 0..1, so ``prepare_efforts`` skips
+    #: clipping them; set it back to False if you write the fractions yourself
     in_range: bool = False
 
     @property
