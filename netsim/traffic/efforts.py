@@ -85,13 +85,10 @@ def observe(
     maxima = tab[:, :2].T
     head = state.position_m + state.direction * v * (0.5 * dt_s)
     tail = head - state.direction * fleet.length_m
-    grade, curve, mean_h = profile.train_slopes(head, tail, fleet.length_m)
-    weight = fleet.weight_n
+    grade_n, curve_n, mean_h = profile.train_forces(head, tail, fleet.weight_per_length_n_per_m)
     resistance = davis_resistance_n(
         v, fleet.davis_a_n, fleet.davis_b_n_per_m_per_s, fleet.davis_c_n_per_m_per_s2
     )
-    grade_n = weight * grade
-    curve_n = weight * curve
     return StepContext(
         speed_m_per_s=v,
         effort_max_n=maxima,

@@ -71,6 +71,7 @@ class Fleet:
     planning_deceleration_m_per_s2: FloatArray
     gravity_share_2g: FloatArray  # 2·g/(1+γ): v² gained per metre of rise (braking curves)
     weight_n: FloatArray  # m·g
+    weight_per_length_n_per_m: FloatArray  # m·g/L: gradient force per metre of rise under the train
     proportional_blending: NDArray[np.bool_]
     rheostat_max_power_w: FloatArray  # 0 = no on-board resistor
     max_regen_voltage_v: FloatArray  # NaN = the power supply's rule
@@ -249,6 +250,7 @@ def _per_train(rs_list: Sequence[RollingStock]) -> dict[str, Any]:
         "planning_deceleration_2_m_per_s2": 2.0 * plan_decel,
         "gravity_share_2g": 2.0 * G_M_PER_S2 / factor,
         "weight_n": mass * G_M_PER_S2,
+        "weight_per_length_n_per_m": mass * G_M_PER_S2 / _arr([rs.length_m for rs in rs_list]),
         "proportional_blending": np.array(proportional, dtype=bool),
         "any_proportional_blending": any(proportional),
         "rheostat_max_power_w": _arr(

@@ -151,6 +151,13 @@ class LineProfile:
         ``tail_m = head_m − direction·length_m``. The mean elevation is the trapezoid
         (h_head + h_tail)/2, exact where the gradient is constant under the train.
         """
+        return self.train_forces(head_m, tail_m, 1.0 / length_m)
+
+    def train_forces(
+        self, head_m: FloatArray, tail_m: FloatArray, weight_per_length: FloatArray
+    ) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """``train_slopes`` with the gradients multiplied by ``weight_per_length · L``:
+        given m·g/L it returns the forces m·g·i_mean and m·g·c_mean (N) directly."""
         n = len(head_m)
         if self.has_curves:
             # one interpolation for both integrals (see __post_init__)
@@ -158,13 +165,13 @@ class LineProfile:
             both = np.concatenate([head_m, tail_m, head_m + shift, tail_m + shift])
             hk = np.interp(both, knots, values)
             h = hk[: 2 * n]
-            curve = np.abs(hk[2 * n : 3 * n] - hk[3 * n :]) / length_m
+            curve = np.abs(hk[2 * n : 3 * n] - hk[3 * n :]) * weight_per_length
         else:
             h = np.interp(
                 np.concatenate([head_m, tail_m]), self.elevation_knots_m, self.elevation_m
             )
             curve = np.zeros(n)
-        grade = (h[:n] - h[n:]) / length_m
+        grade = (h[:n] - h[n:]) * weight_per_length
         mean_h = 0.5 * (h[:n] + h[n:])
         return grade, curve, mean_h
 
