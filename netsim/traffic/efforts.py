@@ -81,8 +81,8 @@ def observe(
     tab = grid_lookup(
         fleet.speed_tables, fleet.speed_row_offset, fleet.n_speed, fleet.speed_step_m_per_s, v_mid
     )
-    # columns 0, 1 (traction, service brake) as a (2, n) view: see SpeedColumn
-    maxima = tab[:, :2].T
+    # rows 0, 1 (traction, service brake) as a (2, n) view: see SpeedColumn
+    maxima = tab[:2]
     head = state.position_m + state.direction * v * (0.5 * dt_s)
     tail = head - state.direction * fleet.length_m
     grade_n, curve_n, mean_h = profile.train_forces(head, tail, fleet.weight_per_length_n_per_m)
@@ -92,9 +92,9 @@ def observe(
     return StepContext(
         speed_m_per_s=v,
         effort_max_n=maxima,
-        brake_max_emergency_n=tab[:, _EMERGENCY],
-        electric_brake_max_n=tab[:, _ELECTRIC],
-        mechanical_efficiency=tab[:, _MECHANICAL],
+        brake_max_emergency_n=tab[_EMERGENCY],
+        electric_brake_max_n=tab[_ELECTRIC],
+        mechanical_efficiency=tab[_MECHANICAL],
         resistance_n=resistance,
         grade_force_n=grade_n,
         curve_force_n=curve_n,

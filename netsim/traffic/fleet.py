@@ -42,7 +42,7 @@ class Blending(IntEnum):
 
 
 class SpeedColumn(IntEnum):
-    """Columns of ``Fleet.speed_tables`` (use ``int(...)`` in hot code: an IntEnum index
+    """Rows of ``Fleet.speed_tables`` (use ``int(...)`` in hot code: an IntEnum index
     costs a microsecond)."""
 
     TRACTION_MAX_N = 0  # min(table, P/v, k_m·m·g·μ)
@@ -83,7 +83,7 @@ class Fleet:
     storage_soc_initial: FloatArray
     speed_step_m_per_s: float
     n_speed: int
-    speed_tables: FloatArray  # shape (n_types·n_speed, 5), type-major, columns SpeedColumn
+    speed_tables: FloatArray  # shape (5, n_types·n_speed): rows SpeedColumn, then type-major
     current_step_a: float
     n_current: int
     electrical_efficiency: FloatArray  # shape (n·n_current,)
@@ -188,7 +188,7 @@ def _speed_table(rs: RollingStock, speed_kmh: FloatArray) -> FloatArray:
     adhesion = mass * G_M_PER_S2 * mu
     service = np.minimum(adhesion, ebrake + inertial * pneumatic.service_deceleration_m_per_s2)
     emergency = np.minimum(adhesion, ebrake + inertial * pneumatic.emergency_deceleration_m_per_s2)
-    return np.column_stack([traction, service, emergency, ebrake, eta_m])
+    return np.vstack([traction, service, emergency, ebrake, eta_m])
 
 
 def _electrical_row(rs: RollingStock, current_a: FloatArray) -> FloatArray:
@@ -297,8 +297,8 @@ def _tables(
         "speed_step_m_per_s": speed_step_kmh * KMH,
         "n_speed": len(speed_kmh),
         "speed_tables": np.concatenate(
-            [np.zeros((0, len(SpeedColumn)))] + [_speed_table(rs, speed_kmh) for rs in types],
-            axis=0,
+            [np.zeros((len(SpeedColumn), 0))] + [_speed_table(rs, speed_kmh) for rs in types],
+            axis=1,
         ),
         "current_step_a": current_step_a,
         "n_current": len(current),

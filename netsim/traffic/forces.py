@@ -60,8 +60,9 @@ def grid_lookup(
 ) -> FloatArray:
     """Per-train tables sampled on a common uniform grid, read at the nearest node.
 
-    ``table`` is train-major: rows ``row_offset[i] .. row_offset[i] + n_points - 1``
-    belong to train ``i`` (1-D for one column, 2-D for several). Below 0 the first and
+    ``table`` holds the rows ``row_offset[i] .. row_offset[i] + n_points - 1`` of train
+    ``i`` along its last axis (1-D for one quantity; 2-D, quantity-major, for several:
+    the result then has one contiguous row per quantity). Below 0 the first and
     beyond the grid the last value holds. One index computation and one gather; the
     grid is fine enough (see ``compile_fleet``) that the nearest node is as good as
     interpolating.
@@ -69,5 +70,5 @@ def grid_lookup(
     pos = np.minimum(np.maximum(x * (1.0 / step) + 0.5, 0.0), n_points - 1)
     idx = pos.astype(np.intp)
     idx += row_offset
-    out: FloatArray = table[idx]
+    out: FloatArray = np.take(table, idx, axis=-1)
     return out
