@@ -209,3 +209,19 @@ def test_reversal_at_a_terminus_then_back_to_the_start() -> None:
             break
     assert abs(state.position_m[0] - 1000.0) < 1.0
     assert over <= 1e-9
+
+
+@pytest.mark.parametrize("gradient_permille", [-10.0, 10.0])
+def test_slow_effort_lag_still_keeps_limits_and_stops(gradient_permille: float) -> None:
+    slow = RollingStock.model_validate(stock_dict(effort_time_constant_s=3.0), strict=False)
+    run = drive_run(
+        [slow],
+        _line(gradient_permille),
+        dt_s=1.0,
+        duration_s=2000.0,
+        position_m=[1000.0],
+        stop_m=[12_000.0],
+    )
+    assert abs(run.state.position_m[0] - 12_000.0) < 1.0
+    over = run.speed_m_per_s[:, 0] - _limit_at(run.position_m[:, 0], 1.0)
+    assert over.max() <= 1e-9
