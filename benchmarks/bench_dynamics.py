@@ -12,6 +12,8 @@ from __future__ import annotations
 import argparse
 import sys
 import time
+import timeit
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -20,7 +22,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from netsim.scenario.rolling_stock import RollingStock
-from netsim.traffic.driver import STOP_SLOT, drive, new_driver, set_target
+from netsim.traffic.driver import STOP_SLOT, drive, driver_actions, new_driver, set_target
 from netsim.traffic.efforts import observe, prepare_efforts
 from netsim.traffic.envelope import EnvelopeSpec, build_envelopes
 from netsim.traffic.fleet import compile_fleet
@@ -138,6 +140,10 @@ def main() -> None:
             f"{n:4d} trains, simulate.step (driver + physics) best {whole.min():7.1f} µs/step, "
             f"median {np.median(whole):7.1f}"
         )
+        cmd = Commands.zeros(n)
+        cmd.fractions[0] = np.linspace(0.0, 1.0, n)
+        cost = min(timeit.repeat(partial(driver_actions, cmd), number=2000, repeat=5)) / 2000
+        print(f"{n:4d} trains, driver_actions (on demand)          {cost * 1e6:7.1f} µs")
         for with_line in (False, True):
             blocks = np.array(
                 [_block(n, args.steps, with_line=with_line) for _ in range(args.repeats)]
