@@ -228,7 +228,9 @@ def validate(
     several included files); by default everything is attributed to ``doc``.
     """
     if not isinstance(doc.data, Mapping):
-        raise InputError.single(doc.file, "", f"expected a mapping at top level, got {_describe(doc.data)}")
+        raise InputError.single(
+            doc.file, "", f"expected a mapping at top level, got {_describe(doc.data)}"
+        )
     try:
         return model.model_validate(doc.data)
     except ValidationError as exc:

@@ -22,6 +22,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "netsim.cli.validate",
     "netsim.cli.schema",
     "netsim.cli.run",
+    "netsim.cli.power",
 )
 
 EXIT_OK = 0

@@ -1,0 +1,39 @@
+"""``netsim power solve SNAPSHOT [--json]``: static DC load flow of one instant."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from typing import Any
+
+
+def register(sub: Any) -> None:
+    p: argparse.ArgumentParser = sub.add_parser("power", help="DC traction power tools")
+    psub = p.add_subparsers(dest="power_command", metavar="POWER_COMMAND")
+    s = psub.add_parser(
+        "solve", help="solve one snapshot (static load flow, e.g. a worst-case check)"
+    )
+    s.add_argument("snapshot", metavar="SNAPSHOT", help="snapshot YAML or JSON file")
+    s.add_argument("--json", action="store_true", help="print the result as JSON")
+    s.add_argument(
+        "--method",
+        choices=("sparse", "fast"),
+        default="sparse",
+        help="numeric path: full sparse nodal system (default) or impedance-matrix fast path",
+    )
+    s.set_defaults(func=run)
+    p.set_defaults(func=lambda args: (p.print_help(), 2)[1])
+
+
+def run(args: argparse.Namespace) -> int:
+    from netsim.power.report import format_table
+    from netsim.power.snapshot import load_snapshot, result_dict, solve_snapshot
+
+    snap = load_snapshot(args.snapshot)
+    solver, res = solve_snapshot(snap, method=args.method)
+    out = result_dict(snap, solver, res)
+    if args.json:
+        print(json.dumps(out, indent=2))
+    else:
+        print(format_table(out))
+    return 0 if out["converged"] else 1

@@ -1,0 +1,98 @@
+"""The two numeric paths behind one interface: solve one mode set of one instant.
+
+``FastPass`` (impedance matrix, :mod:`netsim.power.zbus`) and ``SparsePass``
+(full nodal system, :mod:`netsim.power.sparse`) take the same inputs and return
+the same :class:`PassResult`; the active-set loop in :mod:`netsim.power.solver`
+does not know which one it drives.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from netsim.power.laws import Laws, SourceParams, law_current, source_laws
+from netsim.power.netlist import Netlist, expand
+from netsim.power.newton import NewtonOutcome
+from netsim.power.sparse import solve_netlist
+from netsim.power.tables import FloatArray, IntArray
+from netsim.power.topology import CompiledNetwork, Location
+from netsim.power.zbus import FastCore
+
+__all__ = ["FastPass", "PassResult", "SparsePass"]
+
+
+@dataclass
+class PassResult:
+    src_u: FloatArray
+    src_i: FloatArray  # consumer frame
+    tr_u: FloatArray  # fed trains
+    tr_i: FloatArray
+    outcome: NewtonOutcome
+    node_v: FloatArray  # compiled-network nodes
+    cat_v: FloatArray
+    rail_v: FloatArray
+
+
+def _sub(laws: Laws, m: IntArray) -> Laws:
+    return Laws(*(getattr(laws, f)[m] for f in laws.__dataclass_fields__))
+
+
+class FastPass:
+    """Fast path; reuses the impedance matrix of the topology for every call."""
+
+    def __init__(self, core: FastCore, loc: Location, fed: IntArray) -> None:
+        self.core, self.fed = core, fed
+        self.loc = Location(loc.segment[fed], loc.fraction[fed], loc.fed[fed], loc.component[fed])
+
+    def __call__(
+        self, sp: SourceParams, src_mode: IntArray, tr_laws: Laws, *, v_scale: float,
+        warm_u: FloatArray | None,
+    ) -> PassResult:  # fmt: skip
+        s = self.core.solve(sp, src_mode, _sub(tr_laws, self.fed), self.loc, v_scale=v_scale,
+                            warm_u=warm_u)  # fmt: skip
+        return PassResult(s.src_u, s.src_i, s.tr_u, s.tr_i, s.outcome, s.vf, s.cat_v, s.rail_v)
+
+
+class SparsePass:
+    """Sparse path on the netlist with the trains inserted (built once per instant)."""
+
+    def __init__(self, net: CompiledNetwork, loc: Location, fed: IntArray) -> None:
+        self.net, self.fed = net, fed
+        sub = Location(loc.segment[fed], loc.fraction[fed], loc.fed[fed], loc.component[fed])
+        self.netlist: Netlist
+        self.netlist, self.cat, self.rail = expand(net, sub)
+        self.v_prev: FloatArray | None = None
+
+    def __call__(
+        self, sp: SourceParams, src_mode: IntArray, tr_laws: Laws, *, v_scale: float,
+        warm_u: FloatArray | None,
+    ) -> PassResult:  # fmt: skip
+        ns = self.net.n_sources
+        tl = _sub(tr_laws, self.fed)
+        sl = source_laws(sp, src_mode)
+        laws = Laws(
+            *(np.concatenate((getattr(sl, f), getattr(tl, f))) for f in sl.__dataclass_fields__)
+        )
+        base = source_laws(sp, np.zeros(ns, np.int64))
+        start = (np.concatenate((base.a, np.zeros(self.fed.size))),
+                 np.concatenate((base.b, np.zeros(self.fed.size))))  # fmt: skip
+        scale_a = float(np.max(np.abs(sp.e_v / sp.r_ohm), initial=1.0))
+        sol = solve_netlist(
+            self.netlist, laws, component_ref=self.net.component_ref,
+            component_fed=self.net.component_fed, v_scale=v_scale, tol_a=1e-13 * scale_a,
+            start=start, v_init=self.v_prev,
+        )  # fmt: skip
+        if sol.outcome.converged:
+            self.v_prev = sol.v
+        n = self.net.n_nodes
+        return PassResult(
+            sol.u[:ns], sol.i[:ns], sol.u[ns:], sol.i[ns:], sol.outcome, sol.v[:n],
+            sol.v[self.cat], sol.v[self.rail],
+        )  # fmt: skip
+
+
+def source_current(sp: SourceParams, mode: IntArray, u: FloatArray) -> FloatArray:
+    i, _, _ = law_current(source_laws(sp, mode), u)
+    return i

@@ -1,0 +1,180 @@
+"""Element laws and the active-set rules that pick each element's operating piece.
+
+Every element (source or train) is a two-terminal branch with terminal voltage
+``u = V+ - V-`` and current ``i`` flowing into it at ``+`` (consumer frame: a
+substation delivering power has ``i < 0``). In a given *mode* the law is smooth:
+
+    i(u) = a + b*u + p*lam(u)/u          (current law), or
+    u    = u_fixed                        (voltage law: a regenerating train at its limit)
+
+``lam`` is the low-voltage traction limitation of consuming trains: 1 at and above
+``u1`` (min_voltage_v), falling linearly to 0 at ``u0``. The modes turn the
+non-smooth device characteristics (diodes, current and power limits, converter
+dead band, SOC limits, regeneration curtailment) into a complementarity problem
+solved exactly by an active-set loop: solve the smooth system for the current
+modes, re-select every element's piece from the solution, repeat.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from netsim.power.tables import BoolArray, FloatArray, IntArray
+
+__all__ = [
+    "Laws",
+    "SourceParams",
+    "law_current",
+    "source_laws",
+    "source_modes",
+    "train_laws",
+    "train_modes",
+]
+
+# source modes
+S_BASE = 0  # substation conducting; storage: Thevenin (passive) or charge regulation (converter)
+S_OFF = 1  # diode blocking, converter idle, SOC limit reached
+S_I_OUT = 2  # delivering at its current limit
+S_I_IN = 3  # absorbing at its current limit
+S_P_OUT = 4  # delivering at its power limit
+S_P_IN = 5  # absorbing at its power limit
+S_REG_OUT = 6  # converter discharge regulation (source of discharge_below_v)
+SOURCE_MODE_NAMES = ("conducting", "off", "current_limit", "current_limit_in", "power_limit",
+                     "power_limit_in", "discharging")  # fmt: skip
+
+# train modes
+T_FREE = 0  # constant power (with low-voltage limitation when consuming)
+T_AT_LIMIT = 1  # regenerating at max voltage: the surplus is burned on board
+T_OFF = 2  # all regeneration burned: the line is above max voltage without this train
+T_UNFED = 3  # in a section without a source
+
+#: relative tolerance of the mode switches (hysteresis against chattering)
+MODE_TOL = 1e-10
+
+
+@dataclass
+class Laws:
+    """Per-element law coefficients for the current modes (see module docstring)."""
+
+    a: FloatArray
+    b: FloatArray
+    p: FloatArray
+    u0: FloatArray
+    u1: FloatArray
+    fixed: BoolArray
+    u_fixed: FloatArray
+
+
+def law_current(laws: Laws, u: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Current, its derivative and the limitation factor lam at ``u`` (free elements)."""
+    span = laws.u1 - laws.u0
+    ramp = (laws.p > 0.0) & (span > 0.0)
+    safe = np.where(ramp, span, 1.0)
+    x = (u - laws.u0) / safe
+    lam = np.where(ramp, np.clip(x, 0.0, 1.0), 1.0)
+    dlam = np.where(ramp & (x > 0.0) & (x < 1.0), 1.0 / safe, 0.0)
+    i = laws.a + laws.b * u + laws.p * lam / u
+    di = laws.b + laws.p * (dlam / u - lam / (u * u))
+    return i, di, lam
+
+
+@dataclass
+class SourceParams:
+    """Electrical parameters of all sources (substations first, then storage)."""
+
+    e_v: FloatArray  # substation no-load voltage; storage OCV; converter: charge_above_v
+    r_ohm: FloatArray
+    converter: BoolArray
+    v_dis: FloatArray  # converter: discharge_below_v
+    i_out: FloatArray
+    i_in: FloatArray
+    p_out: FloatArray
+    p_in: FloatArray
+    allow_in: BoolArray  # may absorb (reversible substation, storage below soc_max)
+    allow_out: BoolArray  # may deliver (storage above soc_min)
+
+
+def source_laws(sp: SourceParams, mode: IntArray) -> Laws:
+    """Law coefficients of every source in ``mode``."""
+    n = mode.size
+    a, b, p = np.zeros(n), np.zeros(n), np.zeros(n)
+    base = mode == S_BASE
+    a[base] = -sp.e_v[base] / sp.r_ohm[base]
+    reg = mode == S_REG_OUT
+    a[reg] = -sp.v_dis[reg] / sp.r_ohm[reg]
+    b[base | reg] = 1.0 / sp.r_ohm[base | reg]
+    a[mode == S_I_OUT] = -sp.i_out[mode == S_I_OUT]
+    a[mode == S_I_IN] = sp.i_in[mode == S_I_IN]
+    p[mode == S_P_OUT] = -sp.p_out[mode == S_P_OUT]
+    p[mode == S_P_IN] = sp.p_in[mode == S_P_IN]
+    z = np.zeros(n)
+    return Laws(a, b, p, z, z, np.zeros(n, bool), z)
+
+
+def _piece(sp: SourceParams, u: FloatArray) -> IntArray:
+    """The mode each source's characteristic is on at terminal voltage ``u``."""
+    reg = (u - sp.e_v) / sp.r_ohm
+    mode = np.full(u.size, S_BASE, np.int64)
+    conv = sp.converter
+    low = conv & (u < sp.v_dis)
+    reg = np.where(conv & ~low & (reg < 0.0), 0.0, reg)
+    reg = np.where(low, (u - sp.v_dis) / sp.r_ohm, reg)
+    mode[low] = S_REG_OUT
+    mode[conv & ~low & (reg == 0.0)] = S_OFF
+    uabs = np.maximum(np.abs(u), 1e-300)
+    i_cap_in, p_cap_in = sp.i_in, sp.p_in / uabs
+    i_cap_out, p_cap_out = sp.i_out, sp.p_out / uabs
+    absorbing, delivering = reg > 0.0, reg < 0.0
+    over_in = absorbing & (reg > np.minimum(i_cap_in, p_cap_in))
+    mode[over_in] = np.where(i_cap_in <= p_cap_in, S_I_IN, S_P_IN)[over_in]
+    over_out = delivering & (-reg > np.minimum(i_cap_out, p_cap_out))
+    mode[over_out] = np.where(i_cap_out <= p_cap_out, S_I_OUT, S_P_OUT)[over_out]
+    mode[absorbing & ~sp.allow_in] = S_OFF
+    mode[delivering & ~sp.allow_out] = S_OFF
+    return mode
+
+
+def source_modes(sp: SourceParams, mode: IntArray, u: FloatArray, i: FloatArray) -> IntArray:
+    """Re-select source modes at the solution ``u``; keep a mode that is right within tolerance."""
+    new = _piece(sp, u)
+    change = new != mode
+    if change.any():
+        i_new, _, _ = law_current(source_laws(sp, new), u)
+        scale = np.maximum(np.abs(i), np.abs(sp.e_v / sp.r_ohm) * 1e-3)
+        change &= np.abs(i_new - i) > MODE_TOL * scale
+    return np.where(change, new, mode)
+
+
+def train_laws(
+    power_w: FloatArray,
+    mode: IntArray,
+    *,
+    max_voltage_v: FloatArray,
+    min_voltage_v: FloatArray,
+    zero_power_voltage_v: FloatArray,
+) -> Laws:
+    """Law coefficients of trains: constant power, limited at low voltage, capped at max voltage."""
+    n = power_w.size
+    p = np.where(mode == T_FREE, power_w, 0.0)
+    z = np.zeros(n)
+    return Laws(z, z, p, zero_power_voltage_v, min_voltage_v, mode == T_AT_LIMIT, max_voltage_v)
+
+
+def train_modes(
+    power_w: FloatArray, mode: IntArray, u: FloatArray, i: FloatArray, max_voltage_v: FloatArray
+) -> IntArray:
+    """Complementarity of regeneration curtailment: 0 <= P_curt <= |P| perp (Umax - u) >= 0."""
+    new = mode.copy()
+    regen = power_w < 0.0
+    tol_v = MODE_TOL * max_voltage_v
+    tol_i = MODE_TOL * np.abs(power_w) / max_voltage_v + 1e-12
+    new[(mode == T_FREE) & regen & (u > max_voltage_v + tol_v)] = T_AT_LIMIT
+    accepted = -u * i
+    at = mode == T_AT_LIMIT
+    new[at & (accepted > -power_w * (1.0 + MODE_TOL) + 1e-9)] = T_FREE
+    new[at & (i > tol_i)] = T_OFF
+    new[(mode == T_OFF) & regen & (u < max_voltage_v - tol_v)] = T_AT_LIMIT
+    new[~regen & (mode != T_UNFED)] = T_FREE
+    return new

@@ -1,0 +1,84 @@
+"""Damped Newton iteration shared by the two solver paths.
+
+The caller supplies ``evaluate(x) -> (F, J_solve, u)`` where ``J_solve(F)`` returns
+the Newton step and ``u`` are the terminal voltages of constant-power elements
+(kept positive by the damping). Convergence is reported, never raised; a voltage
+heading to zero, a singular Jacobian or a voltage running away (regeneration with
+nowhere to go) end the iteration with a reason.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from netsim.power.tables import FloatArray
+
+__all__ = ["NewtonOutcome", "damped_newton"]
+
+Evaluate = Callable[[FloatArray], tuple[FloatArray, Callable[[FloatArray], FloatArray], FloatArray]]
+VoltageOf = Callable[[FloatArray], FloatArray]
+
+#: residual tolerance relative to the voltage scale of the network
+RESIDUAL_TOL = 1e-12
+MAX_ITERATIONS = 40
+
+
+@dataclass
+class NewtonOutcome:
+    x: FloatArray
+    converged: bool
+    iterations: int
+    reason: str  # "ok", "singular", "collapse", "diverged", "stalled", "max_iterations"
+
+
+def damped_newton(
+    evaluate: Evaluate,
+    voltages: VoltageOf,
+    x0: FloatArray,
+    *,
+    v_scale: float,
+    tol: float,
+    max_iterations: int = MAX_ITERATIONS,
+) -> NewtonOutcome:
+    """Newton with a step limit keeping every constant-power voltage above 30 % of its value.
+
+    ``tol`` is the absolute residual tolerance, ``v_scale`` the network's voltage scale.
+    """
+    x = x0.copy()
+    f, solve, u = evaluate(x)
+    norm = float(np.max(np.abs(f), initial=0.0))
+    for it in range(1, max_iterations + 1):
+        if norm <= tol:
+            return NewtonOutcome(x, True, it - 1, "ok")
+        try:
+            dx = -solve(f)
+        except (np.linalg.LinAlgError, RuntimeError):
+            return NewtonOutcome(x, False, it, "singular")
+        if not np.all(np.isfinite(dx)):
+            return NewtonOutcome(x, False, it, "singular")
+        du = voltages(dx)
+        shrink = du < -0.7 * u
+        alpha = float(min(1.0, np.min(-0.7 * u[shrink] / du[shrink], initial=1.0)))
+        while True:
+            x_new = x + alpha * dx
+            f_new, solve_new, u_new = evaluate(x_new)
+            norm_new = float(np.max(np.abs(f_new), initial=0.0))
+            if norm_new < norm or norm_new <= tol or alpha < 1e-6:
+                break
+            alpha *= 0.5
+        if alpha < 1e-6 and norm_new >= norm:
+            if norm <= tol * 1e3:
+                return NewtonOutcome(x, True, it, "ok")
+            low = u.size > 0 and float(np.min(u)) < 0.05 * v_scale
+            return NewtonOutcome(x, False, it, "collapse" if low else "stalled")
+        x, f, solve, u, norm = x_new, f_new, solve_new, u_new, norm_new
+        if u.size and float(np.max(u)) > 20.0 * v_scale:
+            return NewtonOutcome(x, False, it, "diverged")
+        if u.size and float(np.min(u)) < 1e-4 * v_scale:
+            return NewtonOutcome(x, False, it, "collapse")
+    if norm <= tol * 1e3:
+        return NewtonOutcome(x, True, max_iterations, "ok")
+    return NewtonOutcome(x, False, max_iterations, "max_iterations")

@@ -1,0 +1,254 @@
+"""Snapshot load flow: read, check, compile, solve one instant, report.
+
+``load_snapshot(path)`` validates a YAML/JSON snapshot (field checks by the
+models in :mod:`netsim.power.snapshot_model`, cross-references here), and
+``solve_snapshot_data(data)`` returns the ``netsim power solve --json`` result.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from netsim.errors import InputError, Problem
+from netsim.loading import Document, read_document, validate
+from netsim.power import laws as L
+from netsim.power.netlist import expand, power_balance
+from netsim.power.result import PowerResult
+from netsim.power.snapshot_model import Snapshot
+from netsim.power.solver import PowerSolver, compile_network
+from netsim.power.tables import (
+    OCV_CONSTANT, OCV_SQRT, OCV_TABLE, ConductorTable, FeedTable, GapTable, NetworkTables,
+    StorageTable, TieTable,
+)  # fmt: skip
+from netsim.power.topology import locate
+
+__all__ = ["Snapshot", "load_snapshot", "snapshot_tables", "solve_snapshot", "solve_snapshot_data"]
+
+KWH = 3.6e6
+
+
+def load_snapshot(path: str | Path) -> Snapshot:
+    """Read and validate a snapshot file; every problem is reported at once."""
+    return _checked(read_document(path))
+
+
+def _checked(doc: Document) -> Snapshot:
+    snap = validate(Snapshot, doc)
+    problems = _cross_check(snap, doc)
+    if problems:
+        raise InputError(problems)
+    return snap
+
+
+def _cross_check(snap: Snapshot, doc: Document) -> list[Problem]:
+    out: list[Problem] = []
+
+    def bad(path: tuple[str | int, ...], msg: str) -> None:
+        from netsim.loading import format_path
+
+        out.append(Problem(doc.file, format_path(path), msg, doc.line_of(path)))
+
+    lengths = {c.id: c.length_m for c in snap.conductors}
+    for key in ("conductors", "substations", "paralleling_posts", "storage", "trains"):
+        seen: dict[str, int] = {}
+        for k, item in enumerate(getattr(snap, key)):
+            if item.id in seen:
+                bad((key, k, "id"), f"duplicate id '{item.id}' (also {key}[{seen[item.id]}])")
+            seen.setdefault(item.id, k)
+
+    def check_at(path: tuple[str | int, ...], cond: str, x: float) -> None:
+        if cond not in lengths:
+            known = ", ".join(sorted(lengths))
+            bad(path, f"unknown conductor '{cond}' (known: {known})")
+        elif x > lengths[cond]:
+            bad(
+                path,
+                f"position {x:g} m is beyond the length of conductor '{cond}' ({lengths[cond]:g} m)",
+            )
+
+    for key in ("substations", "paralleling_posts", "storage"):
+        for k, item in enumerate(getattr(snap, key)):
+            for j, c in enumerate(item.conductors):
+                check_at((key, k, "conductors", j), c, item.position_m)
+            if len(set(item.conductors)) != len(item.conductors):
+                bad((key, k, "conductors"), "a conductor is listed twice")
+    for k, g in enumerate(snap.section_gaps):
+        check_at(("section_gaps", k, "conductor"), g.conductor, g.position_m)
+    for k, t in enumerate(snap.trains):
+        check_at(("trains", k, "conductor"), t.conductor, t.position_m)
+    if snap.zero_v > snap.min_v:
+        bad(("zero_power_voltage_v",), f"must not exceed min_voltage_v ({snap.min_v:g} V)")
+    return out
+
+
+def _f(values: list[float | None], default: float) -> np.ndarray:
+    return np.array([default if v is None else v for v in values], np.float64)
+
+
+def snapshot_tables(snap: Snapshot) -> NetworkTables:
+    """Element tables (SI units) of a validated snapshot."""
+    cidx = {c.id: k for k, c in enumerate(snap.conductors)}
+    cs = snap.conductors
+    conductors = ConductorTable(
+        tuple(c.id for c in cs), _f([c.length_m for c in cs], 0.0),
+        _f([c.catenary_ohm_per_km / 1000.0 for c in cs], 0.0),
+        _f([c.rail_ohm_per_km / 1000.0 for c in cs], 0.0),
+    )  # fmt: skip
+    ss = snap.substations
+    subs = FeedTable(
+        tuple(s.id for s in ss), _f([s.position_m for s in ss], 0.0),
+        tuple(tuple(cidx[c] for c in s.conductors) for s in ss),
+        _f([s.no_load_voltage_v for s in ss], 0.0), _f([s.internal_resistance_ohm for s in ss], 0.0),
+        np.array([s.reversible for s in ss], bool), _f([s.max_current_a for s in ss], math.inf),
+        _f([s.max_return_current_a for s in ss], math.inf),
+    )  # fmt: skip
+    pp = snap.paralleling_posts
+    ties = TieTable(
+        tuple(p.id for p in pp), _f([p.position_m for p in pp], 0.0),
+        tuple(tuple(cidx[c] for c in p.conductors) for p in pp),
+        _f([p.resistance_ohm for p in pp], 0.0), _f([p.rail_resistance_ohm for p in pp], 0.0),
+        np.array([p.bond_rails for p in pp], bool),
+    )  # fmt: skip
+    gaps = GapTable(
+        np.array([cidx[g.conductor] for g in snap.section_gaps], np.int64),
+        _f([g.position_m for g in snap.section_gaps], 0.0),
+    )
+    return NetworkTables(conductors, subs, ties, gaps, _storage_table(snap, cidx))
+
+
+def _storage_table(snap: Snapshot, cidx: dict[str, int]) -> StorageTable:
+    st = snap.storage
+    kinds = {"thevenin": OCV_CONSTANT, "battery": OCV_TABLE, "supercapacitor": OCV_SQRT}
+    ocv = [s.max_voltage_v if s.model == "supercapacitor" else s.open_circuit_voltage_v for s in st]
+    ocv = [v if v is not None else (s.charge_above_v or 0.0) for v, s in zip(ocv, st, strict=True)]
+    cap = [
+        s.capacity_kwh * KWH if s.capacity_kwh is not None and s.model != "thevenin" else None
+        for s in st
+    ]
+    conv = np.array([s.control == "converter" for s in st], bool)
+    return StorageTable(
+        ids=tuple(s.id for s in st), position_m=_f([s.position_m for s in st], 0.0),
+        conductors=tuple(tuple(cidx[c] for c in s.conductors) for s in st),
+        series_resistance_ohm=_f([s.series_resistance_ohm for s in st], 0.0),
+        parallel_resistance_ohm=_f([s.parallel_resistance_ohm for s in st], math.inf),
+        converter=conv, ocv_kind=np.array([kinds[s.model] for s in st], np.int64),
+        open_circuit_voltage_v=_f(ocv, 0.0),
+        ocv_soc=tuple(_f([p.soc for p in s.ocv_table or []], 0.0) for s in st),
+        ocv_voltage_v=tuple(_f([p.voltage_v for p in s.ocv_table or []], 0.0) for s in st),
+        capacity_j=_f(cap, math.inf), initial_soc=_f([s.initial_soc for s in st], 0.5),
+        soc_min=_f([s.soc_min for s in st], 0.0), soc_max=_f([s.soc_max for s in st], 1.0),
+        efficiency=_f([s.efficiency for s in st], 1.0),
+        max_charge_power_w=_f([s.max_charge_power_w for s in st], math.inf),
+        max_discharge_power_w=_f([s.max_discharge_power_w for s in st], math.inf),
+        max_charge_current_a=_f([s.max_charge_current_a for s in st], math.inf),
+        max_discharge_current_a=_f([s.max_discharge_current_a for s in st], math.inf),
+        charge_above_v=_f([s.charge_above_v for s in st], 0.0),
+        discharge_below_v=_f([s.discharge_below_v for s in st], 0.0),
+    )  # fmt: skip
+
+
+def solve_snapshot(snap: Snapshot, *, method: str = "sparse") -> tuple[PowerSolver, PowerResult]:
+    """Compile and solve a validated snapshot."""
+    tables = snapshot_tables(snap)
+    solver = PowerSolver(compile_network(tables), method=method)
+    cidx = {c.id: k for k, c in enumerate(snap.conductors)}
+    tr = snap.trains
+    lv = snap.low_voltage_limitation
+    res = solver.solve(
+        np.array([cidx[t.conductor] for t in tr], np.int64), _f([t.position_m for t in tr], 0.0),
+        _f([t.power_w for t in tr], 0.0), max_voltage_v=_f([t.max_voltage_v for t in tr], snap.max_v),
+        min_voltage_v=_f([t.min_voltage_v for t in tr], snap.min_v) if lv else 0.0,
+        zero_power_voltage_v=_f([t.zero_power_voltage_v for t in tr], snap.zero_v) if lv else 0.0,
+        onboard_max_w=_f([t.onboard_storage_max_w for t in tr], 0.0), warm=False,
+    )  # fmt: skip
+    return solver, res
+
+
+def solve_snapshot_data(
+    data: dict[str, Any], *, file: str = "<snapshot>", method: str = "sparse"
+) -> dict[str, Any]:
+    """Validate a snapshot given as plain data, solve it, return the ``--json`` result."""
+    snap = _checked(Document(file, data, {}))
+    solver, res = solve_snapshot(snap, method=method)
+    return result_dict(snap, solver, res)
+
+
+def result_dict(snap: Snapshot, solver: PowerSolver, res: PowerResult) -> dict[str, Any]:
+    """The ``--json`` result (keys documented in docs/power.md)."""
+    ns = solver.n_substations
+    names = {
+        L.T_FREE: "free",
+        L.T_AT_LIMIT: "max_voltage",
+        L.T_OFF: "max_voltage",
+        L.T_UNFED: "unfed",
+    }
+    trains = []
+    for k, t in enumerate(snap.trains):
+        mode = int(res.train_mode[k])
+        binding = names[mode]
+        if mode == L.T_FREE and res.train_limited[k]:
+            binding = "low_voltage_limitation"
+        trains.append({
+            "id": t.id, "voltage_v": float(res.train_voltage_v[k]),
+            "current_a": float(res.train_current_a[k]), "power_w": float(res.train_power_w[k]),
+            "requested_w": float(res.train_requested_w[k]), "curtailed_w": float(res.train_curtailed_w[k]),
+            "onboard_storage_w": float(res.train_onboard_w[k]), "limited": bool(res.train_limited[k]),
+            "unfed": mode == L.T_UNFED, "binding": binding,
+        })  # fmt: skip
+    subs = []
+    for k, s in enumerate(snap.substations):
+        mode = int(res.source_mode[k])
+        subs.append({
+            "id": s.id, "voltage_v": float(res.source_voltage_v[k]),
+            "current_a": float(res.source_current_a[k]), "power_w": float(res.source_power_w[k]),
+            "conducting": mode != L.S_OFF, "binding": _sub_binding(mode),
+        })  # fmt: skip
+    storage = []
+    for k, s in enumerate(snap.storage):
+        j = ns + k
+        storage.append({
+            "id": s.id, "voltage_v": float(res.source_voltage_v[j]),
+            "current_a": float(res.source_current_a[j]), "power_w": float(res.source_power_w[j]),
+            "soc": float(solver.storage.soc[k]), "binding": L.SOURCE_MODE_NAMES[int(res.source_mode[j])],
+        })  # fmt: skip
+    return {
+        "converged": res.converged, "status": res.status, "message": res.message,
+        "iterations": res.iterations, "max_load_factor": res.max_load_factor,
+        "trains": trains, "substations": subs, "storage": storage,
+        "losses_w": res.losses_w, "losses_catenary_w": res.losses_catenary_w,
+        "losses_rail_w": res.losses_rail_w, "balance_error_w": balance_error(solver, snap, res),
+    }  # fmt: skip
+
+
+def _sub_binding(mode: int) -> str:
+    return {L.S_BASE: "conducting", L.S_OFF: "blocked", L.S_I_OUT: "current_limit",
+            L.S_I_IN: "return_current_limit"}.get(mode, L.SOURCE_MODE_NAMES[mode])  # fmt: skip
+
+
+def balance_error(solver: PowerSolver, snap: Snapshot, res: PowerResult) -> float:
+    """Sources - loads - line losses (W), with losses from branch currents of the full netlist."""
+    cidx = {c.id: k for k, c in enumerate(snap.conductors)}
+    cond = np.array([cidx[t.conductor] for t in snap.trains], np.int64)
+    pos = _f([t.position_m for t in snap.trains], 0.0)
+    v, elem_i, netlist = node_state(solver, res, cond, pos)
+    _, _, err = power_balance(netlist, v, elem_i)
+    return -err
+
+
+def node_state(
+    solver: PowerSolver, res: PowerResult, conductor: np.ndarray, position_m: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, Any]:
+    """Voltages of every node of the full netlist and element currents (consumer frame)."""
+    net = solver.net
+    loc = locate(net, conductor, position_m)
+    netlist, cat, rail = expand(net, loc)
+    v = np.zeros(netlist.n_nodes)
+    v[: net.n_nodes] = res.node_voltage_v
+    v[cat] = res.train_cat_v
+    v[rail] = res.train_rail_v
+    elem_i = np.concatenate((-res.source_current_a, res.train_current_a))
+    return v, elem_i, netlist

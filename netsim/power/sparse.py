@@ -1,0 +1,197 @@
+"""General sparse path: Newton on the full nodal (MNA) system of a netlist.
+
+Unknowns are the voltages of every node of every fed section (one reference node
+per section, since the DC circuit floats) plus the current of every element on a
+voltage law (trains at their maximum voltage). Each iteration assembles
+``J = G + A diag(di/du) A^T`` (bordered by the voltage-law rows) and factorises
+it with SuperLU. Used for one-off solves, large networks and as the reference the
+fast path is verified against.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sps
+import scipy.sparse.linalg as spla
+
+from netsim.power.laws import Laws, law_current
+from netsim.power.netlist import Netlist
+from netsim.power.newton import NewtonOutcome, damped_newton
+from netsim.power.tables import BoolArray, FloatArray, IntArray
+
+__all__ = ["SparseSolution", "solve_netlist"]
+
+
+@dataclass
+class SparseSolution:
+    v: FloatArray  # node voltages (reference node of each section at 0; unfed nodes 0)
+    u: FloatArray  # element terminal voltages
+    i: FloatArray  # element currents (consumer frame); 0 for inactive elements
+    outcome: NewtonOutcome
+
+
+@dataclass
+class _System:
+    unknown: IntArray  # node -> unknown index, -1 for reference / unfed nodes
+    n_v: int
+    g: sps.csr_matrix
+    active: BoolArray  # element in a fed section
+
+
+def _system(netlist: Netlist, component_ref: IntArray, component_fed: BoolArray) -> _System:
+    fed_node = component_fed[netlist.node_component]
+    refs = component_ref[component_fed]
+    is_ref = np.zeros(netlist.n_nodes, bool)
+    is_ref[refs] = True
+    solve_node = fed_node & ~is_ref
+    unknown = np.full(netlist.n_nodes, -1, np.int64)
+    unknown[solve_node] = np.arange(int(solve_node.sum()))
+    n_v = int(solve_node.sum())
+    g = 1.0 / netlist.br_r
+    a, b = unknown[netlist.br_a], unknown[netlist.br_b]
+    rows, cols, vals = [], [], []
+    for r, c, s in ((a, a, g), (b, b, g), (a, b, -g), (b, a, -g)):
+        m = (r >= 0) & (c >= 0)
+        rows.append(r[m])
+        cols.append(c[m])
+        vals.append(s[m])
+    gm = sps.csr_matrix(
+        (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(n_v, n_v)
+    )
+    active = fed_node[netlist.elem_p]
+    return _System(unknown, n_v, gm, active)
+
+
+def solve_netlist(
+    netlist: Netlist,
+    laws: Laws,
+    *,
+    component_ref: IntArray,
+    component_fed: BoolArray,
+    v_scale: float,
+    tol_a: float,
+    start: tuple[FloatArray, FloatArray],
+    v_init: FloatArray | None = None,
+) -> SparseSolution:
+    """Solve the netlist with every element on the law given (one mode set).
+
+    ``start = (a, b)`` are affine laws of all elements for the linear first guess
+    (sources conducting, trains absent) used when ``v_init`` is not given.
+    """
+    sysm = _system(netlist, component_ref, component_fed)
+    free = sysm.active & ~laws.fixed
+    fixed = np.flatnonzero(sysm.active & laws.fixed)
+    up, un = sysm.unknown[netlist.elem_p], sysm.unknown[netlist.elem_n]
+    n_v, n_x = sysm.n_v, sysm.n_v + fixed.size
+    fidx = np.flatnonzero(free)
+
+    def full_v(x: FloatArray) -> FloatArray:
+        v = np.zeros(netlist.n_nodes)
+        mask = sysm.unknown >= 0
+        v[mask] = x[sysm.unknown[mask]]
+        return v
+
+    def incidence(elems: IntArray, weights: FloatArray) -> tuple[IntArray, IntArray, FloatArray]:
+        """Rows (unknowns) of elements' + and - nodes, with +w / -w."""
+        pr, nr = up[elems], un[elems]
+        rows = np.concatenate((pr, nr))
+        cols = np.concatenate((elems, elems))
+        vals = np.concatenate((weights, -weights))
+        m = rows >= 0
+        return rows[m], cols[m], vals[m]
+
+    def evaluate(
+        x: FloatArray,
+    ) -> tuple[FloatArray, Callable[[FloatArray], FloatArray], FloatArray]:
+        v = full_v(x)
+        u = v[netlist.elem_p] - v[netlist.elem_n]
+        sub = _sub(laws, fidx)
+        i_free, di, _ = law_current(sub, u[fidx])
+        f = np.zeros(n_x)
+        f[:n_v] = sysm.g @ x[:n_v]
+        r, c, w = incidence(fidx, i_free)
+        np.add.at(f, r, w)
+        r, c, w = incidence(fixed, x[n_v:])
+        np.add.at(f, r, w)
+        f[n_v:] = u[fixed] - laws.u_fixed[fixed]
+        # Jacobian: G + sum_e di_e (e_p - e_n)(e_p - e_n)^T, bordered by fixed elements
+        ep, en = up[fidx], un[fidx]
+        jr, jc, jv = [], [], []
+        for ra, ca, s in ((ep, ep, 1.0), (en, en, 1.0), (ep, en, -1.0), (en, ep, -1.0)):
+            m = (ra >= 0) & (ca >= 0)
+            jr.append(ra[m])
+            jc.append(ca[m])
+            jv.append(s * di[m])
+        col = n_v + np.arange(fixed.size)
+        for nodes, s in ((up[fixed], 1.0), (un[fixed], -1.0)):
+            m = nodes >= 0
+            jr += [nodes[m], col[m]]
+            jc += [col[m], nodes[m]]
+            jv += [np.full(int(m.sum()), s), np.full(int(m.sum()), s)]
+        extra = sps.csr_matrix(
+            (np.concatenate(jv), (np.concatenate(jr), np.concatenate(jc))), shape=(n_x, n_x)
+        )
+        jac = (sps.block_diag((sysm.g, sps.csr_matrix((fixed.size, fixed.size)))) + extra).tocsc()
+
+        def solve(rhs: FloatArray) -> FloatArray:
+            if n_x == 0:
+                return np.zeros(0)
+            out: FloatArray = spla.splu(jac).solve(rhs)
+            return out
+
+        return f, solve, u[fidx][np.abs(sub.p) > 0.0]
+
+    def voltages(dx: FloatArray) -> FloatArray:
+        dv = full_v(dx)
+        du = dv[netlist.elem_p] - dv[netlist.elem_n]
+        return du[fidx][np.abs(laws.p[fidx]) > 0.0]
+
+    x0 = np.zeros(n_x)
+    mask = sysm.unknown >= 0
+    if v_init is None:
+        v_init = _linear_start(netlist, sysm, start)
+    x0[sysm.unknown[mask]] = v_init[mask]
+    x0[n_v:] = laws.p[fixed] / np.maximum(laws.u_fixed[fixed], 1.0)
+    out = damped_newton(evaluate, voltages, x0, v_scale=v_scale, tol=tol_a)
+    v = full_v(out.x)
+    u = v[netlist.elem_p] - v[netlist.elem_n]
+    i = np.zeros(u.size)
+    i_free, _, _ = law_current(_sub(laws, fidx), u[fidx])
+    i[fidx] = i_free
+    i[fixed] = out.x[n_v:]
+    return SparseSolution(v, u, i, out)
+
+
+def _linear_start(
+    netlist: Netlist, sysm: _System, start: tuple[FloatArray, FloatArray]
+) -> FloatArray:
+    a, b = start
+    up, un = sysm.unknown[netlist.elem_p], sysm.unknown[netlist.elem_n]
+    rows, cols, vals = [], [], []
+    rhs = np.zeros(sysm.n_v)
+    for ra, ca, s in ((up, up, 1.0), (un, un, 1.0), (up, un, -1.0), (un, up, -1.0)):
+        m = (ra >= 0) & (ca >= 0) & sysm.active
+        rows.append(ra[m])
+        cols.append(ca[m])
+        vals.append(s * b[m])
+    for nodes, s in ((up, -1.0), (un, 1.0)):
+        m = (nodes >= 0) & sysm.active
+        np.add.at(rhs, nodes[m], s * a[m])
+    g = sysm.g + sps.csr_matrix(
+        (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=sysm.g.shape
+    )
+    v = np.zeros(netlist.n_nodes)
+    if sysm.n_v:
+        mask = sysm.unknown >= 0
+        v[mask] = spla.spsolve(g.tocsc(), rhs)[sysm.unknown[mask]]
+    return v
+
+
+def _sub(laws: Laws, idx: IntArray) -> Laws:
+    return Laws(
+        laws.a[idx], laws.b[idx], laws.p[idx], laws.u0[idx], laws.u1[idx], laws.fixed[idx],
+        laws.u_fixed[idx],
+    )  # fmt: skip

@@ -1,0 +1,96 @@
+"""Stationary storage: open-circuit voltage from SOC, SOC integration, losses.
+
+Passive storage (seed 000, Fig. 4): an ideal source ``E(SOC)`` behind a series
+resistance ``Rs``, with a self-discharge resistance ``Rp`` across the ideal
+source. Its terminal law is the Thevenin ``u = E + Rs*i`` (``i`` charging).
+Converter-controlled storage: the line sees the converter's control law (see
+:mod:`netsim.power.laws`); the battery behind it exchanges the terminal power
+through the converter efficiency.
+
+SOC (seed 000, eq. 9): ``dSOC/dt = eta_in * P_in / E_max`` when charging and
+``-P_out / (eta * E_max)`` when discharging, ``P`` being the power of the
+ideal source (passive) or at the terminal (converter); self-discharge
+``E^2/Rp`` is drawn from the ideal source.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from netsim.power.laws import SourceParams
+from netsim.power.result import PowerResult
+from netsim.power.tables import OCV_SQRT, OCV_TABLE, FeedTable, FloatArray, StorageTable
+
+__all__ = ["StorageState", "StorageStep"]
+
+
+@dataclass(frozen=True)
+class StorageStep:
+    """Energy flows of each storage over one step (joules; > 0 as named)."""
+
+    terminal_in_j: FloatArray  # energy charged from the line (terminal, >= 0)
+    terminal_out_j: FloatArray  # energy discharged into the line (terminal, >= 0)
+    stored_change_j: FloatArray  # change of the stored energy
+    losses_j: FloatArray  # series resistance, self-discharge and conversion losses
+
+
+class StorageState:
+    """State of charge of every storage; builds the sources' parameters for a solve."""
+
+    def __init__(self, table: StorageTable) -> None:
+        self.table = table
+        self.soc = table.initial_soc.copy()
+
+    def ocv(self) -> FloatArray:
+        t = self.table
+        e = t.open_circuit_voltage_v.copy()
+        for k in np.flatnonzero(t.ocv_kind == OCV_TABLE):
+            e[k] = float(np.interp(self.soc[k], t.ocv_soc[k], t.ocv_voltage_v[k]))
+        sq = t.ocv_kind == OCV_SQRT
+        e[sq] = t.open_circuit_voltage_v[sq] * np.sqrt(np.clip(self.soc[sq], 0.0, None))
+        return e
+
+    def source_params(self, sub: FeedTable) -> SourceParams:
+        t = self.table
+        inf = np.full(len(sub.ids), np.inf)
+        e_sto = np.where(t.converter, t.charge_above_v, self.ocv())
+        return SourceParams(
+            e_v=np.concatenate((sub.no_load_voltage_v, e_sto)),
+            r_ohm=np.concatenate((sub.internal_resistance_ohm, t.series_resistance_ohm)),
+            converter=np.concatenate((np.zeros(inf.size, bool), t.converter)),
+            v_dis=np.concatenate((np.zeros(inf.size), t.discharge_below_v)),
+            i_out=np.concatenate((sub.max_current_a, t.max_discharge_current_a)),
+            i_in=np.concatenate(
+                (np.where(sub.reversible, sub.max_return_current_a, 0.0), t.max_charge_current_a)
+            ),  # fmt: skip
+            p_out=np.concatenate((inf, t.max_discharge_power_w)),
+            p_in=np.concatenate((inf, t.max_charge_power_w)),
+            allow_in=np.concatenate((sub.reversible, self.soc < t.soc_max)),
+            allow_out=np.concatenate((np.ones(inf.size, bool), self.soc > t.soc_min)),
+        )
+
+    def advance(self, result: PowerResult, dt_s: float, *, n_substations: int) -> StorageStep:
+        t = self.table
+        u = result.source_voltage_v[n_substations:]
+        i_in = -result.source_current_a[n_substations:]  # charging current
+        p_term = u * i_in
+        e = self.ocv()
+        self_dis = np.where(
+            np.isfinite(t.parallel_resistance_ohm), e * e / t.parallel_resistance_ohm, 0.0
+        )
+        passive = ~t.converter
+        # power into the ideal source (passive) or the battery behind the converter
+        p_src = np.where(passive, e * i_in, p_term) - self_dis
+        eta = t.efficiency
+        d_stored = np.where(p_src > 0.0, eta * p_src, p_src / eta) * dt_s
+        finite = np.isfinite(t.capacity_j)
+        self.soc[finite] += d_stored[finite] / t.capacity_j[finite]
+        terminal = p_term * dt_s
+        return StorageStep(
+            terminal_in_j=np.maximum(terminal, 0.0),
+            terminal_out_j=np.maximum(-terminal, 0.0),
+            stored_change_j=d_stored,
+            losses_j=terminal - d_stored,
+        )
