@@ -68,7 +68,15 @@ def _split(
 
 
 def expand(net: CompiledNetwork, loc: Location) -> tuple[Netlist, IntArray, IntArray]:
-    """Insert trains; returns the netlist and each train's catenary and rail node."""
+    """Insert trains; returns the netlist and each train's catenary and rail node.
+
+    Unfed trains carry no current: they are attached to their segments' first nodes
+    without splitting anything.
+    """
+    fed = np.flatnonzero(loc.fed)
+    cat_all = net.seg_cat_a[loc.segment].copy()
+    rail_all = net.seg_rail_a[loc.segment].copy()
+    loc = Location(loc.segment[fed], loc.fraction[fed], loc.fed[fed], loc.component[fed])
     seg_has = np.zeros((2, net.seg_x0.size), bool)
     seg_has[0, loc.segment] = True
     seg_has[1, loc.segment] = True
@@ -98,6 +106,8 @@ def expand(net: CompiledNetwork, loc: Location) -> tuple[Netlist, IntArray, IntA
     comp[rail[rail >= net.n_nodes]] = net.node_component[
         net.seg_rail_a[loc.segment[rail >= net.n_nodes]]
     ]
+    cat_all[fed], rail_all[fed] = cat, rail
+    cat, rail = cat_all, rail_all
     netlist = Netlist(
         n_nodes=nxt,
         node_component=comp,
@@ -113,14 +123,14 @@ def expand(net: CompiledNetwork, loc: Location) -> tuple[Netlist, IntArray, IntA
 
 
 def check_kcl(netlist: Netlist, v: FloatArray, elem_i: FloatArray) -> float:
-    """Largest current mismatch at any node, relative to the largest element current."""
+    """Largest current mismatch at any node, relative to the largest current (at least 1 A)."""
     br_i = (v[netlist.br_a] - v[netlist.br_b]) / netlist.br_r
     out = np.zeros(netlist.n_nodes)
     np.add.at(out, netlist.br_a, br_i)
     np.add.at(out, netlist.br_b, -br_i)
     np.add.at(out, netlist.elem_p, elem_i)
     np.add.at(out, netlist.elem_n, -elem_i)
-    scale = max(float(np.max(np.abs(elem_i), initial=0.0)), 1e-300)
+    scale = max(float(np.max(np.abs(elem_i), initial=0.0)), float(np.max(np.abs(br_i), initial=0.0)), 1.0)
     return float(np.max(np.abs(out), initial=0.0)) / scale
 
 

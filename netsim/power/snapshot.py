@@ -16,7 +16,7 @@ import numpy as np
 from netsim.errors import InputError, Problem
 from netsim.loading import Document, read_document, validate
 from netsim.power import laws as L
-from netsim.power.netlist import expand, power_balance
+from netsim.power.netlist import power_balance
 from netsim.power.result import PowerResult
 from netsim.power.snapshot_model import Snapshot
 from netsim.power.solver import PowerSolver, compile_network
@@ -24,7 +24,6 @@ from netsim.power.tables import (
     OCV_CONSTANT, OCV_SQRT, OCV_TABLE, ConductorTable, FeedTable, GapTable, NetworkTables,
     StorageTable, TieTable,
 )  # fmt: skip
-from netsim.power.topology import locate
 
 __all__ = ["Snapshot", "load_snapshot", "snapshot_tables", "solve_snapshot", "solve_snapshot_data"]
 
@@ -231,24 +230,10 @@ def _sub_binding(mode: int) -> str:
 
 def balance_error(solver: PowerSolver, snap: Snapshot, res: PowerResult) -> float:
     """Sources - loads - line losses (W), with losses from branch currents of the full netlist."""
+    from netsim.power.checks import node_state
+
     cidx = {c.id: k for k, c in enumerate(snap.conductors)}
     cond = np.array([cidx[t.conductor] for t in snap.trains], np.int64)
-    pos = _f([t.position_m for t in snap.trains], 0.0)
-    v, elem_i, netlist = node_state(solver, res, cond, pos)
+    v, elem_i, netlist = node_state(solver, res, cond, _f([t.position_m for t in snap.trains], 0.0))
     _, _, err = power_balance(netlist, v, elem_i)
     return -err
-
-
-def node_state(
-    solver: PowerSolver, res: PowerResult, conductor: np.ndarray, position_m: np.ndarray
-) -> tuple[np.ndarray, np.ndarray, Any]:
-    """Voltages of every node of the full netlist and element currents (consumer frame)."""
-    net = solver.net
-    loc = locate(net, conductor, position_m)
-    netlist, cat, rail = expand(net, loc)
-    v = np.zeros(netlist.n_nodes)
-    v[: net.n_nodes] = res.node_voltage_v
-    v[cat] = res.train_cat_v
-    v[rail] = res.train_rail_v
-    elem_i = np.concatenate((-res.source_current_a, res.train_current_a))
-    return v, elem_i, netlist

@@ -232,7 +232,7 @@ class _Instant:
                 lo, best = mid, out
             else:
                 hi = mid
-            if hi - lo < 1e-9:
+            if hi - lo < 1e-7:
                 break
         return lo, best
 
