@@ -42,16 +42,19 @@ def _sub(laws: Laws, m: IntArray) -> Laws:
 class FastPass:
     """Fast path; reuses the impedance matrix of the topology for every call."""
 
-    def __init__(self, core: FastCore, loc: Location, fed: IntArray) -> None:
+    def __init__(self, core: FastCore, loc: Location, fed: IntArray, v0: FloatArray) -> None:
         self.core, self.fed = core, fed
-        self.loc = Location(loc.segment[fed], loc.fraction[fed], loc.fed[fed], loc.component[fed])
+        self.all_fed = fed.size == loc.segment.size
+        if not self.all_fed:
+            loc = Location(loc.segment[fed], loc.fraction[fed], loc.fed[fed], loc.component[fed])
+        self.step = core.prepare(loc, v0)
 
     def __call__(
         self, sp: SourceParams, src_mode: IntArray, tr_laws: Laws, *, v_scale: float,
         warm_u: FloatArray | None,
     ) -> PassResult:  # fmt: skip
-        s = self.core.solve(sp, src_mode, _sub(tr_laws, self.fed), self.loc, v_scale=v_scale,
-                            warm_u=warm_u)  # fmt: skip
+        laws = tr_laws if self.all_fed else _sub(tr_laws, self.fed)
+        s = self.core.solve(self.step, sp, src_mode, laws, v_scale=v_scale, warm_u=warm_u)
         return PassResult(s.src_u, s.src_i, s.tr_u, s.tr_i, s.outcome, s.vf, s.cat_v, s.rail_v)
 
 

@@ -17,7 +17,7 @@ modes, re-select every element's piece from the solution, repeat.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -80,6 +80,36 @@ def law_current(laws: Laws, u: FloatArray) -> tuple[FloatArray, FloatArray, Floa
     return i, di, lam
 
 
+class LawEval:
+    """``law_current`` with the mode-independent parts precomputed (Newton inner loop)."""
+
+    def __init__(self, laws: Laws) -> None:
+        span = laws.u1 - laws.u0
+        self.ramp = (laws.p > 0.0) & (span > 0.0)
+        self.any_ramp = bool(self.ramp.any())
+        self.inv = np.where(self.ramp, 1.0 / np.where(self.ramp, span, 1.0), 0.0)
+        self.u1 = np.where(self.ramp, laws.u1, -np.inf)
+        self.affine = bool(np.any(laws.a != 0.0) or np.any(laws.b != 0.0))
+        self.laws = laws
+
+    def __call__(self, u: FloatArray) -> tuple[FloatArray, FloatArray]:
+        lw = self.laws
+        pu = lw.p / u
+        if self.any_ramp and bool((u < self.u1).any()):
+            x = (u - lw.u0) * self.inv
+            lam = np.where(self.ramp, np.clip(x, 0.0, 1.0), 1.0)
+            dlam = np.where(self.ramp & (x > 0.0) & (x < 1.0), self.inv, 0.0)
+            i = pu * lam
+            di = pu * (dlam - lam / u)
+        else:
+            i = pu
+            di = -pu / u
+        if self.affine:
+            i = i + lw.a + lw.b * u
+            di = di + lw.b
+        return i, di
+
+
 @dataclass
 class SourceParams:
     """Electrical parameters of all sources (substations first, then storage)."""
@@ -94,6 +124,23 @@ class SourceParams:
     p_in: FloatArray
     allow_in: BoolArray  # may absorb (reversible substation, storage below soc_max)
     allow_out: BoolArray  # may deliver (storage above soc_min)
+    simple: bool = field(init=False)  # no limits/converters, all may deliver (fast mode check)
+
+    def take(self, idx: IntArray) -> SourceParams:
+        """The parameters of the sources ``idx``."""
+        return SourceParams(*(getattr(self, f)[idx] for f in _SP_ARRAYS))
+
+    def __post_init__(self) -> None:
+        limits = (self.i_out, self.i_in[self.allow_in], self.p_out, self.p_in[self.allow_in])
+        self.simple = (
+            not self.converter.any()
+            and bool(self.allow_out.all())
+            and all(bool(np.isinf(a).all()) for a in limits)
+        )
+
+
+_SP_ARRAYS = ("e_v", "r_ohm", "converter", "v_dis", "i_out", "i_in", "p_out", "p_in", "allow_in",
+              "allow_out")  # fmt: skip
 
 
 def source_laws(sp: SourceParams, mode: IntArray) -> Laws:
@@ -138,6 +185,15 @@ def _piece(sp: SourceParams, u: FloatArray) -> IntArray:
 
 def source_modes(sp: SourceParams, mode: IntArray, u: FloatArray, i: FloatArray) -> IntArray:
     """Re-select source modes at the solution ``u``; keep a mode that is right within tolerance."""
+    if sp.simple:
+        # no limits, no converters: conducting diodes must not carry reverse current, blocked
+        # ones must see at least their no-load voltage
+        tol = MODE_TOL * sp.e_v
+        off = mode == S_OFF
+        bad_on = ~off & (i * sp.r_ohm > tol) & ~sp.allow_in
+        bad_off = off & (u < sp.e_v - tol)
+        if not bool((bad_on | bad_off).any()) and bool(((mode == S_BASE) | off).all()):
+            return mode
     new = _piece(sp, u)
     change = new != mode
     if change.any():
@@ -166,6 +222,8 @@ def train_modes(
     power_w: FloatArray, mode: IntArray, u: FloatArray, i: FloatArray, max_voltage_v: FloatArray
 ) -> IntArray:
     """Complementarity of regeneration curtailment: 0 <= P_curt <= |P| perp (Umax - u) >= 0."""
+    if not mode.any() and not bool((u > max_voltage_v * (1.0 + MODE_TOL)).any()):
+        return mode
     new = mode.copy()
     regen = power_w < 0.0
     tol_v = MODE_TOL * max_voltage_v

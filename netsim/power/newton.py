@@ -32,6 +32,7 @@ class NewtonOutcome:
     converged: bool
     iterations: int
     reason: str  # "ok", "singular", "collapse", "diverged", "stalled", "max_iterations"
+    i: FloatArray | None = None  # element currents at x, when the iteration knows them
 
 
 def damped_newton(

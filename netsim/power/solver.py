@@ -69,6 +69,9 @@ class PowerSolver:
         self._tr_u: FloatArray | None = None
         e = np.concatenate((sub.no_load_voltage_v, net.tables.storage.open_circuit_voltage_v))
         self.v_scale = float(np.max(e, initial=1.0))
+        self._lim_key: tuple[float, ...] = ()
+        self._lim = TrainLimits(np.zeros(0), np.zeros(0), np.zeros(0))
+        self._zero = np.zeros(0)
 
     @property
     def n_substations(self) -> int:
@@ -90,17 +93,20 @@ class PowerSolver:
         conductor = np.asarray(conductor, np.int64)
         n = conductor.size
         power_w = np.asarray(power_w, np.float64).reshape(n)
-        lim = TrainLimits(*(np.broadcast_to(np.asarray(v, np.float64), (n,)).copy()
-                            for v in (max_voltage_v, min_voltage_v, zero_power_voltage_v)))  # fmt: skip
-        onboard = np.minimum(np.maximum(-power_w, 0.0), np.broadcast_to(onboard_max_w, (n,)))
-        line_p = power_w + onboard
+        lim = self._limits(n, max_voltage_v, min_voltage_v, zero_power_voltage_v)
+        if np.ndim(onboard_max_w) == 0 and float(onboard_max_w) == 0.0:  # type: ignore[arg-type]
+            onboard, line_p = self._zeros(n), power_w
+        else:
+            onboard = np.minimum(np.maximum(-power_w, 0.0), np.broadcast_to(onboard_max_w, (n,)))
+            line_p = power_w + onboard
         loc = locate(self.net, conductor, np.asarray(position_m, np.float64).reshape(n))
         fed = np.flatnonzero(loc.fed)
-        make = FastPass if self._fast is not None else SparsePass
-        run = (
-            make(self._fast, loc, fed) if self._fast is not None else SparsePass(self.net, loc, fed)
-        )  # type: ignore[arg-type]
-        del make
+        sp = self.storage.source_params(self.net.tables.substations)
+        run: FastPass | SparsePass
+        if self._fast is not None:
+            run = FastPass(self._fast, loc, fed, self._fast.base_voltages(sp))
+        else:
+            run = SparsePass(self.net, loc, fed)
         warm_ok = warm and self._tr_mode is not None and self._tr_mode.size == n
         tr_mode = (
             self._tr_mode.copy() if warm_ok and self._tr_mode is not None else np.zeros(n, np.int64)
@@ -109,7 +115,6 @@ class PowerSolver:
         tr_mode[loc.fed & (tr_mode == L.T_UNFED)] = L.T_FREE
         src_mode = self._src_mode.copy() if warm else np.zeros(self.net.n_sources, np.int64)
         warm_u = self._tr_u[fed] if warm_ok and self._tr_u is not None else None
-        sp = self.storage.source_params(self.net.tables.substations)
         state = _Instant(run, sp, line_p, lim, fed, self.v_scale)
         out = state.active_set(src_mode, tr_mode, warm_u)
         factor, status, message = 1.0, "ok", ""
@@ -125,6 +130,20 @@ class PowerSolver:
         return _result(self, state, pas, src_mode, tr_mode, iters,
                        status=status, message=message, factor=factor, power_w=power_w,
                        onboard=onboard, loc=loc)  # fmt: skip
+
+    def _limits(self, n: int, *values: float | FloatArray) -> TrainLimits:
+        if all(np.ndim(v) == 0 for v in values):
+            key = (n, *(float(v) for v in values))  # type: ignore[arg-type]
+            if key != self._lim_key:
+                self._lim = TrainLimits(*(np.full(n, float(v)) for v in values))  # type: ignore[arg-type]
+                self._lim_key = key
+            return self._lim
+        return TrainLimits(*(np.broadcast_to(np.asarray(v, np.float64), (n,)).copy() for v in values))
+
+    def _zeros(self, n: int) -> FloatArray:
+        if self._zero.size != n:
+            self._zero = np.zeros(n)
+        return self._zero
 
     def advance(self, result: PowerResult, dt_s: float) -> StorageStep:
         """Integrate the storage state over ``dt_s`` with this result's currents (SOC, eq. 9)."""
@@ -271,15 +290,22 @@ def _result(
 
     assert isinstance(loc, Location)
     n, fed, net = power_w.size, state.fed, solver.net
-    u, i = np.zeros(n), np.zeros(n)
-    cat_v, rail_v = np.zeros(n), np.zeros(n)
-    u[fed], i[fed], cat_v[fed], rail_v[fed] = pas.tr_u, pas.tr_i, pas.cat_v, pas.rail_v
+    if fed.size == n:
+        u, i, cat_v, rail_v, comp = pas.tr_u, pas.tr_i, pas.cat_v, pas.rail_v, loc.component
+    else:
+        u, i = np.zeros(n), np.zeros(n)
+        cat_v, rail_v = np.zeros(n), np.zeros(n)
+        u[fed], i[fed], cat_v[fed], rail_v[fed] = pas.tr_u, pas.tr_i, pas.cat_v, pas.rail_v
+        comp = np.where(loc.fed, loc.component, -1)
+    p = state.p
     p_line = u * i
-    requested_line = np.where(state.p > 0.0, state.p * factor, state.p)
-    curtailed = np.where((state.p < 0.0) & loc.fed, np.maximum(p_line - requested_line, 0.0), 0.0)
-    curtailed[(state.p < 0.0) & ~loc.fed] = -state.p[(state.p < 0.0) & ~loc.fed]
-    limited = (state.p > 0.0) & loc.fed & (p_line < requested_line * (1.0 - 1e-12))
-    limited |= (state.p > 0.0) & ~loc.fed
+    requested_line = p if factor == 1.0 else np.where(p > 0.0, p * factor, p)
+    curtailed = np.where(p < 0.0, np.maximum(p_line - requested_line, 0.0), 0.0)
+    limited = (p > 0.0) & (p_line < requested_line * (1.0 - 1e-12))
+    if fed.size != n:
+        unfed = ~loc.fed
+        curtailed[unfed & (p < 0.0)] = -p[unfed & (p < 0.0)]
+        limited |= (p > 0.0) & unfed
     # losses by Tellegen's theorem on the catenary and on the rail network separately
     vf = pas.node_v
     cat_loss = -float(np.dot(vf[net.src_p], pas.src_i)) - float(np.dot(pas.cat_v, pas.tr_i))
@@ -289,7 +315,7 @@ def _result(
         max_load_factor=factor, train_voltage_v=u, train_current_a=i, train_power_w=p_line,
         train_requested_w=power_w, train_curtailed_w=curtailed, train_onboard_w=onboard,
         train_limited=limited, train_mode=tr_mode,
-        train_component=np.where(loc.fed, loc.component, -1), train_cat_v=cat_v,
+        train_component=comp, train_cat_v=cat_v,
         train_rail_v=rail_v, source_voltage_v=pas.src_u, source_current_a=-pas.src_i,
         source_power_w=-pas.src_u * pas.src_i, source_mode=src_mode, node_voltage_v=vf,
         losses_catenary_w=cat_loss, losses_rail_w=rail_loss,

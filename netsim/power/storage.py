@@ -42,6 +42,7 @@ class StorageState:
     def __init__(self, table: StorageTable) -> None:
         self.table = table
         self.soc = table.initial_soc.copy()
+        self._sp: SourceParams | None = None  # cached until the SOC changes
 
     def ocv(self) -> FloatArray:
         t = self.table
@@ -53,6 +54,11 @@ class StorageState:
         return e
 
     def source_params(self, sub: FeedTable) -> SourceParams:
+        if self._sp is None:
+            self._sp = self._build(sub)
+        return self._sp
+
+    def _build(self, sub: FeedTable) -> SourceParams:
         t = self.table
         inf = np.full(len(sub.ids), np.inf)
         e_sto = np.where(t.converter, t.charge_above_v, self.ocv())
@@ -86,7 +92,9 @@ class StorageState:
         eta = t.efficiency
         d_stored = np.where(p_src > 0.0, eta * p_src, p_src / eta) * dt_s
         finite = np.isfinite(t.capacity_j)
-        self.soc[finite] += d_stored[finite] / t.capacity_j[finite]
+        if finite.any():
+            self.soc[finite] += d_stored[finite] / t.capacity_j[finite]
+            self._sp = None
         terminal = p_term * dt_s
         return StorageStep(
             terminal_in_j=np.maximum(terminal, 0.0),

@@ -22,8 +22,9 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.linalg.lapack import dgesv
 
-from netsim.power.laws import S_BASE, Laws, SourceParams, law_current, source_laws
+from netsim.power.laws import S_BASE, LawEval, Laws, SourceParams, law_current, source_laws
 from netsim.power.newton import NewtonOutcome, damped_newton
 from netsim.power.tables import BoolArray, FloatArray, IntArray
 from netsim.power.topology import CompiledNetwork, Location
@@ -70,33 +71,128 @@ class FastCore:
         self.bsrc = zf[:, net.src_p] - zf[:, net.src_n]  # voltages per unit source injection
         self.zss = self.bsrc[net.src_p] - self.bsrc[net.src_n]
         self.r_src = source_r_ohm
+        self._v0_key = b""
+        self._elim: dict[bytes, _Elim | None] = {}
+        self._v0 = np.zeros(net.n_nodes)
+        self.seg_nodes = np.stack((net.seg_cat_a, net.seg_cat_b, net.seg_rail_a, net.seg_rail_b), axis=1)
+        self.seg_r_sum = net.seg_cat_r + net.seg_rail_r
+        self.seg_rail_share = np.divide(net.seg_rail_r, self.seg_r_sum, out=np.zeros(self.seg_r_sum.size),
+                                        where=self.seg_r_sum > 0.0)  # fmt: skip
+        self._diag_idx: tuple[IntArray, IntArray] = (np.zeros(0, np.int64), np.zeros(0, np.int64))
+
+    def base_voltages(self, sp: SourceParams) -> FloatArray:
+        """Node voltages of the base network without trains (sources at their Norton law)."""
+        key = sp.e_v.tobytes()
+        if key != self._v0_key:
+            self._v0 = self.bsrc @ (sp.e_v / sp.r_ohm)
+            self._v0_key = key
+        return self._v0
+
+    def prepare(self, loc: Location, v0: FloatArray) -> FastStep:
+        """Everything about the trains that does not depend on element modes (once per step)."""
+        seg, t = loc.segment, loc.fraction
+        m = seg.size
+        idx = self.seg_nodes[seg]
+        omt = 1.0 - t
+        wt = np.empty((m, 4))
+        wt[:, 0], wt[:, 1], wt[:, 2], wt[:, 3] = omt, t, -omt, -t
+        y_t = np.matmul(wt[:, None, :], self.zf[idx])[:, 0, :]  # (m, n): zf symmetric
+        z = (y_t[:, idx] * wt).sum(axis=2)
+        r_sum = self.seg_r_sum[seg]
+        if np.bincount(seg).max(initial=0) > 1:  # trains sharing a segment
+            same = seg[:, None] == seg[None, :]
+            lo, hi = np.minimum.outer(t, t), np.maximum.outer(t, t)
+            local = np.where(same, r_sum[:, None] * lo * (1.0 - hi), 0.0)
+            z += local
+        else:
+            local = np.diag(r_sum * t * omt)
+            z[self._diag(m)] += r_sum * t * omt
+        u0 = (v0[idx] * wt).sum(axis=1)
+        return FastStep(idx, wt, y_t.T, z, local, self.seg_rail_share[seg], u0, v0)
+
+    def _diag(self, m: int) -> tuple[IntArray, IntArray]:
+        if self._diag_idx[0].size != m:
+            d = np.arange(m)
+            self._diag_idx = (d, d)
+        return self._diag_idx
 
     def solve(
         self,
+        step: FastStep,
         sp: SourceParams,
         src_mode: IntArray,
         tr_laws: Laws,
-        loc: Location,
         *,
         v_scale: float,
         warm_u: FloatArray | None,
     ) -> FastSolution:
-        """Solve one mode set; ``tr_laws`` and ``loc`` cover fed trains only."""
+        """Solve one mode set; ``tr_laws`` cover the trains of ``step`` (fed trains)."""
         net = self.net
-        v0 = self.bsrc @ (sp.e_v / sp.r_ohm)
-        seg, t = loc.segment, loc.fraction
-        idx = np.stack((net.seg_cat_a[seg], net.seg_cat_b[seg], net.seg_rail_a[seg],
-                        net.seg_rail_b[seg]), axis=1)  # fmt: skip
-        wt = np.stack((1.0 - t, t, t - 1.0, -t), axis=1)
-        m_t = seg.size
+        m_t = step.u0.size
         comp = np.flatnonzero(src_mode != S_BASE)
-        y_t = (self.zf[:, idx.ravel()].reshape(net.n_nodes, m_t, 4) * wt).sum(axis=2)
-        y = np.concatenate((y_t, self.bsrc[:, comp]), axis=1)
-        rows = np.concatenate(((y[idx] * wt[:, :, None]).sum(axis=1),
-                               y[net.src_p[comp]] - y[net.src_n[comp]]))  # fmt: skip
-        z = rows
-        z[:m_t, :m_t] += self._local(seg, t)
-        u0 = np.concatenate(((v0[idx] * wt).sum(axis=1), v0[net.src_p[comp]] - v0[net.src_n[comp]]))
+        elim = self._eliminate(sp, src_mode, comp, step.v0) if comp.size else None
+        if comp.size and elim is None:
+            return self._solve_compensated(step, sp, src_mode, comp, tr_laws, v_scale, warm_u)
+        z, u0 = step.z, step.u0
+        if elim is not None:
+            pc, nc = net.src_p[comp], net.src_n[comp]
+            z_ct = step.y[pc] - step.y[nc]
+            h = elim.m @ z_ct
+            u0 = u0 - z_ct.T @ (elim.alpha + elim.beta * elim.g)
+            z = z - z_ct.T @ (elim.beta[:, None] * h)
+        x0 = u0.copy() if warm_u is None or warm_u.size != m_t else np.where(warm_u > 0.0, warm_u, u0)
+        x0[tr_laws.fixed] = 0.0
+        out = _newton(z, u0, tr_laws, x0, v_scale)
+        if out.i is not None:
+            u_t, i_t = out.x, out.i
+        else:
+            u_t, i_t = _terminal_state(tr_laws, out.x)
+        vf = step.v0 - step.y @ i_t
+        src_u = vf[net.src_p] - vf[net.src_n]
+        if elim is not None:
+            c = elim.alpha + elim.beta * (elim.g - h @ i_t)
+            vf -= self.bsrc[:, comp] @ c
+            src_u = vf[net.src_p] - vf[net.src_n]
+        src_i = (src_u - sp.e_v) / sp.r_ohm
+        if elim is not None:
+            src_i[comp] += c
+        rail_v = -(vf[step.idx[:, 2:]] * step.wt[:, 2:]).sum(axis=1) + step.rail_share * (step.local @ i_t)
+        return FastSolution(src_u, src_i, u_t, i_t, vf, out, rail_v + u_t, rail_v)
+
+    def _eliminate(self, sp: SourceParams, mode: IntArray, comp: IntArray, v0: FloatArray) -> _Elim | None:
+        """Linear compensators eliminated exactly (Woodbury); None if nonlinear or floating."""
+        key = mode.tobytes() + sp.e_v.tobytes()
+        if key in self._elim:
+            return self._elim[key]
+        sub = sp.take(comp)
+        law = source_laws(sub, mode[comp])
+        base = source_laws(sub, np.zeros(comp.size, np.int64))
+        out: _Elim | None = None
+        if not np.any(law.p != 0.0):
+            alpha, beta = law.a - base.a, law.b - base.b
+            zcc = self.zss[np.ix_(comp, comp)]
+            a = np.eye(comp.size) + zcc * beta[None, :]
+            if np.linalg.cond(a) < 1e10:
+                m = np.linalg.inv(a)
+                u0c = v0[self.net.src_p[comp]] - v0[self.net.src_n[comp]]
+                out = _Elim(alpha, beta, m, m @ (u0c - zcc @ alpha))
+        if len(self._elim) > 256:
+            self._elim.clear()
+        self._elim[key] = out
+        return out
+
+    def _solve_compensated(
+        self, step: FastStep, sp: SourceParams, src_mode: IntArray, comp: IntArray, tr_laws: Laws,
+        v_scale: float, warm_u: FloatArray | None,
+    ) -> FastSolution:  # fmt: skip
+        """General case: compensating sources are Newton terminals beside the trains."""
+        net = self.net
+        m_t = step.u0.size
+        y = np.concatenate((step.y, self.bsrc[:, comp]), axis=1)
+        pc, nc = net.src_p[comp], net.src_n[comp]
+        z = np.concatenate(((y[step.idx] * step.wt[:, :, None]).sum(axis=1), y[pc] - y[nc]))
+        z[:m_t, :m_t] += step.local
+        u0 = np.concatenate((step.u0, step.v0[pc] - step.v0[nc]))
         laws = _terminal_laws(tr_laws, sp, src_mode, comp)
         x0 = u0.copy()
         if warm_u is not None and warm_u.size == m_t:
@@ -104,33 +200,42 @@ class FastCore:
         x0[laws.fixed] = 0.0
         out = _newton(z, u0, laws, x0, v_scale)
         u, i = _terminal_state(laws, out.x)
-        vf = v0 - y @ i
+        vf = step.v0 - y @ i
         src_u = vf[net.src_p] - vf[net.src_n]
-        base = source_laws(sp, np.zeros(src_mode.size, np.int64))
-        src_i = base.a + base.b * src_u
+        src_i = (src_u - sp.e_v) / sp.r_ohm
         src_i[comp] += i[m_t:]
-        local_c = self._local_one(seg, t, net.seg_cat_r)
-        local_r = self._local_one(seg, t, net.seg_rail_r)
-        cat_v = (vf[idx[:, :2]] * wt[:, :2]).sum(axis=1) - local_c @ i[:m_t]
-        rail_v = -(vf[idx[:, 2:]] * wt[:, 2:]).sum(axis=1) + local_r @ i[:m_t]
-        return FastSolution(src_u, src_i, u[:m_t], i[:m_t], vf, out, cat_v, rail_v)
+        u_t, i_t = u[:m_t], i[:m_t]
+        rail_v = -(vf[step.idx[:, 2:]] * step.wt[:, 2:]).sum(axis=1) + step.rail_share * (step.local @ i_t)
+        return FastSolution(src_u, src_i, u_t, i_t, vf, out, rail_v + u_t, rail_v)
 
-    def _local_one(self, seg: IntArray, t: FloatArray, r: FloatArray) -> FloatArray:
-        same = seg[:, None] == seg[None, :]
-        lo = np.minimum.outer(t, t)
-        hi = np.maximum.outer(t, t)
-        out: FloatArray = np.where(same, r[seg][:, None] * lo * (1.0 - hi), 0.0)
-        return out
 
-    def _local(self, seg: IntArray, t: FloatArray) -> FloatArray:
-        return self._local_one(seg, t, self.net.seg_cat_r) + self._local_one(
-            seg, t, self.net.seg_rail_r
-        )
+@dataclass
+class _Elim:
+    """Linear compensators of one mode set: c = alpha + beta*u_c, u_c = g - m Z_ct i_t."""
+
+    alpha: FloatArray
+    beta: FloatArray
+    m: FloatArray
+    g: FloatArray
+
+
+@dataclass
+class FastStep:
+    """Mode-independent per-step data of the fast path (trains inserted in the base network)."""
+
+    idx: IntArray  # (m, 4) catenary a, b and rail a, b nodes of each train's segment
+    wt: FloatArray  # (m, 4) interpolation weights (rail ones negative)
+    y: FloatArray  # (n_nodes, m) = Zf W^T: node voltage per unit train current
+    z: FloatArray  # (m, m) train transfer impedances, local same-segment terms included
+    local: FloatArray  # (m, m) local terms only (catenary + rail)
+    rail_share: FloatArray  # rail part of each train segment's local resistance
+    u0: FloatArray  # open-circuit voltage at each train
+    v0: FloatArray  # base node voltages without trains
 
 
 def _terminal_laws(tr: Laws, sp: SourceParams, mode: IntArray, comp: IntArray) -> Laws:
     """Trains' laws, then compensating laws (mode minus base) of sources off their base mode."""
-    sub = SourceParams(*(getattr(sp, f)[comp] for f in sp.__dataclass_fields__))
+    sub = sp.take(comp)
     law = source_laws(sub, mode[comp])
     base = source_laws(sub, np.zeros(comp.size, np.int64))
     z = np.zeros(comp.size)
@@ -151,21 +256,62 @@ def _terminal_state(laws: Laws, x: FloatArray) -> tuple[FloatArray, FloatArray]:
     return u, np.where(laws.fixed, x, i_law)
 
 
-def _newton(
-    z: FloatArray, u0: FloatArray, laws: Laws, x0: FloatArray, v_scale: float
-) -> NewtonOutcome:
+def _newton(z: FloatArray, u0: FloatArray, laws: Laws, x0: FloatArray, v_scale: float) -> NewtonOutcome:
+    if not laws.fixed.any() and np.all(laws.p != 0.0):
+        out = _newton_free(z, u0, LawEval(laws), x0, 1e-12 * v_scale)
+        if out is not None:
+            return out
+    return _newton_general(z, u0, laws, x0, v_scale)
+
+
+def _newton_free(z: FloatArray, u0: FloatArray, law: LawEval, x: FloatArray, tol: float) -> NewtonOutcome | None:
+    """The steady stepping case (every terminal a constant-power train): a lean full-step Newton.
+
+    Returns None (the caller falls back to the damped general iteration) as soon as a full
+    step would not reduce the residual.
+    """
+    diag = np.arange(x.size)
+    i, di = law(x)
+    f = x - u0 + z @ i
+    norm = float(np.abs(f).max(initial=0.0))
+    for it in range(1, 16):
+        if norm <= tol:
+            return NewtonOutcome(x, True, it - 1, "ok", i)
+        jac = z * di
+        jac[diag, diag] += 1.0
+        _, _, dx, info = dgesv(jac, -f, overwrite_a=1, overwrite_b=1)
+        if info != 0:
+            return None
+        x_new = x + dx
+        if float((x_new / x).min(initial=1.0)) < 0.3:
+            return None
+        i, di = law(x_new)
+        f = x_new - u0 + z @ i
+        norm_new = float(np.abs(f).max(initial=0.0))
+        if not norm_new < norm and norm_new > tol:
+            return None
+        x, norm = x_new, norm_new
+    return None
+
+
+def _newton_general(z: FloatArray, u0: FloatArray, laws: Laws, x0: FloatArray, v_scale: float) -> NewtonOutcome:
     free = ~laws.fixed
     cp = free & (np.abs(laws.p) > 0.0)
     eye = np.diag(free.astype(np.float64))
+    any_fixed = bool(laws.fixed.any())
+    law = LawEval(laws)
 
-    def evaluate(
-        x: FloatArray,
-    ) -> tuple[FloatArray, Callable[[FloatArray], FloatArray], FloatArray]:
-        u = np.where(laws.fixed, laws.u_fixed, x)
-        i_law, di, _ = law_current(laws, np.where(laws.fixed, 1.0, u))
-        i = np.where(laws.fixed, x, i_law)
+    def evaluate(x: FloatArray) -> tuple[FloatArray, Callable[[FloatArray], FloatArray], FloatArray]:
+        if any_fixed:
+            u = np.where(laws.fixed, laws.u_fixed, x)
+            i_law, di = law(np.where(laws.fixed, 1.0, u))
+            i = np.where(laws.fixed, x, i_law)
+            jac = z * np.where(laws.fixed, 1.0, di) + eye
+        else:
+            u = x
+            i, di = law(u)
+            jac = z * di + eye
         f = u - u0 + z @ i
-        jac = z * np.where(laws.fixed, 1.0, di) + eye
 
         def solve(rhs: FloatArray) -> FloatArray:
             out: FloatArray = np.linalg.solve(jac, rhs)
