@@ -183,6 +183,23 @@ def _piece(sp: SourceParams, u: FloatArray) -> IntArray:
     return mode
 
 
+#: converter pieces in the order of increasing terminal voltage (consumer-frame current)
+_CONV_RANK = np.array([3, 2, 0, 4, 0, 4, 1])  # indexed by mode
+_CONV_BY_RANK = np.array([-1, S_REG_OUT, S_OFF, S_BASE, -1])
+
+
+def _step_converters(sp: SourceParams, mode: IntArray, new: IntArray) -> IntArray:
+    """Move converters one piece at a time along their characteristic (no jumping over the
+    piece the solution lies on, which makes the active set cycle)."""
+    change = sp.converter & (new != mode)
+    if not change.any():
+        return new
+    r0, r1 = _CONV_RANK[mode], _CONV_RANK[new]
+    nxt = r0 + np.sign(r1 - r0)
+    stepped = np.where((nxt == r1) | (_CONV_BY_RANK[nxt] < 0), new, _CONV_BY_RANK[nxt])
+    return np.where(change, stepped, new)
+
+
 def source_modes(sp: SourceParams, mode: IntArray, u: FloatArray, i: FloatArray) -> IntArray:
     """Re-select source modes at the solution ``u``; keep a mode that is right within tolerance."""
     if sp.simple:
@@ -200,7 +217,7 @@ def source_modes(sp: SourceParams, mode: IntArray, u: FloatArray, i: FloatArray)
         i_new, _, _ = law_current(source_laws(sp, new), u)
         scale = np.maximum(np.abs(i), np.abs(sp.e_v / sp.r_ohm) * 1e-3)
         change &= np.abs(i_new - i) > MODE_TOL * scale
-    return np.where(change, new, mode)
+    return _step_converters(sp, mode, np.where(change, new, mode))
 
 
 def train_laws(

@@ -185,6 +185,8 @@ class _Instant:
         self, src_mode: IntArray, tr_mode: IntArray, warm_u: FloatArray | None, scale: float = 1.0
     ) -> tuple[PassResult, IntArray, IntArray, int] | None:
         seen: set[bytes] = set()
+        seen_single: set[bytes] = set()
+        single = False
         fed = self.fed
         p = np.where(self.p > 0.0, self.p * scale, self.p)
         for _ in range(MAX_PASSES):
@@ -206,12 +208,14 @@ class _Instant:
             if np.array_equal(new_src, src_mode) and np.array_equal(new_tr, tr_mode):
                 return pas, src_mode, tr_mode, self.iterations
             key = new_src.tobytes() + new_tr.tobytes()
-            if key in seen:
+            if single or key in seen:
+                single = True  # a cycle of simultaneous flips: from now on one change per pass
                 new_src, new_tr = _one_change(src_mode, new_src, tr_mode, new_tr)
                 key = new_src.tobytes() + new_tr.tobytes()
-                if key in seen:
+                if key in seen_single:
                     self.failure = "active set cycling between element modes"
                     return None
+                seen_single.add(key)
             seen.add(key)
             src_mode, tr_mode = new_src, new_tr
             warm_u = pas.tr_u

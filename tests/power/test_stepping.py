@@ -1,0 +1,118 @@
+"""Stepping API: warm-started solves, storage SOC integration and the energy ledger."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from netsim.loading import Document
+from netsim.power import EnergyLedger, PowerSolver, check_result, compile_network
+from netsim.power.snapshot import _checked, snapshot_tables
+from netsim.power.synthetic import multi_track_line
+from tests.power.builders import line, sub
+
+LIMITS = {"max_voltage_v": 3900.0, "min_voltage_v": 2000.0, "zero_power_voltage_v": 1000.0}
+
+
+def network_with_storage(control: str = "passive"):
+    storage = {"id": "B", "position_m": 20000.0, "conductors": ["T1"], "series_resistance_ohm": 0.05,
+               "model": "battery", "capacity_kwh": 50.0, "initial_soc": 0.5, "efficiency": 0.95,
+               "parallel_resistance_ohm": 5000.0,
+               "ocv_table": [{"soc": 0.0, "voltage_v": 3300.0}, {"soc": 1.0, "voltage_v": 3800.0}]}
+    if control == "converter":
+        storage.update(control="converter", charge_above_v=3650.0, discharge_below_v=3400.0,
+                       max_charge_power_w=1.5e6, max_discharge_power_w=1.5e6)
+    data = line(subs=[sub("S1", 0.0), sub("S2", 40000.0, reversible=True)], storage=[storage])
+    return compile_network(snapshot_tables(_checked(Document("<t>", data, {}))))
+
+
+def drive(solver: PowerSolver, steps: int, dt: float, seed: int = 3):
+    """Four trains shuttling along the line with traction and braking phases."""
+    rng = np.random.default_rng(seed)
+    pos = rng.uniform(0.0, 40000.0, 4)
+    speed = rng.choice([-30.0, 30.0], 4)
+    phase = rng.uniform(0.0, 2 * np.pi, 4)
+    for k in range(steps):
+        pos = pos + speed * dt
+        bounce = (pos < 0.0) | (pos > 40000.0)
+        speed[bounce] *= -1.0
+        pos = np.clip(pos, 0.0, 40000.0)
+        power = 4e6 * np.sin(phase + 0.05 * k)
+        yield np.zeros(4, np.int64), pos.copy(), power
+
+
+@pytest.mark.parametrize("method", ["fast", "sparse"])
+@pytest.mark.parametrize("control", ["passive", "converter"])
+def test_ledger_closes_and_soc_follows_eq9(method: str, control: str) -> None:
+    net = network_with_storage(control)
+    solver = PowerSolver(net, method=method)
+    ledger = EnergyLedger.for_network(net)
+    dt, soc0 = 1.0, float(solver.storage.soc[0])
+    stored = 0.0
+    for cond, pos, power in drive(solver, 120, dt):
+        res = solver.solve(cond, pos, power, **LIMITS)
+        assert res.converged, res.message
+        assert check_result(solver, res, cond, pos).ok()
+        step = solver.advance(res, dt)
+        stored += float(step.stored_change_j[0])
+        ledger.add(res, dt, step)
+    assert ledger.closure_relative() <= 1e-9
+    # SOC integrates the stored energy: SOC - SOC0 = stored / E_max
+    assert float(solver.storage.soc[0]) - soc0 == pytest.approx(stored / (50.0 * 3.6e6), rel=1e-12)
+    assert ledger.storage_charged_j.sum() > 0.0 and ledger.storage_discharged_j.sum() > 0.0
+    # regeneration destinations add up to what the line accepted
+    parts = ledger.regen_to_trains_j + ledger.regen_to_storage_j + ledger.regen_to_grid_j + ledger.regen_to_losses_j
+    assert parts == pytest.approx(ledger.regen_line_j, rel=1e-12)
+    assert ledger.regen_total_j == pytest.approx(ledger.regen_line_j + ledger.regen_burned_j + ledger.regen_onboard_j)
+    # storage energy balance: terminal in - out = stored change + losses
+    terminal = ledger.storage_charged_j.sum() - ledger.storage_discharged_j.sum()
+    assert terminal == pytest.approx(ledger.storage_stored_change_j.sum() + ledger.storage_losses_j.sum(), rel=1e-9)
+    assert ledger.storage_losses_j.sum() > 0.0
+
+
+def test_passive_storage_soc_step_by_hand() -> None:
+    net = network_with_storage()
+    solver = PowerSolver(net, method="sparse")
+    res = solver.solve(np.array([0]), np.array([20000.0]), np.array([3e6]), **LIMITS)
+    i_in = -res.source_current_a[2]  # charging current of the storage (after 2 substations)
+    e = 3300.0 + 0.5 * 500.0
+    p_src = e * i_in - e * e / 5000.0
+    d = (0.95 * p_src if p_src > 0 else p_src / 0.95) * 10.0
+    solver.advance(res, 10.0)
+    assert float(solver.storage.soc[0]) == pytest.approx(0.5 + d / (50.0 * 3.6e6), rel=1e-12)
+    assert res.source_voltage_v[2] == pytest.approx(e - 0.05 * res.source_current_a[2], rel=1e-12)
+
+
+@pytest.mark.parametrize("method", ["fast", "sparse"])
+def test_warm_start_gives_the_cold_start_answer(method: str) -> None:
+    net = compile_network(multi_track_line(length_m=60000.0, n_substations=4, n_posts=3))
+    warm = PowerSolver(net, method=method)
+    cold = PowerSolver(net, method=method)
+    rng = np.random.default_rng(5)
+    cond = rng.integers(0, 2, 8)
+    pos = rng.uniform(0.0, 60000.0, 8)
+    power = rng.uniform(-4e6, 5e6, 8)
+    for _ in range(30):
+        pos = np.clip(pos + rng.uniform(-100.0, 100.0, 8), 0.0, 60000.0)
+        rw = warm.solve(cond, pos, power, **LIMITS)
+        rc = cold.solve(cond, pos, power, warm=False, **LIMITS)
+        np.testing.assert_allclose(rw.train_voltage_v, rc.train_voltage_v, rtol=0, atol=1e-8)
+        np.testing.assert_array_equal(rw.train_mode, rc.train_mode)
+        assert check_result(warm, rw, cond, pos).ok()
+
+
+def test_fast_and_sparse_agree_over_a_run() -> None:
+    net = compile_network(multi_track_line(length_m=80000.0, n_substations=5, n_posts=4))
+    fast, sparse = PowerSolver(net, method="fast"), PowerSolver(net, method="sparse")
+    rng = np.random.default_rng(11)
+    cond = rng.integers(0, 2, 12)
+    pos = rng.uniform(0.0, 80000.0, 12)
+    for k in range(20):
+        pos = np.clip(pos + 50.0, 0.0, 80000.0)
+        power = 6e6 * np.sin(np.arange(12) + 0.3 * k)
+        rf = fast.solve(cond, pos, power, **LIMITS)
+        rs = sparse.solve(cond, pos, power, **LIMITS)
+        np.testing.assert_allclose(rf.train_voltage_v, rs.train_voltage_v, rtol=0, atol=4e-9 * 3600)
+        np.testing.assert_allclose(rf.source_current_a, rs.source_current_a, rtol=0, atol=1e-9 * 1e4)
+        np.testing.assert_array_equal(rf.source_mode, rs.source_mode)
+        assert rf.losses_w == pytest.approx(rs.losses_w, rel=1e-9, abs=1e-3)
