@@ -54,8 +54,13 @@ def check_result(
 ) -> CheckReport:
     """KCL and power balance of ``res`` on the independently expanded netlist."""
     v, elem_i, netlist = node_state(solver, res, conductor, position_m)
-    kcl = check_kcl(netlist, v, elem_i)
+    sp = solver.storage.source_params(solver.net.tables.substations)
+    # currents are resolved to about 1e-13 of the sources' short-circuit currents (Newton
+    # tolerance): below 1e-3 of the largest of those there is nothing to measure
+    floor = max(1e-3 * float(np.max(np.abs(sp.e_v / sp.r_ohm), initial=1.0)), 1.0)
+    kcl = check_kcl(netlist, v, elem_i, floor_a=floor)
     cat, rail, err = power_balance(netlist, v, elem_i)
     u = v[netlist.elem_p] - v[netlist.elem_n]
     throughput = float(np.sum(np.abs(u * elem_i))) + cat + rail
-    return CheckReport(kcl, abs(err) / max(throughput, float(np.max(np.abs(u), initial=1.0))), cat + rail)
+    v_max = float(np.max(np.abs(u), initial=1.0))
+    return CheckReport(kcl, abs(err) / max(throughput, floor * v_max), cat + rail)

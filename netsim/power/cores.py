@@ -51,10 +51,11 @@ class FastPass:
 
     def __call__(
         self, sp: SourceParams, src_mode: IntArray, tr_laws: Laws, *, v_scale: float,
-        warm_u: FloatArray | None,
+        warm_u: FloatArray | None, warm_src_u: FloatArray | None = None,
     ) -> PassResult:  # fmt: skip
         laws = tr_laws if self.all_fed else _sub(tr_laws, self.fed)
-        s = self.core.solve(self.step, sp, src_mode, laws, v_scale=v_scale, warm_u=warm_u)
+        s = self.core.solve(self.step, sp, src_mode, laws, v_scale=v_scale, warm_u=warm_u,
+                            warm_src_u=warm_src_u)  # fmt: skip
         return PassResult(s.src_u, s.src_i, s.tr_u, s.tr_i, s.outcome, s.vf, s.cat_v, s.rail_v)
 
 
@@ -70,7 +71,7 @@ class SparsePass:
 
     def __call__(
         self, sp: SourceParams, src_mode: IntArray, tr_laws: Laws, *, v_scale: float,
-        warm_u: FloatArray | None,
+        warm_u: FloatArray | None, warm_src_u: FloatArray | None = None,
     ) -> PassResult:  # fmt: skip
         ns = self.net.n_sources
         tl = _sub(tr_laws, self.fed)

@@ -69,6 +69,11 @@ class Laws:
 
 def law_current(laws: Laws, u: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
     """Current, its derivative and the limitation factor lam at ``u`` (free elements)."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return _law_current(laws, u)
+
+
+def _law_current(laws: Laws, u: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
     span = laws.u1 - laws.u0
     ramp = (laws.p > 0.0) & (span > 0.0)
     safe = np.where(ramp, span, 1.0)

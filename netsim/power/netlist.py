@@ -122,15 +122,15 @@ def expand(net: CompiledNetwork, loc: Location) -> tuple[Netlist, IntArray, IntA
     return netlist, cat, rail
 
 
-def check_kcl(netlist: Netlist, v: FloatArray, elem_i: FloatArray) -> float:
-    """Largest current mismatch at any node, relative to the largest current (at least 1 A)."""
+def check_kcl(netlist: Netlist, v: FloatArray, elem_i: FloatArray, *, floor_a: float = 1.0) -> float:
+    """Largest current mismatch at any node, relative to the largest current (at least ``floor_a``)."""
     br_i = (v[netlist.br_a] - v[netlist.br_b]) / netlist.br_r
     out = np.zeros(netlist.n_nodes)
     np.add.at(out, netlist.br_a, br_i)
     np.add.at(out, netlist.br_b, -br_i)
     np.add.at(out, netlist.elem_p, elem_i)
     np.add.at(out, netlist.elem_n, -elem_i)
-    scale = max(float(np.max(np.abs(elem_i), initial=0.0)), float(np.max(np.abs(br_i), initial=0.0)), 1.0)
+    scale = max(float(np.max(np.abs(elem_i), initial=0.0)), float(np.max(np.abs(br_i), initial=0.0)), floor_a)
     return float(np.max(np.abs(out), initial=0.0)) / scale
 
 

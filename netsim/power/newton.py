@@ -48,9 +48,18 @@ def damped_newton(
 
     ``tol`` is the absolute residual tolerance, ``v_scale`` the network's voltage scale.
     """
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        return _iterate(evaluate, voltages, x0, v_scale=v_scale, tol=tol, max_iterations=max_iterations)
+
+
+def _iterate(
+    evaluate: Evaluate, voltages: VoltageOf, x0: FloatArray, *, v_scale: float, tol: float,
+    max_iterations: int,
+) -> NewtonOutcome:  # fmt: skip
     x = x0.copy()
     f, solve, u = evaluate(x)
     norm = float(np.max(np.abs(f), initial=0.0))
+    kicks = 3  # full steps allowed past a failed line search (kinks of piecewise laws)
     for it in range(1, max_iterations + 1):
         if norm <= tol:
             return NewtonOutcome(x, True, it - 1, "ok")
@@ -58,7 +67,7 @@ def damped_newton(
             dx = -solve(f)
         except (np.linalg.LinAlgError, RuntimeError):
             return NewtonOutcome(x, False, it, "singular")
-        if not np.all(np.isfinite(dx)):
+        if not np.all(np.isfinite(dx)) or not np.all(np.isfinite(f)):
             return NewtonOutcome(x, False, it, "singular")
         du = voltages(dx)
         shrink = du < -0.7 * u
@@ -73,8 +82,15 @@ def damped_newton(
         if alpha < 1e-6 and norm_new >= norm:
             if norm <= tol * 1e3:
                 return NewtonOutcome(x, True, it, "ok")
-            low = u.size > 0 and float(np.min(u)) < 0.05 * v_scale
-            return NewtonOutcome(x, False, it, "collapse" if low else "stalled")
+            alpha = float(min(1.0, np.min(-0.7 * u[shrink] / du[shrink], initial=1.0)))
+            if kicks > 0:
+                kicks -= 1
+                x_new = x + alpha * dx
+                f_new, solve_new, u_new = evaluate(x_new)
+                norm_new = float(np.max(np.abs(f_new), initial=0.0))
+            else:
+                low = u.size > 0 and float(np.min(u)) < 0.05 * v_scale
+                return NewtonOutcome(x, False, it, "collapse" if low else "stalled")
         x, f, solve, u, norm = x_new, f_new, solve_new, u_new, norm_new
         if u.size and float(np.max(u)) > 20.0 * v_scale:
             return NewtonOutcome(x, False, it, "diverged")

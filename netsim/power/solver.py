@@ -20,6 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from netsim.power import laws as L
+from netsim.power.colocated import merge_colocated, split_colocated
 from netsim.power.cores import FastPass, PassResult, SparsePass
 from netsim.power.result import PowerResult
 from netsim.power.storage import StorageState, StorageStep
@@ -72,6 +73,7 @@ class PowerSolver:
         self._lim_key: tuple[float, ...] = ()
         self._lim = TrainLimits(np.zeros(0), np.zeros(0), np.zeros(0))
         self._zero = np.zeros(0)
+        self._src_comp = net.node_cat_island[net.src_p]
 
     @property
     def n_substations(self) -> int:
@@ -100,6 +102,9 @@ class PowerSolver:
             onboard = np.minimum(np.maximum(-power_w, 0.0), np.broadcast_to(onboard_max_w, (n,)))
             line_p = power_w + onboard
         loc = locate(self.net, conductor, np.asarray(position_m, np.float64).reshape(n))
+        merged = merge_colocated(loc, line_p, lim.max_voltage_v)
+        if merged is not None:
+            line_p_orig, line_p = line_p, merged[0]
         fed = np.flatnonzero(loc.fed)
         sp = self.storage.source_params(self.net.tables.substations)
         run: FastPass | SparsePass
@@ -115,8 +120,15 @@ class PowerSolver:
         tr_mode[loc.fed & (tr_mode == L.T_UNFED)] = L.T_FREE
         src_mode = self._src_mode.copy() if warm else np.zeros(self.net.n_sources, np.int64)
         warm_u = self._tr_u[fed] if warm_ok and self._tr_u is not None else None
-        state = _Instant(run, sp, line_p, lim, fed, self.v_scale)
+        tr_island = self.net.node_cat_island[self.net.seg_cat_a[loc.segment[fed]]]
+        state = _Instant(run, sp, line_p, lim, fed, self.v_scale, self._src_comp, tr_island)
         out = state.active_set(src_mode, tr_mode, warm_u)
+        if (out is None or not out[0].outcome.converged) and self._fast is not None:
+            # the fast path's formulations can be singular where the full nodal system is not
+            # (e.g. a floating catenary island held by trains at their limit): retry sparse
+            state = _Instant(SparsePass(self.net, loc, fed), sp, line_p, lim, fed, self.v_scale,
+                             self._src_comp, tr_island)  # fmt: skip
+            out = state.active_set(np.zeros_like(src_mode), tr_mode, None)
         factor, status, message = 1.0, "ok", ""
         if out is None or not out[0].outcome.converged:
             reason = state.failure
@@ -127,9 +139,10 @@ class PowerSolver:
         self._src_mode, self._tr_mode = src_mode, tr_mode
         self._tr_u = np.zeros(n)
         self._tr_u[fed] = pas.tr_u
-        return _result(self, state, pas, src_mode, tr_mode, iters,
-                       status=status, message=message, factor=factor, power_w=power_w,
-                       onboard=onboard, loc=loc)  # fmt: skip
+        res = _result(self, state, pas, src_mode, tr_mode, iters,
+                      status=status, message=message, factor=factor, power_w=power_w,
+                      onboard=onboard, loc=loc)  # fmt: skip
+        return res if merged is None else split_colocated(res, line_p_orig, merged[1])
 
     def _limits(self, n: int, *values: float | FloatArray) -> TrainLimits:
         if all(np.ndim(v) == 0 for v in values):
@@ -163,15 +176,11 @@ class _Instant:
     """One instant's active-set iteration over a fixed pass function."""
 
     def __init__(self, run: FastPass | SparsePass, sp: L.SourceParams, line_p: FloatArray,
-                 lim: TrainLimits, fed: IntArray, v_scale: float) -> None:  # fmt: skip
-        self.run, self.sp, self.p, self.lim, self.fed, self.v_scale = (
-            run,
-            sp,
-            line_p,
-            lim,
-            fed,
-            v_scale,
-        )
+                 lim: TrainLimits, fed: IntArray, v_scale: float, src_comp: IntArray,
+                 tr_comp: IntArray) -> None:  # fmt: skip
+        self.run, self.sp, self.p, self.lim = run, sp, line_p, lim
+        self.fed, self.v_scale, self.src_comp = fed, v_scale, src_comp
+        self.tr_comp = tr_comp
         self.failure = ""
         self.iterations = 0
 
@@ -187,11 +196,15 @@ class _Instant:
         seen: set[bytes] = set()
         seen_single: set[bytes] = set()
         single = False
+        warm_src: FloatArray | None = None
         fed = self.fed
         p = np.where(self.p > 0.0, self.p * scale, self.p)
         for _ in range(MAX_PASSES):
+            woken = self._wake_floating(src_mode, tr_mode, p)
+            if woken is not None:
+                src_mode = woken
             pas = self.run(self.sp, src_mode, self.laws(tr_mode, scale), v_scale=self.v_scale,
-                           warm_u=warm_u)  # fmt: skip
+                           warm_u=warm_u, warm_src_u=warm_src)  # fmt: skip
             self.iterations += pas.outcome.iterations
             if not pas.outcome.converged:
                 fix = self._recover(pas, src_mode, tr_mode, p)
@@ -199,7 +212,7 @@ class _Instant:
                     self.failure = f"Newton failed: {pas.outcome.reason}"
                     return None
                 src_mode, tr_mode = fix
-                warm_u = None
+                warm_u = warm_src = None
                 continue
             new_src = L.source_modes(self.sp, src_mode, pas.src_u, pas.src_i)
             new_tr = tr_mode.copy()
@@ -218,7 +231,7 @@ class _Instant:
                 seen_single.add(key)
             seen.add(key)
             src_mode, tr_mode = new_src, new_tr
-            warm_u = pas.tr_u
+            warm_u, warm_src = pas.tr_u, pas.src_u
         self.failure = f"active set did not settle in {MAX_PASSES} passes"
         return None
 
@@ -234,10 +247,43 @@ class _Instant:
                 new = tr_mode.copy()
                 new[fed[runaway]] = L.T_AT_LIMIT
                 return src_mode, new
+        if reason not in ("singular", "diverged", "stalled", "max_iterations"):
+            return None
+        floating = self._wake_floating(src_mode, tr_mode, p, force=True)
+        if floating is not None:
+            return floating, tr_mode
         off = src_mode != L.S_BASE
-        if reason in ("singular", "diverged", "stalled", "max_iterations") and off.any():
+        if off.any():
             return np.where(off, L.S_BASE, src_mode), tr_mode
         return None
+
+    def _wake_floating(
+        self, src_mode: IntArray, tr_mode: IntArray, p: FloatArray, *, force: bool = False
+    ) -> IntArray | None:
+        """A catenary island whose sources are all off floats (nothing fixes its voltage) unless a
+        train pins it at its maximum voltage. With a net demand, the source with the highest
+        delivery threshold (no-load voltage; converter: discharge_below_v) is the first to start
+        delivering as the voltage falls: switch it on. ``force``: also without net demand."""
+        sp, comp = self.sp, self.src_comp
+        off = src_mode == L.S_OFF
+        if not off.any():
+            return None
+        threshold = np.where(sp.converter, sp.v_dis, sp.e_v)
+        new = src_mode.copy()
+        woke = False
+        fed = self.fed
+        tr_comp = self.tr_comp
+        for c in np.unique(comp[off]):
+            members = np.flatnonzero(comp == c)
+            in_c = tr_comp == c
+            pinned = bool((tr_mode[fed][in_c] == L.T_AT_LIMIT).any())
+            free_p = np.where(tr_mode[fed][in_c] == L.T_FREE, p[fed][in_c], 0.0)
+            idle = not bool(np.any(free_p != 0.0))  # nothing on the island sets its voltage
+            if off[members].all() and not pinned and (force or idle or float(free_p.sum()) > 0.0):
+                k = members[np.argmax(threshold[members])]
+                new[k] = L.S_REG_OUT if sp.converter[k] else L.S_BASE
+                woke = True
+        return new if woke else None
 
     def max_feasible(self) -> tuple[float, tuple[PassResult, IntArray, IntArray, int]]:
         """Bisection on the factor scaling every consuming train's demand."""

@@ -85,6 +85,7 @@ class CompiledNetwork:
     seg_key0: FloatArray  # seg_x0 + cond_offset[conductor]: one sorted search key
     cond_offset: FloatArray
     node_component: IntArray
+    node_cat_island: IntArray  # catenary islands: nodes joined by catenary branches only
     component_fed: BoolArray
     component_ref: IntArray  # reference (grounded) node per component, -1 if unfed
 
@@ -97,6 +98,18 @@ class CompiledNetwork:
         return int(self.component_fed.size)
 
 
+#: chainages closer than this are the same point (one node)
+POSITION_EPSILON_M = 1e-3
+
+
+def _cluster(points: set[float]) -> list[float]:
+    out: list[float] = []
+    for x in sorted(points):
+        if not out or x - out[-1] >= POSITION_EPSILON_M:
+            out.append(x)
+    return out
+
+
 def _points(tables: NetworkTables) -> list[list[float]]:
     c = tables.conductors
     pts: list[set[float]] = [{0.0, float(length)} for length in c.length_m]
@@ -106,7 +119,12 @@ def _points(tables: NetworkTables) -> list[list[float]]:
                 pts[k].add(float(x))
     for k, x in zip(tables.gaps.conductor, tables.gaps.position_m, strict=True):
         pts[int(k)].add(float(x))
-    return [sorted(p) for p in pts]
+    return [_cluster(p) for p in pts]
+
+
+def _snap(points: list[float], x: float) -> float:
+    """The point of ``points`` within POSITION_EPSILON_M of ``x`` (clustered: the nearest)."""
+    return min(points, key=lambda p: abs(p - x))
 
 
 def compile_tables(tables: NetworkTables) -> CompiledNetwork:
@@ -114,7 +132,8 @@ def compile_tables(tables: NetworkTables) -> CompiledNetwork:
     uf = _UnionFind()
     pts = _points(tables)
     cond = tables.conductors
-    gaps = {(int(k), float(x)) for k, x in zip(tables.gaps.conductor, tables.gaps.position_m)}
+    gaps = {(int(k), _snap(pts[int(k)], float(x)))
+            for k, x in zip(tables.gaps.conductor, tables.gaps.position_m, strict=True)}  # fmt: skip
     # raw nodes per conductor point: catenary left/right of the point and rail
     cat_l: list[list[int]] = []
     cat_r: list[list[int]] = []
@@ -153,7 +172,7 @@ def compile_tables(tables: NetworkTables) -> CompiledNetwork:
         seg_first.append(len(seg["x0"]))
 
     def nodes_at(k: int, x: float, which: str) -> list[int]:
-        j = pts[k].index(float(x))
+        j = pts[k].index(_snap(pts[k], x))
         if which == "rail":
             return [rail[k][j]]
         return sorted({cat_l[k][j], cat_r[k][j]})
@@ -219,6 +238,13 @@ def _finish(
     comp_roots = sorted({comp_uf.find(i) for i in range(len(roots))})
     comp_number = {r: i for i, r in enumerate(comp_roots)}
     node_comp = np.array([comp_number[comp_uf.find(i)] for i in range(len(roots))], np.int64)
+    isl_uf = _UnionFind()
+    for _ in roots:
+        isl_uf.make()
+    for a, b, k in zip(ba.tolist(), bb.tolist(), [b_[3] for b_ in kept], strict=True):
+        if k == 0:
+            isl_uf.union(a, b)
+    cat_island = np.array([isl_uf.find(i) for i in range(len(roots))], np.int64)
     fed = np.zeros(len(comp_roots), bool)
     ref = np.full(len(comp_roots), -1, np.int64)
     for n in sn.tolist():
@@ -253,6 +279,7 @@ def _finish(
         src_n=sn,
         n_substations=len(tables.substations.ids),
         node_component=node_comp,
+        node_cat_island=cat_island,
         component_fed=fed,
         component_ref=ref,
     )
@@ -275,8 +302,10 @@ def locate(net: CompiledNetwork, conductor: IntArray, position_m: FloatArray) ->
     key = position_m + net.cond_offset[conductor]
     seg = np.searchsorted(net.seg_key0, key, side="right") - 1
     seg = np.clip(seg, first, last)
-    length = net.seg_x1[seg] - net.seg_x0[seg]
-    frac = np.clip((position_m - net.seg_x0[seg]) / length, 0.0, 1.0)
+    x0, x1 = net.seg_x0[seg], net.seg_x1[seg]
+    frac = np.clip((position_m - x0) / (x1 - x0), 0.0, 1.0)
+    frac[position_m - x0 < POSITION_EPSILON_M] = 0.0
+    frac[x1 - position_m < POSITION_EPSILON_M] = 1.0
     comp = net.node_component[net.seg_cat_a[seg]]
     fed = net.component_fed[comp] & (net.node_component[net.seg_rail_a[seg]] == comp)
     return Location(seg.astype(np.int64), frac, fed, comp)

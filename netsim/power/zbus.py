@@ -67,6 +67,17 @@ class FastCore:
         zf = np.zeros((net.n_nodes, net.n_nodes))
         if act.size:
             zf[np.ix_(act, act)] = np.linalg.inv(g)
+        self._act, self._pos = act, pos
+        nb = net.branch_a.size
+        self._g_branch = np.zeros((act.size, act.size))
+        for ra, rb, sgn in ((ends_a[:nb], ends_a[:nb], 1.0), (ends_b[:nb], ends_b[:nb], 1.0),
+                            (ends_a[:nb], ends_b[:nb], -1.0), (ends_b[:nb], ends_a[:nb], -1.0)):  # fmt: skip
+            ia, ib = pos[ra], pos[rb]
+            m = (ia >= 0) & (ib >= 0)
+            np.add.at(self._g_branch, (ia[m], ib[m]), sgn * conductance[:nb][m])
+        self._mode_cache: dict[bytes, tuple[FloatArray, FloatArray] | None] = {}
+        #: small networks: a fresh impedance matrix per mode set (exact conditioning) is cheap
+        self.refactor_modes = act.size <= 800
         self.zf = zf
         self.bsrc = zf[:, net.src_p] - zf[:, net.src_n]  # voltages per unit source injection
         self.zss = self.bsrc[net.src_p] - self.bsrc[net.src_n]
@@ -88,15 +99,45 @@ class FastCore:
             self._v0_key = key
         return self._v0
 
-    def prepare(self, loc: Location, v0: FloatArray) -> FastStep:
+    def mode_network(self, sp: SourceParams, mode: IntArray) -> tuple[FloatArray, FloatArray] | None:
+        """Impedance matrix and no-train voltages of the network with every source on its linear
+        law in ``mode`` (None if a law is nonlinear or the network floats). Cached."""
+        key = mode.tobytes() + sp.e_v.tobytes()
+        if key in self._mode_cache:
+            return self._mode_cache[key]
+        law = source_laws(sp, mode)
+        out: tuple[FloatArray, FloatArray] | None = None
+        if not np.any(law.p != 0.0):
+            net, pos = self.net, self._pos
+            g = self._g_branch.copy()
+            ip, in_ = pos[net.src_p], pos[net.src_n]
+            inj = np.zeros(self._act.size)
+            for ra, rb, sgn in ((ip, ip, 1.0), (in_, in_, 1.0), (ip, in_, -1.0), (in_, ip, -1.0)):
+                m = (ra >= 0) & (rb >= 0)
+                np.add.at(g, (ra[m], rb[m]), sgn * law.b[m])
+            np.add.at(inj, ip[ip >= 0], -law.a[ip >= 0])
+            np.add.at(inj, in_[in_ >= 0], law.a[in_ >= 0])
+            if self._act.size and np.linalg.cond(g) < 1e12:
+                zf = np.zeros_like(self.zf)
+                zf[np.ix_(self._act, self._act)] = np.linalg.inv(g)
+                v0 = np.zeros(net.n_nodes)
+                v0[self._act] = zf[np.ix_(self._act, self._act)] @ inj
+                out = (zf, v0)
+        if len(self._mode_cache) > 64:
+            self._mode_cache.clear()
+        self._mode_cache[key] = out
+        return out
+
+    def prepare(self, loc: Location, v0: FloatArray, zf: FloatArray | None = None) -> FastStep:
         """Everything about the trains that does not depend on element modes (once per step)."""
+        zf = self.zf if zf is None else zf
         seg, t = loc.segment, loc.fraction
         m = seg.size
         idx = self.seg_nodes[seg]
         omt = 1.0 - t
         wt = np.empty((m, 4))
         wt[:, 0], wt[:, 1], wt[:, 2], wt[:, 3] = omt, t, -omt, -t
-        y_t = np.matmul(wt[:, None, :], self.zf[idx])[:, 0, :]  # (m, n): zf symmetric
+        y_t = np.matmul(wt[:, None, :], zf[idx])[:, 0, :]  # (m, n): zf symmetric
         z = (y_t[:, idx] * wt).sum(axis=2)
         r_sum = self.seg_r_sum[seg]
         if np.bincount(seg).max(initial=0) > 1:  # trains sharing a segment
@@ -108,7 +149,7 @@ class FastCore:
             local = np.diag(r_sum * t * omt)
             z[self._diag(m)] += r_sum * t * omt
         u0 = (v0[idx] * wt).sum(axis=1)
-        return FastStep(idx, wt, y_t.T, z, local, self.seg_rail_share[seg], u0, v0)
+        return FastStep(idx, wt, y_t.T, z, local, self.seg_rail_share[seg], u0, v0, loc)
 
     def _diag(self, m: int) -> tuple[IntArray, IntArray]:
         if self._diag_idx[0].size != m:
@@ -125,14 +166,19 @@ class FastCore:
         *,
         v_scale: float,
         warm_u: FloatArray | None,
+        warm_src_u: FloatArray | None = None,
     ) -> FastSolution:
         """Solve one mode set; ``tr_laws`` cover the trains of ``step`` (fed trains)."""
         net = self.net
         m_t = step.u0.size
         comp = np.flatnonzero(src_mode != S_BASE)
+        if comp.size and self.refactor_modes:
+            mode_net = self.mode_network(sp, src_mode)
+            if mode_net is not None:
+                return self._solve_mode_network(mode_net, step, sp, src_mode, tr_laws, v_scale, warm_u)
         elim = self._eliminate(sp, src_mode, comp, step.v0) if comp.size else None
         if comp.size and elim is None:
-            return self._solve_compensated(step, sp, src_mode, comp, tr_laws, v_scale, warm_u)
+            return self._solve_compensated(step, sp, src_mode, comp, tr_laws, v_scale, warm_u, warm_src_u)
         z, u0 = step.z, step.u0
         if elim is not None:
             pc, nc = net.src_p[comp], net.src_n[comp]
@@ -156,8 +202,28 @@ class FastCore:
         src_i = (src_u - sp.e_v) / sp.r_ohm
         if elim is not None:
             src_i[comp] += c
-        rail_v = -(vf[step.idx[:, 2:]] * step.wt[:, 2:]).sum(axis=1) + step.rail_share * (step.local @ i_t)
-        return FastSolution(src_u, src_i, u_t, i_t, vf, out, rail_v + u_t, rail_v)
+        cat_v, rail_v = _potentials(step, vf, i_t)
+        return FastSolution(src_u, src_i, u_t, i_t, vf, out, cat_v, rail_v)
+
+    def _solve_mode_network(
+        self, mode_net: tuple[FloatArray, FloatArray], step: FastStep, sp: SourceParams,
+        src_mode: IntArray, tr_laws: Laws, v_scale: float, warm_u: FloatArray | None,
+    ) -> FastSolution:  # fmt: skip
+        """Sources on linear laws folded into the mode's own impedance matrix."""
+        net = self.net
+        zf, v0 = mode_net
+        st = self.prepare(step.loc, v0, zf)
+        m_t = st.u0.size
+        x0 = st.u0.copy() if warm_u is None or warm_u.size != m_t else np.where(warm_u > 0.0, warm_u, st.u0)
+        x0[tr_laws.fixed] = 0.0
+        out = _newton(st.z, st.u0, tr_laws, x0, v_scale)
+        u_t, i_t = (out.x, out.i) if out.i is not None else _terminal_state(tr_laws, out.x)
+        vf = v0 - st.y @ i_t
+        src_u = vf[net.src_p] - vf[net.src_n]
+        law = source_laws(sp, src_mode)
+        src_i = law.a + law.b * src_u
+        cat_v, rail_v = _potentials(st, vf, i_t)
+        return FastSolution(src_u, src_i, u_t, i_t, vf, out, cat_v, rail_v)
 
     def _eliminate(self, sp: SourceParams, mode: IntArray, comp: IntArray, v0: FloatArray) -> _Elim | None:
         """Linear compensators eliminated exactly (Woodbury); None if nonlinear or floating."""
@@ -183,7 +249,7 @@ class FastCore:
 
     def _solve_compensated(
         self, step: FastStep, sp: SourceParams, src_mode: IntArray, comp: IntArray, tr_laws: Laws,
-        v_scale: float, warm_u: FloatArray | None,
+        v_scale: float, warm_u: FloatArray | None, warm_src_u: FloatArray | None,
     ) -> FastSolution:  # fmt: skip
         """General case: compensating sources are Newton terminals beside the trains."""
         net = self.net
@@ -197,6 +263,8 @@ class FastCore:
         x0 = u0.copy()
         if warm_u is not None and warm_u.size == m_t:
             x0[:m_t] = np.where(warm_u > 0.0, warm_u, u0[:m_t])
+        if warm_src_u is not None:
+            x0[m_t:] = np.where(warm_src_u[comp] > 0.0, warm_src_u[comp], x0[m_t:])
         x0[laws.fixed] = 0.0
         out = _newton(z, u0, laws, x0, v_scale)
         u, i = _terminal_state(laws, out.x)
@@ -205,8 +273,17 @@ class FastCore:
         src_i = (src_u - sp.e_v) / sp.r_ohm
         src_i[comp] += i[m_t:]
         u_t, i_t = u[:m_t], i[:m_t]
-        rail_v = -(vf[step.idx[:, 2:]] * step.wt[:, 2:]).sum(axis=1) + step.rail_share * (step.local @ i_t)
-        return FastSolution(src_u, src_i, u_t, i_t, vf, out, rail_v + u_t, rail_v)
+        cat_v, rail_v = _potentials(step, vf, i_t)
+        return FastSolution(src_u, src_i, u_t, i_t, vf, out, cat_v, rail_v)
+
+
+def _potentials(step: FastStep, vf: FloatArray, i_t: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """Catenary and rail potentials at the trains, linear-consistent with ``vf`` and ``i_t``
+    (so that KCL holds to rounding even next to tiny resistances)."""
+    li = step.local @ i_t
+    cat_v = (vf[step.idx[:, :2]] * step.wt[:, :2]).sum(axis=1) - (1.0 - step.rail_share) * li
+    rail_v = -(vf[step.idx[:, 2:]] * step.wt[:, 2:]).sum(axis=1) + step.rail_share * li
+    return cat_v, rail_v
 
 
 @dataclass
@@ -231,6 +308,7 @@ class FastStep:
     rail_share: FloatArray  # rail part of each train segment's local resistance
     u0: FloatArray  # open-circuit voltage at each train
     v0: FloatArray  # base node voltages without trains
+    loc: Location
 
 
 def _terminal_laws(tr: Laws, sp: SourceParams, mode: IntArray, comp: IntArray) -> Laws:
@@ -270,6 +348,8 @@ def _newton_free(z: FloatArray, u0: FloatArray, law: LawEval, x: FloatArray, tol
     Returns None (the caller falls back to the damped general iteration) as soon as a full
     step would not reduce the residual.
     """
+    if not bool((x > 0.0).all()):
+        return None
     diag = np.arange(x.size)
     i, di = law(x)
     f = x - u0 + z @ i

@@ -1,0 +1,62 @@
+"""Regenerating trains at one electrical point share one voltage limit.
+
+Two trains at exactly the same point, both regenerating and both held at the same
+maximum voltage, are two ideal voltage sources in parallel: their total is
+determined, their split is not (the nodal system is singular). The solver merges
+them into one element (the *leader* carries the summed power, the others none)
+and splits the leader's result pro rata to the trains' requested regeneration.
+Consuming trains need no merging (constant-power loads in parallel are regular).
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+
+from netsim.power.result import PowerResult
+from netsim.power.tables import FloatArray, IntArray
+from netsim.power.topology import Location
+
+__all__ = ["merge_colocated", "split_colocated"]
+
+
+def merge_colocated(
+    loc: Location, line_p: FloatArray, max_voltage_v: FloatArray
+) -> tuple[FloatArray, IntArray] | None:
+    """Merged powers and each train's leader, or None when no two regenerating trains coincide."""
+    regen = np.flatnonzero(line_p < 0.0)
+    if regen.size < 2:
+        return None
+    key = np.stack((loc.segment[regen].astype(np.float64), loc.fraction[regen], max_voltage_v[regen]), axis=1)
+    uniq, first, inverse = np.unique(key, axis=0, return_index=True, return_inverse=True)
+    if uniq.shape[0] == regen.size:
+        return None
+    leader = np.arange(line_p.size)
+    leader[regen] = regen[first[inverse.reshape(-1)]]
+    merged = np.where(line_p < 0.0, 0.0, line_p)
+    np.add.at(merged, leader[regen], line_p[regen])
+    return merged, leader
+
+
+def split_colocated(res: PowerResult, line_p: FloatArray, leader: IntArray) -> PowerResult:
+    """Distribute each leader's current, power and curtailment pro rata to requested regeneration."""
+    regen = line_p < 0.0
+    total = np.zeros(line_p.size)
+    np.add.at(total, leader[regen], line_p[regen])
+    share = np.where(regen, line_p / np.where(total[leader] != 0.0, total[leader], 1.0), 1.0)
+    idx = np.where(regen, leader, np.arange(line_p.size))
+
+    def spread(values: FloatArray) -> FloatArray:
+        return np.where(regen, values[idx] * share, values)
+
+    return replace(
+        res,
+        train_voltage_v=res.train_voltage_v[idx],
+        train_current_a=spread(res.train_current_a),
+        train_power_w=spread(res.train_power_w),
+        train_curtailed_w=spread(res.train_curtailed_w),
+        train_mode=res.train_mode[idx],
+        train_cat_v=res.train_cat_v[idx],
+        train_rail_v=res.train_rail_v[idx],
+    )
