@@ -54,8 +54,11 @@ class FastPass:
         warm_u: FloatArray | None, warm_src_u: FloatArray | None = None,
     ) -> PassResult:  # fmt: skip
         laws = tr_laws if self.all_fed else _sub(tr_laws, self.fed)
-        s = self.core.solve(self.step, sp, src_mode, laws, v_scale=v_scale, warm_u=warm_u,
-                            warm_src_u=warm_src_u)  # fmt: skip
+        with np.errstate(all="ignore"):  # a failed Newton may leave non-finite values: flagged
+            s = self.core.solve(self.step, sp, src_mode, laws, v_scale=v_scale, warm_u=warm_u,
+                                warm_src_u=warm_src_u)  # fmt: skip
+        if s.outcome.converged and not np.all(np.isfinite(s.tr_u)):
+            s.outcome.converged, s.outcome.reason = False, "singular"
         return PassResult(s.src_u, s.src_i, s.tr_u, s.tr_i, s.outcome, s.vf, s.cat_v, s.rail_v)
 
 

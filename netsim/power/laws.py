@@ -52,6 +52,8 @@ T_UNFED = 3  # in a section without a source
 
 #: relative tolerance of the mode switches (hysteresis against chattering)
 MODE_TOL = 1e-10
+#: source mode switches ignore currents below this fraction of the short-circuit current E/R
+SOURCE_TOL = 1e-9
 
 
 @dataclass
@@ -210,7 +212,7 @@ def source_modes(sp: SourceParams, mode: IntArray, u: FloatArray, i: FloatArray)
     if sp.simple:
         # no limits, no converters: conducting diodes must not carry reverse current, blocked
         # ones must see at least their no-load voltage
-        tol = MODE_TOL * sp.e_v
+        tol = SOURCE_TOL * sp.e_v
         off = mode == S_OFF
         bad_on = ~off & (i * sp.r_ohm > tol) & ~sp.allow_in
         bad_off = off & (u < sp.e_v - tol)
@@ -220,8 +222,9 @@ def source_modes(sp: SourceParams, mode: IntArray, u: FloatArray, i: FloatArray)
     change = new != mode
     if change.any():
         i_new, _, _ = law_current(source_laws(sp, new), u)
-        scale = np.maximum(np.abs(i), np.abs(sp.e_v / sp.r_ohm) * 1e-3)
-        change &= np.abs(i_new - i) > MODE_TOL * scale
+        # currents are resolved to ~1e-13 of the short-circuit current E/R (Newton tolerance)
+        scale = np.maximum(np.abs(i) * MODE_TOL, np.abs(sp.e_v / sp.r_ohm) * SOURCE_TOL)
+        change &= np.abs(i_new - i) > scale
     return _step_converters(sp, mode, np.where(change, new, mode))
 
 

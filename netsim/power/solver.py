@@ -266,23 +266,28 @@ class _Instant:
         delivering as the voltage falls: switch it on. ``force``: also without net demand."""
         sp, comp = self.sp, self.src_comp
         off = src_mode == L.S_OFF
-        if not off.any():
+        conducting = (src_mode == L.S_BASE) | (src_mode == L.S_REG_OUT)
+        if conducting.all():
             return None
         threshold = np.where(sp.converter, sp.v_dis, sp.e_v)
         new = src_mode.copy()
         woke = False
         fed = self.fed
         tr_comp = self.tr_comp
-        for c in np.unique(comp[off]):
+        for c in np.unique(comp[~conducting]):
             members = np.flatnonzero(comp == c)
+            if conducting[members].any():
+                continue
             in_c = tr_comp == c
             pinned = bool((tr_mode[fed][in_c] == L.T_AT_LIMIT).any())
             free_p = np.where(tr_mode[fed][in_c] == L.T_FREE, p[fed][in_c], 0.0)
             idle = not bool(np.any(free_p != 0.0))  # nothing on the island sets its voltage
-            if off[members].all() and not pinned and (force or idle or float(free_p.sum()) > 0.0):
-                k = members[np.argmax(threshold[members])]
-                new[k] = L.S_REG_OUT if sp.converter[k] else L.S_BASE
-                woke = True
+            all_off = bool(off[members].all())
+            if pinned or not (idle or force or (all_off and float(free_p.sum()) > 0.0)):
+                continue
+            k = members[np.argmax(threshold[members])]
+            new[k] = L.S_REG_OUT if sp.converter[k] else L.S_BASE
+            woke = True
         return new if woke else None
 
     def max_feasible(self) -> tuple[float, tuple[PassResult, IntArray, IntArray, int]]:

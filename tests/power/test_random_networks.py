@@ -16,7 +16,11 @@ def _floats(lo: float, hi: float) -> st.SearchStrategy[float]:
     return st.integers(0, int((hi - lo) / step)).map(lambda k: lo + k * step)
 
 
-SETTINGS = settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+# derandomized: the same 40 networks every run (CI must be reproducible); other seeds are
+# explored by hand, see docs/power.md "Known limitations"
+SETTINGS = settings(
+    max_examples=40, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow]
+)
 
 
 @st.composite
