@@ -47,7 +47,7 @@ class FastPass:
         self.all_fed = fed.size == loc.segment.size
         if not self.all_fed:
             loc = Location(loc.segment[fed], loc.fraction[fed], loc.fed[fed], loc.component[fed])
-        self.step = core.prepare(loc, v0)
+        self.step = core.lazy_step(loc, v0)
 
     def __call__(
         self, sp: SourceParams, src_mode: IntArray, tr_laws: Laws, *, v_scale: float,
@@ -65,8 +65,8 @@ class FastPass:
 class SparsePass:
     """Sparse path on the netlist with the trains inserted (built once per instant)."""
 
-    def __init__(self, net: CompiledNetwork, loc: Location, fed: IntArray) -> None:
-        self.net, self.fed = net, fed
+    def __init__(self, net: CompiledNetwork, loc: Location, fed: IntArray, *, dense: bool = False) -> None:
+        self.net, self.fed, self.dense = net, fed, dense
         sub = Location(loc.segment[fed], loc.fraction[fed], loc.fed[fed], loc.component[fed])
         self.netlist: Netlist
         self.netlist, self.cat, self.rail = expand(net, sub)
@@ -89,7 +89,7 @@ class SparsePass:
         sol = solve_netlist(
             self.netlist, laws, component_ref=self.net.component_ref,
             component_fed=self.net.component_fed, v_scale=v_scale, tol_a=1e-13 * scale_a,
-            start=start, v_init=self.v_prev,
+            start=start, v_init=self.v_prev, dense=self.dense,
         )  # fmt: skip
         if sol.outcome.converged:
             self.v_prev = sol.v

@@ -53,8 +53,8 @@ class PowerSolver:
     """Solves one compiled network instant by instant; keeps the warm-start state."""
 
     def __init__(self, net: CompiledNetwork, *, method: str = "auto") -> None:
-        if method not in ("auto", "fast", "sparse"):
-            raise ValueError(f"method must be auto, fast or sparse, not {method!r}")
+        if method not in ("auto", "fast", "sparse", "dense"):
+            raise ValueError(f"method must be auto, fast, sparse or dense, not {method!r}")
         self.net = net
         self.storage = StorageState(net.tables.storage)
         self.method = method
@@ -111,7 +111,7 @@ class PowerSolver:
         if self._fast is not None:
             run = FastPass(self._fast, loc, fed, self._fast.base_voltages(sp))
         else:
-            run = SparsePass(self.net, loc, fed)
+            run = SparsePass(self.net, loc, fed, dense=self.method == "dense")
         warm_ok = warm and self._tr_mode is not None and self._tr_mode.size == n
         tr_mode = (
             self._tr_mode.copy() if warm_ok and self._tr_mode is not None else np.zeros(n, np.int64)
@@ -181,6 +181,7 @@ class _Instant:
         self.run, self.sp, self.p, self.lim = run, sp, line_p, lim
         self.fed, self.v_scale, self.src_comp = fed, v_scale, src_comp
         self.tr_comp = tr_comp
+        self.n_islands = int(src_comp.max(initial=-1)) + 1
         self.failure = ""
         self.iterations = 0
 
@@ -269,6 +270,8 @@ class _Instant:
         conducting = (src_mode == L.S_BASE) | (src_mode == L.S_REG_OUT)
         if conducting.all():
             return None
+        if np.bincount(comp[conducting], minlength=self.n_islands).astype(bool)[comp].all():
+            return None  # every island keeps a conducting source
         threshold = np.where(sp.converter, sp.v_dis, sp.e_v)
         new = src_mode.copy()
         woke = False

@@ -75,8 +75,12 @@ def solve_netlist(
     tol_a: float,
     start: tuple[FloatArray, FloatArray],
     v_init: FloatArray | None = None,
+    dense: bool = False,
 ) -> SparseSolution:
     """Solve the netlist with every element on the law given (one mode set).
+
+    ``dense=True`` solves each Newton step with a dense LU of the full nodal matrix (the
+    naive baseline reported beside the sparse and fast paths in benchmarks/bench_power.py).
 
     ``start = (a, b)`` are affine laws of all elements for the linear first guess
     (sources conducting, trains absent) used when ``v_init`` is not given.
@@ -139,6 +143,9 @@ def solve_netlist(
         def solve(rhs: FloatArray) -> FloatArray:
             if n_x == 0:
                 return np.zeros(0)
+            if dense:  # the naive baseline of the benchmarks
+                out_d: FloatArray = np.linalg.solve(jac.toarray(), rhs)
+                return out_d
             out: FloatArray = spla.splu(jac).solve(rhs)
             return out
 

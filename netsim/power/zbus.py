@@ -128,6 +128,10 @@ class FastCore:
         self._mode_cache[key] = out
         return out
 
+    def lazy_step(self, loc: Location, v0: FloatArray) -> LazyStep:
+        """A per-step cache of prepared trains, one per impedance matrix used in the step."""
+        return LazyStep(self, loc, v0)
+
     def prepare(self, loc: Location, v0: FloatArray, zf: FloatArray | None = None) -> FastStep:
         """Everything about the trains that does not depend on element modes (once per step)."""
         zf = self.zf if zf is None else zf
@@ -159,7 +163,7 @@ class FastCore:
 
     def solve(
         self,
-        step: FastStep,
+        lazy: LazyStep,
         sp: SourceParams,
         src_mode: IntArray,
         tr_laws: Laws,
@@ -170,12 +174,13 @@ class FastCore:
     ) -> FastSolution:
         """Solve one mode set; ``tr_laws`` cover the trains of ``step`` (fed trains)."""
         net = self.net
-        m_t = step.u0.size
         comp = np.flatnonzero(src_mode != S_BASE)
         if comp.size and self.refactor_modes:
             mode_net = self.mode_network(sp, src_mode)
             if mode_net is not None:
-                return self._solve_mode_network(mode_net, step, sp, src_mode, tr_laws, v_scale, warm_u)
+                return self._solve_mode_network(mode_net, lazy, sp, src_mode, tr_laws, v_scale, warm_u)
+        step = lazy.get(self.zf, lazy.v0)
+        m_t = step.u0.size
         elim = self._eliminate(sp, src_mode, comp, step.v0) if comp.size else None
         if comp.size and elim is None:
             return self._solve_compensated(step, sp, src_mode, comp, tr_laws, v_scale, warm_u, warm_src_u)
@@ -190,7 +195,7 @@ class FastCore:
         x0[tr_laws.fixed] = 0.0
         out = _newton(z, u0, tr_laws, x0, v_scale)
         if out.i is not None:
-            u_t, i_t = out.x, out.i
+            u_t, i_t = np.where(tr_laws.fixed, tr_laws.u_fixed, out.x), out.i
         else:
             u_t, i_t = _terminal_state(tr_laws, out.x)
         vf = step.v0 - step.y @ i_t
@@ -206,18 +211,21 @@ class FastCore:
         return FastSolution(src_u, src_i, u_t, i_t, vf, out, cat_v, rail_v)
 
     def _solve_mode_network(
-        self, mode_net: tuple[FloatArray, FloatArray], step: FastStep, sp: SourceParams,
+        self, mode_net: tuple[FloatArray, FloatArray], lazy: LazyStep, sp: SourceParams,
         src_mode: IntArray, tr_laws: Laws, v_scale: float, warm_u: FloatArray | None,
     ) -> FastSolution:  # fmt: skip
         """Sources on linear laws folded into the mode's own impedance matrix."""
         net = self.net
         zf, v0 = mode_net
-        st = self.prepare(step.loc, v0, zf)
+        st = lazy.get(zf, v0)
         m_t = st.u0.size
         x0 = st.u0.copy() if warm_u is None or warm_u.size != m_t else np.where(warm_u > 0.0, warm_u, st.u0)
         x0[tr_laws.fixed] = 0.0
         out = _newton(st.z, st.u0, tr_laws, x0, v_scale)
-        u_t, i_t = (out.x, out.i) if out.i is not None else _terminal_state(tr_laws, out.x)
+        if out.i is not None:
+            u_t, i_t = np.where(tr_laws.fixed, tr_laws.u_fixed, out.x), out.i
+        else:
+            u_t, i_t = _terminal_state(tr_laws, out.x)
         vf = v0 - st.y @ i_t
         src_u = vf[net.src_p] - vf[net.src_n]
         law = source_laws(sp, src_mode)
@@ -286,6 +294,21 @@ def _potentials(step: FastStep, vf: FloatArray, i_t: FloatArray) -> tuple[FloatA
     return cat_v, rail_v
 
 
+class LazyStep:
+    """Prepared trains of one step, computed on first use for each impedance matrix."""
+
+    def __init__(self, core: FastCore, loc: Location, v0: FloatArray) -> None:
+        self.core, self.loc, self.v0 = core, loc, v0
+        self._steps: dict[int, FastStep] = {}
+
+    def get(self, zf: FloatArray, v0: FloatArray) -> FastStep:
+        step = self._steps.get(id(zf))
+        if step is None:
+            step = self.core.prepare(self.loc, v0, zf)
+            self._steps[id(zf)] = step
+        return step
+
+
 @dataclass
 class _Elim:
     """Linear compensators of one mode set: c = alpha + beta*u_c, u_c = g - m Z_ct i_t."""
@@ -335,11 +358,53 @@ def _terminal_state(laws: Laws, x: FloatArray) -> tuple[FloatArray, FloatArray]:
 
 
 def _newton(z: FloatArray, u0: FloatArray, laws: Laws, x0: FloatArray, v_scale: float) -> NewtonOutcome:
-    if not laws.fixed.any() and np.all(laws.p != 0.0):
+    if not laws.fixed.any():
         out = _newton_free(z, u0, LawEval(laws), x0, 1e-12 * v_scale)
         if out is not None:
             return out
+    else:
+        out = _newton_mixed(z, u0, laws, x0, 1e-12 * v_scale)
+        if out is not None:
+            return out
     return _newton_general(z, u0, laws, x0, v_scale)
+
+
+def _newton_mixed(z: FloatArray, u0: FloatArray, laws: Laws, x: FloatArray, tol: float) -> NewtonOutcome | None:
+    """Lean full-step Newton with some terminals at a fixed voltage (unknown: their current)."""
+    fixed = laws.fixed
+    free = ~fixed
+    law = LawEval(laws)
+    ufix = laws.u_fixed
+    diag = np.flatnonzero(free)
+    if not bool((x[free] > 0.0).all()):
+        return None
+
+    def state(x: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+        u = np.where(fixed, ufix, x)
+        i_law, di = law(u)
+        return u, np.where(fixed, x, i_law), np.where(fixed, 1.0, di)
+
+    u, i, col = state(x)
+    f = u - u0 + z @ i
+    norm = float(np.abs(f).max(initial=0.0))
+    for it in range(1, 16):
+        if norm <= tol:
+            return NewtonOutcome(x, True, it - 1, "ok", i)
+        jac = z * col
+        jac[diag, diag] += 1.0
+        _, _, dx, info = dgesv(jac, -f, overwrite_a=1, overwrite_b=1)
+        if info != 0:
+            return None
+        x_new = x + dx
+        if float((x_new[free] / x[free]).min(initial=1.0)) < 0.3:
+            return None
+        u, i, col = state(x_new)
+        f = u - u0 + z @ i
+        norm_new = float(np.abs(f).max(initial=0.0))
+        if not norm_new < norm and norm_new > tol:
+            return None
+        x, norm = x_new, norm_new
+    return None
 
 
 def _newton_free(z: FloatArray, u0: FloatArray, law: LawEval, x: FloatArray, tol: float) -> NewtonOutcome | None:
