@@ -77,7 +77,7 @@ def part2(sizes: list[int], steps: int) -> None:
     for extra in sizes:
         sp_cpu, _, nodes, _ = stepping("sparse", steps, extra=extra)
         fast = stepping("fast", steps, extra=extra)[0] if nodes <= 3000 else float("nan")
-        dense = stepping("dense", max(2, steps // 5), extra=extra)[0] if nodes <= 4000 else float("nan")
+        dense = stepping("dense", max(2, steps // 10), extra=extra)[0] if nodes <= 4100 else float("nan")
         print(f"{extra:>9d} {nodes:>7d} {sp_cpu * 1e3:>9.2f} {fast * 1e3:>9.2f} {dense * 1e3:>9.2f}")
 
 
@@ -86,7 +86,7 @@ def main() -> None:
     parser.add_argument("--quick", action="store_true", help="fewer steps and sizes")
     args = parser.parse_args()
     part1(300 if args.quick else 3000)
-    sizes = [0, 250, 1000] if args.quick else [0, 250, 500, 1000, 2000, 3500, 5000]
+    sizes = [0, 250, 1000] if args.quick else [0, 250, 500, 1000, 1500, 2000, 2500]
     part2(sizes, 5 if args.quick else 20)
 
 

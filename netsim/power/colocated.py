@@ -28,6 +28,9 @@ def merge_colocated(
     regen = np.flatnonzero(line_p < 0.0)
     if regen.size < 2:
         return None
+    point = np.sort(loc.segment[regen] + 0.5 * loc.fraction[regen])
+    if bool((np.diff(point) > 0.0).all()):
+        return None  # the common case: no two regenerating trains at one point
     key = np.stack((loc.segment[regen].astype(np.float64), loc.fraction[regen], max_voltage_v[regen]), axis=1)
     uniq, first, inverse = np.unique(key, axis=0, return_index=True, return_inverse=True)
     if uniq.shape[0] == regen.size:

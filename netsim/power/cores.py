@@ -65,12 +65,24 @@ class FastPass:
 class SparsePass:
     """Sparse path on the netlist with the trains inserted (built once per instant)."""
 
-    def __init__(self, net: CompiledNetwork, loc: Location, fed: IntArray, *, dense: bool = False) -> None:
+    def __init__(
+        self, net: CompiledNetwork, loc: Location, fed: IntArray, *, dense: bool = False,
+        v_fixed: FloatArray | None = None,
+    ) -> None:  # fmt: skip
         self.net, self.fed, self.dense = net, fed, dense
         sub = Location(loc.segment[fed], loc.fraction[fed], loc.fed[fed], loc.component[fed])
         self.netlist: Netlist
         self.netlist, self.cat, self.rail = expand(net, sub)
         self.v_prev: FloatArray | None = None
+        if v_fixed is not None and v_fixed.size == net.n_nodes:
+            # warm start from the previous step: fixed nodes as they were, new train nodes
+            # interpolated along their segments
+            v = np.zeros(self.netlist.n_nodes)
+            v[: net.n_nodes] = v_fixed
+            t, seg = sub.fraction, sub.segment
+            v[self.cat] = (1 - t) * v_fixed[net.seg_cat_a[seg]] + t * v_fixed[net.seg_cat_b[seg]]
+            v[self.rail] = (1 - t) * v_fixed[net.seg_rail_a[seg]] + t * v_fixed[net.seg_rail_b[seg]]
+            self.v_prev = v
 
     def __call__(
         self, sp: SourceParams, src_mode: IntArray, tr_laws: Laws, *, v_scale: float,
@@ -88,7 +100,7 @@ class SparsePass:
         scale_a = float(np.max(np.abs(sp.e_v / sp.r_ohm), initial=1.0))
         sol = solve_netlist(
             self.netlist, laws, component_ref=self.net.component_ref,
-            component_fed=self.net.component_fed, v_scale=v_scale, tol_a=1e-13 * scale_a,
+            component_fed=self.net.component_fed, v_scale=v_scale, tol_a=1e-12 * scale_a,
             start=start, v_init=self.v_prev, dense=self.dense,
         )  # fmt: skip
         if sol.outcome.converged:

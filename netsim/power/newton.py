@@ -78,9 +78,11 @@ def _iterate(
             norm_new = float(np.max(np.abs(f_new), initial=0.0))
             if norm_new < norm or norm_new <= tol or alpha < 1e-6:
                 break
+            if norm <= 10.0 * tol:  # at the rounding floor of this system: done
+                return NewtonOutcome(x, True, it, "ok")
             alpha *= 0.5
         if alpha < 1e-6 and norm_new >= norm:
-            if norm <= tol * 1e3:
+            if norm <= tol * 10.0:
                 return NewtonOutcome(x, True, it, "ok")
             alpha = float(min(1.0, np.min(-0.7 * u[shrink] / du[shrink], initial=1.0)))
             if kicks > 0:
@@ -96,6 +98,6 @@ def _iterate(
             return NewtonOutcome(x, False, it, "diverged")
         if u.size and float(np.min(u)) < 1e-4 * v_scale:
             return NewtonOutcome(x, False, it, "collapse")
-    if norm <= tol * 1e3:
+    if norm <= tol * 10.0:
         return NewtonOutcome(x, True, max_iterations, "ok")
     return NewtonOutcome(x, False, max_iterations, "max_iterations")

@@ -74,6 +74,7 @@ class PowerSolver:
         self._lim = TrainLimits(np.zeros(0), np.zeros(0), np.zeros(0))
         self._zero = np.zeros(0)
         self._src_comp = net.node_cat_island[net.src_p]
+        self._v_fixed: FloatArray | None = None
 
     @property
     def n_substations(self) -> int:
@@ -111,7 +112,8 @@ class PowerSolver:
         if self._fast is not None:
             run = FastPass(self._fast, loc, fed, self._fast.base_voltages(sp))
         else:
-            run = SparsePass(self.net, loc, fed, dense=self.method == "dense")
+            run = SparsePass(self.net, loc, fed, dense=self.method == "dense",
+                             v_fixed=self._v_fixed if warm else None)  # fmt: skip
         warm_ok = warm and self._tr_mode is not None and self._tr_mode.size == n
         tr_mode = (
             self._tr_mode.copy() if warm_ok and self._tr_mode is not None else np.zeros(n, np.int64)
@@ -137,6 +139,7 @@ class PowerSolver:
             message = _collapse_message(factor, line_p, reason) if factor < 1.0 else reason
         pas, src_mode, tr_mode, iters = out
         self._src_mode, self._tr_mode = src_mode, tr_mode
+        self._v_fixed = pas.node_v
         self._tr_u = np.zeros(n)
         self._tr_u[fed] = pas.tr_u
         res = _result(self, state, pas, src_mode, tr_mode, iters,

@@ -14,6 +14,7 @@ segment and a rail segment per step (:func:`locate`).
 
 from __future__ import annotations
 
+import bisect
 from dataclasses import dataclass
 
 import numpy as np
@@ -123,8 +124,10 @@ def _points(tables: NetworkTables) -> list[list[float]]:
 
 
 def _snap(points: list[float], x: float) -> float:
-    """The point of ``points`` within POSITION_EPSILON_M of ``x`` (clustered: the nearest)."""
-    return min(points, key=lambda p: abs(p - x))
+    """The point of ``points`` (sorted) nearest to ``x`` (clustering keeps it within 1 mm)."""
+    j = bisect.bisect_left(points, x)
+    near = points[max(j - 1, 0) : j + 1]
+    return min(near, key=lambda p: abs(p - x))
 
 
 def compile_tables(tables: NetworkTables) -> CompiledNetwork:
@@ -172,7 +175,7 @@ def compile_tables(tables: NetworkTables) -> CompiledNetwork:
         seg_first.append(len(seg["x0"]))
 
     def nodes_at(k: int, x: float, which: str) -> list[int]:
-        j = pts[k].index(_snap(pts[k], x))
+        j = bisect.bisect_left(pts[k], _snap(pts[k], x))
         if which == "rail":
             return [rail[k][j]]
         return sorted({cat_l[k][j], cat_r[k][j]})
