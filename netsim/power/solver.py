@@ -120,6 +120,9 @@ class PowerSolver:
         )
         tr_mode[~loc.fed] = L.T_UNFED
         tr_mode[loc.fed & (tr_mode == L.T_UNFED)] = L.T_FREE
+        if merged is not None:  # followers carry no power: never on a voltage law
+            follower = merged[1] != np.arange(n)
+            tr_mode[follower & loc.fed] = L.T_FREE
         src_mode = self._src_mode.copy() if warm else np.zeros(self.net.n_sources, np.int64)
         warm_u = self._tr_u[fed] if warm_ok and self._tr_u is not None else None
         tr_island = self.net.node_cat_island[self.net.seg_cat_a[loc.segment[fed]]]

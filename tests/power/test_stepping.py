@@ -116,3 +116,21 @@ def test_fast_and_sparse_agree_over_a_run() -> None:
         np.testing.assert_allclose(rf.source_current_a, rs.source_current_a, rtol=0, atol=1e-9 * 1e4)
         np.testing.assert_array_equal(rf.source_mode, rs.source_mode)
         assert rf.losses_w == pytest.approx(rs.losses_w, rel=1e-9, abs=1e-3)
+
+
+@pytest.mark.parametrize("method", ["fast", "sparse"])
+def test_colocated_regenerating_trains_share_the_limit_pro_rata(method: str) -> None:
+    # three trains pile up at the line end (positions clipped), two regenerating against a
+    # diode substation far away: they sit at one point at 3900 V and split what the line takes
+    net = compile_network(multi_track_line(length_m=60000.0, n_substations=2, n_posts=1))
+    solver = PowerSolver(net, method=method)
+    cond = np.zeros(3, np.int64)
+    for k in range(5):
+        pos = np.full(3, 60000.0)
+        power = np.array([-3e6, -1e6, 0.5e6 + 1e5 * k])
+        res = solver.solve(cond, pos, power, **LIMITS)
+        assert res.converged, res.message
+        assert check_result(solver, res, cond, pos).ok()
+        if res.train_mode[0] == 1:  # at the limit: curtailment in proportion to the requests
+            assert res.train_curtailed_w[0] == pytest.approx(3.0 * res.train_curtailed_w[1], rel=1e-9)
+        assert res.train_voltage_v[0] == res.train_voltage_v[1]
