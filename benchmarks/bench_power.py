@@ -30,8 +30,8 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # this checkout, not an install
 
-from netsim.power import PowerSolver, compile_network  # noqa: E402
-from netsim.power.synthetic import multi_track_line  # noqa: E402
+from netsim.power import PowerSolver, compile_network
+from netsim.power.synthetic import multi_track_line
 
 LIMITS = {"max_voltage_v": 3900.0, "min_voltage_v": 2000.0, "zero_power_voltage_v": 1000.0}
 LENGTH = 250_000.0
@@ -46,7 +46,9 @@ def trains(n: int, seed: int = 1) -> tuple[np.ndarray, np.ndarray, np.ndarray, n
     return cond, pos, phase, direction
 
 
-def stepping(method: str, steps: int, n_trains: int = 30, extra: int = 0) -> tuple[float, float, int, int]:
+def stepping(
+    method: str, steps: int, n_trains: int = 30, extra: int = 0
+) -> tuple[float, float, int, int]:
     """(cpu seconds per solve, wall seconds per solve, nodes, failures) over ``steps`` steps."""
     net = compile_network(multi_track_line(length_m=LENGTH, extra_points_per_track=extra))
     solver = PowerSolver(net, method=method)
@@ -64,8 +66,15 @@ def stepping(method: str, steps: int, n_trains: int = 30, extra: int = 0) -> tup
 
 def part1(steps: int) -> None:
     print("250 km double track, 15 substations, 15 paralleling posts, 30 trains; steady stepping")
-    print(f"{'path':<8} {'solves/s (cpu)':>15} {'solves/s (wall)':>16} {'us/solve':>9} {'not conv.':>9}")
-    for method, n in (("fast", steps), ("sparse", max(steps // 20, 20)), ("dense", max(steps // 20, 20))):
+    print(
+        f"{'path':<8} {'solves/s (cpu)':>15} {'solves/s (wall)':>16} "
+        f"{'us/solve':>9} {'not conv.':>9}"
+    )
+    for method, n in (
+        ("fast", steps),
+        ("sparse", max(steps // 20, 20)),
+        ("dense", max(steps // 20, 20)),
+    ):
         cpu, wall, nodes, fail = stepping(method, n)
         print(f"{method:<8} {1 / cpu:>15.0f} {1 / wall:>16.0f} {cpu * 1e6:>9.1f} {fail:>9d}")
     print(f"(compiled network: {nodes} nodes before the trains are inserted)")
@@ -77,8 +86,14 @@ def part2(sizes: list[int], steps: int) -> None:
     for extra in sizes:
         sp_cpu, _, nodes, _ = stepping("sparse", steps, extra=extra)
         fast = stepping("fast", steps, extra=extra)[0] if nodes <= 3000 else float("nan")
-        dense = stepping("dense", max(2, steps // 10), extra=extra)[0] if nodes <= 4100 else float("nan")
-        print(f"{extra:>9d} {nodes:>7d} {sp_cpu * 1e3:>9.2f} {fast * 1e3:>9.2f} {dense * 1e3:>9.2f}")
+        dense = (
+            stepping("dense", max(2, steps // 10), extra=extra)[0]
+            if nodes <= 4100
+            else float("nan")
+        )
+        print(
+            f"{extra:>9d} {nodes:>7d} {sp_cpu * 1e3:>9.2f} {fast * 1e3:>9.2f} {dense * 1e3:>9.2f}"
+        )
 
 
 def main() -> None:

@@ -22,7 +22,12 @@ def register(sub: Any) -> None:
         help="numeric path: full sparse nodal system (default) or impedance-matrix fast path",
     )
     s.set_defaults(func=run)
-    p.set_defaults(func=lambda args: (p.print_help(), 2)[1])
+
+    def usage(_: argparse.Namespace) -> int:
+        p.print_help()
+        return 2
+
+    p.set_defaults(func=usage)
 
 
 def run(args: argparse.Namespace) -> int:

@@ -31,7 +31,9 @@ def merge_colocated(
     point = np.sort(loc.segment[regen] + 0.5 * loc.fraction[regen])
     if bool((np.diff(point) > 0.0).all()):
         return None  # the common case: no two regenerating trains at one point
-    key = np.stack((loc.segment[regen].astype(np.float64), loc.fraction[regen], max_voltage_v[regen]), axis=1)
+    key = np.stack(
+        (loc.segment[regen].astype(np.float64), loc.fraction[regen], max_voltage_v[regen]), axis=1
+    )
     uniq, first, inverse = np.unique(key, axis=0, return_index=True, return_inverse=True)
     if uniq.shape[0] == regen.size:
         return None
@@ -43,7 +45,7 @@ def merge_colocated(
 
 
 def split_colocated(res: PowerResult, line_p: FloatArray, leader: IntArray) -> PowerResult:
-    """Distribute each leader's current, power and curtailment pro rata to requested regeneration."""
+    """Give each train its pro-rata share of its leader's current, power and curtailment."""
     regen = line_p < 0.0
     total = np.zeros(line_p.size)
     np.add.at(total, leader[regen], line_p[regen])

@@ -50,13 +50,20 @@ class FastPass:
         self.step = core.lazy_step(loc, v0)
 
     def __call__(
-        self, sp: SourceParams, src_mode: IntArray, tr_laws: Laws, *, v_scale: float,
-        warm_u: FloatArray | None, warm_src_u: FloatArray | None = None,
-    ) -> PassResult:  # fmt: skip
+        self,
+        sp: SourceParams,
+        src_mode: IntArray,
+        tr_laws: Laws,
+        *,
+        v_scale: float,
+        warm_u: FloatArray | None,
+        warm_src_u: FloatArray | None = None,
+    ) -> PassResult:
         laws = tr_laws if self.all_fed else _sub(tr_laws, self.fed)
         with np.errstate(all="ignore"):  # a failed Newton may leave non-finite values: flagged
-            s = self.core.solve(self.step, sp, src_mode, laws, v_scale=v_scale, warm_u=warm_u,
-                                warm_src_u=warm_src_u)  # fmt: skip
+            s = self.core.solve(
+                self.step, sp, src_mode, laws, v_scale=v_scale, warm_u=warm_u, warm_src_u=warm_src_u
+            )
         if s.outcome.converged and not np.all(np.isfinite(s.tr_u)):
             s.outcome.converged, s.outcome.reason = False, "singular"
         return PassResult(s.src_u, s.src_i, s.tr_u, s.tr_i, s.outcome, s.vf, s.cat_v, s.rail_v)
@@ -66,9 +73,14 @@ class SparsePass:
     """Sparse path on the netlist with the trains inserted (built once per instant)."""
 
     def __init__(
-        self, net: CompiledNetwork, loc: Location, fed: IntArray, *, dense: bool = False,
+        self,
+        net: CompiledNetwork,
+        loc: Location,
+        fed: IntArray,
+        *,
+        dense: bool = False,
         v_fixed: FloatArray | None = None,
-    ) -> None:  # fmt: skip
+    ) -> None:
         self.net, self.fed, self.dense = net, fed, dense
         sub = Location(loc.segment[fed], loc.fraction[fed], loc.fed[fed], loc.component[fed])
         self.netlist: Netlist
@@ -85,9 +97,15 @@ class SparsePass:
             self.v_prev = v
 
     def __call__(
-        self, sp: SourceParams, src_mode: IntArray, tr_laws: Laws, *, v_scale: float,
-        warm_u: FloatArray | None, warm_src_u: FloatArray | None = None,
-    ) -> PassResult:  # fmt: skip
+        self,
+        sp: SourceParams,
+        src_mode: IntArray,
+        tr_laws: Laws,
+        *,
+        v_scale: float,
+        warm_u: FloatArray | None,
+        warm_src_u: FloatArray | None = None,
+    ) -> PassResult:
         ns = self.net.n_sources
         tl = _sub(tr_laws, self.fed)
         sl = source_laws(sp, src_mode)
@@ -95,21 +113,35 @@ class SparsePass:
             *(np.concatenate((getattr(sl, f), getattr(tl, f))) for f in sl.__dataclass_fields__)
         )
         base = source_laws(sp, np.zeros(ns, np.int64))
-        start = (np.concatenate((base.a, np.zeros(self.fed.size))),
-                 np.concatenate((base.b, np.zeros(self.fed.size))))  # fmt: skip
+        start = (
+            np.concatenate((base.a, np.zeros(self.fed.size))),
+            np.concatenate((base.b, np.zeros(self.fed.size))),
+        )
         scale_a = float(np.max(np.abs(sp.e_v / sp.r_ohm), initial=1.0))
         sol = solve_netlist(
-            self.netlist, laws, component_ref=self.net.component_ref,
-            component_fed=self.net.component_fed, v_scale=v_scale, tol_a=1e-12 * scale_a,
-            start=start, v_init=self.v_prev, dense=self.dense,
-        )  # fmt: skip
+            self.netlist,
+            laws,
+            component_ref=self.net.component_ref,
+            component_fed=self.net.component_fed,
+            v_scale=v_scale,
+            tol_a=1e-12 * scale_a,
+            start=start,
+            v_init=self.v_prev,
+            dense=self.dense,
+        )
         if sol.outcome.converged:
             self.v_prev = sol.v
         n = self.net.n_nodes
         return PassResult(
-            sol.u[:ns], sol.i[:ns], sol.u[ns:], sol.i[ns:], sol.outcome, sol.v[:n],
-            sol.v[self.cat], sol.v[self.rail],
-        )  # fmt: skip
+            sol.u[:ns],
+            sol.i[:ns],
+            sol.u[ns:],
+            sol.i[ns:],
+            sol.outcome,
+            sol.v[:n],
+            sol.v[self.cat],
+            sol.v[self.rail],
+        )
 
 
 def source_current(sp: SourceParams, mode: IntArray, u: FloatArray) -> FloatArray:

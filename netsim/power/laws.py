@@ -41,8 +41,15 @@ S_I_IN = 3  # absorbing at its current limit
 S_P_OUT = 4  # delivering at its power limit
 S_P_IN = 5  # absorbing at its power limit
 S_REG_OUT = 6  # converter discharge regulation (source of discharge_below_v)
-SOURCE_MODE_NAMES = ("conducting", "off", "current_limit", "current_limit_in", "power_limit",
-                     "power_limit_in", "discharging")  # fmt: skip
+SOURCE_MODE_NAMES = (
+    "conducting",
+    "off",
+    "current_limit",
+    "current_limit_in",
+    "power_limit",
+    "power_limit_in",
+    "discharging",
+)
 
 # train modes
 T_FREE = 0  # constant power (with low-voltage limitation when consuming)
@@ -146,8 +153,18 @@ class SourceParams:
         )
 
 
-_SP_ARRAYS = ("e_v", "r_ohm", "converter", "v_dis", "i_out", "i_in", "p_out", "p_in", "allow_in",
-              "allow_out")  # fmt: skip
+_SP_ARRAYS = (
+    "e_v",
+    "r_ohm",
+    "converter",
+    "v_dis",
+    "i_out",
+    "i_in",
+    "p_out",
+    "p_in",
+    "allow_in",
+    "allow_out",
+)
 
 
 def source_laws(sp: SourceParams, mode: IntArray) -> Laws:

@@ -6,9 +6,10 @@ step (rectangle rule: the step's powers are held for ``dt_s``).
 Attribution of regenerated energy (per step, per electrically isolated section):
 the regeneration accepted by the line ``R`` first supplies the traction ``T`` of
 the trains of the same section (``min(R, T)``; the ledger keeps section totals,
-a per-train share would be pro rata to traction), what is left charges the section's storage (``min(., storage
-charging)``), then is returned to the grid through reversible substations
-(``min(., returned)``), and any remainder covers line losses. Regeneration
+a per-train share would be pro rata to traction), what is left charges the
+section's storage (``min(., storage charging)``), then is returned to the grid
+through reversible substations (``min(., returned)``), and any remainder covers
+line losses. Regeneration
 burned on board (voltage limit) and absorbed by on-board storage are counted
 separately before the line.
 
@@ -65,8 +66,17 @@ class EnergyLedger:
     def for_network(cls, net: CompiledNetwork) -> EnergyLedger:
         ns, nt = net.n_substations, net.n_sources - net.n_substations
         z = np.zeros
-        return cls(net.node_component[net.src_p], ns, net.n_components, z(ns), z(ns), z(nt), z(nt),
-                   z(nt), z(nt))  # fmt: skip
+        return cls(
+            net.node_component[net.src_p],
+            ns,
+            net.n_components,
+            z(ns),
+            z(ns),
+            z(nt),
+            z(nt),
+            z(nt),
+            z(nt),
+        )
 
     def add(self, res: PowerResult, dt_s: float, storage: StorageStep | None = None) -> None:
         """Accumulate one solve held over ``dt_s`` seconds."""
@@ -86,7 +96,9 @@ class EnergyLedger:
         self.regen_line_j += float(accepted.sum()) * dt_s
         self.regen_burned_j += float(res.train_curtailed_w.sum()) * dt_s
         self.regen_onboard_j += float(res.train_onboard_w.sum()) * dt_s
-        self.regen_total_j += float(accepted.sum() + res.train_curtailed_w.sum() + res.train_onboard_w.sum()) * dt_s
+        self.regen_total_j += (
+            float(accepted.sum() + res.train_curtailed_w.sum() + res.train_onboard_w.sum()) * dt_s
+        )
         asked = np.maximum(res.train_requested_w, 0.0)
         self.unserved_traction_j += float(np.maximum(asked - traction, 0.0).sum()) * dt_s
         self.losses_catenary_j += res.losses_catenary_w * dt_s
@@ -95,7 +107,9 @@ class EnergyLedger:
         self.duration_s += dt_s
         self.steps += 1
 
-    def _attribute(self, res: PowerResult, traction: FloatArray, accepted: FloatArray, dt_s: float) -> None:
+    def _attribute(
+        self, res: PowerResult, traction: FloatArray, accepted: FloatArray, dt_s: float
+    ) -> None:
         nc = self.n_components
         comp = np.where(res.train_component >= 0, res.train_component, nc)
         t_c = np.bincount(comp, traction, nc + 1)[:nc]
@@ -119,13 +133,17 @@ class EnergyLedger:
         return self.losses_catenary_j + self.losses_rail_j
 
     def inputs_j(self) -> float:
-        return float(self.substation_delivered_j.sum() + self.storage_discharged_j.sum()) + self.regen_line_j
+        return (
+            float(self.substation_delivered_j.sum() + self.storage_discharged_j.sum())
+            + self.regen_line_j
+        )
 
     def outputs_j(self) -> float:
         return (
-            self.traction_j + float(self.substation_returned_j.sum() + self.storage_charged_j.sum())
+            self.traction_j
+            + float(self.substation_returned_j.sum() + self.storage_charged_j.sum())
             + self.losses_j
-        )  # fmt: skip
+        )
 
     def closure_error_j(self) -> float:
         """Inputs minus outputs of the line (0 up to rounding)."""

@@ -85,13 +85,21 @@ def expand(net: CompiledNetwork, loc: Location) -> tuple[Netlist, IntArray, IntA
         br = net.seg_branch[kind][seg_has[kind]]
         drop[br[br >= 0]] = True
     cat, pcat, nxt = _split(
-        loc.segment, loc.fraction, a=net.seg_cat_a, b=net.seg_cat_b, r=net.seg_cat_r,
+        loc.segment,
+        loc.fraction,
+        a=net.seg_cat_a,
+        b=net.seg_cat_b,
+        r=net.seg_cat_r,
         next_node=net.n_nodes,
-    )  # fmt: skip
+    )
     rail, prail, nxt = _split(
-        loc.segment, loc.fraction, a=net.seg_rail_a, b=net.seg_rail_b, r=net.seg_rail_r,
+        loc.segment,
+        loc.fraction,
+        a=net.seg_rail_a,
+        b=net.seg_rail_b,
+        r=net.seg_rail_r,
         next_node=nxt,
-    )  # fmt: skip
+    )
     keep = ~drop
     pa = [p[0] for p in pcat + prail]
     pb = [p[1] for p in pcat + prail]
@@ -122,15 +130,21 @@ def expand(net: CompiledNetwork, loc: Location) -> tuple[Netlist, IntArray, IntA
     return netlist, cat, rail
 
 
-def check_kcl(netlist: Netlist, v: FloatArray, elem_i: FloatArray, *, floor_a: float = 1.0) -> float:
-    """Largest current mismatch at any node, relative to the largest current (at least ``floor_a``)."""
+def check_kcl(
+    netlist: Netlist, v: FloatArray, elem_i: FloatArray, *, floor_a: float = 1.0
+) -> float:
+    """Largest node current mismatch, relative to the largest current (at least ``floor_a``)."""
     br_i = (v[netlist.br_a] - v[netlist.br_b]) / netlist.br_r
     out = np.zeros(netlist.n_nodes)
     np.add.at(out, netlist.br_a, br_i)
     np.add.at(out, netlist.br_b, -br_i)
     np.add.at(out, netlist.elem_p, elem_i)
     np.add.at(out, netlist.elem_n, -elem_i)
-    scale = max(float(np.max(np.abs(elem_i), initial=0.0)), float(np.max(np.abs(br_i), initial=0.0)), floor_a)
+    scale = max(
+        float(np.max(np.abs(elem_i), initial=0.0)),
+        float(np.max(np.abs(br_i), initial=0.0)),
+        floor_a,
+    )
     return float(np.max(np.abs(out), initial=0.0)) / scale
 
 

@@ -49,13 +49,20 @@ def damped_newton(
     ``tol`` is the absolute residual tolerance, ``v_scale`` the network's voltage scale.
     """
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        return _iterate(evaluate, voltages, x0, v_scale=v_scale, tol=tol, max_iterations=max_iterations)
+        return _iterate(
+            evaluate, voltages, x0, v_scale=v_scale, tol=tol, max_iterations=max_iterations
+        )
 
 
 def _iterate(
-    evaluate: Evaluate, voltages: VoltageOf, x0: FloatArray, *, v_scale: float, tol: float,
+    evaluate: Evaluate,
+    voltages: VoltageOf,
+    x0: FloatArray,
+    *,
+    v_scale: float,
+    tol: float,
     max_iterations: int,
-) -> NewtonOutcome:  # fmt: skip
+) -> NewtonOutcome:
     x = x0.copy()
     f, solve, u = evaluate(x)
     norm = float(np.max(np.abs(f), initial=0.0))

@@ -29,21 +29,49 @@ def format_table(res: dict[str, Any]) -> str:
     """Trains, substations and storage as aligned columns, then losses and status."""
     kw = 1e-3
     lines = _table(
-        "Trains", ["id", "voltage V", "current A", "power kW", "requested kW", "curtailed kW", "binding"],
-        [[t["id"], f"{t['voltage_v']:.1f}", f"{t['current_a']:.1f}", f"{t['power_w'] * kw:.1f}",
-          f"{t['requested_w'] * kw:.1f}", f"{t['curtailed_w'] * kw:.1f}", t["binding"]]
-         for t in res["trains"]],
-    )  # fmt: skip
+        "Trains",
+        ["id", "voltage V", "current A", "power kW", "requested kW", "curtailed kW", "binding"],
+        [
+            [
+                t["id"],
+                f"{t['voltage_v']:.1f}",
+                f"{t['current_a']:.1f}",
+                f"{t['power_w'] * kw:.1f}",
+                f"{t['requested_w'] * kw:.1f}",
+                f"{t['curtailed_w'] * kw:.1f}",
+                t["binding"],
+            ]
+            for t in res["trains"]
+        ],
+    )
     lines += _table(
-        "Substations", ["id", "voltage V", "current A", "power kW", "state"],
-        [[s["id"], f"{s['voltage_v']:.1f}", f"{s['current_a']:.1f}", f"{s['power_w'] * kw:.1f}",
-          s["binding"]] for s in res["substations"]],
-    )  # fmt: skip
+        "Substations",
+        ["id", "voltage V", "current A", "power kW", "state"],
+        [
+            [
+                s["id"],
+                f"{s['voltage_v']:.1f}",
+                f"{s['current_a']:.1f}",
+                f"{s['power_w'] * kw:.1f}",
+                s["binding"],
+            ]
+            for s in res["substations"]
+        ],
+    )
     lines += _table(
-        "Storage", ["id", "voltage V", "current A", "power kW", "state"],
-        [[s["id"], f"{s['voltage_v']:.1f}", f"{s['current_a']:.1f}", f"{s['power_w'] * kw:.1f}",
-          s["binding"]] for s in res["storage"]],
-    )  # fmt: skip
+        "Storage",
+        ["id", "voltage V", "current A", "power kW", "state"],
+        [
+            [
+                s["id"],
+                f"{s['voltage_v']:.1f}",
+                f"{s['current_a']:.1f}",
+                f"{s['power_w'] * kw:.1f}",
+                s["binding"],
+            ]
+            for s in res["storage"]
+        ],
+    )
     lines.append(
         f"line losses {res['losses_w'] * kw:.1f} kW (catenary {res['losses_catenary_w'] * kw:.1f}, "
         f"rail {res['losses_rail_w'] * kw:.1f}); balance error {res['balance_error_w']:.3g} W"

@@ -21,9 +21,16 @@ from netsim.power.result import PowerResult
 from netsim.power.snapshot_model import Snapshot
 from netsim.power.solver import PowerSolver, compile_network
 from netsim.power.tables import (
-    OCV_CONSTANT, OCV_SQRT, OCV_TABLE, ConductorTable, FeedTable, GapTable, NetworkTables,
-    StorageTable, TieTable,
-)  # fmt: skip
+    OCV_CONSTANT,
+    OCV_SQRT,
+    OCV_TABLE,
+    ConductorTable,
+    FeedTable,
+    GapTable,
+    NetworkTables,
+    StorageTable,
+    TieTable,
+)
 
 __all__ = ["Snapshot", "load_snapshot", "snapshot_tables", "solve_snapshot", "solve_snapshot_data"]
 
@@ -66,7 +73,8 @@ def _cross_check(snap: Snapshot, doc: Document) -> list[Problem]:
         elif x > lengths[cond]:
             bad(
                 path,
-                f"position {x:g} m is beyond the length of conductor '{cond}' ({lengths[cond]:g} m)",
+                f"position {x:g} m is beyond the length of conductor '{cond}' "
+                f"({lengths[cond]:g} m)",
             )
 
     for key in ("substations", "paralleling_posts", "storage"):
@@ -93,25 +101,31 @@ def snapshot_tables(snap: Snapshot) -> NetworkTables:
     cidx = {c.id: k for k, c in enumerate(snap.conductors)}
     cs = snap.conductors
     conductors = ConductorTable(
-        tuple(c.id for c in cs), _f([c.length_m for c in cs], 0.0),
+        tuple(c.id for c in cs),
+        _f([c.length_m for c in cs], 0.0),
         _f([c.catenary_ohm_per_km / 1000.0 for c in cs], 0.0),
         _f([c.rail_ohm_per_km / 1000.0 for c in cs], 0.0),
-    )  # fmt: skip
+    )
     ss = snap.substations
     subs = FeedTable(
-        tuple(s.id for s in ss), _f([s.position_m for s in ss], 0.0),
+        tuple(s.id for s in ss),
+        _f([s.position_m for s in ss], 0.0),
         tuple(tuple(cidx[c] for c in s.conductors) for s in ss),
-        _f([s.no_load_voltage_v for s in ss], 0.0), _f([s.internal_resistance_ohm for s in ss], 0.0),
-        np.array([s.reversible for s in ss], bool), _f([s.max_current_a for s in ss], math.inf),
+        _f([s.no_load_voltage_v for s in ss], 0.0),
+        _f([s.internal_resistance_ohm for s in ss], 0.0),
+        np.array([s.reversible for s in ss], bool),
+        _f([s.max_current_a for s in ss], math.inf),
         _f([s.max_return_current_a for s in ss], math.inf),
-    )  # fmt: skip
+    )
     pp = snap.paralleling_posts
     ties = TieTable(
-        tuple(p.id for p in pp), _f([p.position_m for p in pp], 0.0),
+        tuple(p.id for p in pp),
+        _f([p.position_m for p in pp], 0.0),
         tuple(tuple(cidx[c] for c in p.conductors) for p in pp),
-        _f([p.resistance_ohm for p in pp], 0.0), _f([p.rail_resistance_ohm for p in pp], 0.0),
+        _f([p.resistance_ohm for p in pp], 0.0),
+        _f([p.rail_resistance_ohm for p in pp], 0.0),
         np.array([p.bond_rails for p in pp], bool),
-    )  # fmt: skip
+    )
     gaps = GapTable(
         np.array([cidx[g.conductor] for g in snap.section_gaps], np.int64),
         _f([g.position_m for g in snap.section_gaps], 0.0),
@@ -130,16 +144,20 @@ def _storage_table(snap: Snapshot, cidx: dict[str, int]) -> StorageTable:
     ]
     conv = np.array([s.control == "converter" for s in st], bool)
     return StorageTable(
-        ids=tuple(s.id for s in st), position_m=_f([s.position_m for s in st], 0.0),
+        ids=tuple(s.id for s in st),
+        position_m=_f([s.position_m for s in st], 0.0),
         conductors=tuple(tuple(cidx[c] for c in s.conductors) for s in st),
         series_resistance_ohm=_f([s.series_resistance_ohm for s in st], 0.0),
         parallel_resistance_ohm=_f([s.parallel_resistance_ohm for s in st], math.inf),
-        converter=conv, ocv_kind=np.array([kinds[s.model] for s in st], np.int64),
+        converter=conv,
+        ocv_kind=np.array([kinds[s.model] for s in st], np.int64),
         open_circuit_voltage_v=_f(ocv, 0.0),
         ocv_soc=tuple(_f([p.soc for p in s.ocv_table or []], 0.0) for s in st),
         ocv_voltage_v=tuple(_f([p.voltage_v for p in s.ocv_table or []], 0.0) for s in st),
-        capacity_j=_f(cap, math.inf), initial_soc=_f([s.initial_soc for s in st], 0.5),
-        soc_min=_f([s.soc_min for s in st], 0.0), soc_max=_f([s.soc_max for s in st], 1.0),
+        capacity_j=_f(cap, math.inf),
+        initial_soc=_f([s.initial_soc for s in st], 0.5),
+        soc_min=_f([s.soc_min for s in st], 0.0),
+        soc_max=_f([s.soc_max for s in st], 1.0),
         efficiency=_f([s.efficiency for s in st], 1.0),
         max_charge_power_w=_f([s.max_charge_power_w for s in st], math.inf),
         max_discharge_power_w=_f([s.max_discharge_power_w for s in st], math.inf),
@@ -147,7 +165,7 @@ def _storage_table(snap: Snapshot, cidx: dict[str, int]) -> StorageTable:
         max_discharge_current_a=_f([s.max_discharge_current_a for s in st], math.inf),
         charge_above_v=_f([s.charge_above_v for s in st], 0.0),
         discharge_below_v=_f([s.discharge_below_v for s in st], 0.0),
-    )  # fmt: skip
+    )
 
 
 def solve_snapshot(snap: Snapshot, *, method: str = "sparse") -> tuple[PowerSolver, PowerResult]:
@@ -158,12 +176,15 @@ def solve_snapshot(snap: Snapshot, *, method: str = "sparse") -> tuple[PowerSolv
     tr = snap.trains
     lv = snap.low_voltage_limitation
     res = solver.solve(
-        np.array([cidx[t.conductor] for t in tr], np.int64), _f([t.position_m for t in tr], 0.0),
-        _f([t.power_w for t in tr], 0.0), max_voltage_v=_f([t.max_voltage_v for t in tr], snap.max_v),
+        np.array([cidx[t.conductor] for t in tr], np.int64),
+        _f([t.position_m for t in tr], 0.0),
+        _f([t.power_w for t in tr], 0.0),
+        max_voltage_v=_f([t.max_voltage_v for t in tr], snap.max_v),
         min_voltage_v=_f([t.min_voltage_v for t in tr], snap.min_v) if lv else 0.0,
         zero_power_voltage_v=_f([t.zero_power_voltage_v for t in tr], snap.zero_v) if lv else 0.0,
-        onboard_max_w=_f([t.onboard_storage_max_w for t in tr], 0.0), warm=False,
-    )  # fmt: skip
+        onboard_max_w=_f([t.onboard_storage_max_w for t in tr], 0.0),
+        warm=False,
+    )
     return solver, res
 
 
@@ -191,41 +212,69 @@ def result_dict(snap: Snapshot, solver: PowerSolver, res: PowerResult) -> dict[s
         binding = names[mode]
         if mode == L.T_FREE and res.train_limited[k]:
             binding = "low_voltage_limitation"
-        trains.append({
-            "id": t.id, "voltage_v": float(res.train_voltage_v[k]),
-            "current_a": float(res.train_current_a[k]), "power_w": float(res.train_power_w[k]),
-            "requested_w": float(res.train_requested_w[k]), "curtailed_w": float(res.train_curtailed_w[k]),
-            "onboard_storage_w": float(res.train_onboard_w[k]), "limited": bool(res.train_limited[k]),
-            "unfed": mode == L.T_UNFED, "binding": binding,
-        })  # fmt: skip
+        trains.append(
+            {
+                "id": t.id,
+                "voltage_v": float(res.train_voltage_v[k]),
+                "current_a": float(res.train_current_a[k]),
+                "power_w": float(res.train_power_w[k]),
+                "requested_w": float(res.train_requested_w[k]),
+                "curtailed_w": float(res.train_curtailed_w[k]),
+                "onboard_storage_w": float(res.train_onboard_w[k]),
+                "limited": bool(res.train_limited[k]),
+                "unfed": mode == L.T_UNFED,
+                "binding": binding,
+            }
+        )
     subs = []
     for k, s in enumerate(snap.substations):
         mode = int(res.source_mode[k])
-        subs.append({
-            "id": s.id, "voltage_v": float(res.source_voltage_v[k]),
-            "current_a": float(res.source_current_a[k]), "power_w": float(res.source_power_w[k]),
-            "conducting": mode != L.S_OFF, "binding": _sub_binding(mode),
-        })  # fmt: skip
+        subs.append(
+            {
+                "id": s.id,
+                "voltage_v": float(res.source_voltage_v[k]),
+                "current_a": float(res.source_current_a[k]),
+                "power_w": float(res.source_power_w[k]),
+                "conducting": mode != L.S_OFF,
+                "binding": _sub_binding(mode),
+            }
+        )
     storage = []
-    for k, s in enumerate(snap.storage):
+    for k, st in enumerate(snap.storage):
         j = ns + k
-        storage.append({
-            "id": s.id, "voltage_v": float(res.source_voltage_v[j]),
-            "current_a": float(res.source_current_a[j]), "power_w": float(res.source_power_w[j]),
-            "soc": float(solver.storage.soc[k]), "binding": L.SOURCE_MODE_NAMES[int(res.source_mode[j])],
-        })  # fmt: skip
+        storage.append(
+            {
+                "id": st.id,
+                "voltage_v": float(res.source_voltage_v[j]),
+                "current_a": float(res.source_current_a[j]),
+                "power_w": float(res.source_power_w[j]),
+                "soc": float(solver.storage.soc[k]),
+                "binding": L.SOURCE_MODE_NAMES[int(res.source_mode[j])],
+            }
+        )
     return {
-        "converged": res.converged, "status": res.status, "message": res.message,
-        "iterations": res.iterations, "max_load_factor": res.max_load_factor,
-        "trains": trains, "substations": subs, "storage": storage,
-        "losses_w": res.losses_w, "losses_catenary_w": res.losses_catenary_w,
-        "losses_rail_w": res.losses_rail_w, "balance_error_w": balance_error(solver, snap, res),
-    }  # fmt: skip
+        "converged": res.converged,
+        "status": res.status,
+        "message": res.message,
+        "iterations": res.iterations,
+        "max_load_factor": res.max_load_factor,
+        "trains": trains,
+        "substations": subs,
+        "storage": storage,
+        "losses_w": res.losses_w,
+        "losses_catenary_w": res.losses_catenary_w,
+        "losses_rail_w": res.losses_rail_w,
+        "balance_error_w": balance_error(solver, snap, res),
+    }
 
 
 def _sub_binding(mode: int) -> str:
-    return {L.S_BASE: "conducting", L.S_OFF: "blocked", L.S_I_OUT: "current_limit",
-            L.S_I_IN: "return_current_limit"}.get(mode, L.SOURCE_MODE_NAMES[mode])  # fmt: skip
+    return {
+        L.S_BASE: "conducting",
+        L.S_OFF: "blocked",
+        L.S_I_OUT: "current_limit",
+        L.S_I_IN: "return_current_limit",
+    }.get(mode, L.SOURCE_MODE_NAMES[mode])
 
 
 def balance_error(solver: PowerSolver, snap: Snapshot, res: PowerResult) -> float:

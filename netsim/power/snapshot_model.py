@@ -7,6 +7,7 @@ are checked in :mod:`netsim.power.snapshot`, after the per-field validation here
 
 from __future__ import annotations
 
+from itertools import pairwise
 from typing import Literal
 
 from pydantic import Field, model_validator
@@ -93,7 +94,7 @@ class Storage(StrictModel):
             if not self.ocv_table or len(self.ocv_table) < 2:
                 raise ValueError("a battery needs ocv_table with at least two points")
             socs = [p.soc for p in self.ocv_table]
-            if any(b <= a for a, b in zip(socs, socs[1:], strict=False)):
+            if any(b <= a for a, b in pairwise(socs)):
                 raise ValueError("ocv_table soc values must increase")
         if self.model == "supercapacitor" and self.max_voltage_v is None:
             raise ValueError("a supercapacitor needs max_voltage_v (its voltage at SOC 1)")
@@ -127,11 +128,11 @@ class Snapshot(StrictModel):
     zero_power_voltage_v: float | None = Field(default=None, ge=0.0)
     low_voltage_limitation: bool = True
     conductors: list[Conductor] = Field(min_length=1)
-    substations: list[Substation] = []
-    paralleling_posts: list[ParallelingPost] = []
-    section_gaps: list[SectionGap] = []
-    storage: list[Storage] = []
-    trains: list[Train] = []
+    substations: list[Substation] = Field(default_factory=list)
+    paralleling_posts: list[ParallelingPost] = Field(default_factory=list)
+    section_gaps: list[SectionGap] = Field(default_factory=list)
+    storage: list[Storage] = Field(default_factory=list)
+    trains: list[Train] = Field(default_factory=list)
 
     @property
     def max_v(self) -> float:

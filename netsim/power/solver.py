@@ -97,7 +97,7 @@ class PowerSolver:
         n = conductor.size
         power_w = np.asarray(power_w, np.float64).reshape(n)
         lim = self._limits(n, max_voltage_v, min_voltage_v, zero_power_voltage_v)
-        if np.ndim(onboard_max_w) == 0 and float(onboard_max_w) == 0.0:  # type: ignore[arg-type]
+        if np.ndim(onboard_max_w) == 0 and float(onboard_max_w) == 0.0:
             onboard, line_p = self._zeros(n), power_w
         else:
             onboard = np.minimum(np.maximum(-power_w, 0.0), np.broadcast_to(onboard_max_w, (n,)))
@@ -112,8 +112,13 @@ class PowerSolver:
         if self._fast is not None:
             run = FastPass(self._fast, loc, fed, self._fast.base_voltages(sp))
         else:
-            run = SparsePass(self.net, loc, fed, dense=self.method == "dense",
-                             v_fixed=self._v_fixed if warm else None)  # fmt: skip
+            run = SparsePass(
+                self.net,
+                loc,
+                fed,
+                dense=self.method == "dense",
+                v_fixed=self._v_fixed if warm else None,
+            )
         warm_ok = warm and self._tr_mode is not None and self._tr_mode.size == n
         tr_mode = (
             self._tr_mode.copy() if warm_ok and self._tr_mode is not None else np.zeros(n, np.int64)
@@ -126,13 +131,30 @@ class PowerSolver:
         src_mode = self._src_mode.copy() if warm else np.zeros(self.net.n_sources, np.int64)
         warm_u = self._tr_u[fed] if warm_ok and self._tr_u is not None else None
         tr_island = self.net.node_cat_island[self.net.seg_cat_a[loc.segment[fed]]]
-        state = _Instant(run, sp, line_p, lim, fed, self.v_scale, self._src_comp, tr_island)
+        state = _Instant(
+            run,
+            sp,
+            line_p,
+            lim,
+            fed=fed,
+            v_scale=self.v_scale,
+            src_comp=self._src_comp,
+            tr_comp=tr_island,
+        )
         out = state.active_set(src_mode, tr_mode, warm_u)
         if (out is None or not out[0].outcome.converged) and self._fast is not None:
             # the fast path's formulations can be singular where the full nodal system is not
             # (e.g. a floating catenary island held by trains at their limit): retry sparse
-            state = _Instant(SparsePass(self.net, loc, fed), sp, line_p, lim, fed, self.v_scale,
-                             self._src_comp, tr_island)  # fmt: skip
+            state = _Instant(
+                SparsePass(self.net, loc, fed),
+                sp,
+                line_p,
+                lim,
+                fed=fed,
+                v_scale=self.v_scale,
+                src_comp=self._src_comp,
+                tr_comp=tr_island,
+            )
             out = state.active_set(np.zeros_like(src_mode), tr_mode, None)
         factor, status, message = 1.0, "ok", ""
         if out is None or not out[0].outcome.converged:
@@ -145,19 +167,32 @@ class PowerSolver:
         self._v_fixed = pas.node_v
         self._tr_u = np.zeros(n)
         self._tr_u[fed] = pas.tr_u
-        res = _result(self, state, pas, src_mode, tr_mode, iters,
-                      status=status, message=message, factor=factor, power_w=power_w,
-                      onboard=onboard, loc=loc)  # fmt: skip
+        res = _result(
+            self,
+            state,
+            pas,
+            src_mode=src_mode,
+            tr_mode=tr_mode,
+            iters=iters,
+            status=status,
+            message=message,
+            factor=factor,
+            power_w=power_w,
+            onboard=onboard,
+            loc=loc,
+        )
         return res if merged is None else split_colocated(res, line_p_orig, merged[1])
 
     def _limits(self, n: int, *values: float | FloatArray) -> TrainLimits:
         if all(np.ndim(v) == 0 for v in values):
-            key = (n, *(float(v) for v in values))  # type: ignore[arg-type]
+            key = (n, *(float(v) for v in values))
             if key != self._lim_key:
-                self._lim = TrainLimits(*(np.full(n, float(v)) for v in values))  # type: ignore[arg-type]
+                self._lim = TrainLimits(*(np.full(n, float(v)) for v in values))
                 self._lim_key = key
             return self._lim
-        return TrainLimits(*(np.broadcast_to(np.asarray(v, np.float64), (n,)).copy() for v in values))
+        return TrainLimits(
+            *(np.broadcast_to(np.asarray(v, np.float64), (n,)).copy() for v in values)
+        )
 
     def _zeros(self, n: int) -> FloatArray:
         if self._zero.size != n:
@@ -181,9 +216,18 @@ def _collapse_message(factor: float, line_p: FloatArray, reason: str) -> str:
 class _Instant:
     """One instant's active-set iteration over a fixed pass function."""
 
-    def __init__(self, run: FastPass | SparsePass, sp: L.SourceParams, line_p: FloatArray,
-                 lim: TrainLimits, fed: IntArray, v_scale: float, src_comp: IntArray,
-                 tr_comp: IntArray) -> None:  # fmt: skip
+    def __init__(
+        self,
+        run: FastPass | SparsePass,
+        sp: L.SourceParams,
+        line_p: FloatArray,
+        lim: TrainLimits,
+        *,
+        fed: IntArray,
+        v_scale: float,
+        src_comp: IntArray,
+        tr_comp: IntArray,
+    ) -> None:
         self.run, self.sp, self.p, self.lim = run, sp, line_p, lim
         self.fed, self.v_scale, self.src_comp = fed, v_scale, src_comp
         self.tr_comp = tr_comp
@@ -193,9 +237,13 @@ class _Instant:
 
     def laws(self, tr_mode: IntArray, scale: float) -> L.Laws:
         p = np.where(self.p > 0.0, self.p * scale, self.p)
-        return L.train_laws(p, tr_mode, max_voltage_v=self.lim.max_voltage_v,
-                            min_voltage_v=self.lim.min_voltage_v,
-                            zero_power_voltage_v=self.lim.zero_power_voltage_v)  # fmt: skip
+        return L.train_laws(
+            p,
+            tr_mode,
+            max_voltage_v=self.lim.max_voltage_v,
+            min_voltage_v=self.lim.min_voltage_v,
+            zero_power_voltage_v=self.lim.zero_power_voltage_v,
+        )
 
     def active_set(
         self, src_mode: IntArray, tr_mode: IntArray, warm_u: FloatArray | None, scale: float = 1.0
@@ -210,8 +258,14 @@ class _Instant:
             woken = self._wake_floating(src_mode, tr_mode, p)
             if woken is not None:
                 src_mode = woken
-            pas = self.run(self.sp, src_mode, self.laws(tr_mode, scale), v_scale=self.v_scale,
-                           warm_u=warm_u, warm_src_u=warm_src)  # fmt: skip
+            pas = self.run(
+                self.sp,
+                src_mode,
+                self.laws(tr_mode, scale),
+                v_scale=self.v_scale,
+                warm_u=warm_u,
+                warm_src_u=warm_src,
+            )
             self.iterations += pas.outcome.iterations
             if not pas.outcome.converged:
                 fix = self._recover(pas, src_mode, tr_mode, p)
@@ -223,8 +277,9 @@ class _Instant:
                 continue
             new_src = L.source_modes(self.sp, src_mode, pas.src_u, pas.src_i)
             new_tr = tr_mode.copy()
-            new_tr[fed] = L.train_modes(p[fed], tr_mode[fed], pas.tr_u, pas.tr_i,
-                                        self.lim.max_voltage_v[fed])  # fmt: skip
+            new_tr[fed] = L.train_modes(
+                p[fed], tr_mode[fed], pas.tr_u, pas.tr_i, self.lim.max_voltage_v[fed]
+            )
             if np.array_equal(new_src, src_mode) and np.array_equal(new_tr, tr_mode):
                 return pas, src_mode, tr_mode, self.iterations
             key = new_src.tobytes() + new_tr.tobytes()
@@ -346,10 +401,20 @@ def _one_change(
 
 
 def _result(
-    solver: PowerSolver, state: _Instant, pas: PassResult, src_mode: IntArray, tr_mode: IntArray,
-    iters: int, *, status: str, message: str, factor: float, power_w: FloatArray,
-    onboard: FloatArray, loc: object,
-) -> PowerResult:  # fmt: skip
+    solver: PowerSolver,
+    state: _Instant,
+    pas: PassResult,
+    *,
+    src_mode: IntArray,
+    tr_mode: IntArray,
+    iters: int,
+    status: str,
+    message: str,
+    factor: float,
+    power_w: FloatArray,
+    onboard: FloatArray,
+    loc: object,
+) -> PowerResult:
     from netsim.power.topology import Location
 
     assert isinstance(loc, Location)
@@ -375,12 +440,27 @@ def _result(
     cat_loss = -float(np.dot(vf[net.src_p], pas.src_i)) - float(np.dot(pas.cat_v, pas.tr_i))
     rail_loss = float(np.dot(vf[net.src_n], pas.src_i)) + float(np.dot(pas.rail_v, pas.tr_i))
     return PowerResult(
-        converged=status == "ok", iterations=iters, status=status, message=message,
-        max_load_factor=factor, train_voltage_v=u, train_current_a=i, train_power_w=p_line,
-        train_requested_w=power_w, train_curtailed_w=curtailed, train_onboard_w=onboard,
-        train_limited=limited, train_mode=tr_mode,
-        train_component=comp, train_cat_v=cat_v,
-        train_rail_v=rail_v, source_voltage_v=pas.src_u, source_current_a=-pas.src_i,
-        source_power_w=-pas.src_u * pas.src_i, source_mode=src_mode, node_voltage_v=vf,
-        losses_catenary_w=cat_loss, losses_rail_w=rail_loss,
-    )  # fmt: skip
+        converged=status == "ok",
+        iterations=iters,
+        status=status,
+        message=message,
+        max_load_factor=factor,
+        train_voltage_v=u,
+        train_current_a=i,
+        train_power_w=p_line,
+        train_requested_w=power_w,
+        train_curtailed_w=curtailed,
+        train_onboard_w=onboard,
+        train_limited=limited,
+        train_mode=tr_mode,
+        train_component=comp,
+        train_cat_v=cat_v,
+        train_rail_v=rail_v,
+        source_voltage_v=pas.src_u,
+        source_current_a=-pas.src_i,
+        source_power_w=-pas.src_u * pas.src_i,
+        source_mode=src_mode,
+        node_voltage_v=vf,
+        losses_catenary_w=cat_loss,
+        losses_rail_w=rail_loss,
+    )

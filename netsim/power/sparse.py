@@ -116,9 +116,9 @@ def solve_netlist(
         i_free, di, _ = law_current(sub, u[fidx])
         f = np.zeros(n_x)
         f[:n_v] = sysm.g @ x[:n_v]
-        r, c, w = incidence(fidx, i_free)
+        r, _, w = incidence(fidx, i_free)
         np.add.at(f, r, w)
-        r, c, w = incidence(fixed, x[n_v:])
+        r, _, w = incidence(fixed, x[n_v:])
         np.add.at(f, r, w)
         f[n_v:] = u[fixed] - laws.u_fixed[fixed]
         # Jacobian: G + sum_e di_e (e_p - e_n)(e_p - e_n)^T, bordered by fixed elements
@@ -199,6 +199,11 @@ def _linear_start(
 
 def _sub(laws: Laws, idx: IntArray) -> Laws:
     return Laws(
-        laws.a[idx], laws.b[idx], laws.p[idx], laws.u0[idx], laws.u1[idx], laws.fixed[idx],
+        laws.a[idx],
+        laws.b[idx],
+        laws.p[idx],
+        laws.u0[idx],
+        laws.u1[idx],
+        laws.fixed[idx],
         laws.u_fixed[idx],
-    )  # fmt: skip
+    )

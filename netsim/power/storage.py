@@ -70,7 +70,7 @@ class StorageState:
             i_out=np.concatenate((sub.max_current_a, t.max_discharge_current_a)),
             i_in=np.concatenate(
                 (np.where(sub.reversible, sub.max_return_current_a, 0.0), t.max_charge_current_a)
-            ),  # fmt: skip
+            ),
             p_out=np.concatenate((inf, t.max_discharge_power_w)),
             p_in=np.concatenate((inf, t.max_charge_power_w)),
             allow_in=np.concatenate((sub.reversible, self.soc < t.soc_max)),

@@ -118,9 +118,28 @@ class StorageTable:
     def empty() -> StorageTable:
         e = np.zeros(0)
         return StorageTable(
-            (), e, (), e, e, np.zeros(0, bool), np.zeros(0, np.int64), e, (), (), e, e, e, e,
-            e, e, e, e, e, e, e,
-        )  # fmt: skip
+            (),
+            e,
+            (),
+            e,
+            e,
+            np.zeros(0, bool),
+            np.zeros(0, np.int64),
+            e,
+            (),
+            (),
+            e,
+            e,
+            e,
+            e,
+            e,
+            e,
+            e,
+            e,
+            e,
+            e,
+            e,
+        )
 
 
 @dataclass(frozen=True)

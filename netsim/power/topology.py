@@ -135,8 +135,10 @@ def compile_tables(tables: NetworkTables) -> CompiledNetwork:
     uf = _UnionFind()
     pts = _points(tables)
     cond = tables.conductors
-    gaps = {(int(k), _snap(pts[int(k)], float(x)))
-            for k, x in zip(tables.gaps.conductor, tables.gaps.position_m, strict=True)}  # fmt: skip
+    gaps = {
+        (int(k), _snap(pts[int(k)], float(x)))
+        for k, x in zip(tables.gaps.conductor, tables.gaps.position_m, strict=True)
+    }
     # raw nodes per conductor point: catenary left/right of the point and rail
     cat_l: list[list[int]] = []
     cat_r: list[list[int]] = []
@@ -152,7 +154,7 @@ def compile_tables(tables: NetworkTables) -> CompiledNetwork:
         cat_r.append(cr)
         rail.append(rl)
     raw_branches: list[tuple[int, int, float, int, int]] = []  # a, b, r, kind, segment or -1
-    seg = {n: [] for n in ("x0", "x1", "ca", "cb", "cr", "ra", "rb", "rr")}
+    seg: dict[str, list[float]] = {n: [] for n in ("x0", "x1", "ca", "cb", "cr", "ra", "rb", "rr")}
     seg_first = [0]
     for k, p in enumerate(pts):
         for j in range(len(p) - 1):
@@ -161,6 +163,7 @@ def compile_tables(tables: NetworkTables) -> CompiledNetwork:
             for name, val in zip(
                 seg,
                 (p[j], p[j + 1], cat_r[k][j], cat_l[k][j + 1], rc, rail[k][j], rail[k][j + 1], rr),
+                strict=True,
             ):
                 seg[name].append(val)
             sid = len(seg["x0"]) - 1
@@ -204,12 +207,15 @@ def compile_tables(tables: NetworkTables) -> CompiledNetwork:
             for n in neg[1:]:
                 uf.union(neg[0], n)
             src_raw.append((pos[0], neg[0]))
-    return _finish(tables, uf, raw_branches, seg, seg_first, src_raw)
+    return _finish(
+        tables, uf, raw_branches=raw_branches, seg=seg, seg_first=seg_first, src_raw=src_raw
+    )
 
 
 def _finish(
     tables: NetworkTables,
     uf: _UnionFind,
+    *,
     raw_branches: list[tuple[int, int, float, int, int]],
     seg: dict[str, list[float]],
     seg_first: list[int],
@@ -236,7 +242,10 @@ def _finish(
     comp_uf = _UnionFind()
     for _ in roots:
         comp_uf.make()
-    for a, b in [*zip(ba.tolist(), bb.tolist()), *zip(sp.tolist(), sn.tolist())]:
+    for a, b in [
+        *zip(ba.tolist(), bb.tolist(), strict=True),
+        *zip(sp.tolist(), sn.tolist(), strict=True),
+    ]:
         comp_uf.union(a, b)
     comp_roots = sorted({comp_uf.find(i) for i in range(len(roots))})
     comp_number = {r: i for i, r in enumerate(comp_roots)}

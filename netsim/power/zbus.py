@@ -59,8 +59,12 @@ class FastCore:
         conductance = np.concatenate((1.0 / net.branch_r, 1.0 / source_r_ohm))
         ends_a = np.concatenate((net.branch_a, net.src_p))
         ends_b = np.concatenate((net.branch_b, net.src_n))
-        for ra, rb, s in ((ends_a, ends_a, 1.0), (ends_b, ends_b, 1.0), (ends_a, ends_b, -1.0),
-                          (ends_b, ends_a, -1.0)):  # fmt: skip
+        for ra, rb, s in (
+            (ends_a, ends_a, 1.0),
+            (ends_b, ends_b, 1.0),
+            (ends_a, ends_b, -1.0),
+            (ends_b, ends_a, -1.0),
+        ):
             ia, ib = pos[ra], pos[rb]
             m = (ia >= 0) & (ib >= 0)
             np.add.at(g, (ia[m], ib[m]), s * conductance[m])
@@ -70,8 +74,12 @@ class FastCore:
         self._act, self._pos = act, pos
         nb = net.branch_a.size
         self._g_branch = np.zeros((act.size, act.size))
-        for ra, rb, sgn in ((ends_a[:nb], ends_a[:nb], 1.0), (ends_b[:nb], ends_b[:nb], 1.0),
-                            (ends_a[:nb], ends_b[:nb], -1.0), (ends_b[:nb], ends_a[:nb], -1.0)):  # fmt: skip
+        for ra, rb, sgn in (
+            (ends_a[:nb], ends_a[:nb], 1.0),
+            (ends_b[:nb], ends_b[:nb], 1.0),
+            (ends_a[:nb], ends_b[:nb], -1.0),
+            (ends_b[:nb], ends_a[:nb], -1.0),
+        ):
             ia, ib = pos[ra], pos[rb]
             m = (ia >= 0) & (ib >= 0)
             np.add.at(self._g_branch, (ia[m], ib[m]), sgn * conductance[:nb][m])
@@ -85,10 +93,16 @@ class FastCore:
         self._v0_key = b""
         self._elim: dict[bytes, _Elim | None] = {}
         self._v0 = np.zeros(net.n_nodes)
-        self.seg_nodes = np.stack((net.seg_cat_a, net.seg_cat_b, net.seg_rail_a, net.seg_rail_b), axis=1)
+        self.seg_nodes = np.stack(
+            (net.seg_cat_a, net.seg_cat_b, net.seg_rail_a, net.seg_rail_b), axis=1
+        )
         self.seg_r_sum = net.seg_cat_r + net.seg_rail_r
-        self.seg_rail_share = np.divide(net.seg_rail_r, self.seg_r_sum, out=np.zeros(self.seg_r_sum.size),
-                                        where=self.seg_r_sum > 0.0)  # fmt: skip
+        self.seg_rail_share = np.divide(
+            net.seg_rail_r,
+            self.seg_r_sum,
+            out=np.zeros(self.seg_r_sum.size),
+            where=self.seg_r_sum > 0.0,
+        )
         self._diag_idx: tuple[IntArray, IntArray] = (np.zeros(0, np.int64), np.zeros(0, np.int64))
 
     def base_voltages(self, sp: SourceParams) -> FloatArray:
@@ -99,7 +113,9 @@ class FastCore:
             self._v0_key = key
         return self._v0
 
-    def mode_network(self, sp: SourceParams, mode: IntArray) -> tuple[FloatArray, FloatArray] | None:
+    def mode_network(
+        self, sp: SourceParams, mode: IntArray
+    ) -> tuple[FloatArray, FloatArray] | None:
         """Impedance matrix and no-train voltages of the network with every source on its linear
         law in ``mode`` (None if a law is nonlinear or the network floats). Cached."""
         key = mode.tobytes() + sp.e_v.tobytes()
@@ -178,12 +194,29 @@ class FastCore:
         if comp.size and self.refactor_modes:
             mode_net = self.mode_network(sp, src_mode)
             if mode_net is not None:
-                return self._solve_mode_network(mode_net, lazy, sp, src_mode, tr_laws, v_scale, warm_u)
+                return self._solve_mode_network(
+                    mode_net,
+                    lazy,
+                    sp,
+                    src_mode=src_mode,
+                    tr_laws=tr_laws,
+                    v_scale=v_scale,
+                    warm_u=warm_u,
+                )
         step = lazy.get(self.zf, lazy.v0)
         m_t = step.u0.size
         elim = self._eliminate(sp, src_mode, comp, step.v0) if comp.size else None
         if comp.size and elim is None:
-            return self._solve_compensated(step, sp, src_mode, comp, tr_laws, v_scale, warm_u, warm_src_u)
+            return self._solve_compensated(
+                step,
+                sp,
+                src_mode=src_mode,
+                comp=comp,
+                tr_laws=tr_laws,
+                v_scale=v_scale,
+                warm_u=warm_u,
+                warm_src_u=warm_src_u,
+            )
         z, u0 = step.z, step.u0
         if elim is not None:
             pc, nc = net.src_p[comp], net.src_n[comp]
@@ -191,7 +224,11 @@ class FastCore:
             h = elim.m @ z_ct
             u0 = u0 - z_ct.T @ (elim.alpha + elim.beta * elim.g)
             z = z - z_ct.T @ (elim.beta[:, None] * h)
-        x0 = u0.copy() if warm_u is None or warm_u.size != m_t else np.where(warm_u > 0.0, warm_u, u0)
+        x0 = (
+            u0.copy()
+            if warm_u is None or warm_u.size != m_t
+            else np.where(warm_u > 0.0, warm_u, u0)
+        )
         x0[tr_laws.fixed] = 0.0
         out = _newton(z, u0, tr_laws, x0, v_scale)
         if out.i is not None:
@@ -211,15 +248,26 @@ class FastCore:
         return FastSolution(src_u, src_i, u_t, i_t, vf, out, cat_v, rail_v)
 
     def _solve_mode_network(
-        self, mode_net: tuple[FloatArray, FloatArray], lazy: LazyStep, sp: SourceParams,
-        src_mode: IntArray, tr_laws: Laws, v_scale: float, warm_u: FloatArray | None,
-    ) -> FastSolution:  # fmt: skip
+        self,
+        mode_net: tuple[FloatArray, FloatArray],
+        lazy: LazyStep,
+        sp: SourceParams,
+        *,
+        src_mode: IntArray,
+        tr_laws: Laws,
+        v_scale: float,
+        warm_u: FloatArray | None,
+    ) -> FastSolution:
         """Sources on linear laws folded into the mode's own impedance matrix."""
         net = self.net
         zf, v0 = mode_net
         st = lazy.get(zf, v0)
         m_t = st.u0.size
-        x0 = st.u0.copy() if warm_u is None or warm_u.size != m_t else np.where(warm_u > 0.0, warm_u, st.u0)
+        x0 = (
+            st.u0.copy()
+            if warm_u is None or warm_u.size != m_t
+            else np.where(warm_u > 0.0, warm_u, st.u0)
+        )
         x0[tr_laws.fixed] = 0.0
         out = _newton(st.z, st.u0, tr_laws, x0, v_scale)
         if out.i is not None:
@@ -233,7 +281,9 @@ class FastCore:
         cat_v, rail_v = _potentials(st, vf, i_t)
         return FastSolution(src_u, src_i, u_t, i_t, vf, out, cat_v, rail_v)
 
-    def _eliminate(self, sp: SourceParams, mode: IntArray, comp: IntArray, v0: FloatArray) -> _Elim | None:
+    def _eliminate(
+        self, sp: SourceParams, mode: IntArray, comp: IntArray, v0: FloatArray
+    ) -> _Elim | None:
         """Linear compensators eliminated exactly (Woodbury); None if nonlinear or floating."""
         key = mode.tobytes() + sp.e_v.tobytes()
         if key in self._elim:
@@ -247,7 +297,7 @@ class FastCore:
             zcc = self.zss[np.ix_(comp, comp)]
             a = np.eye(comp.size) + zcc * beta[None, :]
             if np.linalg.cond(a) < 1e10:
-                m = np.linalg.inv(a)
+                m: FloatArray = np.asarray(np.linalg.inv(a), np.float64)
                 u0c = v0[self.net.src_p[comp]] - v0[self.net.src_n[comp]]
                 out = _Elim(alpha, beta, m, m @ (u0c - zcc @ alpha))
         if len(self._elim) > 256:
@@ -256,9 +306,17 @@ class FastCore:
         return out
 
     def _solve_compensated(
-        self, step: FastStep, sp: SourceParams, src_mode: IntArray, comp: IntArray, tr_laws: Laws,
-        v_scale: float, warm_u: FloatArray | None, warm_src_u: FloatArray | None,
-    ) -> FastSolution:  # fmt: skip
+        self,
+        step: FastStep,
+        sp: SourceParams,
+        *,
+        src_mode: IntArray,
+        comp: IntArray,
+        tr_laws: Laws,
+        v_scale: float,
+        warm_u: FloatArray | None,
+        warm_src_u: FloatArray | None,
+    ) -> FastSolution:
         """General case: compensating sources are Newton terminals beside the trains."""
         net = self.net
         m_t = step.u0.size
@@ -357,7 +415,9 @@ def _terminal_state(laws: Laws, x: FloatArray) -> tuple[FloatArray, FloatArray]:
     return u, np.where(laws.fixed, x, i_law)
 
 
-def _newton(z: FloatArray, u0: FloatArray, laws: Laws, x0: FloatArray, v_scale: float) -> NewtonOutcome:
+def _newton(
+    z: FloatArray, u0: FloatArray, laws: Laws, x0: FloatArray, v_scale: float
+) -> NewtonOutcome:
     if not laws.fixed.any():
         out = _newton_free(z, u0, LawEval(laws), x0, 1e-12 * v_scale)
         if out is not None:
@@ -369,7 +429,9 @@ def _newton(z: FloatArray, u0: FloatArray, laws: Laws, x0: FloatArray, v_scale: 
     return _newton_general(z, u0, laws, x0, v_scale)
 
 
-def _newton_mixed(z: FloatArray, u0: FloatArray, laws: Laws, x: FloatArray, tol: float) -> NewtonOutcome | None:
+def _newton_mixed(
+    z: FloatArray, u0: FloatArray, laws: Laws, x: FloatArray, tol: float
+) -> NewtonOutcome | None:
     """Lean full-step Newton with some terminals at a fixed voltage (unknown: their current)."""
     fixed = laws.fixed
     free = ~fixed
@@ -407,7 +469,9 @@ def _newton_mixed(z: FloatArray, u0: FloatArray, laws: Laws, x: FloatArray, tol:
     return None
 
 
-def _newton_free(z: FloatArray, u0: FloatArray, law: LawEval, x: FloatArray, tol: float) -> NewtonOutcome | None:
+def _newton_free(
+    z: FloatArray, u0: FloatArray, law: LawEval, x: FloatArray, tol: float
+) -> NewtonOutcome | None:
     """The steady stepping case (every terminal a constant-power train): a lean full-step Newton.
 
     Returns None (the caller falls back to the damped general iteration) as soon as a full
@@ -439,14 +503,18 @@ def _newton_free(z: FloatArray, u0: FloatArray, law: LawEval, x: FloatArray, tol
     return None
 
 
-def _newton_general(z: FloatArray, u0: FloatArray, laws: Laws, x0: FloatArray, v_scale: float) -> NewtonOutcome:
+def _newton_general(
+    z: FloatArray, u0: FloatArray, laws: Laws, x0: FloatArray, v_scale: float
+) -> NewtonOutcome:
     free = ~laws.fixed
     cp = free & (np.abs(laws.p) > 0.0)
     eye = np.diag(free.astype(np.float64))
     any_fixed = bool(laws.fixed.any())
     law = LawEval(laws)
 
-    def evaluate(x: FloatArray) -> tuple[FloatArray, Callable[[FloatArray], FloatArray], FloatArray]:
+    def evaluate(
+        x: FloatArray,
+    ) -> tuple[FloatArray, Callable[[FloatArray], FloatArray], FloatArray]:
         if any_fixed:
             u = np.where(laws.fixed, laws.u_fixed, x)
             i_law, di = law(np.where(laws.fixed, 1.0, u))
@@ -459,7 +527,7 @@ def _newton_general(z: FloatArray, u0: FloatArray, laws: Laws, x0: FloatArray, v
         f = u - u0 + z @ i
 
         def solve(rhs: FloatArray) -> FloatArray:
-            out: FloatArray = np.linalg.solve(jac, rhs)
+            out: FloatArray = np.asarray(np.linalg.solve(jac, rhs), np.float64)
             return out
 
         return f, solve, u[cp]

@@ -7,10 +7,10 @@ from typing import Any
 import numpy as np
 import pytest
 
+from netsim.loading import Document
 from netsim.power.checks import check_result
 from netsim.power.result import PowerResult
 from netsim.power.snapshot import Snapshot, _checked, solve_snapshot
-from netsim.loading import Document
 from netsim.power.solver import PowerSolver
 
 TOL = 1e-9
@@ -30,8 +30,9 @@ def line(
         "nominal_voltage_v": 3000,
         "max_voltage_v": 3900,
         "low_voltage_limitation": False,
-        "conductors": [{"id": "T1", "length_m": length_m, "catenary_ohm_per_km": cat,
-                        "rail_ohm_per_km": rail}],
+        "conductors": [
+            {"id": "T1", "length_m": length_m, "catenary_ohm_per_km": cat, "rail_ohm_per_km": rail}
+        ],
         "substations": subs or [],
         "trains": trains or [],
     }
@@ -39,9 +40,17 @@ def line(
     return data
 
 
-def sub(sid: str, x: float, *, e: float = 3600.0, r: float = 0.08, cond: str = "T1", **kw: Any) -> dict[str, Any]:
-    return {"id": sid, "position_m": x, "conductors": [cond], "no_load_voltage_v": e,
-            "internal_resistance_ohm": r, **kw}
+def sub(
+    sid: str, x: float, *, e: float = 3600.0, r: float = 0.08, cond: str = "T1", **kw: Any
+) -> dict[str, Any]:
+    return {
+        "id": sid,
+        "position_m": x,
+        "conductors": [cond],
+        "no_load_voltage_v": e,
+        "internal_resistance_ohm": r,
+        **kw,
+    }
 
 
 def train(tid: str, x: float, p: float, *, cond: str = "T1", **kw: Any) -> dict[str, Any]:
@@ -60,7 +69,12 @@ def solve_checked(data: dict[str, Any], method: str) -> tuple[PowerSolver, Power
     assert rep.balance_relative <= TOL, f"power balance violated: {rep.balance_relative:.3g}"
     throughput = float(np.sum(np.abs(res.source_power_w)) + np.sum(np.abs(res.train_power_w)))
     assert abs(rep.losses_w - res.losses_w) <= TOL * max(4e5, throughput)  # floor: 100 A at 4 kV
-    for arr in (res.train_voltage_v, res.train_current_a, res.source_voltage_v, res.source_current_a):
+    for arr in (
+        res.train_voltage_v,
+        res.train_current_a,
+        res.source_voltage_v,
+        res.source_current_a,
+    ):
         assert np.all(np.isfinite(arr))
     return solver, res, snap
 
@@ -74,10 +88,16 @@ def solve_both(data: dict[str, Any]) -> PowerResult:
         assert res_f.max_load_factor == pytest.approx(res_s.max_load_factor, abs=2e-7)
         return res_s
     scale = max(1.0, float(np.max(np.abs(res_s.source_voltage_v), initial=1.0)))
-    np.testing.assert_allclose(res_f.train_voltage_v, res_s.train_voltage_v, rtol=0, atol=1e-9 * scale)
-    np.testing.assert_allclose(res_f.source_voltage_v, res_s.source_voltage_v, rtol=0, atol=1e-9 * scale)
+    np.testing.assert_allclose(
+        res_f.train_voltage_v, res_s.train_voltage_v, rtol=0, atol=1e-9 * scale
+    )
+    np.testing.assert_allclose(
+        res_f.source_voltage_v, res_s.source_voltage_v, rtol=0, atol=1e-9 * scale
+    )
     i_scale = max(100.0, float(np.max(np.abs(res_s.source_current_a), initial=1.0)))
-    np.testing.assert_allclose(res_f.train_current_a, res_s.train_current_a, rtol=0, atol=1e-9 * i_scale)
+    np.testing.assert_allclose(
+        res_f.train_current_a, res_s.train_current_a, rtol=0, atol=1e-9 * i_scale
+    )
     np.testing.assert_array_equal(res_f.train_mode, res_s.train_mode)
     np.testing.assert_array_equal(res_f.source_mode, res_s.source_mode)
     return res_s

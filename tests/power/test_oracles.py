@@ -18,7 +18,9 @@ def one_source_voltage(e: float, r: float, p: float) -> float:
     return 0.5 * (e + math.sqrt(e * e - 4.0 * r * p))
 
 
-@pytest.mark.parametrize("x, p", [(5000.0, 4.0e6), (20000.0, 3.0e6), (0.0, 2.0e6), (40000.0, 1.0e6)])
+@pytest.mark.parametrize(
+    "x, p", [(5000.0, 4.0e6), (20000.0, 3.0e6), (0.0, 2.0e6), (40000.0, 1.0e6)]
+)
 def test_one_train_one_thevenin_source(x: float, p: float) -> None:
     res = solve_both(line(subs=[sub("S", 0.0)], trains=[train("A", x, p)]))
     r = 0.08 + RHO * x
@@ -63,14 +65,17 @@ def test_train_between_two_substations() -> None:
 
 def test_regeneration_exchange_between_two_trains() -> None:
     # A consumes 3 MW at the substation, B regenerates 1 MW 8 km away: B's current flows to A,
-    # the substation supplies the rest. V0 = E - Rs (Pa/V0 - Pb/Vb), Vb = (V0 + sqrt(V0^2 + 4 R Pb))/2
+    # the substation supplies the rest.
+    # V0 = E - Rs (Pa/V0 - Pb/Vb), Vb = (V0 + sqrt(V0^2 + 4 R Pb))/2
     e, rs, r, p_a, p_b = 3600.0, 0.08, RHO * 8000.0, 3e6, 1e6
 
     def v_b(v0: float) -> float:
         return 0.5 * (v0 + math.sqrt(v0 * v0 + 4.0 * r * p_b))
 
     v0 = brentq(lambda v: v - e + rs * (p_a / v - p_b / v_b(v)), 0.6 * e, e, xtol=1e-14)
-    res = solve_both(line(subs=[sub("S", 0.0)], trains=[train("A", 0.0, p_a), train("B", 8000.0, -p_b)]))
+    res = solve_both(
+        line(subs=[sub("S", 0.0)], trains=[train("A", 0.0, p_a), train("B", 8000.0, -p_b)])
+    )
     assert res.train_voltage_v == pytest.approx([v0, v_b(v0)], rel=1e-12)
     assert res.train_current_a[1] == pytest.approx(-p_b / v_b(v0), rel=1e-10)
     assert res.source_current_a[0] == pytest.approx(p_a / v0 - p_b / v_b(v0), rel=1e-10)
@@ -83,7 +88,9 @@ def test_regeneration_curtailed_exactly_at_max_voltage() -> None:
     r, p_a = RHO * 20000.0, 1.0e6
     v_a = 0.5 * (3900.0 + math.sqrt(3900.0**2 - 4.0 * r * p_a))
     i = p_a / v_a
-    res = solve_both(line(subs=[sub("S", 0.0)], trains=[train("A", 0.0, p_a), train("B", 20000.0, -5e6)]))
+    res = solve_both(
+        line(subs=[sub("S", 0.0)], trains=[train("A", 0.0, p_a), train("B", 20000.0, -5e6)])
+    )
     assert res.train_mode[1] == L.T_AT_LIMIT
     assert res.train_voltage_v[1] == pytest.approx(3900.0, rel=1e-13)
     assert res.train_voltage_v[0] == pytest.approx(v_a, rel=1e-12)
@@ -139,7 +146,9 @@ def test_substation_current_limit_shifts_load_to_the_neighbour() -> None:
 
 def test_current_limit_beyond_the_nose_is_a_voltage_collapse() -> None:
     # one source limited to 1500 A: at most (E - R I) I = 4.2075 MW at the train
-    res = solve_both(line(subs=[sub("S", 0.0, max_current_a=1500.0)], trains=[train("A", 10000.0, 4.5e6)]))
+    res = solve_both(
+        line(subs=[sub("S", 0.0, max_current_a=1500.0)], trains=[train("A", 10000.0, 4.5e6)])
+    )
     r = 0.08 + RHO * 10000.0
     assert res.status == "voltage_collapse"
     assert res.max_load_factor * 4.5e6 == pytest.approx((3600.0 - r * 1500.0) * 1500.0, rel=1e-6)
@@ -149,7 +158,9 @@ def test_low_voltage_traction_limitation_default_ramp() -> None:
     # limitation on: full power >= 2000 V, zero at 1000 V (defaults for 3 kV).
     x = 35000.0
     r = 0.5 + RHO * x
-    data = line(subs=[sub("S", 0.0, r=0.5)], trains=[train("A", x, 6e6)], low_voltage_limitation=True)
+    data = line(
+        subs=[sub("S", 0.0, r=0.5)], trains=[train("A", x, 6e6)], low_voltage_limitation=True
+    )
     res = solve_both(data)
     # on the ramp: P(u) = 6e6 (u - 1000) / 1000, and u = 3600 - r P(u) / u
     u = res.train_voltage_v[0]
@@ -162,8 +173,15 @@ def test_low_voltage_traction_limitation_default_ramp() -> None:
 
 def test_passive_storage_is_a_second_thevenin_source() -> None:
     x = 15000.0
-    storage = [{"id": "E", "position_m": 30000.0, "conductors": ["T1"], "open_circuit_voltage_v": 3650.0,
-                "series_resistance_ohm": 0.05}]
+    storage = [
+        {
+            "id": "E",
+            "position_m": 30000.0,
+            "conductors": ["T1"],
+            "open_circuit_voltage_v": 3650.0,
+            "series_resistance_ohm": 0.05,
+        }
+    ]
     res = solve_both(line(subs=[sub("S", 0.0)], trains=[train("A", x, 5e6)], storage=storage))
     r1, r2 = 0.08 + RHO * x, 0.05 + RHO * 15000.0
     e_th = (3600.0 / r1 + 3650.0 / r2) / (1 / r1 + 1 / r2)
@@ -173,10 +191,21 @@ def test_passive_storage_is_a_second_thevenin_source() -> None:
 
 
 def test_converter_storage_charges_up_to_its_power_limit() -> None:
-    storage = [{"id": "E", "position_m": 20000.0, "conductors": ["T1"], "series_resistance_ohm": 0.02,
-                "control": "converter", "charge_above_v": 3700.0, "discharge_below_v": 3300.0,
-                "max_charge_power_w": 2e6}]
-    res = solve_both(line(subs=[sub("S", 0.0)], trains=[train("B", 20000.0, -5e6)], storage=storage))
+    storage = [
+        {
+            "id": "E",
+            "position_m": 20000.0,
+            "conductors": ["T1"],
+            "series_resistance_ohm": 0.02,
+            "control": "converter",
+            "charge_above_v": 3700.0,
+            "discharge_below_v": 3300.0,
+            "max_charge_power_w": 2e6,
+        }
+    ]
+    res = solve_both(
+        line(subs=[sub("S", 0.0)], trains=[train("B", 20000.0, -5e6)], storage=storage)
+    )
     assert res.source_mode[1] == L.S_P_IN
     assert res.source_power_w[1] == pytest.approx(-2e6, rel=1e-12)
     assert res.train_voltage_v[0] == pytest.approx(3900.0, rel=1e-13)
@@ -184,17 +213,31 @@ def test_converter_storage_charges_up_to_its_power_limit() -> None:
 
 
 def test_converter_storage_regulates_below_its_power_limit() -> None:
-    storage = [{"id": "E", "position_m": 20000.0, "conductors": ["T1"], "series_resistance_ohm": 0.02,
-                "control": "converter", "charge_above_v": 3700.0, "discharge_below_v": 3300.0}]
-    res = solve_both(line(subs=[sub("S", 0.0)], trains=[train("B", 20000.0, -1e6)], storage=storage))
+    storage = [
+        {
+            "id": "E",
+            "position_m": 20000.0,
+            "conductors": ["T1"],
+            "series_resistance_ohm": 0.02,
+            "control": "converter",
+            "charge_above_v": 3700.0,
+            "discharge_below_v": 3300.0,
+        }
+    ]
+    res = solve_both(
+        line(subs=[sub("S", 0.0)], trains=[train("B", 20000.0, -1e6)], storage=storage)
+    )
     v = 0.5 * (3700.0 + math.sqrt(3700.0**2 + 4.0 * 0.02 * 1e6))
     assert res.source_mode[1] == L.S_BASE
     assert res.train_voltage_v[0] == pytest.approx(v, rel=1e-12)
 
 
 def test_train_beyond_a_section_gap_without_source_is_unfed() -> None:
-    data = line(subs=[sub("S", 0.0)], trains=[train("A", 5000.0, 2e6), train("B", 30000.0, 3e6)],
-                section_gaps=[{"conductor": "T1", "position_m": 20000.0}])
+    data = line(
+        subs=[sub("S", 0.0)],
+        trains=[train("A", 5000.0, 2e6), train("B", 30000.0, 3e6)],
+        section_gaps=[{"conductor": "T1", "position_m": 20000.0}],
+    )
     res = solve_both(data)
     assert res.train_mode[1] == L.T_UNFED
     assert res.train_power_w[1] == 0.0 and res.train_current_a[1] == 0.0
@@ -206,11 +249,22 @@ def test_paralleling_post_with_zero_resistance_merges_nodes_exactly() -> None:
     # two identical tracks fed at 0, tied at 10 km; a train at the post sees both catenaries in
     # parallel up to the post: R = 0.08 + (rho_cat / 2 + rho_rail / 2) * x  (rails bonded too)
     x = 10000.0
-    data = line(subs=[{"id": "S", "position_m": 0.0, "conductors": ["T1", "T2"], "no_load_voltage_v": 3600.0,
-                       "internal_resistance_ohm": 0.08}], trains=[train("A", x, 5e6)],
-                paralleling_posts=[{"id": "P", "position_m": x, "conductors": ["T1", "T2"]}])
-    data["conductors"].append({"id": "T2", "length_m": 40000.0, "catenary_ohm_per_km": 0.034,
-                               "rail_ohm_per_km": 0.011})
+    data = line(
+        subs=[
+            {
+                "id": "S",
+                "position_m": 0.0,
+                "conductors": ["T1", "T2"],
+                "no_load_voltage_v": 3600.0,
+                "internal_resistance_ohm": 0.08,
+            }
+        ],
+        trains=[train("A", x, 5e6)],
+        paralleling_posts=[{"id": "P", "position_m": x, "conductors": ["T1", "T2"]}],
+    )
+    data["conductors"].append(
+        {"id": "T2", "length_m": 40000.0, "catenary_ohm_per_km": 0.034, "rail_ohm_per_km": 0.011}
+    )
     res = solve_both(data)
     r = 0.08 + RHO * x / 2.0
     assert res.train_voltage_v[0] == pytest.approx(one_source_voltage(3600.0, r, 5e6), rel=1e-12)
@@ -218,17 +272,29 @@ def test_paralleling_post_with_zero_resistance_merges_nodes_exactly() -> None:
 
 def test_tie_with_resistance() -> None:
     # train on T2 which is fed only through a post of 0.1 ohm per connection at 0 km
-    data = line(subs=[sub("S", 0.0)], trains=[train("A", 0.0, 3e6, cond="T2")],
-                paralleling_posts=[{"id": "P", "position_m": 0.0, "conductors": ["T1", "T2"],
-                                    "resistance_ohm": 0.1}])
-    data["conductors"].append({"id": "T2", "length_m": 1000.0, "catenary_ohm_per_km": 0.034,
-                               "rail_ohm_per_km": 0.011})
+    data = line(
+        subs=[sub("S", 0.0)],
+        trains=[train("A", 0.0, 3e6, cond="T2")],
+        paralleling_posts=[
+            {"id": "P", "position_m": 0.0, "conductors": ["T1", "T2"], "resistance_ohm": 0.1}
+        ],
+    )
+    data["conductors"].append(
+        {"id": "T2", "length_m": 1000.0, "catenary_ohm_per_km": 0.034, "rail_ohm_per_km": 0.011}
+    )
     res = solve_both(data)
-    assert res.train_voltage_v[0] == pytest.approx(one_source_voltage(3600.0, 0.08 + 0.2, 3e6), rel=1e-12)
+    assert res.train_voltage_v[0] == pytest.approx(
+        one_source_voltage(3600.0, 0.08 + 0.2, 3e6), rel=1e-12
+    )
 
 
 def test_onboard_storage_absorbs_regeneration_before_the_line() -> None:
-    res = solve_checked(line(subs=[sub("S", 0.0, reversible=True)],
-                             trains=[train("B", 1000.0, -3e6, onboard_storage_max_w=1e6)]), "sparse")[1]
+    res = solve_checked(
+        line(
+            subs=[sub("S", 0.0, reversible=True)],
+            trains=[train("B", 1000.0, -3e6, onboard_storage_max_w=1e6)],
+        ),
+        "sparse",
+    )[1]
     assert res.train_onboard_w[0] == pytest.approx(1e6)
     assert res.train_power_w[0] == pytest.approx(-2e6, rel=1e-12)

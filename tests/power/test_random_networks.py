@@ -10,6 +10,7 @@ from hypothesis import strategies as st
 
 from tests.power.builders import solve_both
 
+
 def _floats(lo: float, hi: float) -> st.SearchStrategy[float]:
     """Values on a grid (1 m for positions; positions closer than 1 mm are one point anyway)."""
     step = 1.0 if hi >= 1000.0 else (hi - lo) / 1000.0
@@ -28,10 +29,14 @@ def networks(draw: st.DrawFn) -> dict[str, Any]:
     n_c = draw(st.integers(1, 3))
     lengths = [draw(_floats(5000.0, 50000.0)) for _ in range(n_c)]
     conductors = [
-        {"id": f"C{k}", "length_m": lengths[k], "catenary_ohm_per_km": draw(_floats(0.02, 0.2)),
-         "rail_ohm_per_km": draw(st.sampled_from([0.0, 0.011, draw(_floats(0.005, 0.05))]))}
+        {
+            "id": f"C{k}",
+            "length_m": lengths[k],
+            "catenary_ohm_per_km": draw(_floats(0.02, 0.2)),
+            "rail_ohm_per_km": draw(st.sampled_from([0.0, 0.011, draw(_floats(0.005, 0.05))])),
+        }
         for k in range(n_c)
-    ]  # fmt: skip
+    ]
 
     def where() -> tuple[list[str], float]:
         ks = draw(st.lists(st.integers(0, n_c - 1), min_size=1, max_size=n_c, unique=True))
@@ -41,27 +46,45 @@ def networks(draw: st.DrawFn) -> dict[str, Any]:
     subs = []
     for k in range(draw(st.integers(1, 4))):
         conds, x = where()
-        s = {"id": f"S{k}", "position_m": x, "conductors": conds,
-             "no_load_voltage_v": draw(_floats(3400.0, 3700.0)),
-             "internal_resistance_ohm": draw(_floats(0.03, 0.2)), "reversible": draw(st.booleans())}
+        s = {
+            "id": f"S{k}",
+            "position_m": x,
+            "conductors": conds,
+            "no_load_voltage_v": draw(_floats(3400.0, 3700.0)),
+            "internal_resistance_ohm": draw(_floats(0.03, 0.2)),
+            "reversible": draw(st.booleans()),
+        }
         if draw(st.booleans()):
             s["max_current_a"] = draw(_floats(1500.0, 6000.0))
         subs.append(s)
     posts = []
     for k in range(draw(st.integers(0, 3))):
         conds, x = where()
-        posts.append({"id": f"P{k}", "position_m": x, "conductors": conds,
-                      "resistance_ohm": draw(st.sampled_from([0.0, 0.01]))})
+        posts.append(
+            {
+                "id": f"P{k}",
+                "position_m": x,
+                "conductors": conds,
+                "resistance_ohm": draw(st.sampled_from([0.0, 0.01])),
+            }
+        )
     storage = []
     for k in range(draw(st.integers(0, 2))):
         conds, x = where()
-        e = {"id": f"E{k}", "position_m": x, "conductors": conds,
-             "series_resistance_ohm": draw(_floats(0.02, 0.2))}
+        e = {
+            "id": f"E{k}",
+            "position_m": x,
+            "conductors": conds,
+            "series_resistance_ohm": draw(_floats(0.02, 0.2)),
+        }
         if draw(st.booleans()):
-            e.update(control="converter", charge_above_v=draw(_floats(3650.0, 3800.0)),
-                     discharge_below_v=draw(_floats(3200.0, 3500.0)),
-                     max_charge_power_w=draw(_floats(5e5, 3e6)),
-                     max_discharge_power_w=draw(_floats(5e5, 3e6)))
+            e.update(
+                control="converter",
+                charge_above_v=draw(_floats(3650.0, 3800.0)),
+                discharge_below_v=draw(_floats(3200.0, 3500.0)),
+                max_charge_power_w=draw(_floats(5e5, 3e6)),
+                max_discharge_power_w=draw(_floats(5e5, 3e6)),
+            )
         else:
             e["open_circuit_voltage_v"] = draw(_floats(3400.0, 3700.0))
         storage.append(e)
@@ -72,12 +95,26 @@ def networks(draw: st.DrawFn) -> dict[str, Any]:
     trains = []
     for k in range(draw(st.integers(0, 8))):
         c = draw(st.integers(0, n_c - 1))
-        trains.append({"id": f"T{k}", "conductor": f"C{c}", "position_m": draw(_floats(0.0, lengths[c])),
-                       "power_w": draw(_floats(-6e6, 8e6))})
-    return {"nominal_voltage_v": 3000, "max_voltage_v": 3900, "min_voltage_v": 2000,
-            "low_voltage_limitation": draw(st.booleans()), "conductors": conductors,
-            "substations": subs, "paralleling_posts": posts, "storage": storage, "section_gaps": gaps,
-            "trains": trains}  # fmt: skip
+        trains.append(
+            {
+                "id": f"T{k}",
+                "conductor": f"C{c}",
+                "position_m": draw(_floats(0.0, lengths[c])),
+                "power_w": draw(_floats(-6e6, 8e6)),
+            }
+        )
+    return {
+        "nominal_voltage_v": 3000,
+        "max_voltage_v": 3900,
+        "min_voltage_v": 2000,
+        "low_voltage_limitation": draw(st.booleans()),
+        "conductors": conductors,
+        "substations": subs,
+        "paralleling_posts": posts,
+        "storage": storage,
+        "section_gaps": gaps,
+        "trains": trains,
+    }
 
 
 @SETTINGS

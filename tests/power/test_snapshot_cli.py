@@ -18,11 +18,25 @@ EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "power" / "double_t
 def base() -> dict[str, Any]:
     return {
         "nominal_voltage_v": 3000,
-        "conductors": [{"id": "track1", "length_m": 40000, "catenary_ohm_per_km": 0.034, "rail_ohm_per_km": 0.011}],
-        "substations": [{"id": "SSE1", "position_m": 0, "conductors": ["track1"], "no_load_voltage_v": 3600,
-                         "internal_resistance_ohm": 0.08}],
+        "conductors": [
+            {
+                "id": "track1",
+                "length_m": 40000,
+                "catenary_ohm_per_km": 0.034,
+                "rail_ohm_per_km": 0.011,
+            }
+        ],
+        "substations": [
+            {
+                "id": "SSE1",
+                "position_m": 0,
+                "conductors": ["track1"],
+                "no_load_voltage_v": 3600,
+                "internal_resistance_ohm": 0.08,
+            }
+        ],
         "trains": [{"id": "R1", "conductor": "track1", "position_m": 5000, "power_w": 4.0e6}],
-    }  # fmt: skip
+    }
 
 
 def problems(data: dict[str, Any]) -> list[str]:
@@ -35,9 +49,24 @@ def test_json_keys_of_the_issue(run_cli: CliRunner) -> None:
     res = run_cli("power", "solve", str(EXAMPLE), "--json")
     assert res.code == 0, res.err
     out = json.loads(res.out)
-    for key in ("converged", "iterations", "trains", "substations", "storage", "losses_w", "balance_error_w"):
+    for key in (
+        "converged",
+        "iterations",
+        "trains",
+        "substations",
+        "storage",
+        "losses_w",
+        "balance_error_w",
+    ):
         assert key in out
-    assert set(out["trains"][0]) >= {"id", "voltage_v", "current_a", "power_w", "curtailed_w", "limited"}
+    assert set(out["trains"][0]) >= {
+        "id",
+        "voltage_v",
+        "current_a",
+        "power_w",
+        "curtailed_w",
+        "limited",
+    }
     assert set(out["substations"][0]) >= {"id", "voltage_v", "current_a", "power_w", "conducting"}
     assert set(out["storage"][0]) >= {"id", "voltage_v", "current_a", "power_w"}
     throughput = sum(abs(s["power_w"]) for s in out["substations"] + out["storage"])
@@ -53,16 +82,37 @@ def test_table_output(run_cli: CliRunner) -> None:
 @pytest.mark.parametrize(
     ("edit", "expected"),
     [
-        (lambda d: d["trains"][0].update(conductor="track9"), "trains[0].conductor: unknown conductor 'track9'"),
-        (lambda d: d["trains"][0].update(position_m=50000), "trains[0].conductor: position 50000 m is beyond"),
-        (lambda d: d["conductors"][0].update(rail_ohm_per_km=-1), "conductors[0].rail_ohm_per_km: Input should be greater than or equal to 0"),
+        (
+            lambda d: d["trains"][0].update(conductor="track9"),
+            "trains[0].conductor: unknown conductor 'track9'",
+        ),
+        (
+            lambda d: d["trains"][0].update(position_m=50000),
+            "trains[0].conductor: position 50000 m is beyond",
+        ),
+        (
+            lambda d: d["conductors"][0].update(rail_ohm_per_km=-1),
+            "conductors[0].rail_ohm_per_km: Input should be greater than or equal to 0",
+        ),
         (lambda d: d["trains"].append(dict(d["trains"][0])), "trains[1].id: duplicate id 'R1'"),
-        (lambda d: d["substations"][0].pop("no_load_voltage_v"), "substations[0].no_load_voltage_v: required field is missing"),
-        (lambda d: d["substations"][0].update(conductors=["nope"]), "substations[0].conductors[0]: unknown conductor 'nope'"),
-        (lambda d: d.update(paralleling_posts=[{"id": "P", "position_m": 1, "conductors": ["track1"], "resistance_ohm": -2}]),
-         "paralleling_posts[0].resistance_ohm: Input should be greater than or equal to 0"),
+        (
+            lambda d: d["substations"][0].pop("no_load_voltage_v"),
+            "substations[0].no_load_voltage_v: required field is missing",
+        ),
+        (
+            lambda d: d["substations"][0].update(conductors=["nope"]),
+            "substations[0].conductors[0]: unknown conductor 'nope'",
+        ),
+        (
+            lambda d: d.update(
+                paralleling_posts=[
+                    {"id": "P", "position_m": 1, "conductors": ["track1"], "resistance_ohm": -2}
+                ]
+            ),
+            "paralleling_posts[0].resistance_ohm: Input should be greater than or equal to 0",
+        ),
     ],
-)  # fmt: skip
+)
 def test_bad_snapshots_name_the_field(edit: Any, expected: str) -> None:
     data = base()
     edit(data)
@@ -81,7 +131,11 @@ def test_bad_snapshot_exits_2_without_traceback(run_cli: CliRunner, tmp_path: Pa
 
 def test_load_snapshot_reports_lines(tmp_path: Path) -> None:
     path = tmp_path / "s.yaml"
-    path.write_text(EXAMPLE.read_text().replace("conductor: track1, position_m: 5000", "conductor: trackX, position_m: 5000"))
+    path.write_text(
+        EXAMPLE.read_text().replace(
+            "conductor: track1, position_m: 5000", "conductor: trackX, position_m: 5000"
+        )
+    )
     with pytest.raises(InputError) as info:
         load_snapshot(path)
     (p,) = info.value.problems

@@ -15,13 +15,26 @@ LIMITS = {"max_voltage_v": 3900.0, "min_voltage_v": 2000.0, "zero_power_voltage_
 
 
 def network_with_storage(control: str = "passive"):
-    storage = {"id": "B", "position_m": 20000.0, "conductors": ["T1"], "series_resistance_ohm": 0.05,
-               "model": "battery", "capacity_kwh": 50.0, "initial_soc": 0.5, "efficiency": 0.95,
-               "parallel_resistance_ohm": 5000.0,
-               "ocv_table": [{"soc": 0.0, "voltage_v": 3300.0}, {"soc": 1.0, "voltage_v": 3800.0}]}
+    storage = {
+        "id": "B",
+        "position_m": 20000.0,
+        "conductors": ["T1"],
+        "series_resistance_ohm": 0.05,
+        "model": "battery",
+        "capacity_kwh": 50.0,
+        "initial_soc": 0.5,
+        "efficiency": 0.95,
+        "parallel_resistance_ohm": 5000.0,
+        "ocv_table": [{"soc": 0.0, "voltage_v": 3300.0}, {"soc": 1.0, "voltage_v": 3800.0}],
+    }
     if control == "converter":
-        storage.update(control="converter", charge_above_v=3650.0, discharge_below_v=3400.0,
-                       max_charge_power_w=1.5e6, max_discharge_power_w=1.5e6)
+        storage.update(
+            control="converter",
+            charge_above_v=3650.0,
+            discharge_below_v=3400.0,
+            max_charge_power_w=1.5e6,
+            max_discharge_power_w=1.5e6,
+        )
     data = line(subs=[sub("S1", 0.0), sub("S2", 40000.0, reversible=True)], storage=[storage])
     return compile_network(snapshot_tables(_checked(Document("<t>", data, {}))))
 
@@ -61,12 +74,21 @@ def test_ledger_closes_and_soc_follows_eq9(method: str, control: str) -> None:
     assert float(solver.storage.soc[0]) - soc0 == pytest.approx(stored / (50.0 * 3.6e6), rel=1e-12)
     assert ledger.storage_charged_j.sum() > 0.0 and ledger.storage_discharged_j.sum() > 0.0
     # regeneration destinations add up to what the line accepted
-    parts = ledger.regen_to_trains_j + ledger.regen_to_storage_j + ledger.regen_to_grid_j + ledger.regen_to_losses_j
+    parts = (
+        ledger.regen_to_trains_j
+        + ledger.regen_to_storage_j
+        + ledger.regen_to_grid_j
+        + ledger.regen_to_losses_j
+    )
     assert parts == pytest.approx(ledger.regen_line_j, rel=1e-12)
-    assert ledger.regen_total_j == pytest.approx(ledger.regen_line_j + ledger.regen_burned_j + ledger.regen_onboard_j)
+    assert ledger.regen_total_j == pytest.approx(
+        ledger.regen_line_j + ledger.regen_burned_j + ledger.regen_onboard_j
+    )
     # storage energy balance: terminal in - out = stored change + losses
     terminal = ledger.storage_charged_j.sum() - ledger.storage_discharged_j.sum()
-    assert terminal == pytest.approx(ledger.storage_stored_change_j.sum() + ledger.storage_losses_j.sum(), rel=1e-9)
+    assert terminal == pytest.approx(
+        ledger.storage_stored_change_j.sum() + ledger.storage_losses_j.sum(), rel=1e-9
+    )
     assert ledger.storage_losses_j.sum() > 0.0
 
 
@@ -113,7 +135,9 @@ def test_fast_and_sparse_agree_over_a_run() -> None:
         rf = fast.solve(cond, pos, power, **LIMITS)
         rs = sparse.solve(cond, pos, power, **LIMITS)
         np.testing.assert_allclose(rf.train_voltage_v, rs.train_voltage_v, rtol=0, atol=4e-9 * 3600)
-        np.testing.assert_allclose(rf.source_current_a, rs.source_current_a, rtol=0, atol=1e-9 * 1e4)
+        np.testing.assert_allclose(
+            rf.source_current_a, rs.source_current_a, rtol=0, atol=1e-9 * 1e4
+        )
         np.testing.assert_array_equal(rf.source_mode, rs.source_mode)
         assert rf.losses_w == pytest.approx(rs.losses_w, rel=1e-9, abs=1e-3)
 
@@ -132,5 +156,7 @@ def test_colocated_regenerating_trains_share_the_limit_pro_rata(method: str) -> 
         assert res.converged, res.message
         assert check_result(solver, res, cond, pos).ok()
         if res.train_mode[0] == 1:  # at the limit: curtailment in proportion to the requests
-            assert res.train_curtailed_w[0] == pytest.approx(3.0 * res.train_curtailed_w[1], rel=1e-9)
+            assert res.train_curtailed_w[0] == pytest.approx(
+                3.0 * res.train_curtailed_w[1], rel=1e-9
+            )
         assert res.train_voltage_v[0] == res.train_voltage_v[1]
