@@ -18,15 +18,14 @@ terminals). Fixed-node voltages follow linearly: ``Vf = V0 - Y i``.
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.linalg.lapack import dgesv
 
-from netsim.power.laws import S_BASE, LawEval, Laws, SourceParams, law_current, source_laws
-from netsim.power.newton import NewtonOutcome, damped_newton
-from netsim.power.tables import BoolArray, FloatArray, IntArray
+from netsim.power.laws import S_BASE, Laws, SourceParams, source_laws
+from netsim.power.newton import NewtonOutcome
+from netsim.power.tables import FloatArray, IntArray
+from netsim.power.terminal_newton import newton, terminal_laws, terminal_state
 from netsim.power.topology import CompiledNetwork, Location
 
 __all__ = ["FastCore", "FastSolution"]
@@ -230,11 +229,11 @@ class FastCore:
             else np.where(warm_u > 0.0, warm_u, u0)
         )
         x0[tr_laws.fixed] = 0.0
-        out = _newton(z, u0, tr_laws, x0, v_scale)
+        out = newton(z, u0, tr_laws, x0, v_scale)
         if out.i is not None:
             u_t, i_t = np.where(tr_laws.fixed, tr_laws.u_fixed, out.x), out.i
         else:
-            u_t, i_t = _terminal_state(tr_laws, out.x)
+            u_t, i_t = terminal_state(tr_laws, out.x)
         vf = step.v0 - step.y @ i_t
         src_u = vf[net.src_p] - vf[net.src_n]
         if elim is not None:
@@ -269,11 +268,11 @@ class FastCore:
             else np.where(warm_u > 0.0, warm_u, st.u0)
         )
         x0[tr_laws.fixed] = 0.0
-        out = _newton(st.z, st.u0, tr_laws, x0, v_scale)
+        out = newton(st.z, st.u0, tr_laws, x0, v_scale)
         if out.i is not None:
             u_t, i_t = np.where(tr_laws.fixed, tr_laws.u_fixed, out.x), out.i
         else:
-            u_t, i_t = _terminal_state(tr_laws, out.x)
+            u_t, i_t = terminal_state(tr_laws, out.x)
         vf = v0 - st.y @ i_t
         src_u = vf[net.src_p] - vf[net.src_n]
         law = source_laws(sp, src_mode)
@@ -325,15 +324,15 @@ class FastCore:
         z = np.concatenate(((y[step.idx] * step.wt[:, :, None]).sum(axis=1), y[pc] - y[nc]))
         z[:m_t, :m_t] += step.local
         u0 = np.concatenate((step.u0, step.v0[pc] - step.v0[nc]))
-        laws = _terminal_laws(tr_laws, sp, src_mode, comp)
+        laws = terminal_laws(tr_laws, sp, src_mode, comp)
         x0 = u0.copy()
         if warm_u is not None and warm_u.size == m_t:
             x0[:m_t] = np.where(warm_u > 0.0, warm_u, u0[:m_t])
         if warm_src_u is not None:
             x0[m_t:] = np.where(warm_src_u[comp] > 0.0, warm_src_u[comp], x0[m_t:])
         x0[laws.fixed] = 0.0
-        out = _newton(z, u0, laws, x0, v_scale)
-        u, i = _terminal_state(laws, out.x)
+        out = newton(z, u0, laws, x0, v_scale)
+        u, i = terminal_state(laws, out.x)
         vf = step.v0 - y @ i
         src_u = vf[net.src_p] - vf[net.src_n]
         src_i = (src_u - sp.e_v) / sp.r_ohm
@@ -390,153 +389,3 @@ class FastStep:
     u0: FloatArray  # open-circuit voltage at each train
     v0: FloatArray  # base node voltages without trains
     loc: Location
-
-
-def _terminal_laws(tr: Laws, sp: SourceParams, mode: IntArray, comp: IntArray) -> Laws:
-    """Trains' laws, then compensating laws (mode minus base) of sources off their base mode."""
-    sub = sp.take(comp)
-    law = source_laws(sub, mode[comp])
-    base = source_laws(sub, np.zeros(comp.size, np.int64))
-    z = np.zeros(comp.size)
-    return Laws(
-        np.concatenate((tr.a, law.a - base.a)),
-        np.concatenate((tr.b, law.b - base.b)),
-        np.concatenate((tr.p, law.p)),
-        np.concatenate((tr.u0, z)),
-        np.concatenate((tr.u1, z)),
-        np.concatenate((tr.fixed, np.zeros(comp.size, bool))),
-        np.concatenate((tr.u_fixed, z)),
-    )
-
-
-def _terminal_state(laws: Laws, x: FloatArray) -> tuple[FloatArray, FloatArray]:
-    u = np.where(laws.fixed, laws.u_fixed, x)
-    i_law, _, _ = law_current(laws, np.where(laws.fixed, 1.0, u))
-    return u, np.where(laws.fixed, x, i_law)
-
-
-def _newton(
-    z: FloatArray, u0: FloatArray, laws: Laws, x0: FloatArray, v_scale: float
-) -> NewtonOutcome:
-    if not laws.fixed.any():
-        out = _newton_free(z, u0, LawEval(laws), x0, 1e-12 * v_scale)
-        if out is not None:
-            return out
-    else:
-        out = _newton_mixed(z, u0, laws, x0, 1e-12 * v_scale)
-        if out is not None:
-            return out
-    return _newton_general(z, u0, laws, x0, v_scale)
-
-
-def _newton_mixed(
-    z: FloatArray, u0: FloatArray, laws: Laws, x: FloatArray, tol: float
-) -> NewtonOutcome | None:
-    """Lean full-step Newton with some terminals at a fixed voltage (unknown: their current)."""
-    fixed = laws.fixed
-    free = ~fixed
-    law = LawEval(laws)
-    ufix = laws.u_fixed
-    diag = np.flatnonzero(free)
-    if not bool((x[free] > 0.0).all()):
-        return None
-
-    def state(x: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
-        u = np.where(fixed, ufix, x)
-        i_law, di = law(u)
-        return u, np.where(fixed, x, i_law), np.where(fixed, 1.0, di)
-
-    u, i, col = state(x)
-    f = u - u0 + z @ i
-    norm = float(np.abs(f).max(initial=0.0))
-    for it in range(1, 16):
-        if norm <= tol:
-            return NewtonOutcome(x, True, it - 1, "ok", i)
-        jac = z * col
-        jac[diag, diag] += 1.0
-        _, _, dx, info = dgesv(jac, -f, overwrite_a=1, overwrite_b=1)
-        if info != 0:
-            return None
-        x_new = x + dx
-        if float((x_new[free] / x[free]).min(initial=1.0)) < 0.3:
-            return None
-        u, i, col = state(x_new)
-        f = u - u0 + z @ i
-        norm_new = float(np.abs(f).max(initial=0.0))
-        if not norm_new < norm and norm_new > tol:
-            return None
-        x, norm = x_new, norm_new
-    return None
-
-
-def _newton_free(
-    z: FloatArray, u0: FloatArray, law: LawEval, x: FloatArray, tol: float
-) -> NewtonOutcome | None:
-    """The steady stepping case (every terminal a constant-power train): a lean full-step Newton.
-
-    Returns None (the caller falls back to the damped general iteration) as soon as a full
-    step would not reduce the residual.
-    """
-    if not bool((x > 0.0).all()):
-        return None
-    diag = np.arange(x.size)
-    i, di = law(x)
-    f = x - u0 + z @ i
-    norm = float(np.abs(f).max(initial=0.0))
-    for it in range(1, 16):
-        if norm <= tol:
-            return NewtonOutcome(x, True, it - 1, "ok", i)
-        jac = z * di
-        jac[diag, diag] += 1.0
-        _, _, dx, info = dgesv(jac, -f, overwrite_a=1, overwrite_b=1)
-        if info != 0:
-            return None
-        x_new = x + dx
-        if float((x_new / x).min(initial=1.0)) < 0.3:
-            return None
-        i, di = law(x_new)
-        f = x_new - u0 + z @ i
-        norm_new = float(np.abs(f).max(initial=0.0))
-        if not norm_new < norm and norm_new > tol:
-            return None
-        x, norm = x_new, norm_new
-    return None
-
-
-def _newton_general(
-    z: FloatArray, u0: FloatArray, laws: Laws, x0: FloatArray, v_scale: float
-) -> NewtonOutcome:
-    free = ~laws.fixed
-    cp = free & (np.abs(laws.p) > 0.0)
-    eye = np.diag(free.astype(np.float64))
-    any_fixed = bool(laws.fixed.any())
-    law = LawEval(laws)
-
-    def evaluate(
-        x: FloatArray,
-    ) -> tuple[FloatArray, Callable[[FloatArray], FloatArray], FloatArray]:
-        if any_fixed:
-            u = np.where(laws.fixed, laws.u_fixed, x)
-            i_law, di = law(np.where(laws.fixed, 1.0, u))
-            i = np.where(laws.fixed, x, i_law)
-            jac = z * np.where(laws.fixed, 1.0, di) + eye
-        else:
-            u = x
-            i, di = law(u)
-            jac = z * di + eye
-        f = u - u0 + z @ i
-
-        def solve(rhs: FloatArray) -> FloatArray:
-            out: FloatArray = np.asarray(np.linalg.solve(jac, rhs), np.float64)
-            return out
-
-        return f, solve, u[cp]
-
-    def voltages(dx: FloatArray) -> FloatArray:
-        return dx[cp]
-
-    return damped_newton(evaluate, voltages, x0, v_scale=v_scale, tol=1e-12 * v_scale)
-
-
-def fed_mask(loc: Location) -> BoolArray:
-    return loc.fed

@@ -1,0 +1,217 @@
+"""The active-set (complementarity) loop of one instant, over either numeric path.
+
+Solve the smooth system for the current element modes, re-select every element's piece
+from the solution (:mod:`netsim.power.laws`), repeat until nothing changes. Cycling is
+broken by one change per pass, then reported; failed Newton solves are mapped to the mode
+change that removes their cause (runaway regeneration -> curtail, floating island -> wake
+its highest-threshold source); collapse is analysed by bisection on the traction demand.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from netsim.errors import SolverError
+from netsim.power import laws as L
+from netsim.power.cores import FastPass, PassResult, SparsePass
+from netsim.power.tables import FloatArray, IntArray
+
+__all__ = ["MAX_PASSES", "ActiveSet", "TrainLimits"]
+
+MAX_PASSES = 60
+
+
+@dataclass(frozen=True)
+class TrainLimits:
+    """Per-train voltage limits (scalars broadcast)."""
+
+    max_voltage_v: FloatArray
+    min_voltage_v: FloatArray  # full traction power at and above
+    zero_power_voltage_v: FloatArray  # no traction power at and below (limitation ramp)
+
+
+class ActiveSet:
+    """One instant's active-set iteration over a fixed pass function."""
+
+    def __init__(
+        self,
+        run: FastPass | SparsePass,
+        sp: L.SourceParams,
+        line_p: FloatArray,
+        lim: TrainLimits,
+        *,
+        fed: IntArray,
+        v_scale: float,
+        src_comp: IntArray,
+        tr_comp: IntArray,
+    ) -> None:
+        self.run, self.sp, self.p, self.lim = run, sp, line_p, lim
+        self.fed, self.v_scale, self.src_comp = fed, v_scale, src_comp
+        self.tr_comp = tr_comp
+        self.n_islands = int(src_comp.max(initial=-1)) + 1
+        self.failure = ""
+        self.iterations = 0
+
+    def laws(self, tr_mode: IntArray, scale: float) -> L.Laws:
+        p = np.where(self.p > 0.0, self.p * scale, self.p)
+        return L.train_laws(
+            p,
+            tr_mode,
+            max_voltage_v=self.lim.max_voltage_v,
+            min_voltage_v=self.lim.min_voltage_v,
+            zero_power_voltage_v=self.lim.zero_power_voltage_v,
+        )
+
+    def active_set(
+        self, src_mode: IntArray, tr_mode: IntArray, warm_u: FloatArray | None, scale: float = 1.0
+    ) -> tuple[PassResult, IntArray, IntArray, int] | None:
+        seen: set[bytes] = set()
+        seen_single: set[bytes] = set()
+        single = False
+        warm_src: FloatArray | None = None
+        fed = self.fed
+        p = np.where(self.p > 0.0, self.p * scale, self.p)
+        for _ in range(MAX_PASSES):
+            woken = self._wake_floating(src_mode, tr_mode, p)
+            if woken is not None:
+                src_mode = woken
+            pas = self.run(
+                self.sp,
+                src_mode,
+                self.laws(tr_mode, scale),
+                v_scale=self.v_scale,
+                warm_u=warm_u,
+                warm_src_u=warm_src,
+            )
+            self.iterations += pas.outcome.iterations
+            if not pas.outcome.converged:
+                fix = self._recover(pas, src_mode, tr_mode, p)
+                if fix is None:
+                    self.failure = f"Newton failed: {pas.outcome.reason}"
+                    return None
+                src_mode, tr_mode = fix
+                warm_u = warm_src = None
+                continue
+            new_src = L.source_modes(self.sp, src_mode, pas.src_u, pas.src_i)
+            new_tr = tr_mode.copy()
+            new_tr[fed] = L.train_modes(
+                p[fed], tr_mode[fed], pas.tr_u, pas.tr_i, self.lim.max_voltage_v[fed]
+            )
+            if np.array_equal(new_src, src_mode) and np.array_equal(new_tr, tr_mode):
+                return pas, src_mode, tr_mode, self.iterations
+            key = new_src.tobytes() + new_tr.tobytes()
+            if single or key in seen:
+                single = True  # a cycle of simultaneous flips: from now on one change per pass
+                new_src, new_tr = _one_change(src_mode, new_src, tr_mode, new_tr)
+                key = new_src.tobytes() + new_tr.tobytes()
+                if key in seen_single:
+                    self.failure = "active set cycling between element modes"
+                    return None
+                seen_single.add(key)
+            seen.add(key)
+            src_mode, tr_mode = new_src, new_tr
+            warm_u, warm_src = pas.tr_u, pas.src_u
+        self.failure = f"active set did not settle in {MAX_PASSES} passes"
+        return None
+
+    def _recover(
+        self, pas: PassResult, src_mode: IntArray, tr_mode: IntArray, p: FloatArray
+    ) -> tuple[IntArray, IntArray] | None:
+        """After a failed Newton: pick the mode change that removes the cause, if any."""
+        fed = self.fed
+        reason = pas.outcome.reason
+        if reason == "diverged":
+            runaway = (tr_mode[fed] == L.T_FREE) & (p[fed] < 0.0)
+            if runaway.any():
+                new = tr_mode.copy()
+                new[fed[runaway]] = L.T_AT_LIMIT
+                return src_mode, new
+        if reason not in ("singular", "diverged", "stalled", "max_iterations"):
+            return None
+        floating = self._wake_floating(src_mode, tr_mode, p, force=True)
+        if floating is not None:
+            return floating, tr_mode
+        off = src_mode != L.S_BASE
+        if off.any():
+            return np.where(off, L.S_BASE, src_mode), tr_mode
+        return None
+
+    def _wake_floating(
+        self, src_mode: IntArray, tr_mode: IntArray, p: FloatArray, *, force: bool = False
+    ) -> IntArray | None:
+        """A catenary island whose sources are all off floats (nothing fixes its voltage) unless a
+        train pins it at its maximum voltage. With a net demand, the source with the highest
+        delivery threshold (no-load voltage; converter: discharge_below_v) is the first to start
+        delivering as the voltage falls: switch it on. ``force``: also without net demand."""
+        sp, comp = self.sp, self.src_comp
+        off = src_mode == L.S_OFF
+        conducting = (src_mode == L.S_BASE) | (src_mode == L.S_REG_OUT)
+        if conducting.all():
+            return None
+        if np.bincount(comp[conducting], minlength=self.n_islands).astype(bool)[comp].all():
+            return None  # every island keeps a conducting source
+        threshold = np.where(sp.converter, sp.v_dis, sp.e_v)
+        new = src_mode.copy()
+        woke = False
+        fed = self.fed
+        tr_comp = self.tr_comp
+        for c in np.unique(comp[~conducting]):
+            members = np.flatnonzero(comp == c)
+            if conducting[members].any():
+                continue
+            in_c = tr_comp == c
+            pinned = bool((tr_mode[fed][in_c] == L.T_AT_LIMIT).any())
+            free_p = np.where(tr_mode[fed][in_c] == L.T_FREE, p[fed][in_c], 0.0)
+            idle = not bool(np.any(free_p != 0.0))  # nothing on the island sets its voltage
+            all_off = bool(off[members].all())
+            if pinned or not (idle or force or (all_off and float(free_p.sum()) > 0.0)):
+                continue
+            k = members[np.argmax(threshold[members])]
+            new[k] = L.S_REG_OUT if sp.converter[k] else L.S_BASE
+            woke = True
+        return new if woke else None
+
+    def max_feasible(self) -> tuple[float, tuple[PassResult, IntArray, IntArray, int]]:
+        """Bisection on the factor scaling every consuming train's demand."""
+        n_src = self.sp.e_v.size
+        lo_out = self.active_set(np.zeros(n_src, np.int64), self._free(), None, 0.0)
+        if lo_out is None:
+            raise_solver(self.failure)
+        lo, hi = 0.0, 1.0
+        assert lo_out is not None
+        best = lo_out
+        for _ in range(40):
+            mid = 0.5 * (lo + hi)
+            out = self.active_set(best[1].copy(), best[2].copy(), best[0].tr_u, mid)
+            if out is not None and out[0].outcome.converged:
+                lo, best = mid, out
+            else:
+                hi = mid
+            if hi - lo < 1e-7:
+                break
+        return lo, best
+
+    def _free(self) -> IntArray:
+        mode = np.full(self.p.size, L.T_UNFED, np.int64)
+        mode[self.fed] = L.T_FREE
+        return mode
+
+
+def raise_solver(message: str) -> None:
+    raise SolverError(f"power solve failed even without traction demand: {message}")
+
+
+def _one_change(
+    src: IntArray, new_src: IntArray, tr: IntArray, new_tr: IntArray
+) -> tuple[IntArray, IntArray]:
+    """Apply only the first differing mode change (breaks a cycle of simultaneous flips)."""
+    out_src, out_tr = src.copy(), tr.copy()
+    d = np.flatnonzero(new_tr != tr)
+    if d.size:
+        out_tr[d[0]] = new_tr[d[0]]
+        return out_src, out_tr
+    d = np.flatnonzero(new_src != src)
+    out_src[d[0]] = new_src[d[0]]
+    return out_src, out_tr

@@ -1,0 +1,167 @@
+"""Newton on the terminal voltages of the fast path (trains and compensating sources).
+
+``F(x) = u - u0 + Z i(u) = 0``: unknown ``u`` for current-law terminals and ``i`` for
+voltage-law ones (trains at their maximum voltage), ``J = I + Z diag(di/du)``. Two lean
+full-step loops (all current laws; some voltage laws) call LAPACK directly for the steady
+stepping case and hand over to the damped iteration of :mod:`netsim.power.newton` as soon
+as a full step would not reduce the residual.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+from scipy.linalg.lapack import dgesv
+
+from netsim.power.laws import LawEval, Laws, SourceParams, law_current, source_laws
+from netsim.power.newton import NewtonOutcome, damped_newton
+from netsim.power.tables import FloatArray, IntArray
+
+__all__ = ["newton", "terminal_laws", "terminal_state"]
+
+
+def terminal_laws(tr: Laws, sp: SourceParams, mode: IntArray, comp: IntArray) -> Laws:
+    """Trains' laws, then compensating laws (mode minus base) of sources off their base mode."""
+    sub = sp.take(comp)
+    law = source_laws(sub, mode[comp])
+    base = source_laws(sub, np.zeros(comp.size, np.int64))
+    z = np.zeros(comp.size)
+    return Laws(
+        np.concatenate((tr.a, law.a - base.a)),
+        np.concatenate((tr.b, law.b - base.b)),
+        np.concatenate((tr.p, law.p)),
+        np.concatenate((tr.u0, z)),
+        np.concatenate((tr.u1, z)),
+        np.concatenate((tr.fixed, np.zeros(comp.size, bool))),
+        np.concatenate((tr.u_fixed, z)),
+    )
+
+
+def terminal_state(laws: Laws, x: FloatArray) -> tuple[FloatArray, FloatArray]:
+    u = np.where(laws.fixed, laws.u_fixed, x)
+    i_law, _, _ = law_current(laws, np.where(laws.fixed, 1.0, u))
+    return u, np.where(laws.fixed, x, i_law)
+
+
+def newton(
+    z: FloatArray, u0: FloatArray, laws: Laws, x0: FloatArray, v_scale: float
+) -> NewtonOutcome:
+    if not laws.fixed.any():
+        out = _newton_free(z, u0, LawEval(laws), x0, 1e-12 * v_scale)
+        if out is not None:
+            return out
+    else:
+        out = _newton_mixed(z, u0, laws, x0, 1e-12 * v_scale)
+        if out is not None:
+            return out
+    return _newton_general(z, u0, laws, x0, v_scale)
+
+
+def _newton_mixed(
+    z: FloatArray, u0: FloatArray, laws: Laws, x: FloatArray, tol: float
+) -> NewtonOutcome | None:
+    """Lean full-step Newton with some terminals at a fixed voltage (unknown: their current)."""
+    fixed = laws.fixed
+    free = ~fixed
+    law = LawEval(laws)
+    ufix = laws.u_fixed
+    diag = np.flatnonzero(free)
+    if not bool((x[free] > 0.0).all()):
+        return None
+
+    def state(x: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+        u = np.where(fixed, ufix, x)
+        i_law, di = law(u)
+        return u, np.where(fixed, x, i_law), np.where(fixed, 1.0, di)
+
+    u, i, col = state(x)
+    f = u - u0 + z @ i
+    norm = float(np.abs(f).max(initial=0.0))
+    for it in range(1, 16):
+        if norm <= tol:
+            return NewtonOutcome(x, True, it - 1, "ok", i)
+        jac = z * col
+        jac[diag, diag] += 1.0
+        _, _, dx, info = dgesv(jac, -f, overwrite_a=1, overwrite_b=1)
+        if info != 0:
+            return None
+        x_new = x + dx
+        if float((x_new[free] / x[free]).min(initial=1.0)) < 0.3:
+            return None
+        u, i, col = state(x_new)
+        f = u - u0 + z @ i
+        norm_new = float(np.abs(f).max(initial=0.0))
+        if not norm_new < norm and norm_new > tol:
+            return None
+        x, norm = x_new, norm_new
+    return None
+
+
+def _newton_free(
+    z: FloatArray, u0: FloatArray, law: LawEval, x: FloatArray, tol: float
+) -> NewtonOutcome | None:
+    """The steady stepping case (every terminal a constant-power train): a lean full-step Newton.
+
+    Returns None (the caller falls back to the damped general iteration) as soon as a full
+    step would not reduce the residual.
+    """
+    if not bool((x > 0.0).all()):
+        return None
+    diag = np.arange(x.size)
+    i, di = law(x)
+    f = x - u0 + z @ i
+    norm = float(np.abs(f).max(initial=0.0))
+    for it in range(1, 16):
+        if norm <= tol:
+            return NewtonOutcome(x, True, it - 1, "ok", i)
+        jac = z * di
+        jac[diag, diag] += 1.0
+        _, _, dx, info = dgesv(jac, -f, overwrite_a=1, overwrite_b=1)
+        if info != 0:
+            return None
+        x_new = x + dx
+        if float((x_new / x).min(initial=1.0)) < 0.3:
+            return None
+        i, di = law(x_new)
+        f = x_new - u0 + z @ i
+        norm_new = float(np.abs(f).max(initial=0.0))
+        if not norm_new < norm and norm_new > tol:
+            return None
+        x, norm = x_new, norm_new
+    return None
+
+
+def _newton_general(
+    z: FloatArray, u0: FloatArray, laws: Laws, x0: FloatArray, v_scale: float
+) -> NewtonOutcome:
+    free = ~laws.fixed
+    cp = free & (np.abs(laws.p) > 0.0)
+    eye = np.diag(free.astype(np.float64))
+    any_fixed = bool(laws.fixed.any())
+    law = LawEval(laws)
+
+    def evaluate(
+        x: FloatArray,
+    ) -> tuple[FloatArray, Callable[[FloatArray], FloatArray], FloatArray]:
+        if any_fixed:
+            u = np.where(laws.fixed, laws.u_fixed, x)
+            i_law, di = law(np.where(laws.fixed, 1.0, u))
+            i = np.where(laws.fixed, x, i_law)
+            jac = z * np.where(laws.fixed, 1.0, di) + eye
+        else:
+            u = x
+            i, di = law(u)
+            jac = z * di + eye
+        f = u - u0 + z @ i
+
+        def solve(rhs: FloatArray) -> FloatArray:
+            out: FloatArray = np.asarray(np.linalg.solve(jac, rhs), np.float64)
+            return out
+
+        return f, solve, u[cp]
+
+    def voltages(dx: FloatArray) -> FloatArray:
+        return dx[cp]
+
+    return damped_newton(evaluate, voltages, x0, v_scale=v_scale, tol=1e-12 * v_scale)
