@@ -6,8 +6,8 @@ Run from the repository root::
     python benchmarks/bench_power.py --quick    # smaller counts, for a smoke test
 
 Part 1, the 250 km double-track line (15 substations, 15 paralleling posts, 30 trains):
-solves per second in the steady stepping path (every step the trains move 20 m and their
-powers change a little; warm start, topology reused), for the fast impedance-matrix path, the
+solves per second in the steady stepping path (every step the trains move 20 m, turning
+back at the line ends, and their powers change a little; warm start, topology reused), for the fast impedance-matrix path, the
 sparse nodal path and a naive dense solve (numpy.linalg.solve on the dense nodal matrix per
 Newton iteration), all in the same run.
 
@@ -57,7 +57,10 @@ def stepping(
     failures = 0
     cpu0, wall0 = time.process_time(), time.perf_counter()
     for k in range(steps):
-        pos = np.clip(pos + 20.0 * direction, 0.0, LENGTH)
+        pos = pos + 20.0 * direction
+        turn = (pos < 0.0) | (pos > LENGTH)  # trains turn back at the line ends
+        direction[turn] *= -1.0
+        pos = np.clip(pos, 0.0, LENGTH)
         res = solver.solve(cond, pos, 4e6 * np.sin(phase + 0.01 * k), **LIMITS)
         failures += not res.converged
     cpu, wall = time.process_time() - cpu0, time.perf_counter() - wall0

@@ -16,29 +16,44 @@ import numpy as np
 
 from netsim.power.result import PowerResult
 from netsim.power.tables import FloatArray, IntArray
-from netsim.power.topology import Location
+from netsim.power.topology import CompiledNetwork, Location
 
 __all__ = ["merge_colocated", "split_colocated"]
 
 
 def merge_colocated(
-    loc: Location, line_p: FloatArray, max_voltage_v: FloatArray
+    net: CompiledNetwork, loc: Location, line_p: FloatArray, max_voltage_v: FloatArray
 ) -> tuple[FloatArray, IntArray] | None:
-    """Merged powers and each train's leader, or None when no two regenerating trains coincide."""
+    """Merged powers and each train's leader, or None when no two regenerating trains coincide.
+
+    Trains coincide when they sit at one electrical point: the same catenary and rail node
+    (at a segment end, possibly on different tracks merged by a tie) or the same fraction of
+    the same segment.
+    """
     regen = np.flatnonzero(line_p < 0.0)
     if regen.size < 2:
         return None
-    point = np.sort(loc.segment[regen] + 0.5 * loc.fraction[regen])
+    seg, frac = loc.segment[regen], loc.fraction[regen]
+    end = frac == 1.0
+    at_node = (frac == 0.0) | end
+    cat = np.where(end, net.seg_cat_b[seg], net.seg_cat_a[seg])
+    rail = np.where(end, net.seg_rail_b[seg], net.seg_rail_a[seg])
+    key1 = np.where(at_node, cat, -1 - seg).astype(np.float64)
+    key2 = np.where(at_node, rail.astype(np.float64), frac)
+    point = np.sort(key1 * 4.0 + np.where(at_node, 0.0, frac))
     if bool((np.diff(point) > 0.0).all()):
         return None  # the common case: no two regenerating trains at one point
-    key = np.stack(
-        (loc.segment[regen].astype(np.float64), loc.fraction[regen], max_voltage_v[regen]), axis=1
-    )
-    uniq, first, inverse = np.unique(key, axis=0, return_index=True, return_inverse=True)
-    if uniq.shape[0] == regen.size:
+    vmax = max_voltage_v[regen]
+    order = np.lexsort((vmax, key2, key1))
+    same = (np.diff(key1[order]) == 0) & (np.diff(key2[order]) == 0) & (np.diff(vmax[order]) == 0)
+    if not same.any():
         return None
+    group_start = np.concatenate(([True], ~same))
+    first_of = order[np.flatnonzero(group_start)[np.cumsum(group_start) - 1]]
+    lead = np.empty(regen.size, np.int64)
+    lead[order] = first_of
     leader = np.arange(line_p.size)
-    leader[regen] = regen[first[inverse.reshape(-1)]]
+    leader[regen] = regen[lead]
     merged = np.where(line_p < 0.0, 0.0, line_p)
     np.add.at(merged, leader[regen], line_p[regen])
     return merged, leader

@@ -92,7 +92,7 @@ class PowerSolver:
             onboard = np.minimum(np.maximum(-power_w, 0.0), np.broadcast_to(onboard_max_w, (n,)))
             line_p = power_w + onboard
         loc = locate(self.net, conductor, np.asarray(position_m, np.float64).reshape(n))
-        merged = merge_colocated(loc, line_p, lim.max_voltage_v)
+        merged = merge_colocated(self.net, loc, line_p, lim.max_voltage_v)
         if merged is not None:
             line_p_orig, line_p = line_p, merged[0]
         fed = np.flatnonzero(loc.fed)

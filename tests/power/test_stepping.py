@@ -160,3 +160,16 @@ def test_colocated_regenerating_trains_share_the_limit_pro_rata(method: str) -> 
                 3.0 * res.train_curtailed_w[1], rel=1e-9
             )
         assert res.train_voltage_v[0] == res.train_voltage_v[1]
+
+
+def test_regenerating_trains_on_two_tracks_at_a_paralleling_post() -> None:
+    # the post merges both tracks' nodes: two trains there are one electrical point
+    net = compile_network(multi_track_line(length_m=60000.0, n_substations=2, n_posts=1))
+    post = float(net.tables.ties.position_m[0])
+    for method in ("fast", "sparse"):
+        solver = PowerSolver(net, method=method)
+        cond, pos = np.array([0, 1]), np.array([post, post])
+        res = solver.solve(cond, pos, np.array([-6e6, -2e6]), **LIMITS)
+        assert res.converged, res.message
+        assert check_result(solver, res, cond, pos).ok()
+        assert res.train_curtailed_w[0] == pytest.approx(3.0 * res.train_curtailed_w[1], rel=1e-9)
