@@ -7,9 +7,9 @@ Run from the repository root::
 
 Part 1, the 250 km double-track line (15 substations, 15 paralleling posts, 30 trains):
 solves per second in the steady stepping path (every step the trains move 20 m, turning
-back at the line ends, and their powers change a little; warm start, topology reused), for the fast impedance-matrix path, the
-sparse nodal path and a naive dense solve (numpy.linalg.solve on the dense nodal matrix per
-Newton iteration), all in the same run.
+back at the line ends, and their powers change a little; warm start, topology reused), for
+the fast impedance-matrix path, the sparse nodal path and a naive dense solve
+(numpy.linalg.solve on the dense nodal matrix per Newton iteration), all in the same run.
 
 Part 2, networks of increasing size (extra section points on the same line, 30 trains): one
 warm-started solve in milliseconds for the sparse path, the fast path (up to its node limit)
