@@ -44,7 +44,7 @@ def damped_newton(
     tol: float,
     max_iterations: int = MAX_ITERATIONS,
 ) -> NewtonOutcome:
-    """Newton with a step limit keeping every constant-power voltage above 30 % of its value.
+    """Newton with a step limit keeping every constant-power voltage between 30 % and 3x its value.
 
     ``tol`` is the absolute residual tolerance, ``v_scale`` the network's voltage scale.
     """
@@ -78,7 +78,14 @@ def _iterate(
             return NewtonOutcome(x, False, it, "singular")
         du = voltages(dx)
         shrink = du < -0.7 * u
-        alpha = float(min(1.0, np.min(-0.7 * u[shrink] / du[shrink], initial=1.0)))
+        grow = du > 2.0 * np.abs(u)
+        alpha = float(
+            min(
+                1.0,
+                np.min(-0.7 * u[shrink] / du[shrink], initial=1.0),
+                np.min(2.0 * np.abs(u[grow]) / du[grow], initial=1.0),
+            )
+        )
         while True:
             x_new = x + alpha * dx
             f_new, solve_new, u_new = evaluate(x_new)
@@ -91,7 +98,13 @@ def _iterate(
         if alpha < 1e-6 and norm_new >= norm:
             if norm <= tol * 10.0:
                 return NewtonOutcome(x, True, it, "ok")
-            alpha = float(min(1.0, np.min(-0.7 * u[shrink] / du[shrink], initial=1.0)))
+            alpha = float(
+                min(
+                    1.0,
+                    np.min(-0.7 * u[shrink] / du[shrink], initial=1.0),
+                    np.min(2.0 * np.abs(u[grow]) / du[grow], initial=1.0),
+                )
+            )
             if kicks > 0:
                 kicks -= 1
                 x_new = x + alpha * dx
