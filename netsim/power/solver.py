@@ -147,10 +147,17 @@ class PowerSolver:
             out = state.active_set(np.zeros_like(src_mode), tr_mode, None)
         factor, status, message = 1.0, "ok", ""
         if out is None or not out[0].outcome.converged:
-            reason = state.failure
+            reason = state.failure or "not converged"
             factor, out = state.max_feasible()
-            status = "voltage_collapse" if factor < 1.0 else "not_converged"
-            message = _collapse_message(factor, line_p, reason) if factor < 1.0 else reason
+            if factor > 1.0 - 1e-6:
+                # feasible a hair below the full demand: continue to it from that solution
+                # (a cold Newton at full demand can stall where a warm one converges)
+                full = state.active_set(out[1].copy(), out[2].copy(), out[0].tr_u, 1.0)
+                if full is not None and full[0].outcome.converged:
+                    factor, out, reason = 1.0, full, ""
+            if reason:
+                status = "voltage_collapse" if factor < 1.0 else "not_converged"
+                message = _collapse_message(factor, line_p, reason) if factor < 1.0 else reason
         pas, src_mode, tr_mode, iters = out
         self._src_mode, self._tr_mode = src_mode, tr_mode
         self._v_fixed = pas.node_v
