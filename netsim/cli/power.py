@@ -17,9 +17,10 @@ def register(sub: Any) -> None:
     s.add_argument("--json", action="store_true", help="print the result as JSON")
     s.add_argument(
         "--method",
-        choices=("sparse", "fast"),
-        default="sparse",
-        help="numeric path: full sparse nodal system (default) or impedance-matrix fast path",
+        choices=("auto", "sparse", "fast"),
+        default="auto",
+        help="numeric path: auto (default: impedance-matrix fast path up to 3000 nodes, with "
+        "the sparse path as fallback), sparse (full nodal system only) or fast",
     )
     s.set_defaults(func=run)
 

@@ -168,7 +168,7 @@ def _storage_table(snap: Snapshot, cidx: dict[str, int]) -> StorageTable:
     )
 
 
-def solve_snapshot(snap: Snapshot, *, method: str = "sparse") -> tuple[PowerSolver, PowerResult]:
+def solve_snapshot(snap: Snapshot, *, method: str = "auto") -> tuple[PowerSolver, PowerResult]:
     """Compile and solve a validated snapshot."""
     tables = snapshot_tables(snap)
     solver = PowerSolver(compile_network(tables), method=method)
@@ -189,7 +189,7 @@ def solve_snapshot(snap: Snapshot, *, method: str = "sparse") -> tuple[PowerSolv
 
 
 def solve_snapshot_data(
-    data: dict[str, Any], *, file: str = "<snapshot>", method: str = "sparse"
+    data: dict[str, Any], *, file: str = "<snapshot>", method: str = "auto"
 ) -> dict[str, Any]:
     """Validate a snapshot given as plain data, solve it, return the ``--json`` result."""
     snap = _checked(Document(file, data, {}))
