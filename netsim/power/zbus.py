@@ -1,0 +1,391 @@
+"""Fast path: Newton on the terminal voltages of the nonlinear elements only.
+
+Per topology, the *base* network (conductors, ties, every source as its Norton
+equivalent ``E/R`` in parallel with ``1/R``) is inverted once into the impedance
+matrix ``Zf`` between fixed nodes (one reference node per section). Per step the
+terminals are the trains plus every source whose mode is not its base mode; a
+source off its base law is represented exactly by a *compensating* element
+carrying ``i_mode(u) - i_base(u)``.
+
+A train at fraction ``t`` of a segment ``(a, b)`` of resistance ``R`` has
+transfer impedances by bilinear interpolation of the end-node entries of ``Zf``
+plus the clamped Green's function ``R*min(t,s)*(1-max(t,s))`` between points on
+the same segment (catenary and rail each). With ``u = u0 - Z i`` the system is
+``F(x) = u - u0 + Z i = 0`` with unknown ``u`` for current-law terminals and
+``i`` for voltage-law terminals; ``J = I + Z diag(di/du)`` (dense, terminals x
+terminals). Fixed-node voltages follow linearly: ``Vf = V0 - Y i``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from netsim.power.laws import S_BASE, Laws, SourceParams, source_laws
+from netsim.power.newton import NewtonOutcome
+from netsim.power.tables import FloatArray, IntArray
+from netsim.power.terminal_newton import newton, terminal_laws, terminal_state
+from netsim.power.topology import CompiledNetwork, Location
+
+__all__ = ["FastCore", "FastSolution"]
+
+
+@dataclass
+class FastSolution:
+    src_u: FloatArray
+    src_i: FloatArray
+    tr_u: FloatArray  # fed trains only, in the order given
+    tr_i: FloatArray
+    vf: FloatArray  # fixed-node voltages
+    outcome: NewtonOutcome
+    cat_v: FloatArray  # catenary / rail potential at each fed train
+    rail_v: FloatArray
+
+
+class FastCore:
+    """Impedance matrix of the base network, reused for every step of a topology."""
+
+    def __init__(self, net: CompiledNetwork, source_r_ohm: FloatArray) -> None:
+        self.net = net
+        fed = net.component_fed[net.node_component]
+        ref = np.zeros(net.n_nodes, bool)
+        ref[net.component_ref[net.component_fed]] = True
+        act = np.flatnonzero(fed & ~ref)
+        pos = np.full(net.n_nodes, -1, np.int64)
+        pos[act] = np.arange(act.size)
+        g = np.zeros((act.size, act.size))
+        conductance = np.concatenate((1.0 / net.branch_r, 1.0 / source_r_ohm))
+        ends_a = np.concatenate((net.branch_a, net.src_p))
+        ends_b = np.concatenate((net.branch_b, net.src_n))
+        for ra, rb, s in (
+            (ends_a, ends_a, 1.0),
+            (ends_b, ends_b, 1.0),
+            (ends_a, ends_b, -1.0),
+            (ends_b, ends_a, -1.0),
+        ):
+            ia, ib = pos[ra], pos[rb]
+            m = (ia >= 0) & (ib >= 0)
+            np.add.at(g, (ia[m], ib[m]), s * conductance[m])
+        zf = np.zeros((net.n_nodes, net.n_nodes))
+        if act.size:
+            zf[np.ix_(act, act)] = np.linalg.inv(g)
+        self._act, self._pos = act, pos
+        nb = net.branch_a.size
+        self._g_branch = np.zeros((act.size, act.size))
+        for ra, rb, sgn in (
+            (ends_a[:nb], ends_a[:nb], 1.0),
+            (ends_b[:nb], ends_b[:nb], 1.0),
+            (ends_a[:nb], ends_b[:nb], -1.0),
+            (ends_b[:nb], ends_a[:nb], -1.0),
+        ):
+            ia, ib = pos[ra], pos[rb]
+            m = (ia >= 0) & (ib >= 0)
+            np.add.at(self._g_branch, (ia[m], ib[m]), sgn * conductance[:nb][m])
+        self._mode_cache: dict[bytes, tuple[FloatArray, FloatArray] | None] = {}
+        #: small networks: a fresh impedance matrix per mode set (exact conditioning) is cheap
+        self.refactor_modes = act.size <= 800
+        self.zf = zf
+        self.bsrc = zf[:, net.src_p] - zf[:, net.src_n]  # voltages per unit source injection
+        self.zss = self.bsrc[net.src_p] - self.bsrc[net.src_n]
+        self.r_src = source_r_ohm
+        self._v0_key = b""
+        self._elim: dict[bytes, _Elim | None] = {}
+        self._v0 = np.zeros(net.n_nodes)
+        self.seg_nodes = np.stack(
+            (net.seg_cat_a, net.seg_cat_b, net.seg_rail_a, net.seg_rail_b), axis=1
+        )
+        self.seg_r_sum = net.seg_cat_r + net.seg_rail_r
+        self.seg_rail_share = np.divide(
+            net.seg_rail_r,
+            self.seg_r_sum,
+            out=np.zeros(self.seg_r_sum.size),
+            where=self.seg_r_sum > 0.0,
+        )
+        self._diag_idx: tuple[IntArray, IntArray] = (np.zeros(0, np.int64), np.zeros(0, np.int64))
+
+    def base_voltages(self, sp: SourceParams) -> FloatArray:
+        """Node voltages of the base network without trains (sources at their Norton law)."""
+        key = sp.e_v.tobytes()
+        if key != self._v0_key:
+            self._v0 = self.bsrc @ (sp.e_v / sp.r_ohm)
+            self._v0_key = key
+        return self._v0
+
+    def mode_network(
+        self, sp: SourceParams, mode: IntArray
+    ) -> tuple[FloatArray, FloatArray] | None:
+        """Impedance matrix and no-train voltages of the network with every source on its linear
+        law in ``mode`` (None if a law is nonlinear or the network floats). Cached."""
+        key = mode.tobytes() + sp.e_v.tobytes()
+        if key in self._mode_cache:
+            return self._mode_cache[key]
+        law = source_laws(sp, mode)
+        out: tuple[FloatArray, FloatArray] | None = None
+        if not np.any(law.p != 0.0):
+            net, pos = self.net, self._pos
+            g = self._g_branch.copy()
+            ip, in_ = pos[net.src_p], pos[net.src_n]
+            inj = np.zeros(self._act.size)
+            for ra, rb, sgn in ((ip, ip, 1.0), (in_, in_, 1.0), (ip, in_, -1.0), (in_, ip, -1.0)):
+                m = (ra >= 0) & (rb >= 0)
+                np.add.at(g, (ra[m], rb[m]), sgn * law.b[m])
+            np.add.at(inj, ip[ip >= 0], -law.a[ip >= 0])
+            np.add.at(inj, in_[in_ >= 0], law.a[in_ >= 0])
+            if self._act.size and np.linalg.cond(g) < 1e12:
+                zf = np.zeros_like(self.zf)
+                zf[np.ix_(self._act, self._act)] = np.linalg.inv(g)
+                v0 = np.zeros(net.n_nodes)
+                v0[self._act] = zf[np.ix_(self._act, self._act)] @ inj
+                out = (zf, v0)
+        if len(self._mode_cache) > 64:
+            self._mode_cache.clear()
+        self._mode_cache[key] = out
+        return out
+
+    def lazy_step(self, loc: Location, v0: FloatArray) -> LazyStep:
+        """A per-step cache of prepared trains, one per impedance matrix used in the step."""
+        return LazyStep(self, loc, v0)
+
+    def prepare(self, loc: Location, v0: FloatArray, zf: FloatArray | None = None) -> FastStep:
+        """Everything about the trains that does not depend on element modes (once per step)."""
+        zf = self.zf if zf is None else zf
+        seg, t = loc.segment, loc.fraction
+        m = seg.size
+        idx = self.seg_nodes[seg]
+        omt = 1.0 - t
+        wt = np.empty((m, 4))
+        wt[:, 0], wt[:, 1], wt[:, 2], wt[:, 3] = omt, t, -omt, -t
+        y_t = np.matmul(wt[:, None, :], zf[idx])[:, 0, :]  # (m, n): zf symmetric
+        z = (y_t[:, idx] * wt).sum(axis=2)
+        r_sum = self.seg_r_sum[seg]
+        if np.bincount(seg).max(initial=0) > 1:  # trains sharing a segment
+            same = seg[:, None] == seg[None, :]
+            lo, hi = np.minimum.outer(t, t), np.maximum.outer(t, t)
+            local = np.where(same, r_sum[:, None] * lo * (1.0 - hi), 0.0)
+            z += local
+        else:
+            local = np.diag(r_sum * t * omt)
+            z[self._diag(m)] += r_sum * t * omt
+        u0 = (v0[idx] * wt).sum(axis=1)
+        return FastStep(idx, wt, y_t.T, z, local, self.seg_rail_share[seg], u0, v0, loc)
+
+    def _diag(self, m: int) -> tuple[IntArray, IntArray]:
+        if self._diag_idx[0].size != m:
+            d = np.arange(m)
+            self._diag_idx = (d, d)
+        return self._diag_idx
+
+    def solve(
+        self,
+        lazy: LazyStep,
+        sp: SourceParams,
+        src_mode: IntArray,
+        tr_laws: Laws,
+        *,
+        v_scale: float,
+        warm_u: FloatArray | None,
+        warm_src_u: FloatArray | None = None,
+    ) -> FastSolution:
+        """Solve one mode set; ``tr_laws`` cover the trains of ``step`` (fed trains)."""
+        net = self.net
+        comp = np.flatnonzero(src_mode != S_BASE)
+        if comp.size and self.refactor_modes:
+            mode_net = self.mode_network(sp, src_mode)
+            if mode_net is not None:
+                return self._solve_mode_network(
+                    mode_net,
+                    lazy,
+                    sp,
+                    src_mode=src_mode,
+                    tr_laws=tr_laws,
+                    v_scale=v_scale,
+                    warm_u=warm_u,
+                )
+        step = lazy.get(self.zf, lazy.v0)
+        m_t = step.u0.size
+        elim = self._eliminate(sp, src_mode, comp, step.v0) if comp.size else None
+        if comp.size and elim is None:
+            return self._solve_compensated(
+                step,
+                sp,
+                src_mode=src_mode,
+                comp=comp,
+                tr_laws=tr_laws,
+                v_scale=v_scale,
+                warm_u=warm_u,
+                warm_src_u=warm_src_u,
+            )
+        z, u0 = step.z, step.u0
+        if elim is not None:
+            pc, nc = net.src_p[comp], net.src_n[comp]
+            z_ct = step.y[pc] - step.y[nc]
+            h = elim.m @ z_ct
+            u0 = u0 - z_ct.T @ (elim.alpha + elim.beta * elim.g)
+            z = z - z_ct.T @ (elim.beta[:, None] * h)
+        x0 = (
+            u0.copy()
+            if warm_u is None or warm_u.size != m_t
+            else np.where(warm_u > 0.0, warm_u, u0)
+        )
+        x0[tr_laws.fixed] = 0.0
+        out = newton(z, u0, tr_laws, x0, v_scale)
+        if out.i is not None:
+            u_t, i_t = np.where(tr_laws.fixed, tr_laws.u_fixed, out.x), out.i
+        else:
+            u_t, i_t = terminal_state(tr_laws, out.x)
+        vf = step.v0 - step.y @ i_t
+        src_u = vf[net.src_p] - vf[net.src_n]
+        if elim is not None:
+            c = elim.alpha + elim.beta * (elim.g - h @ i_t)
+            vf -= self.bsrc[:, comp] @ c
+            src_u = vf[net.src_p] - vf[net.src_n]
+        src_i = (src_u - sp.e_v) / sp.r_ohm
+        if elim is not None:
+            src_i[comp] += c
+        cat_v, rail_v = _potentials(step, vf, i_t)
+        return FastSolution(src_u, src_i, u_t, i_t, vf, out, cat_v, rail_v)
+
+    def _solve_mode_network(
+        self,
+        mode_net: tuple[FloatArray, FloatArray],
+        lazy: LazyStep,
+        sp: SourceParams,
+        *,
+        src_mode: IntArray,
+        tr_laws: Laws,
+        v_scale: float,
+        warm_u: FloatArray | None,
+    ) -> FastSolution:
+        """Sources on linear laws folded into the mode's own impedance matrix."""
+        net = self.net
+        zf, v0 = mode_net
+        st = lazy.get(zf, v0)
+        m_t = st.u0.size
+        x0 = (
+            st.u0.copy()
+            if warm_u is None or warm_u.size != m_t
+            else np.where(warm_u > 0.0, warm_u, st.u0)
+        )
+        x0[tr_laws.fixed] = 0.0
+        out = newton(st.z, st.u0, tr_laws, x0, v_scale)
+        if out.i is not None:
+            u_t, i_t = np.where(tr_laws.fixed, tr_laws.u_fixed, out.x), out.i
+        else:
+            u_t, i_t = terminal_state(tr_laws, out.x)
+        vf = v0 - st.y @ i_t
+        src_u = vf[net.src_p] - vf[net.src_n]
+        law = source_laws(sp, src_mode)
+        src_i = law.a + law.b * src_u
+        cat_v, rail_v = _potentials(st, vf, i_t)
+        return FastSolution(src_u, src_i, u_t, i_t, vf, out, cat_v, rail_v)
+
+    def _eliminate(
+        self, sp: SourceParams, mode: IntArray, comp: IntArray, v0: FloatArray
+    ) -> _Elim | None:
+        """Linear compensators eliminated exactly (Woodbury); None if nonlinear or floating."""
+        key = mode.tobytes() + sp.e_v.tobytes()
+        if key in self._elim:
+            return self._elim[key]
+        sub = sp.take(comp)
+        law = source_laws(sub, mode[comp])
+        base = source_laws(sub, np.zeros(comp.size, np.int64))
+        out: _Elim | None = None
+        if not np.any(law.p != 0.0):
+            alpha, beta = law.a - base.a, law.b - base.b
+            zcc = self.zss[np.ix_(comp, comp)]
+            a = np.eye(comp.size) + zcc * beta[None, :]
+            if np.linalg.cond(a) < 1e10:
+                m: FloatArray = np.asarray(np.linalg.inv(a), np.float64)
+                u0c = v0[self.net.src_p[comp]] - v0[self.net.src_n[comp]]
+                out = _Elim(alpha, beta, m, m @ (u0c - zcc @ alpha))
+        if len(self._elim) > 256:
+            self._elim.clear()
+        self._elim[key] = out
+        return out
+
+    def _solve_compensated(
+        self,
+        step: FastStep,
+        sp: SourceParams,
+        *,
+        src_mode: IntArray,
+        comp: IntArray,
+        tr_laws: Laws,
+        v_scale: float,
+        warm_u: FloatArray | None,
+        warm_src_u: FloatArray | None,
+    ) -> FastSolution:
+        """General case: compensating sources are Newton terminals beside the trains."""
+        net = self.net
+        m_t = step.u0.size
+        y = np.concatenate((step.y, self.bsrc[:, comp]), axis=1)
+        pc, nc = net.src_p[comp], net.src_n[comp]
+        z = np.concatenate(((y[step.idx] * step.wt[:, :, None]).sum(axis=1), y[pc] - y[nc]))
+        z[:m_t, :m_t] += step.local
+        u0 = np.concatenate((step.u0, step.v0[pc] - step.v0[nc]))
+        laws = terminal_laws(tr_laws, sp, src_mode, comp)
+        x0 = u0.copy()
+        if warm_u is not None and warm_u.size == m_t:
+            x0[:m_t] = np.where(warm_u > 0.0, warm_u, u0[:m_t])
+        if warm_src_u is not None:
+            x0[m_t:] = np.where(warm_src_u[comp] > 0.0, warm_src_u[comp], x0[m_t:])
+        x0[laws.fixed] = 0.0
+        out = newton(z, u0, laws, x0, v_scale)
+        u, i = terminal_state(laws, out.x)
+        vf = step.v0 - y @ i
+        src_u = vf[net.src_p] - vf[net.src_n]
+        src_i = (src_u - sp.e_v) / sp.r_ohm
+        src_i[comp] += i[m_t:]
+        u_t, i_t = u[:m_t], i[:m_t]
+        cat_v, rail_v = _potentials(step, vf, i_t)
+        return FastSolution(src_u, src_i, u_t, i_t, vf, out, cat_v, rail_v)
+
+
+def _potentials(step: FastStep, vf: FloatArray, i_t: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """Catenary and rail potentials at the trains, linear-consistent with ``vf`` and ``i_t``
+    (so that KCL holds to rounding even next to tiny resistances)."""
+    li = step.local @ i_t
+    cat_v = (vf[step.idx[:, :2]] * step.wt[:, :2]).sum(axis=1) - (1.0 - step.rail_share) * li
+    rail_v = -(vf[step.idx[:, 2:]] * step.wt[:, 2:]).sum(axis=1) + step.rail_share * li
+    return cat_v, rail_v
+
+
+class LazyStep:
+    """Prepared trains of one step, computed on first use for each impedance matrix."""
+
+    def __init__(self, core: FastCore, loc: Location, v0: FloatArray) -> None:
+        self.core, self.loc, self.v0 = core, loc, v0
+        self._steps: dict[int, FastStep] = {}
+
+    def get(self, zf: FloatArray, v0: FloatArray) -> FastStep:
+        step = self._steps.get(id(zf))
+        if step is None:
+            step = self.core.prepare(self.loc, v0, zf)
+            self._steps[id(zf)] = step
+        return step
+
+
+@dataclass
+class _Elim:
+    """Linear compensators of one mode set: c = alpha + beta*u_c, u_c = g - m Z_ct i_t."""
+
+    alpha: FloatArray
+    beta: FloatArray
+    m: FloatArray
+    g: FloatArray
+
+
+@dataclass
+class FastStep:
+    """Mode-independent per-step data of the fast path (trains inserted in the base network)."""
+
+    idx: IntArray  # (m, 4) catenary a, b and rail a, b nodes of each train's segment
+    wt: FloatArray  # (m, 4) interpolation weights (rail ones negative)
+    y: FloatArray  # (n_nodes, m) = Zf W^T: node voltage per unit train current
+    z: FloatArray  # (m, m) train transfer impedances, local same-segment terms included
+    local: FloatArray  # (m, m) local terms only (catenary + rail)
+    rail_share: FloatArray  # rail part of each train segment's local resistance
+    u0: FloatArray  # open-circuit voltage at each train
+    v0: FloatArray  # base node voltages without trains
+    loc: Location
