@@ -92,7 +92,7 @@ def test_table_output(run_cli: CliRunner) -> None:
         ),
         (
             lambda d: d["conductors"][0].update(rail_ohm_per_km=-1),
-            "conductors[0].rail_ohm_per_km: Input should be greater than or equal to 0",
+            "conductors[0].rail_ohm_per_km: must be >= 0",
         ),
         (lambda d: d["trains"].append(dict(d["trains"][0])), "trains[1].id: duplicate id 'R1'"),
         (
@@ -109,7 +109,7 @@ def test_table_output(run_cli: CliRunner) -> None:
                     {"id": "P", "position_m": 1, "conductors": ["track1"], "resistance_ohm": -2}
                 ]
             ),
-            "paralleling_posts[0].resistance_ohm: Input should be greater than or equal to 0",
+            "paralleling_posts[0].resistance_ohm: must be >= 0",
         ),
     ],
 )
