@@ -1,0 +1,275 @@
+"""The stepping API: compile a network once, solve it every step, warm-started.
+
+    net = compile_network(tables)
+    solver = PowerSolver(net)
+    res = solver.solve(conductor_idx, position_m, power_w, max_voltage_v=3900.0)
+    storage_step = solver.advance(res, dt_s)    # storage SOC integration
+    ledger.add(res, dt_s, storage_step)
+
+The active-set loop (:class:`netsim.power.activeset.ActiveSet`) alternates a smooth Newton
+solve for fixed element modes with an exact re-selection of the modes
+(:mod:`netsim.power.laws`), until no mode changes. Cycling is broken by changing
+one element at a time, and reported if it persists. Voltage collapse is
+reported with the largest feasible scaling of the traction demand.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from netsim.power import laws as L
+from netsim.power.activeset import ActiveSet, TrainLimits
+from netsim.power.colocated import merge_colocated, split_colocated
+from netsim.power.cores import FastPass, PassResult, SparsePass
+from netsim.power.result import PowerResult
+from netsim.power.storage import StorageState, StorageStep
+from netsim.power.tables import FloatArray, IntArray, NetworkTables
+from netsim.power.topology import CompiledNetwork, compile_tables, locate
+from netsim.power.zbus import FastCore
+
+__all__ = ["PowerSolver", "TrainLimits", "compile_network"]
+
+#: the fast path keeps a dense impedance matrix: used up to this many nodes
+FAST_MAX_NODES = 3000
+
+
+def compile_network(tables: NetworkTables) -> CompiledNetwork:
+    """Compile element tables (once per topology); see :mod:`netsim.power.topology`."""
+    return compile_tables(tables)
+
+
+class PowerSolver:
+    """Solves one compiled network instant by instant; keeps the warm-start state."""
+
+    def __init__(self, net: CompiledNetwork, *, method: str = "auto") -> None:
+        if method not in ("auto", "fast", "sparse", "dense"):
+            raise ValueError(f"method must be auto, fast, sparse or dense, not {method!r}")
+        self.net = net
+        self.storage = StorageState(net.tables.storage)
+        self.method = method
+        if method == "auto":
+            self.method = "fast" if net.n_nodes <= FAST_MAX_NODES else "sparse"
+        sub = net.tables.substations
+        self._r = np.concatenate(
+            (sub.internal_resistance_ohm, net.tables.storage.series_resistance_ohm)
+        )
+        self._fast = FastCore(net, self._r) if self.method == "fast" else None
+        self._src_mode = np.zeros(net.n_sources, np.int64)
+        self._tr_mode: IntArray | None = None
+        self._tr_u: FloatArray | None = None
+        e = np.concatenate((sub.no_load_voltage_v, net.tables.storage.open_circuit_voltage_v))
+        self.v_scale = float(np.max(e, initial=1.0))
+        self._lim_key: tuple[float, ...] = ()
+        self._lim = TrainLimits(np.zeros(0), np.zeros(0), np.zeros(0))
+        self._zero = np.zeros(0)
+        self._src_comp = net.node_cat_island[net.src_p]
+        self._v_fixed: FloatArray | None = None
+
+    @property
+    def n_substations(self) -> int:
+        return self.net.n_substations
+
+    def solve(
+        self,
+        conductor: IntArray,
+        position_m: FloatArray,
+        power_w: FloatArray,
+        *,
+        max_voltage_v: float | FloatArray,
+        min_voltage_v: float | FloatArray = 0.0,
+        zero_power_voltage_v: float | FloatArray = 0.0,
+        onboard_max_w: float | FloatArray = 0.0,
+        warm: bool = True,
+    ) -> PowerResult:
+        """Solve one instant; trains are given as arrays (conductor index, chainage, power)."""
+        conductor = np.asarray(conductor, np.int64)
+        n = conductor.size
+        power_w = np.asarray(power_w, np.float64).reshape(n)
+        lim = self._limits(n, max_voltage_v, min_voltage_v, zero_power_voltage_v)
+        if np.ndim(onboard_max_w) == 0 and float(onboard_max_w) == 0.0:
+            onboard, line_p = self._zeros(n), power_w
+        else:
+            onboard = np.minimum(np.maximum(-power_w, 0.0), np.broadcast_to(onboard_max_w, (n,)))
+            line_p = power_w + onboard
+        loc = locate(self.net, conductor, np.asarray(position_m, np.float64).reshape(n))
+        merged = merge_colocated(self.net, loc, line_p, lim.max_voltage_v)
+        if merged is not None:
+            line_p_orig, line_p = line_p, merged[0]
+        fed = np.flatnonzero(loc.fed)
+        sp = self.storage.source_params(self.net.tables.substations)
+        run: FastPass | SparsePass
+        if self._fast is not None:
+            run = FastPass(self._fast, loc, fed, self._fast.base_voltages(sp))
+        else:
+            run = SparsePass(
+                self.net,
+                loc,
+                fed,
+                dense=self.method == "dense",
+                v_fixed=self._v_fixed if warm else None,
+            )
+        warm_ok = warm and self._tr_mode is not None and self._tr_mode.size == n
+        tr_mode = (
+            self._tr_mode.copy() if warm_ok and self._tr_mode is not None else np.zeros(n, np.int64)
+        )
+        tr_mode[~loc.fed] = L.T_UNFED
+        tr_mode[loc.fed & (tr_mode == L.T_UNFED)] = L.T_FREE
+        if merged is not None:  # followers carry no power: never on a voltage law
+            follower = merged[1] != np.arange(n)
+            tr_mode[follower & loc.fed] = L.T_FREE
+        src_mode = self._src_mode.copy() if warm else np.zeros(self.net.n_sources, np.int64)
+        warm_u = self._tr_u[fed] if warm_ok and self._tr_u is not None else None
+        tr_island = self.net.node_cat_island[self.net.seg_cat_a[loc.segment[fed]]]
+        state = ActiveSet(
+            run,
+            sp,
+            line_p,
+            lim,
+            fed=fed,
+            v_scale=self.v_scale,
+            src_comp=self._src_comp,
+            tr_comp=tr_island,
+        )
+        out = state.active_set(src_mode, tr_mode, warm_u)
+        if (out is None or not out[0].outcome.converged) and self._fast is not None:
+            # the fast path's formulations can be singular where the full nodal system is not
+            # (e.g. a floating catenary island held by trains at their limit): retry sparse
+            state = ActiveSet(
+                SparsePass(self.net, loc, fed),
+                sp,
+                line_p,
+                lim,
+                fed=fed,
+                v_scale=self.v_scale,
+                src_comp=self._src_comp,
+                tr_comp=tr_island,
+            )
+            out = state.active_set(np.zeros_like(src_mode), tr_mode, None)
+        factor, status, message = 1.0, "ok", ""
+        if out is None or not out[0].outcome.converged:
+            reason = state.failure or "not converged"
+            factor, out = state.max_feasible()
+            if factor > 1.0 - 1e-6:
+                # feasible a hair below the full demand: continue to it from that solution
+                # (a cold Newton at full demand can stall where a warm one converges)
+                full = state.active_set(out[1].copy(), out[2].copy(), out[0].tr_u, 1.0)
+                if full is not None and full[0].outcome.converged:
+                    factor, out, reason = 1.0, full, ""
+            if reason:
+                status = "voltage_collapse" if factor < 1.0 else "not_converged"
+                message = _collapse_message(factor, line_p, reason) if factor < 1.0 else reason
+        pas, src_mode, tr_mode, iters = out
+        self._src_mode, self._tr_mode = src_mode, tr_mode
+        self._v_fixed = pas.node_v
+        self._tr_u = np.zeros(n)
+        self._tr_u[fed] = pas.tr_u
+        res = _result(
+            self,
+            state,
+            pas,
+            src_mode=src_mode,
+            tr_mode=tr_mode,
+            iters=iters,
+            status=status,
+            message=message,
+            factor=factor,
+            power_w=power_w,
+            onboard=onboard,
+            loc=loc,
+        )
+        return res if merged is None else split_colocated(res, line_p_orig, merged[1])
+
+    def _limits(self, n: int, *values: float | FloatArray) -> TrainLimits:
+        if all(np.ndim(v) == 0 for v in values):
+            key = (n, *(float(v) for v in values))
+            if key != self._lim_key:
+                self._lim = TrainLimits(*(np.full(n, float(v)) for v in values))
+                self._lim_key = key
+            return self._lim
+        return TrainLimits(
+            *(np.broadcast_to(np.asarray(v, np.float64), (n,)).copy() for v in values)
+        )
+
+    def _zeros(self, n: int) -> FloatArray:
+        if self._zero.size != n:
+            self._zero = np.zeros(n)
+        return self._zero
+
+    def advance(self, result: PowerResult, dt_s: float) -> StorageStep:
+        """Integrate the storage state over ``dt_s`` with this result's currents (SOC, eq. 9)."""
+        return self.storage.advance(result, dt_s, n_substations=self.net.n_substations)
+
+
+def _collapse_message(factor: float, line_p: FloatArray, reason: str) -> str:
+    demand = float(line_p[line_p > 0].sum())
+    return (
+        f"voltage collapse ({reason}): the network cannot deliver the traction demand of "
+        f"{demand / 1e6:.3f} MW; at most {factor:.6f} of it ({factor * demand / 1e6:.3f} MW) "
+        "is feasible; results are for that scaled demand"
+    )
+
+
+def _result(
+    solver: PowerSolver,
+    state: ActiveSet,
+    pas: PassResult,
+    *,
+    src_mode: IntArray,
+    tr_mode: IntArray,
+    iters: int,
+    status: str,
+    message: str,
+    factor: float,
+    power_w: FloatArray,
+    onboard: FloatArray,
+    loc: object,
+) -> PowerResult:
+    from netsim.power.topology import Location
+
+    assert isinstance(loc, Location)
+    n, fed, net = power_w.size, state.fed, solver.net
+    if fed.size == n:
+        u, i, cat_v, rail_v, comp = pas.tr_u, pas.tr_i, pas.cat_v, pas.rail_v, loc.component
+    else:
+        u, i = np.zeros(n), np.zeros(n)
+        cat_v, rail_v = np.zeros(n), np.zeros(n)
+        u[fed], i[fed], cat_v[fed], rail_v[fed] = pas.tr_u, pas.tr_i, pas.cat_v, pas.rail_v
+        comp = np.where(loc.fed, loc.component, -1)
+    p = state.p
+    p_line = u * i
+    requested_line = p if factor == 1.0 else np.where(p > 0.0, p * factor, p)
+    curtailed = np.where(p < 0.0, np.maximum(p_line - requested_line, 0.0), 0.0)
+    limited = (p > 0.0) & (p_line < requested_line * (1.0 - 1e-12))
+    if fed.size != n:
+        unfed = ~loc.fed
+        curtailed[unfed & (p < 0.0)] = -p[unfed & (p < 0.0)]
+        limited |= (p > 0.0) & unfed
+    # losses by Tellegen's theorem on the catenary and on the rail network separately
+    vf = pas.node_v
+    cat_loss = -float(np.dot(vf[net.src_p], pas.src_i)) - float(np.dot(pas.cat_v, pas.tr_i))
+    rail_loss = float(np.dot(vf[net.src_n], pas.src_i)) + float(np.dot(pas.rail_v, pas.tr_i))
+    return PowerResult(
+        converged=status == "ok",
+        iterations=iters,
+        status=status,
+        message=message,
+        max_load_factor=factor,
+        train_voltage_v=u,
+        train_current_a=i,
+        train_power_w=p_line,
+        train_requested_w=power_w,
+        train_curtailed_w=curtailed,
+        train_onboard_w=onboard,
+        train_limited=limited,
+        train_mode=tr_mode,
+        train_component=comp,
+        train_cat_v=cat_v,
+        train_rail_v=rail_v,
+        source_voltage_v=pas.src_u,
+        source_current_a=-pas.src_i,
+        source_power_w=-pas.src_u * pas.src_i,
+        source_mode=src_mode,
+        node_voltage_v=vf,
+        losses_catenary_w=cat_loss,
+        losses_rail_w=rail_loss,
+    )
