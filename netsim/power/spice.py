@@ -14,6 +14,7 @@ exact up to ngspice's Newton tolerance (options below), with no knee or smoothin
 
 from __future__ import annotations
 
+import itertools
 import math
 import shutil
 import subprocess
@@ -23,6 +24,8 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from netsim.errors import InputError, SolverError
 
 __all__ = [
@@ -30,14 +33,22 @@ __all__ = [
     "SpiceNetlist",
     "SpiceState",
     "parse_ascii_raw",
+    "random_snapshot",
     "run_ngspice",
     "snapshot_to_netlist",
     "solve_with_ngspice",
 ]
 
-#: Newton tolerances handed to ngspice: its defaults (reltol 1e-3) are far too loose for
-#: a cross-check; with these the operating point is exact to ~1e-12 relative.
-NGSPICE_OPTIONS = "reltol=1e-12 vntol=1e-9 abstol=1e-9 itl1=500"
+#: Newton tolerances handed to ngspice, tightest first: its defaults (reltol 1e-3) are far
+#: too loose for a cross-check. Near-zero segments (two points a few metres apart) make the
+#: tightest setting unreachable in floating point; then the next one is tried. Newton's
+#: last step is quadratic, so even reltol=1e-9 leaves errors far below 1e-9; the achieved
+#: accuracy is measured, not assumed (``ngspice_residual_a`` in the result).
+NGSPICE_OPTIONS = (
+    "reltol=1e-12 vntol=1e-9 abstol=1e-9 itl1=500",
+    "reltol=1e-10 vntol=1e-7 abstol=1e-6 itl1=500",
+    "reltol=1e-9 vntol=1e-6 abstol=1e-6 itl1=1000",
+)
 #: Active-set tolerances: a state violates its law only beyond these.
 STATE_VOLTAGE_TOL = 1e-9  # relative to the nominal voltage
 STATE_CURRENT_TOL_A = 1e-6
@@ -45,6 +56,9 @@ MAX_ACTIVE_SET_ROUNDS = 60
 #: Constant-power sources divide by max(V, floor): keeps Newton away from V = 0; an answer
 #: below the floor is reported as voltage collapse, never returned.
 FLOOR_FRACTION = 0.05
+#: Conductance (S) of the regen cap in the behavioural predictor: V may overshoot Umax by
+#: at most |P| / (Umax * KNEE_S) there (~0.3 V for 4 MW); the exact circuits remove it.
+KNEE_S = 1e3
 
 
 @dataclass(frozen=True, slots=True)
@@ -74,12 +88,19 @@ class _Resistor:
     ohm: float
 
 
+FREE, CAPPED, OFF = 0, 1, 2  # regenerating train modes: I = P/V, V = Umax, I = 0
+
+
 @dataclass(frozen=True, slots=True)
 class SpiceState:
-    """The active set: which diode rectifiers conduct, which regenerating trains are capped."""
+    """The active set: which diode rectifiers conduct; each train's mode (FREE/CAPPED/OFF).
+
+    A regenerating train is FREE (full power, V <= Umax), CAPPED (curtailed, V = Umax) or OFF
+    (all its power curtailed, V >= Umax): the box complementarity of curtailment.
+    """
 
     conducting: tuple[bool, ...]
-    curtailed: tuple[bool, ...]
+    train_mode: tuple[int, ...]
 
 
 @dataclass(frozen=True, slots=True)
@@ -98,41 +119,73 @@ class SpiceNetlist:
         return FLOOR_FRACTION * self.nominal_voltage_v
 
     def initial_state(self) -> SpiceState:
-        return SpiceState((True,) * len(self.sources), (False,) * len(self.trains))
+        return SpiceState((True,) * len(self.sources), (FREE,) * len(self.trains))
 
     @property
     def text(self) -> str:
         """The netlist for the initial active set (every rectifier on, no train capped)."""
         return self.render(self.initial_state())
 
-    def render(self, state: SpiceState, *, rawfile: str = "result.raw") -> str:
-        lines = [f"* {self.title}", f".options {NGSPICE_OPTIONS}"]
-        for k, r in enumerate(self.resistors):
-            lines.append(f"R{k} {r.a} {r.b} {r.ohm:.17g}")
+    def render(
+        self,
+        state: SpiceState | None,
+        *,
+        options: str = NGSPICE_OPTIONS[0],
+        guess: dict[str, float] | None = None,
+        rawfile: str = "result.raw",
+    ) -> str:
+        """Netlist text for one active set, or with ``state=None`` the behavioural predictor.
+
+        The predictor has every law in one circuit (diodes as I = max(0, (E - V)/R), regen
+        caps as a conductance KNEE_S above Umax): its answer is only used to guess the
+        active set, which the exact circuits then confirm or correct.
+        """
+        lines = [f"* {self.title}", f".options {options}"]
+        lines += [f"R{k} {r.a} {r.b} {r.ohm:.17g}" for k, r in enumerate(self.resistors)]
         nodeset = {n: self.nominal_voltage_v for n in self.catenary_nodes}
         for k, s in enumerate(self.sources):
             lines.append(f"* {s.kind} {s.id}")
-            if not (s.reversible or state.conducting[k]):
+            on = s.reversible or state is None or state.conducting[k]
+            if not on:
                 continue  # blocked diode rectifier: an open circuit
-            if s.resistance_ohm > 0:
+            if state is None and not s.reversible:
+                v, g = _vdiff(s.pos, s.neg), 1.0 / max(s.resistance_ohm, 1e-6)
+                lines.append(f"BD{k} {s.neg} {s.pos} I = max(0, ({s.emf_v:.17g} - {v}) * {g:.17g})")
+            elif s.resistance_ohm > 0:
                 lines.append(f"VS{k} s{k} {s.neg} DC {s.emf_v:.17g}")
                 lines.append(f"RS{k} s{k} {s.pos} {s.resistance_ohm:.17g}")
                 nodeset[f"s{k}"] = s.emf_v
             else:
                 lines.append(f"VS{k} {s.pos} {s.neg} DC {s.emf_v:.17g}")
         for k, t in enumerate(self.trains):
-            lines.append(f"* train {t.id}")
-            lines.append(f"VM{k} {t.cat} t{k} DC 0")
+            mode = FREE if state is None else state.train_mode[k]
+            lines += [
+                f"* train {t.id}",
+                f"VM{k} {t.cat} t{k} DC 0",
+                self._train_line(k, t, mode, state is None),
+            ]
             nodeset[f"t{k}"] = self.nominal_voltage_v
-            if state.curtailed[k]:
-                lines.append(f"VC{k} t{k} {t.rail} DC {t.max_voltage_v:.17g}")
-            else:
-                v = f"V(t{k},{t.rail})" if t.rail != "0" else f"V(t{k})"
-                lines.append(f"BT{k} t{k} {t.rail} I = {t.power_w:.17g} / max({v}, {self.floor_v})")
+        for n, start in nodeset.items():  # warm start from the previous operating point
+            nodeset[n] = (guess or {}).get(f"v({n})", start)
         lines.append(".nodeset " + " ".join(f"V({n})={v:.17g}" for n, v in sorted(nodeset.items())))
         lines += [".control", "set filetype=ascii", "op", f"write {rawfile}", "quit 0"]
         lines += [".endc", ".end", ""]
         return "\n".join(lines)
+
+    def _train_line(self, k: int, t: _Train, mode: int, predictor: bool) -> str:
+        if mode == CAPPED:
+            return f"VC{k} t{k} {t.rail} DC {t.max_voltage_v:.17g}"
+        if mode == OFF:
+            return f"IT{k} t{k} {t.rail} DC 0"
+        v = _vdiff(f"t{k}", t.rail)
+        law = f"{t.power_w:.17g} / max({v}, {self.floor_v})"
+        if predictor and t.power_w < 0:
+            law = f"min(0, {law} + {KNEE_S} * max(0, {v} - {t.max_voltage_v:.17g}))"
+        return f"BT{k} t{k} {t.rail} I = {law}"
+
+
+def _vdiff(a: str, b: str) -> str:
+    return f"V({a})" if b == "0" else f"V({a},{b})"
 
 
 # --------------------------------------------------------------------------- compile
@@ -210,7 +263,7 @@ def snapshot_to_netlist(data: dict[str, Any]) -> SpiceNetlist:
     for cid, pts in points.items():
         ordered = sorted(pts)
         for layer in ("c", "r"):
-            for a, b in zip(ordered, ordered[1:], strict=False):
+            for a, b in itertools.pairwise(ordered):
                 ka, kb = _key(layer, cid, a, ohm), _key(layer, cid, b, ohm)
                 if ohm[(layer, cid)] > 0:
                     raw_resistors.append((ka, kb, ohm[(layer, cid)] * (b - a) / 1000.0))
@@ -234,7 +287,9 @@ def snapshot_to_netlist(data: dict[str, Any]) -> SpiceNetlist:
                 kind="substation" if is_sub else "storage",
                 pos=node("c", c0, pos),
                 neg=node("r", c0, pos),
-                emf_v=_need(item, "no_load_voltage_v" if is_sub else "open_circuit_voltage_v", path),
+                emf_v=_need(
+                    item, "no_load_voltage_v" if is_sub else "open_circuit_voltage_v", path
+                ),
                 resistance_ohm=_need(
                     item, "internal_resistance_ohm" if is_sub else "series_resistance_ohm", path
                 ),
@@ -257,7 +312,9 @@ def snapshot_to_netlist(data: dict[str, Any]) -> SpiceNetlist:
         if nodes.find(a) != nodes.find(b)
     )
     cat_nodes = frozenset(n for root, n in names.items() if root[0] == "c" and n != "0")
-    return SpiceNetlist("netsim power snapshot", resistors, tuple(sources), trains, cat_nodes, nominal)
+    return SpiceNetlist(
+        "netsim power snapshot", resistors, tuple(sources), trains, cat_nodes, nominal
+    )
 
 
 def _name_nodes(
@@ -318,7 +375,31 @@ def parse_ascii_raw(text: str) -> dict[str, float]:
     return {n: float(v) for n, v in zip(names, numbers, strict=True)}
 
 
-def _ngspice_op(netlist_text: str, timeout_s: float, exe: str) -> dict[str, float]:
+def _ngspice_op(
+    net: SpiceNetlist,
+    state: SpiceState | None,
+    deadline: float,
+    exe: str,
+    guess: dict[str, float] | None = None,
+) -> dict[str, float]:
+    """One operating point, relaxing the Newton tolerances only when ngspice must."""
+    failure = SolverError("no ngspice run")
+    for options in NGSPICE_OPTIONS:
+        left = deadline - time.monotonic()
+        if left <= 0:
+            raise SolverError("the ngspice cross-check ran out of its time budget")
+        try:
+            return _ngspice_once(net.render(state, options=options, guess=guess), left, exe)
+        except _NoOperatingPoint as exc:
+            failure = exc
+    raise failure
+
+
+class _NoOperatingPoint(SolverError):
+    pass
+
+
+def _ngspice_once(netlist_text: str, timeout_s: float, exe: str) -> dict[str, float]:
     with tempfile.TemporaryDirectory(prefix="netsim-spice-") as tmp:
         cir = Path(tmp) / "snapshot.cir"
         cir.write_text(netlist_text)
@@ -330,16 +411,19 @@ def _ngspice_op(netlist_text: str, timeout_s: float, exe: str) -> dict[str, floa
         except subprocess.TimeoutExpired as exc:
             raise SolverError(f"ngspice did not finish within {timeout_s:.1f} s") from exc
         except subprocess.CalledProcessError as exc:
-            raise SolverError(f"ngspice failed (exit {exc.returncode}): {exc.stderr[-800:]}") from exc
+            raise SolverError(
+                f"ngspice failed (exit {exc.returncode}): {exc.stderr[-800:]}"
+            ) from exc
         raw = Path(tmp) / "result.raw"
         log = proc.stdout + proc.stderr
         if not raw.exists() or "simulation(s) aborted" in log or "solution failed" in log:
-            raise SolverError(f"ngspice found no operating point: {log[-800:]}")
+            raise _NoOperatingPoint(f"ngspice found no operating point: {log[-600:]}")
         return parse_ascii_raw(raw.read_text())
 
 
 def _volt(vec: dict[str, float], node: str) -> float:
-    return 0.0 if node == "0" else vec[f"v({node})"]
+    """Node voltage; NaN for a node that only a blocked rectifier touched (left floating)."""
+    return 0.0 if node == "0" else vec.get(f"v({node})", math.nan)
 
 
 @dataclass(frozen=True, slots=True)
@@ -367,39 +451,78 @@ def _read(net: SpiceNetlist, state: SpiceState, vec: dict[str, float]) -> _Readi
     )
 
 
-def _violations(net: SpiceNetlist, state: SpiceState, r: _Reading) -> list[tuple[float, str, int]]:
-    """Every broken complementarity condition as (size, "source"/"train", index)."""
+Flip = tuple[float, str, int, int]  # (violation in volts, "source"/"train", index, new mode)
+
+
+def _violations(net: SpiceNetlist, state: SpiceState, r: _Reading) -> list[Flip]:
+    """Every broken complementarity condition, with the state that would repair it."""
     vtol = STATE_VOLTAGE_TOL * net.nominal_voltage_v
-    out: list[tuple[float, str, int]] = []
+    out: list[Flip] = []
     for k, s in enumerate(net.sources):
         if s.reversible:
             continue
         if state.conducting[k] and r.source_a[k] < -STATE_CURRENT_TOL_A:
-            out.append((-r.source_a[k] * max(s.resistance_ohm, 1e-3), "source", k))
+            out.append((-r.source_a[k] * max(s.resistance_ohm, 1e-3), "source", k, 0))
         elif not state.conducting[k] and r.source_v[k] < s.emf_v - vtol:
-            out.append((s.emf_v - r.source_v[k], "source", k))
+            out.append((s.emf_v - r.source_v[k], "source", k, 1))
     for k, t in enumerate(net.trains):
+        mode, v, umax = state.train_mode[k], r.train_v[k], t.max_voltage_v
+        injected, full = -r.train_a[k], -t.power_w / umax
         if t.power_w >= 0:
             continue
-        if not state.curtailed[k] and r.train_v[k] > t.max_voltage_v + vtol:
-            out.append((r.train_v[k] - t.max_voltage_v, "train", k))
-        elif state.curtailed[k]:
-            injected = -r.train_a[k]
-            full = -t.power_w / t.max_voltage_v
-            if injected < -STATE_CURRENT_TOL_A or injected > full + STATE_CURRENT_TOL_A:
-                excess = max(-injected, injected - full)
-                out.append((excess * t.max_voltage_v / net.nominal_voltage_v, "train", k))
+        if (mode == FREE and v > umax + vtol) or (mode == OFF and v < umax - vtol):
+            out.append((abs(v - umax), "train", k, CAPPED))
+        elif mode == CAPPED and injected > full + STATE_CURRENT_TOL_A:
+            out.append(((injected - full) * umax / net.nominal_voltage_v, "train", k, FREE))
+        elif mode == CAPPED and injected < -STATE_CURRENT_TOL_A:
+            out.append((-injected * umax / net.nominal_voltage_v, "train", k, OFF))
+    return out + _unanchored(net, state, r)
+
+
+def _unanchored(net: SpiceNetlist, state: SpiceState, r: _Reading) -> list[Flip]:
+    """Repairs for islands with trains but nothing that fixes their voltage level.
+
+    With every rectifier of an island blocked and no train capped, only constant-power
+    elements remain: ngspice then finds a spurious operating point where the losses happen
+    to absorb the surplus. Physically the voltage runs up to a regen cap (net regen) or down
+    until a rectifier conducts (net load): those two repairs are offered, the likely first.
+    """
+    isl = _Nodes()
+    for x in net.resistors:
+        isl.union((x.a,), (x.b,))
+    for s in net.sources:
+        isl.union((s.pos,), (s.neg,))
+    for t in net.trains:
+        isl.union((t.cat,), (t.rail,))
+    anchored = {isl.find((s.pos,)) for k, s in enumerate(net.sources)
+                if s.reversible or state.conducting[k]}  # fmt: skip
+    anchored |= {isl.find((t.cat,)) for k, t in enumerate(net.trains)
+                 if state.train_mode[k] == CAPPED}  # fmt: skip
+    out: list[Flip] = []
+    for root in {isl.find((t.cat,)) for t in net.trains} - anchored:
+        trains = [k for k, t in enumerate(net.trains) if isl.find((t.cat,)) == root]
+        surplus = -sum(net.trains[k].power_w for k in trains) > 0
+        regen = [(r.train_v[k], k) for k in trains
+                 if net.trains[k].power_w < 0 and state.train_mode[k] == FREE]  # fmt: skip
+        diodes = [(s.emf_v - r.source_v[k], k) for k, s in enumerate(net.sources)
+                  if isl.find((s.pos,)) == root]  # fmt: skip
+        big = 1e30
+        if regen:
+            out.append((big * (2 if surplus else 1), "train", max(regen)[1], CAPPED))
+        if diodes:
+            best = max(diodes, key=lambda d: (not math.isnan(d[0]), d[0]))[1]
+            out.append((big * (1 if surplus else 2), "source", best, 1))
     return out
 
 
-def _toggle(state: SpiceState, flips: list[tuple[float, str, int]]) -> SpiceState:
-    cond, curt = list(state.conducting), list(state.curtailed)
-    for _, what, k in flips:
+def _toggle(state: SpiceState, flips: list[Flip]) -> SpiceState:
+    cond, modes = list(state.conducting), list(state.train_mode)
+    for _, what, k, new in flips:
         if what == "source":
-            cond[k] = not cond[k]
+            cond[k] = bool(new)
         else:
-            curt[k] = not curt[k]
-    return replace(state, conducting=tuple(cond), curtailed=tuple(curt))
+            modes[k] = new
+    return replace(state, conducting=tuple(cond), train_mode=tuple(modes))
 
 
 def run_ngspice(
@@ -415,40 +538,105 @@ def run_ngspice(
     if exe is None:
         raise SolverError(f"{ngspice!r} not found on PATH (Debian: apt-get install ngspice)")
     deadline = time.monotonic() + timeout_s
-    state, seen, one_at_a_time = netlist.initial_state(), set(), False
+    (state, guess), seen = _predict(netlist, deadline, exe), set[SpiceState]()
     for rounds in range(1, MAX_ACTIVE_SET_ROUNDS + 1):
-        left = deadline - time.monotonic()
-        if left <= 0:
-            raise SolverError(f"ngspice cross-check exceeded {timeout_s:.1f} s")
-        reading = _read(netlist, state, _ngspice_op(netlist.render(state), left, exe))
-        low = [t.id for t, v in zip(netlist.trains, reading.train_v, strict=True)
-               if v <= netlist.floor_v]  # fmt: skip
-        if low:
-            raise SolverError(f"voltage collapse at train(s) {', '.join(low)} (no solution)")
+        vec = _ngspice_op(netlist, state, deadline, exe, guess)
+        if guess is not None and _collapsed(netlist, vec):  # retry cold, from nominal
+            vec = _ngspice_op(netlist, state, deadline, exe)
+        low = _collapsed(netlist, vec)
+        guess = None if low else vec
+        reading = _read(netlist, state, vec)
         flips = _violations(netlist, state, reading)
         if not flips:
-            return _result(netlist, state, reading, rounds)
+            if low:
+                raise SolverError(f"voltage collapse at train(s) {', '.join(low)}: no solution")
+            return _result(netlist, state, reading, rounds, _residual_a(netlist, state, vec))
+        # one state at a time, the worst first: flipping several at once can step into a
+        # state that has no operating point at all (e.g. every rectifier blocked together)
         seen.add(state)
-        one_at_a_time = one_at_a_time or _toggle(state, flips) in seen
-        state = _toggle(state, [max(flips)] if one_at_a_time else flips)
-        if state in seen:
+        options = [_toggle(state, [f]) for f in sorted(flips, reverse=True)]
+        fresh = [o for o in options if o not in seen]
+        if not fresh:
             raise SolverError("diode/curtailment active set cycles; no consistent state found")
+        state = fresh[0]
     raise SolverError(f"active set did not settle in {MAX_ACTIVE_SET_ROUNDS} ngspice runs")
 
 
-def _result(net: SpiceNetlist, state: SpiceState, r: _Reading, rounds: int) -> dict[str, Any]:
-    trains = []
+def _predict(
+    net: SpiceNetlist, deadline: float, exe: str
+) -> tuple[SpiceState, dict[str, float] | None]:
+    """Active set guessed from the behavioural predictor (the default one if it fails)."""
+    try:
+        vec = _ngspice_op(net, None, deadline, exe)
+    except _NoOperatingPoint:
+        return net.initial_state(), None
+    if _collapsed(net, vec):
+        return net.initial_state(), None
+    conducting = tuple(
+        s.reversible or s.emf_v > _volt(vec, s.pos) - _volt(vec, s.neg) for s in net.sources
+    )
+    modes = []
+    for t in net.trains:
+        v = _volt(vec, t.cat) - _volt(vec, t.rail)
+        if t.power_w >= 0 or v <= t.max_voltage_v:
+            modes.append(FREE)
+        else:
+            below_zero = t.power_w / v + KNEE_S * (v - t.max_voltage_v) < 0
+            modes.append(CAPPED if below_zero else OFF)
+    return SpiceState(conducting, tuple(modes)), vec
+
+
+def _collapsed(net: SpiceNetlist, vec: dict[str, float]) -> list[str]:
+    """Trains at or below the floor: a spurious answer of the floored law, or a collapse."""
+    return [t.id for t in net.trains if _volt(vec, t.cat) - _volt(vec, t.rail) <= net.floor_v]
+
+
+def _residual_a(net: SpiceNetlist, state: SpiceState, vec: dict[str, float]) -> float:
+    """Largest Kirchhoff/element-law mismatch (A) of ngspice's answer, recomputed here."""
+    kcl: dict[str, float] = {}
+
+    def flow(a: str, b: str, amps: float) -> None:  # ``amps`` leave node a, enter node b
+        kcl[a] = kcl.get(a, 0.0) - amps
+        kcl[b] = kcl.get(b, 0.0) + amps
+
+    for x in net.resistors:
+        flow(x.a, x.b, (_volt(vec, x.a) - _volt(vec, x.b)) / x.ohm)
+    law = [0.0]
+    for k, s in enumerate(net.sources):
+        if s.reversible or state.conducting[k]:
+            amps = -vec[f"i(vs{k})"]  # out of the source into its positive busbar
+            flow(s.neg, s.pos, amps)
+            if s.resistance_ohm > 0:
+                v = _volt(vec, s.pos) - _volt(vec, s.neg)
+                law.append(abs(amps - (s.emf_v - v) / s.resistance_ohm))
+    for k, t in enumerate(net.trains):
+        amps, v = vec[f"i(vm{k})"], _volt(vec, t.cat) - _volt(vec, t.rail)
+        flow(t.cat, t.rail, amps)
+        if state.train_mode[k] == FREE:
+            law.append(abs(amps - t.power_w / max(v, net.floor_v)))
+    kcl.pop("0", None)  # ground closes each island's balance
+    return max([*law, *(abs(x) for x in kcl.values())])
+
+
+def _result(
+    net: SpiceNetlist, state: SpiceState, r: _Reading, rounds: int, residual_a: float
+) -> dict[str, Any]:
+    trains: list[dict[str, Any]] = []
     for k, t in enumerate(net.trains):
         v, i = r.train_v[k], r.train_a[k]
-        curtailed = max(0.0, v * i - t.power_w) if state.curtailed[k] else 0.0
+        mode = state.train_mode[k]
+        curtailed = max(0.0, v * i - t.power_w) if mode != FREE else 0.0
         trains.append({"id": t.id, "voltage_v": v, "current_a": i, "power_w": v * i,
-                       "curtailed_w": curtailed, "limited": state.curtailed[k]})  # fmt: skip
+                       "curtailed_w": curtailed, "limited": mode != FREE})  # fmt: skip
     groups: dict[str, list[dict[str, Any]]] = {"substation": [], "storage": []}
     for k, s in enumerate(net.sources):
         v, i = r.source_v[k], r.source_a[k]
-        row: dict[str, Any] = {"id": s.id, "voltage_v": v, "current_a": i, "power_w": v * i}
+        row: dict[str, Any] = {"id": s.id, "voltage_v": v, "current_a": i}
+        row["power_w"] = v * i if i else 0.0
         if s.kind == "substation":
-            row["conducting"] = i > STATE_CURRENT_TOL_A if s.reversible else state.conducting[k]
+            row["conducting"] = bool(
+                i > STATE_CURRENT_TOL_A or (not s.reversible and state.conducting[k])
+            )
         groups[s.kind].append(row)
     losses = r.conductor_w
     delivered = sum(row["power_w"] for g in groups.values() for row in g)
@@ -457,6 +645,7 @@ def _result(net: SpiceNetlist, state: SpiceState, r: _Reading, rounds: int) -> d
         "converged": True,
         "iterations": rounds,
         "ngspice_runs": rounds,
+        "ngspice_residual_a": residual_a,
         "trains": trains,
         "substations": groups["substation"],
         "storage": groups["storage"],
@@ -468,3 +657,62 @@ def _result(net: SpiceNetlist, state: SpiceState, r: _Reading, rounds: int) -> d
 def solve_with_ngspice(data: dict[str, Any], *, timeout_s: float = 60.0) -> dict[str, Any]:
     """``snapshot_to_netlist`` then ``run_ngspice``: the independent twin of the solver."""
     return run_ngspice(snapshot_to_netlist(data), timeout_s)
+
+
+# --------------------------------------------------------------------------- random cases
+
+
+def random_snapshot(rng: np.random.Generator) -> dict[str, Any]:
+    """A random but feasible 3 kV snapshot for cross-checks (every conductor fed).
+
+    1-3 conductors, 1-4 substations (diode or reversible), 0-3 paralleling posts, 0-2
+    storage units, 1-8 trains consuming or regenerating; max_voltage_v is drawn low enough
+    that regen curtailment and blocking diodes both occur in a fair share of the cases.
+    """
+    n_cond = int(rng.integers(1, 4))
+    line_m = float(rng.uniform(10e3, 40e3))
+    conductors: list[dict[str, Any]] = [
+        {"id": f"track{c + 1}", "length_m": line_m * (1 if c == 0 else float(rng.uniform(0.6, 1))),
+         "catenary_ohm_per_km": float(rng.uniform(0.03, 0.06)),
+         "rail_ohm_per_km": 0.0 if rng.random() < 0.25 else float(rng.uniform(0.008, 0.02))}
+        for c in range(n_cond)
+    ]  # fmt: skip
+    short_m = float(min(c["length_m"] for c in conductors))
+
+    def subset(pos: float, at_least: int) -> list[str]:
+        ids = [c["id"] for c in conductors if c["length_m"] >= pos]
+        k = int(rng.integers(min(at_least, len(ids)), len(ids) + 1))
+        return sorted(rng.choice(ids, size=max(k, 1), replace=False).tolist())
+
+    subs: list[dict[str, Any]] = []
+    n_subs = int(rng.integers(1, 5))
+    for i in range(n_subs):  # spread along the line, so that most cases are feasible
+        pos = float(rng.uniform(i, i + 1) * (short_m if i == 0 else line_m) / n_subs)
+        subs.append({"id": f"SS{i + 1}", "position_m": pos, "conductors": subset(pos, 1),
+                     "no_load_voltage_v": float(rng.uniform(3500, 3700)),
+                     "internal_resistance_ohm": float(rng.uniform(0.05, 0.15)),
+                     "reversible": bool(rng.random() < 0.35)})  # fmt: skip
+    for c in conductors:  # every conductor fed by at least one substation
+        if not any(c["id"] in s["conductors"] for s in subs):
+            s = next(s for s in subs if s["position_m"] <= c["length_m"])
+            s["conductors"] = sorted([*s["conductors"], c["id"]])
+    posts: list[dict[str, Any]] = []
+    for i in range(int(rng.integers(0, 4)) if n_cond > 1 else 0):
+        pos = float(rng.uniform(0, short_m))
+        posts.append({"id": f"PP{i + 1}", "position_m": pos, "conductors": subset(pos, 2)})
+    storage: list[dict[str, Any]] = []
+    for i in range(int(rng.integers(0, 3))):
+        pos = float(rng.uniform(0, line_m))
+        storage.append({"id": f"ESS{i + 1}", "position_m": pos, "conductors": subset(pos, 1),
+                        "open_circuit_voltage_v": float(rng.uniform(3550, 3750)),
+                        "series_resistance_ohm": float(rng.uniform(0.1, 0.5))})  # fmt: skip
+    trains: list[dict[str, Any]] = []
+    for i in range(int(rng.integers(1, 9))):
+        c = conductors[int(rng.integers(n_cond))]
+        sign = 1.0 if rng.random() < 0.55 else -1.0
+        trains.append({"id": f"T{i + 1}", "conductor": c["id"],
+                       "position_m": float(rng.uniform(0, c["length_m"])),
+                       "power_w": sign * float(rng.uniform(0.3e6, 3.0e6))})  # fmt: skip
+    return {"nominal_voltage_v": 3000.0, "max_voltage_v": float(rng.uniform(3760, 3900)),
+            "min_voltage_v": 2000.0, "conductors": conductors, "substations": subs,
+            "paralleling_posts": posts, "storage": storage, "trains": trains}  # fmt: skip
