@@ -1,0 +1,212 @@
+"""The SPICE exporter itself, proven against closed forms before it judges the solver."""
+
+from __future__ import annotations
+
+import math
+import shutil
+from typing import Any
+
+import numpy as np
+import pytest
+
+from netsim.errors import InputError, SolverError
+from netsim.power.spice import (
+    parse_ascii_raw,
+    random_snapshot,
+    run_ngspice,
+    snapshot_to_netlist,
+    solve_with_ngspice,
+)
+
+
+def needs_ngspice(test: Any) -> Any:
+    """Runs the external ngspice program: a ``service`` test, skipped when it is absent."""
+    skip = pytest.mark.skipif(shutil.which("ngspice") is None, reason="ngspice not installed")
+    return pytest.mark.service(skip(test))
+
+
+REL = 1e-9  # ngspice with the exporter's options lands ~1e-12 from the closed forms
+
+
+def line(
+    *, length_m: float = 20e3, cat: float = 0.04, rail: float = 0.01, **elements: Any
+) -> dict[str, Any]:
+    data: dict[str, Any] = {
+        "nominal_voltage_v": 3000.0,
+        "max_voltage_v": 3900.0,
+        "min_voltage_v": 2000.0,
+        "conductors": [
+            {"id": "t1", "length_m": length_m, "catenary_ohm_per_km": cat, "rail_ohm_per_km": rail}
+        ],
+    }
+    data.update(elements)
+    return data
+
+
+def sub(name: str, pos: float, e: float, r: float, reversible: bool = False) -> dict[str, Any]:
+    return {"id": name, "position_m": pos, "conductors": ["t1"], "no_load_voltage_v": e,
+            "internal_resistance_ohm": r, "reversible": reversible}  # fmt: skip
+
+
+def train(name: str, pos: float, p: float, cond: str = "t1") -> dict[str, Any]:
+    return {"id": name, "conductor": cond, "position_m": pos, "power_w": p}
+
+
+def one_source_voltage(e: float, r: float, p: float) -> float:
+    return 0.5 * (e + math.sqrt(e * e - 4 * r * p))
+
+
+# --------------------------------------------------------------------- netlist structure
+
+
+def test_zero_resistance_ties_are_shared_nodes_not_resistors() -> None:
+    data = line(rail=0.0, substations=[sub("S1", 0, 3600, 0.1)], trains=[train("A", 5e3, 1e6)])
+    data["conductors"].append(dict(data["conductors"][0], id="t2", rail_ohm_per_km=0.01))
+    data["substations"][0]["conductors"] = ["t1", "t2"]
+    data["paralleling_posts"] = [{"id": "P", "position_m": 5e3, "conductors": ["t1", "t2"]}]
+    net = snapshot_to_netlist(data)
+    # only the two catenaries 0->5 km remain: the ideal t1 rail is one node, and the t2 rail
+    # segment is tied to it at both ends (substation and post), so it carries no current
+    assert sorted((r.a, r.b, r.ohm) for r in net.resistors) == [("c1", "c2", 0.2)] * 2
+    # the post ties both catenaries at 5 km: the train sees one shared catenary node
+    assert {r.b for r in net.resistors if r.a == net.sources[0].pos} == {net.trains[0].cat}
+    assert net.sources[0].neg == net.trains[0].rail == "0"  # ideal rail: one node, the ground
+
+
+def test_every_island_gets_its_own_reference() -> None:
+    data = line(substations=[sub("S1", 0, 3600, 0.1)], trains=[train("A", 5e3, 1e6)])
+    data["conductors"].append(dict(data["conductors"][0], id="t2"))
+    data["substations"].append(dict(sub("S2", 0, 3600, 0.1), conductors=["t2"]))
+    data["trains"].append(train("B", 5e3, 1e6, "t2"))
+    text = snapshot_to_netlist(data).text
+    assert text.count(" 0 DC") == 2  # each island's source sits on its own ground rail
+
+
+def test_bad_input_names_the_field() -> None:
+    data = line(substations=[sub("S1", 0, 3600, 0.1)], trains=[train("A", 25e3, 1e6)])
+    with pytest.raises(InputError, match=r"trains\[0\].conductor: position 25000"):
+        snapshot_to_netlist(data)
+    data["trains"][0].update(position_m=1e3, conductor="nope")
+    with pytest.raises(InputError, match="unknown conductor 'nope'"):
+        snapshot_to_netlist(data)
+    del data["substations"][0]["no_load_voltage_v"]
+    data["trains"][0]["conductor"] = "t1"
+    with pytest.raises(InputError, match=r"substations\[0\].no_load_voltage_v: is required"):
+        snapshot_to_netlist(data)
+
+
+def test_parse_ascii_raw_reads_variables_by_name() -> None:
+    raw = "Title: x\nVariables:\n\t0\tv(a)\tvoltage\n\t1\ti(v1)\tcurrent\n"
+    raw += "Values:\n 0\t1.5e+03\n\t-2\n"
+    assert parse_ascii_raw(raw) == {"v(a)": 1500.0, "i(v1)": -2.0}
+    with pytest.raises(SolverError, match="2 variables but 1 values"):
+        parse_ascii_raw(raw.replace("\t-2\n", ""))
+
+
+def test_missing_ngspice_is_a_clear_error() -> None:
+    data = line(substations=[sub("S1", 0, 3600, 0.1)], trains=[train("A", 5e3, 1e6)])
+    with pytest.raises(SolverError, match="not found on PATH"):
+        run_ngspice(snapshot_to_netlist(data), ngspice="no-such-ngspice-binary")
+
+
+# --------------------------------------------------------------------- closed forms
+
+
+@needs_ngspice
+@pytest.mark.parametrize("rail", [0.0, 0.011])
+@pytest.mark.parametrize("p", [0.5e6, 4e6, 6.5e6])
+def test_one_train_one_source_closed_form(rail: float, p: float) -> None:
+    e, r, x = 3600.0, 0.08, 7.5e3
+    res = solve_with_ngspice(line(rail=rail, substations=[sub("S", 0, e, r)],
+                                  trains=[train("A", x, p)]))  # fmt: skip
+    loop = r + (0.04 + rail) * x / 1000
+    v = one_source_voltage(e, loop, p)
+    (t,) = res["trains"]
+    assert t["voltage_v"] == pytest.approx(v, rel=REL)
+    assert t["current_a"] == pytest.approx(p / v, rel=REL)
+    assert res["substations"][0]["current_a"] == pytest.approx(p / v, rel=REL)
+    assert res["losses_w"] == pytest.approx((p / v) ** 2 * (loop - r), rel=1e-8)
+    assert abs(res["balance_error_w"]) < 1e-6 * p
+    assert res["ngspice_residual_a"] < 1e-6
+
+
+@needs_ngspice
+@pytest.mark.parametrize("x", [2e3, 10e3, 17e3])
+def test_train_between_two_substations_is_fed_by_their_thevenin_equivalent(x: float) -> None:
+    e1, r1, e2, r2, p, per_km = 3600.0, 0.08, 3550.0, 0.12, 6e6, 0.04 + 0.01
+    res = solve_with_ngspice(line(substations=[sub("S1", 0, e1, r1), sub("S2", 20e3, e2, r2)],
+                                  trains=[train("A", x, p)]))  # fmt: skip
+    ra, rb = r1 + per_km * x / 1000, r2 + per_km * (20e3 - x) / 1000
+    e_th, r_th = (e1 * rb + e2 * ra) / (ra + rb), ra * rb / (ra + rb)
+    v = one_source_voltage(e_th, r_th, p)
+    assert res["trains"][0]["voltage_v"] == pytest.approx(v, rel=REL)
+    s1, s2 = res["substations"]
+    assert s1["current_a"] == pytest.approx((e1 - v) / ra, rel=REL)
+    assert s2["current_a"] == pytest.approx((e2 - v) / rb, rel=REL)
+
+
+@needs_ngspice
+def test_diode_blocks_and_the_regeneration_goes_to_the_reversible_substation() -> None:
+    p, e, r, per_km = -0.8e6, 3600.0, 0.1, 0.05
+    res = solve_with_ngspice(line(substations=[sub("D", 0, e, r), sub("R", 20e3, e, r, True)],
+                                  trains=[train("G", 4e3, p)]))  # fmt: skip
+    rb = r + per_km * 16
+    v = one_source_voltage(e, rb, p)
+    assert res["trains"][0]["voltage_v"] == pytest.approx(v, rel=REL)
+    diode, rev = res["substations"]
+    assert diode["conducting"] is False
+    assert diode["current_a"] == 0.0
+    assert diode["voltage_v"] == pytest.approx(v, rel=REL)  # no current: busbar at the train
+    assert diode["voltage_v"] > e
+    assert rev["current_a"] == pytest.approx((e - v) / rb, rel=REL)
+    assert rev["current_a"] < 0  # returned to the grid
+
+
+@needs_ngspice
+def test_surplus_regeneration_is_curtailed_exactly_at_max_voltage() -> None:
+    umax, pc, per_km = 3900.0, 1e6, 0.05
+    trains = [train("C", 5e3, pc), train("G", 10e3, -5e6)]
+    res = solve_with_ngspice(line(substations=[sub("D", 0, 3600, 0.1)], trains=trains))
+    rgc = per_km * 5
+    vc = one_source_voltage(umax, rgc, pc)
+    c, g = res["trains"]
+    assert g["voltage_v"] == pytest.approx(umax, rel=1e-12)
+    assert c["voltage_v"] == pytest.approx(vc, rel=REL)
+    accepted = pc + (pc / vc) ** 2 * rgc
+    assert -g["power_w"] == pytest.approx(accepted, rel=REL)
+    assert g["curtailed_w"] == pytest.approx(5e6 - accepted, rel=REL)
+    assert res["substations"][0]["conducting"] is False
+    assert res["substations"][0]["voltage_v"] == pytest.approx(vc, rel=REL)
+
+
+@needs_ngspice
+def test_regeneration_fully_curtailed_when_the_line_is_already_above_max_voltage() -> None:
+    res = solve_with_ngspice(line(substations=[sub("R", 0, 3950, 0.1, True)],
+                                  trains=[train("G", 5e3, -2e6)]))  # fmt: skip
+    (g,) = res["trains"]
+    assert g["current_a"] == 0.0
+    assert g["voltage_v"] == pytest.approx(3950, rel=REL)
+    assert g["curtailed_w"] == pytest.approx(2e6, rel=REL)
+
+
+@needs_ngspice
+def test_overload_beyond_collapse_is_reported_not_returned() -> None:
+    e, r = 3600.0, 0.5
+    data = line(substations=[sub("S", 0, e, r)], trains=[train("A", 1e3, 1.2 * e * e / (4 * r))])
+    with pytest.raises(SolverError, match=r"collapse|no operating point"):
+        solve_with_ngspice(data)
+
+
+@needs_ngspice
+def test_random_snapshots_balance_power_and_satisfy_kirchhoff() -> None:
+    solved = 0
+    for seed in range(15):
+        try:
+            res = solve_with_ngspice(random_snapshot(np.random.default_rng(seed)))
+        except SolverError:
+            continue  # an infeasible draw (voltage collapse) is allowed here
+        solved += 1
+        scale = sum(abs(t["power_w"]) for t in res["trains"])
+        assert abs(res["balance_error_w"]) < 1e-8 * scale
+        assert res["ngspice_residual_a"] < 1e-5
+    assert solved >= 12
