@@ -79,6 +79,10 @@ class _Train:
     rail: str
     power_w: float
     max_voltage_v: float
+    min_voltage_v: float  # full power at and above (low-voltage limitation)
+    zero_power_voltage_v: float  # no power at and below; linear in between
+    limitation: bool
+    fed: bool  # False: in a section without any source (not in the circuit)
 
 
 @dataclass(frozen=True, slots=True)
@@ -86,6 +90,7 @@ class _Resistor:
     a: str
     b: str
     ohm: float
+    layer: str = "c"  # "c" catenary side, "r" rail side (for the split of the losses)
 
 
 FREE, CAPPED, OFF = 0, 1, 2  # regenerating train modes: I = P/V, V = Umax, I = 0
@@ -158,6 +163,9 @@ class SpiceNetlist:
             else:
                 lines.append(f"VS{k} {s.pos} {s.neg} DC {s.emf_v:.17g}")
         for k, t in enumerate(self.trains):
+            if not t.fed:
+                lines.append(f"* train {t.id}: unfed (its section has no source)")
+                continue
             mode = FREE if state is None else state.train_mode[k]
             lines += [
                 f"* train {t.id}",
@@ -179,6 +187,9 @@ class SpiceNetlist:
             return f"IT{k} t{k} {t.rail} DC 0"
         v = _vdiff(f"t{k}", t.rail)
         law = f"{t.power_w:.17g} / max({v}, {self.floor_v})"
+        u0, u1 = t.zero_power_voltage_v, t.min_voltage_v
+        if t.power_w > 0 and t.limitation and u1 > u0:  # linear from 1 at u1 to 0 at u0
+            law += f" * min(1, max(0, ({v} - {u0:.17g}) / {u1 - u0:.17g}))"
         if predictor and t.power_w < 0:
             law = f"min(0, {law} + {KNEE_S} * max(0, {v} - {t.max_voltage_v:.17g}))"
         return f"BT{k} t{k} {t.rail} I = {law}"
@@ -190,19 +201,47 @@ def _vdiff(a: str, b: str) -> str:
 
 # --------------------------------------------------------------------------- compile
 
+#: snapshot keys the export models; any other key (or a non-default value of the keys in
+#: _DEFAULT_ONLY) is a feature of the solver that this cross-check does not reproduce.
+_MODELLED = {
+    "substations": {"id", "position_m", "conductors", "no_load_voltage_v",
+                    "internal_resistance_ohm", "reversible"},
+    "paralleling_posts": {"id", "position_m", "conductors", "resistance_ohm",
+                          "rail_resistance_ohm", "bond_rails"},
+    "section_gaps": {"conductor", "position_m"},
+    "storage": {"id", "position_m", "conductors", "series_resistance_ohm",
+                "open_circuit_voltage_v"},
+    "trains": {"id", "conductor", "position_m", "power_w", "max_voltage_v", "min_voltage_v",
+               "zero_power_voltage_v"},
+}  # fmt: skip
+_DEFAULT_ONLY: dict[str, Any] = {"max_current_a": None, "max_return_current_a": None,
+    "model": "thevenin", "control": "passive", "onboard_storage_max_w": 0.0}  # fmt: skip
 
-def _need(obj: Any, key: str, path: str, kind: type = float) -> Any:
-    if not isinstance(obj, dict) or key not in obj:
+
+def _need(obj: Any, key: str, path: str, kind: type = float, default: Any = ...) -> Any:
+    if not isinstance(obj, dict) or (key not in obj and default is ...):
         raise InputError.single(None, f"{path}.{key}" if path else key, "is required")
-    value = obj[key]
+    value = obj.get(key, default)
+    if value is default and default is not ...:
+        return value
     ok = isinstance(value, kind) or (kind is float and isinstance(value, int))
     if not ok or isinstance(value, bool) is not (kind is bool):
         raise InputError.single(None, f"{path}.{key}", f"expected {kind.__name__}, got {value!r}")
     return float(value) if kind is float else value
 
 
+def _check_modelled(data: dict[str, Any]) -> None:
+    for group, keys in _MODELLED.items():
+        for i, item in enumerate(data.get(group) or []):
+            for key, value in item.items():
+                if key not in keys and not (key in _DEFAULT_ONLY and value == _DEFAULT_ONLY[key]):
+                    raise SolverError(
+                        f"{group}[{i}].{key} = {value!r} is not modelled by the SPICE export"
+                    )
+
+
 class _Nodes:
-    """Union-find over (layer, conductor, position) keys: zero-resistance ties share a node."""
+    """Union-find over node keys: zero-resistance connections share one SPICE node."""
 
     def __init__(self) -> None:
         self.parent: dict[tuple[Any, ...], tuple[Any, ...]] = {}
@@ -218,139 +257,190 @@ class _Nodes:
         self.parent[self.find(a)] = self.find(b)
 
 
-def _key(layer: str, cond: str, pos: float, ohm_per_km: dict[tuple[str, str], float]) -> Any:
-    return (layer, cond) if ohm_per_km[(layer, cond)] == 0 else (layer, cond, pos)
+@dataclass
+class _Compiler:
+    """Keys: ("c", cond, x, "l"|"r") catenary either side of a point (split at a section
+    gap), ("r", cond, x) rail, ("bus", post, layer) the busbar of a resistive post."""
+
+    lengths: dict[str, float]
+    ohm_per_km: dict[tuple[str, str], float]
+    gaps: set[tuple[str, float]]
+    nodes: _Nodes
+    branches: list[tuple[tuple[Any, ...], tuple[Any, ...], float, str]]
+
+    def at(self, layer: str, cond: str, x: float) -> list[tuple[Any, ...]]:
+        """Keys at a point: both catenary sides (a feed or tie at a gap bridges it)."""
+        if layer == "r":
+            return [("r", cond, x)]
+        if (cond, x) in self.gaps:
+            return [("c", cond, x, "l"), ("c", cond, x, "r")]
+        return [("c", cond, x, "l")]
+
+    def build_conductors(self, points: dict[str, set[float]]) -> None:
+        for cid, pts in points.items():
+            ordered = sorted(pts | {0.0, self.lengths[cid]})
+            for x in ordered:
+                self.nodes.find(("r", cid, x))
+                if (cid, x) not in self.gaps:
+                    self.nodes.union(("c", cid, x, "l"), ("c", cid, x, "r"))
+            for a, b in itertools.pairwise(ordered):
+                for layer, ka, kb in (("c", ("c", cid, a, "r"), ("c", cid, b, "l")),
+                                      ("r", ("r", cid, a), ("r", cid, b))):  # fmt: skip
+                    ohm = self.ohm_per_km[(layer, cid)] * (b - a) / 1000.0
+                    if ohm > 0:
+                        self.branches.append((ka, kb, ohm, layer))
+                    else:
+                        self.nodes.union(ka, kb)
+
+    def tie(self, keys: list[tuple[Any, ...]], ohm: float, bus: tuple[Any, ...]) -> None:
+        if ohm > 0:
+            self.branches += [(k, bus, ohm, bus[2]) for k in keys]
+        else:
+            for k in keys[1:]:
+                self.nodes.union(keys[0], k)
 
 
 def snapshot_to_netlist(data: dict[str, Any]) -> SpiceNetlist:
-    """Compile a snapshot dict into a :class:`SpiceNetlist` (nodes exact, ties shared)."""
+    """Compile a snapshot dict into a :class:`SpiceNetlist` (nodes exact, ties shared).
+
+    Defaults follow the solver's snapshot format (docs/power.md): max_voltage_v 1.3 x
+    nominal, min_voltage_v 2/3 x nominal, zero_power_voltage_v 1/3 x nominal.
+    """
+    _check_modelled(data)
     nominal = _need(data, "nominal_voltage_v", "")
-    vmax = _need(data, "max_voltage_v", "")
-    lengths: dict[str, float] = {}
-    ohm: dict[tuple[str, str], float] = {}
-    for i, c in enumerate(data.get("conductors", [])):
+    comp = _Compiler({}, {}, set(), _Nodes(), [])
+    for i, c in enumerate(data.get("conductors") or []):
         cid = _need(c, "id", f"conductors[{i}]", str)
-        lengths[cid] = _need(c, "length_m", f"conductors[{i}]")
-        ohm[("c", cid)] = _need(c, "catenary_ohm_per_km", f"conductors[{i}]")
-        ohm[("r", cid)] = _need(c, "rail_ohm_per_km", f"conductors[{i}]")
-    points: dict[str, set[float]] = {cid: set() for cid in lengths}
+        comp.lengths[cid] = _need(c, "length_m", f"conductors[{i}]")
+        comp.ohm_per_km[("c", cid)] = _need(c, "catenary_ohm_per_km", f"conductors[{i}]")
+        comp.ohm_per_km[("r", cid)] = _need(c, "rail_ohm_per_km", f"conductors[{i}]")
+    points: dict[str, set[float]] = {cid: set() for cid in comp.lengths}
 
     def place(path: str, cond: Any, pos: float) -> None:
-        if cond not in lengths:
+        if cond not in comp.lengths:
             raise InputError.single(None, path, f"unknown conductor {cond!r}")
-        if not 0 <= pos <= lengths[cond]:
-            raise InputError.single(None, path, f"position {pos} m outside 0..{lengths[cond]} m")
+        if not 0 <= pos <= comp.lengths[cond]:
+            raise InputError.single(
+                None, path, f"position {pos} m outside 0..{comp.lengths[cond]} m"
+            )
         points[cond].add(pos)
 
-    nodes = _Nodes()
-    ties: list[tuple[str, str, float, dict[str, Any]]] = []  # (group, path, pos, item)
+    for i, g in enumerate(data.get("section_gaps") or []):
+        cond, pos = (
+            _need(g, "conductor", f"section_gaps[{i}]", str),
+            _need(g, "position_m", f"section_gaps[{i}]"),
+        )
+        place(f"section_gaps[{i}]", cond, pos)
+        comp.gaps.add((cond, pos))
+    fixed = []
     for group in ("substations", "paralleling_posts", "storage"):
-        for i, item in enumerate(data.get(group, [])):
+        for i, item in enumerate(data.get(group) or []):
             path = f"{group}[{i}]"
-            pos = _need(item, "position_m", path)
-            conds = _need(item, "conductors", path, list)
+            pos, conds = _need(item, "position_m", path), _need(item, "conductors", path, list)
             for cond in conds:
                 place(f"{path}.conductors", cond, pos)
-            for layer in ("c", "r"):
-                for cond in conds[1:]:
-                    nodes.union(_key(layer, conds[0], pos, ohm), _key(layer, cond, pos, ohm))
-            ties.append((group, path, pos, item))
-    train_items = list(enumerate(data.get("trains", [])))
-    for i, t in train_items:
-        place(f"trains[{i}].conductor", _need(t, "conductor", f"trains[{i}]", str),
-              _need(t, "position_m", f"trains[{i}]"))  # fmt: skip
-    raw_resistors: list[tuple[Any, Any, float]] = []
-    for cid, pts in points.items():
-        ordered = sorted(pts)
-        for layer in ("c", "r"):
-            for a, b in itertools.pairwise(ordered):
-                ka, kb = _key(layer, cid, a, ohm), _key(layer, cid, b, ohm)
-                if ohm[(layer, cid)] > 0:
-                    raw_resistors.append((ka, kb, ohm[(layer, cid)] * (b - a) / 1000.0))
-                nodes.find(ka), nodes.find(kb)
-            if len(ordered) == 1:
-                nodes.find(_key(layer, cid, ordered[0], ohm))
-    names = _name_nodes(nodes, ohm, ties, train_items, raw_resistors)
+            fixed.append((group, i, path, pos, conds, item))
+    for i, t in enumerate(data.get("trains") or []):
+        path = f"trains[{i}]"
+        place(f"{path}.conductor", _need(t, "conductor", path, str), _need(t, "position_m", path))
+    comp.build_conductors(points)
+    sources = _ties_and_sources(comp, fixed)
+    return _finish(comp, data, nominal, sources)
 
-    def node(layer: str, cond: str, pos: float) -> str:
-        return names[nodes.find(_key(layer, cond, pos, ohm))]
 
-    sources = []
-    for group, path, pos, item in ties:
+RawSource = tuple[str, str, tuple[Any, ...], tuple[Any, ...], float, float, bool]
+
+
+def _ties_and_sources(
+    comp: _Compiler, fixed: list[tuple[str, int, str, float, list[str], dict[str, Any]]]
+) -> list[RawSource]:
+    """Apply post ties (exact, or a star of resistors to a post busbar); list the sources."""
+    sources: list[RawSource] = []
+    for group, i, path, pos, conds, item in fixed:
         if group == "paralleling_posts":
+            ohms = {"c": _need(item, "resistance_ohm", path, float, 0.0),
+                    "r": _need(item, "rail_resistance_ohm", path, float, 0.0)}  # fmt: skip
+            layers = "cr" if _need(item, "bond_rails", path, bool, True) else "c"
+            for layer in layers:
+                keys = [k for cond in conds for k in comp.at(layer, cond, pos)]
+                comp.tie(keys, ohms[layer], ("bus", i, layer))
             continue
-        c0 = item["conductors"][0]
-        is_sub = group == "substations"
-        sources.append(
-            _Source(
-                id=_need(item, "id", path, str),
-                kind="substation" if is_sub else "storage",
-                pos=node("c", c0, pos),
-                neg=node("r", c0, pos),
-                emf_v=_need(
-                    item, "no_load_voltage_v" if is_sub else "open_circuit_voltage_v", path
-                ),
-                resistance_ohm=_need(
-                    item, "internal_resistance_ohm" if is_sub else "series_resistance_ohm", path
-                ),
-                reversible=bool(item.get("reversible", True)) if is_sub else True,
-            )
-        )
+        for layer in "cr":  # a busbar: every listed conductor, zero resistance
+            comp.tie([k for cond in conds for k in comp.at(layer, cond, pos)], 0.0, ())
+        sub = group == "substations"
+        sources.append((
+            _need(item, "id", path, str), "substation" if sub else "storage",
+            comp.at("c", conds[0], pos)[0], comp.at("r", conds[0], pos)[0],
+            _need(item, "no_load_voltage_v" if sub else "open_circuit_voltage_v", path),
+            _need(item, "internal_resistance_ohm" if sub else "series_resistance_ohm", path),
+            _need(item, "reversible", path, bool, False) if sub else True,
+        ))  # fmt: skip
+    return sources
+
+
+def _finish(
+    comp: _Compiler, data: dict[str, Any], nominal: float, raw: list[RawSource]
+) -> SpiceNetlist:
+    """Name the nodes (one ground per island), locate the trains, mark unfed ones."""
+    find = comp.nodes.find
+    fed = _Nodes()  # islands through conductors and sources only: which trains are fed
+    for a, b, *_ in comp.branches:
+        fed.union(find(a), find(b))
+    for _, _, pos, neg, *_ in raw:
+        fed.union(find(pos), find(neg))
+    sourced = {fed.find(find(pos)) for _, _, pos, *_ in raw}
+    top = {k: data.get(k) for k in ("max_voltage_v", "min_voltage_v", "zero_power_voltage_v")}
+    defaults = {"max_voltage_v": 1.3 * nominal, "min_voltage_v": 2 / 3 * nominal,
+                "zero_power_voltage_v": nominal / 3}  # fmt: skip
+    located = []
+    for i, t in enumerate(data.get("trains") or []):
+        x = float(t["position_m"])  # at a section gap: on its higher-chainage side
+        cat, rail = find(("c", t["conductor"], x, "r")), find(("r", t["conductor"], x))
+        is_fed = fed.find(cat) == fed.find(rail) and fed.find(cat) in sourced
+        law = {k: float(t.get(k) or top[k] or defaults[k]) for k in defaults}
+        located.append((i, t, cat, rail, is_fed, law))
+        if is_fed:
+            fed.union(cat, rail)
+    names = _name_nodes(comp, fed)
     trains = tuple(
-        _Train(
-            id=_need(t, "id", f"trains[{i}]", str),
-            cat=node("c", t["conductor"], float(t["position_m"])),
-            rail=node("r", t["conductor"], float(t["position_m"])),
-            power_w=_need(t, "power_w", f"trains[{i}]"),
-            max_voltage_v=float(t.get("max_voltage_v", vmax)),
-        )
-        for i, t in train_items
+        _Train(id=_need(t, "id", f"trains[{i}]", str), cat=names[cat], rail=names[rail],
+               power_w=_need(t, "power_w", f"trains[{i}]"), max_voltage_v=law["max_voltage_v"],
+               min_voltage_v=law["min_voltage_v"], zero_power_voltage_v=law["zero_power_voltage_v"],
+               limitation=bool(data.get("low_voltage_limitation", True)), fed=is_fed)
+        for i, t, cat, rail, is_fed, law in located
+    )  # fmt: skip
+    sources = tuple(
+        _Source(sid, kind, names[find(pos)], names[find(neg)], emf, ohm, rev)
+        for sid, kind, pos, neg, emf, ohm, rev in raw
     )
     resistors = tuple(
-        _Resistor(names[nodes.find(a)], names[nodes.find(b)], r)
-        for a, b, r in raw_resistors
-        if nodes.find(a) != nodes.find(b)
+        _Resistor(names[find(a)], names[find(b)], ohm, layer)
+        for a, b, ohm, layer in comp.branches
+        if find(a) != find(b)
     )
-    cat_nodes = frozenset(n for root, n in names.items() if root[0] == "c" and n != "0")
-    return SpiceNetlist(
-        "netsim power snapshot", resistors, tuple(sources), trains, cat_nodes, nominal
-    )
+    cat_nodes = frozenset(n for n in names.values() if n.startswith("c"))
+    return SpiceNetlist("netsim power snapshot", resistors, sources, trains, cat_nodes, nominal)
 
 
-def _name_nodes(
-    nodes: _Nodes,
-    ohm: dict[tuple[str, str], float],
-    ties: list[tuple[str, str, float, dict[str, Any]]],
-    train_items: list[tuple[int, dict[str, Any]]],
-    raw_resistors: list[tuple[Any, Any, float]],
-) -> dict[tuple[Any, ...], str]:
-    """SPICE names for the union-find roots; one rail node per connected island is ground "0".
+def _name_nodes(comp: _Compiler, island: _Nodes) -> dict[tuple[Any, ...], str]:
+    """SPICE names of the union-find roots; one rail node per island is the ground "0".
 
     Naming several islands' rails "0" joins them at a single node only, which carries no
     current (no loop closes through it), so each island just gets its own reference.
     """
-    island = _Nodes()
-    for a, b, _ in raw_resistors:
-        island.union(nodes.find(a), nodes.find(b))
-    for group, _, pos, item in ties:
-        if group != "paralleling_posts":
-            c0 = item["conductors"][0]
-            island.union(nodes.find(_key("c", c0, pos, ohm)), nodes.find(_key("r", c0, pos, ohm)))
-    for _, t in train_items:
-        c, p = t["conductor"], float(t["position_m"])
-        island.union(nodes.find(_key("c", c, p, ohm)), nodes.find(_key("r", c, p, ohm)))
+    roots = {comp.nodes.find(k) for k in list(comp.nodes.parent)}
     # rail roots first, so that an island is grounded on a rail whenever it has one
-    roots = sorted({nodes.find(k) for k in list(nodes.parent)}, key=lambda r: (r[0], repr(r)))
-    roots.sort(key=lambda r: r[0] != "r")
+    ordered = sorted(roots, key=lambda r: (r[0] != "r", repr(r)))
     names: dict[tuple[Any, ...], str] = {}
     grounded: set[tuple[Any, ...]] = set()
-    for root in roots:
+    for root in ordered:
         isl = island.find(root)
         if isl not in grounded:
             grounded.add(isl)
             names[root] = "0"
         else:
-            names[root] = f"{root[0]}{len(names)}"
+            catenary = root[0] == "c" or (root[0] == "bus" and root[2] == "c")
+            names[root] = f"{'c' if catenary else 'r'}{len(names)}"
     return names
 
 
@@ -432,7 +522,7 @@ class _Reading:
     source_a: tuple[float, ...]  # out of the source into the catenary
     train_v: tuple[float, ...]
     train_a: tuple[float, ...]  # consumer frame: from catenary into the train
-    conductor_w: float  # Joule losses of the catenary and rail segments
+    losses_w: dict[str, float]  # Joule losses of the catenary ("c") and rail ("r") side
 
 
 def _read(net: SpiceNetlist, state: SpiceState, vec: dict[str, float]) -> _Reading:
@@ -443,11 +533,16 @@ def _read(net: SpiceNetlist, state: SpiceState, vec: dict[str, float]) -> _Readi
     return _Reading(
         source_v=tuple(_volt(vec, s.pos) - _volt(vec, s.neg) for s in net.sources),
         source_a=src_a,
-        train_v=tuple(_volt(vec, t.cat) - _volt(vec, t.rail) for t in net.trains),
-        train_a=tuple(vec[f"i(vm{k})"] for k in range(len(net.trains))),
-        conductor_w=math.fsum(
-            (_volt(vec, x.a) - _volt(vec, x.b)) ** 2 / x.ohm for x in net.resistors
-        ),
+        train_v=tuple(_volt(vec, t.cat) - _volt(vec, t.rail) if t.fed else 0.0 for t in net.trains),
+        train_a=tuple(vec[f"i(vm{k})"] if t.fed else 0.0 for k, t in enumerate(net.trains)),
+        losses_w={
+            layer: math.fsum(
+                (_volt(vec, x.a) - _volt(vec, x.b)) ** 2 / x.ohm
+                for x in net.resistors
+                if x.layer == layer
+            )
+            for layer in "cr"
+        },
     )
 
 
@@ -468,7 +563,7 @@ def _violations(net: SpiceNetlist, state: SpiceState, r: _Reading) -> list[Flip]
     for k, t in enumerate(net.trains):
         mode, v, umax = state.train_mode[k], r.train_v[k], t.max_voltage_v
         injected, full = -r.train_a[k], -t.power_w / umax
-        if t.power_w >= 0:
+        if t.power_w >= 0 or not t.fed:
             continue
         if (mode == FREE and v > umax + vtol) or (mode == OFF and v < umax - vtol):
             out.append((abs(v - umax), "train", k, CAPPED))
@@ -492,15 +587,16 @@ def _unanchored(net: SpiceNetlist, state: SpiceState, r: _Reading) -> list[Flip]
         isl.union((x.a,), (x.b,))
     for s in net.sources:
         isl.union((s.pos,), (s.neg,))
-    for t in net.trains:
-        isl.union((t.cat,), (t.rail,))
+    fed = [k for k, t in enumerate(net.trains) if t.fed]
+    for k in fed:
+        isl.union((net.trains[k].cat,), (net.trains[k].rail,))
     anchored = {isl.find((s.pos,)) for k, s in enumerate(net.sources)
                 if s.reversible or state.conducting[k]}  # fmt: skip
     anchored |= {isl.find((t.cat,)) for k, t in enumerate(net.trains)
                  if state.train_mode[k] == CAPPED}  # fmt: skip
     out: list[Flip] = []
-    for root in {isl.find((t.cat,)) for t in net.trains} - anchored:
-        trains = [k for k, t in enumerate(net.trains) if isl.find((t.cat,)) == root]
+    for root in {isl.find((net.trains[k].cat,)) for k in fed} - anchored:
+        trains = [k for k in fed if isl.find((net.trains[k].cat,)) == root]
         surplus = -sum(net.trains[k].power_w for k in trains) > 0
         regen = [(r.train_v[k], k) for k in trains
                  if net.trains[k].power_w < 0 and state.train_mode[k] == FREE]  # fmt: skip
@@ -578,7 +674,7 @@ def _predict(
     modes = []
     for t in net.trains:
         v = _volt(vec, t.cat) - _volt(vec, t.rail)
-        if t.power_w >= 0 or v <= t.max_voltage_v:
+        if t.power_w >= 0 or not t.fed or v <= t.max_voltage_v:
             modes.append(FREE)
         else:
             below_zero = t.power_w / v + KNEE_S * (v - t.max_voltage_v) < 0
@@ -588,7 +684,19 @@ def _predict(
 
 def _collapsed(net: SpiceNetlist, vec: dict[str, float]) -> list[str]:
     """Trains at or below the floor: a spurious answer of the floored law, or a collapse."""
-    return [t.id for t in net.trains if _volt(vec, t.cat) - _volt(vec, t.rail) <= net.floor_v]
+    return [t.id for t in net.trains
+            if t.fed and _volt(vec, t.cat) - _volt(vec, t.rail) <= net.floor_v]  # fmt: skip
+
+
+def _free_law_a(t: _Train, v: float, floor_v: float) -> float:
+    """The FREE train law in Python: the same formula as the B-source, for the residual."""
+    u0, u1 = t.zero_power_voltage_v, t.min_voltage_v
+    lam = (
+        min(1.0, max(0.0, (v - u0) / (u1 - u0)))
+        if t.power_w > 0 and t.limitation and u1 > u0
+        else 1.0
+    )
+    return t.power_w * lam / max(v, floor_v)
 
 
 def _residual_a(net: SpiceNetlist, state: SpiceState, vec: dict[str, float]) -> float:
@@ -610,10 +718,12 @@ def _residual_a(net: SpiceNetlist, state: SpiceState, vec: dict[str, float]) -> 
                 v = _volt(vec, s.pos) - _volt(vec, s.neg)
                 law.append(abs(amps - (s.emf_v - v) / s.resistance_ohm))
     for k, t in enumerate(net.trains):
+        if not t.fed:
+            continue
         amps, v = vec[f"i(vm{k})"], _volt(vec, t.cat) - _volt(vec, t.rail)
         flow(t.cat, t.rail, amps)
         if state.train_mode[k] == FREE:
-            law.append(abs(amps - t.power_w / max(v, net.floor_v)))
+            law.append(abs(amps - _free_law_a(t, v, net.floor_v)))
     kcl.pop("0", None)  # ground closes each island's balance
     return max([*law, *(abs(x) for x in kcl.values())])
 
@@ -621,37 +731,36 @@ def _residual_a(net: SpiceNetlist, state: SpiceState, vec: dict[str, float]) -> 
 def _result(
     net: SpiceNetlist, state: SpiceState, r: _Reading, rounds: int, residual_a: float
 ) -> dict[str, Any]:
-    trains: list[dict[str, Any]] = []
-    for k, t in enumerate(net.trains):
-        v, i = r.train_v[k], r.train_a[k]
-        mode = state.train_mode[k]
-        curtailed = max(0.0, v * i - t.power_w) if mode != FREE else 0.0
-        trains.append({"id": t.id, "voltage_v": v, "current_a": i, "power_w": v * i,
-                       "curtailed_w": curtailed, "limited": mode != FREE})  # fmt: skip
+    trains = [_train_row(t, state.train_mode[k], r.train_v[k], r.train_a[k])
+              for k, t in enumerate(net.trains)]  # fmt: skip
     groups: dict[str, list[dict[str, Any]]] = {"substation": [], "storage": []}
     for k, s in enumerate(net.sources):
         v, i = r.source_v[k], r.source_a[k]
         row: dict[str, Any] = {"id": s.id, "voltage_v": v, "current_a": i}
         row["power_w"] = v * i if i else 0.0
         if s.kind == "substation":
-            row["conducting"] = bool(
-                i > STATE_CURRENT_TOL_A or (not s.reversible and state.conducting[k])
-            )
+            row["conducting"] = s.reversible or state.conducting[k]
+            row["binding"] = "conducting" if row["conducting"] else "blocked"
         groups[s.kind].append(row)
-    losses = r.conductor_w
-    delivered = sum(row["power_w"] for g in groups.values() for row in g)
-    consumed = sum(row["power_w"] for row in trains)
+    losses = r.losses_w["c"] + r.losses_w["r"]
+    delivered = math.fsum(row["power_w"] for g in groups.values() for row in g)
+    consumed = math.fsum(row["power_w"] for row in trains)
     return {
-        "converged": True,
-        "iterations": rounds,
-        "ngspice_runs": rounds,
-        "ngspice_residual_a": residual_a,
-        "trains": trains,
-        "substations": groups["substation"],
-        "storage": groups["storage"],
-        "losses_w": losses,
+        "converged": True, "status": "ok", "message": "", "iterations": rounds,
+        "trains": trains, "substations": groups["substation"], "storage": groups["storage"],
+        "losses_w": losses, "losses_catenary_w": r.losses_w["c"], "losses_rail_w": r.losses_w["r"],
         "balance_error_w": delivered - consumed - losses,
-    }
+        "ngspice_runs": rounds, "ngspice_residual_a": residual_a,
+    }  # fmt: skip
+
+
+def _train_row(t: _Train, mode: int, v: float, i: float) -> dict[str, Any]:
+    limited = t.fed and t.power_w > 0 and t.limitation and v < t.min_voltage_v
+    binding = "free" if mode == FREE else "max_voltage"
+    binding = "unfed" if not t.fed else "low_voltage_limitation" if limited else binding
+    return {"id": t.id, "voltage_v": v, "current_a": i, "power_w": v * i,
+            "requested_w": t.power_w, "curtailed_w": max(0.0, v * i - t.power_w) if mode else 0.0,
+            "limited": limited, "unfed": not t.fed, "binding": binding}  # fmt: skip
 
 
 def solve_with_ngspice(data: dict[str, Any], *, timeout_s: float = 60.0) -> dict[str, Any]:

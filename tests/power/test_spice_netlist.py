@@ -65,12 +65,14 @@ def test_zero_resistance_ties_are_shared_nodes_not_resistors() -> None:
     data["substations"][0]["conductors"] = ["t1", "t2"]
     data["paralleling_posts"] = [{"id": "P", "position_m": 5e3, "conductors": ["t1", "t2"]}]
     net = snapshot_to_netlist(data)
-    # only the two catenaries 0->5 km remain: the ideal t1 rail is one node, and the t2 rail
-    # segment is tied to it at both ends (substation and post), so it carries no current
-    assert sorted((r.a, r.b, r.ohm) for r in net.resistors) == [("c1", "c2", 0.2)] * 2
-    # the post ties both catenaries at 5 km: the train sees one shared catenary node
-    assert {r.b for r in net.resistors if r.a == net.sources[0].pos} == {net.trains[0].cat}
-    assert net.sources[0].neg == net.trains[0].rail == "0"  # ideal rail: one node, the ground
+    src, tr = net.sources[0], net.trains[0]
+    # 0 -> 5 km: the two catenaries in parallel; the ideal t1 rail is one node, and the t2
+    # rail segment is tied to it at both ends (substation and post): no resistor at all
+    feed = [r.ohm for r in net.resistors if {r.a, r.b} == {src.pos, tr.cat}]
+    assert feed == [pytest.approx(0.2)] * 2
+    # 5 -> 20 km: dangling ends (t1 catenary, t2 catenary, t2 rail), no current but present
+    assert sorted(r.ohm for r in net.resistors) == pytest.approx([0.15, 0.2, 0.2, 0.6, 0.6])
+    assert src.neg == tr.rail  # the ideal rail is a single node
 
 
 def test_every_island_gets_its_own_reference() -> None:
@@ -193,6 +195,7 @@ def test_regeneration_fully_curtailed_when_the_line_is_already_above_max_voltage
 def test_overload_beyond_collapse_is_reported_not_returned() -> None:
     e, r = 3600.0, 0.5
     data = line(substations=[sub("S", 0, e, r)], trains=[train("A", 1e3, 1.2 * e * e / (4 * r))])
+    data["low_voltage_limitation"] = False  # with it, the train backs off instead
     with pytest.raises(SolverError, match=r"collapse|no operating point"):
         solve_with_ngspice(data)
 
@@ -210,3 +213,45 @@ def test_random_snapshots_balance_power_and_satisfy_kirchhoff() -> None:
         assert abs(res["balance_error_w"]) < 1e-8 * scale
         assert res["ngspice_residual_a"] < 1e-5
     assert solved >= 12
+
+
+@needs_ngspice
+def test_low_voltage_limitation_closed_form() -> None:
+    # below u1 the power is P (V - u0) / (u1 - u0): with V = E - R I and I = P_eff / V,
+    # V^2 - (E - k) V - k u0 = 0 with k = R P / (u1 - u0)
+    e, r, p, u1, u0 = 3600.0, 0.8, 4e6, 3000.0, 1000.0
+    data = line(cat=0.01, rail=0.0, substations=[sub("S", 0, e, r)],
+                trains=[train("A", 0.0, p)], min_voltage_v=u1, zero_power_voltage_v=u0)  # fmt: skip
+    k = r * p / (u1 - u0)
+    v = 0.5 * ((e - k) + math.sqrt((e - k) ** 2 + 4 * k * u0))
+    (t,) = solve_with_ngspice(data)["trains"]
+    assert u0 < v < u1
+    assert t["limited"] is True
+    assert t["voltage_v"] == pytest.approx(v, rel=REL)
+    assert t["power_w"] == pytest.approx(p * (v - u0) / (u1 - u0), rel=REL)
+
+
+@needs_ngspice
+def test_train_in_a_section_without_source_is_unfed() -> None:
+    data = line(substations=[sub("S", 0, 3600, 0.1)],
+                trains=[train("A", 5e3, 1e6), train("B", 15e3, 1e6)],
+                section_gaps=[{"conductor": "t1", "position_m": 10e3}])  # fmt: skip
+    a, b = solve_with_ngspice(data)["trains"]
+    assert a["unfed"] is False and a["voltage_v"] > 3000
+    assert b["unfed"] is True and b["current_a"] == 0.0
+
+
+@needs_ngspice
+def test_resistive_paralleling_post_is_a_star_to_its_busbar() -> None:
+    # two identical tracks fed at 0, a post at the train's position: by symmetry the post
+    # carries half of the train's current through each of its two arms (0.5 + 0.5 ohm)
+    data = line(rail=0.0, substations=[sub("S", 0, 3600, 0.1)], trains=[train("A", 10e3, 2e6)])
+    data["conductors"].append(dict(data["conductors"][0], id="t2"))
+    data["substations"][0]["conductors"] = ["t1", "t2"]
+    data["paralleling_posts"] = [
+        {"id": "P", "position_m": 10e3, "conductors": ["t1", "t2"], "resistance_ohm": 0.5}
+    ]
+    (t,) = solve_with_ngspice(data)["trains"]
+    # track 1 direct (0.4 ohm) in parallel with track 2 + both arms (0.4 + 1.0 ohm)
+    loop = 0.1 + 0.4 * 1.4 / 1.8
+    assert t["voltage_v"] == pytest.approx(one_source_voltage(3600, loop, 2e6), rel=REL)
