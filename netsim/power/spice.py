@@ -571,44 +571,37 @@ def _violations(net: SpiceNetlist, state: SpiceState, r: _Reading) -> list[Flip]
             out.append(((injected - full) * umax / net.nominal_voltage_v, "train", k, FREE))
         elif mode == CAPPED and injected < -STATE_CURRENT_TOL_A:
             out.append((-injected * umax / net.nominal_voltage_v, "train", k, OFF))
-    return out + _unanchored(net, state, r)
+    return out
 
 
-def _unanchored(net: SpiceNetlist, state: SpiceState, r: _Reading) -> list[Flip]:
-    """Repairs for islands with trains but nothing that fixes their voltage level.
+def _anchor(net: SpiceNetlist, state: SpiceState, train_v: tuple[float, ...]) -> SpiceState | None:
+    """Give every island with fed trains something that fixes its voltage level.
 
     With every rectifier of an island blocked and no train capped, only constant-power
-    elements remain: ngspice then finds a spurious operating point where the losses happen
-    to absorb the surplus. Physically the voltage runs up to a regen cap (net regen) or down
-    until a rectifier conducts (net load): those two repairs are offered, the likely first.
+    elements remain: such a circuit has no operating point, or a spurious one where the
+    losses happen to absorb the surplus. Physically the voltage then runs up to a regen cap,
+    so the FREE regenerating train with the highest voltage is capped; without one the state
+    is impossible (None).
     """
     isl = _Nodes()
     for x in net.resistors:
         isl.union((x.a,), (x.b,))
-    for s in net.sources:
-        isl.union((s.pos,), (s.neg,))
+    for src in net.sources:
+        isl.union((src.pos,), (src.neg,))
     fed = [k for k, t in enumerate(net.trains) if t.fed]
     for k in fed:
         isl.union((net.trains[k].cat,), (net.trains[k].rail,))
     anchored = {isl.find((s.pos,)) for k, s in enumerate(net.sources)
                 if s.reversible or state.conducting[k]}  # fmt: skip
-    anchored |= {isl.find((t.cat,)) for k, t in enumerate(net.trains)
-                 if state.train_mode[k] == CAPPED}  # fmt: skip
-    out: list[Flip] = []
+    anchored |= {isl.find((net.trains[k].cat,)) for k in fed if state.train_mode[k] == CAPPED}
+    modes = list(state.train_mode)
     for root in {isl.find((net.trains[k].cat,)) for k in fed} - anchored:
-        trains = [k for k in fed if isl.find((net.trains[k].cat,)) == root]
-        surplus = -sum(net.trains[k].power_w for k in trains) > 0
-        regen = [(r.train_v[k], k) for k in trains
-                 if net.trains[k].power_w < 0 and state.train_mode[k] == FREE]  # fmt: skip
-        diodes = [(s.emf_v - r.source_v[k], k) for k, s in enumerate(net.sources)
-                  if isl.find((s.pos,)) == root]  # fmt: skip
-        big = 1e30
-        if regen:
-            out.append((big * (2 if surplus else 1), "train", max(regen)[1], CAPPED))
-        if diodes:
-            best = max(diodes, key=lambda d: (not math.isnan(d[0]), d[0]))[1]
-            out.append((big * (1 if surplus else 2), "source", best, 1))
-    return out
+        regen = [(train_v[k], k) for k in fed if isl.find((net.trains[k].cat,)) == root
+                 and net.trains[k].power_w < 0 and modes[k] == FREE]  # fmt: skip
+        if not regen:
+            return None
+        modes[max(regen)[1]] = CAPPED
+    return replace(state, train_mode=tuple(modes))
 
 
 def _toggle(state: SpiceState, flips: list[Flip]) -> SpiceState:
@@ -635,26 +628,33 @@ def run_ngspice(
         raise SolverError(f"{ngspice!r} not found on PATH (Debian: apt-get install ngspice)")
     deadline = time.monotonic() + timeout_s
     (state, guess), seen = _predict(netlist, deadline, exe), set[SpiceState]()
+    pending: list[SpiceState] = []  # alternatives to the current state, best first
     for rounds in range(1, MAX_ACTIVE_SET_ROUNDS + 1):
-        vec = _ngspice_op(netlist, state, deadline, exe, guess)
-        if guess is not None and _collapsed(netlist, vec):  # retry cold, from nominal
-            vec = _ngspice_op(netlist, state, deadline, exe)
+        seen.add(state)
+        try:
+            vec = _ngspice_op(netlist, state, deadline, exe, guess)
+            if guess is not None and _collapsed(netlist, vec):  # retry cold, from nominal
+                vec = _ngspice_op(netlist, state, deadline, exe)
+        except _NoOperatingPoint:
+            if not pending:
+                raise
+            state = pending.pop(0)  # a dead end: back to the next alternative
+            continue
         low = _collapsed(netlist, vec)
         guess = None if low else vec
         reading = _read(netlist, state, vec)
-        flips = _violations(netlist, state, reading)
+        flips = sorted(_violations(netlist, state, reading), reverse=True)
         if not flips:
             if low:
                 raise SolverError(f"voltage collapse at train(s) {', '.join(low)}: no solution")
             return _result(netlist, state, reading, rounds, _residual_a(netlist, state, vec))
-        # one state at a time, the worst first: flipping several at once can step into a
+        # one flip at a time, the worst first: flipping several at once can step into a
         # state that has no operating point at all (e.g. every rectifier blocked together)
-        seen.add(state)
-        options = [_toggle(state, [f]) for f in sorted(flips, reverse=True)]
-        fresh = [o for o in options if o not in seen]
-        if not fresh:
+        options = [_anchor(netlist, _toggle(state, [f]), reading.train_v) for f in flips]
+        pending = [o for o in options if o is not None and o not in seen]
+        if not pending:
             raise SolverError("diode/curtailment active set cycles; no consistent state found")
-        state = fresh[0]
+        state = pending.pop(0)
     raise SolverError(f"active set did not settle in {MAX_ACTIVE_SET_ROUNDS} ngspice runs")
 
 
@@ -671,15 +671,15 @@ def _predict(
     conducting = tuple(
         s.reversible or s.emf_v > _volt(vec, s.pos) - _volt(vec, s.neg) for s in net.sources
     )
-    modes = []
-    for t in net.trains:
-        v = _volt(vec, t.cat) - _volt(vec, t.rail)
+    modes, train_v = [], tuple(_volt(vec, t.cat) - _volt(vec, t.rail) for t in net.trains)
+    for t, v in zip(net.trains, train_v, strict=True):
         if t.power_w >= 0 or not t.fed or v <= t.max_voltage_v:
             modes.append(FREE)
         else:
             below_zero = t.power_w / v + KNEE_S * (v - t.max_voltage_v) < 0
             modes.append(CAPPED if below_zero else OFF)
-    return SpiceState(conducting, tuple(modes)), vec
+    state = _anchor(net, SpiceState(conducting, tuple(modes)), train_v)
+    return (net.initial_state(), None) if state is None else (state, vec)
 
 
 def _collapsed(net: SpiceNetlist, vec: dict[str, float]) -> list[str]:
