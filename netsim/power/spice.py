@@ -32,6 +32,7 @@ __all__ = [
     "NGSPICE_OPTIONS",
     "SpiceNetlist",
     "SpiceState",
+    "max_deviations",
     "parse_ascii_raw",
     "random_snapshot",
     "run_ngspice",
@@ -575,33 +576,39 @@ def _violations(net: SpiceNetlist, state: SpiceState, r: _Reading) -> list[Flip]
 
 
 def _anchor(net: SpiceNetlist, state: SpiceState, train_v: tuple[float, ...]) -> SpiceState | None:
-    """Give every island with fed trains something that fixes its voltage level.
+    """Give every part of the circuit a DC path to ground, as the physics would.
 
-    With every rectifier of an island blocked and no train capped, only constant-power
-    elements remain: such a circuit has no operating point, or a spurious one where the
-    losses happen to absorb the surplus. Physically the voltage then runs up to a regen cap,
-    so the FREE regenerating train with the highest voltage is capped; without one the state
-    is impossible (None).
+    Conductors, conducting sources and capped trains connect; constant-power trains do not.
+    A part without a path has every rectifier blocked and no train capped: with only
+    constant-power elements it has no operating point, or a spurious one where the losses
+    happen to absorb the surplus. Physically its voltage runs up to a regen cap (the FREE
+    regenerating train with the highest voltage is capped) or, without regeneration, down
+    until a rectifier conducts (the one with the highest no-load voltage). None: impossible.
     """
-    isl = _Nodes()
+    dc = _Nodes()
     for x in net.resistors:
-        isl.union((x.a,), (x.b,))
-    for src in net.sources:
-        isl.union((src.pos,), (src.neg,))
-    fed = [k for k, t in enumerate(net.trains) if t.fed]
-    for k in fed:
-        isl.union((net.trains[k].cat,), (net.trains[k].rail,))
-    anchored = {isl.find((s.pos,)) for k, s in enumerate(net.sources)
-                if s.reversible or state.conducting[k]}  # fmt: skip
-    anchored |= {isl.find((net.trains[k].cat,)) for k in fed if state.train_mode[k] == CAPPED}
-    modes = list(state.train_mode)
-    for root in {isl.find((net.trains[k].cat,)) for k in fed} - anchored:
-        regen = [(train_v[k], k) for k in fed if isl.find((net.trains[k].cat,)) == root
-                 and net.trains[k].power_w < 0 and modes[k] == FREE]  # fmt: skip
-        if not regen:
+        dc.union((x.a,), (x.b,))
+    for k, src in enumerate(net.sources):
+        if src.reversible or state.conducting[k]:
+            dc.union((src.pos,), (src.neg,))
+    for k, t in enumerate(net.trains):
+        if t.fed and state.train_mode[k] == CAPPED:
+            dc.union((t.cat,), (t.rail,))
+    ground = dc.find(("0",))
+    modes, conducting = list(state.train_mode), list(state.conducting)
+    floating = {dc.find((s.pos,)) for s in net.sources} - {ground}
+    floating |= {dc.find((t.cat,)) for t in net.trains if t.fed} - {ground}
+    for part in floating:
+        regen = [(train_v[k], k) for k, t in enumerate(net.trains) if t.fed and t.power_w < 0
+                 and modes[k] == FREE and dc.find((t.cat,)) == part]  # fmt: skip
+        diodes = [(s.emf_v, k) for k, s in enumerate(net.sources) if dc.find((s.pos,)) == part]
+        if regen:
+            modes[max(regen, key=lambda r: (not math.isnan(r[0]), r[0]))[1]] = CAPPED
+        elif diodes:
+            conducting[max(diodes)[1]] = True
+        else:
             return None
-        modes[max(regen)[1]] = CAPPED
-    return replace(state, train_mode=tuple(modes))
+    return replace(state, train_mode=tuple(modes), conducting=tuple(conducting))
 
 
 def _toggle(state: SpiceState, flips: list[Flip]) -> SpiceState:
@@ -771,12 +778,13 @@ def solve_with_ngspice(data: dict[str, Any], *, timeout_s: float = 60.0) -> dict
 # --------------------------------------------------------------------------- random cases
 
 
-def random_snapshot(rng: np.random.Generator) -> dict[str, Any]:
-    """A random but feasible 3 kV snapshot for cross-checks (every conductor fed).
+def random_snapshot(rng: np.random.Generator, *, load_scale: float = 1.0) -> dict[str, Any]:
+    """A random 3 kV snapshot for cross-checks (every conductor fed by a substation).
 
     1-3 conductors, 1-4 substations (diode or reversible), 0-3 paralleling posts, 0-2
-    storage units, 1-8 trains consuming or regenerating; max_voltage_v is drawn low enough
-    that regen curtailment and blocking diodes both occur in a fair share of the cases.
+    storage units, 1-8 trains consuming or regenerating 0.3-3 MW (times ``load_scale``;
+    2-3 reaches the low-voltage limitation); max_voltage_v is drawn low enough that regen
+    curtailment and blocking diodes both occur in a fair share of the cases.
     """
     n_cond = int(rng.integers(1, 4))
     line_m = float(rng.uniform(10e3, 40e3))
@@ -818,10 +826,38 @@ def random_snapshot(rng: np.random.Generator) -> dict[str, Any]:
     trains: list[dict[str, Any]] = []
     for i in range(int(rng.integers(1, 9))):
         c = conductors[int(rng.integers(n_cond))]
-        sign = 1.0 if rng.random() < 0.55 else -1.0
+        power_w = load_scale * float(rng.uniform(0.3e6, 3.0e6))
         trains.append({"id": f"T{i + 1}", "conductor": c["id"],
                        "position_m": float(rng.uniform(0, c["length_m"])),
-                       "power_w": sign * float(rng.uniform(0.3e6, 3.0e6))})  # fmt: skip
+                       "power_w": power_w if rng.random() < 0.55 else -power_w})  # fmt: skip
     return {"nominal_voltage_v": 3000.0, "max_voltage_v": float(rng.uniform(3760, 3900)),
-            "min_voltage_v": 2000.0, "conductors": conductors, "substations": subs,
+            "min_voltage_v": 2000.0, "zero_power_voltage_v": 1000.0,
+            "low_voltage_limitation": True, "conductors": conductors, "substations": subs,
             "paralleling_posts": posts, "storage": storage, "trains": trains}  # fmt: skip
+
+
+#: result columns compared by :func:`max_deviations`, per element group
+COMPARED = {
+    "trains": ("voltage_v", "current_a", "power_w", "curtailed_w"),
+    "substations": ("voltage_v", "current_a"),
+    "storage": ("voltage_v", "current_a"),
+}
+
+
+def max_deviations(reference: dict[str, Any], other: dict[str, Any]) -> dict[str, float]:
+    """Largest absolute difference per ``group.column`` between two results of one snapshot.
+
+    Unfed trains and the busbar voltage of a rectifier that nothing else touches are
+    undefined (NaN) in one result or the other and are skipped.
+    """
+    out: dict[str, float] = {}
+    for group, columns in COMPARED.items():
+        rows = zip(reference[group], other[group], strict=True)
+        for a, b in rows:
+            if a["id"] != b["id"]:
+                raise ValueError(f"{group}: {a['id']!r} compared with {b['id']!r}")
+            for col in columns:
+                d = abs(float(a[col]) - float(b[col]))
+                key = f"{group}.{col}"
+                out[key] = max(out.get(key, 0.0), 0.0 if math.isnan(d) else d)
+    return out
