@@ -101,8 +101,9 @@ def main(argv: list[str] | None = None) -> int:
         cases = [(str(p), read_document(p).data) for p in args.snapshots]
     else:
         seeds = range(args.seed, args.seed + args.count)
-        cases = [(f"seed {s}", random_snapshot(np.random.default_rng(s),
-                                               load_scale=args.load_scale)) for s in seeds]  # fmt: skip
+        scale = args.load_scale
+        cases = [(f"seed {s}", random_snapshot(np.random.default_rng(s), load_scale=scale))
+                 for s in seeds]  # fmt: skip
     worst: dict[str, tuple[float, str]] = {}
     tally: Counter[str] = Counter()
     timing: Counter[str] = Counter()

@@ -60,6 +60,8 @@ FLOOR_FRACTION = 0.05
 #: Conductance (S) of the regen cap in the behavioural predictor: V may overshoot Umax by
 #: at most |P| / (Umax * KNEE_S) there (~0.3 V for 4 MW); the exact circuits remove it.
 KNEE_S = 1e3
+#: train power fractions of the continuation used when Newton fails from the nominal start
+CONTINUATION = (0.25, 0.5, 0.75)
 
 
 @dataclass(frozen=True, slots=True)
@@ -138,6 +140,7 @@ class SpiceNetlist:
         *,
         options: str = NGSPICE_OPTIONS[0],
         guess: dict[str, float] | None = None,
+        power_scale: float = 1.0,
         rawfile: str = "result.raw",
     ) -> str:
         """Netlist text for one active set, or with ``state=None`` the behavioural predictor.
@@ -171,7 +174,7 @@ class SpiceNetlist:
             lines += [
                 f"* train {t.id}",
                 f"VM{k} {t.cat} t{k} DC 0",
-                self._train_line(k, t, mode, state is None),
+                self._train_line(k, t, mode, state is None, power_scale),
             ]
             nodeset[f"t{k}"] = self.nominal_voltage_v
         for n, start in nodeset.items():  # warm start from the previous operating point
@@ -181,13 +184,13 @@ class SpiceNetlist:
         lines += [".endc", ".end", ""]
         return "\n".join(lines)
 
-    def _train_line(self, k: int, t: _Train, mode: int, predictor: bool) -> str:
+    def _train_line(self, k: int, t: _Train, mode: int, predictor: bool, scale: float) -> str:
         if mode == CAPPED:
             return f"VC{k} t{k} {t.rail} DC {t.max_voltage_v:.17g}"
         if mode == OFF:
             return f"IT{k} t{k} {t.rail} DC 0"
         v = _vdiff(f"t{k}", t.rail)
-        law = f"{t.power_w:.17g} / max({v}, {self.floor_v})"
+        law = f"{scale * t.power_w:.17g} / max({v}, {self.floor_v})"
         u0, u1 = t.zero_power_voltage_v, t.min_voltage_v
         if t.power_w > 0 and t.limitation and u1 > u0:  # linear from 1 at u1 to 0 at u0
             law += f" * min(1, max(0, ({v} - {u0:.17g}) / {u1 - u0:.17g}))"
@@ -473,14 +476,34 @@ def _ngspice_op(
     exe: str,
     guess: dict[str, float] | None = None,
 ) -> dict[str, float]:
-    """One operating point, relaxing the Newton tolerances only when ngspice must."""
+    """One operating point. When Newton fails from the given start, continuation: the
+    train powers are ramped up (CONTINUATION steps), each solve starting the next."""
+    try:
+        return _ngspice_ladder(net, state, deadline, exe, guess=guess, scale=1.0)
+    except _NoOperatingPoint:
+        for scale in CONTINUATION:
+            guess = _ngspice_ladder(net, state, deadline, exe, guess=guess, scale=scale)
+        return _ngspice_ladder(net, state, deadline, exe, guess=guess, scale=1.0)
+
+
+def _ngspice_ladder(
+    net: SpiceNetlist,
+    state: SpiceState | None,
+    deadline: float,
+    exe: str,
+    *,
+    guess: dict[str, float] | None,
+    scale: float,
+) -> dict[str, float]:
+    """One ngspice solve, relaxing the Newton tolerances only when ngspice must."""
     failure = SolverError("no ngspice run")
     for options in NGSPICE_OPTIONS:
         left = deadline - time.monotonic()
         if left <= 0:
             raise SolverError("the ngspice cross-check ran out of its time budget")
+        text = net.render(state, options=options, guess=guess, power_scale=scale)
         try:
-            return _ngspice_once(net.render(state, options=options, guess=guess), left, exe)
+            return _ngspice_once(text, left, exe)
         except _NoOperatingPoint as exc:
             failure = exc
     raise failure

@@ -1,0 +1,198 @@
+"""netsim's power solver against an independent circuit simulator (ngspice).
+
+The SPICE export is proven on closed forms in test_spice_netlist.py; here it judges the
+solver, on hand-made networks that force each regime and on seeded random networks.
+
+Tolerances: both solvers converge far below them (over 1000 random networks the largest
+deviations were 5e-8 V, 7e-8 A and 1e-4 W on MW powers; ngspice's own Kirchhoff residual,
+recomputed in Python, stays below 1e-7 A). A modelling difference - a wrong resistance, a
+missed tie, a wrong diode or curtailment state - shows up at 1e-3 and above.
+"""
+
+from __future__ import annotations
+
+import math
+import shutil
+from typing import Any
+
+import numpy as np
+import pytest
+
+from netsim.power.spice import max_deviations, random_snapshot, solve_with_ngspice
+
+try:
+    from netsim.power.snapshot import solve_snapshot_data
+except ImportError as exc:  # the power solver branch is not merged yet
+    solve_snapshot_data = None
+    IMPORT_PROBLEM = f"netsim.power.snapshot.solve_snapshot_data not importable: {exc}"
+else:
+    IMPORT_PROBLEM = ""
+
+pytestmark = [
+    pytest.mark.service,
+    pytest.mark.skipif(shutil.which("ngspice") is None, reason="ngspice not installed"),
+    pytest.mark.skipif(solve_snapshot_data is None, reason=IMPORT_PROBLEM),
+]
+
+VOLT_TOL_REL = 1e-7  # of the nominal voltage: 0.3 mV at 3 kV
+CURRENT_TOL_A = 1e-4
+POWER_TOL_REL = 1e-7  # of the largest train power of the case
+RANDOM_SEEDS = range(60)
+HEAVY_SEEDS = range(1000, 1025)  # load_scale 4: deep into the low-voltage limitation
+#: networks on which the solver, not ngspice, fails: see test_known_solver_failures
+KNOWN_SOLVER_FAILURES = {48: "active set cycles: solver reports voltage_collapse"}
+Case = tuple[dict[str, Any], dict[str, Any], list[str]]  # snapshot, ngspice result, problems
+
+
+def tolerance(column: str, data: dict[str, Any]) -> float:
+    if column.endswith("voltage_v"):
+        return VOLT_TOL_REL * float(data["nominal_voltage_v"])
+    if column.endswith("current_a"):
+        return CURRENT_TOL_A
+    return POWER_TOL_REL * max(abs(float(t["power_w"])) for t in data["trains"])
+
+
+def disagreements(data: dict[str, Any], spice: dict[str, Any] | None = None) -> list[str]:
+    """Every difference between netsim and ngspice on one snapshot, as readable lines."""
+    spice = spice or solve_with_ngspice(data)
+    ours = solve_snapshot_data(data)
+    if not ours["converged"]:
+        return [f"netsim did not converge ({ours['status']}: {ours['message']})"]
+    out = [f"{col} differs by {dev:.3g}" for col, dev in max_deviations(spice, ours).items()
+           if dev > tolerance(col, data)]  # fmt: skip
+    for a, b in zip(spice["trains"], ours["trains"], strict=True):
+        for key in ("limited", "unfed"):  # an unfed train's "limited" is a convention
+            if a[key] != b[key] and not (key == "limited" and a["unfed"]):
+                out.append(f"train {a['id']}: {key} {b[key]} (ngspice {a[key]})")
+        umax = float(data["max_voltage_v"])
+        if abs(a["voltage_v"] - umax) > 1e-3 and a["binding"] != b["binding"]:
+            out.append(f"train {a['id']}: binding {b['binding']} (ngspice {a['binding']})")
+    for a, b in zip(spice["substations"], ours["substations"], strict=True):
+        if abs(a["current_a"]) > 1e-3 and a["conducting"] != b["conducting"]:
+            out.append(f"substation {a['id']}: conducting {b['conducting']}")
+    return out
+
+
+# --------------------------------------------------------------------- forced regimes
+
+
+def line(subs: list[dict[str, Any]], trains: list[dict[str, Any]], **extra: Any) -> dict[str, Any]:
+    data: dict[str, Any] = {
+        "nominal_voltage_v": 3000.0, "max_voltage_v": 3900.0, "min_voltage_v": 2000.0,
+        "zero_power_voltage_v": 1000.0,
+        "conductors": [{"id": "t1", "length_m": 20e3, "catenary_ohm_per_km": 0.04,
+                        "rail_ohm_per_km": 0.01}],
+        "substations": [{"id": f"S{k}", "position_m": x, "conductors": ["t1"],
+                         "no_load_voltage_v": e, "internal_resistance_ohm": 0.1,
+                         "reversible": rev} for k, (x, e, rev) in enumerate(subs)],
+        "trains": [{"id": f"T{k}", "conductor": "t1", "position_m": x, "power_w": p}
+                   for k, (x, p) in enumerate(trains)],
+    }  # fmt: skip
+    data.update(extra)
+    return data
+
+
+REGIMES = {
+    "two substations feed one train": line([(0, 3600, False), (20e3, 3550, False)], [(7e3, 5e6)]),
+    "diode blocks, regen to the reversible end": line(
+        [(0, 3600, False), (20e3, 3600, True)], [(4e3, -0.8e6)]
+    ),
+    "surplus regen capped at max voltage": line([(0, 3600, False)], [(5e3, 1e6), (10e3, -5e6)]),
+    "regen fully curtailed (line above max)": line([(0, 3950, True)], [(5e3, -2e6)]),
+    "low-voltage limitation": line(
+        [(0, 3600, False)], [(19e3, 4e6)], min_voltage_v=3000.0, zero_power_voltage_v=1000.0
+    ),
+    "section gap leaves a train unfed": line(
+        [(0, 3600, False)], [(5e3, 1e6), (15e3, 1e6)],
+        section_gaps=[{"conductor": "t1", "position_m": 10e3}],
+    ),
+    "storage absorbs regen, substation blocks": line(
+        [(0, 3600, False)], [(12e3, -3e6)],
+        storage=[{"id": "E", "position_m": 15e3, "conductors": ["t1"],
+                  "open_circuit_voltage_v": 3650.0, "series_resistance_ohm": 0.2}],
+    ),
+}  # fmt: skip
+
+
+def double_track_with_posts() -> dict[str, Any]:
+    data = line([(0, 3600, False), (20e3, 3620, True)], [(6e3, 3e6), (14e3, -2.5e6)])
+    data["conductors"].append(dict(data["conductors"][0], id="t2", rail_ohm_per_km=0.0))
+    for s in data["substations"]:
+        s["conductors"] = ["t1", "t2"]
+    data["trains"].append({"id": "U", "conductor": "t2", "position_m": 9e3, "power_w": 2e6})
+    data["paralleling_posts"] = [
+        {"id": "P1", "position_m": 10e3, "conductors": ["t1", "t2"]},
+        {"id": "P2", "position_m": 15e3, "conductors": ["t1", "t2"], "resistance_ohm": 0.02,
+         "bond_rails": False},
+    ]  # fmt: skip
+    return data
+
+
+REGIMES["double track, exact and resistive posts"] = double_track_with_posts()
+
+
+@pytest.mark.parametrize("name", list(REGIMES))
+def test_forced_regime_agrees_with_ngspice(name: str) -> None:
+    assert disagreements(REGIMES[name]) == []
+
+
+def test_forced_regimes_really_reach_their_regime() -> None:
+    res = {name: solve_with_ngspice(data) for name, data in REGIMES.items()}
+    assert res["diode blocks, regen to the reversible end"]["substations"][0]["conducting"] is False
+    capped = res["surplus regen capped at max voltage"]["trains"][1]
+    assert capped["voltage_v"] == pytest.approx(3900.0) and capped["curtailed_w"] > 1e6
+    assert res["regen fully curtailed (line above max)"]["trains"][0]["current_a"] == 0.0
+    assert res["low-voltage limitation"]["trains"][0]["limited"] is True
+    assert res["section gap leaves a train unfed"]["trains"][1]["unfed"] is True
+    storage = res["storage absorbs regen, substation blocks"]
+    assert storage["storage"][0]["current_a"] < 0 and not storage["substations"][0]["conducting"]
+
+
+# --------------------------------------------------------------------- random networks
+
+
+@pytest.fixture(scope="module")
+def random_cases() -> dict[str, Case]:
+    cases = {f"seed {s}": random_snapshot(np.random.default_rng(s))
+             for s in RANDOM_SEEDS if s not in KNOWN_SOLVER_FAILURES}  # fmt: skip
+    cases |= {f"heavy seed {s}": random_snapshot(np.random.default_rng(s), load_scale=4.0)
+              for s in HEAVY_SEEDS}  # fmt: skip
+    out = {}
+    for name, data in cases.items():
+        spice = solve_with_ngspice(data)
+        out[name] = (data, spice, disagreements(data, spice))
+    return out
+
+
+def test_random_networks_agree_with_ngspice(
+    random_cases: dict[str, Case],
+) -> None:
+    bad = {name: problems for name, (_, _, problems) in random_cases.items() if problems}
+    assert bad == {}
+
+
+def test_random_networks_exercise_every_regime(
+    random_cases: dict[str, Case],
+) -> None:
+    """The random draw is only a cross-check if it reaches the non-smooth regimes."""
+    seen = {"blocked": 0, "capped": 0, "limited": 0, "storage": 0, "posts": 0}
+    for data, res, _ in random_cases.values():
+        seen["blocked"] += any(not s["conducting"] for s in res["substations"])
+        seen["capped"] += any(t["binding"] == "max_voltage" for t in res["trains"])
+        seen["limited"] += any(t["limited"] for t in res["trains"])
+        seen["storage"] += bool(res["storage"])
+        seen["posts"] += bool(data["paralleling_posts"])
+    assert min(seen.values()) >= 5, seen
+
+
+@pytest.mark.xfail(strict=True, reason="solver bug found by this cross-check (see docstring)")
+@pytest.mark.parametrize("seed", sorted(KNOWN_SOLVER_FAILURES))
+def test_known_solver_failures(seed: int) -> None:
+    """Networks where ngspice finds a consistent state (every complementarity condition
+    holds, Kirchhoff residual < 1e-7 A) but netsim's active set cycles and reports a
+    voltage collapse. strict: once the solver is fixed this XPASSes and must be removed."""
+    data = random_snapshot(np.random.default_rng(seed))
+    res = solve_with_ngspice(data)
+    assert res["ngspice_residual_a"] < 1e-6
+    assert all(math.isfinite(t["voltage_v"]) for t in res["trains"])
+    assert disagreements(data) == []
