@@ -693,7 +693,7 @@ def _predict(
 ) -> tuple[SpiceState, dict[str, float] | None]:
     """Active set guessed from the behavioural predictor (the default one if it fails)."""
     try:
-        vec = _ngspice_op(net, None, deadline, exe)
+        vec = _ngspice_ladder(net, None, deadline, exe, guess=None, scale=1.0)
     except _NoOperatingPoint:
         return net.initial_state(), None
     if _collapsed(net, vec):
