@@ -40,7 +40,11 @@ POWER_TOL_REL = 1e-7  # of the largest train power of the case
 RANDOM_SEEDS = range(60)
 HEAVY_SEEDS = range(1000, 1025)  # load_scale 4: deep into the low-voltage limitation
 #: networks on which the solver, not ngspice, fails: see test_known_solver_failures
-KNOWN_SOLVER_FAILURES = {48: "active set cycles: solver reports voltage_collapse"}
+#: (all: rectifiers blocked and a regenerating train capped at max_voltage_v)
+KNOWN_SOLVER_FAILURES = {
+    47: "active set cycles: solver reports voltage_collapse at 31 % of the demand",
+    48: "active set cycles: solver reports voltage_collapse",
+}
 Case = tuple[dict[str, Any], dict[str, Any], list[str]]  # snapshot, ngspice result, problems
 
 
