@@ -598,7 +598,9 @@ def _violations(net: SpiceNetlist, state: SpiceState, r: _Reading) -> list[Flip]
     return out
 
 
-def _anchor(net: SpiceNetlist, state: SpiceState, train_v: tuple[float, ...]) -> SpiceState | None:
+def _anchor(
+    net: SpiceNetlist, state: SpiceState, train_v: tuple[float, ...], *, strict: bool = True
+) -> SpiceState | None:
     """Give every part of the circuit a DC path to ground, as the physics would.
 
     Conductors, conducting sources and capped trains connect; constant-power trains do not.
@@ -607,6 +609,8 @@ def _anchor(net: SpiceNetlist, state: SpiceState, train_v: tuple[float, ...]) ->
     happen to absorb the surplus. Physically its voltage runs up to a regen cap (the FREE
     regenerating train with the highest voltage is capped) or, without regeneration, down
     until a rectifier conducts (the one with the highest no-load voltage). None: impossible.
+    With ``strict=False`` a part holding a consuming train under the low-voltage limitation
+    is left floating: that load depends on V, so it can hold the level by itself.
     """
     dc = _Nodes()
     for x in net.resistors:
@@ -625,6 +629,11 @@ def _anchor(net: SpiceNetlist, state: SpiceState, train_v: tuple[float, ...]) ->
         regen = [(train_v[k], k) for k, t in enumerate(net.trains) if t.fed and t.power_w < 0
                  and modes[k] == FREE and dc.find((t.cat,)) == part]  # fmt: skip
         diodes = [(s.emf_v, k) for k, s in enumerate(net.sources) if dc.find((s.pos,)) == part]
+        if not strict and any(
+            t.fed and t.power_w > 0 and t.limitation and t.min_voltage_v > t.zero_power_voltage_v
+            and dc.find((t.cat,)) == part for t in net.trains
+        ):  # fmt: skip
+            continue
         if regen:
             modes[max(regen, key=lambda r: (not math.isnan(r[0]), r[0]))[1]] = CAPPED
         elif diodes:
@@ -666,6 +675,7 @@ def run_ngspice(
             if guess is not None and _collapsed(netlist, vec):  # retry cold, from nominal
                 vec = _ngspice_op(netlist, state, deadline, exe)
         except _NoOperatingPoint:
+            pending = [o for o in pending if o not in seen]
             if not pending:
                 raise
             state = pending.pop(0)  # a dead end: back to the next alternative
@@ -680,8 +690,11 @@ def run_ngspice(
             return _result(netlist, state, reading, rounds, _residual_a(netlist, state, vec))
         # one flip at a time, the worst first: flipping several at once can step into a
         # state that has no operating point at all (e.g. every rectifier blocked together)
-        options = [_anchor(netlist, _toggle(state, [f]), reading.train_v) for f in flips]
-        pending = [o for o in options if o is not None and o not in seen]
+        # depth first: this state's repairs, then the alternatives left over from before
+        options = [_anchor(netlist, _toggle(state, [f]), reading.train_v, strict=strict)
+                   for f in flips for strict in (True, False)]  # fmt: skip
+        pending = list(dict.fromkeys([*(o for o in options if o is not None), *pending]))
+        pending = [o for o in pending if o not in seen]
         if not pending:
             raise SolverError("diode/curtailment active set cycles; no consistent state found")
         state = pending.pop(0)
