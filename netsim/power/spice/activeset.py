@@ -1,0 +1,183 @@
+"""The active set over diode rectifiers and regeneration caps, each state solved by ngspice."""
+
+from __future__ import annotations
+
+import math
+import shutil
+import time
+from dataclasses import replace
+from typing import Any
+
+from netsim.errors import SolverError
+from netsim.power.spice.netlist import CAPPED, FREE, KNEE_S, OFF, Nodes, SpiceNetlist, SpiceState
+from netsim.power.spice.ngspice import NoOperatingPoint, solve_op
+from netsim.power.spice.results import Reading, read_state, residual_a, result_dict, volt
+
+__all__ = ["run_ngspice"]
+
+#: Active-set tolerances: a state violates its law only beyond these.
+STATE_VOLTAGE_TOL = 1e-9  # relative to the nominal voltage
+STATE_CURRENT_TOL_A = 1e-6
+MAX_ACTIVE_SET_ROUNDS = 60
+Flip = tuple[float, str, int, int]  # (violation in volts, "source"/"train", index, new mode)
+
+
+def _violations(net: SpiceNetlist, state: SpiceState, r: Reading) -> list[Flip]:
+    """Every broken complementarity condition, with the state that would repair it."""
+    vtol = STATE_VOLTAGE_TOL * net.nominal_voltage_v
+    out: list[Flip] = []
+    for k, s in enumerate(net.sources):
+        if s.reversible:
+            continue
+        if state.conducting[k] and r.source_a[k] < -STATE_CURRENT_TOL_A:
+            out.append((-r.source_a[k] * max(s.resistance_ohm, 1e-3), "source", k, 0))
+        elif not state.conducting[k] and r.source_v[k] < s.emf_v - vtol:
+            out.append((s.emf_v - r.source_v[k], "source", k, 1))
+    for k, t in enumerate(net.trains):
+        mode, v, umax = state.train_mode[k], r.train_v[k], t.max_voltage_v
+        injected, full = -r.train_a[k], -t.power_w / umax
+        if t.power_w >= 0 or not t.fed:
+            continue
+        if (mode == FREE and v > umax + vtol) or (mode == OFF and v < umax - vtol):
+            out.append((abs(v - umax), "train", k, CAPPED))
+        elif mode == CAPPED and injected > full + STATE_CURRENT_TOL_A:
+            out.append(((injected - full) * umax / net.nominal_voltage_v, "train", k, FREE))
+        elif mode == CAPPED and injected < -STATE_CURRENT_TOL_A:
+            out.append((-injected * umax / net.nominal_voltage_v, "train", k, OFF))
+    return out
+
+
+def _anchor(
+    net: SpiceNetlist, state: SpiceState, train_v: tuple[float, ...], *, strict: bool = True
+) -> SpiceState | None:
+    """Give every part of the circuit a DC path to ground, as the physics would.
+
+    Conductors, conducting sources and capped trains connect; constant-power trains do not.
+    A part without a path has every rectifier blocked and no train capped: with only
+    constant-power elements it has no operating point, or a spurious one where the losses
+    happen to absorb the surplus. Physically its voltage runs up to a regen cap (the FREE
+    regenerating train with the highest voltage is capped) or, without regeneration, down
+    until a rectifier conducts (the one with the highest no-load voltage). None: impossible.
+    With ``strict=False`` a part holding a consuming train under the low-voltage limitation
+    is left floating: that load depends on V, so it can hold the level by itself.
+    """
+    dc = Nodes()
+    for x in net.resistors:
+        dc.union((x.a,), (x.b,))
+    for k, src in enumerate(net.sources):
+        if src.reversible or state.conducting[k]:
+            dc.union((src.pos,), (src.neg,))
+    for k, t in enumerate(net.trains):
+        if t.fed and state.train_mode[k] == CAPPED:
+            dc.union((t.cat,), (t.rail,))
+    ground = dc.find(("0",))
+    modes, conducting = list(state.train_mode), list(state.conducting)
+    floating = {dc.find((s.pos,)) for s in net.sources} - {ground}
+    floating |= {dc.find((t.cat,)) for t in net.trains if t.fed} - {ground}
+    for part in floating:
+        regen = [(train_v[k], k) for k, t in enumerate(net.trains) if t.fed and t.power_w < 0
+                 and modes[k] == FREE and dc.find((t.cat,)) == part]  # fmt: skip
+        diodes = [(s.emf_v, k) for k, s in enumerate(net.sources) if dc.find((s.pos,)) == part]
+        if not strict and any(
+            t.fed and t.power_w > 0 and t.limitation and t.min_voltage_v > t.zero_power_voltage_v
+            and dc.find((t.cat,)) == part for t in net.trains
+        ):  # fmt: skip
+            continue
+        if regen:
+            modes[max(regen, key=lambda r: (not math.isnan(r[0]), r[0]))[1]] = CAPPED
+        elif diodes:
+            conducting[max(diodes)[1]] = True
+        else:
+            return None
+    return replace(state, train_mode=tuple(modes), conducting=tuple(conducting))
+
+
+def _toggle(state: SpiceState, flips: list[Flip]) -> SpiceState:
+    cond, modes = list(state.conducting), list(state.train_mode)
+    for _, what, k, new in flips:
+        if what == "source":
+            cond[k] = bool(new)
+        else:
+            modes[k] = new
+    return replace(state, conducting=tuple(cond), train_mode=tuple(modes))
+
+
+def run_ngspice(
+    netlist: SpiceNetlist, timeout_s: float = 60.0, *, ngspice: str = "ngspice"
+) -> dict[str, Any]:
+    """Solve ``netlist`` with ngspice (active-set loop over diodes and regen caps).
+
+    Returns the ``solve_snapshot_data`` result shape plus ``ngspice_runs``. Raises
+    SolverError when ngspice is missing, fails, finds no operating point, the active set
+    does not settle, or a train's voltage collapses below the model floor.
+    """
+    exe = shutil.which(ngspice)
+    if exe is None:
+        raise SolverError(f"{ngspice!r} not found on PATH (Debian: apt-get install ngspice)")
+    deadline = time.monotonic() + timeout_s
+    (state, guess), seen = _predict(netlist, deadline, exe), set[SpiceState]()
+    pending: list[SpiceState] = []  # alternatives to the current state, best first
+    for rounds in range(1, MAX_ACTIVE_SET_ROUNDS + 1):
+        seen.add(state)
+        try:
+            vec = solve_op(netlist, state, deadline, exe, guess)
+            if guess is not None and _collapsed(netlist, vec):  # retry cold, from nominal
+                vec = solve_op(netlist, state, deadline, exe)
+        except NoOperatingPoint:
+            pending = [o for o in pending if o not in seen]
+            if not pending:
+                raise
+            state = pending.pop(0)  # a dead end: back to the next alternative
+            continue
+        low = _collapsed(netlist, vec)
+        guess = None if low else vec
+        reading = read_state(netlist, state, vec)
+        flips = sorted(_violations(netlist, state, reading), reverse=True)
+        if not flips:
+            if low:
+                raise SolverError(f"voltage collapse at train(s) {', '.join(low)}: no solution")
+            return result_dict(netlist, state, reading, rounds, residual_a(netlist, state, vec))
+        # one flip at a time, the worst first: flipping several at once can step into a
+        # state that has no operating point at all (e.g. every rectifier blocked together)
+        # depth first: this state's repairs, then the alternatives left over from before
+        options = [_anchor(netlist, _toggle(state, [f]), reading.train_v, strict=strict)
+                   for f in flips for strict in (True, False)]  # fmt: skip
+        pending = list(dict.fromkeys([*(o for o in options if o is not None), *pending]))
+        pending = [o for o in pending if o not in seen]
+        if not pending:
+            raise SolverError("diode/curtailment active set cycles; no consistent state found")
+        state = pending.pop(0)
+    raise SolverError(f"active set did not settle in {MAX_ACTIVE_SET_ROUNDS} ngspice runs")
+
+
+def _predict(
+    net: SpiceNetlist, deadline: float, exe: str
+) -> tuple[SpiceState, dict[str, float] | None]:
+    """Active set guessed from the behavioural predictor (the default one if it fails)."""
+    try:
+        vec = solve_op(net, None, deadline, exe, continuation=False)
+    except NoOperatingPoint:
+        return net.initial_state(), None
+    if _collapsed(net, vec):
+        return net.initial_state(), None
+    conducting = tuple(
+        s.reversible or s.emf_v > volt(vec, s.pos) - volt(vec, s.neg) for s in net.sources
+    )
+    modes, train_v = (
+        [],
+        tuple(volt(vec, t.cat) - volt(vec, t.rail) for t in net.trains),
+    )
+    for t, v in zip(net.trains, train_v, strict=True):
+        if t.power_w >= 0 or not t.fed or v <= t.max_voltage_v:
+            modes.append(FREE)
+        else:
+            below_zero = t.power_w / v + KNEE_S * (v - t.max_voltage_v) < 0
+            modes.append(CAPPED if below_zero else OFF)
+    state = _anchor(net, SpiceState(conducting, tuple(modes)), train_v)
+    return (net.initial_state(), None) if state is None else (state, vec)
+
+
+def _collapsed(net: SpiceNetlist, vec: dict[str, float]) -> list[str]:
+    """Trains at or below the floor: a spurious answer of the floored law, or a collapse."""
+    return [t.id for t in net.trains
+            if t.fed and volt(vec, t.cat) - volt(vec, t.rail) <= net.floor_v]  # fmt: skip

@@ -1,0 +1,95 @@
+"""Seeded random snapshots and the comparison of two results, for cross-checks."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+__all__ = ["COMPARED", "max_deviations", "random_snapshot"]
+
+
+def random_snapshot(rng: np.random.Generator, *, load_scale: float = 1.0) -> dict[str, Any]:
+    """A random 3 kV snapshot for cross-checks (every conductor fed by a substation).
+
+    1-3 conductors, 1-4 substations (diode or reversible), 0-3 paralleling posts, 0-2
+    storage units, 1-8 trains consuming or regenerating 0.3-3 MW (times ``load_scale``;
+    2-3 reaches the low-voltage limitation); max_voltage_v is drawn low enough that regen
+    curtailment and blocking diodes both occur in a fair share of the cases.
+    """
+    n_cond = int(rng.integers(1, 4))
+    line_m = float(rng.uniform(10e3, 40e3))
+    conductors: list[dict[str, Any]] = [
+        {"id": f"track{c + 1}", "length_m": line_m * (1 if c == 0 else float(rng.uniform(0.6, 1))),
+         "catenary_ohm_per_km": float(rng.uniform(0.03, 0.06)),
+         "rail_ohm_per_km": 0.0 if rng.random() < 0.25 else float(rng.uniform(0.008, 0.02))}
+        for c in range(n_cond)
+    ]  # fmt: skip
+    short_m = float(min(c["length_m"] for c in conductors))
+
+    def subset(pos: float, at_least: int) -> list[str]:
+        ids = [c["id"] for c in conductors if c["length_m"] >= pos]
+        k = int(rng.integers(min(at_least, len(ids)), len(ids) + 1))
+        return sorted(rng.choice(ids, size=max(k, 1), replace=False).tolist())
+
+    subs: list[dict[str, Any]] = []
+    n_subs = int(rng.integers(1, 5))
+    for i in range(n_subs):  # spread along the line, so that most cases are feasible
+        pos = float(rng.uniform(i, i + 1) * (short_m if i == 0 else line_m) / n_subs)
+        subs.append({"id": f"SS{i + 1}", "position_m": pos, "conductors": subset(pos, 1),
+                     "no_load_voltage_v": float(rng.uniform(3500, 3700)),
+                     "internal_resistance_ohm": float(rng.uniform(0.05, 0.15)),
+                     "reversible": bool(rng.random() < 0.35)})  # fmt: skip
+    for c in conductors:  # every conductor fed by at least one substation
+        if not any(c["id"] in s["conductors"] for s in subs):
+            s = next(s for s in subs if s["position_m"] <= c["length_m"])
+            s["conductors"] = sorted([*s["conductors"], c["id"]])
+    posts: list[dict[str, Any]] = []
+    for i in range(int(rng.integers(0, 4)) if n_cond > 1 else 0):
+        pos = float(rng.uniform(0, short_m))
+        posts.append({"id": f"PP{i + 1}", "position_m": pos, "conductors": subset(pos, 2)})
+    storage: list[dict[str, Any]] = []
+    for i in range(int(rng.integers(0, 3))):
+        pos = float(rng.uniform(0, line_m))
+        storage.append({"id": f"ESS{i + 1}", "position_m": pos, "conductors": subset(pos, 1),
+                        "open_circuit_voltage_v": float(rng.uniform(3550, 3750)),
+                        "series_resistance_ohm": float(rng.uniform(0.1, 0.5))})  # fmt: skip
+    trains: list[dict[str, Any]] = []
+    for i in range(int(rng.integers(1, 9))):
+        c = conductors[int(rng.integers(n_cond))]
+        power_w = load_scale * float(rng.uniform(0.3e6, 3.0e6))
+        trains.append({"id": f"T{i + 1}", "conductor": c["id"],
+                       "position_m": float(rng.uniform(0, c["length_m"])),
+                       "power_w": power_w if rng.random() < 0.55 else -power_w})  # fmt: skip
+    return {"nominal_voltage_v": 3000.0, "max_voltage_v": float(rng.uniform(3760, 3900)),
+            "min_voltage_v": 2000.0, "zero_power_voltage_v": 1000.0,
+            "low_voltage_limitation": True, "conductors": conductors, "substations": subs,
+            "paralleling_posts": posts, "storage": storage, "trains": trains}  # fmt: skip
+
+
+#: result columns compared by :func:`max_deviations`, per element group
+COMPARED = {
+    "trains": ("voltage_v", "current_a", "power_w", "curtailed_w"),
+    "substations": ("voltage_v", "current_a"),
+    "storage": ("voltage_v", "current_a"),
+}
+
+
+def max_deviations(reference: dict[str, Any], other: dict[str, Any]) -> dict[str, float]:
+    """Largest absolute difference per ``group.column`` between two results of one snapshot.
+
+    Unfed trains and the busbar voltage of a rectifier that nothing else touches are
+    undefined (NaN) in one result or the other and are skipped.
+    """
+    out: dict[str, float] = {}
+    for group, columns in COMPARED.items():
+        rows = zip(reference[group], other[group], strict=True)
+        for a, b in rows:
+            if a["id"] != b["id"]:
+                raise ValueError(f"{group}: {a['id']!r} compared with {b['id']!r}")
+            for col in columns:
+                d = abs(float(a[col]) - float(b[col]))
+                key = f"{group}.{col}"
+                out[key] = max(out.get(key, 0.0), 0.0 if math.isnan(d) else d)
+    return out

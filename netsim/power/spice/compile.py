@@ -1,0 +1,238 @@
+"""Snapshot dict -> :class:`SpiceNetlist`: points of interest, exact ties, islands, grounds."""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass
+from typing import Any
+
+from netsim.errors import InputError, SolverError
+from netsim.power.spice.netlist import Nodes, Resistor, Source, SpiceNetlist, Train
+
+__all__ = ["snapshot_to_netlist"]
+
+
+#: snapshot keys the export models; any other key (or a non-default value of the keys in
+#: _DEFAULT_ONLY) is a feature of the solver that this cross-check does not reproduce.
+_MODELLED = {
+    "substations": {"id", "position_m", "conductors", "no_load_voltage_v",
+                    "internal_resistance_ohm", "reversible"},
+    "paralleling_posts": {"id", "position_m", "conductors", "resistance_ohm",
+                          "rail_resistance_ohm", "bond_rails"},
+    "section_gaps": {"conductor", "position_m"},
+    "storage": {"id", "position_m", "conductors", "series_resistance_ohm",
+                "open_circuit_voltage_v"},
+    "trains": {"id", "conductor", "position_m", "power_w", "max_voltage_v", "min_voltage_v",
+               "zero_power_voltage_v"},
+}  # fmt: skip
+_DEFAULT_ONLY: dict[str, Any] = {"max_current_a": None, "max_return_current_a": None,
+    "model": "thevenin", "control": "passive", "onboard_storage_max_w": 0.0}  # fmt: skip
+
+
+def _need(obj: Any, key: str, path: str, kind: type = float, default: Any = ...) -> Any:
+    if not isinstance(obj, dict) or (key not in obj and default is ...):
+        raise InputError.single(None, f"{path}.{key}" if path else key, "is required")
+    value = obj.get(key, default)
+    if value is default and default is not ...:
+        return value
+    ok = isinstance(value, kind) or (kind is float and isinstance(value, int))
+    if not ok or isinstance(value, bool) is not (kind is bool):
+        raise InputError.single(None, f"{path}.{key}", f"expected {kind.__name__}, got {value!r}")
+    return float(value) if kind is float else value
+
+
+def _check_modelled(data: dict[str, Any]) -> None:
+    for group, keys in _MODELLED.items():
+        for i, item in enumerate(data.get(group) or []):
+            for key, value in item.items():
+                if key not in keys and not (key in _DEFAULT_ONLY and value == _DEFAULT_ONLY[key]):
+                    raise SolverError(
+                        f"{group}[{i}].{key} = {value!r} is not modelled by the SPICE export"
+                    )
+
+
+@dataclass
+class _Compiler:
+    """Keys: ("c", cond, x, "l"|"r") catenary either side of a point (split at a section
+    gap), ("r", cond, x) rail, ("bus", post, layer) the busbar of a resistive post."""
+
+    lengths: dict[str, float]
+    ohm_per_km: dict[tuple[str, str], float]
+    gaps: set[tuple[str, float]]
+    nodes: Nodes
+    branches: list[tuple[tuple[Any, ...], tuple[Any, ...], float, str]]
+
+    def at(self, layer: str, cond: str, x: float) -> list[tuple[Any, ...]]:
+        """Keys at a point: both catenary sides (a feed or tie at a gap bridges it)."""
+        if layer == "r":
+            return [("r", cond, x)]
+        if (cond, x) in self.gaps:
+            return [("c", cond, x, "l"), ("c", cond, x, "r")]
+        return [("c", cond, x, "l")]
+
+    def build_conductors(self, points: dict[str, set[float]]) -> None:
+        for cid, pts in points.items():
+            ordered = sorted(pts | {0.0, self.lengths[cid]})
+            for x in ordered:
+                self.nodes.find(("r", cid, x))
+                if (cid, x) not in self.gaps:
+                    self.nodes.union(("c", cid, x, "l"), ("c", cid, x, "r"))
+            for a, b in itertools.pairwise(ordered):
+                for layer, ka, kb in (("c", ("c", cid, a, "r"), ("c", cid, b, "l")),
+                                      ("r", ("r", cid, a), ("r", cid, b))):  # fmt: skip
+                    ohm = self.ohm_per_km[(layer, cid)] * (b - a) / 1000.0
+                    if ohm > 0:
+                        self.branches.append((ka, kb, ohm, layer))
+                    else:
+                        self.nodes.union(ka, kb)
+
+    def tie(self, keys: list[tuple[Any, ...]], ohm: float, bus: tuple[Any, ...]) -> None:
+        if ohm > 0:
+            self.branches += [(k, bus, ohm, bus[2]) for k in keys]
+        else:
+            for k in keys[1:]:
+                self.nodes.union(keys[0], k)
+
+
+def snapshot_to_netlist(data: dict[str, Any]) -> SpiceNetlist:
+    """Compile a snapshot dict into a :class:`SpiceNetlist` (nodes exact, ties shared).
+
+    Defaults follow the solver's snapshot format (docs/power.md): max_voltage_v 1.3 x
+    nominal, min_voltage_v 2/3 x nominal, zero_power_voltage_v 1/3 x nominal.
+    """
+    _check_modelled(data)
+    nominal = _need(data, "nominal_voltage_v", "")
+    comp = _Compiler({}, {}, set(), Nodes(), [])
+    for i, c in enumerate(data.get("conductors") or []):
+        cid = _need(c, "id", f"conductors[{i}]", str)
+        comp.lengths[cid] = _need(c, "length_m", f"conductors[{i}]")
+        comp.ohm_per_km[("c", cid)] = _need(c, "catenary_ohm_per_km", f"conductors[{i}]")
+        comp.ohm_per_km[("r", cid)] = _need(c, "rail_ohm_per_km", f"conductors[{i}]")
+    points: dict[str, set[float]] = {cid: set() for cid in comp.lengths}
+
+    def place(path: str, cond: Any, pos: float) -> None:
+        if cond not in comp.lengths:
+            raise InputError.single(None, path, f"unknown conductor {cond!r}")
+        if not 0 <= pos <= comp.lengths[cond]:
+            raise InputError.single(
+                None, path, f"position {pos} m outside 0..{comp.lengths[cond]} m"
+            )
+        points[cond].add(pos)
+
+    for i, g in enumerate(data.get("section_gaps") or []):
+        cond, pos = (
+            _need(g, "conductor", f"section_gaps[{i}]", str),
+            _need(g, "position_m", f"section_gaps[{i}]"),
+        )
+        place(f"section_gaps[{i}]", cond, pos)
+        comp.gaps.add((cond, pos))
+    fixed = []
+    for group in ("substations", "paralleling_posts", "storage"):
+        for i, item in enumerate(data.get(group) or []):
+            path = f"{group}[{i}]"
+            pos, conds = _need(item, "position_m", path), _need(item, "conductors", path, list)
+            for cond in conds:
+                place(f"{path}.conductors", cond, pos)
+            fixed.append((group, i, path, pos, conds, item))
+    for i, t in enumerate(data.get("trains") or []):
+        path = f"trains[{i}]"
+        place(f"{path}.conductor", _need(t, "conductor", path, str), _need(t, "position_m", path))
+    comp.build_conductors(points)
+    sources = _ties_and_sources(comp, fixed)
+    return _finish(comp, data, nominal, sources)
+
+
+RawSource = tuple[str, str, tuple[Any, ...], tuple[Any, ...], float, float, bool]
+
+
+def _ties_and_sources(
+    comp: _Compiler, fixed: list[tuple[str, int, str, float, list[str], dict[str, Any]]]
+) -> list[RawSource]:
+    """Apply post ties (exact, or a star of resistors to a post busbar); list the sources."""
+    sources: list[RawSource] = []
+    for group, i, path, pos, conds, item in fixed:
+        if group == "paralleling_posts":
+            ohms = {"c": _need(item, "resistance_ohm", path, float, 0.0),
+                    "r": _need(item, "rail_resistance_ohm", path, float, 0.0)}  # fmt: skip
+            layers = "cr" if _need(item, "bond_rails", path, bool, True) else "c"
+            for layer in layers:
+                keys = [k for cond in conds for k in comp.at(layer, cond, pos)]
+                comp.tie(keys, ohms[layer], ("bus", i, layer))
+            continue
+        for layer in "cr":  # a busbar: every listed conductor, zero resistance
+            comp.tie([k for cond in conds for k in comp.at(layer, cond, pos)], 0.0, ())
+        sub = group == "substations"
+        sources.append((
+            _need(item, "id", path, str), "substation" if sub else "storage",
+            comp.at("c", conds[0], pos)[0], comp.at("r", conds[0], pos)[0],
+            _need(item, "no_load_voltage_v" if sub else "open_circuit_voltage_v", path),
+            _need(item, "internal_resistance_ohm" if sub else "series_resistance_ohm", path),
+            _need(item, "reversible", path, bool, False) if sub else True,
+        ))  # fmt: skip
+    return sources
+
+
+def _finish(
+    comp: _Compiler, data: dict[str, Any], nominal: float, raw: list[RawSource]
+) -> SpiceNetlist:
+    """Name the nodes (one ground per island), locate the trains, mark unfed ones."""
+    find = comp.nodes.find
+    fed = Nodes()  # islands through conductors and sources only: which trains are fed
+    for a, b, *_ in comp.branches:
+        fed.union(find(a), find(b))
+    for _, _, pos, neg, *_ in raw:
+        fed.union(find(pos), find(neg))
+    sourced = {fed.find(find(pos)) for _, _, pos, *_ in raw}
+    top = {k: data.get(k) for k in ("max_voltage_v", "min_voltage_v", "zero_power_voltage_v")}
+    defaults = {"max_voltage_v": 1.3 * nominal, "min_voltage_v": 2 / 3 * nominal,
+                "zero_power_voltage_v": nominal / 3}  # fmt: skip
+    located = []
+    for i, t in enumerate(data.get("trains") or []):
+        x = float(t["position_m"])  # at a section gap: on its higher-chainage side
+        cat, rail = find(("c", t["conductor"], x, "r")), find(("r", t["conductor"], x))
+        is_fed = fed.find(cat) == fed.find(rail) and fed.find(cat) in sourced
+        law = {k: float(t.get(k) or top[k] or defaults[k]) for k in defaults}
+        located.append((i, t, cat, rail, is_fed, law))
+        if is_fed:
+            fed.union(cat, rail)
+    names = _name_nodes(comp, fed)
+    trains = tuple(
+        Train(id=_need(t, "id", f"trains[{i}]", str), cat=names[cat], rail=names[rail],
+               power_w=_need(t, "power_w", f"trains[{i}]"), max_voltage_v=law["max_voltage_v"],
+               min_voltage_v=law["min_voltage_v"], zero_power_voltage_v=law["zero_power_voltage_v"],
+               limitation=bool(data.get("low_voltage_limitation", True)), fed=is_fed)
+        for i, t, cat, rail, is_fed, law in located
+    )  # fmt: skip
+    sources = tuple(
+        Source(sid, kind, names[find(pos)], names[find(neg)], emf, ohm, rev)
+        for sid, kind, pos, neg, emf, ohm, rev in raw
+    )
+    resistors = tuple(
+        Resistor(names[find(a)], names[find(b)], ohm, layer)
+        for a, b, ohm, layer in comp.branches
+        if find(a) != find(b)
+    )
+    cat_nodes = frozenset(n for n in names.values() if n.startswith("c"))
+    return SpiceNetlist("netsim power snapshot", resistors, sources, trains, cat_nodes, nominal)
+
+
+def _name_nodes(comp: _Compiler, island: Nodes) -> dict[tuple[Any, ...], str]:
+    """SPICE names of the union-find roots; one rail node per island is the ground "0".
+
+    Naming several islands' rails "0" joins them at a single node only, which carries no
+    current (no loop closes through it), so each island just gets its own reference.
+    """
+    roots = {comp.nodes.find(k) for k in list(comp.nodes.parent)}
+    # rail roots first, so that an island is grounded on a rail whenever it has one
+    ordered = sorted(roots, key=lambda r: (r[0] != "r", repr(r)))
+    names: dict[tuple[Any, ...], str] = {}
+    grounded: set[tuple[Any, ...]] = set()
+    for root in ordered:
+        isl = island.find(root)
+        if isl not in grounded:
+            grounded.add(isl)
+            names[root] = "0"
+        else:
+            catenary = root[0] == "c" or (root[0] == "bus" and root[2] == "c")
+            names[root] = f"{'c' if catenary else 'r'}{len(names)}"
+    return names

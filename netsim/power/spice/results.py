@@ -1,0 +1,121 @@
+"""Reading an operating point back: element voltages and currents, residual, result dict."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+from netsim.power.spice.netlist import FREE, SpiceNetlist, SpiceState, Train
+
+__all__ = ["Reading", "read_state", "residual_a", "result_dict", "volt"]
+
+
+def volt(vec: dict[str, float], node: str) -> float:
+    """Node voltage; NaN for a node that only a blocked rectifier touched (left floating)."""
+    return 0.0 if node == "0" else vec.get(f"v({node})", math.nan)
+
+
+@dataclass(frozen=True, slots=True)
+class Reading:
+    source_v: tuple[float, ...]
+    source_a: tuple[float, ...]  # out of the source into the catenary
+    train_v: tuple[float, ...]
+    train_a: tuple[float, ...]  # consumer frame: from catenary into the train
+    losses_w: dict[str, float]  # Joule losses of the catenary ("c") and rail ("r") side
+
+
+def read_state(net: SpiceNetlist, state: SpiceState, vec: dict[str, float]) -> Reading:
+    src_a = tuple(
+        -vec[f"i(vs{k})"] if (s.reversible or state.conducting[k]) else 0.0
+        for k, s in enumerate(net.sources)
+    )
+    return Reading(
+        source_v=tuple(volt(vec, s.pos) - volt(vec, s.neg) for s in net.sources),
+        source_a=src_a,
+        train_v=tuple(volt(vec, t.cat) - volt(vec, t.rail) if t.fed else 0.0 for t in net.trains),
+        train_a=tuple(vec[f"i(vm{k})"] if t.fed else 0.0 for k, t in enumerate(net.trains)),
+        losses_w={
+            layer: math.fsum(
+                (volt(vec, x.a) - volt(vec, x.b)) ** 2 / x.ohm
+                for x in net.resistors
+                if x.layer == layer
+            )
+            for layer in "cr"
+        },
+    )
+
+
+def _free_law_a(t: Train, v: float, floor_v: float) -> float:
+    """The FREE train law in Python: the same formula as the B-source, for the residual."""
+    u0, u1 = t.zero_power_voltage_v, t.min_voltage_v
+    lam = (
+        min(1.0, max(0.0, (v - u0) / (u1 - u0)))
+        if t.power_w > 0 and t.limitation and u1 > u0
+        else 1.0
+    )
+    return t.power_w * lam / max(v, floor_v)
+
+
+def residual_a(net: SpiceNetlist, state: SpiceState, vec: dict[str, float]) -> float:
+    """Largest Kirchhoff/element-law mismatch (A) of ngspice's answer, recomputed here."""
+    kcl: dict[str, float] = {}
+
+    def flow(a: str, b: str, amps: float) -> None:  # ``amps`` leave node a, enter node b
+        kcl[a] = kcl.get(a, 0.0) - amps
+        kcl[b] = kcl.get(b, 0.0) + amps
+
+    for x in net.resistors:
+        flow(x.a, x.b, (volt(vec, x.a) - volt(vec, x.b)) / x.ohm)
+    law = [0.0]
+    for k, s in enumerate(net.sources):
+        if s.reversible or state.conducting[k]:
+            amps = -vec[f"i(vs{k})"]  # out of the source into its positive busbar
+            flow(s.neg, s.pos, amps)
+            if s.resistance_ohm > 0:
+                v = volt(vec, s.pos) - volt(vec, s.neg)
+                law.append(abs(amps - (s.emf_v - v) / s.resistance_ohm))
+    for k, t in enumerate(net.trains):
+        if not t.fed:
+            continue
+        amps, v = vec[f"i(vm{k})"], volt(vec, t.cat) - volt(vec, t.rail)
+        flow(t.cat, t.rail, amps)
+        if state.train_mode[k] == FREE:
+            law.append(abs(amps - _free_law_a(t, v, net.floor_v)))
+    kcl.pop("0", None)  # ground closes each island's balance
+    return max([*law, *(abs(x) for x in kcl.values())])
+
+
+def result_dict(
+    net: SpiceNetlist, state: SpiceState, r: Reading, rounds: int, residual_a: float
+) -> dict[str, Any]:
+    trains = [_train_row(t, state.train_mode[k], r.train_v[k], r.train_a[k])
+              for k, t in enumerate(net.trains)]  # fmt: skip
+    groups: dict[str, list[dict[str, Any]]] = {"substation": [], "storage": []}
+    for k, s in enumerate(net.sources):
+        v, i = r.source_v[k], r.source_a[k]
+        row: dict[str, Any] = {"id": s.id, "voltage_v": v, "current_a": i}
+        row["power_w"] = v * i if i else 0.0
+        if s.kind == "substation":
+            row["conducting"] = s.reversible or state.conducting[k]
+            row["binding"] = "conducting" if row["conducting"] else "blocked"
+        groups[s.kind].append(row)
+    losses = r.losses_w["c"] + r.losses_w["r"]
+    delivered = math.fsum(row["power_w"] for g in groups.values() for row in g)
+    consumed = math.fsum(row["power_w"] for row in trains)
+    return {
+        "converged": True, "status": "ok", "message": "", "iterations": rounds,
+        "trains": trains, "substations": groups["substation"], "storage": groups["storage"],
+        "losses_w": losses, "losses_catenary_w": r.losses_w["c"], "losses_rail_w": r.losses_w["r"],
+        "balance_error_w": delivered - consumed - losses,
+        "ngspice_runs": rounds, "ngspice_residual_a": residual_a,
+    }  # fmt: skip
+
+
+def _train_row(t: Train, mode: int, v: float, i: float) -> dict[str, Any]:
+    limited = t.fed and t.power_w > 0 and t.limitation and v < t.min_voltage_v
+    binding = "free" if mode == FREE else "max_voltage"
+    binding = "unfed" if not t.fed else "low_voltage_limitation" if limited else binding
+    return {"id": t.id, "voltage_v": v, "current_a": i, "power_w": v * i,
+            "requested_w": t.power_w, "curtailed_w": max(0.0, v * i - t.power_w) if mode else 0.0,
+            "limited": limited, "unfed": not t.fed, "binding": binding}  # fmt: skip
