@@ -132,7 +132,31 @@ def double_track_with_posts() -> dict[str, Any]:
     return data
 
 
+def separate_tracks(*, bond_rails: bool | None, regen_w: float) -> dict[str, Any]:
+    """Track 2 fed by two diode substations of its own; posts (if any) tie catenaries only."""
+    data = line([(0, 3600, False)], [(8e3, 2e6)])
+    data["conductors"].append(dict(data["conductors"][0], id="t2"))
+    data["substations"] += [
+        {"id": f"S2{k}", "position_m": x, "conductors": ["t2"], "no_load_voltage_v": e,
+         "internal_resistance_ohm": 0.1, "reversible": False}
+        for k, (x, e) in enumerate([(5e3, 3650.0), (15e3, 3600.0)])
+    ]  # fmt: skip
+    if bond_rails is not None:
+        data["paralleling_posts"] = [
+            {"id": "P", "position_m": 10e3, "conductors": ["t1", "t2"], "bond_rails": bond_rails}
+        ]
+    if regen_w:
+        data["trains"].append({"id": "B", "conductor": "t2", "position_m": 12e3,
+                               "power_w": -regen_w})  # fmt: skip
+    return data
+
+
 REGIMES["double track, exact and resistive posts"] = double_track_with_posts()
+# no load on track 2: its rectifiers carry nothing, the higher no-load voltage sets the level
+REGIMES["isolated track without load"] = separate_tracks(bond_rails=None, regen_w=0.0)
+# catenaries tied, rails not: track 2's regeneration has no return path and is curtailed
+REGIMES["unbonded rails, regen without return"] = separate_tracks(bond_rails=False, regen_w=1e6)
+REGIMES["unbonded rails, regen with return"] = separate_tracks(bond_rails=True, regen_w=1e6)
 
 
 @pytest.mark.parametrize("name", list(REGIMES))

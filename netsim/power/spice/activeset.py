@@ -72,15 +72,20 @@ def _anchor(
             dc.union((t.cat,), (t.rail,))
     ground = dc.find(("0",))
     modes, conducting = list(state.train_mode), list(state.conducting)
-    floating = {dc.find((s.pos,)) for s in net.sources} - {ground}
-    floating |= {dc.find((t.cat,)) for t in net.trains if t.fed} - {ground}
+
+    def part_of(*nodes: str) -> set[tuple[str, ...]]:  # the floating parts these nodes are in
+        return {dc.find((n,)) for n in nodes} - {ground}
+
+    trains = [(k, t, part_of(t.cat, t.rail)) for k, t in enumerate(net.trains) if t.fed]
+    sources = [(k, s, part_of(s.pos, s.neg)) for k, s in enumerate(net.sources)]
+    floating = set().union(*(p for *_, p in trains), *(p for *_, p in sources))
     for part in floating:
-        regen = [(train_v[k], k) for k, t in enumerate(net.trains) if t.fed and t.power_w < 0
-                 and modes[k] == FREE and dc.find((t.cat,)) == part]  # fmt: skip
-        diodes = [(s.emf_v, k) for k, s in enumerate(net.sources) if dc.find((s.pos,)) == part]
+        regen = [(train_v[k], k) for k, t, p in trains
+                 if part in p and t.power_w < 0 and modes[k] == FREE]  # fmt: skip
+        diodes = [(s.emf_v, k) for k, s, p in sources if part in p]
         if not strict and any(
-            t.fed and t.power_w > 0 and t.limitation and t.min_voltage_v > t.zero_power_voltage_v
-            and dc.find((t.cat,)) == part for t in net.trains
+            part in p and t.power_w > 0 and t.limitation
+            and t.min_voltage_v > t.zero_power_voltage_v for _, t, p in trains
         ):  # fmt: skip
             continue
         if regen:

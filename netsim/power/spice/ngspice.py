@@ -81,8 +81,6 @@ def _ladder(
 class NoOperatingPoint(SolverError):
     """ngspice ran but found no DC operating point (Newton and its fallbacks failed)."""
 
-    pass
-
 
 def _run_once(netlist_text: str, timeout_s: float, exe: str) -> dict[str, float]:
     with tempfile.TemporaryDirectory(prefix="netsim-spice-") as tmp:
