@@ -255,3 +255,42 @@ def test_resistive_paralleling_post_is_a_star_to_its_busbar() -> None:
     # track 1 direct (0.4 ohm) in parallel with track 2 + both arms (0.4 + 1.0 ohm)
     loop = 0.1 + 0.4 * 1.4 / 1.8
     assert t["voltage_v"] == pytest.approx(one_source_voltage(3600, loop, 2e6), rel=REL)
+
+
+def two_separate_tracks(*, regen_w: float, bond_rails: bool | None) -> dict[str, Any]:
+    data = line(substations=[sub("S1", 0, 3600, 0.1)], trains=[train("A", 8e3, 2e6)])
+    data["conductors"].append(dict(data["conductors"][0], id="t2"))
+    data["substations"] += [dict(sub("S2", 5e3, 3650, 0.1), conductors=["t2"]),
+                            dict(sub("S3", 15e3, 3600, 0.1), conductors=["t2"])]  # fmt: skip
+    if regen_w:
+        data["trains"].append(train("B", 12e3, -regen_w, "t2"))
+    if bond_rails is not None:
+        data["paralleling_posts"] = [
+            {"id": "P", "position_m": 10e3, "conductors": ["t1", "t2"], "bond_rails": bond_rails}
+        ]
+    return data
+
+
+@needs_ngspice
+def test_unloaded_track_sits_at_its_highest_no_load_voltage() -> None:
+    res = solve_with_ngspice(two_separate_tracks(regen_w=0.0, bond_rails=None))
+    _, s2, s3 = res["substations"]
+    assert res["trains"][0]["voltage_v"] == pytest.approx(
+        one_source_voltage(3600, 0.1 + 0.05 * 8, 2e6), rel=REL
+    )
+    assert (s2["conducting"], s3["conducting"]) == (True, False)
+    assert s2["current_a"] == pytest.approx(0.0, abs=1e-9)
+    assert s2["voltage_v"] == pytest.approx(3650.0, rel=REL)
+    assert s3["voltage_v"] == pytest.approx(3650.0, rel=REL)  # no current: same level
+
+
+@needs_ngspice
+def test_regeneration_without_return_path_is_curtailed_entirely() -> None:
+    # catenaries tied, rails not: B's current could only return through track 2's rail and
+    # its rectifiers, which cannot take current back; B is capped and delivers nothing
+    res = solve_with_ngspice(two_separate_tracks(regen_w=1e6, bond_rails=False))
+    a, b = res["trains"]
+    assert a["voltage_v"] == pytest.approx(one_source_voltage(3600, 0.5, 2e6), rel=REL)
+    assert b["current_a"] == pytest.approx(0.0, abs=1e-9)
+    assert b["curtailed_w"] == pytest.approx(1e6, rel=REL)
+    assert [s["conducting"] for s in res["substations"]] == [True, False, False]
