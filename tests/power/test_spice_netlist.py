@@ -111,6 +111,16 @@ def test_missing_ngspice_is_a_clear_error() -> None:
         run_ngspice(snapshot_to_netlist(data), ngspice="no-such-ngspice-binary")
 
 
+def test_failing_program_and_exhausted_budget_are_clear_errors() -> None:
+    net = snapshot_to_netlist(
+        line(substations=[sub("S1", 0, 3600, 0.1)], trains=[train("A", 5e3, 1e6)])
+    )
+    with pytest.raises(SolverError, match=r"ngspice failed \(exit 1\)"):
+        run_ngspice(net, ngspice="false")  # a program that exits with status 1
+    with pytest.raises(SolverError, match="time budget"):
+        run_ngspice(net, timeout_s=0.0, ngspice="true")
+
+
 # --------------------------------------------------------------------- closed forms
 
 
