@@ -1,7 +1,8 @@
 """Cross-check netsim's power solver against ngspice on random (or given) networks.
 
     python benchmarks/crosscheck_ngspice.py --seed 12345 --count 200
-    python benchmarks/crosscheck_ngspice.py --load-scale 2.5 --count 100   # low-voltage regime
+    python benchmarks/crosscheck_ngspice.py --load-scale 4 --count 100     # low-voltage regime
+    python benchmarks/crosscheck_ngspice.py --current-limits --count 200   # substation limits
     python benchmarks/crosscheck_ngspice.py my_snapshot.yaml other.json    # your own networks
 
 Every network is solved twice, by ``netsim.power.snapshot.solve_snapshot_data`` and by the
@@ -53,6 +54,8 @@ def regimes(res: dict[str, Any]) -> set[str]:
         out.add("low-voltage limited")
     if any(t["unfed"] for t in res["trains"]):
         out.add("unfed train")
+    if any(s["binding"].endswith("current_limit") for s in res["substations"]):
+        out.add("current limit")
     return out
 
 
@@ -70,7 +73,10 @@ def check(name: str, data: dict[str, Any], worst: dict[str, tuple[float, str]],
     timing["netsim"] += time.perf_counter() - t1
     if spice is None or not ours["converged"]:
         tally["no solution (both)" if spice is None and not ours["converged"] else "DISAGREE"] += 1
-        if spice is None and ours["converged"]:
+        if spice is None and not ours["converged"]:
+            print(f"{name}: no solution in either: ngspice {why}; netsim {ours['status']}",
+                  file=sys.stderr)  # fmt: skip
+        elif spice is None and ours["converged"]:
             print(f"{name}: ngspice found no solution ({why}) but netsim did", file=sys.stderr)
         elif spice is not None:
             print(f"{name}: netsim {ours['status']}: {ours['message']}", file=sys.stderr)
@@ -95,14 +101,15 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seed", type=int, default=0, help="first seed of the random networks")
     ap.add_argument("--count", type=int, default=100, help="number of random networks")
     ap.add_argument("--load-scale", type=float, default=1.0, help="scale of the train powers")
+    ap.add_argument("--current-limits", action="store_true", help="substation current limits")
     args = ap.parse_args(argv)
     cases: list[tuple[str, dict[str, Any]]]
     if args.snapshots:
         cases = [(str(p), read_document(p).data) for p in args.snapshots]
     else:
         seeds = range(args.seed, args.seed + args.count)
-        scale = args.load_scale
-        cases = [(f"seed {s}", random_snapshot(np.random.default_rng(s), load_scale=scale))
+        opts = {"load_scale": args.load_scale, "current_limits": args.current_limits}
+        cases = [(f"seed {s}", random_snapshot(np.random.default_rng(s), **opts))
                  for s in seeds]  # fmt: skip
     worst: dict[str, tuple[float, str]] = {}
     tally: Counter[str] = Counter()

@@ -9,7 +9,20 @@ from dataclasses import replace
 from typing import Any
 
 from netsim.errors import SolverError
-from netsim.power.spice.netlist import CAPPED, FREE, KNEE_S, OFF, Nodes, SpiceNetlist, SpiceState
+from netsim.power.spice.netlist import (
+    CAPPED,
+    FREE,
+    KNEE_S,
+    OFF,
+    S_IN,
+    S_OFF,
+    S_ON,
+    S_OUT,
+    Nodes,
+    Source,
+    SpiceNetlist,
+    SpiceState,
+)  # fmt: skip
 from netsim.power.spice.ngspice import NoOperatingPoint, solve_op
 from netsim.power.spice.results import Reading, read_state, residual_a, result_dict, volt
 
@@ -19,6 +32,8 @@ __all__ = ["run_ngspice"]
 STATE_VOLTAGE_TOL = 1e-9  # relative to the nominal voltage
 STATE_CURRENT_TOL_A = 1e-6
 MAX_ACTIVE_SET_ROUNDS = 60
+#: node potentials beyond this many times the nominal voltage are no operating point
+PLAUSIBLE_FACTOR = 100.0
 Flip = tuple[float, str, int, int]  # (violation in volts, "source"/"train", index, new mode)
 
 
@@ -27,12 +42,7 @@ def _violations(net: SpiceNetlist, state: SpiceState, r: Reading) -> list[Flip]:
     vtol = STATE_VOLTAGE_TOL * net.nominal_voltage_v
     out: list[Flip] = []
     for k, s in enumerate(net.sources):
-        if s.reversible:
-            continue
-        if state.conducting[k] and r.source_a[k] < -STATE_CURRENT_TOL_A:
-            out.append((-r.source_a[k] * max(s.resistance_ohm, 1e-3), "source", k, 0))
-        elif not state.conducting[k] and r.source_v[k] < s.emf_v - vtol:
-            out.append((s.emf_v - r.source_v[k], "source", k, 1))
+        out += _source_violations(k, s, state.source_mode[k], r, vtol)
     for k, t in enumerate(net.trains):
         mode, v, umax = state.train_mode[k], r.train_v[k], t.max_voltage_v
         injected, full = -r.train_a[k], -t.power_w / umax
@@ -45,6 +55,24 @@ def _violations(net: SpiceNetlist, state: SpiceState, r: Reading) -> list[Flip]:
         elif mode == CAPPED and injected < -STATE_CURRENT_TOL_A:
             out.append((-injected * umax / net.nominal_voltage_v, "train", k, OFF))
     return out
+
+
+def _source_violations(k: int, s: Source, mode: int, r: Reading, vtol: float) -> list[Flip]:
+    """The source's piece: clip((E - V)/R, -max_in, max_out), max_in = 0 for a diode."""
+    ohm, itol = max(s.resistance_ohm, 1e-3), STATE_CURRENT_TOL_A
+    max_in = s.max_in_a if s.reversible else 0.0
+    i, thevenin = r.source_a[k], (s.emf_v - r.source_v[k]) / max(s.resistance_ohm, 1e-12)
+    if mode == S_ON and i > s.max_out_a + itol:
+        return [((i - s.max_out_a) * ohm, "source", k, S_OUT)]
+    if mode == S_ON and i < -max_in - itol:
+        return [((-max_in - i) * ohm, "source", k, S_IN if s.reversible else S_OFF)]
+    if mode == S_OFF and r.source_v[k] < s.emf_v - vtol:
+        return [(s.emf_v - r.source_v[k], "source", k, S_ON)]
+    if mode == S_OUT and thevenin < s.max_out_a - itol:
+        return [((s.max_out_a - thevenin) * ohm, "source", k, S_ON)]
+    if mode == S_IN and thevenin > -max_in + itol:
+        return [((thevenin + max_in) * ohm, "source", k, S_ON)]
+    return []
 
 
 def _anchor(
@@ -65,13 +93,13 @@ def _anchor(
     for x in net.resistors:
         dc.union((x.a,), (x.b,))
     for k, src in enumerate(net.sources):
-        if src.reversible or state.conducting[k]:
+        if state.source_mode[k] == S_ON:
             dc.union((src.pos,), (src.neg,))
     for k, t in enumerate(net.trains):
         if t.fed and state.train_mode[k] == CAPPED:
             dc.union((t.cat,), (t.rail,))
     ground = dc.find(("0",))
-    modes, conducting = list(state.train_mode), list(state.conducting)
+    modes, source_mode = list(state.train_mode), list(state.source_mode)
 
     def part_of(*nodes: str) -> set[tuple[str, ...]]:  # the floating parts these nodes are in
         return {dc.find((n,)) for n in nodes} - {ground}
@@ -82,7 +110,9 @@ def _anchor(
     for part in floating:
         regen = [(train_v[k], k) for k, t, p in trains
                  if part in p and t.power_w < 0 and modes[k] == FREE]  # fmt: skip
-        diodes = [(s.emf_v, k) for k, s, p in sources if part in p]
+        diodes = [(s.emf_v, k) for k, s, p in sources if part in p and source_mode[k] == S_OFF]
+        if any(part in p and source_mode[k] in (S_OUT, S_IN) for k, _, p in sources):
+            continue  # a source at its current limit holds the level with the loads (V = P/I)
         if not strict and any(
             part in p and t.power_w > 0 and t.limitation
             and t.min_voltage_v > t.zero_power_voltage_v for _, t, p in trains
@@ -91,20 +121,17 @@ def _anchor(
         if regen:
             modes[max(regen, key=lambda r: (not math.isnan(r[0]), r[0]))[1]] = CAPPED
         elif diodes:
-            conducting[max(diodes)[1]] = True
+            source_mode[max(diodes)[1]] = S_ON
         else:
             return None
-    return replace(state, train_mode=tuple(modes), conducting=tuple(conducting))
+    return replace(state, train_mode=tuple(modes), source_mode=tuple(source_mode))
 
 
 def _toggle(state: SpiceState, flips: list[Flip]) -> SpiceState:
-    cond, modes = list(state.conducting), list(state.train_mode)
+    sources, trains = list(state.source_mode), list(state.train_mode)
     for _, what, k, new in flips:
-        if what == "source":
-            cond[k] = bool(new)
-        else:
-            modes[k] = new
-    return replace(state, conducting=tuple(cond), train_mode=tuple(modes))
+        (sources if what == "source" else trains)[k] = new
+    return replace(state, source_mode=tuple(sources), train_mode=tuple(trains))
 
 
 def run_ngspice(
@@ -128,6 +155,8 @@ def run_ngspice(
             vec = solve_op(netlist, state, deadline, exe, guess)
             if guess is not None and _collapsed(netlist, vec):  # retry cold, from nominal
                 vec = solve_op(netlist, state, deadline, exe)
+            if not _plausible(netlist, vec):
+                raise NoOperatingPoint("ngspice's answer has absurd node potentials")
         except NoOperatingPoint:
             pending = [o for o in pending if o not in seen]
             if not pending:
@@ -163,11 +192,15 @@ def _predict(
         vec = solve_op(net, None, deadline, exe, continuation=False)
     except NoOperatingPoint:
         return net.initial_state(), None
-    if _collapsed(net, vec):
+    if _collapsed(net, vec) or not _plausible(net, vec):
         return net.initial_state(), None
-    conducting = tuple(
-        s.reversible or s.emf_v > volt(vec, s.pos) - volt(vec, s.neg) for s in net.sources
-    )
+    pieces = [_predicted_piece(s, volt(vec, s.pos) - volt(vec, s.neg)) for s in net.sources]
+    if S_OUT in pieces or S_IN in pieces:
+        # a source at its current limit feeding constant-power loads has a second, low
+        # branch (V = P / I_max) that the clipped predictor may land on: such limits are
+        # left to the exact loop, which reaches them from the normal high-voltage branch
+        vec = {}
+    source_mode = tuple(S_ON if p in (S_OUT, S_IN) else p for p in pieces)
     modes, train_v = (
         [],
         tuple(volt(vec, t.cat) - volt(vec, t.rail) for t in net.trains),
@@ -178,8 +211,24 @@ def _predict(
         else:
             below_zero = t.power_w / v + KNEE_S * (v - t.max_voltage_v) < 0
             modes.append(CAPPED if below_zero else OFF)
-    state = _anchor(net, SpiceState(conducting, tuple(modes)), train_v)
-    return (net.initial_state(), None) if state is None else (state, vec)
+    state = _anchor(net, SpiceState(source_mode, tuple(modes)), train_v)
+    return (net.initial_state(), None) if state is None else (state, vec or None)
+
+
+def _predicted_piece(s: Source, v: float) -> int:
+    thevenin = (s.emf_v - v) / max(s.resistance_ohm, 1e-12)
+    if thevenin > s.max_out_a:
+        return S_OUT
+    if not s.reversible:
+        return S_ON if thevenin > 0 else S_OFF
+    return S_IN if thevenin < -s.max_in_a else S_ON
+
+
+def _plausible(net: SpiceNetlist, vec: dict[str, float]) -> bool:
+    """False for the absurd answers of a circuit left without a real operating point
+    (a part held by current sources only, solved through ngspice's gmin: 1e16 V)."""
+    bound = PLAUSIBLE_FACTOR * net.nominal_voltage_v
+    return all(abs(v) < bound for k, v in vec.items() if k.startswith("v("))
 
 
 def _collapsed(net: SpiceNetlist, vec: dict[str, float]) -> list[str]:

@@ -10,13 +10,18 @@ import numpy as np
 __all__ = ["COMPARED", "max_deviations", "random_snapshot"]
 
 
-def random_snapshot(rng: np.random.Generator, *, load_scale: float = 1.0) -> dict[str, Any]:
+def random_snapshot(
+    rng: np.random.Generator, *, load_scale: float = 1.0, current_limits: bool = False
+) -> dict[str, Any]:
     """A random 3 kV snapshot for cross-checks (every conductor fed by a substation).
 
     1-3 conductors, 1-4 substations (diode or reversible), 0-3 paralleling posts, 0-2
     storage units, 1-8 trains consuming or regenerating 0.3-3 MW (times ``load_scale``;
     2-3 reaches the low-voltage limitation); max_voltage_v is drawn low enough that regen
-    curtailment and blocking diodes both occur in a fair share of the cases.
+    curtailment and blocking diodes both occur in a fair share of the cases. With
+    ``current_limits`` (drawn last, so the rest of a seed's network is unchanged) 40 % of
+    the substations get a max_current_a of 500-2000 A and half of the reversible ones a
+    max_return_current_a of 100-800 A.
     """
     n_cond = int(rng.integers(1, 4))
     line_m = float(rng.uniform(10e3, 40e3))
@@ -62,6 +67,11 @@ def random_snapshot(rng: np.random.Generator, *, load_scale: float = 1.0) -> dic
         trains.append({"id": f"T{i + 1}", "conductor": c["id"],
                        "position_m": float(rng.uniform(0, c["length_m"])),
                        "power_w": power_w if rng.random() < 0.55 else -power_w})  # fmt: skip
+    for sub in subs if current_limits else []:
+        if rng.random() < 0.4:
+            sub["max_current_a"] = float(rng.uniform(500, 2000))
+        if sub["reversible"] and rng.random() < 0.5:
+            sub["max_return_current_a"] = float(rng.uniform(100, 800))
     return {"nominal_voltage_v": 3000.0, "max_voltage_v": float(rng.uniform(3760, 3900)),
             "min_voltage_v": 2000.0, "zero_power_voltage_v": 1000.0,
             "low_voltage_limitation": True, "conductors": conductors, "substations": subs,

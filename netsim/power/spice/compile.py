@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import itertools
+import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -16,7 +17,8 @@ __all__ = ["snapshot_to_netlist"]
 #: _DEFAULT_ONLY) is a feature of the solver that this cross-check does not reproduce.
 _MODELLED = {
     "substations": {"id", "position_m", "conductors", "no_load_voltage_v",
-                    "internal_resistance_ohm", "reversible"},
+                    "internal_resistance_ohm", "reversible", "max_current_a",
+                    "max_return_current_a"},
     "paralleling_posts": {"id", "position_m", "conductors", "resistance_ohm",
                           "rail_resistance_ohm", "bond_rails"},
     "section_gaps": {"conductor", "position_m"},
@@ -25,8 +27,8 @@ _MODELLED = {
     "trains": {"id", "conductor", "position_m", "power_w", "max_voltage_v", "min_voltage_v",
                "zero_power_voltage_v"},
 }  # fmt: skip
-_DEFAULT_ONLY: dict[str, Any] = {"max_current_a": None, "max_return_current_a": None,
-    "model": "thevenin", "control": "passive", "onboard_storage_max_w": 0.0}  # fmt: skip
+_DEFAULT_ONLY: dict[str, Any] = {"model": "thevenin", "control": "passive",
+                                 "onboard_storage_max_w": 0.0}  # fmt: skip
 
 
 def _need(obj: Any, key: str, path: str, kind: type = float, default: Any = ...) -> Any:
@@ -142,7 +144,13 @@ def snapshot_to_netlist(data: dict[str, Any]) -> SpiceNetlist:
     return _finish(comp, data, nominal, sources)
 
 
-RawSource = tuple[str, str, tuple[Any, ...], tuple[Any, ...], float, float, bool]
+# id, kind, catenary key, rail key, emf, resistance, reversible, max out / in current
+RawSource = tuple[str, str, tuple[Any, ...], tuple[Any, ...], float, float, bool, float, float]
+
+
+def _limit(item: dict[str, Any], key: str, path: str) -> float:
+    value = _need(item, key, path, float, None)
+    return math.inf if value is None else float(value)
 
 
 def _ties_and_sources(
@@ -168,6 +176,7 @@ def _ties_and_sources(
             _need(item, "no_load_voltage_v" if sub else "open_circuit_voltage_v", path),
             _need(item, "internal_resistance_ohm" if sub else "series_resistance_ohm", path),
             _need(item, "reversible", path, bool, False) if sub else True,
+            _limit(item, "max_current_a", path), _limit(item, "max_return_current_a", path),
         ))  # fmt: skip
     return sources
 
@@ -204,8 +213,8 @@ def _finish(
         for i, t, cat, rail, is_fed, law in located
     )  # fmt: skip
     sources = tuple(
-        Source(sid, kind, names[find(pos)], names[find(neg)], emf, ohm, rev)
-        for sid, kind, pos, neg, emf, ohm, rev in raw
+        Source(sid, kind, names[find(pos)], names[find(neg)], emf, ohm, rev, i_out, i_in)
+        for sid, kind, pos, neg, emf, ohm, rev, i_out, i_in in raw
     )
     resistors = tuple(
         Resistor(names[find(a)], names[find(b)], ohm, layer)

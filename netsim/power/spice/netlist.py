@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any
 
-__all__ = ["CAPPED", "FREE", "NGSPICE_OPTIONS", "OFF", "Nodes", "Resistor", "Source",
+__all__ = ["CAPPED", "FREE", "NGSPICE_OPTIONS", "OFF", "S_IN", "S_OFF", "S_ON", "S_OUT",
+           "Nodes", "Resistor", "Source",
            "SpiceNetlist", "SpiceState", "Train"]  # fmt: skip
 
 #: Newton tolerances handed to ngspice, tightest first: its defaults (reltol 1e-3) are far
@@ -35,6 +37,12 @@ class Source:
     emf_v: float
     resistance_ohm: float
     reversible: bool
+    max_out_a: float = math.inf  # current limit delivering (substation max_current_a)
+    max_in_a: float = math.inf  # absorbing, reversible only (max_return_current_a)
+
+    @property
+    def limited(self) -> bool:
+        return math.isfinite(self.max_out_a) or (self.reversible and math.isfinite(self.max_in_a))
 
 
 @dataclass(frozen=True, slots=True)
@@ -59,17 +67,21 @@ class Resistor:
 
 
 FREE, CAPPED, OFF = 0, 1, 2  # regenerating train modes: I = P/V, V = Umax, I = 0
+#: source modes: Thevenin branch, open (diode blocking), at the delivering / absorbing limit
+S_ON, S_OFF, S_OUT, S_IN = 0, 1, 2, 3
 
 
 @dataclass(frozen=True, slots=True)
 class SpiceState:
-    """The active set: which diode rectifiers conduct; each train's mode (FREE/CAPPED/OFF).
+    """The active set: each source's mode (S_ON/S_OFF/S_OUT/S_IN), each train's mode.
 
-    A regenerating train is FREE (full power, V <= Umax), CAPPED (curtailed, V = Umax) or OFF
-    (all its power curtailed, V >= Umax): the box complementarity of curtailment.
+    A source is a Thevenin branch (S_ON), open (S_OFF: a blocking diode), or a current source
+    at its delivering (S_OUT) or absorbing (S_IN) current limit. A regenerating train is
+    FREE (full power, V <= Umax), CAPPED (curtailed, V = Umax) or OFF (all its power
+    curtailed, V >= Umax): the box complementarity of curtailment.
     """
 
-    conducting: tuple[bool, ...]
+    source_mode: tuple[int, ...]
     train_mode: tuple[int, ...]
 
 
@@ -89,7 +101,7 @@ class SpiceNetlist:
         return FLOOR_FRACTION * self.nominal_voltage_v
 
     def initial_state(self) -> SpiceState:
-        return SpiceState((True,) * len(self.sources), (FREE,) * len(self.trains))
+        return SpiceState((S_ON,) * len(self.sources), (FREE,) * len(self.trains))
 
     @property
     def text(self) -> str:
@@ -116,12 +128,14 @@ class SpiceNetlist:
         nodeset = {n: self.nominal_voltage_v for n in self.catenary_nodes}
         for k, s in enumerate(self.sources):
             lines.append(f"* {s.kind} {s.id}")
-            on = s.reversible or state is None or state.conducting[k]
-            if not on:
+            mode = S_ON if state is None else state.source_mode[k]
+            if mode == S_OFF:
                 continue  # blocked diode rectifier: an open circuit
-            if state is None and not s.reversible:
-                v, g = _vdiff(s.pos, s.neg), 1.0 / max(s.resistance_ohm, 1e-6)
-                lines.append(f"BD{k} {s.neg} {s.pos} I = max(0, ({s.emf_v:.17g} - {v}) * {g:.17g})")
+            if mode in (S_OUT, S_IN):  # a current source at the limit, into / out of pos
+                amps = s.max_out_a if mode == S_OUT else -s.max_in_a
+                lines.append(f"IS{k} {s.neg} {s.pos} DC {amps:.17g}")
+            elif state is None and (s.limited or not s.reversible):
+                lines.append(_clipped_source(k, s))
             elif s.resistance_ohm > 0:
                 lines.append(f"VS{k} s{k} {s.neg} DC {s.emf_v:.17g}")
                 lines.append(f"RS{k} s{k} {s.pos} {s.resistance_ohm:.17g}")
@@ -159,6 +173,16 @@ class SpiceNetlist:
         if predictor and t.power_w < 0:
             law = f"min(0, {law} + {KNEE_S} * max(0, {v} - {t.max_voltage_v:.17g}))"
         return f"BT{k} t{k} {t.rail} I = {law}"
+
+
+def _clipped_source(k: int, s: Source) -> str:
+    """Predictor law of a diode or limited source: the Thevenin current, clipped."""
+    v, g = _vdiff(s.pos, s.neg), 1.0 / max(s.resistance_ohm, 1e-6)
+    low = -min(s.max_in_a, 1e15) if s.reversible else 0.0
+    law = f"max({low:.17g}, ({s.emf_v:.17g} - {v}) * {g:.17g})"
+    if math.isfinite(s.max_out_a):
+        law = f"min({s.max_out_a:.17g}, {law})"
+    return f"BD{k} {s.neg} {s.pos} I = {law}"
 
 
 def _vdiff(a: str, b: str) -> str:

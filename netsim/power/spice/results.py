@@ -6,7 +6,21 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
-from netsim.power.spice.netlist import FREE, SpiceNetlist, SpiceState, Train
+from netsim.power.spice.netlist import (
+    FREE,
+    S_IN,
+    S_OFF,
+    S_ON,
+    S_OUT,
+    Source,
+    SpiceNetlist,
+    SpiceState,
+    Train,
+)  # fmt: skip
+
+#: the solver's names of the source modes (its ``binding`` column)
+SOURCE_BINDING = {S_ON: "conducting", S_OFF: "blocked", S_OUT: "current_limit",
+                  S_IN: "return_current_limit"}  # fmt: skip
 
 __all__ = ["Reading", "read_state", "residual_a", "result_dict", "volt"]
 
@@ -25,11 +39,16 @@ class Reading:
     losses_w: dict[str, float]  # Joule losses of the catenary ("c") and rail ("r") side
 
 
+def source_current_a(s: Source, mode: int, vec: dict[str, float], k: int) -> float:
+    """Current out of source ``k`` into its catenary busbar, in its mode."""
+    if mode == S_ON:
+        return -vec[f"i(vs{k})"]
+    return {S_OFF: 0.0, S_OUT: s.max_out_a, S_IN: -s.max_in_a}[mode]
+
+
 def read_state(net: SpiceNetlist, state: SpiceState, vec: dict[str, float]) -> Reading:
-    src_a = tuple(
-        -vec[f"i(vs{k})"] if (s.reversible or state.conducting[k]) else 0.0
-        for k, s in enumerate(net.sources)
-    )
+    src_a = tuple(source_current_a(s, m, vec, k) for k, (s, m) in
+                  enumerate(zip(net.sources, state.source_mode, strict=True)))  # fmt: skip
     return Reading(
         source_v=tuple(volt(vec, s.pos) - volt(vec, s.neg) for s in net.sources),
         source_a=src_a,
@@ -69,12 +88,12 @@ def residual_a(net: SpiceNetlist, state: SpiceState, vec: dict[str, float]) -> f
         flow(x.a, x.b, (volt(vec, x.a) - volt(vec, x.b)) / x.ohm)
     law = [0.0]
     for k, s in enumerate(net.sources):
-        if s.reversible or state.conducting[k]:
-            amps = -vec[f"i(vs{k})"]  # out of the source into its positive busbar
-            flow(s.neg, s.pos, amps)
-            if s.resistance_ohm > 0:
-                v = volt(vec, s.pos) - volt(vec, s.neg)
-                law.append(abs(amps - (s.emf_v - v) / s.resistance_ohm))
+        mode = state.source_mode[k]
+        amps = source_current_a(s, mode, vec, k)  # out of the source into its positive busbar
+        flow(s.neg, s.pos, amps)
+        if mode == S_ON and s.resistance_ohm > 0:
+            v = volt(vec, s.pos) - volt(vec, s.neg)
+            law.append(abs(amps - (s.emf_v - v) / s.resistance_ohm))
     for k, t in enumerate(net.trains):
         if not t.fed:
             continue
@@ -97,8 +116,9 @@ def result_dict(
         row: dict[str, Any] = {"id": s.id, "voltage_v": v, "current_a": i}
         row["power_w"] = v * i if i else 0.0
         if s.kind == "substation":
-            row["conducting"] = s.reversible or state.conducting[k]
-            row["binding"] = "conducting" if row["conducting"] else "blocked"
+            mode = state.source_mode[k]
+            row["conducting"] = mode != S_OFF
+            row["binding"] = SOURCE_BINDING[mode]
         groups[s.kind].append(row)
     losses = r.losses_w["c"] + r.losses_w["r"]
     delivered = math.fsum(row["power_w"] for g in groups.values() for row in g)
