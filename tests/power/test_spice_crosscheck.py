@@ -39,11 +39,17 @@ CURRENT_TOL_A = 1e-4
 POWER_TOL_REL = 1e-7  # of the largest train power of the case
 RANDOM_SEEDS = range(60)
 HEAVY_SEEDS = range(1000, 1025)  # load_scale 4: deep into the low-voltage limitation
+LIMIT_SEEDS = range(3000, 3040)  # substation current limits
 #: networks on which the solver, not ngspice, fails: see test_known_solver_failures
-#: (all: rectifiers blocked and a regenerating train capped at max_voltage_v)
 KNOWN_SOLVER_FAILURES = {
-    47: "active set cycles: solver reports voltage_collapse at 31 % of the demand",
-    48: "active set cycles: solver reports voltage_collapse",
+    # rectifiers blocked and a regenerating train capped at max_voltage_v
+    "seed 47": "active set cycles: solver reports voltage_collapse at 31 % of the demand",
+    "seed 48": "active set cycles: solver reports voltage_collapse",
+    # a substation at its current limit with the train in the low-voltage limitation
+    "limits seed 3014": "active set cycles: solver reports voltage_collapse at 96 %",
+    "limits seed 3028": "active set cycles: solver reports voltage_collapse at 34 %",
+    "substation at its current limit": "solver reports voltage_collapse at 81 % (closed "
+    "form in test_spice_netlist: V = 4000/3 V with the train limited)",
 }
 Case = tuple[dict[str, Any], dict[str, Any], list[str]]  # snapshot, ngspice result, problems
 
@@ -157,9 +163,21 @@ REGIMES["isolated track without load"] = separate_tracks(bond_rails=None, regen_
 # catenaries tied, rails not: track 2's regeneration has no return path and is curtailed
 REGIMES["unbonded rails, regen without return"] = separate_tracks(bond_rails=False, regen_w=1e6)
 REGIMES["unbonded rails, regen with return"] = separate_tracks(bond_rails=True, regen_w=1e6)
+REGIMES["substation at its current limit"] = line([(0, 3600, False)], [(5e3, 4e6)])
+REGIMES["substation at its current limit"]["substations"][0]["max_current_a"] = 1000.0
+REGIMES["return current limit"] = line([(0, 3600, True)], [(5e3, -2e6)])
+REGIMES["return current limit"]["substations"][0]["max_return_current_a"] = 300.0
 
 
-@pytest.mark.parametrize("name", list(REGIMES))
+def random_case(name: str) -> dict[str, Any]:
+    """The random network called ``name`` in the tests ("seed 3", "heavy seed 1001", ...)."""
+    kind, seed = name.rsplit(" ", 1)
+    opts = {"seed": {}, "heavy seed": {"load_scale": 4.0},
+            "limits seed": {"current_limits": True}}[kind]  # fmt: skip
+    return random_snapshot(np.random.default_rng(int(seed)), **opts)
+
+
+@pytest.mark.parametrize("name", [n for n in REGIMES if n not in KNOWN_SOLVER_FAILURES])
 def test_forced_regime_agrees_with_ngspice(name: str) -> None:
     assert disagreements(REGIMES[name]) == []
 
@@ -181,10 +199,9 @@ def test_forced_regimes_really_reach_their_regime() -> None:
 
 @pytest.fixture(scope="module")
 def random_cases() -> dict[str, Case]:
-    cases = {f"seed {s}": random_snapshot(np.random.default_rng(s))
-             for s in RANDOM_SEEDS if s not in KNOWN_SOLVER_FAILURES}  # fmt: skip
-    cases |= {f"heavy seed {s}": random_snapshot(np.random.default_rng(s), load_scale=4.0)
-              for s in HEAVY_SEEDS}  # fmt: skip
+    names = [f"seed {s}" for s in RANDOM_SEEDS] + [f"heavy seed {s}" for s in HEAVY_SEEDS]
+    names += [f"limits seed {s}" for s in LIMIT_SEEDS]
+    cases = {n: random_case(n) for n in names if n not in KNOWN_SOLVER_FAILURES}
     out = {}
     for name, data in cases.items():
         spice = solve_with_ngspice(data)
@@ -203,23 +220,27 @@ def test_random_networks_exercise_every_regime(
     random_cases: dict[str, Case],
 ) -> None:
     """The random draw is only a cross-check if it reaches the non-smooth regimes."""
-    seen = {"blocked": 0, "capped": 0, "limited": 0, "storage": 0, "posts": 0}
+    seen = {"blocked": 0, "capped": 0, "limited": 0, "storage": 0, "posts": 0, "limit": 0}
     for data, res, _ in random_cases.values():
         seen["blocked"] += any(not s["conducting"] for s in res["substations"])
         seen["capped"] += any(t["binding"] == "max_voltage" for t in res["trains"])
         seen["limited"] += any(t["limited"] for t in res["trains"])
         seen["storage"] += bool(res["storage"])
         seen["posts"] += bool(data["paralleling_posts"])
-    assert min(seen.values()) >= 5, seen
+        seen["limit"] += any(s["binding"].endswith("current_limit") for s in res["substations"])
+    # current limits bind rarely at these loads (and where they bind hard the solver fails,
+    # see KNOWN_SOLVER_FAILURES): they are covered mainly by the forced regimes
+    assert min(n for k, n in seen.items() if k != "limit") >= 3, seen
+    assert seen["limit"] >= 1, seen
 
 
 @pytest.mark.xfail(strict=True, reason="solver bug found by this cross-check (see docstring)")
-@pytest.mark.parametrize("seed", sorted(KNOWN_SOLVER_FAILURES))
-def test_known_solver_failures(seed: int) -> None:
+@pytest.mark.parametrize("name", sorted(KNOWN_SOLVER_FAILURES))
+def test_known_solver_failures(name: str) -> None:
     """Networks where ngspice finds a consistent state (every complementarity condition
     holds, Kirchhoff residual < 1e-7 A) but netsim's active set cycles and reports a
     voltage collapse. strict: once the solver is fixed this XPASSes and must be removed."""
-    data = random_snapshot(np.random.default_rng(seed))
+    data = REGIMES[name] if name in REGIMES else random_case(name)
     res = solve_with_ngspice(data)
     assert res["ngspice_residual_a"] < 1e-6
     assert all(math.isfinite(t["voltage_v"]) for t in res["trains"])

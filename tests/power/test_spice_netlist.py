@@ -304,3 +304,33 @@ def test_regeneration_without_return_path_is_curtailed_entirely() -> None:
     assert b["current_a"] == pytest.approx(0.0, abs=1e-9)
     assert b["curtailed_w"] == pytest.approx(1e6, rel=REL)
     assert [s["conducting"] for s in res["substations"]] == [True, False, False]
+
+
+@needs_ngspice
+def test_substation_at_its_current_limit_drives_the_train_into_limitation() -> None:
+    # natural current 1.27 kA > 1 kA. On the normal branch a binding current limit is
+    # infeasible for a constant-power load ((E - R I) I grows with I), so the train must
+    # take less: P (V - u0)/(u1 - u0) = V I_max with u0 = 1000, u1 = 2000 -> V = 4000/3
+    data = line(substations=[dict(sub("S", 0, 3600, 0.1), max_current_a=1000.0)],
+                trains=[train("A", 5e3, 4.0e6)], zero_power_voltage_v=1000.0)  # fmt: skip
+    res = solve_with_ngspice(data)
+    (t,), (s,) = res["trains"], res["substations"]
+    assert (s["binding"], s["current_a"]) == ("current_limit", 1000.0)
+    assert t["limited"] is True
+    assert t["voltage_v"] == pytest.approx(4000.0 / 3.0, rel=REL)
+    assert s["voltage_v"] == pytest.approx(4000.0 / 3.0 + 0.05 * 5 * 1000.0, rel=REL)
+
+
+@needs_ngspice
+def test_return_current_limit_caps_what_a_reversible_substation_takes_back() -> None:
+    # 2 MW of regeneration, the substation returns at most 300 A: the train sits at max
+    # voltage and delivers 3900 V x 300 A, the rest is curtailed
+    data = line(substations=[dict(sub("S", 0, 3600, 0.1, True), max_return_current_a=300.0)],
+                trains=[train("G", 5e3, -2e6)])  # fmt: skip
+    res = solve_with_ngspice(data)
+    (g,), (s,) = res["trains"], res["substations"]
+    assert (s["binding"], s["current_a"]) == ("return_current_limit", -300.0)
+    assert g["voltage_v"] == pytest.approx(3900.0, rel=REL)
+    assert g["current_a"] == pytest.approx(-300.0, rel=REL)
+    assert g["curtailed_w"] == pytest.approx(2e6 - 3900.0 * 300.0, rel=REL)
+    assert s["voltage_v"] == pytest.approx(3900.0 - 0.05 * 5 * 300.0, rel=REL)

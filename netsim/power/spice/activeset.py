@@ -34,6 +34,10 @@ STATE_CURRENT_TOL_A = 1e-6
 MAX_ACTIVE_SET_ROUNDS = 60
 #: node potentials beyond this many times the nominal voltage are no operating point
 PLAUSIBLE_FACTOR = 100.0
+#: start of the second try of a state with a source at its current limit (x nominal)
+LOW_START = 0.45
+#: largest Kirchhoff/law residual (A) of an ngspice answer that is accepted
+RESIDUAL_MAX_A = 1e-5
 Flip = tuple[float, str, int, int]  # (violation in volts, "source"/"train", index, new mode)
 
 
@@ -152,11 +156,7 @@ def run_ngspice(
     for rounds in range(1, MAX_ACTIVE_SET_ROUNDS + 1):
         seen.add(state)
         try:
-            vec = solve_op(netlist, state, deadline, exe, guess)
-            if guess is not None and _collapsed(netlist, vec):  # retry cold, from nominal
-                vec = solve_op(netlist, state, deadline, exe)
-            if not _plausible(netlist, vec):
-                raise NoOperatingPoint("ngspice's answer has absurd node potentials")
+            vec, reading, flips = _solve_state(netlist, state, deadline, exe, guess)
         except NoOperatingPoint:
             pending = [o for o in pending if o not in seen]
             if not pending:
@@ -165,8 +165,6 @@ def run_ngspice(
             continue
         low = _collapsed(netlist, vec)
         guess = None if low else vec
-        reading = read_state(netlist, state, vec)
-        flips = sorted(_violations(netlist, state, reading), reverse=True)
         if not flips:
             if low:
                 raise SolverError(f"voltage collapse at train(s) {', '.join(low)}: no solution")
@@ -182,6 +180,56 @@ def run_ngspice(
             raise SolverError("diode/curtailment active set cycles; no consistent state found")
         state = pending.pop(0)
     raise SolverError(f"active set did not settle in {MAX_ACTIVE_SET_ROUNDS} ngspice runs")
+
+
+def _solve_state(
+    net: SpiceNetlist,
+    state: SpiceState,
+    deadline: float,
+    exe: str,
+    guess: dict[str, float] | None,
+) -> tuple[dict[str, float], Reading, list[Flip]]:
+    """Operating point of one state, its reading and its violations (worst first).
+
+    An answer is accepted only if plausible and if its Kirchhoff/law residual, recomputed
+    here, is below RESIDUAL_MAX_A (ngspice can return a point it did not converge on).
+    A source at its current limit feeding constant-power loads has two branches; when the
+    one Newton found fails the state's conditions, the state is also tried from low.
+    """
+    vec: dict[str, float] | None = None
+    try:
+        vec = solve_op(net, state, deadline, exe, guess)
+        if guess is not None and _collapsed(net, vec):  # retry cold, from nominal
+            vec = solve_op(net, state, deadline, exe)
+        if not _plausible(net, vec) or residual_a(net, state, vec) > RESIDUAL_MAX_A:
+            vec = None
+    except NoOperatingPoint:
+        if not {S_OUT, S_IN} & set(state.source_mode):
+            raise
+    flips = [] if vec is None else _violations(net, state, read_state(net, state, vec))
+    if (vec is None or flips) and {S_OUT, S_IN} & set(state.source_mode):
+        other = _low_branch(net, state, deadline, exe)
+        if other is not None:
+            return other[0], other[1], []
+    if vec is None:
+        raise NoOperatingPoint("ngspice's answer is implausible or does not satisfy the circuit")
+    return vec, read_state(net, state, vec), sorted(flips, reverse=True)
+
+
+def _low_branch(
+    net: SpiceNetlist, state: SpiceState, deadline: float, exe: str
+) -> tuple[dict[str, float], Reading] | None:
+    """The state solved from a low start (LOW_START x nominal), if that satisfies it."""
+    start = LOW_START * net.nominal_voltage_v
+    guess = {f"v({n})": start for n in net.catenary_nodes}
+    guess |= {f"v(t{k})": start for k in range(len(net.trains))}
+    try:
+        vec = solve_op(net, state, deadline, exe, guess, continuation=False)
+    except NoOperatingPoint:
+        return None
+    reading = read_state(net, state, vec)
+    ok = _plausible(net, vec) and residual_a(net, state, vec) <= RESIDUAL_MAX_A
+    return (vec, reading) if ok and not _violations(net, state, reading) else None
 
 
 def _predict(

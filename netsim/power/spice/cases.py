@@ -19,8 +19,8 @@ def random_snapshot(
     storage units, 1-8 trains consuming or regenerating 0.3-3 MW (times ``load_scale``;
     2-3 reaches the low-voltage limitation); max_voltage_v is drawn low enough that regen
     curtailment and blocking diodes both occur in a fair share of the cases. With
-    ``current_limits`` (drawn last, so the rest of a seed's network is unchanged) 40 % of
-    the substations get a max_current_a of 500-2000 A and half of the reversible ones a
+    ``current_limits`` (drawn last, so the rest of a seed's network is unchanged) half of
+    the substations get a max_current_a of 300-1500 A and half of the reversible ones a
     max_return_current_a of 100-800 A.
     """
     n_cond = int(rng.integers(1, 4))
@@ -68,8 +68,8 @@ def random_snapshot(
                        "position_m": float(rng.uniform(0, c["length_m"])),
                        "power_w": power_w if rng.random() < 0.55 else -power_w})  # fmt: skip
     for sub in subs if current_limits else []:
-        if rng.random() < 0.4:
-            sub["max_current_a"] = float(rng.uniform(500, 2000))
+        if rng.random() < 0.5:
+            sub["max_current_a"] = float(rng.uniform(300, 1500))
         if sub["reversible"] and rng.random() < 0.5:
             sub["max_return_current_a"] = float(rng.uniform(100, 800))
     return {"nominal_voltage_v": 3000.0, "max_voltage_v": float(rng.uniform(3760, 3900)),

@@ -26,6 +26,8 @@ FLOOR_FRACTION = 0.05
 #: Conductance (S) of the regen cap in the behavioural predictor: V may overshoot Umax by
 #: at most |P| / (Umax * KNEE_S) there (~0.3 V for 4 MW); the exact circuits remove it.
 KNEE_S = 1e3
+#: shunt across a source held at its current limit, compensated exactly by the source
+SHUNT_OHM = 1e6
 
 
 @dataclass(frozen=True, slots=True)
@@ -133,7 +135,12 @@ class SpiceNetlist:
                 continue  # blocked diode rectifier: an open circuit
             if mode in (S_OUT, S_IN):  # a current source at the limit, into / out of pos
                 amps = s.max_out_a if mode == S_OUT else -s.max_in_a
-                lines.append(f"IS{k} {s.neg} {s.pos} DC {amps:.17g}")
+                # with a shunt that the source compensates exactly: the net current stays
+                # `amps`, but ngspice sees a DC path (a bare current source feeding only
+                # constant-power loads leaves it with floating nodes and wrong answers)
+                v = _vdiff(s.pos, s.neg)
+                lines.append(f"RSH{k} {s.pos} {s.neg} {SHUNT_OHM:g}")
+                lines.append(f"BS{k} {s.neg} {s.pos} I = {amps:.17g} + {v} / {SHUNT_OHM:g}")
             elif state is None and (s.limited or not s.reversible):
                 lines.append(_clipped_source(k, s))
             elif s.resistance_ohm > 0:
