@@ -53,8 +53,8 @@ class PowerSolver:
     """Solves one compiled network instant by instant; keeps the warm-start state."""
 
     def __init__(self, net: CompiledNetwork, *, method: str = "auto") -> None:
-        if method not in ("auto", "fast", "sparse"):
-            raise ValueError(f"method must be auto, fast or sparse, not {method!r}")
+        if method not in ("auto", "fast", "sparse", "dense"):
+            raise ValueError(f"method must be auto, fast, sparse or dense, not {method!r}")
         self.net = net
         self.storage = StorageState(net.tables.storage)
         self.method = method
@@ -111,7 +111,7 @@ class PowerSolver:
         if self._fast is not None:
             run = FastPass(self._fast, loc, fed, self._fast.base_voltages(sp))
         else:
-            run = SparsePass(self.net, loc, fed)
+            run = SparsePass(self.net, loc, fed, dense=self.method == "dense")
         warm_ok = warm and self._tr_mode is not None and self._tr_mode.size == n
         tr_mode = (
             self._tr_mode.copy() if warm_ok and self._tr_mode is not None else np.zeros(n, np.int64)
@@ -181,6 +181,7 @@ class _Instant:
         self.run, self.sp, self.p, self.lim = run, sp, line_p, lim
         self.fed, self.v_scale, self.src_comp = fed, v_scale, src_comp
         self.tr_comp = tr_comp
+        self.n_islands = int(src_comp.max(initial=-1)) + 1
         self.failure = ""
         self.iterations = 0
 
@@ -266,23 +267,30 @@ class _Instant:
         delivering as the voltage falls: switch it on. ``force``: also without net demand."""
         sp, comp = self.sp, self.src_comp
         off = src_mode == L.S_OFF
-        if not off.any():
+        conducting = (src_mode == L.S_BASE) | (src_mode == L.S_REG_OUT)
+        if conducting.all():
             return None
+        if np.bincount(comp[conducting], minlength=self.n_islands).astype(bool)[comp].all():
+            return None  # every island keeps a conducting source
         threshold = np.where(sp.converter, sp.v_dis, sp.e_v)
         new = src_mode.copy()
         woke = False
         fed = self.fed
         tr_comp = self.tr_comp
-        for c in np.unique(comp[off]):
+        for c in np.unique(comp[~conducting]):
             members = np.flatnonzero(comp == c)
+            if conducting[members].any():
+                continue
             in_c = tr_comp == c
             pinned = bool((tr_mode[fed][in_c] == L.T_AT_LIMIT).any())
             free_p = np.where(tr_mode[fed][in_c] == L.T_FREE, p[fed][in_c], 0.0)
             idle = not bool(np.any(free_p != 0.0))  # nothing on the island sets its voltage
-            if off[members].all() and not pinned and (force or idle or float(free_p.sum()) > 0.0):
-                k = members[np.argmax(threshold[members])]
-                new[k] = L.S_REG_OUT if sp.converter[k] else L.S_BASE
-                woke = True
+            all_off = bool(off[members].all())
+            if pinned or not (idle or force or (all_off and float(free_p.sum()) > 0.0)):
+                continue
+            k = members[np.argmax(threshold[members])]
+            new[k] = L.S_REG_OUT if sp.converter[k] else L.S_BASE
+            woke = True
         return new if woke else None
 
     def max_feasible(self) -> tuple[float, tuple[PassResult, IntArray, IntArray, int]]:
