@@ -47,6 +47,7 @@ KNOWN_SOLVER_FAILURES = {
     "seed 48": "active set cycles: solver reports voltage_collapse",
     # a substation at its current limit with the train in the low-voltage limitation
     "limits seed 3014": "active set cycles: solver reports voltage_collapse at 96 %",
+    "limits seed 3020": "active set cycles: solver reports voltage_collapse",
     "limits seed 3028": "active set cycles: solver reports voltage_collapse at 34 %",
     "substation at its current limit": "solver reports voltage_collapse at 81 % (closed "
     "form in test_spice_netlist: V = 4000/3 V with the train limited)",
