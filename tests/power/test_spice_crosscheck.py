@@ -168,6 +168,8 @@ REGIMES["substation at its current limit"] = line([(0, 3600, False)], [(5e3, 4e6
 REGIMES["substation at its current limit"]["substations"][0]["max_current_a"] = 1000.0
 REGIMES["return current limit"] = line([(0, 3600, True)], [(5e3, -2e6)])
 REGIMES["return current limit"]["substations"][0]["max_return_current_a"] = 300.0
+REGIMES["on-board storage first"] = line([(0, 3600, False)], [(5e3, 1e6), (10e3, -5e6)])
+REGIMES["on-board storage first"]["trains"][1]["onboard_storage_max_w"] = 2e6
 
 
 def random_case(name: str) -> dict[str, Any]:

@@ -334,3 +334,15 @@ def test_return_current_limit_caps_what_a_reversible_substation_takes_back() -> 
     assert g["current_a"] == pytest.approx(-300.0, rel=REL)
     assert g["curtailed_w"] == pytest.approx(2e6 - 3900.0 * 300.0, rel=REL)
     assert s["voltage_v"] == pytest.approx(3900.0 - 0.05 * 5 * 300.0, rel=REL)
+
+
+@needs_ngspice
+def test_onboard_storage_takes_regeneration_before_the_line() -> None:
+    # 2 MW of regeneration, 1.5 MW absorbed on board: the line gets 0.5 MW
+    data = line(substations=[sub("S", 0, 3600, 0.1, True)], trains=[train("G", 5e3, -2e6)])
+    data["trains"][0]["onboard_storage_max_w"] = 1.5e6
+    (g,) = solve_with_ngspice(data)["trains"]
+    assert g["onboard_storage_w"] == 1.5e6
+    assert g["requested_w"] == -2e6
+    assert g["power_w"] == pytest.approx(-0.5e6, rel=REL)
+    assert g["voltage_v"] == pytest.approx(one_source_voltage(3600, 0.35, -0.5e6), rel=REL)

@@ -80,7 +80,7 @@ def random_snapshot(
 
 #: result columns compared by :func:`max_deviations`, per element group
 COMPARED = {
-    "trains": ("voltage_v", "current_a", "power_w", "curtailed_w"),
+    "trains": ("voltage_v", "current_a", "power_w", "curtailed_w", "onboard_storage_w"),
     "substations": ("voltage_v", "current_a"),
     "storage": ("voltage_v", "current_a"),
 }

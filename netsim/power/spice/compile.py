@@ -25,10 +25,9 @@ _MODELLED = {
     "storage": {"id", "position_m", "conductors", "series_resistance_ohm",
                 "open_circuit_voltage_v"},
     "trains": {"id", "conductor", "position_m", "power_w", "max_voltage_v", "min_voltage_v",
-               "zero_power_voltage_v"},
+               "zero_power_voltage_v", "onboard_storage_max_w"},
 }  # fmt: skip
-_DEFAULT_ONLY: dict[str, Any] = {"model": "thevenin", "control": "passive",
-                                 "onboard_storage_max_w": 0.0}  # fmt: skip
+_DEFAULT_ONLY: dict[str, Any] = {"model": "thevenin", "control": "passive"}
 
 
 def _need(obj: Any, key: str, path: str, kind: type = float, default: Any = ...) -> Any:
@@ -206,12 +205,9 @@ def _finish(
             fed.union(cat, rail)
     names = _name_nodes(comp, fed)
     trains = tuple(
-        Train(id=_need(t, "id", f"trains[{i}]", str), cat=names[cat], rail=names[rail],
-               power_w=_need(t, "power_w", f"trains[{i}]"), max_voltage_v=law["max_voltage_v"],
-               min_voltage_v=law["min_voltage_v"], zero_power_voltage_v=law["zero_power_voltage_v"],
-               limitation=bool(data.get("low_voltage_limitation", True)), fed=is_fed)
+        _train(t, f"trains[{i}]", cat=names[cat], rail=names[rail], law=law, fed=is_fed, data=data)
         for i, t, cat, rail, is_fed, law in located
-    )  # fmt: skip
+    )
     sources = tuple(
         Source(sid, kind, names[find(pos)], names[find(neg)], emf, ohm, rev, i_out, i_in)
         for sid, kind, pos, neg, emf, ohm, rev, i_out, i_in in raw
@@ -223,6 +219,26 @@ def _finish(
     )
     cat_nodes = frozenset(n for n in names.values() if n.startswith("c"))
     return SpiceNetlist("netsim power snapshot", resistors, sources, trains, cat_nodes, nominal)
+
+
+def _train(
+    t: dict[str, Any],
+    path: str,
+    *,
+    cat: str,
+    rail: str,
+    law: dict[str, float],
+    fed: bool,
+    data: dict[str, Any],
+) -> Train:
+    """One train; regeneration first fills on-board storage, the line gets the rest."""
+    requested = _need(t, "power_w", path)
+    onboard = min(max(-requested, 0.0), _need(t, "onboard_storage_max_w", path, float, 0.0))
+    return Train(id=_need(t, "id", path, str), cat=cat, rail=rail, power_w=requested + onboard,
+                 max_voltage_v=law["max_voltage_v"], min_voltage_v=law["min_voltage_v"],
+                 zero_power_voltage_v=law["zero_power_voltage_v"],
+                 limitation=bool(data.get("low_voltage_limitation", True)), fed=fed,
+                 requested_w=requested, onboard_w=onboard)  # fmt: skip
 
 
 def _name_nodes(comp: _Compiler, island: Nodes) -> dict[tuple[Any, ...], str]:

@@ -58,6 +58,8 @@ class Train:
     zero_power_voltage_v: float  # no power at and below; linear in between
     limitation: bool
     fed: bool  # False: in a section without any source (not in the circuit)
+    requested_w: float = 0.0  # as asked; power_w is what the line is asked for, after
+    onboard_w: float = 0.0  # the regeneration absorbed by on-board storage first
 
 
 @dataclass(frozen=True, slots=True)

@@ -137,5 +137,6 @@ def _train_row(t: Train, mode: int, v: float, i: float) -> dict[str, Any]:
     binding = "free" if mode == FREE else "max_voltage"
     binding = "unfed" if not t.fed else "low_voltage_limitation" if limited else binding
     return {"id": t.id, "voltage_v": v, "current_a": i, "power_w": v * i,
-            "requested_w": t.power_w, "curtailed_w": max(0.0, v * i - t.power_w) if mode else 0.0,
+            "requested_w": t.requested_w, "onboard_storage_w": t.onboard_w,
+            "curtailed_w": max(0.0, v * i - t.power_w) if mode else 0.0,
             "limited": limited, "unfed": not t.fed, "binding": binding}  # fmt: skip
