@@ -78,9 +78,10 @@ def disagreements(data: dict[str, Any], spice: dict[str, Any] | None = None) -> 
         umax = float(data["max_voltage_v"])
         if abs(a["voltage_v"] - umax) > 1e-3 and a["binding"] != b["binding"]:
             out.append(f"train {a['id']}: binding {b['binding']} (ngspice {a['binding']})")
-    for a, b in zip(spice["substations"], ours["substations"], strict=True):
-        if abs(a["current_a"]) > 1e-3 and a["conducting"] != b["conducting"]:
-            out.append(f"substation {a['id']}: conducting {b['conducting']}")
+    for group in ("substations", "storage"):  # the piece, away from a piece boundary
+        for a, b in zip(spice[group], ours[group], strict=True):
+            if abs(a["current_a"]) > 1e-3 and a["binding"] != b["binding"]:
+                out.append(f"{group} {a['id']}: binding {b['binding']} (ngspice {a['binding']})")
     return out
 
 
@@ -168,6 +169,35 @@ REGIMES["substation at its current limit"] = line([(0, 3600, False)], [(5e3, 4e6
 REGIMES["substation at its current limit"]["substations"][0]["max_current_a"] = 1000.0
 REGIMES["return current limit"] = line([(0, 3600, True)], [(5e3, -2e6)])
 REGIMES["return current limit"]["substations"][0]["max_return_current_a"] = 300.0
+
+
+def with_storage(trains: list[tuple[float, float]], **unit: Any) -> dict[str, Any]:
+    data = line([(0, 3600, False)], trains)
+    data["storage"] = [{"id": "E", "position_m": 15e3, "conductors": ["t1"],
+                        "series_resistance_ohm": 0.2} | unit]  # fmt: skip
+    return data
+
+
+OCV = [{"soc": 0.0, "voltage_v": 3400.0}, {"soc": 1.0, "voltage_v": 3800.0}]
+CONVERTER = {"control": "converter", "charge_above_v": 3700.0, "discharge_below_v": 3500.0,
+             "open_circuit_voltage_v": 3600.0}  # fmt: skip
+REGIMES |= {
+    "battery at 30 % SOC": with_storage([(12e3, 3e6)], model="battery", capacity_kwh=50.0,
+                                        initial_soc=0.3, ocv_table=OCV),
+    "supercapacitor": with_storage([(12e3, -2e6)], model="supercapacitor", capacity_kwh=5.0,
+                                   max_voltage_v=3900.0, initial_soc=0.7),
+    "converter discharging": with_storage([(14e3, 4e6)], **CONVERTER),
+    "converter charging": with_storage([(14e3, -4e6)], **CONVERTER),
+    "converter idle": with_storage([(3e3, 0.5e6)], **CONVERTER),
+    "storage at its discharge power limit": with_storage(
+        [(14e3, 4e6)], open_circuit_voltage_v=3700.0, max_discharge_power_w=1e6),
+    "storage at its charge current limit": with_storage(
+        [(14e3, -4e6)], open_circuit_voltage_v=3600.0, max_charge_current_a=200.0),
+    "full storage cannot charge": with_storage(
+        [(14e3, -3e6)], open_circuit_voltage_v=3600.0, initial_soc=1.0),
+    "empty storage cannot deliver": with_storage(
+        [(14e3, 3e6)], open_circuit_voltage_v=3700.0, initial_soc=0.0),
+}  # fmt: skip
 REGIMES["on-board storage first"] = line([(0, 3600, False)], [(5e3, 1e6), (10e3, -5e6)])
 REGIMES["on-board storage first"]["trains"][1]["onboard_storage_max_w"] = 2e6
 
@@ -193,6 +223,12 @@ def test_forced_regimes_really_reach_their_regime() -> None:
     assert res["regen fully curtailed (line above max)"]["trains"][0]["current_a"] == 0.0
     assert res["low-voltage limitation"]["trains"][0]["limited"] is True
     assert res["section gap leaves a train unfed"]["trains"][1]["unfed"] is True
+    pieces = {name: r["storage"][0]["binding"] for name, r in res.items() if r["storage"]}
+    assert pieces["converter discharging"] == "discharging"
+    assert pieces["storage at its discharge power limit"] == "power_limit"
+    assert pieces["storage at its charge current limit"] == "current_limit_in"
+    assert res["converter idle"]["storage"][0]["current_a"] == 0.0
+    assert res["full storage cannot charge"]["storage"][0]["current_a"] == 0.0
     storage = res["storage absorbs regen, substation blocks"]
     assert storage["storage"][0]["current_a"] < 0 and not storage["substations"][0]["conducting"]
 

@@ -346,3 +346,61 @@ def test_onboard_storage_takes_regeneration_before_the_line() -> None:
     assert g["requested_w"] == -2e6
     assert g["power_w"] == pytest.approx(-0.5e6, rel=REL)
     assert g["voltage_v"] == pytest.approx(one_source_voltage(3600, 0.35, -0.5e6), rel=REL)
+
+
+def storage_line(**storage: Any) -> dict[str, Any]:
+    """A train fed only by one storage unit at the same point (Thevenin loop: R only)."""
+    unit = {"id": "E", "position_m": 0.0, "conductors": ["t1"], "series_resistance_ohm": 0.2}
+    return line(rail=0.0, storage=[unit | storage], trains=[train("A", 0.0, 2e6)])
+
+
+@needs_ngspice
+@pytest.mark.parametrize(
+    ("storage", "emf"),
+    [
+        ({"open_circuit_voltage_v": 3650.0}, 3650.0),
+        ({"model": "battery", "capacity_kwh": 100.0, "initial_soc": 0.25,
+          "ocv_table": [{"soc": 0.0, "voltage_v": 3400.0}, {"soc": 1.0, "voltage_v": 3800.0}]},
+         3500.0),
+        ({"model": "supercapacitor", "capacity_kwh": 10.0, "max_voltage_v": 3900.0,
+          "initial_soc": 0.81}, 3900.0 * 0.9),
+    ],
+)  # fmt: skip
+def test_storage_models_give_their_open_circuit_voltage(
+    storage: dict[str, Any], emf: float
+) -> None:
+    (t,) = solve_with_ngspice(storage_line(**storage))["trains"]
+    assert t["voltage_v"] == pytest.approx(one_source_voltage(emf, 0.2, 2e6), rel=REL)
+
+
+@needs_ngspice
+def test_storage_converter_idles_between_its_thresholds_and_discharges_below() -> None:
+    conv = {"control": "converter", "charge_above_v": 3700.0, "discharge_below_v": 3500.0}
+    res = solve_with_ngspice(storage_line(**conv, open_circuit_voltage_v=3600.0))
+    # the train pulls the line below 3500 V: discharge law i = (3500 - u)/R
+    assert res["trains"][0]["voltage_v"] == pytest.approx(
+        one_source_voltage(3500.0, 0.2, 2e6), rel=REL
+    )
+    data = storage_line(**conv, open_circuit_voltage_v=3600.0)
+    data["substations"] = [sub("S", 0.0, 3600.0, 0.1)]  # holds the line inside the band
+    data["trains"][0]["power_w"] = 1e5
+    e, s = solve_with_ngspice(data)["storage"][0], solve_with_ngspice(data)["substations"][0]
+    assert e["current_a"] == 0.0  # idle
+    assert s["current_a"] == pytest.approx(1e5 / s["voltage_v"], rel=REL)
+
+
+@needs_ngspice
+def test_storage_power_and_soc_limits() -> None:
+    # discharge power limited to 1 MW: the storage is a constant-power source, V = P / I
+    data = storage_line(open_circuit_voltage_v=3650.0, max_discharge_power_w=1e6)
+    data["substations"] = [sub("S", 0.0, 3600.0, 0.1)]
+    res = solve_with_ngspice(data)
+    assert res["storage"][0]["power_w"] == pytest.approx(1e6, rel=REL)
+    # at soc_min it cannot deliver at all: the substation feeds the train alone
+    data = storage_line(open_circuit_voltage_v=3650.0, initial_soc=0.1, soc_min=0.1)
+    data["substations"] = [sub("S", 0.0, 3600.0, 0.1)]
+    res = solve_with_ngspice(data)
+    assert res["storage"][0]["current_a"] == 0.0
+    assert res["trains"][0]["voltage_v"] == pytest.approx(
+        one_source_voltage(3600.0, 0.1, 2e6), rel=REL
+    )

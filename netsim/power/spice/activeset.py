@@ -9,22 +9,20 @@ from dataclasses import replace
 from typing import Any
 
 from netsim.errors import SolverError
-from netsim.power.spice.netlist import (
-    CAPPED,
-    FREE,
-    KNEE_S,
-    OFF,
+from netsim.power.spice.netlist import CAPPED, FREE, KNEE_S, OFF, Nodes, SpiceNetlist, SpiceState
+from netsim.power.spice.ngspice import NoOperatingPoint, solve_op
+from netsim.power.spice.results import Reading, read_state, residual_a, result_dict, volt
+from netsim.power.spice.sources import (
+    S_DIS,
     S_IN,
     S_OFF,
     S_ON,
     S_OUT,
-    Nodes,
+    S_PIN,
+    S_POUT,
     Source,
-    SpiceNetlist,
-    SpiceState,
+    characteristic,
 )  # fmt: skip
-from netsim.power.spice.ngspice import NoOperatingPoint, solve_op
-from netsim.power.spice.results import Reading, read_state, residual_a, result_dict, volt
 
 __all__ = ["run_ngspice"]
 
@@ -46,7 +44,7 @@ def _violations(net: SpiceNetlist, state: SpiceState, r: Reading) -> list[Flip]:
     vtol = STATE_VOLTAGE_TOL * net.nominal_voltage_v
     out: list[Flip] = []
     for k, s in enumerate(net.sources):
-        out += _source_violations(k, s, state.source_mode[k], r, vtol)
+        out += _source_violations(k, s, state.source_mode[k], r)
     for k, t in enumerate(net.trains):
         mode, v, umax = state.train_mode[k], r.train_v[k], t.max_voltage_v
         injected, full = -r.train_a[k], -t.power_w / umax
@@ -61,21 +59,13 @@ def _violations(net: SpiceNetlist, state: SpiceState, r: Reading) -> list[Flip]:
     return out
 
 
-def _source_violations(k: int, s: Source, mode: int, r: Reading, vtol: float) -> list[Flip]:
-    """The source's piece: clip((E - V)/R, -max_in, max_out), max_in = 0 for a diode."""
-    ohm, itol = max(s.resistance_ohm, 1e-3), STATE_CURRENT_TOL_A
-    max_in = s.max_in_a if s.reversible else 0.0
-    i, thevenin = r.source_a[k], (s.emf_v - r.source_v[k]) / max(s.resistance_ohm, 1e-12)
-    if mode == S_ON and i > s.max_out_a + itol:
-        return [((i - s.max_out_a) * ohm, "source", k, S_OUT)]
-    if mode == S_ON and i < -max_in - itol:
-        return [((-max_in - i) * ohm, "source", k, S_IN if s.reversible else S_OFF)]
-    if mode == S_OFF and r.source_v[k] < s.emf_v - vtol:
-        return [(s.emf_v - r.source_v[k], "source", k, S_ON)]
-    if mode == S_OUT and thevenin < s.max_out_a - itol:
-        return [((s.max_out_a - thevenin) * ohm, "source", k, S_ON)]
-    if mode == S_IN and thevenin > -max_in + itol:
-        return [((thevenin + max_in) * ohm, "source", k, S_ON)]
+def _source_violations(k: int, s: Source, mode: int, r: Reading) -> list[Flip]:
+    """A source violates its piece when its characteristic at the solved voltage gives
+    another current (sources.characteristic); the repair is the piece it is on there."""
+    piece, amps = characteristic(s, r.source_v[k])
+    gap = abs(amps - r.source_a[k])
+    if piece != mode and gap > STATE_CURRENT_TOL_A:
+        return [(gap * max(s.resistance_ohm, 1e-3), "source", k, piece)]
     return []
 
 
@@ -97,7 +87,7 @@ def _anchor(
     for x in net.resistors:
         dc.union((x.a,), (x.b,))
     for k, src in enumerate(net.sources):
-        if state.source_mode[k] == S_ON:
+        if state.source_mode[k] in (S_ON, S_DIS):
             dc.union((src.pos,), (src.neg,))
     for k, t in enumerate(net.trains):
         if t.fed and state.train_mode[k] == CAPPED:
@@ -114,9 +104,10 @@ def _anchor(
     for part in floating:
         regen = [(train_v[k], k) for k, t, p in trains
                  if part in p and t.power_w < 0 and modes[k] == FREE]  # fmt: skip
-        diodes = [(s.emf_v, k) for k, s, p in sources if part in p and source_mode[k] == S_OFF]
-        if any(part in p and source_mode[k] in (S_OUT, S_IN) for k, _, p in sources):
-            continue  # a source at its current limit holds the level with the loads (V = P/I)
+        diodes = [(*_wake(s), k) for k, s, p in sources
+                  if part in p and source_mode[k] == S_OFF and s.can_deliver]  # fmt: skip
+        if any(part in p and source_mode[k] in _LIMITS for k, _, p in sources):
+            continue  # a source at a limit holds the level with the loads (V = P/I)
         if not strict and any(
             part in p and t.power_w > 0 and t.limitation
             and t.min_voltage_v > t.zero_power_voltage_v for _, t, p in trains
@@ -125,7 +116,8 @@ def _anchor(
         if regen:
             modes[max(regen, key=lambda r: (not math.isnan(r[0]), r[0]))[1]] = CAPPED
         elif diodes:
-            source_mode[max(diodes)[1]] = S_ON
+            _, piece, k = max(diodes)
+            source_mode[k] = piece
         else:
             return None
     return replace(state, train_mode=tuple(modes), source_mode=tuple(source_mode))
@@ -204,10 +196,10 @@ def _solve_state(
         if not _plausible(net, vec) or residual_a(net, state, vec) > RESIDUAL_MAX_A:
             vec = None
     except NoOperatingPoint:
-        if not {S_OUT, S_IN} & set(state.source_mode):
+        if not set(_LIMITS) & set(state.source_mode):
             raise
     flips = [] if vec is None else _violations(net, state, read_state(net, state, vec))
-    if (vec is None or flips) and {S_OUT, S_IN} & set(state.source_mode):
+    if (vec is None or flips) and set(_LIMITS) & set(state.source_mode):
         other = _low_branch(net, state, deadline, exe)
         if other is not None:
             return other[0], other[1], []
@@ -242,13 +234,10 @@ def _predict(
         return net.initial_state(), None
     if _collapsed(net, vec) or not _plausible(net, vec):
         return net.initial_state(), None
-    pieces = [_predicted_piece(s, volt(vec, s.pos) - volt(vec, s.neg)) for s in net.sources]
-    if S_OUT in pieces or S_IN in pieces:
-        # a source at its current limit feeding constant-power loads has a second, low
-        # branch (V = P / I_max) that the clipped predictor may land on: such limits are
-        # left to the exact loop, which reaches them from the normal high-voltage branch
-        vec = {}
-    source_mode = tuple(S_ON if p in (S_OUT, S_IN) else p for p in pieces)
+    source_v = [volt(vec, s.pos) - volt(vec, s.neg) for s in net.sources]
+    if any(characteristic(s, v)[0] in _LIMITS for s, v in zip(net.sources, source_v, strict=True)):
+        vec = {}  # the guess may sit on the low branch of a limit: start from nominal instead
+    source_mode = tuple(_predicted_piece(s, v) for s, v in zip(net.sources, source_v, strict=True))
     modes, train_v = (
         [],
         tuple(volt(vec, t.cat) - volt(vec, t.rail) for t in net.trains),
@@ -264,12 +253,21 @@ def _predict(
 
 
 def _predicted_piece(s: Source, v: float) -> int:
-    thevenin = (s.emf_v - v) / max(s.resistance_ohm, 1e-12)
-    if thevenin > s.max_out_a:
-        return S_OUT
-    if not s.reversible:
-        return S_ON if thevenin > 0 else S_OFF
-    return S_IN if thevenin < -s.max_in_a else S_ON
+    """The predictor's piece, with limits replaced by the piece they clip: a source at a
+    limit feeding constant-power loads has a second, low branch (V = P/I) that the clipped
+    predictor may land on, so limits are left to the exact loop."""
+    piece, _ = characteristic(s, v)
+    if piece in (S_OUT, S_POUT):
+        return S_DIS if s.converter and v < s.discharge_below_v else S_ON
+    return S_ON if piece in (S_IN, S_PIN) else piece
+
+
+def _wake(s: Source) -> tuple[float, int]:
+    """Where a blocked or idle source starts delivering as the voltage falls, and how."""
+    return (s.discharge_below_v, S_DIS) if s.converter else (s.emf_v, S_ON)
+
+
+_LIMITS = (S_OUT, S_IN, S_POUT, S_PIN)
 
 
 def _plausible(net: SpiceNetlist, vec: dict[str, float]) -> bool:

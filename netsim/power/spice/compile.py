@@ -7,14 +7,17 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
+import numpy as np
+
 from netsim.errors import InputError, SolverError
-from netsim.power.spice.netlist import Nodes, Resistor, Source, SpiceNetlist, Train
+from netsim.power.spice.netlist import Nodes, Resistor, SpiceNetlist, Train
+from netsim.power.spice.sources import Source
 
 __all__ = ["snapshot_to_netlist"]
 
 
-#: snapshot keys the export models; any other key (or a non-default value of the keys in
-#: _DEFAULT_ONLY) is a feature of the solver that this cross-check does not reproduce.
+#: snapshot keys the export models; any other key is a feature of the solver that this
+#: cross-check does not reproduce (refused with a SolverError naming it).
 _MODELLED = {
     "substations": {"id", "position_m", "conductors", "no_load_voltage_v",
                     "internal_resistance_ohm", "reversible", "max_current_a",
@@ -23,11 +26,13 @@ _MODELLED = {
                           "rail_resistance_ohm", "bond_rails"},
     "section_gaps": {"conductor", "position_m"},
     "storage": {"id", "position_m", "conductors", "series_resistance_ohm",
-                "open_circuit_voltage_v"},
+                "open_circuit_voltage_v", "model", "ocv_table", "max_voltage_v", "capacity_kwh",
+                "initial_soc", "soc_min", "soc_max", "parallel_resistance_ohm", "efficiency",
+                "control", "charge_above_v", "discharge_below_v", "max_charge_power_w",
+                "max_discharge_power_w", "max_charge_current_a", "max_discharge_current_a"},
     "trains": {"id", "conductor", "position_m", "power_w", "max_voltage_v", "min_voltage_v",
                "zero_power_voltage_v", "onboard_storage_max_w"},
 }  # fmt: skip
-_DEFAULT_ONLY: dict[str, Any] = {"model": "thevenin", "control": "passive"}
 
 
 def _need(obj: Any, key: str, path: str, kind: type = float, default: Any = ...) -> Any:
@@ -46,7 +51,7 @@ def _check_modelled(data: dict[str, Any]) -> None:
     for group, keys in _MODELLED.items():
         for i, item in enumerate(data.get(group) or []):
             for key, value in item.items():
-                if key not in keys and not (key in _DEFAULT_ONLY and value == _DEFAULT_ONLY[key]):
+                if key not in keys:
                     raise SolverError(
                         f"{group}[{i}].{key} = {value!r} is not modelled by the SPICE export"
                     )
@@ -144,7 +149,7 @@ def snapshot_to_netlist(data: dict[str, Any]) -> SpiceNetlist:
 
 
 # id, kind, catenary key, rail key, emf, resistance, reversible, max out / in current
-RawSource = tuple[str, str, tuple[Any, ...], tuple[Any, ...], float, float, bool, float, float]
+RawSource = tuple[tuple[Any, ...], tuple[Any, ...], dict[str, Any]]  # keys, Source fields
 
 
 def _limit(item: dict[str, Any], key: str, path: str) -> float:
@@ -168,16 +173,44 @@ def _ties_and_sources(
             continue
         for layer in "cr":  # a busbar: every listed conductor, zero resistance
             comp.tie([k for cond in conds for k in comp.at(layer, cond, pos)], 0.0, ())
-        sub = group == "substations"
-        sources.append((
-            _need(item, "id", path, str), "substation" if sub else "storage",
-            comp.at("c", conds[0], pos)[0], comp.at("r", conds[0], pos)[0],
-            _need(item, "no_load_voltage_v" if sub else "open_circuit_voltage_v", path),
-            _need(item, "internal_resistance_ohm" if sub else "series_resistance_ohm", path),
-            _need(item, "reversible", path, bool, False) if sub else True,
-            _limit(item, "max_current_a", path), _limit(item, "max_return_current_a", path),
-        ))  # fmt: skip
+        fields = _substation(item, path) if group == "substations" else _storage(item, path)
+        sources.append((comp.at("c", conds[0], pos)[0], comp.at("r", conds[0], pos)[0], fields))
     return sources
+
+
+def _substation(item: dict[str, Any], path: str) -> dict[str, Any]:
+    reversible = _need(item, "reversible", path, bool, False)
+    return {"id": _need(item, "id", path, str), "kind": "substation",
+            "emf_v": _need(item, "no_load_voltage_v", path),
+            "resistance_ohm": _need(item, "internal_resistance_ohm", path),
+            "reversible": reversible, "max_out_a": _limit(item, "max_current_a", path),
+            "max_in_a": _limit(item, "max_return_current_a", path) if reversible else 0.0,
+            }  # fmt: skip
+
+
+def _storage(item: dict[str, Any], path: str) -> dict[str, Any]:
+    """Storage at its initial SOC: the terminal characteristic of docs/power.md (series
+    resistance, self-discharge and efficiency only act on the SOC, not in a snapshot)."""
+    soc = _need(item, "initial_soc", path, float, 0.5)
+    model = _need(item, "model", path, str, "thevenin")
+    if model == "battery":
+        table = sorted((float(p["soc"]), float(p["voltage_v"])) for p in item["ocv_table"])
+        emf = float(np.interp(soc, [p[0] for p in table], [p[1] for p in table]))
+    elif model == "supercapacitor":
+        emf = _need(item, "max_voltage_v", path) * math.sqrt(max(soc, 0.0))
+    else:
+        emf = _need(item, "open_circuit_voltage_v", path)
+    converter = _need(item, "control", path, str, "passive") == "converter"
+    return {"id": _need(item, "id", path, str), "kind": "storage",
+            "emf_v": _need(item, "charge_above_v", path) if converter else emf,
+            "discharge_below_v": _need(item, "discharge_below_v", path) if converter else math.nan,
+            "resistance_ohm": _need(item, "series_resistance_ohm", path),
+            "reversible": soc < _need(item, "soc_max", path, float, 1.0),
+            "can_deliver": soc > _need(item, "soc_min", path, float, 0.0),
+            "max_out_a": _limit(item, "max_discharge_current_a", path),
+            "max_in_a": _limit(item, "max_charge_current_a", path),
+            "max_out_w": _limit(item, "max_discharge_power_w", path),
+            "max_in_w": _limit(item, "max_charge_power_w", path)}  # fmt: skip
 
 
 def _finish(
@@ -188,9 +221,9 @@ def _finish(
     fed = Nodes()  # islands through conductors and sources only: which trains are fed
     for a, b, *_ in comp.branches:
         fed.union(find(a), find(b))
-    for _, _, pos, neg, *_ in raw:
+    for pos, neg, _ in raw:
         fed.union(find(pos), find(neg))
-    sourced = {fed.find(find(pos)) for _, _, pos, *_ in raw}
+    sourced = {fed.find(find(pos)) for pos, _, _ in raw}
     top = {k: data.get(k) for k in ("max_voltage_v", "min_voltage_v", "zero_power_voltage_v")}
     defaults = {"max_voltage_v": 1.3 * nominal, "min_voltage_v": 2 / 3 * nominal,
                 "zero_power_voltage_v": nominal / 3}  # fmt: skip
@@ -209,8 +242,7 @@ def _finish(
         for i, t, cat, rail, is_fed, law in located
     )
     sources = tuple(
-        Source(sid, kind, names[find(pos)], names[find(neg)], emf, ohm, rev, i_out, i_in)
-        for sid, kind, pos, neg, emf, ohm, rev, i_out, i_in in raw
+        Source(pos=names[find(pos)], neg=names[find(neg)], **fields) for pos, neg, fields in raw
     )
     resistors = tuple(
         Resistor(names[find(a)], names[find(b)], ohm, layer)

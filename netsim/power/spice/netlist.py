@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Any
 
-__all__ = ["CAPPED", "FREE", "NGSPICE_OPTIONS", "OFF", "S_IN", "S_OFF", "S_ON", "S_OUT",
-           "Nodes", "Resistor", "Source",
+from netsim.power.spice.sources import S_DIS, S_ON, Source, source_lines
+
+__all__ = ["CAPPED", "FREE", "NGSPICE_OPTIONS", "OFF", "Nodes", "Resistor", "Source",
            "SpiceNetlist", "SpiceState", "Train"]  # fmt: skip
 
 #: Newton tolerances handed to ngspice, tightest first: its defaults (reltol 1e-3) are far
@@ -26,25 +26,6 @@ FLOOR_FRACTION = 0.05
 #: Conductance (S) of the regen cap in the behavioural predictor: V may overshoot Umax by
 #: at most |P| / (Umax * KNEE_S) there (~0.3 V for 4 MW); the exact circuits remove it.
 KNEE_S = 1e3
-#: shunt across a source held at its current limit, compensated exactly by the source
-SHUNT_OHM = 1e6
-
-
-@dataclass(frozen=True, slots=True)
-class Source:
-    id: str
-    kind: str  # "substation" or "storage"
-    pos: str
-    neg: str
-    emf_v: float
-    resistance_ohm: float
-    reversible: bool
-    max_out_a: float = math.inf  # current limit delivering (substation max_current_a)
-    max_in_a: float = math.inf  # absorbing, reversible only (max_return_current_a)
-
-    @property
-    def limited(self) -> bool:
-        return math.isfinite(self.max_out_a) or (self.reversible and math.isfinite(self.max_in_a))
 
 
 @dataclass(frozen=True, slots=True)
@@ -71,16 +52,14 @@ class Resistor:
 
 
 FREE, CAPPED, OFF = 0, 1, 2  # regenerating train modes: I = P/V, V = Umax, I = 0
-#: source modes: Thevenin branch, open (diode blocking), at the delivering / absorbing limit
-S_ON, S_OFF, S_OUT, S_IN = 0, 1, 2, 3
 
 
 @dataclass(frozen=True, slots=True)
 class SpiceState:
-    """The active set: each source's mode (S_ON/S_OFF/S_OUT/S_IN), each train's mode.
+    """The active set: each source's piece (sources.S_*), each train's mode.
 
-    A source is a Thevenin branch (S_ON), open (S_OFF: a blocking diode), or a current source
-    at its delivering (S_OUT) or absorbing (S_IN) current limit. A regenerating train is
+    A source is on one piece of its characteristic (Thevenin branch, open, at a current or
+    power limit: see sources.py). A regenerating train is
     FREE (full power, V <= Umax), CAPPED (curtailed, V = Umax) or OFF (all its power
     curtailed, V >= Umax): the box complementarity of curtailment.
     """
@@ -132,25 +111,12 @@ class SpiceNetlist:
         nodeset = {n: self.nominal_voltage_v for n in self.catenary_nodes}
         for k, s in enumerate(self.sources):
             lines.append(f"* {s.kind} {s.id}")
-            mode = S_ON if state is None else state.source_mode[k]
-            if mode == S_OFF:
-                continue  # blocked diode rectifier: an open circuit
-            if mode in (S_OUT, S_IN):  # a current source at the limit, into / out of pos
-                amps = s.max_out_a if mode == S_OUT else -s.max_in_a
-                # with a shunt that the source compensates exactly: the net current stays
-                # `amps`, but ngspice sees a DC path (a bare current source feeding only
-                # constant-power loads leaves it with floating nodes and wrong answers)
-                v = _vdiff(s.pos, s.neg)
-                lines.append(f"RSH{k} {s.pos} {s.neg} {SHUNT_OHM:g}")
-                lines.append(f"BS{k} {s.neg} {s.pos} I = {amps:.17g} + {v} / {SHUNT_OHM:g}")
-            elif state is None and (s.limited or not s.reversible):
-                lines.append(_clipped_source(k, s))
-            elif s.resistance_ohm > 0:
-                lines.append(f"VS{k} s{k} {s.neg} DC {s.emf_v:.17g}")
-                lines.append(f"RS{k} s{k} {s.pos} {s.resistance_ohm:.17g}")
-                nodeset[f"s{k}"] = s.emf_v
-            else:
-                lines.append(f"VS{k} {s.pos} {s.neg} DC {s.emf_v:.17g}")
+            mode = None if state is None else state.source_mode[k]
+            if mode is None and s.plain:
+                mode = S_ON  # the predictor needs no law for a plain Thevenin branch
+            lines += source_lines(k, s, mode, self.floor_v)
+            if mode in (S_ON, S_DIS) and s.resistance_ohm > 0:
+                nodeset[f"s{k}"] = s.emf_v if mode == S_ON else s.discharge_below_v
         for k, t in enumerate(self.trains):
             if not t.fed:
                 lines.append(f"* train {t.id}: unfed (its section has no source)")
@@ -182,16 +148,6 @@ class SpiceNetlist:
         if predictor and t.power_w < 0:
             law = f"min(0, {law} + {KNEE_S} * max(0, {v} - {t.max_voltage_v:.17g}))"
         return f"BT{k} t{k} {t.rail} I = {law}"
-
-
-def _clipped_source(k: int, s: Source) -> str:
-    """Predictor law of a diode or limited source: the Thevenin current, clipped."""
-    v, g = _vdiff(s.pos, s.neg), 1.0 / max(s.resistance_ohm, 1e-6)
-    low = -min(s.max_in_a, 1e15) if s.reversible else 0.0
-    law = f"max({low:.17g}, ({s.emf_v:.17g} - {v}) * {g:.17g})"
-    if math.isfinite(s.max_out_a):
-        law = f"min({s.max_out_a:.17g}, {law})"
-    return f"BD{k} {s.neg} {s.pos} I = {law}"
 
 
 def _vdiff(a: str, b: str) -> str:

@@ -6,21 +6,14 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
-from netsim.power.spice.netlist import (
-    FREE,
-    S_IN,
-    S_OFF,
-    S_ON,
-    S_OUT,
-    Source,
-    SpiceNetlist,
-    SpiceState,
-    Train,
-)  # fmt: skip
+from netsim.power.spice.netlist import FREE, SpiceNetlist, SpiceState, Train
+from netsim.power.spice.sources import S_DIS, S_IN, S_OFF, S_ON, S_OUT, S_PIN, S_POUT, Source
 
-#: the solver's names of the source modes (its ``binding`` column)
+#: the solver's names of the source pieces (its ``binding`` column)
 SOURCE_BINDING = {S_ON: "conducting", S_OFF: "blocked", S_OUT: "current_limit",
-                  S_IN: "return_current_limit"}  # fmt: skip
+                  S_IN: "return_current_limit", S_POUT: "power_limit",
+                  S_PIN: "power_limit_in", S_DIS: "discharging"}  # fmt: skip
+STORAGE_BINDING = SOURCE_BINDING | {S_OFF: "off", S_IN: "current_limit_in"}
 
 __all__ = ["Reading", "read_state", "residual_a", "result_dict", "volt"]
 
@@ -39,15 +32,17 @@ class Reading:
     losses_w: dict[str, float]  # Joule losses of the catenary ("c") and rail ("r") side
 
 
-def source_current_a(s: Source, mode: int, vec: dict[str, float], k: int) -> float:
-    """Current out of source ``k`` into its catenary busbar, in its mode."""
-    if mode == S_ON:
+def source_current_a(s: Source, mode: int, vec: dict[str, float], k: int, floor_v: float) -> float:
+    """Current out of source ``k`` into its catenary busbar, on its piece."""
+    if mode in (S_ON, S_DIS):
         return -vec[f"i(vs{k})"]
-    return {S_OFF: 0.0, S_OUT: s.max_out_a, S_IN: -s.max_in_a}[mode]
+    u = max(volt(vec, s.pos) - volt(vec, s.neg), floor_v)
+    return {S_OFF: 0.0, S_OUT: s.max_out_a, S_IN: -s.max_in_a, S_POUT: s.max_out_w / u,
+            S_PIN: -s.max_in_w / u}[mode]  # fmt: skip
 
 
 def read_state(net: SpiceNetlist, state: SpiceState, vec: dict[str, float]) -> Reading:
-    src_a = tuple(source_current_a(s, m, vec, k) for k, (s, m) in
+    src_a = tuple(source_current_a(s, m, vec, k, net.floor_v) for k, (s, m) in
                   enumerate(zip(net.sources, state.source_mode, strict=True)))  # fmt: skip
     return Reading(
         source_v=tuple(volt(vec, s.pos) - volt(vec, s.neg) for s in net.sources),
@@ -89,11 +84,12 @@ def residual_a(net: SpiceNetlist, state: SpiceState, vec: dict[str, float]) -> f
     law = [0.0]
     for k, s in enumerate(net.sources):
         mode = state.source_mode[k]
-        amps = source_current_a(s, mode, vec, k)  # out of the source into its positive busbar
+        amps = source_current_a(s, mode, vec, k, net.floor_v)  # out into its positive busbar
         flow(s.neg, s.pos, amps)
-        if mode == S_ON and s.resistance_ohm > 0:
+        if mode in (S_ON, S_DIS) and s.resistance_ohm > 0:
             v = volt(vec, s.pos) - volt(vec, s.neg)
-            law.append(abs(amps - (s.emf_v - v) / s.resistance_ohm))
+            emf = s.emf_v if mode == S_ON else s.discharge_below_v
+            law.append(abs(amps - (emf - v) / s.resistance_ohm))
     for k, t in enumerate(net.trains):
         if not t.fed:
             continue
@@ -119,6 +115,8 @@ def result_dict(
             mode = state.source_mode[k]
             row["conducting"] = mode != S_OFF
             row["binding"] = SOURCE_BINDING[mode]
+        else:
+            row["binding"] = STORAGE_BINDING[state.source_mode[k]]
         groups[s.kind].append(row)
     losses = r.losses_w["c"] + r.losses_w["r"]
     delivered = math.fsum(row["power_w"] for g in groups.values() for row in g)
