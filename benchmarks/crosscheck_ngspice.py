@@ -3,6 +3,7 @@
     python benchmarks/crosscheck_ngspice.py --seed 12345 --count 200
     python benchmarks/crosscheck_ngspice.py --load-scale 4 --count 100     # low-voltage regime
     python benchmarks/crosscheck_ngspice.py --current-limits --count 200   # substation limits
+    python benchmarks/crosscheck_ngspice.py --storage-variety --count 200  # storage models
     python benchmarks/crosscheck_ngspice.py my_snapshot.yaml other.json    # your own networks
 
 Every network is solved twice, by ``netsim.power.snapshot.solve_snapshot_data`` and by the
@@ -102,13 +103,15 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--count", type=int, default=100, help="number of random networks")
     ap.add_argument("--load-scale", type=float, default=1.0, help="scale of the train powers")
     ap.add_argument("--current-limits", action="store_true", help="substation current limits")
+    ap.add_argument("--storage-variety", action="store_true", help="storage models and limits")
     args = ap.parse_args(argv)
     cases: list[tuple[str, dict[str, Any]]]
     if args.snapshots:
         cases = [(str(p), read_document(p).data) for p in args.snapshots]
     else:
         seeds = range(args.seed, args.seed + args.count)
-        opts = {"load_scale": args.load_scale, "current_limits": args.current_limits}
+        opts = {"load_scale": args.load_scale, "current_limits": args.current_limits,
+                "storage_variety": args.storage_variety}  # fmt: skip
         cases = [(f"seed {s}", random_snapshot(np.random.default_rng(s), **opts))
                  for s in seeds]  # fmt: skip
     worst: dict[str, tuple[float, str]] = {}

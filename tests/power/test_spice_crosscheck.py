@@ -40,6 +40,7 @@ POWER_TOL_REL = 1e-7  # of the largest train power of the case
 RANDOM_SEEDS = range(60)
 HEAVY_SEEDS = range(1000, 1025)  # load_scale 4: deep into the low-voltage limitation
 LIMIT_SEEDS = range(3000, 3040)  # substation current limits
+STORAGE_SEEDS = range(4000, 4025)  # storage models, converters, SOC and storage limits
 #: networks on which the solver, not ngspice, fails: see test_known_solver_failures
 KNOWN_SOLVER_FAILURES = {
     # rectifiers blocked and a regenerating train capped at max_voltage_v
@@ -206,7 +207,8 @@ def random_case(name: str) -> dict[str, Any]:
     """The random network called ``name`` in the tests ("seed 3", "heavy seed 1001", ...)."""
     kind, seed = name.rsplit(" ", 1)
     opts = {"seed": {}, "heavy seed": {"load_scale": 4.0},
-            "limits seed": {"current_limits": True}}[kind]  # fmt: skip
+            "limits seed": {"current_limits": True},
+            "storage seed": {"storage_variety": True}}[kind]  # fmt: skip
     return random_snapshot(np.random.default_rng(int(seed)), **opts)
 
 
@@ -240,6 +242,7 @@ def test_forced_regimes_really_reach_their_regime() -> None:
 def random_cases() -> dict[str, Case]:
     names = [f"seed {s}" for s in RANDOM_SEEDS] + [f"heavy seed {s}" for s in HEAVY_SEEDS]
     names += [f"limits seed {s}" for s in LIMIT_SEEDS]
+    names += [f"storage seed {s}" for s in STORAGE_SEEDS]
     cases = {n: random_case(n) for n in names if n not in KNOWN_SOLVER_FAILURES}
     out = {}
     for name, data in cases.items():

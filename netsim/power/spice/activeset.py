@@ -164,6 +164,11 @@ def run_ngspice(
         # one flip at a time, the worst first: flipping several at once can step into a
         # state that has no operating point at all (e.g. every rectifier blocked together)
         # depth first: this state's repairs, then the alternatives left over from before
+        # a source whose characteristic points past its neighbouring piece (a converter
+        # jumping from idle to its limit over the discharge piece) also gets the others
+        flips += [(0.0, "source", k, m) for _, what, k, _ in flips if what == "source"
+                  for m in (S_DIS, S_ON, S_OFF) if m != state.source_mode[k]
+                  and (m != S_DIS or netlist.sources[k].converter)]  # fmt: skip
         options = [_anchor(netlist, _toggle(state, [f]), reading.train_v, strict=strict)
                    for f in flips for strict in (True, False)]  # fmt: skip
         pending = list(dict.fromkeys([*(o for o in options if o is not None), *pending]))

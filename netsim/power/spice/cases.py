@@ -11,7 +11,11 @@ __all__ = ["COMPARED", "max_deviations", "random_snapshot"]
 
 
 def random_snapshot(
-    rng: np.random.Generator, *, load_scale: float = 1.0, current_limits: bool = False
+    rng: np.random.Generator,
+    *,
+    load_scale: float = 1.0,
+    current_limits: bool = False,
+    storage_variety: bool = False,
 ) -> dict[str, Any]:
     """A random 3 kV snapshot for cross-checks (every conductor fed by a substation).
 
@@ -21,7 +25,9 @@ def random_snapshot(
     curtailment and blocking diodes both occur in a fair share of the cases. With
     ``current_limits`` (drawn last, so the rest of a seed's network is unchanged) half of
     the substations get a max_current_a of 300-1500 A and half of the reversible ones a
-    max_return_current_a of 100-800 A.
+    max_return_current_a of 100-800 A. With ``storage_variety`` (drawn after that) each
+    storage unit gets a random model (Thevenin, battery, supercapacitor), control (passive
+    or converter), SOC and SOC limits, and current or power limits.
     """
     n_cond = int(rng.integers(1, 4))
     line_m = float(rng.uniform(10e3, 40e3))
@@ -72,10 +78,39 @@ def random_snapshot(
             sub["max_current_a"] = float(rng.uniform(300, 1500))
         if sub["reversible"] and rng.random() < 0.5:
             sub["max_return_current_a"] = float(rng.uniform(100, 800))
+    for unit in storage if storage_variety else []:
+        unit.update(_storage_variety(rng))
     return {"nominal_voltage_v": 3000.0, "max_voltage_v": float(rng.uniform(3760, 3900)),
             "min_voltage_v": 2000.0, "zero_power_voltage_v": 1000.0,
             "low_voltage_limitation": True, "conductors": conductors, "substations": subs,
             "paralleling_posts": posts, "storage": storage, "trains": trains}  # fmt: skip
+
+
+def _storage_variety(rng: np.random.Generator) -> dict[str, Any]:
+    out: dict[str, Any] = {"initial_soc": float(rng.uniform(0, 1)), "capacity_kwh": 50.0}
+    model = ("thevenin", "battery", "supercapacitor")[int(rng.integers(3))]
+    out["model"] = model
+    if model == "battery":
+        lo = float(rng.uniform(3300, 3600))
+        out["ocv_table"] = [{"soc": 0.0, "voltage_v": lo}, {"soc": 0.5, "voltage_v": lo + 150},
+                            {"soc": 1.0, "voltage_v": lo + 250}]  # fmt: skip
+    elif model == "supercapacitor":
+        out["max_voltage_v"] = float(rng.uniform(3700, 3900))
+    if rng.random() < 0.3:
+        low = float(rng.uniform(3400, 3600))
+        out |= {"control": "converter", "discharge_below_v": low,
+                "charge_above_v": low + float(rng.uniform(50, 250))}  # fmt: skip
+    if rng.random() < 0.3:
+        out |= {"soc_min": 0.2, "soc_max": 0.8}
+    for key, lo, hi in (
+        ("max_discharge_current_a", 100, 600),
+        ("max_charge_current_a", 100, 600),
+        ("max_discharge_power_w", 0.3e6, 2e6),
+        ("max_charge_power_w", 0.3e6, 2e6),
+    ):
+        if rng.random() < 0.25:
+            out[key] = float(rng.uniform(lo, hi))
+    return out
 
 
 #: result columns compared by :func:`max_deviations`, per element group

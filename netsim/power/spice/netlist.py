@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-from netsim.power.spice.sources import S_DIS, S_ON, Source, source_lines
+from netsim.power.spice.sources import S_DIS, S_OFF, S_ON, Source, source_lines
 
 __all__ = ["CAPPED", "FREE", "NGSPICE_OPTIONS", "OFF", "Nodes", "Resistor", "Source",
            "SpiceNetlist", "SpiceState", "Train"]  # fmt: skip
@@ -84,7 +84,8 @@ class SpiceNetlist:
         return FLOOR_FRACTION * self.nominal_voltage_v
 
     def initial_state(self) -> SpiceState:
-        return SpiceState((S_ON,) * len(self.sources), (FREE,) * len(self.trains))
+        idle_or_on = tuple(S_OFF if s.converter else S_ON for s in self.sources)
+        return SpiceState(idle_or_on, (FREE,) * len(self.trains))
 
     @property
     def text(self) -> str:
