@@ -5,14 +5,16 @@ plain dict) into a :class:`SpiceNetlist`; ``run_ngspice`` solves it with ngspice
 mode and returns a result dict of the same shape as ``solve_snapshot_data``;
 ``random_snapshot`` and ``max_deviations`` serve the cross-check on random networks.
 
-How the two non-smooth laws are handled (docs/power-crosscheck.md): ngspice only ever
-solves *smooth* circuits. A diode rectifier is either a conducting Thevenin branch or an
-open circuit; a regenerating train is a constant-power source I = P/V, or, when curtailed,
+How the non-smooth laws are handled (docs/power-crosscheck.md): ngspice only ever solves
+*smooth* circuits. A source (substation, storage) is on one piece of its characteristic: a
+Thevenin branch, open (a blocking diode, an idle converter), or a current or power source
+at a limit; a regenerating train is a constant-power source I = P/V, or, when curtailed,
 an ideal voltage source at its max_voltage_v, or open when all of it is curtailed. An
-active-set loop in Python picks these states until every complementarity condition holds,
-so the answer is exact up to ngspice's Newton tolerance, with no knee or smoothing error.
+active-set loop in Python picks these pieces until every condition holds, so the answer is
+exact up to ngspice's Newton tolerance, with no knee or smoothing error.
 
-Modules: ``netlist`` (elements, state, netlist text), ``compile`` (snapshot -> netlist),
+Modules: ``netlist`` (elements, state, netlist text), ``sources`` (the source pieces),
+``compile`` (snapshot -> netlist),
 ``ngspice`` (one batch run), ``results`` (reading it back), ``activeset`` (the loop),
 ``cases`` (random snapshots, comparison).
 """

@@ -24,7 +24,7 @@ NGSPICE_OPTIONS = (
 #: below the floor is reported as voltage collapse, never returned.
 FLOOR_FRACTION = 0.05
 #: Conductance (S) of the regen cap in the behavioural predictor: V may overshoot Umax by
-#: at most |P| / (Umax * KNEE_S) there (~0.3 V for 4 MW); the exact circuits remove it.
+#: at most |P| / (Umax * KNEE_S) there (~1 V for 4 MW); the exact circuits remove it.
 KNEE_S = 1e3
 
 
@@ -103,9 +103,10 @@ class SpiceNetlist:
     ) -> str:
         """Netlist text for one active set, or with ``state=None`` the behavioural predictor.
 
-        The predictor has every law in one circuit (diodes as I = max(0, (E - V)/R), regen
-        caps as a conductance KNEE_S above Umax): its answer is only used to guess the
-        active set, which the exact circuits then confirm or correct.
+        The predictor has every law in one circuit (each source's whole clipped
+        characteristic as one B-source, regen caps as a conductance KNEE_S above Umax): its
+        answer is only used to guess the active set, which the exact circuits then confirm
+        or correct.
         """
         lines = [f"* {self.title}", f".options {options}"]
         lines += [f"R{k} {r.a} {r.b} {r.ohm:.17g}" for k, r in enumerate(self.resistors)]
