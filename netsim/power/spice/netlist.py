@@ -89,7 +89,7 @@ class SpiceNetlist:
 
     @property
     def text(self) -> str:
-        """The netlist for the initial active set (every rectifier on, no train capped)."""
+        """The netlist of the initial active set (rectifiers on, converters idle, trains free)."""
         return self.render(self.initial_state())
 
     def render(
