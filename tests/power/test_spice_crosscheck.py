@@ -5,7 +5,7 @@ solver, on hand-made networks that force each regime and on seeded random networ
 
 Tolerances: both solvers converge far below them (over 1000 random networks the largest
 deviations were 5e-8 V, 7e-8 A and 1e-4 W on MW powers; ngspice's own Kirchhoff residual,
-recomputed in Python, stays below 1e-7 A). A modelling difference - a wrong resistance, a
+recomputed in Python, stays below 2e-7 A). A modelling difference - a wrong resistance, a
 missed tie, a wrong diode or curtailment state - shows up at 1e-3 and above.
 """
 
@@ -280,7 +280,7 @@ def test_random_networks_exercise_every_regime(
 @pytest.mark.parametrize("name", sorted(KNOWN_SOLVER_FAILURES))
 def test_known_solver_failures(name: str) -> None:
     """Networks where ngspice finds a consistent state (every complementarity condition
-    holds, Kirchhoff residual < 1e-7 A) but netsim's active set cycles and reports a
+    holds, Kirchhoff residual < 2e-7 A) but netsim's active set cycles and reports a
     voltage collapse. strict: once the solver is fixed this XPASSes and must be removed."""
     data = REGIMES[name] if name in REGIMES else random_case(name)
     res = solve_with_ngspice(data)
