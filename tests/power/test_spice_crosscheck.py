@@ -3,10 +3,11 @@
 The SPICE export is proven on closed forms in test_spice_netlist.py; here it judges the
 solver, on hand-made networks that force each regime and on seeded random networks.
 
-Tolerances: both solvers converge far below them (over 1000 random networks the largest
-deviations were 5e-8 V, 7e-8 A and 1e-4 W on MW powers; ngspice's own Kirchhoff residual,
-recomputed in Python, stays below 2e-7 A). A modelling difference - a wrong resistance, a
-missed tie, a wrong diode or curtailment state - shows up at 1e-3 and above.
+Tolerances: both solvers converge far below them (over 2200 random networks of every kind
+the largest deviations were 3e-7 V, 5e-7 A and 7e-4 W on MW powers; ngspice's own
+Kirchhoff residual, recomputed in Python, stays below 2e-7 A: docs/power-crosscheck.md).
+A modelling difference - a wrong resistance, a missed tie, a wrong diode or curtailment
+state - shows up at 1e-3 and above.
 """
 
 from __future__ import annotations
