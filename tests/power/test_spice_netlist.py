@@ -115,10 +115,11 @@ def test_failing_program_and_exhausted_budget_are_clear_errors() -> None:
     net = snapshot_to_netlist(
         line(substations=[sub("S1", 0, 3600, 0.1)], trains=[train("A", 5e3, 1e6)])
     )
+    false, true = shutil.which("false") or "/bin/false", shutil.which("true") or "/bin/true"
     with pytest.raises(SolverError, match=r"ngspice failed \(exit 1\)"):
-        run_ngspice(net, ngspice="false")  # a program that exits with status 1
+        run_ngspice(net, ngspice=false)  # a program that exits with status 1
     with pytest.raises(SolverError, match="time budget"):
-        run_ngspice(net, timeout_s=0.0, ngspice="true")
+        run_ngspice(net, timeout_s=0.0, ngspice=true)
 
 
 # --------------------------------------------------------------------- closed forms
