@@ -157,6 +157,11 @@ def run_ngspice(
             continue
         low = _collapsed(netlist, vec)
         guess = None if low else vec
+        if not flips and set(_LIMITS) & set(state.source_mode):
+            vec, reading = _prefer_high_branch(
+                netlist, state, vec, reading, deadline=deadline, exe=exe
+            )
+            low = _collapsed(netlist, vec)
         if not flips:
             if low:
                 raise SolverError(f"voltage collapse at train(s) {', '.join(low)}: no solution")
@@ -211,6 +216,33 @@ def _solve_state(
     if vec is None:
         raise NoOperatingPoint("ngspice's answer is implausible or does not satisfy the circuit")
     return vec, read_state(net, state, vec), sorted(flips, reverse=True)
+
+
+def _prefer_high_branch(
+    net: SpiceNetlist,
+    state: SpiceState,
+    vec: dict[str, float],
+    reading: Reading,
+    *,
+    deadline: float,
+    exe: str,
+) -> tuple[dict[str, float], Reading]:
+    """Of the two branches a state with a source at a limit can have, the high-voltage
+    (stable, physical) one: the state is solved again from the nominal start and that
+    answer is kept if it is valid and its lowest train voltage is higher."""
+    try:
+        other = solve_op(net, state, deadline, exe, continuation=False)
+    except NoOperatingPoint:
+        return vec, reading
+    again = read_state(net, state, other)
+    valid = _plausible(net, other) and residual_a(net, state, other) <= RESIDUAL_MAX_A
+    if not valid or _violations(net, state, again):
+        return vec, reading
+    lowest = min((v for v, t in zip(reading.train_v, net.trains, strict=True) if t.fed),
+                 default=0.0)  # fmt: skip
+    lowest_again = min((v for v, t in zip(again.train_v, net.trains, strict=True) if t.fed),
+                       default=0.0)  # fmt: skip
+    return (other, again) if lowest_again > lowest + 1e-6 else (vec, reading)
 
 
 def _low_branch(
