@@ -68,8 +68,15 @@ def check(name: str, data: dict[str, Any], worst: dict[str, tuple[float, str]],
         spice: dict[str, Any] | None = solve_with_ngspice(data)
     except SolverError as exc:
         spice, why = None, str(exc).splitlines()[0]
+    else:
+        why = ""
+    if spice is None and "not modelled" in why:
+        raise SolverError(why)  # a feature the export refuses: skipped, not a verdict
     t1 = time.perf_counter()
-    ours = solve_snapshot_data(data, file=name)
+    try:
+        ours = solve_snapshot_data(data, file=name)
+    except NetsimError as exc:  # the solver raised instead of reporting: no solution
+        ours = {"converged": False, "status": "raised", "message": str(exc).splitlines()[0]}
     timing["ngspice"] += t1 - t0
     timing["netsim"] += time.perf_counter() - t1
     if spice is None or not ours["converged"]:
@@ -121,7 +128,7 @@ def main(argv: list[str] | None = None) -> int:
     for name, data in cases:
         try:
             failures += not check(name, data, worst, tally, timing)
-        except NetsimError as exc:  # e.g. a feature the SPICE export does not model
+        except NetsimError as exc:  # a feature the SPICE export does not model
             print(f"{name}: skipped: {exc}", file=sys.stderr)
             tally["skipped"] += 1
     print(f"{len(cases)} networks: " + ", ".join(f"{k} {v}" for k, v in sorted(tally.items())))
