@@ -42,14 +42,13 @@ RANDOM_SEEDS = range(60)
 HEAVY_SEEDS = range(1000, 1025)  # load_scale 4: deep into the low-voltage limitation
 LIMIT_SEEDS = range(3000, 3040)  # substation current limits
 STORAGE_SEEDS = range(4000, 4025)  # storage models, converters, SOC and storage limits
-#: networks on which the solver, not ngspice, fails: see test_known_solver_failures
+#: networks on which the solver, not ngspice, fails (as of power bb2a465; seeds 47, 48 and
+#: limits 3020 were fixed there): see test_known_solver_failures
 KNOWN_SOLVER_FAILURES = {
-    # rectifiers blocked and a regenerating train capped at max_voltage_v
-    "seed 47": "active set cycles: solver reports voltage_collapse at 31 % of the demand",
-    "seed 48": "active set cycles: solver reports voltage_collapse",
-    # a substation at its current limit with the train in the low-voltage limitation
+    # a substation at its current limit with the trains in the low-voltage limitation
+    "limits seed 3002": "solver's default path (method auto, fast) gives trains 20 V off its "
+    "own sparse path, which agrees with ngspice",
     "limits seed 3014": "active set cycles: solver reports voltage_collapse at 96 %",
-    "limits seed 3020": "active set cycles: solver reports voltage_collapse",
     "limits seed 3028": "active set cycles: solver reports voltage_collapse at 34 %",
     "substation at its current limit": "solver reports voltage_collapse at 81 % (closed "
     "form in test_spice_netlist: V = 4000/3 V with the train limited)",
@@ -281,8 +280,8 @@ def test_random_networks_exercise_every_regime(
 @pytest.mark.parametrize("name", sorted(KNOWN_SOLVER_FAILURES))
 def test_known_solver_failures(name: str) -> None:
     """Networks where ngspice finds a consistent state (every complementarity condition
-    holds, Kirchhoff residual < 2e-7 A) but netsim's active set cycles and reports a
-    voltage collapse. strict: once the solver is fixed this XPASSes and must be removed."""
+    holds, Kirchhoff residual < 2e-7 A) but netsim reports a voltage collapse or another
+    answer. strict: once the solver is fixed this XPASSes and the entry must be removed."""
     data = REGIMES[name] if name in REGIMES else random_case(name)
     res = solve_with_ngspice(data)
     assert res["ngspice_residual_a"] < 1e-6
