@@ -97,6 +97,17 @@ def test_bad_input_names_the_field() -> None:
         snapshot_to_netlist(data)
 
 
+def test_features_the_export_does_not_model_are_refused_by_name() -> None:
+    data = line(substations=[sub("S1", 0, 3600, 0.1)], trains=[train("A", 5e3, 1e6)])
+    data["trains"][0]["pantograph_count"] = 2
+    with pytest.raises(SolverError, match=r"trains\[0\]\.pantograph_count = 2 is not modelled"):
+        snapshot_to_netlist(data)
+    del data["trains"][0]["pantograph_count"]
+    data["earth_conductance_s_per_km"] = 0.5
+    with pytest.raises(SolverError, match="earth_conductance_s_per_km is not modelled"):
+        snapshot_to_netlist(data)
+
+
 def test_parse_ascii_raw_reads_variables_by_name() -> None:
     raw = "Title: x\nVariables:\n\t0\tv(a)\tvoltage\n\t1\ti(v1)\tcurrent\n"
     raw += "Values:\n 0\t1.5e+03\n\t-2\n"

@@ -30,6 +30,7 @@ _MODELLED = {
                 "initial_soc", "soc_min", "soc_max", "parallel_resistance_ohm", "efficiency",
                 "control", "charge_above_v", "discharge_below_v", "max_charge_power_w",
                 "max_discharge_power_w", "max_charge_current_a", "max_discharge_current_a"},
+    "conductors": {"id", "length_m", "catenary_ohm_per_km", "rail_ohm_per_km"},
     "trains": {"id", "conductor", "position_m", "power_w", "max_voltage_v", "min_voltage_v",
                "zero_power_voltage_v", "onboard_storage_max_w"},
 }  # fmt: skip
@@ -47,7 +48,14 @@ def _need(obj: Any, key: str, path: str, kind: type = float, default: Any = ...)
     return float(value) if kind is float else value
 
 
+_TOP_LEVEL = {"nominal_voltage_v", "max_voltage_v", "min_voltage_v", "zero_power_voltage_v",
+              "low_voltage_limitation", *_MODELLED}  # fmt: skip
+
+
 def _check_modelled(data: dict[str, Any]) -> None:
+    for key in data:
+        if key not in _TOP_LEVEL:
+            raise SolverError(f"{key} is not modelled by the SPICE export")
     for group, keys in _MODELLED.items():
         for i, item in enumerate(data.get(group) or []):
             for key, value in item.items():
