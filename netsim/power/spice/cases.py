@@ -1,0 +1,140 @@
+"""Seeded random snapshots and the comparison of two results, for cross-checks."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+__all__ = ["COMPARED", "max_deviations", "random_snapshot"]
+
+
+def random_snapshot(
+    rng: np.random.Generator,
+    *,
+    load_scale: float = 1.0,
+    current_limits: bool = False,
+    storage_variety: bool = False,
+) -> dict[str, Any]:
+    """A random 3 kV snapshot for cross-checks (every conductor fed by a substation).
+
+    1-3 conductors, 1-4 substations (diode or reversible), 0-3 paralleling posts, 0-2
+    storage units, 1-8 trains consuming or regenerating 0.3-3 MW (times ``load_scale``;
+    2-3 reaches the low-voltage limitation); max_voltage_v is drawn low enough that regen
+    curtailment and blocking diodes both occur in a fair share of the cases. With
+    ``current_limits`` (drawn last, so the rest of a seed's network is unchanged) half of
+    the substations get a max_current_a of 300-1500 A and half of the reversible ones a
+    max_return_current_a of 100-800 A. With ``storage_variety`` (drawn after that) each
+    storage unit gets a random model (Thevenin, battery, supercapacitor), control (passive
+    or converter), SOC and SOC limits, and current or power limits.
+    """
+    n_cond = int(rng.integers(1, 4))
+    line_m = float(rng.uniform(10e3, 40e3))
+    conductors: list[dict[str, Any]] = [
+        {"id": f"track{c + 1}", "length_m": line_m * (1 if c == 0 else float(rng.uniform(0.6, 1))),
+         "catenary_ohm_per_km": float(rng.uniform(0.03, 0.06)),
+         "rail_ohm_per_km": 0.0 if rng.random() < 0.25 else float(rng.uniform(0.008, 0.02))}
+        for c in range(n_cond)
+    ]  # fmt: skip
+    short_m = float(min(c["length_m"] for c in conductors))
+
+    def subset(pos: float, at_least: int) -> list[str]:
+        ids = [c["id"] for c in conductors if c["length_m"] >= pos]
+        k = int(rng.integers(min(at_least, len(ids)), len(ids) + 1))
+        return sorted(rng.choice(ids, size=max(k, 1), replace=False).tolist())
+
+    subs: list[dict[str, Any]] = []
+    n_subs = int(rng.integers(1, 5))
+    for i in range(n_subs):  # spread along the line, so that most cases are feasible
+        pos = float(rng.uniform(i, i + 1) * (short_m if i == 0 else line_m) / n_subs)
+        subs.append({"id": f"SS{i + 1}", "position_m": pos, "conductors": subset(pos, 1),
+                     "no_load_voltage_v": float(rng.uniform(3500, 3700)),
+                     "internal_resistance_ohm": float(rng.uniform(0.05, 0.15)),
+                     "reversible": bool(rng.random() < 0.35)})  # fmt: skip
+    for c in conductors:  # every conductor fed by at least one substation
+        if not any(c["id"] in s["conductors"] for s in subs):
+            s = next(s for s in subs if s["position_m"] <= c["length_m"])
+            s["conductors"] = sorted([*s["conductors"], c["id"]])
+    posts: list[dict[str, Any]] = []
+    for i in range(int(rng.integers(0, 4)) if n_cond > 1 else 0):
+        pos = float(rng.uniform(0, short_m))
+        posts.append({"id": f"PP{i + 1}", "position_m": pos, "conductors": subset(pos, 2)})
+    storage: list[dict[str, Any]] = []
+    for i in range(int(rng.integers(0, 3))):
+        pos = float(rng.uniform(0, line_m))
+        storage.append({"id": f"ESS{i + 1}", "position_m": pos, "conductors": subset(pos, 1),
+                        "open_circuit_voltage_v": float(rng.uniform(3550, 3750)),
+                        "series_resistance_ohm": float(rng.uniform(0.1, 0.5))})  # fmt: skip
+    trains: list[dict[str, Any]] = []
+    for i in range(int(rng.integers(1, 9))):
+        c = conductors[int(rng.integers(n_cond))]
+        power_w = load_scale * float(rng.uniform(0.3e6, 3.0e6))
+        trains.append({"id": f"T{i + 1}", "conductor": c["id"],
+                       "position_m": float(rng.uniform(0, c["length_m"])),
+                       "power_w": power_w if rng.random() < 0.55 else -power_w})  # fmt: skip
+    for sub in subs if current_limits else []:
+        if rng.random() < 0.5:
+            sub["max_current_a"] = float(rng.uniform(300, 1500))
+        if sub["reversible"] and rng.random() < 0.5:
+            sub["max_return_current_a"] = float(rng.uniform(100, 800))
+    for unit in storage if storage_variety else []:
+        unit.update(_storage_variety(rng))
+    return {"nominal_voltage_v": 3000.0, "max_voltage_v": float(rng.uniform(3760, 3900)),
+            "min_voltage_v": 2000.0, "zero_power_voltage_v": 1000.0,
+            "low_voltage_limitation": True, "conductors": conductors, "substations": subs,
+            "paralleling_posts": posts, "storage": storage, "trains": trains}  # fmt: skip
+
+
+def _storage_variety(rng: np.random.Generator) -> dict[str, Any]:
+    out: dict[str, Any] = {"initial_soc": float(rng.uniform(0, 1)), "capacity_kwh": 50.0}
+    model = ("thevenin", "battery", "supercapacitor")[int(rng.integers(3))]
+    out["model"] = model
+    if model == "battery":
+        lo = float(rng.uniform(3300, 3600))
+        out["ocv_table"] = [{"soc": 0.0, "voltage_v": lo}, {"soc": 0.5, "voltage_v": lo + 150},
+                            {"soc": 1.0, "voltage_v": lo + 250}]  # fmt: skip
+    elif model == "supercapacitor":
+        out["max_voltage_v"] = float(rng.uniform(3700, 3900))
+    if rng.random() < 0.3:
+        low = float(rng.uniform(3400, 3600))
+        out |= {"control": "converter", "discharge_below_v": low,
+                "charge_above_v": low + float(rng.uniform(50, 250))}  # fmt: skip
+    if rng.random() < 0.3:
+        out |= {"soc_min": 0.2, "soc_max": 0.8}
+    for key, lo, hi in (
+        ("max_discharge_current_a", 100, 600),
+        ("max_charge_current_a", 100, 600),
+        ("max_discharge_power_w", 0.3e6, 2e6),
+        ("max_charge_power_w", 0.3e6, 2e6),
+    ):
+        if rng.random() < 0.25:
+            out[key] = float(rng.uniform(lo, hi))
+    return out
+
+
+#: result columns compared by :func:`max_deviations`, per element group
+COMPARED = {
+    "trains": ("voltage_v", "current_a", "power_w", "curtailed_w", "onboard_storage_w"),
+    "substations": ("voltage_v", "current_a"),
+    "storage": ("voltage_v", "current_a"),
+}
+
+
+def max_deviations(reference: dict[str, Any], other: dict[str, Any]) -> dict[str, float]:
+    """Largest absolute difference per ``group.column`` between two results of one snapshot.
+
+    Unfed trains and the busbar voltage of a rectifier that nothing else touches are
+    undefined (NaN) in one result or the other and are skipped.
+    """
+    out: dict[str, float] = {}
+    for group, columns in COMPARED.items():
+        rows = zip(reference[group], other[group], strict=True)
+        for a, b in rows:
+            if a["id"] != b["id"]:
+                raise ValueError(f"{group}: {a['id']!r} compared with {b['id']!r}")
+            for col in columns:
+                d = abs(float(a[col]) - float(b[col]))
+                key = f"{group}.{col}"
+                out[key] = max(out.get(key, 0.0), 0.0 if math.isnan(d) else d)
+    return out
