@@ -24,7 +24,8 @@ from netsim.power.cores import FastPass, PassResult, SparsePass
 from netsim.power.result import PowerResult
 from netsim.power.storage import StorageState, StorageStep
 from netsim.power.tables import FloatArray, IntArray, NetworkTables
-from netsim.power.topology import CompiledNetwork, compile_tables, locate
+from netsim.power.topology import CompiledNetwork, Location, compile_tables, locate
+from netsim.power.verify import VERIFY_TOL, residual
 from netsim.power.zbus import FastCore
 
 __all__ = ["PowerSolver", "TrainLimits", "compile_network"]
@@ -131,7 +132,7 @@ class PowerSolver:
             tr_comp=tr_island,
         )
         out = state.active_set(src_mode, tr_mode, warm_u)
-        if (out is None or not out[0].outcome.converged) and self._fast is not None:
+        if self._fast is not None and not _verified(self.net, loc, state, out):
             # the fast path's formulations can be singular where the full nodal system is not
             # (e.g. a floating catenary island held by trains at their limit): retry sparse
             state = ActiveSet(
@@ -198,6 +199,29 @@ class PowerSolver:
     def advance(self, result: PowerResult, dt_s: float) -> StorageStep:
         """Integrate the storage state over ``dt_s`` with this result's currents (SOC, eq. 9)."""
         return self.storage.advance(result, dt_s, n_substations=self.net.n_substations)
+
+
+def _verified(
+    net: CompiledNetwork,
+    loc: Location,
+    state: ActiveSet,
+    out: tuple[PassResult, IntArray, IntArray, int] | None,
+) -> bool:
+    """A converged answer that satisfies KCL and every element law on the full netlist. Checked
+    where a source is on a limit piece (the fast path's compensated formulations); elsewhere
+    the fast path's answer is exact by construction."""
+    if out is None or not out[0].outcome.converged:
+        return False
+    pas, src_mode, tr_mode, _ = out
+    if not np.isin(src_mode, _LIMIT_MODES).any():
+        return True
+    err = residual(
+        net, loc, state.fed, state.sp, pas, src_mode=src_mode, tr_laws=state.laws(tr_mode, 1.0)
+    )
+    return err < VERIFY_TOL
+
+
+_LIMIT_MODES = (L.S_I_OUT, L.S_I_IN, L.S_P_OUT, L.S_P_IN)
 
 
 def _collapse_message(factor: float, line_p: FloatArray, reason: str) -> str:
