@@ -21,6 +21,8 @@ from netsim.power.tables import FloatArray, IntArray
 __all__ = ["MAX_PASSES", "ActiveSet", "TrainLimits"]
 
 MAX_PASSES = 60
+#: low start of a state with a source at its limit, relative to the largest source voltage
+LOW_START = 0.45
 
 
 @dataclass(frozen=True)
@@ -69,6 +71,7 @@ class ActiveSet:
     ) -> tuple[PassResult, IntArray, IntArray, int] | None:
         seen: set[bytes] = set()
         seen_single: set[bytes] = set()
+        tried_low: set[bytes] = set()
         single = False
         warm_src: FloatArray | None = None
         fed = self.fed
@@ -101,6 +104,14 @@ class ActiveSet:
             )
             if np.array_equal(new_src, src_mode) and np.array_equal(new_tr, tr_mode):
                 return pas, src_mode, tr_mode, self.iterations
+            key = src_mode.tobytes() + tr_mode.tobytes()
+            if key not in tried_low and _leaves_limit(src_mode, new_src):
+                # a current-limited source feeding constant-power loads has two roots; Newton
+                # from a normal start lands on the high one, where the Thevenin current is below
+                # the limit (so the limit cannot hold there): the valid root, if any, is low
+                tried_low.add(key)
+                warm_u, warm_src = self._low_start(pas), None
+                continue
             key = new_src.tobytes() + new_tr.tobytes()
             if single or key in seen:
                 single = True  # a cycle of simultaneous flips: from now on one change per pass
@@ -115,6 +126,14 @@ class ActiveSet:
             warm_u, warm_src = pas.tr_u, pas.src_u
         self.failure = f"active set did not settle in {MAX_PASSES} passes"
         return None
+
+    def _low_start(self, pas: PassResult) -> FloatArray:
+        """Start the next Newton solve of the same modes at LOW_START of the present voltages."""
+        if isinstance(self.run, SparsePass) and self.run.v_prev is not None:
+            top = float(np.max(np.abs(self.run.v_prev), initial=0.0))
+            if top > 0.0:
+                self.run.v_prev = self.run.v_prev * (LOW_START * self.v_scale / top)
+        return np.full(pas.tr_u.size, LOW_START * self.v_scale)
 
     def _recover(
         self, pas: PassResult, src_mode: IntArray, tr_mode: IntArray, p: FloatArray
@@ -201,6 +220,13 @@ class ActiveSet:
 
 def raise_solver(message: str) -> None:
     raise SolverError(f"power solve failed even without traction demand: {message}")
+
+
+def _leaves_limit(src: IntArray, new_src: IntArray) -> bool:
+    """A source on a delivery-limit piece is found off it (its law, not the limit, would hold)."""
+    on = (src == L.S_I_OUT) | (src == L.S_P_OUT)
+    off = (new_src != L.S_I_OUT) & (new_src != L.S_P_OUT)
+    return bool((on & off).any())
 
 
 def _one_change(

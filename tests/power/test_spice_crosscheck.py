@@ -42,17 +42,10 @@ RANDOM_SEEDS = range(60)
 HEAVY_SEEDS = range(1000, 1025)  # load_scale 4: deep into the low-voltage limitation
 LIMIT_SEEDS = range(3000, 3040)  # substation current limits
 STORAGE_SEEDS = range(4000, 4025)  # storage models, converters, SOC and storage limits
-#: networks on which the solver, not ngspice, fails (as of power bb2a465; seeds 47, 48 and
-#: limits 3020 were fixed there): see test_known_solver_failures
-KNOWN_SOLVER_FAILURES = {
-    # a substation at its current limit with the trains in the low-voltage limitation
-    "limits seed 3002": "solver's default path (method auto, fast) gives trains 20 V off its "
-    "own sparse path, which agrees with ngspice",
-    "limits seed 3014": "active set cycles: solver reports voltage_collapse at 96 %",
-    "limits seed 3028": "active set cycles: solver reports voltage_collapse at 34 %",
-    "substation at its current limit": "solver reports voltage_collapse at 81 % (closed "
-    "form in test_spice_netlist: V = 4000/3 V with the train limited)",
-}
+#: networks on which the solver, not ngspice, fails: see test_known_solver_failures. Empty
+#: since powerfix (limits seeds 3002, 3014, 3028 and "substation at its current limit" were
+#: fixed there; they are regression tests in test_current_limit_branches.py)
+KNOWN_SOLVER_FAILURES: dict[str, str] = {}
 Case = tuple[dict[str, Any], dict[str, Any], list[str]]  # snapshot, ngspice result, problems
 
 

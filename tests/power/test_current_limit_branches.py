@@ -1,0 +1,71 @@
+"""Current-limited sources feeding constant-power trains: the branch the solver returns.
+
+A source at its current limit is a current source; with constant-power loads the network
+then has two roots (or none on the normal branch). These are the cases the ngspice
+cross-check found (docs/power-crosscheck.md): a wrong collapse, a silently wrong fast-path
+answer, and the low-voltage branch returned where the high one exists. The closed forms
+need no ngspice; the seeded networks are judged by it.
+"""
+
+from __future__ import annotations
+
+import shutil
+from typing import Any
+
+import pytest
+
+from netsim.power.snapshot import solve_snapshot_data
+from tests.power.test_spice_crosscheck import disagreements, random_case
+from tests.power.test_spice_netlist import line, sub, train
+
+METHODS = ("auto", "sparse")
+
+
+def limited_line(p_w: float) -> dict[str, Any]:
+    # E = 3600 V, R = 0.1 ohm, 5 km of 0.04 + 0.01 ohm/km: 0.35 ohm to the train; 1 kA limit
+    return line(substations=[dict(sub("S", 0, 3600, 0.1), max_current_a=1000.0)],
+                trains=[train("A", 5e3, p_w)], zero_power_voltage_v=1000.0)  # fmt: skip
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_current_limit_drives_the_train_into_its_limitation(method: str) -> None:
+    # natural current 1.27 kA > 1 kA: at the limit the train must take P lam(V) = V I_max,
+    # with lam = (V - 1000)/(2000 - 1000): 4e6 (V - 1000)/1000 = 1000 V -> V = 4000/3 V.
+    # Formerly reported as voltage collapse at 81 % (the limit state's Newton landed on the
+    # root V = P/I_max = 4000 V, where the diode would block).
+    res = solve_snapshot_data(limited_line(4.0e6), method=method)
+    assert res["status"] == "ok", res["message"]
+    (t,), (s,) = res["trains"], res["substations"]
+    assert t["voltage_v"] == pytest.approx(4000.0 / 3.0, rel=1e-9)
+    assert s["current_a"] == pytest.approx(1000.0, rel=1e-12)
+    assert s["voltage_v"] == pytest.approx(4000.0 / 3.0 + 0.25 * 1000.0, rel=1e-9)
+    assert t["limited"] is True
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_below_the_limit_the_normal_branch_is_kept(method: str) -> None:
+    # 3 MW: natural current (E - sqrt(E^2 - 4 R P)) / 2R = 903 A < 1 kA: Thevenin solution, the
+    # high root V = (E + sqrt(E^2 - 4 R P)) / 2 (the low root also satisfies every law)
+    res = solve_snapshot_data(limited_line(3.0e6), method=method)
+    e, r, p = 3600.0, 0.35, 3.0e6
+    assert res["status"] == "ok"
+    assert res["trains"][0]["voltage_v"] == pytest.approx(
+        0.5 * (e + (e * e - 4 * r * p) ** 0.5), rel=1e-9
+    )
+    assert res["substations"][0]["binding"] == "conducting"
+
+
+@pytest.mark.service
+@pytest.mark.skipif(shutil.which("ngspice") is None, reason="ngspice not installed")
+@pytest.mark.parametrize(
+    "name",
+    [
+        "limits seed 3002",  # fast path's answer violated KCL (trains 20 V off)
+        "limits seed 3014",  # reported collapse at 96 %
+        "limits seed 3028",  # reported collapse at 34 %
+        "limits seed 3207",  # fast path reported the limited substation at 3680.0 V
+        "limits seed 3232",  # reported collapse
+    ],
+)
+def test_formerly_failing_limit_networks_agree_with_ngspice(name: str) -> None:
+    assert disagreements(random_case(name)) == []
