@@ -212,6 +212,24 @@ class ActiveSet:
                 break
         return lo, best
 
+    def continued(self) -> tuple[PassResult, IntArray, IntArray, int] | None:
+        """Continuation in the load factor from zero traction demand to the full one, each
+        solve warm-started by the last: the operated (high-voltage) branch, where one exists
+        without a fold. None if a step cannot be made (a fold: the branch ends before 1)."""
+        n_src = self.sp.e_v.size
+        out = self.active_set(np.zeros(n_src, np.int64), self._free(), None, 0.0)
+        s, step = 0.0, 0.25
+        while out is not None and s < 1.0:
+            t = min(1.0, s + step)
+            nxt = self.active_set(out[1].copy(), out[2].copy(), out[0].tr_u, t)
+            if nxt is not None and nxt[0].outcome.converged:
+                s, out, step = t, nxt, min(2.0 * step, 0.5)
+            elif step > 1.0 / 64.0:
+                step *= 0.5
+            else:
+                return None
+        return out
+
     def _free(self) -> IntArray:
         mode = np.full(self.p.size, L.T_UNFED, np.int64)
         mode[self.fed] = L.T_FREE

@@ -215,6 +215,7 @@ _CONV_BY_RANK = np.array([-1, S_REG_OUT, S_OFF, S_BASE, -1])
 def _step_converters(sp: SourceParams, mode: IntArray, new: IntArray) -> IntArray:
     """Move converters one piece at a time along their characteristic (no jumping over the
     piece the solution lies on, which makes the active set cycle)."""
+    new = _step_sources(sp, mode, new)
     change = sp.converter & (new != mode)
     if not change.any():
         return new
@@ -222,6 +223,20 @@ def _step_converters(sp: SourceParams, mode: IntArray, new: IntArray) -> IntArra
     nxt = r0 + np.sign(r1 - r0)
     stepped = np.where((nxt == r1) | (_CONV_BY_RANK[nxt] < 0), new, _CONV_BY_RANK[nxt])
     return np.where(change, stepped, new)
+
+
+def _step_sources(sp: SourceParams, mode: IntArray, new: IntArray) -> IntArray:
+    """A source's characteristic is monotone, with its conducting piece between the delivery
+    limits (low voltage) and the absorbing limits or blocking (high voltage). A change from
+    one side to the other (or to or from blocking) passes through the conducting piece: the
+    solution may lie on it, and jumping over it makes the active set cycle."""
+    out_lim = (mode == S_I_OUT) | (mode == S_P_OUT)
+    in_lim = (mode == S_I_IN) | (mode == S_P_IN)
+    new_out = (new == S_I_OUT) | (new == S_P_OUT)
+    new_in = (new == S_I_IN) | (new == S_P_IN)
+    same_side = (out_lim & new_out) | (in_lim & new_in)
+    jump = ~sp.converter & (mode != S_BASE) & (new != S_BASE) & (new != mode) & ~same_side
+    return np.where(jump, S_BASE, new) if jump.any() else new
 
 
 def source_modes(sp: SourceParams, mode: IntArray, u: FloatArray, i: FloatArray) -> IntArray:

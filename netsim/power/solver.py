@@ -146,6 +146,8 @@ class PowerSolver:
                 tr_comp=tr_island,
             )
             out = state.active_set(np.zeros_like(src_mode), tr_mode, None)
+        if _verified(self.net, loc, state, out) and _on_delivery_limit(out):
+            out = _operated_branch(self.net, loc, state, out)
         factor, status, message = 1.0, "ok", ""
         if out is None or not out[0].outcome.converged:
             reason = state.failure or "not converged"
@@ -222,6 +224,22 @@ def _verified(
 
 
 _LIMIT_MODES = (L.S_I_OUT, L.S_I_IN, L.S_P_OUT, L.S_P_IN)
+Outcome = tuple[PassResult, IntArray, IntArray, int]
+
+
+def _on_delivery_limit(out: Outcome | None) -> bool:
+    return out is not None and bool(np.isin(out[1], (L.S_I_OUT, L.S_P_OUT)).any())
+
+
+def _operated_branch(net: CompiledNetwork, loc: Location, state: ActiveSet, out: Outcome) -> Outcome:
+    """With a source at its delivery limit, constant-power trains can have two valid operating
+    points; the operated one is the branch reached by continuation from zero demand. Keep the
+    continuation's answer where it reaches the full demand with no lower train voltage."""
+    alt = state.continued()
+    if alt is None or not _verified(net, loc, state, alt):
+        return out
+    low = float(np.min(out[0].tr_u, initial=0.0))
+    return alt if float(np.min(alt[0].tr_u, initial=0.0)) >= low - 1e-9 * state.v_scale else out
 
 
 def _collapse_message(factor: float, line_p: FloatArray, reason: str) -> str:
