@@ -212,13 +212,18 @@ class ActiveSet:
                 break
         return lo, best
 
-    def continued(self) -> tuple[PassResult, IntArray, IntArray, int] | None:
-        """Continuation in the load factor from zero traction demand to the full one, each
-        solve warm-started by the last: the operated (high-voltage) branch, where one exists
-        without a fold. None if a step cannot be made (a fold: the branch ends before 1)."""
-        n_src = self.sp.e_v.size
-        out = self.active_set(np.zeros(n_src, np.int64), self._free(), None, 0.0)
-        s, step = 0.0, 0.25
+    def continued(
+        self, start: tuple[float, tuple[PassResult, IntArray, IntArray, int]] | None = None
+    ) -> tuple[float, tuple[PassResult, IntArray, IntArray, int] | None]:
+        """Continuation in the load factor from ``start`` (default: zero traction demand) to the
+        full demand, each solve warm-started by the last; the step is halved where a solve fails.
+        The operated (high-voltage) branch where it reaches 1 without a fold. Returns the factor
+        reached and its answer (None if even the start cannot be solved)."""
+        if start is None:
+            n_src = self.sp.e_v.size
+            start = (0.0, self.active_set(np.zeros(n_src, np.int64), self._free(), None, 0.0))
+        s, out = start
+        step = 0.25
         while out is not None and s < 1.0:
             t = min(1.0, s + step)
             nxt = self.active_set(out[1].copy(), out[2].copy(), out[0].tr_u, t)
@@ -227,8 +232,8 @@ class ActiveSet:
             elif step > 1.0 / 64.0:
                 step *= 0.5
             else:
-                return None
-        return out
+                break
+        return s, out
 
     def _free(self) -> IntArray:
         mode = np.full(self.p.size, L.T_UNFED, np.int64)

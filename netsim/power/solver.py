@@ -152,12 +152,13 @@ class PowerSolver:
         if out is None or not out[0].outcome.converged:
             reason = state.failure or "not converged"
             factor, out = state.max_feasible()
-            if factor > 1.0 - 1e-6:
-                # feasible a hair below the full demand: continue to it from that solution
-                # (a cold Newton at full demand can stall where a warm one converges)
-                full = state.active_set(out[1].copy(), out[2].copy(), out[0].tr_u, 1.0)
-                if full is not None and full[0].outcome.converged:
-                    factor, out, reason = 1.0, full, ""
+            # the bisection's failures depend on its warm starts: continue from the best
+            # feasible state towards the full demand (a cold Newton can stall or cycle where a
+            # warm one converges, e.g. onto a current-limited source's low-voltage root)
+            reached, full = state.continued((factor, out))
+            if full is not None and reached > factor:
+                factor, out = reached, full
+                reason = "" if reached >= 1.0 and _verified(self.net, loc, state, out) else reason
             if reason:
                 status = "voltage_collapse" if factor < 1.0 else "not_converged"
                 message = _collapse_message(factor, line_p, reason) if factor < 1.0 else reason
@@ -235,8 +236,8 @@ def _operated_branch(net: CompiledNetwork, loc: Location, state: ActiveSet, out:
     """With a source at its delivery limit, constant-power trains can have two valid operating
     points; the operated one is the branch reached by continuation from zero demand. Keep the
     continuation's answer where it reaches the full demand with no lower train voltage."""
-    alt = state.continued()
-    if alt is None or not _verified(net, loc, state, alt):
+    reached, alt = state.continued()
+    if reached < 1.0 or alt is None or not _verified(net, loc, state, alt):
         return out
     low = float(np.min(out[0].tr_u, initial=0.0))
     return alt if float(np.min(alt[0].tr_u, initial=0.0)) >= low - 1e-9 * state.v_scale else out
