@@ -25,6 +25,9 @@ MAX_PASSES = 60
 LOW_START = 0.45
 
 
+Solved = tuple[PassResult, IntArray, IntArray, int]  # answer, source and train modes, iterations
+
+
 @dataclass(frozen=True)
 class TrainLimits:
     """Per-train voltage limits (scalars broadcast)."""
@@ -213,8 +216,8 @@ class ActiveSet:
         return lo, best
 
     def continued(
-        self, start: tuple[float, tuple[PassResult, IntArray, IntArray, int]] | None = None
-    ) -> tuple[float, tuple[PassResult, IntArray, IntArray, int] | None]:
+        self, start: tuple[float, Solved | None] | None = None
+    ) -> tuple[float, Solved | None]:
         """Continuation in the load factor from ``start`` (default: zero traction demand) to the
         full demand, each solve warm-started by the last; the step is halved where a solve fails.
         The operated (high-voltage) branch where it reaches 1 without a fold. Returns the factor

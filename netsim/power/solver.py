@@ -146,7 +146,7 @@ class PowerSolver:
                 tr_comp=tr_island,
             )
             out = state.active_set(np.zeros_like(src_mode), tr_mode, None)
-        if _verified(self.net, loc, state, out) and _on_delivery_limit(out):
+        if out is not None and _verified(self.net, loc, state, out) and _on_delivery_limit(out):
             out = _operated_branch(self.net, loc, state, out)
         factor, status, message = 1.0, "ok", ""
         if out is None or not out[0].outcome.converged:
@@ -232,7 +232,9 @@ def _on_delivery_limit(out: Outcome | None) -> bool:
     return out is not None and bool(np.isin(out[1], (L.S_I_OUT, L.S_P_OUT)).any())
 
 
-def _operated_branch(net: CompiledNetwork, loc: Location, state: ActiveSet, out: Outcome) -> Outcome:
+def _operated_branch(
+    net: CompiledNetwork, loc: Location, state: ActiveSet, out: Outcome
+) -> Outcome:
     """With a source at its delivery limit, constant-power trains can have two valid operating
     points; the operated one is the branch reached by continuation from zero demand. Keep the
     continuation's answer where it reaches the full demand with no lower train voltage."""

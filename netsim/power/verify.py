@@ -16,7 +16,7 @@ import numpy as np
 from netsim.power import laws as L
 from netsim.power.cores import PassResult
 from netsim.power.netlist import check_kcl, expand
-from netsim.power.tables import FloatArray, IntArray
+from netsim.power.tables import BoolArray, FloatArray, IntArray
 from netsim.power.topology import CompiledNetwork, Location
 
 __all__ = ["VERIFY_TOL", "residual"]
@@ -59,7 +59,7 @@ def residual(
 
 
 def law_residual(
-    laws: L.Laws, u: FloatArray, i: FloatArray, *, mask: FloatArray | None = None
+    laws: L.Laws, u: FloatArray, i: FloatArray, *, mask: BoolArray | None = None
 ) -> float:
     """Largest |i - i_law(u)| (A) over the elements in ``mask`` (all by default)."""
     if u.size == 0:
