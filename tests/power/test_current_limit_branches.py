@@ -12,9 +12,11 @@ from __future__ import annotations
 import shutil
 from typing import Any
 
+import numpy as np
 import pytest
 
 from netsim.power.snapshot import solve_snapshot_data
+from netsim.power.spice import random_snapshot, solve_with_ngspice
 from tests.power.test_spice_crosscheck import disagreements, random_case
 from tests.power.test_spice_netlist import line, sub, train
 
@@ -55,8 +57,22 @@ def test_below_the_limit_the_normal_branch_is_kept(method: str) -> None:
     assert res["substations"][0]["binding"] == "conducting"
 
 
+@pytest.mark.parametrize("method", METHODS)
+def test_demand_beyond_the_limit_without_limitation_is_a_collapse(method: str) -> None:
+    # no low-voltage limitation: at the limit the source voltage E - R I_max = 3500 V bounds the
+    # train's at 3500 - 0.25 x 1000 = 3250 V, so at most 3.25 MW of the 4 MW (factor 0.8125)
+    data = limited_line(4.0e6) | {"zero_power_voltage_v": 0.0, "min_voltage_v": 0.0}
+    res = solve_snapshot_data(data, method=method)
+    assert res["status"] == "voltage_collapse"
+    assert res["max_load_factor"] == pytest.approx(0.8125, abs=1e-6)
+    assert res["trains"][0]["voltage_v"] == pytest.approx(3250.0, rel=1e-6)
+
+
+needs_ngspice = pytest.mark.skipif(shutil.which("ngspice") is None, reason="ngspice not installed")
+
+
 @pytest.mark.service
-@pytest.mark.skipif(shutil.which("ngspice") is None, reason="ngspice not installed")
+@needs_ngspice
 @pytest.mark.parametrize(
     "name",
     [
@@ -69,3 +85,33 @@ def test_below_the_limit_the_normal_branch_is_kept(method: str) -> None:
 )
 def test_formerly_failing_limit_networks_agree_with_ngspice(name: str) -> None:
     assert disagreements(random_case(name)) == []
+
+
+def stress_case(seed: int) -> dict[str, Any]:
+    """benchmarks/crosscheck_ngspice.py --current-limits --storage-variety --load-scale 2"""
+    rng = np.random.default_rng(seed)
+    return random_snapshot(rng, load_scale=2.0, current_limits=True, storage_variety=True)
+
+
+@pytest.mark.service
+@needs_ngspice
+@pytest.mark.parametrize(
+    "seed",
+    [
+        50036,  # "failed even without traction demand": cycled blocked <-> current limit
+        50068,  # false collapse: the bisection's failure depended on its warm start
+        50128,  # false collapse (Newton failed)
+        50451,  # returned the 2214 V branch; the operated one is at 3481 V
+    ],
+)
+def test_formerly_failing_stress_networks_agree_with_ngspice(seed: int) -> None:
+    data = stress_case(seed)
+    assert disagreements(data, solve_with_ngspice(data)) == []
+
+
+@pytest.mark.service
+@needs_ngspice
+def test_operated_branch_is_the_high_voltage_one() -> None:
+    ours = solve_snapshot_data(stress_case(50451))
+    assert ours["trains"][0]["voltage_v"] > 3400.0  # not the 2214 V branch
+    assert ours["substations"][0]["binding"] == "conducting"
