@@ -115,3 +115,20 @@ def test_operated_branch_is_the_high_voltage_one() -> None:
     ours = solve_snapshot_data(stress_case(50451))
     assert ours["trains"][0]["voltage_v"] > 3400.0  # not the 2214 V branch
     assert ours["substations"][0]["binding"] == "conducting"
+
+
+def test_stress_seed_50435_is_the_closed_form_ngspice_misses() -> None:
+    # one train, one diode substation at its current limit: the train takes what the limit
+    # gives, P (V - u0)/(u1 - u0) = V I_max -> V = P u0 / (P - I_max (u1 - u0)), whatever the
+    # line resistances. ngspice's active set does not find this state (docs/power-crosscheck.md)
+    data = stress_case(50435)
+    (t,), (s,) = data["trains"], data["substations"]
+    assert not data["storage"] and not s["reversible"]
+    p, i_max = float(t["power_w"]), float(s["max_current_a"])
+    u0, u1 = float(data["zero_power_voltage_v"]), float(data["min_voltage_v"])
+    res = solve_snapshot_data(data)
+    assert res["status"] == "ok"
+    assert res["substations"][0]["current_a"] == pytest.approx(i_max, rel=1e-12)
+    assert res["trains"][0]["voltage_v"] == pytest.approx(
+        p * u0 / (p - i_max * (u1 - u0)), rel=1e-9
+    )
