@@ -263,8 +263,8 @@ def test_random_networks_exercise_every_regime(
         seen["storage"] += bool(res["storage"])
         seen["posts"] += bool(data["paralleling_posts"])
         seen["limit"] += any(s["binding"].endswith("current_limit") for s in res["substations"])
-    # current limits bind rarely at these loads (and where they bind hard the solver fails,
-    # see KNOWN_SOLVER_FAILURES): they are covered mainly by the forced regimes
+    # current limits bind rarely at these loads: they are covered mainly by the forced regimes
+    # and test_current_limit_branches.py
     assert min(n for k, n in seen.items() if k != "limit") >= 3, seen
     assert seen["limit"] >= 1, seen
 
