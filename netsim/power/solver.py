@@ -146,7 +146,7 @@ class PowerSolver:
                 tr_comp=tr_island,
             )
             out = state.active_set(np.zeros_like(src_mode), tr_mode, None)
-        if out is not None and _verified(self.net, loc, state, out) and _on_delivery_limit(out):
+        if out is not None and _on_delivery_limit(out) and _verified(self.net, loc, state, out):
             out = _operated_branch(self.net, loc, state, out)
         factor, status, message = 1.0, "ok", ""
         if out is None or not out[0].outcome.converged:
