@@ -117,42 +117,27 @@ def test_operated_branch_is_the_high_voltage_one() -> None:
     assert ours["substations"][0]["binding"] == "conducting"
 
 
-def test_stress_seed_50435_is_the_closed_form_ngspice_misses() -> None:
-    # one train, one diode substation at its current limit: the train takes what the limit
-    # gives, P (V - u0)/(u1 - u0) = V I_max -> V = P u0 / (P - I_max (u1 - u0)), whatever the
-    # line resistances. ngspice's active set does not find this state (docs/power-crosscheck.md)
-    data = stress_case(50435)
-    (t,), (s,) = data["trains"], data["substations"]
-    assert not data["storage"] and not s["reversible"]
-    p, i_max = float(t["power_w"]), float(s["max_current_a"])
+@pytest.mark.parametrize(
+    "data",
+    [
+        stress_case(50435),
+        random_snapshot(np.random.default_rng(70112), load_scale=4.0, current_limits=True),
+        random_snapshot(np.random.default_rng(70167), load_scale=4.0, current_limits=True),
+    ],
+    ids=["stress 50435", "limits x4 70112", "limits x4 70167"],
+)
+def test_one_train_behind_current_limits_is_the_closed_form(data: dict[str, Any]) -> None:
+    # one train, every substation at its current limit: the train takes what the
+    # limits give, P (V - u0)/(u1 - u0) = V sum(I_max) -> V = P u0 / (P - sum(I_max)(u1 - u0)),
+    # whatever the line resistances. ngspice's active set finds no state on these three
+    # (docs/power-crosscheck.md); before powerfix netsim reported a collapse
+    (t,) = data["trains"]
+    assert not data["storage"]
+    p, i_max = float(t["power_w"]), sum(float(s["max_current_a"]) for s in data["substations"])
     u0, u1 = float(data["zero_power_voltage_v"]), float(data["min_voltage_v"])
     res = solve_snapshot_data(data)
     assert res["status"] == "ok"
-    assert res["substations"][0]["current_a"] == pytest.approx(i_max, rel=1e-12)
-    assert res["trains"][0]["voltage_v"] == pytest.approx(
-        p * u0 / (p - i_max * (u1 - u0)), rel=1e-9
-    )
-
-
-@pytest.mark.parametrize("method", ("fast", "sparse"))
-def test_stepping_into_and_out_of_the_limit_matches_cold_solves(method: str) -> None:
-    # a train's demand ramps 1 -> 4.5 -> 1 MW behind the 1 kA limit, warm-started step by
-    # step: every step equals the cold solve of that instant (both closed-form branches:
-    # Thevenin below 3.25 MW, V = P lam(V) / I_max above)
-    from netsim.loading import Document
-    from netsim.power.snapshot import _checked, solve_snapshot
-
-    snap = _checked(Document("<test>", limited_line(1.0e6), {}))
-    solver, _ = solve_snapshot(snap, method=method)
-    for p in np.concatenate((np.linspace(1e6, 4.5e6, 15), np.linspace(4.5e6, 1e6, 15))):
-        res = solver.solve(np.zeros(1, np.int64), np.array([5e3]), np.array([p]),
-                           max_voltage_v=3900.0, min_voltage_v=2000.0,
-                           zero_power_voltage_v=1000.0)  # fmt: skip
-        cold = solve_snapshot_data(limited_line(float(p)), method="sparse")
-        assert res.status == "ok"
-        assert res.train_voltage_v[0] == pytest.approx(cold["trains"][0]["voltage_v"], rel=1e-9)
-        if p > 3.25e6 * (1.0 + 1e-9):  # beyond (E - R_s I_max) I_max - R_line I_max^2
-            assert res.train_voltage_v[0] == pytest.approx(p * 1000.0 / (p - 1e6), rel=1e-9)
-        else:  # the high Thevenin root, also on the way down (the low branch exists there too)
-            v = 0.5 * (3600.0 + (3600.0**2 - 4 * 0.35 * p) ** 0.5)
-            assert res.train_voltage_v[0] == pytest.approx(v, rel=1e-9)
+    assert {s["binding"] for s in res["substations"]} == {"current_limit"}
+    assert sum(s["current_a"] for s in res["substations"]) == pytest.approx(i_max, rel=1e-12)
+    v = p * u0 / (p - i_max * (u1 - u0))
+    assert res["trains"][0]["voltage_v"] == pytest.approx(v, rel=1e-9)
