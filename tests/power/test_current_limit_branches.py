@@ -141,3 +141,27 @@ def test_one_train_behind_current_limits_is_the_closed_form(data: dict[str, Any]
     assert sum(s["current_a"] for s in res["substations"]) == pytest.approx(i_max, rel=1e-12)
     v = p * u0 / (p - i_max * (u1 - u0))
     assert res["trains"][0]["voltage_v"] == pytest.approx(v, rel=1e-9)
+
+
+@pytest.mark.parametrize("method", ("fast", "sparse"))
+def test_stepping_into_and_out_of_the_limit_matches_cold_solves(method: str) -> None:
+    # a train's demand ramps 1 -> 4.5 -> 1 MW behind the 1 kA limit, warm-started step by
+    # step: every step equals the cold solve of that instant (both closed-form branches:
+    # Thevenin below 3.25 MW, V = P lam(V) / I_max above)
+    from netsim.loading import Document
+    from netsim.power.snapshot import _checked, solve_snapshot
+
+    snap = _checked(Document("<test>", limited_line(1.0e6), {}))
+    solver, _ = solve_snapshot(snap, method=method)
+    for p in np.concatenate((np.linspace(1e6, 4.5e6, 15), np.linspace(4.5e6, 1e6, 15))):
+        res = solver.solve(np.zeros(1, np.int64), np.array([5e3]), np.array([p]),
+                           max_voltage_v=3900.0, min_voltage_v=2000.0,
+                           zero_power_voltage_v=1000.0)  # fmt: skip
+        cold = solve_snapshot_data(limited_line(float(p)), method="sparse")
+        assert res.status == "ok"
+        assert res.train_voltage_v[0] == pytest.approx(cold["trains"][0]["voltage_v"], rel=1e-9)
+        if p > 3.25e6 * (1.0 + 1e-9):  # beyond (E - R_s I_max) I_max - R_line I_max^2
+            assert res.train_voltage_v[0] == pytest.approx(p * 1000.0 / (p - 1e6), rel=1e-9)
+        else:  # the high Thevenin root, also on the way down (the low branch exists there too)
+            v = 0.5 * (3600.0 + (3600.0**2 - 4 * 0.35 * p) ** 0.5)
+            assert res.train_voltage_v[0] == pytest.approx(v, rel=1e-9)
