@@ -44,34 +44,21 @@ def format_table(res: dict[str, Any]) -> str:
             for t in res["trains"]
         ],
     )
-    lines += _table(
-        "Substations",
-        ["id", "voltage V", "current A", "power kW", "state"],
-        [
+    for title, key in (("Substations", "substations"), ("Storage", "storage")):
+        lines += _table(
+            title,
+            ["id", "voltage V", "current A", "power kW", "state"],
             [
-                s["id"],
-                f"{s['voltage_v']:.1f}",
-                f"{s['current_a']:.1f}",
-                f"{s['power_w'] * kw:.1f}",
-                s["binding"],
-            ]
-            for s in res["substations"]
-        ],
-    )
-    lines += _table(
-        "Storage",
-        ["id", "voltage V", "current A", "power kW", "state"],
-        [
-            [
-                s["id"],
-                f"{s['voltage_v']:.1f}",
-                f"{s['current_a']:.1f}",
-                f"{s['power_w'] * kw:.1f}",
-                s["binding"],
-            ]
-            for s in res["storage"]
-        ],
-    )
+                [
+                    s["id"],
+                    f"{s['voltage_v']:.1f}",
+                    f"{s['current_a']:.1f}",
+                    f"{s['power_w'] * kw:.1f}",
+                    s["binding"],
+                ]
+                for s in res[key]
+            ],
+        )
     lines.append(
         f"line losses {res['losses_w'] * kw:.1f} kW (catenary {res['losses_catenary_w'] * kw:.1f}, "
         f"rail {res['losses_rail_w'] * kw:.1f}); balance error {res['balance_error_w']:.3g} W"
