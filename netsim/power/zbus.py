@@ -22,6 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from netsim.power import kernel
 from netsim.power.laws import S_BASE, Laws, SourceParams, source_laws
 from netsim.power.newton import NewtonOutcome
 from netsim.power.tables import FloatArray, IntArray
@@ -83,6 +84,7 @@ class FastCore:
             m = (ia >= 0) & (ib >= 0)
             np.add.at(self._g_branch, (ia[m], ib[m]), sgn * conductance[:nb][m])
         self._mode_cache: dict[bytes, tuple[FloatArray, FloatArray] | None] = {}
+        self._law_cache: dict[bytes, tuple[FloatArray, FloatArray]] = {}
         #: small networks: a fresh impedance matrix per mode set (exact conditioning) is cheap
         self.refactor_modes = act.size <= 800
         self.zf = zf
@@ -202,6 +204,13 @@ class FastCore:
                     v_scale=v_scale,
                     warm_u=warm_u,
                 )
+        if not comp.size:
+            fast = self._kernel_pass(
+                lazy, self.zf, lazy.v0, tr_laws=tr_laws, v_scale=v_scale, warm_u=warm_u
+            )
+            if fast is not None:
+                fast.src_i = (fast.src_u - sp.e_v) / sp.r_ohm
+                return fast
         step = lazy.get(self.zf, lazy.v0)
         m_t = step.u0.size
         elim = self._eliminate(sp, src_mode, comp, step.v0) if comp.size else None
@@ -260,6 +269,11 @@ class FastCore:
         """Sources on linear laws folded into the mode's own impedance matrix."""
         net = self.net
         zf, v0 = mode_net
+        fast = self._kernel_pass(lazy, zf, v0, tr_laws=tr_laws, v_scale=v_scale, warm_u=warm_u)
+        if fast is not None:
+            a, b = self._mode_law(sp, src_mode)
+            fast.src_i = a + b * fast.src_u
+            return fast
         st = lazy.get(zf, v0)
         m_t = st.u0.size
         x0 = (
@@ -279,6 +293,59 @@ class FastCore:
         src_i = law.a + law.b * src_u
         cat_v, rail_v = _potentials(st, vf, i_t)
         return FastSolution(src_u, src_i, u_t, i_t, vf, out, cat_v, rail_v)
+
+    def _kernel_pass(
+        self,
+        lazy: LazyStep,
+        zf: FloatArray,
+        v0: FloatArray,
+        *,
+        tr_laws: Laws,
+        v_scale: float,
+        warm_u: FloatArray | None,
+    ) -> FastSolution | None:
+        """The compiled steady-step kernel (:mod:`netsim.power.kernel`); None: use numpy."""
+        if not kernel.ENABLED:
+            return None
+        g = lazy.geometry()
+        status, iters, u_t, i_t, vf, src_u, cat_v, rail_v = kernel.mode_pass(
+            zf,
+            v0,
+            idx=g.idx,
+            wt=g.wt,
+            seg=g.seg,
+            t=g.t,
+            r_sum=g.r_sum,
+            rail_share=g.rail_share,
+            p=tr_laws.p,
+            u_lo=tr_laws.u0,
+            u_hi=tr_laws.u1,
+            fixed=tr_laws.fixed,
+            u_fixed=tr_laws.u_fixed,
+            warm=warm_u,
+            tol=1e-12 * v_scale,
+            src_p=self.net.src_p,
+            src_n=self.net.src_n,
+        )
+        if status != 0:
+            kernel.STATS["fallback"] += 1
+            return None
+        kernel.STATS["kernel"] += 1
+        out = NewtonOutcome(u_t, True, iters, "ok", i_t)
+        return FastSolution(src_u, src_u, u_t, i_t, vf, out, cat_v, rail_v)
+
+    def _mode_law(self, sp: SourceParams, mode: IntArray) -> tuple[FloatArray, FloatArray]:
+        key = mode.tobytes() + b"".join(
+            a.tobytes() for a in (sp.e_v, sp.r_ohm, sp.v_dis, sp.i_out, sp.i_in, sp.p_out, sp.p_in)
+        )
+        law = self._law_cache.get(key)
+        if law is None:
+            full = source_laws(sp, mode)
+            law = (full.a, full.b)
+            if len(self._law_cache) > 64:
+                self._law_cache.clear()
+            self._law_cache[key] = law
+        return law
 
     def _eliminate(
         self, sp: SourceParams, mode: IntArray, comp: IntArray, v0: FloatArray
@@ -357,6 +424,24 @@ class LazyStep:
     def __init__(self, core: FastCore, loc: Location, v0: FloatArray) -> None:
         self.core, self.loc, self.v0 = core, loc, v0
         self._steps: dict[int, FastStep] = {}
+        self._geometry: _Geometry | None = None
+
+    def geometry(self) -> _Geometry:
+        """Mode- and matrix-independent train data of the step (kernel inputs), computed once."""
+        if self._geometry is None:
+            core, seg, t = self.core, self.loc.segment, self.loc.fraction
+            wt = np.empty((seg.size, 4))
+            omt = 1.0 - t
+            wt[:, 0], wt[:, 1], wt[:, 2], wt[:, 3] = omt, t, -omt, -t
+            self._geometry = _Geometry(
+                np.ascontiguousarray(core.seg_nodes[seg]),
+                wt,
+                seg,
+                np.ascontiguousarray(t, np.float64),
+                core.seg_r_sum[seg],
+                core.seg_rail_share[seg],
+            )
+        return self._geometry
 
     def get(self, zf: FloatArray, v0: FloatArray) -> FastStep:
         step = self._steps.get(id(zf))
@@ -364,6 +449,16 @@ class LazyStep:
             step = self.core.prepare(self.loc, v0, zf)
             self._steps[id(zf)] = step
         return step
+
+
+@dataclass
+class _Geometry:
+    idx: IntArray
+    wt: FloatArray
+    seg: IntArray
+    t: FloatArray
+    r_sum: FloatArray
+    rail_share: FloatArray
 
 
 @dataclass

@@ -1,0 +1,269 @@
+"""Compiled (numba) kernel of the fast path's steady step: one mode set, trains only.
+
+For a given impedance matrix ``zf`` and no-train voltages ``v0`` (base network or a
+mode network, :mod:`netsim.power.zbus`) the kernel inserts the trains (interpolated
+transfer impedances plus the same-segment Green's function), runs the lean full-step
+Newton of :mod:`netsim.power.terminal_newton` on the train voltages (unknown: current for
+trains at their maximum voltage) and computes node voltages, source voltages and the
+catenary/rail potentials at the trains: the same arithmetic as the numpy reference
+(``FastCore.prepare`` + ``terminal_newton.newton`` + ``_potentials``), fused so that a pass
+costs a few microseconds instead of ~100 numpy calls.
+
+It reports failure (status != 0) exactly where the lean numpy loop hands over to the damped
+iteration; the caller then runs the numpy reference path, so results never depend on
+whether the kernel ran. ``STATS`` counts kernel passes (tests check the steady case uses
+it); ``ENABLED`` switches it off (reference path only).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from numba import njit
+
+from netsim.power.tables import BoolArray, FloatArray, IntArray
+
+__all__ = ["ENABLED", "STATS", "KernelOut", "mode_pass"]
+
+#: set False to run the numpy reference path only (tests compare the two)
+ENABLED = True
+#: kernel passes that converged / handed over to the reference path
+STATS = {"kernel": 0, "fallback": 0}
+
+KernelOut = tuple[int, int, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]
+
+
+@njit(cache=True)
+def _mode_pass(  # noqa: PLR0917 (numba: positional)
+    zf: Any,
+    v0: Any,
+    idx: Any,
+    wt: Any,
+    seg: Any,
+    t: Any,
+    r_sum: Any,
+    rail_share: Any,
+    p: Any,
+    u_lo: Any,
+    u_hi: Any,
+    fixed: Any,
+    u_fixed: Any,
+    warm: Any,
+    has_warm: bool,
+    tol: float,
+    src_p: Any,
+    src_n: Any,
+) -> Any:
+    m, n = idx.shape[0], zf.shape[0]
+    # transfer impedances: y_t[k] = sum_c wt[k,c] zf[idx[k,c]] (node voltage per unit current)
+    y_t = np.zeros((m, n))
+    for k in range(m):
+        for c in range(4):
+            w = wt[k, c]
+            row = idx[k, c]
+            for j in range(n):
+                y_t[k, j] += w * zf[row, j]
+    z = np.empty((m, m))
+    local = np.zeros((m, m))
+    u0 = np.empty(m)
+    for k in range(m):
+        for ll in range(m):
+            s = 0.0
+            for c in range(4):
+                s += y_t[k, idx[ll, c]] * wt[ll, c]
+            if seg[k] == seg[ll]:
+                lo, hi = min(t[k], t[ll]), max(t[k], t[ll])
+                local[k, ll] = r_sum[k] * lo * (1.0 - hi)
+            z[k, ll] = s + local[k, ll]
+        s = 0.0
+        for c in range(4):
+            s += v0[idx[k, c]] * wt[k, c]
+        u0[k] = s
+    # law coefficients: constant power p (0 for voltage-law trains), limitation ramp
+    inv = np.zeros(m)
+    ramp = np.zeros(m, np.bool_)
+    for k in range(m):
+        span = u_hi[k] - u_lo[k]
+        if p[k] > 0.0 and span > 0.0:
+            ramp[k] = True
+            inv[k] = 1.0 / span
+    x = np.empty(m)
+    for k in range(m):
+        if fixed[k]:
+            x[k] = 0.0
+        elif has_warm and warm[k] > 0.0:
+            x[k] = warm[k]
+        else:
+            x[k] = u0[k]
+        if not fixed[k] and not x[k] > 0.0:
+            return 1, 0, x, x, y_t, z, local, u0
+    u = np.empty(m)
+    i = np.empty(m)
+    col = np.empty(m)
+    f = np.empty(m)
+    norm = _state(x, fixed, u_fixed, p, u_lo, u_hi, ramp, inv, z, u0, u, i, col, f)
+    jac = np.empty((m, m))
+    for it in range(1, 16):
+        if norm <= tol:
+            return 0, it - 1, u, i, y_t, z, local, u0
+        for k in range(m):
+            for ll in range(m):
+                jac[k, ll] = z[k, ll] * col[ll]
+            if not fixed[k]:
+                jac[k, k] += 1.0
+        dx = np.linalg.solve(jac, -f)
+        x_new = x + dx
+        ratio = 1.0
+        for k in range(m):
+            if not fixed[k]:
+                ratio = min(ratio, x_new[k] / x[k])
+        if not ratio >= 0.3:
+            return 2, it, x, i, y_t, z, local, u0
+        norm_new = _state(x_new, fixed, u_fixed, p, u_lo, u_hi, ramp, inv, z, u0, u, i, col, f)
+        if not norm_new < norm and norm_new > tol:
+            return 3, it, x, i, y_t, z, local, u0
+        x, norm = x_new, norm_new
+    return 4, 15, x, i, y_t, z, local, u0
+
+
+@njit(cache=True)
+def _state(  # noqa: PLR0917 (numba: positional)
+    x: Any,
+    fixed: Any,
+    u_fixed: Any,
+    p: Any,
+    u_lo: Any,
+    u_hi: Any,
+    ramp: Any,
+    inv: Any,
+    z: Any,
+    u0: Any,
+    u: Any,
+    i: Any,
+    col: Any,
+    f: Any,
+) -> float:
+    """Terminal voltages, currents, Jacobian column scales and residual max-norm at ``x``."""
+    m = x.size
+    for k in range(m):
+        if fixed[k]:
+            u[k] = u_fixed[k]
+            uk = 1.0
+        else:
+            u[k] = x[k]
+            uk = x[k]
+        pu = p[k] / uk
+        if ramp[k] and uk < u_hi[k]:
+            xr = (uk - u_lo[k]) * inv[k]
+            lam = min(max(xr, 0.0), 1.0)
+            dlam = inv[k] if 0.0 < xr < 1.0 else 0.0
+            ik, dik = pu * lam, pu * (dlam - lam / uk)
+        else:
+            ik, dik = pu, -pu / uk
+        if fixed[k]:
+            i[k], col[k] = x[k], 1.0
+        else:
+            i[k], col[k] = ik, dik
+    norm = 0.0
+    for k in range(m):
+        s = u[k] - u0[k]
+        for ll in range(m):
+            s += z[k, ll] * i[ll]
+        f[k] = s
+        norm = max(norm, abs(s))
+    return norm
+
+
+@njit(cache=True)
+def _outputs(  # noqa: PLR0917 (numba: positional)
+    v0: Any,
+    y_t: Any,
+    i: Any,
+    local: Any,
+    idx: Any,
+    wt: Any,
+    rail_share: Any,
+    src_p: Any,
+    src_n: Any,
+) -> Any:
+    m, n = y_t.shape
+    vf = v0.copy()
+    for k in range(m):
+        ik = i[k]
+        for j in range(n):
+            vf[j] -= y_t[k, j] * ik
+    src_u = np.empty(src_p.size)
+    for s in range(src_p.size):
+        src_u[s] = vf[src_p[s]] - vf[src_n[s]]
+    cat_v = np.empty(m)
+    rail_v = np.empty(m)
+    for k in range(m):
+        li = 0.0
+        for ll in range(m):
+            li += local[k, ll] * i[ll]
+        cat_v[k] = vf[idx[k, 0]] * wt[k, 0] + vf[idx[k, 1]] * wt[k, 1] - (1.0 - rail_share[k]) * li
+        rail_v[k] = -(vf[idx[k, 2]] * wt[k, 2] + vf[idx[k, 3]] * wt[k, 3]) + rail_share[k] * li
+    return vf, src_u, cat_v, rail_v
+
+
+@njit(cache=True)
+def _fused(  # noqa: PLR0917 (numba: positional)
+    zf: Any,
+    v0: Any,
+    idx: Any,
+    wt: Any,
+    seg: Any,
+    t: Any,
+    r_sum: Any,
+    rail_share: Any,
+    p: Any,
+    u_lo: Any,
+    u_hi: Any,
+    fixed: Any,
+    u_fixed: Any,
+    warm: Any,
+    has_warm: bool,
+    tol: float,
+    src_p: Any,
+    src_n: Any,
+) -> Any:
+    status, iters, u, i, y_t, _z, local, _u0 = _mode_pass(
+        zf, v0, idx, wt, seg, t, r_sum, rail_share, p, u_lo, u_hi, fixed, u_fixed, warm,
+        has_warm, tol, src_p, src_n,
+    )  # fmt: skip
+    if status != 0:
+        e = np.zeros(0)
+        return status, iters, e, e, e, e, e, e
+    vf, src_u, cat_v, rail_v = _outputs(v0, y_t, i, local, idx, wt, rail_share, src_p, src_n)
+    return status, iters, u.copy(), i.copy(), vf, src_u, cat_v, rail_v
+
+
+def mode_pass(
+    zf: FloatArray,
+    v0: FloatArray,
+    *,
+    idx: IntArray,
+    wt: FloatArray,
+    seg: IntArray,
+    t: FloatArray,
+    r_sum: FloatArray,
+    rail_share: FloatArray,
+    p: FloatArray,
+    u_lo: FloatArray,
+    u_hi: FloatArray,
+    fixed: BoolArray,
+    u_fixed: FloatArray,
+    warm: FloatArray | None,
+    tol: float,
+    src_p: IntArray,
+    src_n: IntArray,
+) -> KernelOut:
+    """One mode set of one step: ``(status, iterations, tr_u, tr_i, vf, src_u, cat_v, rail_v)``;
+    status 0 = converged, otherwise the numpy reference path must solve this pass."""
+    has_warm = warm is not None and warm.size == p.size
+    out: KernelOut = _fused(
+        zf, v0, idx, wt, seg, t, r_sum, rail_share, p, u_lo, u_hi, fixed, u_fixed,
+        warm if has_warm else p, has_warm, tol, src_p, src_n,
+    )  # fmt: skip
+    return out
