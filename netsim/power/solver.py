@@ -17,11 +17,13 @@ from __future__ import annotations
 
 import numpy as np
 
+from netsim.power import kernel
 from netsim.power import laws as L
 from netsim.power.activeset import ActiveSet, TrainLimits
 from netsim.power.colocated import merge_colocated, split_colocated
 from netsim.power.cores import FastPass, PassResult, SparsePass
 from netsim.power.result import PowerResult
+from netsim.power.steady import steady_inputs, steady_solve
 from netsim.power.storage import StorageState, StorageStep
 from netsim.power.tables import FloatArray, IntArray, NetworkTables
 from netsim.power.topology import CompiledNetwork, compile_tables, locate
@@ -64,6 +66,7 @@ class PowerSolver:
         self._zero = np.zeros(0)
         self._src_comp = net.node_cat_island[net.src_p]
         self._v_fixed: FloatArray | None = None
+        self._steady_net = steady_inputs(self) if self._fast is not None else ()
 
     @property
     def n_substations(self) -> int:
@@ -91,6 +94,12 @@ class PowerSolver:
         else:
             onboard = np.minimum(np.maximum(-power_w, 0.0), np.broadcast_to(onboard_max_w, (n,)))
             line_p = power_w + onboard
+        if warm and self._fast is not None and kernel.ENABLED:
+            res = steady_solve(
+                self, conductor, position_m, power_w, line_p=line_p, onboard=onboard, lim=lim
+            )
+            if res is not None:
+                return res
         loc = locate(self.net, conductor, np.asarray(position_m, np.float64).reshape(n))
         merged = merge_colocated(self.net, loc, line_p, lim.max_voltage_v)
         if merged is not None:

@@ -1,0 +1,328 @@
+"""The steady stepping case of the fast path as one compiled step (numba).
+
+Most steps of a run change no element mode: the trains moved a little, their powers changed
+a little, and the first active-set pass from the previous step's modes already satisfies
+every mode rule. :func:`steady_solve` runs exactly that first pass in one kernel — locate the
+trains (:func:`netsim.power.topology.locate`), check that no two regenerating trains coincide
+(:mod:`netsim.power.colocated`) and that every section keeps a conducting source, insert the
+trains and run the lean Newton (:mod:`netsim.power.kernel`), re-check the train modes
+(:func:`netsim.power.laws.train_modes`) and the diode modes (the ``simple`` branch of
+:func:`netsim.power.laws.source_modes`), and fill the result arrays (``solver._result``).
+
+Whenever any of these finds something the general path would act on (a mode change, an unfed
+or co-located train, a Newton hand-over, a non-finite value), it returns None and the caller
+runs the general path from the same state, whose first pass is this same computation: so the
+result never depends on whether the steady kernel ran.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numba import njit
+
+from netsim.power import kernel
+from netsim.power import laws as L
+from netsim.power.result import PowerResult
+from netsim.power.tables import FloatArray, IntArray
+from netsim.power.topology import POSITION_EPSILON_M
+
+if TYPE_CHECKING:
+    from netsim.power.solver import PowerSolver
+
+__all__ = ["steady_inputs", "steady_solve"]
+
+
+def steady_inputs(solver: PowerSolver) -> tuple[Any, ...]:
+    """The network arrays the steady kernel reads (once per solver), contiguous int64/float64."""
+    net, core = solver.net, solver._fast
+    assert core is not None
+    i64 = [
+        net.seg_first,
+        None,
+        None,
+        None,
+        None,
+        net.node_component,
+        net.seg_cat_a,
+        net.seg_rail_a,
+        None,
+        net.seg_cat_b,
+        core.seg_nodes,
+        None,
+        None,
+        net.src_p,
+        net.src_n,
+        solver._src_comp,
+    ]
+    f64 = {1: net.cond_offset, 2: net.seg_key0, 3: net.seg_x0, 4: net.seg_x1}
+    f64 |= {11: core.seg_r_sum, 12: core.seg_rail_share}
+    out: list[Any] = []
+    for k, a in enumerate(i64):
+        if k == 8:
+            out.append(np.ascontiguousarray(net.component_fed, np.bool_))
+        elif a is None:
+            out.append(np.ascontiguousarray(f64[k], np.float64))
+        else:
+            out.append(np.ascontiguousarray(a, np.int64))
+    return tuple(out)
+
+
+@njit(cache=True)
+def _locate(net: Any, cond: Any, pos: Any) -> Any:
+    """Segments, fractions, sections of the trains; ok=False if a train is unfed."""
+    seg_first, cond_offset, seg_key0, seg_x0 = net[0], net[1], net[2], net[3]
+    seg_x1, node_comp, seg_cat_a, seg_rail_a = net[4], net[5], net[6], net[7]
+    comp_fed = net[8]
+    m = cond.size
+    seg = np.empty(m, np.int64)
+    frac = np.empty(m)
+    comp = np.empty(m, np.int64)
+    ok = True
+    for k in range(m):
+        c = cond[k]
+        first, last = seg_first[c], seg_first[c + 1] - 1
+        s = np.searchsorted(seg_key0, pos[k] + cond_offset[c], side="right") - 1
+        s = min(max(s, first), last)
+        x0, x1 = seg_x0[s], seg_x1[s]
+        f = min(max((pos[k] - x0) / (x1 - x0), 0.0), 1.0)
+        if pos[k] - x0 < POSITION_EPSILON_M:
+            f = 0.0
+        if x1 - pos[k] < POSITION_EPSILON_M:
+            f = 1.0
+        seg[k], frac[k] = s, f
+        comp[k] = node_comp[seg_cat_a[s]]
+        if not (comp_fed[comp[k]] and node_comp[seg_rail_a[s]] == comp[k]):
+            ok = False
+    return ok, seg, frac, comp
+
+
+@njit(cache=True)
+def _distinct_regen(line_p: Any, seg: Any, frac: Any, seg_cat_b: Any, seg_cat_a: Any) -> bool:
+    """No two regenerating trains at one point (the fast exit of ``merge_colocated``)."""
+    regen = np.flatnonzero(line_p < 0.0)
+    if regen.size < 2:
+        return True
+    point = np.empty(regen.size)
+    for j in range(regen.size):
+        k = regen[j]
+        s, f = seg[k], frac[k]
+        at_node = f == 0.0 or f == 1.0  # noqa: PLR1714 (numba: no set literals)
+        if at_node:
+            key1 = float(seg_cat_b[s] if f == 1.0 else seg_cat_a[s])
+            point[j] = key1 * 4.0
+        else:
+            point[j] = float(-1 - s) * 4.0 + f
+    point.sort()
+    for j in range(1, regen.size):  # noqa: SIM110 (numba: plain loops)
+        if not point[j] - point[j - 1] > 0.0:
+            return False
+    return True
+
+
+@njit(cache=True)
+def _modes_stable(mode: Any, p: Any, u: Any, i: Any, vmax: Any) -> bool:
+    """``train_modes`` would return ``mode`` unchanged."""
+    tol = L.MODE_TOL
+    any_mode = False
+    any_over = False
+    for k in range(mode.size):
+        any_mode |= mode[k] != 0
+        any_over |= u[k] > vmax[k] * (1.0 + tol)
+    if not any_mode and not any_over:
+        return True
+    for k in range(mode.size):
+        md, new = mode[k], mode[k]
+        regen = p[k] < 0.0
+        tol_v = tol * vmax[k]
+        tol_i = tol * abs(p[k]) / vmax[k] + 1e-12
+        if md == L.T_FREE and regen and u[k] > vmax[k] + tol_v:
+            new = L.T_AT_LIMIT
+        if md == L.T_AT_LIMIT and -u[k] * i[k] > -p[k] * (1.0 + tol) + 1e-9:
+            new = L.T_FREE
+        if md == L.T_AT_LIMIT and i[k] > tol_i:
+            new = L.T_OFF
+        if md == L.T_OFF and regen and u[k] < vmax[k] - tol_v:
+            new = L.T_AT_LIMIT
+        if not regen and md != L.T_UNFED:
+            new = L.T_FREE
+        if new != md:
+            return False
+    return True
+
+
+@njit(cache=True)
+def _sources_stable(  # noqa: PLR0917 (numba: positional)
+    mode: Any, u: Any, i: Any, e: Any, r: Any, allow_in: Any
+) -> bool:
+    """``source_modes`` (simple case: diodes only) would return ``mode`` unchanged."""
+    for s in range(mode.size):
+        tol = L.SOURCE_TOL * e[s]
+        off = mode[s] == L.S_OFF
+        if not off and mode[s] != L.S_BASE:
+            return False
+        if (not off and i[s] * r[s] > tol and not allow_in[s]) or (off and u[s] < e[s] - tol):
+            return False
+    return True
+
+
+@njit(cache=True)
+def _islands_conduct(src_mode: Any, src_comp: Any, n_islands: int) -> bool:
+    """Every section keeps a conducting source (``_wake_floating`` would do nothing)."""
+    has = np.zeros(n_islands, np.bool_)
+    for s in range(src_mode.size):
+        if src_mode[s] == L.S_BASE or src_mode[s] == L.S_REG_OUT:
+            has[src_comp[s]] = True
+    for s in range(src_mode.size):  # noqa: SIM110 (numba: plain loops)
+        if not has[src_comp[s]]:
+            return False
+    return True
+
+
+@njit(cache=True)
+def _step(  # noqa: PLR0917 (numba: positional)
+    net: Any,
+    src: Any,
+    cond: Any,
+    pos: Any,
+    line_p: Any,
+    lim: Any,
+    prev_mode: Any,
+    src_mode: Any,
+    warm: Any,
+    zf: Any,
+    v0: Any,
+    law_a: Any,
+    law_b: Any,
+    tol: float,
+) -> Any:
+    """Locate, check, one kernel pass, mode re-checks, result arrays; status 0 = steady."""
+    e = np.zeros(0)
+    ok, seg, frac, comp = _locate(net, cond, pos)
+    if not ok or not _distinct_regen(line_p, seg, frac, net[9], net[6]):
+        return 1, 0, seg, seg, e, e, e, e, e, e, e
+    seg_nodes, seg_r_sum, seg_rail_share = net[10], net[11], net[12]
+    src_p, src_n, src_comp = net[13], net[14], net[15]
+    e_v, r_ohm, allow_in = src[0], src[1], src[2]
+    vmax, vmin, vzero = lim[0], lim[1], lim[2]
+    n_islands = src_comp.max() + 1 if src_comp.size else 0
+    if not _islands_conduct(src_mode, src_comp, n_islands):
+        return 2, 0, seg, seg, e, e, e, e, e, e, e
+    m = cond.size
+    mode = prev_mode.copy()
+    p = np.empty(m)
+    fixed = np.empty(m, np.bool_)
+    for k in range(m):
+        if mode[k] == L.T_UNFED:
+            mode[k] = L.T_FREE
+        p[k] = line_p[k] if mode[k] == L.T_FREE else 0.0
+        fixed[k] = mode[k] == L.T_AT_LIMIT
+    idx = np.empty((m, 4), np.int64)
+    wt = np.empty((m, 4))
+    for k in range(m):
+        idx[k, :] = seg_nodes[seg[k]]
+        t = frac[k]
+        wt[k, 0], wt[k, 1], wt[k, 2], wt[k, 3] = 1.0 - t, t, -(1.0 - t), -t
+    r_sum, rail_share = seg_r_sum[seg], seg_rail_share[seg]
+    status, iters, u, i, y_t, _z, local, _u0 = kernel._mode_pass(
+        zf, v0, idx, wt, seg, frac, r_sum, rail_share, p, vzero, vmin, fixed, vmax, warm,
+        True, tol, src_p, src_n,
+    )  # fmt: skip
+    if status != 0:
+        return 3, 0, seg, seg, e, e, e, e, e, e, e
+    vf, src_u, cat_v, rail_v = kernel._outputs(v0, y_t, i, local, idx, wt, rail_share, src_p, src_n)
+    # mode network: the sources' linear laws; base network: their Norton law
+    src_i = law_a + law_b * src_u if law_a.size else (src_u - e_v) / r_ohm
+    for k in range(m):
+        if not np.isfinite(u[k]):
+            return 4, 0, seg, seg, e, e, e, e, e, e, e
+    if not _modes_stable(mode, line_p, u, i, vmax):
+        return 5, 0, seg, seg, e, e, e, e, e, e, e
+    if not _sources_stable(src_mode, src_u, src_i, e_v, r_ohm, allow_in):
+        return 6, 0, seg, seg, e, e, e, e, e, e, e
+    return 0, iters, comp, mode, u.copy(), i.copy(), vf, src_u, src_i, cat_v, rail_v
+
+
+def steady_solve(
+    solver: PowerSolver,
+    conductor: IntArray,
+    position_m: FloatArray,
+    power_w: FloatArray,
+    *,
+    line_p: FloatArray,
+    onboard: FloatArray,
+    lim: Any,
+) -> PowerResult | None:
+    """The steady step, or None when the general path must solve this step."""
+    core = solver._fast
+    prev_mode, warm = solver._tr_mode, solver._tr_u
+    n = conductor.size
+    if core is None or prev_mode is None or warm is None or prev_mode.size != n:
+        return None
+    sp = solver.storage.source_params(solver.net.tables.substations)
+    if not sp.simple:
+        return None
+    src_mode = solver._src_mode.copy()
+    if bool(src_mode.any()):
+        if not core.refactor_modes:
+            return None
+        mode_net = core.mode_network(sp, src_mode)
+        if mode_net is None:
+            return None
+        zf, v0 = mode_net
+        law_a, law_b = core._mode_law(sp, src_mode)
+    else:
+        zf, v0 = core.zf, core.base_voltages(sp)
+        law_a = law_b = solver._zero[:0]
+    net = solver.net
+    status, iters, comp, mode, u, i, vf, src_u, src_i, cat_v, rail_v = _step(
+        solver._steady_net,
+        (sp.e_v, sp.r_ohm, sp.allow_in),
+        np.ascontiguousarray(conductor),
+        np.ascontiguousarray(position_m, np.float64).reshape(n),
+        np.ascontiguousarray(line_p),
+        (lim.max_voltage_v, lim.min_voltage_v, lim.zero_power_voltage_v),
+        prev_mode,
+        src_mode,
+        warm,
+        zf,
+        v0,
+        law_a,
+        law_b,
+        1e-12 * solver.v_scale,
+    )
+    if status != 0:
+        kernel.STATS["steady_fallback"] += 1
+        return None
+    kernel.STATS["steady"] += 1
+    solver._tr_mode, solver._v_fixed, solver._tr_u = mode, vf, u.copy()
+    solver._src_mode = src_mode
+    p_line = u * i
+    cat_loss = -float(np.dot(vf[net.src_p], src_i)) - float(np.dot(cat_v, i))
+    rail_loss = float(np.dot(vf[net.src_n], src_i)) + float(np.dot(rail_v, i))
+    return PowerResult(
+        converged=True,
+        iterations=iters,
+        status="ok",
+        message="",
+        max_load_factor=1.0,
+        train_voltage_v=u,
+        train_current_a=i,
+        train_power_w=p_line,
+        train_requested_w=power_w,
+        train_curtailed_w=np.where(line_p < 0.0, np.maximum(p_line - line_p, 0.0), 0.0),
+        train_onboard_w=onboard,
+        train_limited=(line_p > 0.0) & (p_line < line_p * (1.0 - 1e-12)),
+        train_mode=mode,
+        train_component=comp,
+        train_cat_v=cat_v,
+        train_rail_v=rail_v,
+        source_voltage_v=src_u,
+        source_current_a=-src_i,
+        source_power_w=-src_u * src_i,
+        source_mode=src_mode,
+        node_voltage_v=vf,
+        losses_catenary_w=cat_loss,
+        losses_rail_w=rail_loss,
+    )

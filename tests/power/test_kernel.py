@@ -1,0 +1,104 @@
+"""The compiled fast-path kernels give the numpy reference path's results, and are used."""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Iterator
+
+import numpy as np
+import pytest
+
+from netsim.power import PowerSolver, compile_network, kernel
+from netsim.power import laws as L
+from netsim.power.result import PowerResult
+from netsim.power.synthetic import multi_track_line
+
+LIMITS = {"max_voltage_v": 3900.0, "min_voltage_v": 2000.0, "zero_power_voltage_v": 1000.0}
+LENGTH = 60_000.0
+
+
+def _steps(n_trains: int, steps: int, seed: int) -> Iterator[tuple[np.ndarray, ...]]:
+    """Trains shuttling on a double track, traction and braking phases (diodes block, trains
+    curtail), one pair meeting at one point (co-located regeneration: general path)."""
+    rng = np.random.default_rng(seed)
+    cond = rng.integers(0, 2, n_trains)
+    pos = rng.uniform(0.0, LENGTH, n_trains)
+    phase = rng.uniform(0.0, 2.0 * np.pi, n_trains)
+    direction = np.where(cond == 0, 1.0, -1.0)
+    for k in range(steps):
+        pos = np.clip(pos + 150.0 * direction, 0.0, LENGTH)
+        direction[(pos <= 0.0) | (pos >= LENGTH)] *= -1.0
+        power = 5e6 * np.sin(phase + 0.07 * k)
+        if k % 25 == 0:  # two regenerating trains at one point
+            pos[1], cond[1], power[0], power[1] = pos[0], cond[0], -2e6, -3e6
+        yield cond.copy(), pos.copy(), power
+
+
+def _run(enabled: bool, seed: int) -> list[PowerResult]:
+    net = compile_network(multi_track_line(length_m=LENGTH, n_substations=4, n_posts=4))
+    solver = PowerSolver(net, method="fast")
+    old = kernel.ENABLED
+    kernel.ENABLED = enabled
+    try:
+        return [solver.solve(c, x, p, **LIMITS) for c, x, p in _steps(12, 160, seed)]
+    finally:
+        kernel.ENABLED = old
+
+
+def _scale(r: PowerResult, name: str) -> float:
+    of = {
+        "v": (r.node_voltage_v, r.train_voltage_v),
+        "a": (r.train_current_a, r.source_current_a),
+        "w": (r.train_requested_w, r.source_power_w),
+    }
+    arrays = of.get(name.rsplit("_", 1)[-1], (getattr(r, name),))
+    return max(*(float(np.max(np.abs(a), initial=0.0)) for a in arrays), 1.0)
+
+
+def _same(a: PowerResult, b: PowerResult) -> None:
+    for f in dataclasses.fields(PowerResult):
+        va, vb = getattr(a, f.name), getattr(b, f.name)
+        if isinstance(va, np.ndarray) and va.dtype.kind == "f":
+            # 1e-12 of the quantity's scale in this result (currents near zero, e.g. of an
+            # idle substation, or a free train's curtailment, are rounding noise of that scale)
+            scale = _scale(b, f.name)
+            np.testing.assert_allclose(va, vb, rtol=1e-12, atol=1e-12 * scale, err_msg=f.name)
+        elif isinstance(va, float):
+            assert va == pytest.approx(vb, rel=1e-12, abs=1e-12 * abs(a.losses_w)), f.name
+        elif isinstance(va, np.ndarray):
+            np.testing.assert_array_equal(va, vb, err_msg=f.name)
+        elif f.name != "iterations":  # a hair of residual can cost one Newton step more
+            assert va == vb, f.name
+
+
+@pytest.mark.parametrize("seed", [1, 2])
+def test_kernels_give_the_reference_results_over_a_run(seed: int) -> None:
+    before = dict(kernel.STATS)
+    fast = _run(True, seed)
+    used = {k: kernel.STATS[k] - before[k] for k in kernel.STATS}
+    ref = _run(False, seed)
+    modes = {(tuple(r.train_mode), tuple(r.source_mode)) for r in ref}
+    assert len(modes) > 20  # the run goes through many mode sets
+    assert any((r.train_mode == L.T_AT_LIMIT).any() for r in ref)
+    assert any((r.source_mode == L.S_OFF).any() for r in ref)
+    for a, b in zip(fast, ref, strict=True):
+        _same(a, b)
+    # the steady kernel solved many steps (this run changes modes often), the pass kernel
+    # passes of the rest
+    assert used["steady"] > 0.3 * len(fast)
+    assert used["steady_fallback"] > 0
+    assert used["kernel"] > 0
+
+
+def test_steady_stepping_runs_in_the_kernel() -> None:
+    """The benchmark's scenario: after the cold first solve, steps are steady-kernel steps."""
+    net = compile_network(multi_track_line(length_m=LENGTH, n_substations=4, n_posts=4))
+    solver = PowerSolver(net, method="fast")
+    pos = np.linspace(1000.0, LENGTH - 1000.0, 10)
+    cond = np.arange(10) % 2
+    solver.solve(cond, pos, np.full(10, 2e6), **LIMITS)
+    before = kernel.STATS["steady"]
+    for k in range(50):
+        res = solver.solve(cond, pos + 10.0 * k, np.full(10, 2e6), **LIMITS)
+        assert res.converged
+    assert kernel.STATS["steady"] - before == 50
