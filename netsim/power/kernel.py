@@ -55,6 +55,15 @@ def _mode_pass(  # noqa: PLR0917 (numba: positional)
     src_p: Any,
     src_n: Any,
 ) -> Any:
+    y_t, z, local, u0 = _prepare(zf, v0, idx, wt, seg, t, r_sum)
+    status, iters, u, i = _newton(z, u0, p, u_lo, u_hi, fixed, u_fixed, warm, has_warm, tol)
+    return status, iters, u, i, y_t, z, local, u0
+
+
+@njit(cache=True)
+def _prepare(zf: Any, v0: Any, idx: Any, wt: Any, seg: Any, t: Any, r_sum: Any) -> Any:  # noqa: PLR0917
+    """Trains inserted: node voltages per unit train current, transfer impedances (local
+    same-segment terms included), local terms alone, open-circuit train voltages."""
     m, n = idx.shape[0], zf.shape[0]
     # transfer impedances: y_t[k] = sum_c wt[k,c] zf[idx[k,c]] (node voltage per unit current)
     y_t = np.zeros((m, n))
@@ -80,6 +89,24 @@ def _mode_pass(  # noqa: PLR0917 (numba: positional)
         for c in range(4):
             s += v0[idx[k, c]] * wt[k, c]
         u0[k] = s
+    return y_t, z, local, u0
+
+
+@njit(cache=True)
+def _newton(  # noqa: PLR0917 (numba: positional)
+    z: Any,
+    u0: Any,
+    p: Any,
+    u_lo: Any,
+    u_hi: Any,
+    fixed: Any,
+    u_fixed: Any,
+    warm: Any,
+    has_warm: bool,
+    tol: float,
+) -> Any:
+    """Lean full-step Newton (``terminal_newton._newton_free/_mixed``); status 0 = converged."""
+    m = z.shape[0]
     # law coefficients: constant power p (0 for voltage-law trains), limitation ramp
     inv = np.zeros(m)
     ramp = np.zeros(m, np.bool_)
@@ -97,7 +124,7 @@ def _mode_pass(  # noqa: PLR0917 (numba: positional)
         else:
             x[k] = u0[k]
         if not fixed[k] and not x[k] > 0.0:
-            return 1, 0, x, x, y_t, z, local, u0
+            return 1, 0, x, x
     u = np.empty(m)
     i = np.empty(m)
     col = np.empty(m)
@@ -106,7 +133,7 @@ def _mode_pass(  # noqa: PLR0917 (numba: positional)
     jac = np.empty((m, m))
     for it in range(1, 16):
         if norm <= tol:
-            return 0, it - 1, u, i, y_t, z, local, u0
+            return 0, it - 1, u, i
         for k in range(m):
             for ll in range(m):
                 jac[k, ll] = z[k, ll] * col[ll]
@@ -119,12 +146,12 @@ def _mode_pass(  # noqa: PLR0917 (numba: positional)
             if not fixed[k]:
                 ratio = min(ratio, x_new[k] / x[k])
         if not ratio >= 0.3:
-            return 2, it, x, i, y_t, z, local, u0
+            return 2, it, x, i
         norm_new = _state(x_new, fixed, u_fixed, p, u_lo, u_hi, ramp, inv, z, u0, u, i, col, f)
         if not norm_new < norm and norm_new > tol:
-            return 3, it, x, i, y_t, z, local, u0
+            return 3, it, x, i
         x, norm = x_new, norm_new
-    return 4, 15, x, i, y_t, z, local, u0
+    return 4, 15, x, i
 
 
 @njit(cache=True)

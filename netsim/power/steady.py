@@ -33,6 +33,9 @@ if TYPE_CHECKING:
 
 __all__ = ["steady_inputs", "steady_solve"]
 
+#: active-set passes tried in the kernel (train mode changes only) before handing over
+MAX_PASSES = 8
+
 
 def steady_inputs(solver: PowerSolver) -> tuple[Any, ...]:
     """The network arrays the steady kernel reads (once per solver), contiguous int64/float64."""
@@ -122,8 +125,8 @@ def _distinct_regen(line_p: Any, seg: Any, frac: Any, seg_cat_b: Any, seg_cat_a:
 
 
 @njit(cache=True)
-def _modes_stable(mode: Any, p: Any, u: Any, i: Any, vmax: Any) -> bool:
-    """``train_modes`` would return ``mode`` unchanged."""
+def _train_modes(mode: Any, p: Any, u: Any, i: Any, vmax: Any) -> Any:
+    """:func:`netsim.power.laws.train_modes`, element by element in the same rule order."""
     tol = L.MODE_TOL
     any_mode = False
     any_over = False
@@ -131,7 +134,8 @@ def _modes_stable(mode: Any, p: Any, u: Any, i: Any, vmax: Any) -> bool:
         any_mode |= mode[k] != 0
         any_over |= u[k] > vmax[k] * (1.0 + tol)
     if not any_mode and not any_over:
-        return True
+        return mode
+    out = mode.copy()
     for k in range(mode.size):
         md, new = mode[k], mode[k]
         regen = p[k] < 0.0
@@ -147,9 +151,8 @@ def _modes_stable(mode: Any, p: Any, u: Any, i: Any, vmax: Any) -> bool:
             new = L.T_AT_LIMIT
         if not regen and md != L.T_UNFED:
             new = L.T_FREE
-        if new != md:
-            return False
-    return True
+        out[k] = new
+    return out
 
 
 @njit(cache=True)
@@ -197,7 +200,7 @@ def _step(  # noqa: PLR0917 (numba: positional)
     law_b: Any,
     tol: float,
 ) -> Any:
-    """Locate, check, one kernel pass, mode re-checks, result arrays; status 0 = steady."""
+    """Locate, check, active-set passes over train modes; status 0 = solved here."""
     e = np.zeros(0)
     ok, seg, frac, comp = _locate(net, cond, pos)
     if not ok or not _distinct_regen(line_p, seg, frac, net[9], net[6]):
@@ -211,13 +214,9 @@ def _step(  # noqa: PLR0917 (numba: positional)
         return 2, 0, seg, seg, e, e, e, e, e, e, e
     m = cond.size
     mode = prev_mode.copy()
-    p = np.empty(m)
-    fixed = np.empty(m, np.bool_)
     for k in range(m):
         if mode[k] == L.T_UNFED:
             mode[k] = L.T_FREE
-        p[k] = line_p[k] if mode[k] == L.T_FREE else 0.0
-        fixed[k] = mode[k] == L.T_AT_LIMIT
     idx = np.empty((m, 4), np.int64)
     wt = np.empty((m, 4))
     for k in range(m):
@@ -225,23 +224,38 @@ def _step(  # noqa: PLR0917 (numba: positional)
         t = frac[k]
         wt[k, 0], wt[k, 1], wt[k, 2], wt[k, 3] = 1.0 - t, t, -(1.0 - t), -t
     r_sum, rail_share = seg_r_sum[seg], seg_rail_share[seg]
-    status, iters, u, i, y_t, _z, local, _u0 = kernel._mode_pass(
-        zf, v0, idx, wt, seg, frac, r_sum, rail_share, p, vzero, vmin, fixed, vmax, warm,
-        True, tol, src_p, src_n,
-    )  # fmt: skip
-    if status != 0:
-        return 3, 0, seg, seg, e, e, e, e, e, e, e
-    vf, src_u, cat_v, rail_v = kernel._outputs(v0, y_t, i, local, idx, wt, rail_share, src_p, src_n)
-    # mode network: the sources' linear laws; base network: their Norton law
-    src_i = law_a + law_b * src_u if law_a.size else (src_u - e_v) / r_ohm
-    for k in range(m):
-        if not np.isfinite(u[k]):
-            return 4, 0, seg, seg, e, e, e, e, e, e, e
-    if not _modes_stable(mode, line_p, u, i, vmax):
-        return 5, 0, seg, seg, e, e, e, e, e, e, e
-    if not _sources_stable(src_mode, src_u, src_i, e_v, r_ohm, allow_in):
-        return 6, 0, seg, seg, e, e, e, e, e, e, e
-    return 0, iters, comp, mode, u.copy(), i.copy(), vf, src_u, src_i, cat_v, rail_v
+    y_t, z, local, u0 = kernel._prepare(zf, v0, idx, wt, seg, frac, r_sum)
+    p = np.empty(m)
+    fixed = np.empty(m, np.bool_)
+    seen = np.empty((MAX_PASSES, m), np.int64)
+    iters = 0
+    for n_pass in range(MAX_PASSES):
+        for k in range(m):
+            p[k] = line_p[k] if mode[k] == L.T_FREE else 0.0
+            fixed[k] = mode[k] == L.T_AT_LIMIT
+        status, it, u, i = kernel._newton(z, u0, p, vzero, vmin, fixed, vmax, warm, True, tol)
+        iters += it
+        if status != 0:
+            return 3, 0, seg, seg, e, e, e, e, e, e, e
+        vf, src_u, cat_v, rail_v = kernel._outputs(
+            v0, y_t, i, local, idx, wt, rail_share, src_p, src_n
+        )
+        # mode network: the sources' linear laws; base network: their Norton law
+        src_i = law_a + law_b * src_u if law_a.size else (src_u - e_v) / r_ohm
+        for k in range(m):
+            if not np.isfinite(u[k]):
+                return 4, 0, seg, seg, e, e, e, e, e, e, e
+        if not _sources_stable(src_mode, src_u, src_i, e_v, r_ohm, allow_in):
+            return 6, 0, seg, seg, e, e, e, e, e, e, e
+        new = _train_modes(mode, line_p, u, i, vmax)
+        if np.array_equal(new, mode):
+            return 0, iters, comp, mode, u.copy(), i.copy(), vf, src_u, src_i, cat_v, rail_v
+        for j in range(n_pass):  # a cycle: the general path changes one mode per pass
+            if np.array_equal(seen[j], new):
+                return 7, 0, seg, seg, e, e, e, e, e, e, e
+        seen[n_pass] = new
+        mode, warm = new, u
+    return 8, 0, seg, seg, e, e, e, e, e, e, e
 
 
 def steady_solve(
