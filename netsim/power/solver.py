@@ -15,6 +15,8 @@ reported with the largest feasible scaling of the traction demand.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from netsim.power import kernel
@@ -67,6 +69,7 @@ class PowerSolver:
         self._src_comp = net.node_cat_island[net.src_p]
         self._v_fixed: FloatArray | None = None
         self._steady_net = steady_inputs(self) if self._fast is not None else ()
+        self._steady_mode: tuple[Any, ...] | None = None  # last source mode set (steady.py)
 
     @property
     def n_substations(self) -> int:

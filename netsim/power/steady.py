@@ -30,6 +30,7 @@ from netsim.power.topology import POSITION_EPSILON_M
 
 if TYPE_CHECKING:
     from netsim.power.solver import PowerSolver
+    from netsim.power.zbus import FastCore
 
 __all__ = ["steady_inputs", "steady_solve"]
 
@@ -202,16 +203,17 @@ def _step(  # noqa: PLR0917 (numba: positional)
 ) -> Any:
     """Locate, check, active-set passes over train modes; status 0 = solved here."""
     e = np.zeros(0)
+    fail = (e, e, np.zeros(0, np.bool_), e, e, 0.0, 0.0)
     ok, seg, frac, comp = _locate(net, cond, pos)
     if not ok or not _distinct_regen(line_p, seg, frac, net[9], net[6]):
-        return 1, 0, seg, seg, e, e, e, e, e, e, e
+        return 1, 0, seg, seg, e, e, e, e, e, e, fail
     seg_nodes, seg_r_sum, seg_rail_share = net[10], net[11], net[12]
     src_p, src_n, src_comp = net[13], net[14], net[15]
     e_v, r_ohm, allow_in = src[0], src[1], src[2]
     vmax, vmin, vzero = lim[0], lim[1], lim[2]
     n_islands = src_comp.max() + 1 if src_comp.size else 0
     if not _islands_conduct(src_mode, src_comp, n_islands):
-        return 2, 0, seg, seg, e, e, e, e, e, e, e
+        return 2, 0, seg, seg, e, e, e, e, e, e, fail
     m = cond.size
     mode = prev_mode.copy()
     for k in range(m):
@@ -236,7 +238,7 @@ def _step(  # noqa: PLR0917 (numba: positional)
         status, it, u, i = kernel._newton(z, u0, p, vzero, vmin, fixed, vmax, warm, True, tol)
         iters += it
         if status != 0:
-            return 3, 0, seg, seg, e, e, e, e, e, e, e
+            return 3, 0, seg, seg, e, e, e, e, e, e, fail
         vf, src_u, cat_v, rail_v = kernel._outputs(
             v0, y_t, i, local, idx, wt, rail_share, src_p, src_n
         )
@@ -244,18 +246,67 @@ def _step(  # noqa: PLR0917 (numba: positional)
         src_i = law_a + law_b * src_u if law_a.size else (src_u - e_v) / r_ohm
         for k in range(m):
             if not np.isfinite(u[k]):
-                return 4, 0, seg, seg, e, e, e, e, e, e, e
+                return 4, 0, seg, seg, e, e, e, e, e, e, fail
         if not _sources_stable(src_mode, src_u, src_i, e_v, r_ohm, allow_in):
-            return 6, 0, seg, seg, e, e, e, e, e, e, e
+            return 6, 0, seg, seg, e, e, e, e, e, e, fail
         new = _train_modes(mode, line_p, u, i, vmax)
         if np.array_equal(new, mode):
-            return 0, iters, comp, mode, u.copy(), i.copy(), vf, src_u, src_i, cat_v, rail_v
+            res = _result_arrays(line_p, u, i, vf, src_u, src_i, cat_v, rail_v, src_p, src_n)
+            return 0, iters, comp, mode, u.copy(), i.copy(), vf, src_u, cat_v, rail_v, res
         for j in range(n_pass):  # a cycle: the general path changes one mode per pass
             if np.array_equal(seen[j], new):
-                return 7, 0, seg, seg, e, e, e, e, e, e, e
+                return 7, 0, seg, seg, e, e, e, e, e, e, fail
         seen[n_pass] = new
         mode, warm = new, u
-    return 8, 0, seg, seg, e, e, e, e, e, e, e
+    return 8, 0, seg, seg, e, e, e, e, e, e, fail
+
+
+@njit(cache=True)
+def _result_arrays(  # noqa: PLR0917 (numba: positional)
+    line_p: Any,
+    u: Any,
+    i: Any,
+    vf: Any,
+    src_u: Any,
+    src_i: Any,
+    cat_v: Any,
+    rail_v: Any,
+    src_p: Any,
+    src_n: Any,
+) -> Any:
+    """The derived result arrays of ``solver._result`` (every train fed, full demand)."""
+    p_line = u * i
+    curtailed = np.where(line_p < 0.0, np.maximum(p_line - line_p, 0.0), 0.0)
+    limited = (line_p > 0.0) & (p_line < line_p * (1.0 - 1e-12))
+    # losses by Tellegen's theorem on the catenary and on the rail network separately
+    cat_loss = -np.dot(vf[src_p], src_i) - np.dot(cat_v, i)
+    rail_loss = np.dot(vf[src_n], src_i) + np.dot(rail_v, i)
+    return p_line, curtailed, limited, -src_i, -src_u * src_i, cat_loss, rail_loss
+
+
+ModeSet = tuple[FloatArray, FloatArray, FloatArray, FloatArray]
+
+
+def _mode_set(
+    solver: PowerSolver, core: FastCore, sp: L.SourceParams, src_mode: IntArray
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray] | None:
+    """Impedance matrix, no-train voltages and source law of the current source modes (the
+    first pass's network in ``FastCore.solve``); the last one is kept on the solver."""
+    key = src_mode.tobytes()
+    last = solver._steady_mode
+    if last is not None and last[0] is sp and last[1] == key and last[2] == sp.e_v.tobytes():
+        cached: ModeSet = last[3]
+        return cached
+    out: tuple[FloatArray, FloatArray, FloatArray, FloatArray] | None
+    if bool(src_mode.any()):
+        mode_net = core.mode_network(sp, src_mode) if core.refactor_modes else None
+        if mode_net is None:
+            return None  # the Woodbury or compensated formulations: general path
+        out = (*mode_net, *core._mode_law(sp, src_mode))
+    else:
+        out = (core.zf, core.base_voltages(sp), np.zeros(0), np.zeros(0))
+    solver._steady_mode = (sp, key, sp.e_v.tobytes(), out)
+    return out
 
 
 def steady_solve(
@@ -278,19 +329,11 @@ def steady_solve(
     if not sp.simple:
         return None
     src_mode = solver._src_mode.copy()
-    if bool(src_mode.any()):
-        if not core.refactor_modes:
-            return None
-        mode_net = core.mode_network(sp, src_mode)
-        if mode_net is None:
-            return None
-        zf, v0 = mode_net
-        law_a, law_b = core._mode_law(sp, src_mode)
-    else:
-        zf, v0 = core.zf, core.base_voltages(sp)
-        law_a = law_b = solver._zero[:0]
-    net = solver.net
-    status, iters, comp, mode, u, i, vf, src_u, src_i, cat_v, rail_v = _step(
+    mode_set = _mode_set(solver, core, sp, src_mode)
+    if mode_set is None:
+        return None
+    zf, v0, law_a, law_b = mode_set
+    status, iters, comp, mode, u, i, vf, src_u, cat_v, rail_v, res = _step(
         solver._steady_net,
         (sp.e_v, sp.r_ohm, sp.allow_in),
         np.ascontiguousarray(conductor),
@@ -312,9 +355,7 @@ def steady_solve(
     kernel.STATS["steady"] += 1
     solver._tr_mode, solver._v_fixed, solver._tr_u = mode, vf, u.copy()
     solver._src_mode = src_mode
-    p_line = u * i
-    cat_loss = -float(np.dot(vf[net.src_p], src_i)) - float(np.dot(cat_v, i))
-    rail_loss = float(np.dot(vf[net.src_n], src_i)) + float(np.dot(rail_v, i))
+    p_line, curtailed, limited, src_cur, src_pow, cat_loss, rail_loss = res
     return PowerResult(
         converged=True,
         iterations=iters,
@@ -325,18 +366,18 @@ def steady_solve(
         train_current_a=i,
         train_power_w=p_line,
         train_requested_w=power_w,
-        train_curtailed_w=np.where(line_p < 0.0, np.maximum(p_line - line_p, 0.0), 0.0),
+        train_curtailed_w=curtailed,
         train_onboard_w=onboard,
-        train_limited=(line_p > 0.0) & (p_line < line_p * (1.0 - 1e-12)),
+        train_limited=limited,
         train_mode=mode,
         train_component=comp,
         train_cat_v=cat_v,
         train_rail_v=rail_v,
         source_voltage_v=src_u,
-        source_current_a=-src_i,
-        source_power_w=-src_u * src_i,
+        source_current_a=src_cur,
+        source_power_w=src_pow,
         source_mode=src_mode,
         node_voltage_v=vf,
-        losses_catenary_w=cat_loss,
-        losses_rail_w=rail_loss,
+        losses_catenary_w=float(cat_loss),
+        losses_rail_w=float(rail_loss),
     )

@@ -88,6 +88,8 @@ class FastCore:
         #: small networks: a fresh impedance matrix per mode set (exact conditioning) is cheap
         self.refactor_modes = act.size <= 800
         self.zf = zf
+        #: mode-set matrices kept: about 64 MB of them, at least 64, at most 1024
+        self._mode_cache_size = int(np.clip(64e6 / max(zf.nbytes, 1), 64, 1024))
         self.bsrc = zf[:, net.src_p] - zf[:, net.src_n]  # voltages per unit source injection
         self.zss = self.bsrc[net.src_p] - self.bsrc[net.src_n]
         self.r_src = source_r_ohm
@@ -140,7 +142,7 @@ class FastCore:
                 v0 = np.zeros(net.n_nodes)
                 v0[self._act] = zf[np.ix_(self._act, self._act)] @ inj
                 out = (zf, v0)
-        if len(self._mode_cache) > 64:
+        if len(self._mode_cache) > self._mode_cache_size:
             self._mode_cache.clear()
         self._mode_cache[key] = out
         return out
