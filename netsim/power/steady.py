@@ -34,8 +34,8 @@ if TYPE_CHECKING:
 
 __all__ = ["steady_inputs", "steady_solve"]
 
-#: active-set passes tried in the kernel (train mode changes only) before handing over
-MAX_PASSES = 8
+#: active-set passes tried here before handing over to the general path
+MAX_PASSES = 16
 
 
 def steady_inputs(solver: PowerSolver) -> tuple[Any, ...]:
@@ -200,20 +200,28 @@ def _step(  # noqa: PLR0917 (numba: positional)
     law_a: Any,
     law_b: Any,
     tol: float,
+    seen: Any,
 ) -> Any:
-    """Locate, check, active-set passes over train modes; status 0 = solved here."""
+    """Locate, check, active-set passes over train modes for fixed source modes.
+
+    Status 0: solved here; 6: the sources' modes need re-selection at (src_u, src_i) (the
+    caller does it and resumes with them); otherwise: the general path must solve the step.
+    ``seen`` (int64 ``[n_seen, src_mode..., tr_mode...]`` rows, row 0 holds n_seen) is the
+    general path's record of mode sets tried (``ActiveSet.active_set``), kept across resumes.
+    """
     e = np.zeros(0)
+    ie = np.zeros(0, np.int64)
     fail = (e, e, np.zeros(0, np.bool_), e, e, 0.0, 0.0)
     ok, seg, frac, comp = _locate(net, cond, pos)
     if not ok or not _distinct_regen(line_p, seg, frac, net[9], net[6]):
-        return 1, 0, seg, seg, e, e, e, e, e, e, fail
+        return 1, 0, comp, ie, ie, e, e, e, e, e, e, e, fail
     seg_nodes, seg_r_sum, seg_rail_share = net[10], net[11], net[12]
     src_p, src_n, src_comp = net[13], net[14], net[15]
     e_v, r_ohm, allow_in = src[0], src[1], src[2]
     vmax, vmin, vzero = lim[0], lim[1], lim[2]
     n_islands = src_comp.max() + 1 if src_comp.size else 0
     if not _islands_conduct(src_mode, src_comp, n_islands):
-        return 2, 0, seg, seg, e, e, e, e, e, e, fail
+        return 2, 0, comp, ie, ie, e, e, e, e, e, e, e, fail
     m = cond.size
     mode = prev_mode.copy()
     for k in range(m):
@@ -229,16 +237,15 @@ def _step(  # noqa: PLR0917 (numba: positional)
     y_t, z, local, u0 = kernel._prepare(zf, v0, idx, wt, seg, frac, r_sum)
     p = np.empty(m)
     fixed = np.empty(m, np.bool_)
-    seen = np.empty((MAX_PASSES, m), np.int64)
     iters = 0
-    for n_pass in range(MAX_PASSES):
+    while True:
         for k in range(m):
             p[k] = line_p[k] if mode[k] == L.T_FREE else 0.0
             fixed[k] = mode[k] == L.T_AT_LIMIT
         status, it, u, i = kernel._newton(z, u0, p, vzero, vmin, fixed, vmax, warm, True, tol)
         iters += it
         if status != 0:
-            return 3, 0, seg, seg, e, e, e, e, e, e, fail
+            return 3, 0, comp, ie, ie, e, e, e, e, e, e, e, fail
         vf, src_u, cat_v, rail_v = kernel._outputs(
             v0, y_t, i, local, idx, wt, rail_share, src_p, src_n
         )
@@ -246,19 +253,33 @@ def _step(  # noqa: PLR0917 (numba: positional)
         src_i = law_a + law_b * src_u if law_a.size else (src_u - e_v) / r_ohm
         for k in range(m):
             if not np.isfinite(u[k]):
-                return 4, 0, seg, seg, e, e, e, e, e, e, fail
-        if not _sources_stable(src_mode, src_u, src_i, e_v, r_ohm, allow_in):
-            return 6, 0, seg, seg, e, e, e, e, e, e, fail
+                return 4, 0, comp, ie, ie, e, e, e, e, e, e, e, fail
         new = _train_modes(mode, line_p, u, i, vmax)
+        if not _sources_stable(src_mode, src_u, src_i, e_v, r_ohm, allow_in):
+            return 6, iters, comp, mode, new, u, i, vf, src_u, src_i, cat_v, rail_v, fail
         if np.array_equal(new, mode):
             res = _result_arrays(line_p, u, i, vf, src_u, src_i, cat_v, rail_v, src_p, src_n)
-            return 0, iters, comp, mode, u.copy(), i.copy(), vf, src_u, cat_v, rail_v, res
-        for j in range(n_pass):  # a cycle: the general path changes one mode per pass
-            if np.array_equal(seen[j], new):
-                return 7, 0, seg, seg, e, e, e, e, e, e, fail
-        seen[n_pass] = new
+            return 0, iters, comp, mode, new, u, i, vf, src_u, src_i, cat_v, rail_v, res
+        if not _record(seen, src_mode, new):
+            return 7, 0, comp, ie, ie, e, e, e, e, e, e, e, fail
         mode, warm = new, u
-    return 8, 0, seg, seg, e, e, e, e, e, e, fail
+
+
+@njit(cache=True)
+def _record(seen: Any, src_mode: Any, tr_mode: Any) -> bool:
+    """Add a mode set to ``seen``; False if it was there (a cycle) or ``seen`` is full."""
+    n_seen, ns = seen[0, 0], src_mode.size
+    for j in range(1, n_seen + 1):
+        if np.array_equal(seen[j, 1 : 1 + ns], src_mode) and np.array_equal(
+            seen[j, 1 + ns :], tr_mode
+        ):
+            return False
+    if n_seen + 1 >= seen.shape[0]:
+        return False
+    seen[n_seen + 1, 1 : 1 + ns] = src_mode
+    seen[n_seen + 1, 1 + ns :] = tr_mode
+    seen[0, 0] = n_seen + 1
+    return True
 
 
 @njit(cache=True)
@@ -309,6 +330,10 @@ def _mode_set(
     return out
 
 
+def _fallback() -> None:
+    kernel.STATS["steady_fallback"] += 1
+
+
 def steady_solve(
     solver: PowerSolver,
     conductor: IntArray,
@@ -329,36 +354,44 @@ def steady_solve(
     if not sp.simple:
         return None
     src_mode = solver._src_mode.copy()
-    mode_set = _mode_set(solver, core, sp, src_mode)
-    if mode_set is None:
-        return None
-    zf, v0, law_a, law_b = mode_set
-    status, iters, comp, mode, u, i, vf, src_u, cat_v, rail_v, res = _step(
+    seen = np.zeros((MAX_PASSES + 1, 1 + src_mode.size + n), np.int64)
+    tr_mode, iters_done = prev_mode, 0
+    static = (
         solver._steady_net,
         (sp.e_v, sp.r_ohm, sp.allow_in),
         np.ascontiguousarray(conductor),
         np.ascontiguousarray(position_m, np.float64).reshape(n),
         np.ascontiguousarray(line_p),
         (lim.max_voltage_v, lim.min_voltage_v, lim.zero_power_voltage_v),
-        prev_mode,
-        src_mode,
-        warm,
-        zf,
-        v0,
-        law_a,
-        law_b,
-        1e-12 * solver.v_scale,
     )
-    if status != 0:
-        kernel.STATS["steady_fallback"] += 1
-        return None
+    while True:
+        mode_set = _mode_set(solver, core, sp, src_mode)
+        if mode_set is None:
+            _fallback()
+            return None
+        zf, v0, law_a, law_b = mode_set
+        status, iters, comp, mode, new_tr, u, i, vf, src_u, src_i, cat_v, rail_v, res = _step(
+            *static, tr_mode, src_mode, warm, zf, v0, law_a, law_b, 1e-12 * solver.v_scale, seen
+        )
+        iters_done += iters
+        if status == 0:
+            break
+        if status != 6:
+            _fallback()
+            return None
+        # the general path's source re-selection, then on with both new mode sets
+        new_src = L.source_modes(sp, src_mode, src_u, src_i)
+        if np.array_equal(new_src, src_mode) or not _record(seen, new_src, new_tr):
+            _fallback()
+            return None
+        src_mode, tr_mode, warm = new_src, new_tr, u
     kernel.STATS["steady"] += 1
     solver._tr_mode, solver._v_fixed, solver._tr_u = mode, vf, u.copy()
     solver._src_mode = src_mode
     p_line, curtailed, limited, src_cur, src_pow, cat_loss, rail_loss = res
     return PowerResult(
         converged=True,
-        iterations=iters,
+        iterations=iters_done,
         status="ok",
         message="",
         max_load_factor=1.0,
