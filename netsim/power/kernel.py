@@ -17,14 +17,17 @@ it); ``ENABLED`` switches it off (reference path only).
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 from numba import njit
 
+from netsim.power.laws import Laws
 from netsim.power.tables import BoolArray, FloatArray, IntArray
+from netsim.power.topology import CompiledNetwork, Location
 
-__all__ = ["ENABLED", "STATS", "KernelOut", "mode_pass"]
+__all__ = ["ENABLED", "STATS", "Geometry", "KernelOut", "geometry", "mode_pass", "run_pass"]
 
 #: set False to run the numpy reference path only (tests compare the two)
 ENABLED = True
@@ -294,3 +297,72 @@ def mode_pass(
         warm if has_warm else p, has_warm, tol, src_p, src_n,
     )  # fmt: skip
     return out
+
+
+@dataclass
+class Geometry:
+    """Mode- and matrix-independent train data of one step (kernel inputs)."""
+
+    idx: IntArray  # (m, 4) catenary a, b and rail a, b nodes of each train's segment
+    wt: FloatArray  # (m, 4) interpolation weights (rail ones negative)
+    seg: IntArray
+    t: FloatArray
+    r_sum: FloatArray
+    rail_share: FloatArray
+
+
+def geometry(
+    seg_nodes: IntArray, seg_r_sum: FloatArray, seg_rail_share: FloatArray, loc: Location
+) -> Geometry:
+    seg, t = loc.segment, loc.fraction
+    wt = np.empty((seg.size, 4))
+    omt = 1.0 - t
+    wt[:, 0], wt[:, 1], wt[:, 2], wt[:, 3] = omt, t, -omt, -t
+    return Geometry(
+        np.ascontiguousarray(seg_nodes[seg]),
+        wt,
+        seg,
+        np.ascontiguousarray(t, np.float64),
+        seg_r_sum[seg],
+        seg_rail_share[seg],
+    )
+
+
+def run_pass(
+    zf: FloatArray,
+    v0: FloatArray,
+    g: Geometry,
+    laws: Laws,
+    *,
+    tol: float,
+    net: CompiledNetwork,
+    warm: FloatArray | None,
+) -> tuple[int, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray] | None:
+    """:func:`mode_pass` for one mode set of the trains ``g``: ``(iterations, tr_u, tr_i, vf,
+    src_u, cat_v, rail_v)``, or None when the numpy reference path must solve the pass."""
+    if not ENABLED:
+        return None
+    status, iters, u_t, i_t, vf, src_u, cat_v, rail_v = mode_pass(
+        zf,
+        v0,
+        idx=g.idx,
+        wt=g.wt,
+        seg=g.seg,
+        t=g.t,
+        r_sum=g.r_sum,
+        rail_share=g.rail_share,
+        p=laws.p,
+        u_lo=laws.u0,
+        u_hi=laws.u1,
+        fixed=laws.fixed,
+        u_fixed=laws.u_fixed,
+        warm=warm,
+        tol=tol,
+        src_p=net.src_p,
+        src_n=net.src_n,
+    )
+    if status != 0:
+        STATS["fallback"] += 1
+        return None
+    STATS["kernel"] += 1
+    return iters, u_t, i_t, vf, src_u, cat_v, rail_v

@@ -24,9 +24,9 @@ from numba import njit
 
 from netsim.power import kernel
 from netsim.power import laws as L
+from netsim.power import steady_rules as R
 from netsim.power.result import PowerResult
 from netsim.power.tables import FloatArray, IntArray
-from netsim.power.topology import POSITION_EPSILON_M
 
 if TYPE_CHECKING:
     from netsim.power.solver import PowerSolver
@@ -74,117 +74,6 @@ def steady_inputs(solver: PowerSolver) -> tuple[Any, ...]:
 
 
 @njit(cache=True)
-def _locate(net: Any, cond: Any, pos: Any) -> Any:
-    """Segments, fractions, sections of the trains; ok=False if a train is unfed."""
-    seg_first, cond_offset, seg_key0, seg_x0 = net[0], net[1], net[2], net[3]
-    seg_x1, node_comp, seg_cat_a, seg_rail_a = net[4], net[5], net[6], net[7]
-    comp_fed = net[8]
-    m = cond.size
-    seg = np.empty(m, np.int64)
-    frac = np.empty(m)
-    comp = np.empty(m, np.int64)
-    ok = True
-    for k in range(m):
-        c = cond[k]
-        first, last = seg_first[c], seg_first[c + 1] - 1
-        s = np.searchsorted(seg_key0, pos[k] + cond_offset[c], side="right") - 1
-        s = min(max(s, first), last)
-        x0, x1 = seg_x0[s], seg_x1[s]
-        f = min(max((pos[k] - x0) / (x1 - x0), 0.0), 1.0)
-        if pos[k] - x0 < POSITION_EPSILON_M:
-            f = 0.0
-        if x1 - pos[k] < POSITION_EPSILON_M:
-            f = 1.0
-        seg[k], frac[k] = s, f
-        comp[k] = node_comp[seg_cat_a[s]]
-        if not (comp_fed[comp[k]] and node_comp[seg_rail_a[s]] == comp[k]):
-            ok = False
-    return ok, seg, frac, comp
-
-
-@njit(cache=True)
-def _distinct_regen(line_p: Any, seg: Any, frac: Any, seg_cat_b: Any, seg_cat_a: Any) -> bool:
-    """No two regenerating trains at one point (the fast exit of ``merge_colocated``)."""
-    regen = np.flatnonzero(line_p < 0.0)
-    if regen.size < 2:
-        return True
-    point = np.empty(regen.size)
-    for j in range(regen.size):
-        k = regen[j]
-        s, f = seg[k], frac[k]
-        at_node = f == 0.0 or f == 1.0  # noqa: PLR1714 (numba: no set literals)
-        if at_node:
-            key1 = float(seg_cat_b[s] if f == 1.0 else seg_cat_a[s])
-            point[j] = key1 * 4.0
-        else:
-            point[j] = float(-1 - s) * 4.0 + f
-    point.sort()
-    for j in range(1, regen.size):  # noqa: SIM110 (numba: plain loops)
-        if not point[j] - point[j - 1] > 0.0:
-            return False
-    return True
-
-
-@njit(cache=True)
-def _train_modes(mode: Any, p: Any, u: Any, i: Any, vmax: Any) -> Any:
-    """:func:`netsim.power.laws.train_modes`, element by element in the same rule order."""
-    tol = L.MODE_TOL
-    any_mode = False
-    any_over = False
-    for k in range(mode.size):
-        any_mode |= mode[k] != 0
-        any_over |= u[k] > vmax[k] * (1.0 + tol)
-    if not any_mode and not any_over:
-        return mode
-    out = mode.copy()
-    for k in range(mode.size):
-        md, new = mode[k], mode[k]
-        regen = p[k] < 0.0
-        tol_v = tol * vmax[k]
-        tol_i = tol * abs(p[k]) / vmax[k] + 1e-12
-        if md == L.T_FREE and regen and u[k] > vmax[k] + tol_v:
-            new = L.T_AT_LIMIT
-        if md == L.T_AT_LIMIT and -u[k] * i[k] > -p[k] * (1.0 + tol) + 1e-9:
-            new = L.T_FREE
-        if md == L.T_AT_LIMIT and i[k] > tol_i:
-            new = L.T_OFF
-        if md == L.T_OFF and regen and u[k] < vmax[k] - tol_v:
-            new = L.T_AT_LIMIT
-        if not regen and md != L.T_UNFED:
-            new = L.T_FREE
-        out[k] = new
-    return out
-
-
-@njit(cache=True)
-def _sources_stable(  # noqa: PLR0917 (numba: positional)
-    mode: Any, u: Any, i: Any, e: Any, r: Any, allow_in: Any
-) -> bool:
-    """``source_modes`` (simple case: diodes only) would return ``mode`` unchanged."""
-    for s in range(mode.size):
-        tol = L.SOURCE_TOL * e[s]
-        off = mode[s] == L.S_OFF
-        if not off and mode[s] != L.S_BASE:
-            return False
-        if (not off and i[s] * r[s] > tol and not allow_in[s]) or (off and u[s] < e[s] - tol):
-            return False
-    return True
-
-
-@njit(cache=True)
-def _islands_conduct(src_mode: Any, src_comp: Any, n_islands: int) -> bool:
-    """Every section keeps a conducting source (``_wake_floating`` would do nothing)."""
-    has = np.zeros(n_islands, np.bool_)
-    for s in range(src_mode.size):
-        if src_mode[s] == L.S_BASE or src_mode[s] == L.S_REG_OUT:
-            has[src_comp[s]] = True
-    for s in range(src_mode.size):  # noqa: SIM110 (numba: plain loops)
-        if not has[src_comp[s]]:
-            return False
-    return True
-
-
-@njit(cache=True)
 def _step(  # noqa: PLR0917 (numba: positional)
     net: Any,
     src: Any,
@@ -212,15 +101,15 @@ def _step(  # noqa: PLR0917 (numba: positional)
     e = np.zeros(0)
     ie = np.zeros(0, np.int64)
     fail = (e, e, np.zeros(0, np.bool_), e, e, 0.0, 0.0)
-    ok, seg, frac, comp = _locate(net, cond, pos)
-    if not ok or not _distinct_regen(line_p, seg, frac, net[9], net[6]):
+    ok, seg, frac, comp = R.locate(net, cond, pos)
+    if not ok or not R.distinct_regen(line_p, seg, frac, net[9], net[6]):
         return 1, 0, comp, ie, ie, e, e, e, e, e, e, e, fail
     seg_nodes, seg_r_sum, seg_rail_share = net[10], net[11], net[12]
     src_p, src_n, src_comp = net[13], net[14], net[15]
     e_v, r_ohm, allow_in = src[0], src[1], src[2]
     vmax, vmin, vzero = lim[0], lim[1], lim[2]
     n_islands = src_comp.max() + 1 if src_comp.size else 0
-    if not _islands_conduct(src_mode, src_comp, n_islands):
+    if not R.islands_conduct(src_mode, src_comp, n_islands):
         return 2, 0, comp, ie, ie, e, e, e, e, e, e, e, fail
     m = cond.size
     mode = prev_mode.copy()
@@ -254,8 +143,8 @@ def _step(  # noqa: PLR0917 (numba: positional)
         for k in range(m):
             if not np.isfinite(u[k]):
                 return 4, 0, comp, ie, ie, e, e, e, e, e, e, e, fail
-        new = _train_modes(mode, line_p, u, i, vmax)
-        if not _sources_stable(src_mode, src_u, src_i, e_v, r_ohm, allow_in):
+        new = R.train_modes(mode, line_p, u, i, vmax)
+        if not R.sources_stable(src_mode, src_u, src_i, e_v, r_ohm, allow_in):
             return 6, iters, comp, mode, new, u, i, vf, src_u, src_i, cat_v, rail_v, fail
         if np.array_equal(new, mode):
             res = _result_arrays(line_p, u, i, vf, src_u, src_i, cat_v, rail_v, src_p, src_n)

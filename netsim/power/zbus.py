@@ -18,8 +18,6 @@ terminals). Fixed-node voltages follow linearly: ``Vf = V0 - Y i``.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
 from netsim.power import kernel
@@ -28,20 +26,9 @@ from netsim.power.newton import NewtonOutcome
 from netsim.power.tables import FloatArray, IntArray
 from netsim.power.terminal_newton import newton, terminal_laws, terminal_state
 from netsim.power.topology import CompiledNetwork, Location
+from netsim.power.zbus_data import Elim, FastSolution, FastStep, LazyStep
 
 __all__ = ["FastCore", "FastSolution"]
-
-
-@dataclass
-class FastSolution:
-    src_u: FloatArray
-    src_i: FloatArray
-    tr_u: FloatArray  # fed trains only, in the order given
-    tr_i: FloatArray
-    vf: FloatArray  # fixed-node voltages
-    outcome: NewtonOutcome
-    cat_v: FloatArray  # catenary / rail potential at each fed train
-    rail_v: FloatArray
 
 
 class FastCore:
@@ -94,7 +81,7 @@ class FastCore:
         self.zss = self.bsrc[net.src_p] - self.bsrc[net.src_n]
         self.r_src = source_r_ohm
         self._v0_key = b""
-        self._elim: dict[bytes, _Elim | None] = {}
+        self._elim: dict[bytes, Elim | None] = {}
         self._v0 = np.zeros(net.n_nodes)
         self.seg_nodes = np.stack(
             (net.seg_cat_a, net.seg_cat_b, net.seg_rail_a, net.seg_rail_b), axis=1
@@ -307,32 +294,12 @@ class FastCore:
         warm_u: FloatArray | None,
     ) -> FastSolution | None:
         """The compiled steady-step kernel (:mod:`netsim.power.kernel`); None: use numpy."""
-        if not kernel.ENABLED:
-            return None
-        g = lazy.geometry()
-        status, iters, u_t, i_t, vf, src_u, cat_v, rail_v = kernel.mode_pass(
-            zf,
-            v0,
-            idx=g.idx,
-            wt=g.wt,
-            seg=g.seg,
-            t=g.t,
-            r_sum=g.r_sum,
-            rail_share=g.rail_share,
-            p=tr_laws.p,
-            u_lo=tr_laws.u0,
-            u_hi=tr_laws.u1,
-            fixed=tr_laws.fixed,
-            u_fixed=tr_laws.u_fixed,
-            warm=warm_u,
-            tol=1e-12 * v_scale,
-            src_p=self.net.src_p,
-            src_n=self.net.src_n,
+        res = kernel.run_pass(
+            zf, v0, lazy.geometry(), tr_laws, tol=1e-12 * v_scale, net=self.net, warm=warm_u
         )
-        if status != 0:
-            kernel.STATS["fallback"] += 1
+        if res is None:
             return None
-        kernel.STATS["kernel"] += 1
+        iters, u_t, i_t, vf, src_u, cat_v, rail_v = res
         out = NewtonOutcome(u_t, True, iters, "ok", i_t)
         return FastSolution(src_u, src_u, u_t, i_t, vf, out, cat_v, rail_v)
 
@@ -351,7 +318,7 @@ class FastCore:
 
     def _eliminate(
         self, sp: SourceParams, mode: IntArray, comp: IntArray, v0: FloatArray
-    ) -> _Elim | None:
+    ) -> Elim | None:
         """Linear compensators eliminated exactly (Woodbury); None if nonlinear or floating."""
         key = mode.tobytes() + sp.e_v.tobytes()
         if key in self._elim:
@@ -359,7 +326,7 @@ class FastCore:
         sub = sp.take(comp)
         law = source_laws(sub, mode[comp])
         base = source_laws(sub, np.zeros(comp.size, np.int64))
-        out: _Elim | None = None
+        out: Elim | None = None
         if not np.any(law.p != 0.0):
             alpha, beta = law.a - base.a, law.b - base.b
             zcc = self.zss[np.ix_(comp, comp)]
@@ -367,7 +334,7 @@ class FastCore:
             if np.linalg.cond(a) < 1e10:
                 m: FloatArray = np.asarray(np.linalg.inv(a), np.float64)
                 u0c = v0[self.net.src_p[comp]] - v0[self.net.src_n[comp]]
-                out = _Elim(alpha, beta, m, m @ (u0c - zcc @ alpha))
+                out = Elim(alpha, beta, m, m @ (u0c - zcc @ alpha))
         if len(self._elim) > 256:
             self._elim.clear()
         self._elim[key] = out
@@ -418,71 +385,3 @@ def _potentials(step: FastStep, vf: FloatArray, i_t: FloatArray) -> tuple[FloatA
     cat_v = (vf[step.idx[:, :2]] * step.wt[:, :2]).sum(axis=1) - (1.0 - step.rail_share) * li
     rail_v = -(vf[step.idx[:, 2:]] * step.wt[:, 2:]).sum(axis=1) + step.rail_share * li
     return cat_v, rail_v
-
-
-class LazyStep:
-    """Prepared trains of one step, computed on first use for each impedance matrix."""
-
-    def __init__(self, core: FastCore, loc: Location, v0: FloatArray) -> None:
-        self.core, self.loc, self.v0 = core, loc, v0
-        self._steps: dict[int, FastStep] = {}
-        self._geometry: _Geometry | None = None
-
-    def geometry(self) -> _Geometry:
-        """Mode- and matrix-independent train data of the step (kernel inputs), computed once."""
-        if self._geometry is None:
-            core, seg, t = self.core, self.loc.segment, self.loc.fraction
-            wt = np.empty((seg.size, 4))
-            omt = 1.0 - t
-            wt[:, 0], wt[:, 1], wt[:, 2], wt[:, 3] = omt, t, -omt, -t
-            self._geometry = _Geometry(
-                np.ascontiguousarray(core.seg_nodes[seg]),
-                wt,
-                seg,
-                np.ascontiguousarray(t, np.float64),
-                core.seg_r_sum[seg],
-                core.seg_rail_share[seg],
-            )
-        return self._geometry
-
-    def get(self, zf: FloatArray, v0: FloatArray) -> FastStep:
-        step = self._steps.get(id(zf))
-        if step is None:
-            step = self.core.prepare(self.loc, v0, zf)
-            self._steps[id(zf)] = step
-        return step
-
-
-@dataclass
-class _Geometry:
-    idx: IntArray
-    wt: FloatArray
-    seg: IntArray
-    t: FloatArray
-    r_sum: FloatArray
-    rail_share: FloatArray
-
-
-@dataclass
-class _Elim:
-    """Linear compensators of one mode set: c = alpha + beta*u_c, u_c = g - m Z_ct i_t."""
-
-    alpha: FloatArray
-    beta: FloatArray
-    m: FloatArray
-    g: FloatArray
-
-
-@dataclass
-class FastStep:
-    """Mode-independent per-step data of the fast path (trains inserted in the base network)."""
-
-    idx: IntArray  # (m, 4) catenary a, b and rail a, b nodes of each train's segment
-    wt: FloatArray  # (m, 4) interpolation weights (rail ones negative)
-    y: FloatArray  # (n_nodes, m) = Zf W^T: node voltage per unit train current
-    z: FloatArray  # (m, m) train transfer impedances, local same-segment terms included
-    local: FloatArray  # (m, m) local terms only (catenary + rail)
-    rail_share: FloatArray  # rail part of each train segment's local resistance
-    u0: FloatArray  # open-circuit voltage at each train
-    v0: FloatArray  # base node voltages without trains
-    loc: Location

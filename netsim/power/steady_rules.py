@@ -1,0 +1,126 @@
+"""Compiled (numba) twins of the general path's per-instant rules, for the steady kernel
+(:mod:`netsim.power.steady`): each reproduces one numpy function, named in its docstring,
+element by element and in the same order of rules."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from numba import njit
+
+from netsim.power import laws as L
+from netsim.power.topology import POSITION_EPSILON_M
+
+__all__ = ["distinct_regen", "islands_conduct", "locate", "sources_stable", "train_modes"]
+
+
+@njit(cache=True)
+def locate(net: Any, cond: Any, pos: Any) -> Any:
+    """``topology.locate``: segments, fractions, sections; ok=False if a train is unfed."""
+    seg_first, cond_offset, seg_key0, seg_x0 = net[0], net[1], net[2], net[3]
+    seg_x1, node_comp, seg_cat_a, seg_rail_a = net[4], net[5], net[6], net[7]
+    comp_fed = net[8]
+    m = cond.size
+    seg = np.empty(m, np.int64)
+    frac = np.empty(m)
+    comp = np.empty(m, np.int64)
+    ok = True
+    for k in range(m):
+        c = cond[k]
+        first, last = seg_first[c], seg_first[c + 1] - 1
+        s = np.searchsorted(seg_key0, pos[k] + cond_offset[c], side="right") - 1
+        s = min(max(s, first), last)
+        x0, x1 = seg_x0[s], seg_x1[s]
+        f = min(max((pos[k] - x0) / (x1 - x0), 0.0), 1.0)
+        if pos[k] - x0 < POSITION_EPSILON_M:
+            f = 0.0
+        if x1 - pos[k] < POSITION_EPSILON_M:
+            f = 1.0
+        seg[k], frac[k] = s, f
+        comp[k] = node_comp[seg_cat_a[s]]
+        if not (comp_fed[comp[k]] and node_comp[seg_rail_a[s]] == comp[k]):
+            ok = False
+    return ok, seg, frac, comp
+
+
+@njit(cache=True)
+def distinct_regen(line_p: Any, seg: Any, frac: Any, seg_cat_b: Any, seg_cat_a: Any) -> bool:
+    """No two regenerating trains at one point (the fast exit of ``merge_colocated``)."""
+    regen = np.flatnonzero(line_p < 0.0)
+    if regen.size < 2:
+        return True
+    point = np.empty(regen.size)
+    for j in range(regen.size):
+        k = regen[j]
+        s, f = seg[k], frac[k]
+        at_node = f == 0.0 or f == 1.0  # noqa: PLR1714 (numba: no set literals)
+        if at_node:
+            key1 = float(seg_cat_b[s] if f == 1.0 else seg_cat_a[s])
+            point[j] = key1 * 4.0
+        else:
+            point[j] = float(-1 - s) * 4.0 + f
+    point.sort()
+    for j in range(1, regen.size):  # noqa: SIM110 (numba: plain loops)
+        if not point[j] - point[j - 1] > 0.0:
+            return False
+    return True
+
+
+@njit(cache=True)
+def train_modes(mode: Any, p: Any, u: Any, i: Any, vmax: Any) -> Any:
+    """:func:`netsim.power.laws.train_modes`, element by element in the same rule order."""
+    tol = L.MODE_TOL
+    any_mode = False
+    any_over = False
+    for k in range(mode.size):
+        any_mode |= mode[k] != 0
+        any_over |= u[k] > vmax[k] * (1.0 + tol)
+    if not any_mode and not any_over:
+        return mode
+    out = mode.copy()
+    for k in range(mode.size):
+        md, new = mode[k], mode[k]
+        regen = p[k] < 0.0
+        tol_v = tol * vmax[k]
+        tol_i = tol * abs(p[k]) / vmax[k] + 1e-12
+        if md == L.T_FREE and regen and u[k] > vmax[k] + tol_v:
+            new = L.T_AT_LIMIT
+        if md == L.T_AT_LIMIT and -u[k] * i[k] > -p[k] * (1.0 + tol) + 1e-9:
+            new = L.T_FREE
+        if md == L.T_AT_LIMIT and i[k] > tol_i:
+            new = L.T_OFF
+        if md == L.T_OFF and regen and u[k] < vmax[k] - tol_v:
+            new = L.T_AT_LIMIT
+        if not regen and md != L.T_UNFED:
+            new = L.T_FREE
+        out[k] = new
+    return out
+
+
+@njit(cache=True)
+def sources_stable(  # noqa: PLR0917 (numba: positional)
+    mode: Any, u: Any, i: Any, e: Any, r: Any, allow_in: Any
+) -> bool:
+    """``source_modes`` (simple case: diodes only) would return ``mode`` unchanged."""
+    for s in range(mode.size):
+        tol = L.SOURCE_TOL * e[s]
+        off = mode[s] == L.S_OFF
+        if not off and mode[s] != L.S_BASE:
+            return False
+        if (not off and i[s] * r[s] > tol and not allow_in[s]) or (off and u[s] < e[s] - tol):
+            return False
+    return True
+
+
+@njit(cache=True)
+def islands_conduct(src_mode: Any, src_comp: Any, n_islands: int) -> bool:
+    """Every section keeps a conducting source (``_wake_floating`` would do nothing)."""
+    has = np.zeros(n_islands, np.bool_)
+    for s in range(src_mode.size):
+        if src_mode[s] == L.S_BASE or src_mode[s] == L.S_REG_OUT:
+            has[src_comp[s]] = True
+    for s in range(src_mode.size):  # noqa: SIM110 (numba: plain loops)
+        if not has[src_comp[s]]:
+            return False
+    return True
