@@ -101,29 +101,19 @@ def _step(  # noqa: PLR0917 (numba: positional)
     e = np.zeros(0)
     ie = np.zeros(0, np.int64)
     fail = (e, e, np.zeros(0, np.bool_), e, e, 0.0, 0.0)
-    ok, seg, frac, comp = R.locate(net, cond, pos)
-    if not ok or not R.distinct_regen(line_p, seg, frac, net[9], net[6]):
-        return 1, 0, comp, ie, ie, e, e, e, e, e, e, e, fail
-    seg_nodes, seg_r_sum, seg_rail_share = net[10], net[11], net[12]
-    src_p, src_n, src_comp = net[13], net[14], net[15]
+    status, comp, idx, wt, rail_share, y_t, z, local, u0 = _insert(
+        net, cond, pos, line_p, src_mode, zf, v0
+    )
+    if status != 0:
+        return status, 0, comp, ie, ie, e, e, e, e, e, e, e, fail
+    src_p, src_n = net[13], net[14]
     e_v, r_ohm, allow_in = src[0], src[1], src[2]
     vmax, vmin, vzero = lim[0], lim[1], lim[2]
-    n_islands = src_comp.max() + 1 if src_comp.size else 0
-    if not R.islands_conduct(src_mode, src_comp, n_islands):
-        return 2, 0, comp, ie, ie, e, e, e, e, e, e, e, fail
     m = cond.size
     mode = prev_mode.copy()
     for k in range(m):
         if mode[k] == L.T_UNFED:
             mode[k] = L.T_FREE
-    idx = np.empty((m, 4), np.int64)
-    wt = np.empty((m, 4))
-    for k in range(m):
-        idx[k, :] = seg_nodes[seg[k]]
-        t = frac[k]
-        wt[k, 0], wt[k, 1], wt[k, 2], wt[k, 3] = 1.0 - t, t, -(1.0 - t), -t
-    r_sum, rail_share = seg_r_sum[seg], seg_rail_share[seg]
-    y_t, z, local, u0 = kernel._prepare(zf, v0, idx, wt, seg, frac, r_sum)
     p = np.empty(m)
     fixed = np.empty(m, np.bool_)
     iters = 0
@@ -152,6 +142,32 @@ def _step(  # noqa: PLR0917 (numba: positional)
         if not _record(seen, src_mode, new):
             return 7, 0, comp, ie, ie, e, e, e, e, e, e, e, fail
         mode, warm = new, u
+
+
+@njit(cache=True)
+def _insert(  # noqa: PLR0917 (numba: positional)
+    net: Any, cond: Any, pos: Any, line_p: Any, src_mode: Any, zf: Any, v0: Any
+) -> Any:
+    """Locate the trains, check they are fed, apart when regenerating and their sections
+    conducting (status 1, 2 if not), insert them in the network ``zf``, ``v0``."""
+    ok, seg, frac, comp = R.locate(net, cond, pos)
+    m = cond.size
+    idx = np.empty((m, 4), np.int64)
+    wt = np.empty((m, 4))
+    seg_nodes, seg_r_sum, seg_rail_share, src_comp = net[10], net[11], net[12], net[15]
+    rail_share = seg_rail_share[seg]
+    e2, e1 = np.zeros((0, 0)), np.zeros(0)
+    if not ok or not R.distinct_regen(line_p, seg, frac, net[9], net[6]):
+        return 1, comp, idx, wt, rail_share, e2, e2, e2, e1
+    n_islands = src_comp.max() + 1 if src_comp.size else 0
+    if not R.islands_conduct(src_mode, src_comp, n_islands):
+        return 2, comp, idx, wt, rail_share, e2, e2, e2, e1
+    for k in range(m):
+        idx[k, :] = seg_nodes[seg[k]]
+        t = frac[k]
+        wt[k, 0], wt[k, 1], wt[k, 2], wt[k, 3] = 1.0 - t, t, -(1.0 - t), -t
+    y_t, z, local, u0 = kernel._prepare(zf, v0, idx, wt, seg, frac, seg_r_sum[seg])
+    return 0, comp, idx, wt, rail_share, y_t, z, local, u0
 
 
 @njit(cache=True)
