@@ -32,7 +32,7 @@ __all__ = ["ENABLED", "STATS", "Geometry", "KernelOut", "geometry", "mode_pass",
 #: set False to run the numpy reference path only (tests compare the two)
 ENABLED = True
 #: kernel passes that converged / handed over to the reference path
-STATS = {"kernel": 0, "fallback": 0, "steady": 0, "steady_fallback": 0}
+STATS = {"kernel": 0, "fallback": 0, "steady": 0, "steady_fallback": 0, "steady_resumed": 0}
 
 KernelOut = tuple[int, int, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]
 

@@ -290,13 +290,31 @@ def steady_solve(
             _fallback()
             return None
         src_mode, tr_mode, warm = new_src, new_tr, u
+        kernel.STATS["steady_resumed"] += 1
     kernel.STATS["steady"] += 1
     solver._tr_mode, solver._v_fixed, solver._tr_u = mode, vf, u.copy()
     solver._src_mode = src_mode
+    arrays = (comp, mode, u, i, vf, src_u, cat_v, rail_v)
+    return _power_result(
+        arrays, res, power_w=power_w, onboard=onboard, src_mode=src_mode, iters=iters_done
+    )
+
+
+def _power_result(
+    arrays: tuple[Any, ...],
+    res: tuple[Any, ...],
+    *,
+    power_w: FloatArray,
+    onboard: FloatArray,
+    src_mode: IntArray,
+    iters: int,
+) -> PowerResult:
+    """The result of a steady step (``solver._result`` with every train fed, full demand)."""
+    comp, mode, u, i, vf, src_u, cat_v, rail_v = arrays
     p_line, curtailed, limited, src_cur, src_pow, cat_loss, rail_loss = res
     return PowerResult(
         converged=True,
-        iterations=iters_done,
+        iterations=iters,
         status="ok",
         message="",
         max_load_factor=1.0,

@@ -88,6 +88,7 @@ def test_kernels_give_the_reference_results_over_a_run(seed: int) -> None:
     assert used["steady"] > 0.3 * len(fast)
     assert used["steady_fallback"] > 0
     assert used["kernel"] > 0
+    assert used["steady_resumed"] > 0  # diode mode changes resumed in the steady kernel
 
 
 def test_steady_stepping_runs_in_the_kernel() -> None:
