@@ -51,7 +51,8 @@ def _scale(r: PowerResult, name: str) -> float:
         "a": (r.train_current_a, r.source_current_a),
         "w": (r.train_requested_w, r.source_power_w),
     }
-    arrays = of.get(name.rsplit("_", 1)[-1], (getattr(r, name),))
+    unit = name.rsplit("_", 1)[-1]
+    arrays = of[unit] if unit in of else (getattr(r, name),)
     return max(*(float(np.max(np.abs(a), initial=0.0)) for a in arrays), 1.0)
 
 
@@ -64,7 +65,9 @@ def _same(a: PowerResult, b: PowerResult) -> None:
             scale = _scale(b, f.name)
             np.testing.assert_allclose(va, vb, rtol=1e-12, atol=1e-12 * scale, err_msg=f.name)
         elif isinstance(va, float):
-            assert va == pytest.approx(vb, rel=1e-12, abs=1e-12 * abs(a.losses_w)), f.name
+            # losses are a difference of MW-sized terms (Tellegen): 1e-12 of the power scale
+            scale = _scale(b, "power_w") if f.name.startswith("losses") else abs(vb)
+            assert va == pytest.approx(vb, rel=1e-12, abs=1e-12 * scale), f.name
         elif isinstance(va, np.ndarray):
             np.testing.assert_array_equal(va, vb, err_msg=f.name)
         elif f.name != "iterations":  # a hair of residual can cost one Newton step more
@@ -103,3 +106,29 @@ def test_steady_stepping_runs_in_the_kernel() -> None:
         res = solver.solve(cond, pos + 10.0 * k, np.full(10, 2e6), **LIMITS)
         assert res.converged
     assert kernel.STATS["steady"] - before == 50
+
+
+@pytest.mark.parametrize("control", ["passive", "converter"])
+def test_kernels_match_the_reference_with_storage_and_soc_integration(control: str) -> None:
+    """Storage (its OCV moves with the SOC between steps), per-train limit arrays and on-board
+    absorption: the kernels where their preconditions hold, the reference elsewhere."""
+    from tests.power.test_stepping import drive, network_with_storage
+
+    runs = []
+    for enabled in (True, False):
+        solver = PowerSolver(network_with_storage(control), method="fast")
+        old, kernel.ENABLED = kernel.ENABLED, enabled
+        try:
+            out = []
+            for cond, pos, power in drive(solver, 120, 2.0):
+                vmax = np.full(4, 3900.0) - 50.0 * np.arange(4)
+                res = solver.solve(
+                    cond, pos, power, **{**LIMITS, "max_voltage_v": vmax}, onboard_max_w=2e5
+                )
+                solver.advance(res, 2.0)
+                out.append(res)
+        finally:
+            kernel.ENABLED = old
+        runs.append(out)
+    for a, b in zip(*runs, strict=True):
+        _same(a, b)
