@@ -92,7 +92,9 @@ class PowerSolver:
         n = conductor.size
         power_w = np.asarray(power_w, np.float64).reshape(n)
         lim = self._limits(n, max_voltage_v, min_voltage_v, zero_power_voltage_v)
-        if np.ndim(onboard_max_w) == 0 and float(onboard_max_w) == 0.0:
+        if (isinstance(onboard_max_w, float | int) or np.ndim(onboard_max_w) == 0) and float(
+            onboard_max_w
+        ) == 0.0:
             onboard, line_p = self._zeros(n), power_w
         else:
             onboard = np.minimum(np.maximum(-power_w, 0.0), np.broadcast_to(onboard_max_w, (n,)))
@@ -192,7 +194,7 @@ class PowerSolver:
         return res if merged is None else split_colocated(res, line_p_orig, merged[1])
 
     def _limits(self, n: int, *values: float | FloatArray) -> TrainLimits:
-        if all(np.ndim(v) == 0 for v in values):
+        if all(isinstance(v, float | int) for v in values) or all(np.ndim(v) == 0 for v in values):
             key = (n, *(float(v) for v in values))
             if key != self._lim_key:
                 self._lim = TrainLimits(*(np.full(n, float(v)) for v in values))
