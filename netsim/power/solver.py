@@ -15,13 +15,17 @@ reported with the largest feasible scaling of the traction demand.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
+from netsim.power import kernel
 from netsim.power import laws as L
 from netsim.power.activeset import ActiveSet, TrainLimits
 from netsim.power.colocated import merge_colocated, split_colocated
 from netsim.power.cores import FastPass, PassResult, SparsePass
 from netsim.power.result import PowerResult
+from netsim.power.steady import steady_inputs, steady_solve
 from netsim.power.storage import StorageState, StorageStep
 from netsim.power.tables import FloatArray, IntArray, NetworkTables
 from netsim.power.topology import CompiledNetwork, compile_tables, locate
@@ -64,6 +68,8 @@ class PowerSolver:
         self._zero = np.zeros(0)
         self._src_comp = net.node_cat_island[net.src_p]
         self._v_fixed: FloatArray | None = None
+        self._steady_net = steady_inputs(self) if self._fast is not None else ()
+        self._steady_mode: tuple[Any, ...] | None = None  # last source mode set (steady.py)
 
     @property
     def n_substations(self) -> int:
@@ -86,11 +92,19 @@ class PowerSolver:
         n = conductor.size
         power_w = np.asarray(power_w, np.float64).reshape(n)
         lim = self._limits(n, max_voltage_v, min_voltage_v, zero_power_voltage_v)
-        if np.ndim(onboard_max_w) == 0 and float(onboard_max_w) == 0.0:
+        if (isinstance(onboard_max_w, float | int) or np.ndim(onboard_max_w) == 0) and float(
+            onboard_max_w
+        ) == 0.0:
             onboard, line_p = self._zeros(n), power_w
         else:
             onboard = np.minimum(np.maximum(-power_w, 0.0), np.broadcast_to(onboard_max_w, (n,)))
             line_p = power_w + onboard
+        if warm and self._fast is not None and kernel.ENABLED:
+            res = steady_solve(
+                self, conductor, position_m, power_w, line_p=line_p, onboard=onboard, lim=lim
+            )
+            if res is not None:
+                return res
         loc = locate(self.net, conductor, np.asarray(position_m, np.float64).reshape(n))
         merged = merge_colocated(self.net, loc, line_p, lim.max_voltage_v)
         if merged is not None:
@@ -180,7 +194,7 @@ class PowerSolver:
         return res if merged is None else split_colocated(res, line_p_orig, merged[1])
 
     def _limits(self, n: int, *values: float | FloatArray) -> TrainLimits:
-        if all(np.ndim(v) == 0 for v in values):
+        if all(isinstance(v, float | int) for v in values) or all(np.ndim(v) == 0 for v in values):
             key = (n, *(float(v) for v in values))
             if key != self._lim_key:
                 self._lim = TrainLimits(*(np.full(n, float(v)) for v in values))

@@ -18,29 +18,17 @@ terminals). Fixed-node voltages follow linearly: ``Vf = V0 - Y i``.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
+from netsim.power import kernel
 from netsim.power.laws import S_BASE, Laws, SourceParams, source_laws
 from netsim.power.newton import NewtonOutcome
 from netsim.power.tables import FloatArray, IntArray
 from netsim.power.terminal_newton import newton, terminal_laws, terminal_state
 from netsim.power.topology import CompiledNetwork, Location
+from netsim.power.zbus_data import Elim, FastSolution, FastStep, LazyStep
 
 __all__ = ["FastCore", "FastSolution"]
-
-
-@dataclass
-class FastSolution:
-    src_u: FloatArray
-    src_i: FloatArray
-    tr_u: FloatArray  # fed trains only, in the order given
-    tr_i: FloatArray
-    vf: FloatArray  # fixed-node voltages
-    outcome: NewtonOutcome
-    cat_v: FloatArray  # catenary / rail potential at each fed train
-    rail_v: FloatArray
 
 
 class FastCore:
@@ -83,14 +71,17 @@ class FastCore:
             m = (ia >= 0) & (ib >= 0)
             np.add.at(self._g_branch, (ia[m], ib[m]), sgn * conductance[:nb][m])
         self._mode_cache: dict[bytes, tuple[FloatArray, FloatArray] | None] = {}
+        self._law_cache: dict[bytes, tuple[FloatArray, FloatArray]] = {}
         #: small networks: a fresh impedance matrix per mode set (exact conditioning) is cheap
         self.refactor_modes = act.size <= 800
         self.zf = zf
+        #: mode-set matrices kept: about 64 MB of them, at least 64, at most 1024
+        self._mode_cache_size = int(np.clip(64e6 / max(zf.nbytes, 1), 64, 1024))
         self.bsrc = zf[:, net.src_p] - zf[:, net.src_n]  # voltages per unit source injection
         self.zss = self.bsrc[net.src_p] - self.bsrc[net.src_n]
         self.r_src = source_r_ohm
         self._v0_key = b""
-        self._elim: dict[bytes, _Elim | None] = {}
+        self._elim: dict[bytes, Elim | None] = {}
         self._v0 = np.zeros(net.n_nodes)
         self.seg_nodes = np.stack(
             (net.seg_cat_a, net.seg_cat_b, net.seg_rail_a, net.seg_rail_b), axis=1
@@ -138,7 +129,7 @@ class FastCore:
                 v0 = np.zeros(net.n_nodes)
                 v0[self._act] = zf[np.ix_(self._act, self._act)] @ inj
                 out = (zf, v0)
-        if len(self._mode_cache) > 64:
+        if len(self._mode_cache) > self._mode_cache_size:
             self._mode_cache.clear()
         self._mode_cache[key] = out
         return out
@@ -202,6 +193,13 @@ class FastCore:
                     v_scale=v_scale,
                     warm_u=warm_u,
                 )
+        if not comp.size:
+            fast = self._kernel_pass(
+                lazy, self.zf, lazy.v0, tr_laws=tr_laws, v_scale=v_scale, warm_u=warm_u
+            )
+            if fast is not None:
+                fast.src_i = (fast.src_u - sp.e_v) / sp.r_ohm
+                return fast
         step = lazy.get(self.zf, lazy.v0)
         m_t = step.u0.size
         elim = self._eliminate(sp, src_mode, comp, step.v0) if comp.size else None
@@ -260,6 +258,11 @@ class FastCore:
         """Sources on linear laws folded into the mode's own impedance matrix."""
         net = self.net
         zf, v0 = mode_net
+        fast = self._kernel_pass(lazy, zf, v0, tr_laws=tr_laws, v_scale=v_scale, warm_u=warm_u)
+        if fast is not None:
+            a, b = self._mode_law(sp, src_mode)
+            fast.src_i = a + b * fast.src_u
+            return fast
         st = lazy.get(zf, v0)
         m_t = st.u0.size
         x0 = (
@@ -280,9 +283,42 @@ class FastCore:
         cat_v, rail_v = _potentials(st, vf, i_t)
         return FastSolution(src_u, src_i, u_t, i_t, vf, out, cat_v, rail_v)
 
+    def _kernel_pass(
+        self,
+        lazy: LazyStep,
+        zf: FloatArray,
+        v0: FloatArray,
+        *,
+        tr_laws: Laws,
+        v_scale: float,
+        warm_u: FloatArray | None,
+    ) -> FastSolution | None:
+        """The compiled steady-step kernel (:mod:`netsim.power.kernel`); None: use numpy."""
+        res = kernel.run_pass(
+            zf, v0, lazy.geometry(), tr_laws, tol=1e-12 * v_scale, net=self.net, warm=warm_u
+        )
+        if res is None:
+            return None
+        iters, u_t, i_t, vf, src_u, cat_v, rail_v = res
+        out = NewtonOutcome(u_t, True, iters, "ok", i_t)
+        return FastSolution(src_u, src_u, u_t, i_t, vf, out, cat_v, rail_v)
+
+    def _mode_law(self, sp: SourceParams, mode: IntArray) -> tuple[FloatArray, FloatArray]:
+        key = mode.tobytes() + b"".join(
+            a.tobytes() for a in (sp.e_v, sp.r_ohm, sp.v_dis, sp.i_out, sp.i_in, sp.p_out, sp.p_in)
+        )
+        law = self._law_cache.get(key)
+        if law is None:
+            full = source_laws(sp, mode)
+            law = (full.a, full.b)
+            if len(self._law_cache) > 64:
+                self._law_cache.clear()
+            self._law_cache[key] = law
+        return law
+
     def _eliminate(
         self, sp: SourceParams, mode: IntArray, comp: IntArray, v0: FloatArray
-    ) -> _Elim | None:
+    ) -> Elim | None:
         """Linear compensators eliminated exactly (Woodbury); None if nonlinear or floating."""
         key = mode.tobytes() + sp.e_v.tobytes()
         if key in self._elim:
@@ -290,7 +326,7 @@ class FastCore:
         sub = sp.take(comp)
         law = source_laws(sub, mode[comp])
         base = source_laws(sub, np.zeros(comp.size, np.int64))
-        out: _Elim | None = None
+        out: Elim | None = None
         if not np.any(law.p != 0.0):
             alpha, beta = law.a - base.a, law.b - base.b
             zcc = self.zss[np.ix_(comp, comp)]
@@ -298,7 +334,7 @@ class FastCore:
             if np.linalg.cond(a) < 1e10:
                 m: FloatArray = np.asarray(np.linalg.inv(a), np.float64)
                 u0c = v0[self.net.src_p[comp]] - v0[self.net.src_n[comp]]
-                out = _Elim(alpha, beta, m, m @ (u0c - zcc @ alpha))
+                out = Elim(alpha, beta, m, m @ (u0c - zcc @ alpha))
         if len(self._elim) > 256:
             self._elim.clear()
         self._elim[key] = out
@@ -349,43 +385,3 @@ def _potentials(step: FastStep, vf: FloatArray, i_t: FloatArray) -> tuple[FloatA
     cat_v = (vf[step.idx[:, :2]] * step.wt[:, :2]).sum(axis=1) - (1.0 - step.rail_share) * li
     rail_v = -(vf[step.idx[:, 2:]] * step.wt[:, 2:]).sum(axis=1) + step.rail_share * li
     return cat_v, rail_v
-
-
-class LazyStep:
-    """Prepared trains of one step, computed on first use for each impedance matrix."""
-
-    def __init__(self, core: FastCore, loc: Location, v0: FloatArray) -> None:
-        self.core, self.loc, self.v0 = core, loc, v0
-        self._steps: dict[int, FastStep] = {}
-
-    def get(self, zf: FloatArray, v0: FloatArray) -> FastStep:
-        step = self._steps.get(id(zf))
-        if step is None:
-            step = self.core.prepare(self.loc, v0, zf)
-            self._steps[id(zf)] = step
-        return step
-
-
-@dataclass
-class _Elim:
-    """Linear compensators of one mode set: c = alpha + beta*u_c, u_c = g - m Z_ct i_t."""
-
-    alpha: FloatArray
-    beta: FloatArray
-    m: FloatArray
-    g: FloatArray
-
-
-@dataclass
-class FastStep:
-    """Mode-independent per-step data of the fast path (trains inserted in the base network)."""
-
-    idx: IntArray  # (m, 4) catenary a, b and rail a, b nodes of each train's segment
-    wt: FloatArray  # (m, 4) interpolation weights (rail ones negative)
-    y: FloatArray  # (n_nodes, m) = Zf W^T: node voltage per unit train current
-    z: FloatArray  # (m, m) train transfer impedances, local same-segment terms included
-    local: FloatArray  # (m, m) local terms only (catenary + rail)
-    rail_share: FloatArray  # rail part of each train segment's local resistance
-    u0: FloatArray  # open-circuit voltage at each train
-    v0: FloatArray  # base node voltages without trains
-    loc: Location

@@ -1,0 +1,339 @@
+"""The steady stepping case of the fast path as one compiled step (numba).
+
+Most steps of a run change no element mode: the trains moved a little, their powers changed
+a little, and the first active-set pass from the previous step's modes already satisfies
+every mode rule. :func:`steady_solve` runs exactly that first pass in one kernel — locate the
+trains (:func:`netsim.power.topology.locate`), check that no two regenerating trains coincide
+(:mod:`netsim.power.colocated`) and that every section keeps a conducting source, insert the
+trains and run the lean Newton (:mod:`netsim.power.kernel`), re-check the train modes
+(:func:`netsim.power.laws.train_modes`) and the diode modes (the ``simple`` branch of
+:func:`netsim.power.laws.source_modes`), and fill the result arrays (``solver._result``).
+
+Whenever any of these finds something the general path would act on (a mode change, an unfed
+or co-located train, a Newton hand-over, a non-finite value), it returns None and the caller
+runs the general path from the same state, whose first pass is this same computation: so the
+result never depends on whether the steady kernel ran.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numba import njit
+
+from netsim.power import kernel
+from netsim.power import laws as L
+from netsim.power import steady_rules as R
+from netsim.power.result import PowerResult
+from netsim.power.tables import FloatArray, IntArray
+
+if TYPE_CHECKING:
+    from netsim.power.solver import PowerSolver
+    from netsim.power.zbus import FastCore
+
+__all__ = ["steady_inputs", "steady_solve"]
+
+#: active-set passes tried here before handing over to the general path
+MAX_PASSES = 16
+
+
+def steady_inputs(solver: PowerSolver) -> tuple[Any, ...]:
+    """The network arrays the steady kernel reads (once per solver), contiguous int64/float64."""
+    net, core = solver.net, solver._fast
+    assert core is not None
+    i64 = [
+        net.seg_first,
+        None,
+        None,
+        None,
+        None,
+        net.node_component,
+        net.seg_cat_a,
+        net.seg_rail_a,
+        None,
+        net.seg_cat_b,
+        core.seg_nodes,
+        None,
+        None,
+        net.src_p,
+        net.src_n,
+        solver._src_comp,
+    ]
+    f64 = {1: net.cond_offset, 2: net.seg_key0, 3: net.seg_x0, 4: net.seg_x1}
+    f64 |= {11: core.seg_r_sum, 12: core.seg_rail_share}
+    out: list[Any] = []
+    for k, a in enumerate(i64):
+        if k == 8:
+            out.append(np.ascontiguousarray(net.component_fed, np.bool_))
+        elif a is None:
+            out.append(np.ascontiguousarray(f64[k], np.float64))
+        else:
+            out.append(np.ascontiguousarray(a, np.int64))
+    return tuple(out)
+
+
+@njit(cache=True)
+def _step(  # noqa: PLR0917 (numba: positional)
+    net: Any,
+    src: Any,
+    cond: Any,
+    pos: Any,
+    line_p: Any,
+    lim: Any,
+    prev_mode: Any,
+    src_mode: Any,
+    warm: Any,
+    zf: Any,
+    v0: Any,
+    law_a: Any,
+    law_b: Any,
+    tol: float,
+    seen: Any,
+) -> Any:
+    """Locate, check, active-set passes over train modes for fixed source modes.
+
+    Status 0: solved here; 6: the sources' modes need re-selection at (src_u, src_i) (the
+    caller does it and resumes with them); otherwise: the general path must solve the step.
+    ``seen`` (int64 ``[n_seen, src_mode..., tr_mode...]`` rows, row 0 holds n_seen) is the
+    general path's record of mode sets tried (``ActiveSet.active_set``), kept across resumes.
+    """
+    e = np.zeros(0)
+    ie = np.zeros(0, np.int64)
+    fail = (e, e, np.zeros(0, np.bool_), e, e, 0.0, 0.0)
+    status, comp, idx, wt, rail_share, y_t, z, local, u0 = _insert(
+        net, cond, pos, line_p, src_mode, zf, v0
+    )
+    if status != 0:
+        return status, 0, comp, ie, ie, e, e, e, e, e, e, e, fail
+    src_p, src_n = net[13], net[14]
+    e_v, r_ohm, allow_in = src[0], src[1], src[2]
+    vmax, vmin, vzero = lim[0], lim[1], lim[2]
+    m = cond.size
+    mode = prev_mode.copy()
+    for k in range(m):
+        if mode[k] == L.T_UNFED:
+            mode[k] = L.T_FREE
+    p = np.empty(m)
+    fixed = np.empty(m, np.bool_)
+    iters = 0
+    while True:
+        for k in range(m):
+            p[k] = line_p[k] if mode[k] == L.T_FREE else 0.0
+            fixed[k] = mode[k] == L.T_AT_LIMIT
+        status, it, u, i = kernel._newton(z, u0, p, vzero, vmin, fixed, vmax, warm, True, tol)
+        iters += it
+        if status != 0:
+            return 3, 0, comp, ie, ie, e, e, e, e, e, e, e, fail
+        vf, src_u, cat_v, rail_v = kernel._outputs(
+            v0, y_t, i, local, idx, wt, rail_share, src_p, src_n
+        )
+        # mode network: the sources' linear laws; base network: their Norton law
+        src_i = law_a + law_b * src_u if law_a.size else (src_u - e_v) / r_ohm
+        for k in range(m):
+            if not np.isfinite(u[k]):
+                return 4, 0, comp, ie, ie, e, e, e, e, e, e, e, fail
+        new = R.train_modes(mode, line_p, u, i, vmax)
+        if not R.sources_stable(src_mode, src_u, src_i, e_v, r_ohm, allow_in):
+            return 6, iters, comp, mode, new, u, i, vf, src_u, src_i, cat_v, rail_v, fail
+        if np.array_equal(new, mode):
+            res = _result_arrays(line_p, u, i, vf, src_u, src_i, cat_v, rail_v, src_p, src_n)
+            return 0, iters, comp, mode, new, u, i, vf, src_u, src_i, cat_v, rail_v, res
+        if not _record(seen, src_mode, new):
+            return 7, 0, comp, ie, ie, e, e, e, e, e, e, e, fail
+        mode, warm = new, u
+
+
+@njit(cache=True)
+def _insert(  # noqa: PLR0917 (numba: positional)
+    net: Any, cond: Any, pos: Any, line_p: Any, src_mode: Any, zf: Any, v0: Any
+) -> Any:
+    """Locate the trains, check they are fed, apart when regenerating and their sections
+    conducting (status 1, 2 if not), insert them in the network ``zf``, ``v0``."""
+    ok, seg, frac, comp = R.locate(net, cond, pos)
+    m = cond.size
+    idx = np.empty((m, 4), np.int64)
+    wt = np.empty((m, 4))
+    seg_nodes, seg_r_sum, seg_rail_share, src_comp = net[10], net[11], net[12], net[15]
+    rail_share = seg_rail_share[seg]
+    e2, e1 = np.zeros((0, 0)), np.zeros(0)
+    if not ok or not R.distinct_regen(line_p, seg, frac, net[9], net[6]):
+        return 1, comp, idx, wt, rail_share, e2, e2, e2, e1
+    n_islands = src_comp.max() + 1 if src_comp.size else 0
+    if not R.islands_conduct(src_mode, src_comp, n_islands):
+        return 2, comp, idx, wt, rail_share, e2, e2, e2, e1
+    for k in range(m):
+        idx[k, :] = seg_nodes[seg[k]]
+        t = frac[k]
+        wt[k, 0], wt[k, 1], wt[k, 2], wt[k, 3] = 1.0 - t, t, -(1.0 - t), -t
+    y_t, z, local, u0 = kernel._prepare(zf, v0, idx, wt, seg, frac, seg_r_sum[seg])
+    return 0, comp, idx, wt, rail_share, y_t, z, local, u0
+
+
+@njit(cache=True)
+def _record(seen: Any, src_mode: Any, tr_mode: Any) -> bool:
+    """Add a mode set to ``seen``; False if it was there (a cycle) or ``seen`` is full."""
+    n_seen, ns = seen[0, 0], src_mode.size
+    for j in range(1, n_seen + 1):
+        if np.array_equal(seen[j, 1 : 1 + ns], src_mode) and np.array_equal(
+            seen[j, 1 + ns :], tr_mode
+        ):
+            return False
+    if n_seen + 1 >= seen.shape[0]:
+        return False
+    seen[n_seen + 1, 1 : 1 + ns] = src_mode
+    seen[n_seen + 1, 1 + ns :] = tr_mode
+    seen[0, 0] = n_seen + 1
+    return True
+
+
+@njit(cache=True)
+def _result_arrays(  # noqa: PLR0917 (numba: positional)
+    line_p: Any,
+    u: Any,
+    i: Any,
+    vf: Any,
+    src_u: Any,
+    src_i: Any,
+    cat_v: Any,
+    rail_v: Any,
+    src_p: Any,
+    src_n: Any,
+) -> Any:
+    """The derived result arrays of ``solver._result`` (every train fed, full demand)."""
+    p_line = u * i
+    curtailed = np.where(line_p < 0.0, np.maximum(p_line - line_p, 0.0), 0.0)
+    limited = (line_p > 0.0) & (p_line < line_p * (1.0 - 1e-12))
+    # losses by Tellegen's theorem on the catenary and on the rail network separately
+    cat_loss = -np.dot(vf[src_p], src_i) - np.dot(cat_v, i)
+    rail_loss = np.dot(vf[src_n], src_i) + np.dot(rail_v, i)
+    return p_line, curtailed, limited, -src_i, -src_u * src_i, cat_loss, rail_loss
+
+
+ModeSet = tuple[FloatArray, FloatArray, FloatArray, FloatArray]
+
+
+def _mode_set(
+    solver: PowerSolver, core: FastCore, sp: L.SourceParams, src_mode: IntArray
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray] | None:
+    """Impedance matrix, no-train voltages and source law of the current source modes (the
+    first pass's network in ``FastCore.solve``); the last one is kept on the solver."""
+    key = src_mode.tobytes()
+    last = solver._steady_mode
+    if last is not None and last[0] is sp and last[1] == key and last[2] == sp.e_v.tobytes():
+        cached: ModeSet = last[3]
+        return cached
+    out: tuple[FloatArray, FloatArray, FloatArray, FloatArray] | None
+    if bool(src_mode.any()):
+        mode_net = core.mode_network(sp, src_mode) if core.refactor_modes else None
+        if mode_net is None:
+            return None  # the Woodbury or compensated formulations: general path
+        out = (*mode_net, *core._mode_law(sp, src_mode))
+    else:
+        out = (core.zf, core.base_voltages(sp), np.zeros(0), np.zeros(0))
+    solver._steady_mode = (sp, key, sp.e_v.tobytes(), out)
+    return out
+
+
+def _fallback() -> None:
+    kernel.STATS["steady_fallback"] += 1
+
+
+def steady_solve(
+    solver: PowerSolver,
+    conductor: IntArray,
+    position_m: FloatArray,
+    power_w: FloatArray,
+    *,
+    line_p: FloatArray,
+    onboard: FloatArray,
+    lim: Any,
+) -> PowerResult | None:
+    """The steady step, or None when the general path must solve this step."""
+    core = solver._fast
+    prev_mode, warm = solver._tr_mode, solver._tr_u
+    n = conductor.size
+    if core is None or prev_mode is None or warm is None or prev_mode.size != n:
+        return None
+    sp = solver.storage.source_params(solver.net.tables.substations)
+    if not sp.simple:
+        return None
+    src_mode = solver._src_mode.copy()
+    seen = np.zeros((MAX_PASSES + 1, 1 + src_mode.size + n), np.int64)
+    tr_mode, iters_done = prev_mode, 0
+    static = (
+        solver._steady_net,
+        (sp.e_v, sp.r_ohm, sp.allow_in),
+        np.ascontiguousarray(conductor),
+        np.ascontiguousarray(position_m, np.float64).reshape(n),
+        np.ascontiguousarray(line_p),
+        (lim.max_voltage_v, lim.min_voltage_v, lim.zero_power_voltage_v),
+    )
+    while True:
+        mode_set = _mode_set(solver, core, sp, src_mode)
+        if mode_set is None:
+            _fallback()
+            return None
+        zf, v0, law_a, law_b = mode_set
+        status, iters, comp, mode, new_tr, u, i, vf, src_u, src_i, cat_v, rail_v, res = _step(
+            *static, tr_mode, src_mode, warm, zf, v0, law_a, law_b, 1e-12 * solver.v_scale, seen
+        )
+        iters_done += iters
+        if status == 0:
+            break
+        if status != 6:
+            _fallback()
+            return None
+        # the general path's source re-selection, then on with both new mode sets
+        new_src = L.source_modes(sp, src_mode, src_u, src_i)
+        if np.array_equal(new_src, src_mode) or not _record(seen, new_src, new_tr):
+            _fallback()
+            return None
+        src_mode, tr_mode, warm = new_src, new_tr, u
+        kernel.STATS["steady_resumed"] += 1
+    kernel.STATS["steady"] += 1
+    solver._tr_mode, solver._v_fixed, solver._tr_u = mode, vf, u.copy()
+    solver._src_mode = src_mode
+    arrays = (comp, mode, u, i, vf, src_u, cat_v, rail_v)
+    return _power_result(
+        arrays, res, power_w=power_w, onboard=onboard, src_mode=src_mode, iters=iters_done
+    )
+
+
+def _power_result(
+    arrays: tuple[Any, ...],
+    res: tuple[Any, ...],
+    *,
+    power_w: FloatArray,
+    onboard: FloatArray,
+    src_mode: IntArray,
+    iters: int,
+) -> PowerResult:
+    """The result of a steady step (``solver._result`` with every train fed, full demand)."""
+    comp, mode, u, i, vf, src_u, cat_v, rail_v = arrays
+    p_line, curtailed, limited, src_cur, src_pow, cat_loss, rail_loss = res
+    return PowerResult(
+        converged=True,
+        iterations=iters,
+        status="ok",
+        message="",
+        max_load_factor=1.0,
+        train_voltage_v=u,
+        train_current_a=i,
+        train_power_w=p_line,
+        train_requested_w=power_w,
+        train_curtailed_w=curtailed,
+        train_onboard_w=onboard,
+        train_limited=limited,
+        train_mode=mode,
+        train_component=comp,
+        train_cat_v=cat_v,
+        train_rail_v=rail_v,
+        source_voltage_v=src_u,
+        source_current_a=src_cur,
+        source_power_w=src_pow,
+        source_mode=src_mode,
+        node_voltage_v=vf,
+        losses_catenary_w=float(cat_loss),
+        losses_rail_w=float(rail_loss),
+    )
