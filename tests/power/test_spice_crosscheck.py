@@ -45,9 +45,6 @@ STORAGE_SEEDS = range(4000, 4025)  # storage models, converters, SOC and storage
 #: networks on which the solver, not ngspice, fails (as of power bb2a465; seeds 47, 48 and
 #: limits 3020 were fixed there): see test_known_solver_failures
 KNOWN_SOLVER_FAILURES = {
-    # a substation at its current limit with the trains in the low-voltage limitation
-    "limits seed 3002": "solver's default path (method auto, fast) gives trains 20 V off its "
-    "own sparse path, which agrees with ngspice",
     "limits seed 3014": "active set cycles: solver reports voltage_collapse at 96 %",
     "limits seed 3028": "active set cycles: solver reports voltage_collapse at 34 %",
     "substation at its current limit": "solver reports voltage_collapse at 81 % (closed "
