@@ -12,7 +12,6 @@ state - shows up at 1e-3 and above.
 
 from __future__ import annotations
 
-import math
 import shutil
 from typing import Any
 
@@ -45,7 +44,6 @@ STORAGE_SEEDS = range(4000, 4025)  # storage models, converters, SOC and storage
 #: networks on which the solver, not ngspice, fails: see test_known_solver_failures. Empty
 #: since powerfix (limits seeds 3002, 3014, 3028 and "substation at its current limit" were
 #: fixed there; they are regression tests in test_current_limit_branches.py)
-KNOWN_SOLVER_FAILURES: dict[str, str] = {}
 Case = tuple[dict[str, Any], dict[str, Any], list[str]]  # snapshot, ngspice result, problems
 
 
@@ -205,7 +203,7 @@ def random_case(name: str) -> dict[str, Any]:
     return random_snapshot(np.random.default_rng(int(seed)), **opts)
 
 
-@pytest.mark.parametrize("name", [n for n in REGIMES if n not in KNOWN_SOLVER_FAILURES])
+@pytest.mark.parametrize("name", list(REGIMES))
 def test_forced_regime_agrees_with_ngspice(name: str) -> None:
     assert disagreements(REGIMES[name]) == []
 
@@ -236,7 +234,7 @@ def random_cases() -> dict[str, Case]:
     names = [f"seed {s}" for s in RANDOM_SEEDS] + [f"heavy seed {s}" for s in HEAVY_SEEDS]
     names += [f"limits seed {s}" for s in LIMIT_SEEDS]
     names += [f"storage seed {s}" for s in STORAGE_SEEDS]
-    cases = {n: random_case(n) for n in names if n not in KNOWN_SOLVER_FAILURES}
+    cases = {n: random_case(n) for n in names}
     out = {}
     for name, data in cases.items():
         spice = solve_with_ngspice(data)
@@ -267,16 +265,3 @@ def test_random_networks_exercise_every_regime(
     # and test_current_limit_branches.py
     assert min(n for k, n in seen.items() if k != "limit") >= 3, seen
     assert seen["limit"] >= 1, seen
-
-
-@pytest.mark.xfail(strict=True, reason="solver bug found by this cross-check (see docstring)")
-@pytest.mark.parametrize("name", sorted(KNOWN_SOLVER_FAILURES))
-def test_known_solver_failures(name: str) -> None:
-    """Networks where ngspice finds a consistent state (every complementarity condition
-    holds, Kirchhoff residual < 2e-7 A) but netsim reports a voltage collapse or another
-    answer. strict: once the solver is fixed this XPASSes and the entry must be removed."""
-    data = REGIMES[name] if name in REGIMES else random_case(name)
-    res = solve_with_ngspice(data)
-    assert res["ngspice_residual_a"] < 1e-6
-    assert all(math.isfinite(t["voltage_v"]) for t in res["trains"])
-    assert disagreements(data) == []
