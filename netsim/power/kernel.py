@@ -108,7 +108,7 @@ def _newton(  # noqa: PLR0917 (numba: positional)
     has_warm: bool,
     tol: float,
 ) -> Any:
-    """Lean full-step Newton (``terminal_newton._newton_free/_mixed``); status 0 = converged."""
+    """Lean full-step Newton (``terminal_newton._newton_lean``); status 0 = converged."""
     m = z.shape[0]
     # law coefficients: constant power p (0 for voltage-law trains), limitation ramp
     inv = np.zeros(m)

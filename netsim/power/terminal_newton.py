@@ -47,21 +47,20 @@ def terminal_state(laws: Laws, x: FloatArray) -> tuple[FloatArray, FloatArray]:
 def newton(
     z: FloatArray, u0: FloatArray, laws: Laws, x0: FloatArray, v_scale: float
 ) -> NewtonOutcome:
-    if not laws.fixed.any():
-        out = _newton_free(z, u0, LawEval(laws), x0, 1e-12 * v_scale)
-        if out is not None:
-            return out
-    else:
-        out = _newton_mixed(z, u0, laws, x0, 1e-12 * v_scale)
-        if out is not None:
-            return out
+    out = _newton_lean(z, u0, laws, x0, 1e-12 * v_scale)
+    if out is not None:
+        return out
     return _newton_general(z, u0, laws, x0, v_scale)
 
 
-def _newton_mixed(
+def _newton_lean(
     z: FloatArray, u0: FloatArray, laws: Laws, x: FloatArray, tol: float
 ) -> NewtonOutcome | None:
-    """Lean full-step Newton with some terminals at a fixed voltage (unknown: their current)."""
+    """Lean full-step Newton; terminals at a fixed voltage have their current as unknown.
+
+    Returns None (the caller falls back to the damped general iteration) as soon as a full
+    step would not reduce the residual.
+    """
     fixed = laws.fixed
     free = ~fixed
     law = LawEval(laws)
@@ -91,40 +90,6 @@ def _newton_mixed(
             return None
         u, i, col = state(x_new)
         f = u - u0 + z @ i
-        norm_new = float(np.abs(f).max(initial=0.0))
-        if not norm_new < norm and norm_new > tol:
-            return None
-        x, norm = x_new, norm_new
-    return None
-
-
-def _newton_free(
-    z: FloatArray, u0: FloatArray, law: LawEval, x: FloatArray, tol: float
-) -> NewtonOutcome | None:
-    """The steady stepping case (every terminal a constant-power train): a lean full-step Newton.
-
-    Returns None (the caller falls back to the damped general iteration) as soon as a full
-    step would not reduce the residual.
-    """
-    if not bool((x > 0.0).all()):
-        return None
-    diag = np.arange(x.size)
-    i, di = law(x)
-    f = x - u0 + z @ i
-    norm = float(np.abs(f).max(initial=0.0))
-    for it in range(1, 16):
-        if norm <= tol:
-            return NewtonOutcome(x, True, it - 1, "ok", i)
-        jac = z * di
-        jac[diag, diag] += 1.0
-        _, _, dx, info = dgesv(jac, -f, overwrite_a=1, overwrite_b=1)
-        if info != 0:
-            return None
-        x_new = x + dx
-        if float((x_new / x).min(initial=1.0)) < 0.3:
-            return None
-        i, di = law(x_new)
-        f = x_new - u0 + z @ i
         norm_new = float(np.abs(f).max(initial=0.0))
         if not norm_new < norm and norm_new > tol:
             return None
