@@ -16,6 +16,7 @@ import numpy as np
 from netsim.errors import SolverError
 from netsim.power import laws as L
 from netsim.power.cores import FastPass, PassResult, SparsePass
+from netsim.power.limitation import Limitation
 from netsim.power.tables import FloatArray, IntArray
 
 __all__ = ["MAX_PASSES", "ActiveSet", "TrainLimits"]
@@ -30,11 +31,10 @@ Solved = tuple[PassResult, IntArray, IntArray, int]  # answer, source and train 
 
 @dataclass(frozen=True)
 class TrainLimits:
-    """Per-train voltage limits (scalars broadcast)."""
+    """Per-train voltage limits: the regeneration cap and the low-voltage limitation."""
 
     max_voltage_v: FloatArray
-    min_voltage_v: FloatArray  # full traction power at and above
-    zero_power_voltage_v: FloatArray  # no traction power at and below (limitation ramp)
+    limitation: Limitation
 
 
 class ActiveSet:
@@ -65,8 +65,7 @@ class ActiveSet:
             p,
             tr_mode,
             max_voltage_v=self.lim.max_voltage_v,
-            min_voltage_v=self.lim.min_voltage_v,
-            zero_power_voltage_v=self.lim.zero_power_voltage_v,
+            limitation=self.lim.limitation,
         )
 
     def active_set(

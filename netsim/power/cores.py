@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from netsim.power.laws import Laws, SourceParams, law_current, source_laws
+from netsim.power.laws import Laws, SourceParams, concat_laws, law_current, source_laws
 from netsim.power.netlist import Netlist, expand
 from netsim.power.newton import NewtonOutcome
 from netsim.power.sparse import solve_netlist
@@ -35,10 +35,6 @@ class PassResult:
     rail_v: FloatArray
 
 
-def _sub(laws: Laws, m: IntArray) -> Laws:
-    return Laws(*(getattr(laws, f)[m] for f in laws.__dataclass_fields__))
-
-
 class FastPass:
     """Fast path; reuses the impedance matrix of the topology for every call."""
 
@@ -59,7 +55,7 @@ class FastPass:
         warm_u: FloatArray | None,
         warm_src_u: FloatArray | None = None,
     ) -> PassResult:
-        laws = tr_laws if self.all_fed else _sub(tr_laws, self.fed)
+        laws = tr_laws if self.all_fed else tr_laws.take(self.fed)
         with np.errstate(all="ignore"):  # a failed Newton may leave non-finite values: flagged
             s = self.core.solve(
                 self.step, sp, src_mode, laws, v_scale=v_scale, warm_u=warm_u, warm_src_u=warm_src_u
@@ -107,11 +103,9 @@ class SparsePass:
         warm_src_u: FloatArray | None = None,
     ) -> PassResult:
         ns = self.net.n_sources
-        tl = _sub(tr_laws, self.fed)
+        tl = tr_laws.take(self.fed)
         sl = source_laws(sp, src_mode)
-        laws = Laws(
-            *(np.concatenate((getattr(sl, f), getattr(tl, f))) for f in sl.__dataclass_fields__)
-        )
+        laws = concat_laws(sl, tl)
         base = source_laws(sp, np.zeros(ns, np.int64))
         start = (
             np.concatenate((base.a, np.zeros(self.fed.size))),

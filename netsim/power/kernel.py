@@ -48,8 +48,8 @@ def _mode_pass(  # noqa: PLR0917 (numba: positional)
     r_sum: Any,
     rail_share: Any,
     p: Any,
-    u_lo: Any,
-    u_hi: Any,
+    tab_u: Any,
+    tab_f: Any,
     fixed: Any,
     u_fixed: Any,
     warm: Any,
@@ -59,7 +59,7 @@ def _mode_pass(  # noqa: PLR0917 (numba: positional)
     src_n: Any,
 ) -> Any:
     y_t, z, local, u0 = _prepare(zf, v0, idx, wt, seg, t, r_sum)
-    status, iters, u, i = _newton(z, u0, p, u_lo, u_hi, fixed, u_fixed, warm, has_warm, tol)
+    status, iters, u, i = _newton(z, u0, p, tab_u, tab_f, fixed, u_fixed, warm, has_warm, tol)
     return status, iters, u, i, y_t, z, local, u0
 
 
@@ -100,8 +100,8 @@ def _newton(  # noqa: PLR0917 (numba: positional)
     z: Any,
     u0: Any,
     p: Any,
-    u_lo: Any,
-    u_hi: Any,
+    tab_u: Any,
+    tab_f: Any,
     fixed: Any,
     u_fixed: Any,
     warm: Any,
@@ -110,14 +110,21 @@ def _newton(  # noqa: PLR0917 (numba: positional)
 ) -> Any:
     """Lean full-step Newton (``terminal_newton._newton_lean``); status 0 = converged."""
     m = z.shape[0]
-    # law coefficients: constant power p (0 for voltage-law trains), limitation ramp
-    inv = np.zeros(m)
-    ramp = np.zeros(m, np.bool_)
+    # law coefficients: constant power p (0 for voltage-law trains), limitation table where
+    # it is not plain constant power (``LawEval.top``: above it the law is P/u)
+    top = np.empty(m)
+    kk = tab_u.shape[1] - 1
     for k in range(m):
-        span = u_hi[k] - u_lo[k]
-        if p[k] > 0.0 and span > 0.0:
-            ramp[k] = True
-            inv[k] = 1.0 / span
+        trivial = True
+        for j in range(kk + 1):
+            if tab_f[k, j] != 1.0:
+                trivial = False
+        if not p[k] > 0.0 or trivial:
+            top[k] = -np.inf
+        elif tab_f[k, kk] == 1.0:
+            top[k] = tab_u[k, kk]
+        else:
+            top[k] = np.inf
     x = np.empty(m)
     for k in range(m):
         if fixed[k]:
@@ -132,7 +139,7 @@ def _newton(  # noqa: PLR0917 (numba: positional)
     i = np.empty(m)
     col = np.empty(m)
     f = np.empty(m)
-    norm = _state(x, fixed, u_fixed, p, u_lo, u_hi, ramp, inv, z, u0, u, i, col, f)
+    norm = _state(x, fixed, u_fixed, p, tab_u, tab_f, top, z, u0, u, i, col, f)
     jac = np.empty((m, m))
     for it in range(1, 16):
         if norm <= tol:
@@ -150,7 +157,7 @@ def _newton(  # noqa: PLR0917 (numba: positional)
                 ratio = min(ratio, x_new[k] / x[k])
         if not ratio >= 0.3:
             return 2, it, x, i
-        norm_new = _state(x_new, fixed, u_fixed, p, u_lo, u_hi, ramp, inv, z, u0, u, i, col, f)
+        norm_new = _state(x_new, fixed, u_fixed, p, tab_u, tab_f, top, z, u0, u, i, col, f)
         if not norm_new < norm and norm_new > tol:
             return 3, it, x, i
         x, norm = x_new, norm_new
@@ -163,10 +170,9 @@ def _state(  # noqa: PLR0917 (numba: positional)
     fixed: Any,
     u_fixed: Any,
     p: Any,
-    u_lo: Any,
-    u_hi: Any,
-    ramp: Any,
-    inv: Any,
+    tab_u: Any,
+    tab_f: Any,
+    top: Any,
     z: Any,
     u0: Any,
     u: Any,
@@ -184,10 +190,8 @@ def _state(  # noqa: PLR0917 (numba: positional)
             u[k] = x[k]
             uk = x[k]
         pu = p[k] / uk
-        if ramp[k] and uk < u_hi[k]:
-            xr = (uk - u_lo[k]) * inv[k]
-            lam = min(max(xr, 0.0), 1.0)
-            dlam = inv[k] if 0.0 < xr < 1.0 else 0.0
+        if uk < top[k]:
+            lam, dlam = _lam(uk, tab_u[k], tab_f[k])
             ik, dik = pu * lam, pu * (dlam - lam / uk)
         else:
             ik, dik = pu, -pu / uk
@@ -203,6 +207,21 @@ def _state(  # noqa: PLR0917 (numba: positional)
         f[k] = s
         norm = max(norm, abs(s))
     return norm
+
+
+@njit(cache=True)
+def _lam(u: float, tu: Any, tf: Any) -> Any:
+    """``limitation.evaluate`` for one train: the fraction and its slope at ``u``."""
+    last = tu.size - 1
+    if u >= tu[last]:
+        return tf[last], 0.0
+    if u <= tu[0]:
+        return tf[0], 0.0
+    for j in range(last):
+        if u < tu[j + 1]:
+            slope = (tf[j + 1] - tf[j]) / (tu[j + 1] - tu[j])
+            return tf[j] + (u - tu[j]) * slope, slope
+    return tf[last], 0.0
 
 
 @njit(cache=True)
@@ -248,8 +267,8 @@ def _fused(  # noqa: PLR0917 (numba: positional)
     r_sum: Any,
     rail_share: Any,
     p: Any,
-    u_lo: Any,
-    u_hi: Any,
+    tab_u: Any,
+    tab_f: Any,
     fixed: Any,
     u_fixed: Any,
     warm: Any,
@@ -259,7 +278,7 @@ def _fused(  # noqa: PLR0917 (numba: positional)
     src_n: Any,
 ) -> Any:
     status, iters, u, i, y_t, _z, local, _u0 = _mode_pass(
-        zf, v0, idx, wt, seg, t, r_sum, rail_share, p, u_lo, u_hi, fixed, u_fixed, warm,
+        zf, v0, idx, wt, seg, t, r_sum, rail_share, p, tab_u, tab_f, fixed, u_fixed, warm,
         has_warm, tol, src_p, src_n,
     )  # fmt: skip
     if status != 0:
@@ -280,8 +299,8 @@ def mode_pass(
     r_sum: FloatArray,
     rail_share: FloatArray,
     p: FloatArray,
-    u_lo: FloatArray,
-    u_hi: FloatArray,
+    tab_u: FloatArray,
+    tab_f: FloatArray,
     fixed: BoolArray,
     u_fixed: FloatArray,
     warm: FloatArray | None,
@@ -293,7 +312,7 @@ def mode_pass(
     status 0 = converged, otherwise the numpy reference path must solve this pass."""
     has_warm = warm is not None and warm.size == p.size
     out: KernelOut = _fused(
-        zf, v0, idx, wt, seg, t, r_sum, rail_share, p, u_lo, u_hi, fixed, u_fixed,
+        zf, v0, idx, wt, seg, t, r_sum, rail_share, p, tab_u, tab_f, fixed, u_fixed,
         warm if has_warm else p, has_warm, tol, src_p, src_n,
     )  # fmt: skip
     return out
@@ -352,8 +371,8 @@ def run_pass(
         r_sum=g.r_sum,
         rail_share=g.rail_share,
         p=laws.p,
-        u_lo=laws.u0,
-        u_hi=laws.u1,
+        tab_u=laws.lam_u,
+        tab_f=laws.lam_f,
         fixed=laws.fixed,
         u_fixed=laws.u_fixed,
         warm=warm,

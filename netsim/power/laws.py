@@ -7,8 +7,8 @@ substation delivering power has ``i < 0``). In a given *mode* the law is smooth:
     i(u) = a + b*u + p*lam(u)/u          (current law), or
     u    = u_fixed                        (voltage law: a regenerating train at its limit)
 
-``lam`` is the low-voltage traction limitation of consuming trains: 1 at and above
-``u1`` (min_voltage_v), falling linearly to 0 at ``u0``. The modes turn the
+``lam`` is the low-voltage traction limitation of consuming trains, a piecewise-linear
+table per train (:mod:`netsim.power.limitation`). The modes turn the
 non-smooth device characteristics (diodes, current and power limits, converter
 dead band, SOC limits, regeneration curtailment) into a complementarity problem
 solved exactly by an active-set loop: solve the smooth system for the current
@@ -21,11 +21,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from netsim.power.limitation import Limitation, evaluate, widen
 from netsim.power.tables import BoolArray, FloatArray, IntArray
 
 __all__ = [
     "Laws",
     "SourceParams",
+    "concat_laws",
     "law_current",
     "source_laws",
     "source_modes",
@@ -65,15 +67,43 @@ SOURCE_TOL = 1e-9
 
 @dataclass
 class Laws:
-    """Per-element law coefficients for the current modes (see module docstring)."""
+    """Per-element law coefficients for the current modes (see module docstring).
+
+    ``lam_u``, ``lam_f``: ``(n, K)`` limitation tables (:mod:`netsim.power.limitation`),
+    applied where ``p > 0`` (the one-point table ``[(0, 1)]`` is no limitation).
+    """
 
     a: FloatArray
     b: FloatArray
     p: FloatArray
-    u0: FloatArray
-    u1: FloatArray
+    lam_u: FloatArray
+    lam_f: FloatArray
     fixed: BoolArray
     u_fixed: FloatArray
+
+    def take(self, idx: IntArray) -> Laws:
+        """The laws of the elements ``idx``."""
+        return Laws(*(getattr(self, f)[idx] for f in _LAW_FIELDS))
+
+
+_LAW_FIELDS = ("a", "b", "p", "lam_u", "lam_f", "fixed", "u_fixed")
+
+
+def concat_laws(first: Laws, second: Laws) -> Laws:
+    """The laws of ``first``'s elements, then ``second``'s (tables widened to one length)."""
+    k = max(first.lam_u.shape[1], second.lam_u.shape[1])
+    tu1, tf1 = widen(first.lam_u, first.lam_f, k)
+    tu2, tf2 = widen(second.lam_u, second.lam_f, k)
+    cat = np.concatenate
+    return Laws(
+        cat((first.a, second.a)),
+        cat((first.b, second.b)),
+        cat((first.p, second.p)),
+        cat((tu1, tu2)),
+        cat((tf1, tf2)),
+        cat((first.fixed, second.fixed)),
+        cat((first.u_fixed, second.u_fixed)),
+    )
 
 
 def law_current(laws: Laws, u: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
@@ -83,12 +113,10 @@ def law_current(laws: Laws, u: FloatArray) -> tuple[FloatArray, FloatArray, Floa
 
 
 def _law_current(laws: Laws, u: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
-    span = laws.u1 - laws.u0
-    ramp = (laws.p > 0.0) & (span > 0.0)
-    safe = np.where(ramp, span, 1.0)
-    x = (u - laws.u0) / safe
-    lam = np.where(ramp, np.clip(x, 0.0, 1.0), 1.0)
-    dlam = np.where(ramp & (x > 0.0) & (x < 1.0), 1.0 / safe, 0.0)
+    lam_t, dlam_t = evaluate(laws.lam_u, laws.lam_f, u)
+    consuming = laws.p > 0.0
+    lam = np.where(consuming, lam_t, 1.0)
+    dlam = np.where(consuming, dlam_t, 0.0)
     i = laws.a + laws.b * u + laws.p * lam / u
     di = laws.b + laws.p * (dlam / u - lam / (u * u))
     return i, di, lam
@@ -98,21 +126,24 @@ class LawEval:
     """``law_current`` with the mode-independent parts precomputed (Newton inner loop)."""
 
     def __init__(self, laws: Laws) -> None:
-        span = laws.u1 - laws.u0
-        self.ramp = (laws.p > 0.0) & (span > 0.0)
+        consuming = laws.p > 0.0
+        trivial = np.all(laws.lam_f == 1.0, axis=1)  # lam = 1 at every voltage
+        self.ramp = consuming & ~trivial
         self.any_ramp = bool(self.ramp.any())
-        self.inv = np.where(self.ramp, 1.0 / np.where(self.ramp, span, 1.0), 0.0)
-        self.u1 = np.where(self.ramp, laws.u1, -np.inf)
+        # at and above its last breakpoint a table holds its last fraction; where that is 1
+        # the law is plain constant power there (the common case: skip the table)
+        full_top = laws.lam_f[:, -1] == 1.0
+        self.top = np.where(self.ramp, np.where(full_top, laws.lam_u[:, -1], np.inf), -np.inf)
         self.affine = bool(np.any(laws.a != 0.0) or np.any(laws.b != 0.0))
         self.laws = laws
 
     def __call__(self, u: FloatArray) -> tuple[FloatArray, FloatArray]:
         lw = self.laws
         pu = lw.p / u
-        if self.any_ramp and bool((u < self.u1).any()):
-            x = (u - lw.u0) * self.inv
-            lam = np.where(self.ramp, np.clip(x, 0.0, 1.0), 1.0)
-            dlam = np.where(self.ramp & (x > 0.0) & (x < 1.0), self.inv, 0.0)
+        if self.any_ramp and bool((u < self.top).any()):
+            lam_t, dlam_t = evaluate(lw.lam_u, lw.lam_f, u)
+            lam = np.where(self.ramp, lam_t, 1.0)
+            dlam = np.where(self.ramp, dlam_t, 0.0)
             i = pu * lam
             di = pu * (dlam - lam / u)
         else:
@@ -181,7 +212,7 @@ def source_laws(sp: SourceParams, mode: IntArray) -> Laws:
     p[mode == S_P_OUT] = -sp.p_out[mode == S_P_OUT]
     p[mode == S_P_IN] = sp.p_in[mode == S_P_IN]
     z = np.zeros(n)
-    return Laws(a, b, p, z, z, np.zeros(n, bool), z)
+    return Laws(a, b, p, np.zeros((n, 1)), np.ones((n, 1)), np.zeros(n, bool), z)
 
 
 def _piece(sp: SourceParams, u: FloatArray) -> IntArray:
@@ -261,18 +292,15 @@ def source_modes(sp: SourceParams, mode: IntArray, u: FloatArray, i: FloatArray)
 
 
 def train_laws(
-    power_w: FloatArray,
-    mode: IntArray,
-    *,
-    max_voltage_v: FloatArray,
-    min_voltage_v: FloatArray,
-    zero_power_voltage_v: FloatArray,
+    power_w: FloatArray, mode: IntArray, *, max_voltage_v: FloatArray, limitation: Limitation
 ) -> Laws:
     """Law coefficients of trains: constant power, limited at low voltage, capped at max voltage."""
     n = power_w.size
     p = np.where(mode == T_FREE, power_w, 0.0)
     z = np.zeros(n)
-    return Laws(z, z, p, zero_power_voltage_v, min_voltage_v, mode == T_AT_LIMIT, max_voltage_v)
+    return Laws(
+        z, z, p, limitation.voltage_v, limitation.fraction, mode == T_AT_LIMIT, max_voltage_v
+    )
 
 
 def train_modes(

@@ -16,6 +16,7 @@ import numpy as np
 from netsim.errors import InputError, Problem
 from netsim.loading import Document, read_document, validate
 from netsim.power import laws as L
+from netsim.power.limitation import Limitation
 from netsim.power.netlist import power_balance
 from netsim.power.result import PowerResult
 from netsim.power.snapshot_model import Snapshot
@@ -32,7 +33,14 @@ from netsim.power.tables import (
     TieTable,
 )
 
-__all__ = ["Snapshot", "load_snapshot", "snapshot_tables", "solve_snapshot", "solve_snapshot_data"]
+__all__ = [
+    "Snapshot",
+    "load_snapshot",
+    "snapshot_tables",
+    "solve_snapshot",
+    "solve_snapshot_data",
+    "train_limitation",
+]
 
 KWH = 3.6e6
 
@@ -87,9 +95,58 @@ def _cross_check(snap: Snapshot, doc: Document) -> list[Problem]:
         check_at(("section_gaps", k, "conductor"), g.conductor, g.position_m)
     for k, t in enumerate(snap.trains):
         check_at(("trains", k, "conductor"), t.conductor, t.position_m)
-    if snap.zero_v > snap.min_v:
-        bad(("zero_power_voltage_v",), f"must not exceed min_voltage_v ({snap.min_v:g} V)")
+    _check_limitation(snap, bad)
     return out
+
+
+def _check_limitation(snap: Snapshot, bad: Any) -> None:
+    """Every train's low-voltage rule is a ramp with zero power below full power, or a table."""
+    tables = [snap.traction_current_limitation is not None]
+    tables += [t.traction_current_limitation is not None for t in snap.trains]
+    if not snap.low_voltage_limitation:
+        for k, given in enumerate(tables):
+            if given:
+                path = ("trains", k - 1) if k else ()
+                bad((*path, "traction_current_limitation"),
+                    "given, but low_voltage_limitation is false (no limitation)")  # fmt: skip
+        return
+    if snap.traction_current_limitation is None and 0.0 < snap.min_v <= snap.zero_v:
+        bad(("zero_power_voltage_v",), f"must be below min_voltage_v ({snap.min_v:g} V)")
+        return
+    for k, t in enumerate(snap.trains):
+        volts, fractions = _train_rule(snap, t)
+        zero, full = volts[0], volts[-1]
+        if fractions == [0.0, 1.0] and len(volts) == 2 and 0.0 < full <= zero:
+            own_zero = t.zero_power_voltage_v is not None
+            field = "zero_power_voltage_v" if own_zero else "min_voltage_v"
+            bad(("trains", k, field),
+                f"zero_power_voltage_v ({zero:g} V) must be below min_voltage_v "
+                f"({full:g} V) for this train")  # fmt: skip
+
+
+def _train_rule(snap: Snapshot, t: Any) -> tuple[list[float], list[float]]:
+    """A train's limitation table: its own table, its own ramp (breakpoints defaulting to the
+    snapshot's), the snapshot's table, or the snapshot's ramp, in that order. A ramp with
+    ``min_voltage_v`` 0 is no limitation."""
+    own = t.min_voltage_v is not None or t.zero_power_voltage_v is not None
+    table = t.traction_current_limitation or (None if own else snap.traction_current_limitation)
+    if table is not None:
+        return list(table.voltage_v), list(table.power_fraction)
+    zero = t.zero_power_voltage_v if t.zero_power_voltage_v is not None else snap.zero_v
+    full = t.min_voltage_v if t.min_voltage_v is not None else snap.min_v
+    return [zero, full], [0.0, 1.0]
+
+
+def train_limitation(snap: Snapshot) -> Limitation:
+    """The low-voltage limitation tables of the snapshot's trains (validated snapshot)."""
+    n = len(snap.trains)
+    if not snap.low_voltage_limitation:
+        return Limitation.none(n)
+    rows = []
+    for t in snap.trains:
+        u, f = _train_rule(snap, t)
+        rows.append(([0.0], [1.0]) if f == [0.0, 1.0] and u[1] <= 0.0 else (u, f))
+    return Limitation.from_tables(rows)
 
 
 def _f(values: list[float | None], default: float) -> np.ndarray:
@@ -174,14 +231,12 @@ def solve_snapshot(snap: Snapshot, *, method: str = "auto") -> tuple[PowerSolver
     solver = PowerSolver(compile_network(tables), method=method)
     cidx = {c.id: k for k, c in enumerate(snap.conductors)}
     tr = snap.trains
-    lv = snap.low_voltage_limitation
     res = solver.solve(
         np.array([cidx[t.conductor] for t in tr], np.int64),
         _f([t.position_m for t in tr], 0.0),
         _f([t.power_w for t in tr], 0.0),
         max_voltage_v=_f([t.max_voltage_v for t in tr], snap.max_v),
-        min_voltage_v=_f([t.min_voltage_v for t in tr], snap.min_v) if lv else 0.0,
-        zero_power_voltage_v=_f([t.zero_power_voltage_v for t in tr], snap.zero_v) if lv else 0.0,
+        limitation=train_limitation(snap),
         onboard_max_w=_f([t.onboard_storage_max_w for t in tr], 0.0),
         warm=False,
     )

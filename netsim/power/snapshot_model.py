@@ -13,6 +13,7 @@ from typing import Literal
 from pydantic import Field, model_validator
 
 from netsim.loading import StrictModel
+from netsim.scenario.tables import CurrentLimitTable
 
 __all__ = ["Snapshot"]
 
@@ -118,7 +119,18 @@ class Train(StrictModel):
     max_voltage_v: float | None = Field(default=None, gt=0.0)
     min_voltage_v: float | None = Field(default=None, ge=0.0)
     zero_power_voltage_v: float | None = Field(default=None, ge=0.0)
+    traction_current_limitation: CurrentLimitTable | None = None
     onboard_storage_max_w: float = Field(default=0.0, ge=0.0)
+
+    @model_validator(mode="after")
+    def _one_rule(self) -> Train:
+        if self.traction_current_limitation is not None and (
+            self.min_voltage_v is not None or self.zero_power_voltage_v is not None
+        ):
+            raise ValueError(
+                "give either traction_current_limitation or min_voltage_v/zero_power_voltage_v"
+            )
+        return self
 
 
 class Snapshot(StrictModel):
@@ -127,12 +139,23 @@ class Snapshot(StrictModel):
     min_voltage_v: float | None = Field(default=None, ge=0.0)
     zero_power_voltage_v: float | None = Field(default=None, ge=0.0)
     low_voltage_limitation: bool = True
+    traction_current_limitation: CurrentLimitTable | None = None
     conductors: list[Conductor] = Field(min_length=1)
     substations: list[Substation] = Field(default_factory=list)
     paralleling_posts: list[ParallelingPost] = Field(default_factory=list)
     section_gaps: list[SectionGap] = Field(default_factory=list)
     storage: list[Storage] = Field(default_factory=list)
     trains: list[Train] = Field(default_factory=list)
+
+    @model_validator(mode="after")
+    def _one_rule(self) -> Snapshot:
+        if self.traction_current_limitation is not None and (
+            self.min_voltage_v is not None or self.zero_power_voltage_v is not None
+        ):
+            raise ValueError(
+                "give either traction_current_limitation or min_voltage_v/zero_power_voltage_v"
+            )
+        return self
 
     @property
     def max_v(self) -> float:

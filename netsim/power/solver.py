@@ -24,6 +24,7 @@ from netsim.power import laws as L
 from netsim.power.activeset import ActiveSet, TrainLimits
 from netsim.power.colocated import merge_colocated, split_colocated
 from netsim.power.cores import FastPass, PassResult, SparsePass
+from netsim.power.limitation import Limitation
 from netsim.power.result import PowerResult
 from netsim.power.steady import steady_inputs, steady_solve
 from netsim.power.storage import StorageState, StorageStep
@@ -65,7 +66,7 @@ class PowerSolver:
         e = np.concatenate((sub.no_load_voltage_v, net.tables.storage.open_circuit_voltage_v))
         self.v_scale = float(np.max(e, initial=1.0))
         self._lim_key: tuple[float, ...] = ()
-        self._lim = TrainLimits(np.zeros(0), np.zeros(0), np.zeros(0))
+        self._lim = TrainLimits(np.zeros(0), Limitation.none(0))
         self._zero = np.zeros(0)
         self._src_comp = net.node_cat_island[net.src_p]
         self._v_fixed: FloatArray | None = None
@@ -85,14 +86,20 @@ class PowerSolver:
         max_voltage_v: float | FloatArray,
         min_voltage_v: float | FloatArray = 0.0,
         zero_power_voltage_v: float | FloatArray = 0.0,
+        limitation: Limitation | None = None,
         onboard_max_w: float | FloatArray = 0.0,
         warm: bool = True,
     ) -> PowerResult:
-        """Solve one instant; trains are given as arrays (conductor index, chainage, power)."""
+        """Solve one instant; trains are given as arrays (conductor index, chainage, power).
+
+        The low-voltage limitation of consuming trains is ``limitation`` (one table per
+        train) if given, else the linear ramp from ``zero_power_voltage_v`` (no power) to
+        ``min_voltage_v`` (full power); both 0: no limitation.
+        """
         conductor = np.asarray(conductor, np.int64)
         n = conductor.size
         power_w = np.asarray(power_w, np.float64).reshape(n)
-        lim = self._limits(n, max_voltage_v, min_voltage_v, zero_power_voltage_v)
+        lim = self._limits(n, max_voltage_v, min_voltage_v, zero_power_voltage_v, limitation)
         if (isinstance(onboard_max_w, float | int) or np.ndim(onboard_max_w) == 0) and float(
             onboard_max_w
         ) == 0.0:
@@ -197,16 +204,23 @@ class PowerSolver:
         )
         return res if merged is None else split_colocated(res, line_p_orig, merged[1])
 
-    def _limits(self, n: int, *values: float | FloatArray) -> TrainLimits:
-        if all(isinstance(v, float | int) for v in values) or all(np.ndim(v) == 0 for v in values):
-            key = (n, *(float(v) for v in values))
-            if key != self._lim_key:
-                self._lim = TrainLimits(*(np.full(n, float(v)) for v in values))
+    def _limits(
+        self,
+        n: int,
+        max_v: float | FloatArray,
+        min_v: float | FloatArray,
+        zero_v: float | FloatArray,
+        table: Limitation | None,
+    ) -> TrainLimits:
+        """The trains' limits, reused while the same scalars (or the same table) come in."""
+        values = (max_v, min_v, zero_v)
+        if all(np.ndim(v) == 0 for v in values):
+            key = (n, *(float(v) for v in values), id(table))
+            if key != self._lim_key or (table is not None and table is not self._lim.limitation):
+                self._lim = _train_limits(n, max_v, min_v, zero_v, table)
                 self._lim_key = key
             return self._lim
-        return TrainLimits(
-            *(np.broadcast_to(np.asarray(v, np.float64), (n,)).copy() for v in values)
-        )
+        return _train_limits(n, max_v, min_v, zero_v, table)
 
     def _zeros(self, n: int) -> FloatArray:
         if self._zero.size != n:
@@ -216,6 +230,23 @@ class PowerSolver:
     def advance(self, result: PowerResult, dt_s: float) -> StorageStep:
         """Integrate the storage state over ``dt_s`` with this result's currents (SOC, eq. 9)."""
         return self.storage.advance(result, dt_s, n_substations=self.net.n_substations)
+
+
+def _train_limits(
+    n: int,
+    max_v: float | FloatArray,
+    min_v: float | FloatArray,
+    zero_v: float | FloatArray,
+    table: Limitation | None,
+) -> TrainLimits:
+    if table is not None and table.size != n:
+        raise ValueError(f"limitation has {table.size} tables for {n} trains")
+    try:
+        lim = table if table is not None else Limitation.ramp(n, zero_v, min_v)
+    except ValueError as exc:
+        raise ValueError(f"train limits: {exc}") from None
+    vmax = np.array(np.broadcast_to(np.asarray(max_v, np.float64), (n,)))
+    return TrainLimits(vmax, lim)
 
 
 def _verified(

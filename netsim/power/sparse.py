@@ -112,7 +112,7 @@ def solve_netlist(
     ) -> tuple[FloatArray, Callable[[FloatArray], FloatArray], FloatArray]:
         v = full_v(x)
         u = v[netlist.elem_p] - v[netlist.elem_n]
-        sub = _sub(laws, fidx)
+        sub = laws.take(fidx)
         i_free, di, _ = law_current(sub, u[fidx])
         f = np.zeros(n_x)
         f[:n_v] = sysm.g @ x[:n_v]
@@ -166,7 +166,7 @@ def solve_netlist(
     v = full_v(out.x)
     u = v[netlist.elem_p] - v[netlist.elem_n]
     i = np.zeros(u.size)
-    i_free, _, _ = law_current(_sub(laws, fidx), u[fidx])
+    i_free, _, _ = law_current(laws.take(fidx), u[fidx])
     i[fidx] = i_free
     i[fixed] = out.x[n_v:]
     return SparseSolution(v, u, i, out)
@@ -195,15 +195,3 @@ def _linear_start(
         mask = sysm.unknown >= 0
         v[mask] = spla.spsolve(g.tocsc(), rhs)[sysm.unknown[mask]]
     return v
-
-
-def _sub(laws: Laws, idx: IntArray) -> Laws:
-    return Laws(
-        laws.a[idx],
-        laws.b[idx],
-        laws.p[idx],
-        laws.u0[idx],
-        laws.u1[idx],
-        laws.fixed[idx],
-        laws.u_fixed[idx],
-    )

@@ -108,7 +108,7 @@ def _step(  # noqa: PLR0917 (numba: positional)
         return status, 0, comp, ie, ie, e, e, e, e, e, e, e, fail
     src_p, src_n = net[13], net[14]
     e_v, r_ohm, allow_in = src[0], src[1], src[2]
-    vmax, vmin, vzero = lim[0], lim[1], lim[2]
+    vmax, tab_u, tab_f = lim[0], lim[1], lim[2]
     m = cond.size
     mode = prev_mode.copy()
     for k in range(m):
@@ -121,7 +121,7 @@ def _step(  # noqa: PLR0917 (numba: positional)
         for k in range(m):
             p[k] = line_p[k] if mode[k] == L.T_FREE else 0.0
             fixed[k] = mode[k] == L.T_AT_LIMIT
-        status, it, u, i = kernel._newton(z, u0, p, vzero, vmin, fixed, vmax, warm, True, tol)
+        status, it, u, i = kernel._newton(z, u0, p, tab_u, tab_f, fixed, vmax, warm, True, tol)
         iters += it
         if status != 0:
             return 3, 0, comp, ie, ie, e, e, e, e, e, e, e, fail
@@ -267,7 +267,7 @@ def steady_solve(
         np.ascontiguousarray(conductor),
         np.ascontiguousarray(position_m, np.float64).reshape(n),
         np.ascontiguousarray(line_p),
-        (lim.max_voltage_v, lim.min_voltage_v, lim.zero_power_voltage_v),
+        (lim.max_voltage_v, lim.limitation.voltage_v, lim.limitation.fraction),
     )
     while True:
         mode_set = _mode_set(solver, core, sp, src_mode)

@@ -14,7 +14,14 @@ from collections.abc import Callable
 import numpy as np
 from scipy.linalg.lapack import dgesv
 
-from netsim.power.laws import LawEval, Laws, SourceParams, law_current, source_laws
+from netsim.power.laws import (
+    LawEval,
+    Laws,
+    SourceParams,
+    concat_laws,
+    law_current,
+    source_laws,
+)
 from netsim.power.newton import NewtonOutcome, damped_newton
 from netsim.power.tables import FloatArray, IntArray
 
@@ -26,16 +33,10 @@ def terminal_laws(tr: Laws, sp: SourceParams, mode: IntArray, comp: IntArray) ->
     sub = sp.take(comp)
     law = source_laws(sub, mode[comp])
     base = source_laws(sub, np.zeros(comp.size, np.int64))
-    z = np.zeros(comp.size)
-    return Laws(
-        np.concatenate((tr.a, law.a - base.a)),
-        np.concatenate((tr.b, law.b - base.b)),
-        np.concatenate((tr.p, law.p)),
-        np.concatenate((tr.u0, z)),
-        np.concatenate((tr.u1, z)),
-        np.concatenate((tr.fixed, np.zeros(comp.size, bool))),
-        np.concatenate((tr.u_fixed, z)),
+    comp_law = Laws(
+        law.a - base.a, law.b - base.b, law.p, law.lam_u, law.lam_f, law.fixed, law.u_fixed
     )
+    return concat_laws(tr, comp_law)
 
 
 def terminal_state(laws: Laws, x: FloatArray) -> tuple[FloatArray, FloatArray]:

@@ -48,7 +48,7 @@ def residual(
     u = v[netlist.elem_p] - v[netlist.elem_n]
     ns = net.n_sources
     law_i = law_residual(L.source_laws(sp, src_mode), u[:ns], pas.src_i)
-    fed_laws = L.Laws(*(getattr(tr_laws, f)[fed] for f in tr_laws.__dataclass_fields__))
+    fed_laws = tr_laws.take(fed)
     tr_u = u[ns:]
     free = ~fed_laws.fixed
     tr_i = np.where(free, pas.tr_i, 0.0)

@@ -41,6 +41,7 @@ RANDOM_SEEDS = range(60)
 HEAVY_SEEDS = range(1000, 1025)  # load_scale 4: deep into the low-voltage limitation
 LIMIT_SEEDS = range(3000, 3040)  # substation current limits
 STORAGE_SEEDS = range(4000, 4025)  # storage models, converters, SOC and storage limits
+TABLE_SEEDS = range(5000, 5030)  # load_scale 3, per-train limitation tables
 #: networks on which the solver, not ngspice, fails: see test_known_solver_failures. Empty
 #: since powerfix (limits seeds 3002, 3014, 3028 and "substation at its current limit" were
 #: fixed there; they are regression tests in test_current_limit_branches.py)
@@ -190,6 +191,9 @@ REGIMES |= {
     "empty storage cannot deliver": with_storage(
         [(14e3, 3e6)], open_circuit_voltage_v=3700.0, initial_soc=0.0),
 }  # fmt: skip
+REGIMES["train on its own limitation table"] = line([(0, 3600, False)], [(19e3, 4e6)])
+REGIMES["train on its own limitation table"]["trains"][0]["traction_current_limitation"] = {
+    "voltage_v": [1800.0, 2200.0, 3300.0], "power_fraction": [0.0, 0.4, 1.0]}  # fmt: skip
 REGIMES["on-board storage first"] = line([(0, 3600, False)], [(5e3, 1e6), (10e3, -5e6)])
 REGIMES["on-board storage first"]["trains"][1]["onboard_storage_max_w"] = 2e6
 
@@ -199,7 +203,8 @@ def random_case(name: str) -> dict[str, Any]:
     kind, seed = name.rsplit(" ", 1)
     opts = {"seed": {}, "heavy seed": {"load_scale": 4.0},
             "limits seed": {"current_limits": True},
-            "storage seed": {"storage_variety": True}}[kind]  # fmt: skip
+            "storage seed": {"storage_variety": True},
+            "table seed": {"load_scale": 3.0, "limitation_tables": True}}[kind]  # fmt: skip
     return random_snapshot(np.random.default_rng(int(seed)), **opts)
 
 
@@ -215,6 +220,7 @@ def test_forced_regimes_really_reach_their_regime() -> None:
     assert capped["voltage_v"] == pytest.approx(3900.0) and capped["curtailed_w"] > 1e6
     assert res["regen fully curtailed (line above max)"]["trains"][0]["current_a"] == 0.0
     assert res["low-voltage limitation"]["trains"][0]["limited"] is True
+    assert res["train on its own limitation table"]["trains"][0]["limited"] is True
     assert res["section gap leaves a train unfed"]["trains"][1]["unfed"] is True
     pieces = {name: r["storage"][0]["binding"] for name, r in res.items() if r["storage"]}
     assert pieces["converter discharging"] == "discharging"
@@ -234,6 +240,7 @@ def random_cases() -> dict[str, Case]:
     names = [f"seed {s}" for s in RANDOM_SEEDS] + [f"heavy seed {s}" for s in HEAVY_SEEDS]
     names += [f"limits seed {s}" for s in LIMIT_SEEDS]
     names += [f"storage seed {s}" for s in STORAGE_SEEDS]
+    names += [f"table seed {s}" for s in TABLE_SEEDS]
     cases = {n: random_case(n) for n in names}
     out = {}
     for name, data in cases.items():
@@ -254,7 +261,12 @@ def test_random_networks_exercise_every_regime(
 ) -> None:
     """The random draw is only a cross-check if it reaches the non-smooth regimes."""
     seen = {"blocked": 0, "capped": 0, "limited": 0, "storage": 0, "posts": 0, "limit": 0}
+    seen["on own table"] = 0
     for data, res, _ in random_cases.values():
+        seen["on own table"] += any(
+            t["limited"] and "traction_current_limitation" in d
+            for t, d in zip(res["trains"], data["trains"], strict=True)
+        )
         seen["blocked"] += any(not s["conducting"] for s in res["substations"])
         seen["capped"] += any(t["binding"] == "max_voltage" for t in res["trains"])
         seen["limited"] += any(t["limited"] for t in res["trains"])

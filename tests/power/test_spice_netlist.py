@@ -254,6 +254,27 @@ def test_low_voltage_limitation_closed_form() -> None:
 
 
 @needs_ngspice
+@pytest.mark.parametrize("segment", [0, 1])
+def test_limitation_table_closed_form(segment: int) -> None:
+    # on segment j of a table, lam = f_j + s (V - u_j): V (E - V) / R = P lam(V) gives
+    # V^2 + (R P s - E) V + R P (f_j - s u_j) = 0 (the high root)
+    volts, fracs = [1800.0, 2200.0, 2700.0], [0.0, 0.4, 1.0]
+    e, r = 3600.0, 1.0
+    p = (10.0e6, 4.0e6)[segment]
+    table = {"voltage_v": volts, "power_fraction": fracs}
+    data = line(cat=0.01, rail=0.0, substations=[sub("S", 0, e, r)],
+                trains=[train("A", 0.0, p) | {"traction_current_limitation": table}])  # fmt: skip
+    s = (fracs[segment + 1] - fracs[segment]) / (volts[segment + 1] - volts[segment])
+    b, c = r * p * s - e, r * p * (fracs[segment] - s * volts[segment])
+    v = 0.5 * (-b + math.sqrt(b * b - 4 * c))
+    assert volts[segment] < v < volts[segment + 1]
+    (t,) = solve_with_ngspice(data)["trains"]
+    assert t["limited"] is True
+    assert t["voltage_v"] == pytest.approx(v, rel=REL)
+    assert t["power_w"] == pytest.approx(p * float(np.interp(v, volts, fracs)), rel=REL)
+
+
+@needs_ngspice
 def test_train_in_a_section_without_source_is_unfed() -> None:
     data = line(substations=[sub("S", 0, 3600, 0.1)],
                 trains=[train("A", 5e3, 1e6), train("B", 15e3, 1e6)],

@@ -109,8 +109,8 @@ def _anchor(
         if any(part in p and source_mode[k] in _LIMITS for k, _, p in sources):
             continue  # a source at a limit holds the level with the loads (V = P/I)
         if not strict and any(
-            part in p and t.power_w > 0 and t.limitation
-            and t.min_voltage_v > t.zero_power_voltage_v for _, t, p in trains
+            part in p and t.power_w > 0 and t.limit_v and t.limit_f[0] == 0.0
+            for _, t, p in trains
         ):  # fmt: skip
             continue
         if regen:
@@ -157,9 +157,10 @@ def run_ngspice(
             continue
         low = _collapsed(netlist, vec)
         guess = None if low else vec
-        if not flips and set(_LIMITS) & set(state.source_mode):
+        floored = _floored(netlist, reading)
+        if not flips and (set(_LIMITS) & set(state.source_mode) or floored):
             vec, reading = _prefer_high_branch(
-                netlist, state, vec, reading, deadline=deadline, exe=exe
+                netlist, state, vec, reading, deadline=deadline, exe=exe, floored=floored
             )
             low = _collapsed(netlist, vec)
         if not flips:
@@ -226,12 +227,14 @@ def _prefer_high_branch(
     *,
     deadline: float,
     exe: str,
+    floored: bool = False,
 ) -> tuple[dict[str, float], Reading]:
-    """Of the two branches a state with a source at a limit can have, the high-voltage
+    """Of the two branches a state with a source at a limit (or a train on the constant-power
+    floor of its limitation table) can have, the high-voltage
     (stable, physical) one: the state is solved again from the nominal start and that
     answer is kept if it is valid and its lowest train voltage is higher."""
     try:
-        other = solve_op(net, state, deadline, exe, continuation=False)
+        other = solve_op(net, state, deadline, exe, continuation=False, ramp=floored)
     except NoOperatingPoint:
         return vec, reading
     again = read_state(net, state, other)
@@ -243,6 +246,13 @@ def _prefer_high_branch(
     lowest_again = min((v for v, t in zip(again.train_v, net.trains, strict=True) if t.fed),
                        default=0.0)  # fmt: skip
     return (other, again) if lowest_again > lowest + 1e-6 else (vec, reading)
+
+
+def _floored(net: SpiceNetlist, reading: Reading) -> bool:
+    """A consuming train below the first point of a limitation table that keeps some power
+    there: its load stays constant-power at low voltage, so a low branch can exist too."""
+    return any(t.fed and t.power_w > 0 and t.limit_v and t.limit_f[0] > 0 and v < t.limit_v[0]
+               for t, v in zip(net.trains, reading.train_v, strict=True))  # fmt: skip
 
 
 def _low_branch(
@@ -265,8 +275,11 @@ def _predict(
     net: SpiceNetlist, deadline: float, exe: str
 ) -> tuple[SpiceState, dict[str, float] | None]:
     """Active set guessed from the behavioural predictor (the default one if it fails)."""
+    # trains whose limitation keeps power at low voltage make a low branch: ramp up to the
+    # demand from a light load so that the predictor follows the high one
+    ramp = any(t.power_w > 0 and t.limit_v and t.limit_f[0] > 0 for t in net.trains)
     try:
-        vec = solve_op(net, None, deadline, exe, continuation=False)
+        vec = solve_op(net, None, deadline, exe, continuation=False, ramp=ramp)
     except NoOperatingPoint:
         return net.initial_state(), None
     if _collapsed(net, vec) or not _plausible(net, vec):

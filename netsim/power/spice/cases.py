@@ -16,6 +16,7 @@ def random_snapshot(
     load_scale: float = 1.0,
     current_limits: bool = False,
     storage_variety: bool = False,
+    limitation_tables: bool = False,
 ) -> dict[str, Any]:
     """A random 3 kV snapshot for cross-checks (every conductor fed by a substation).
 
@@ -27,7 +28,10 @@ def random_snapshot(
     the substations get a max_current_a of 300-1500 A and half of the reversible ones a
     max_return_current_a of 100-800 A. With ``storage_variety`` (drawn after that) each
     storage unit gets a random model (Thevenin, battery, supercapacitor), control (passive
-    or converter), SOC and SOC limits, and current or power limits.
+    or converter), SOC and SOC limits, and current or power limits. With
+    ``limitation_tables`` (drawn after that) half of the trains get their own random
+    ``traction_current_limitation`` table (2-4 points between 1.2 and 3 kV, the first
+    fraction 0 or up to 0.3).
     """
     n_cond = int(rng.integers(1, 4))
     line_m = float(rng.uniform(10e3, 40e3))
@@ -80,10 +84,23 @@ def random_snapshot(
             sub["max_return_current_a"] = float(rng.uniform(100, 800))
     for unit in storage if storage_variety else []:
         unit.update(_storage_variety(rng))
+    for t in trains if limitation_tables else []:
+        if rng.random() < 0.5:
+            t["traction_current_limitation"] = _limitation_table(rng)
     return {"nominal_voltage_v": 3000.0, "max_voltage_v": float(rng.uniform(3760, 3900)),
             "min_voltage_v": 2000.0, "zero_power_voltage_v": 1000.0,
             "low_voltage_limitation": True, "conductors": conductors, "substations": subs,
             "paralleling_posts": posts, "storage": storage, "trains": trains}  # fmt: skip
+
+
+def _limitation_table(rng: np.random.Generator) -> dict[str, list[float]]:
+    k = int(rng.integers(2, 5))
+    volts = np.sort(rng.uniform(1200.0, 3000.0, k))
+    fractions = np.sort(rng.uniform(0.0, 1.0, k))
+    fractions[0] = 0.0 if rng.random() < 0.6 else float(rng.uniform(0.0, 0.3))
+    fractions[-1] = 1.0
+    return {"voltage_v": [round(float(v), 1) for v in volts],
+            "power_fraction": [float(f) for f in np.maximum.accumulate(fractions)]}  # fmt: skip
 
 
 def _storage_variety(rng: np.random.Generator) -> dict[str, Any]:

@@ -32,7 +32,7 @@ _MODELLED = {
                 "max_discharge_power_w", "max_charge_current_a", "max_discharge_current_a"},
     "conductors": {"id", "length_m", "catenary_ohm_per_km", "rail_ohm_per_km"},
     "trains": {"id", "conductor", "position_m", "power_w", "max_voltage_v", "min_voltage_v",
-               "zero_power_voltage_v", "onboard_storage_max_w"},
+               "zero_power_voltage_v", "traction_current_limitation", "onboard_storage_max_w"},
 }  # fmt: skip
 
 
@@ -49,7 +49,7 @@ def _need(obj: Any, key: str, path: str, kind: type = float, default: Any = ...)
 
 
 _TOP_LEVEL = {"nominal_voltage_v", "max_voltage_v", "min_voltage_v", "zero_power_voltage_v",
-              "low_voltage_limitation", *_MODELLED}  # fmt: skip
+              "low_voltage_limitation", "traction_current_limitation", *_MODELLED}  # fmt: skip
 
 
 def _check_modelled(data: dict[str, Any]) -> None:
@@ -232,16 +232,12 @@ def _finish(
     for pos, neg, _ in raw:
         fed.union(find(pos), find(neg))
     sourced = {fed.find(find(pos)) for pos, _, _ in raw}
-    top = {k: data.get(k) for k in ("max_voltage_v", "min_voltage_v", "zero_power_voltage_v")}
-    defaults = {"max_voltage_v": 1.3 * nominal, "min_voltage_v": 2 / 3 * nominal,
-                "zero_power_voltage_v": nominal / 3}  # fmt: skip
     located = []
     for i, t in enumerate(data.get("trains") or []):
         x = float(t["position_m"])  # at a section gap: on its higher-chainage side
         cat, rail = find(("c", t["conductor"], x, "r")), find(("r", t["conductor"], x))
         is_fed = fed.find(cat) == fed.find(rail) and fed.find(cat) in sourced
-        law = {k: float(t.get(k) or top[k] or defaults[k]) for k in defaults}
-        located.append((i, t, cat, rail, is_fed, law))
+        located.append((i, t, cat, rail, is_fed, _train_law(data, t, nominal)))
         if is_fed:
             fed.union(cat, rail)
     names = _name_nodes(comp, fed)
@@ -261,13 +257,41 @@ def _finish(
     return SpiceNetlist("netsim power snapshot", resistors, sources, trains, cat_nodes, nominal)
 
 
+def _train_law(data: dict[str, Any], t: dict[str, Any], nominal: float) -> dict[str, Any]:
+    """A train's voltage cap and low-voltage limitation points (docs/power.md: its own table,
+    else its own ramp, else the snapshot's table, else the snapshot's ramp; 0 V for
+    min_voltage_v, or low_voltage_limitation false: none)."""
+
+    def pick(key: str, default: float) -> float:
+        for where in (t, data):
+            if where.get(key) is not None:
+                return float(where[key])
+        return default
+
+    law: dict[str, Any] = {"max_voltage_v": pick("max_voltage_v", 1.3 * nominal)}
+    own_ramp = t.get("min_voltage_v") is not None or t.get("zero_power_voltage_v") is not None
+    table = t.get("traction_current_limitation")
+    if table is None and not own_ramp:
+        table = data.get("traction_current_limitation")
+    if not data.get("low_voltage_limitation", True):
+        law["points"] = ((), ())
+    elif table is not None:
+        law["points"] = (tuple(map(float, table["voltage_v"])),
+                         tuple(map(float, table["power_fraction"])))  # fmt: skip
+    else:
+        full = pick("min_voltage_v", 2 / 3 * nominal)
+        zero = pick("zero_power_voltage_v", nominal / 3)
+        law["points"] = ((zero, full), (0.0, 1.0)) if full > 0 else ((), ())
+    return law
+
+
 def _train(
     t: dict[str, Any],
     path: str,
     *,
     cat: str,
     rail: str,
-    law: dict[str, float],
+    law: dict[str, Any],
     fed: bool,
     data: dict[str, Any],
 ) -> Train:
@@ -275,9 +299,8 @@ def _train(
     requested = _need(t, "power_w", path)
     onboard = min(max(-requested, 0.0), _need(t, "onboard_storage_max_w", path, float, 0.0))
     return Train(id=_need(t, "id", path, str), cat=cat, rail=rail, power_w=requested + onboard,
-                 max_voltage_v=law["max_voltage_v"], min_voltage_v=law["min_voltage_v"],
-                 zero_power_voltage_v=law["zero_power_voltage_v"],
-                 limitation=bool(data.get("low_voltage_limitation", True)), fed=fed,
+                 max_voltage_v=law["max_voltage_v"], limit_v=law["points"][0],
+                 limit_f=law["points"][1], fed=fed,
                  requested_w=requested, onboard_w=onboard)  # fmt: skip
 
 

@@ -35,9 +35,10 @@ class Train:
     rail: str
     power_w: float
     max_voltage_v: float
-    min_voltage_v: float  # full power at and above (low-voltage limitation)
-    zero_power_voltage_v: float  # no power at and below; linear in between
-    limitation: bool
+    # low-voltage limitation of a consuming train: share of its power vs voltage, linear
+    # between the points, end values outside; () = none
+    limit_v: tuple[float, ...]
+    limit_f: tuple[float, ...]
     fed: bool  # False: in a section without any source (not in the circuit)
     requested_w: float = 0.0  # as asked; power_w is what the line is asked for, after
     onboard_w: float = 0.0  # the regeneration absorbed by on-board storage first
@@ -144,9 +145,12 @@ class SpiceNetlist:
             return f"IT{k} t{k} {t.rail} DC 0"
         v = _vdiff(f"t{k}", t.rail)
         law = f"{scale * t.power_w:.17g} / max({v}, {self.floor_v})"
-        u0, u1 = t.zero_power_voltage_v, t.min_voltage_v
-        if t.power_w > 0 and t.limitation and u1 > u0:  # linear from 1 at u1 to 0 at u0
-            law += f" * min(1, max(0, ({v} - {u0:.17g}) / {u1 - u0:.17g}))"
+        if t.power_w > 0 and t.limit_v:  # f0 + sum of clamped ramps, one per segment
+            terms = [f"{t.limit_f[0]:.17g}"]
+            for j in range(len(t.limit_v) - 1):
+                (ua, ub), (fa, fb) = t.limit_v[j : j + 2], t.limit_f[j : j + 2]
+                terms.append(f"{fb - fa:.17g} * min(1, max(0, ({v} - {ua:.17g}) / {ub - ua:.17g}))")
+            law += f" * ({' + '.join(terms)})"
         if predictor and t.power_w < 0:
             law = f"min(0, {law} + {KNEE_S} * max(0, {v} - {t.max_voltage_v:.17g}))"
         return f"BT{k} t{k} {t.rail} I = {law}"

@@ -14,6 +14,8 @@ __all__ = ["CONTINUATION", "NoOperatingPoint", "parse_ascii_raw", "solve_op"]
 
 #: train power fractions of the continuation used when Newton fails from the nominal start
 CONTINUATION = (0.25, 0.5, 0.75)
+#: the finer ramp of ``solve_op(ramp=True)``, which must stay on the high branch
+RAMP = tuple(k / 20 for k in range(1, 20))
 
 
 def parse_ascii_raw(text: str) -> dict[str, float]:
@@ -42,15 +44,19 @@ def solve_op(
     guess: dict[str, float] | None = None,
     *,
     continuation: bool = True,
+    ramp: bool = False,
 ) -> dict[str, float]:
     """One operating point. When Newton fails from the given start, continuation: the
-    train powers are ramped up (CONTINUATION steps), each solve starting the next."""
+    train powers are ramped up (CONTINUATION steps), each solve starting the next. With
+    ``ramp`` the continuation is run from the start (it follows the high branch)."""
     try:
+        if ramp:
+            raise NoOperatingPoint("ramp requested")
         return _ladder(net, state, deadline, exe, guess=guess, scale=1.0)
     except NoOperatingPoint:
-        if not continuation:
+        if not (continuation or ramp):
             raise
-        for scale in CONTINUATION:
+        for scale in RAMP if ramp else CONTINUATION:
             guess = _ladder(net, state, deadline, exe, guess=guess, scale=scale)
         return _ladder(net, state, deadline, exe, guess=guess, scale=1.0)
 

@@ -62,13 +62,18 @@ def read_state(net: SpiceNetlist, state: SpiceState, vec: dict[str, float]) -> R
 
 def _free_law_a(t: Train, v: float, floor_v: float) -> float:
     """The FREE train law in Python: the same formula as the B-source, for the residual."""
-    u0, u1 = t.zero_power_voltage_v, t.min_voltage_v
-    lam = (
-        min(1.0, max(0.0, (v - u0) / (u1 - u0)))
-        if t.power_w > 0 and t.limitation and u1 > u0
-        else 1.0
-    )
-    return t.power_w * lam / max(v, floor_v)
+    return t.power_w * limitation_share(t, v) / max(v, floor_v)
+
+
+def limitation_share(t: Train, v: float) -> float:
+    """The share of its power a consuming train may draw at ``v`` (1 when regenerating)."""
+    if not (t.power_w > 0 and t.limit_v):
+        return 1.0
+    share = t.limit_f[0]
+    for j in range(len(t.limit_v) - 1):
+        (ua, ub), (fa, fb) = t.limit_v[j : j + 2], t.limit_f[j : j + 2]
+        share += (fb - fa) * min(1.0, max(0.0, (v - ua) / (ub - ua)))
+    return share
 
 
 def residual_a(net: SpiceNetlist, state: SpiceState, vec: dict[str, float]) -> float:
@@ -131,7 +136,7 @@ def result_dict(
 
 
 def _train_row(t: Train, mode: int, v: float, i: float) -> dict[str, Any]:
-    limited = t.fed and t.power_w > 0 and t.limitation and v < t.min_voltage_v
+    limited = t.fed and t.power_w > 0 and limitation_share(t, v) < 1.0
     binding = "free" if mode == FREE else "max_voltage"
     binding = "unfed" if not t.fed else "low_voltage_limitation" if limited else binding
     return {"id": t.id, "voltage_v": v, "current_a": i, "power_w": v * i,
