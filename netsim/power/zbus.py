@@ -331,7 +331,11 @@ class FastCore:
             alpha, beta = law.a - base.a, law.b - base.b
             zcc = self.zss[np.ix_(comp, comp)]
             a = np.eye(comp.size) + zcc * beta[None, :]
-            if np.linalg.cond(a) < 1e10:
+            # singular when the sources' laws leave part of the network floating (a lone
+            # source at its current limit: 1 - Zss/R = 0); cond() is blind to a 1 x 1 zero,
+            # so compare the smallest singular value with the size of the terms
+            sv = np.linalg.svd(a, compute_uv=False)
+            if sv[-1] > 1e-10 * max(1.0, float(np.abs(zcc * beta[None, :]).max())):
                 m: FloatArray = np.asarray(np.linalg.inv(a), np.float64)
                 u0c = v0[self.net.src_p[comp]] - v0[self.net.src_n[comp]]
                 out = Elim(alpha, beta, m, m @ (u0c - zcc @ alpha))

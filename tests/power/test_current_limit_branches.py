@@ -165,3 +165,33 @@ def test_stepping_into_and_out_of_the_limit_matches_cold_solves(method: str) -> 
         else:  # the high Thevenin root, also on the way down (the low branch exists there too)
             v = 0.5 * (3600.0 + (3600.0**2 - 4 * 0.35 * p) ** 0.5)
             assert res.train_voltage_v[0] == pytest.approx(v, rel=1e-9)
+
+
+@pytest.mark.parametrize("seed", [3162, 3207])
+def test_fast_path_answers_a_lone_source_at_its_limit_itself(
+    seed: int, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # one substation at its current limit is the only source of its section: its mode leaves
+    # the catenary floating (1 - Zss/R = 0). The Woodbury elimination took that 1 x 1 zero
+    # for a regular matrix (cond() of a scalar is 1) and returned trains ~1.7 kV off, which
+    # only the verification caught; the fast path now hands the mode set to its compensated
+    # formulation, whose own answer must pass the independent check
+    import netsim.power.solver as solver_module
+
+    rejected: list[str] = []
+    verified = solver_module._verified
+
+    def spy(*args: Any) -> bool:
+        ok = verified(*args)
+        if not ok and args[3] is not None and args[3][0].outcome.converged:
+            rejected.append(type(args[2].run).__name__)
+        return ok
+
+    monkeypatch.setattr(solver_module, "_verified", spy)
+    data = random_snapshot(np.random.default_rng(seed), current_limits=True)
+    fast = solve_snapshot_data(data, method="fast")
+    assert rejected == []
+    sparse = solve_snapshot_data(data, method="sparse")
+    for a, b in zip(fast["trains"], sparse["trains"], strict=True):
+        assert a["voltage_v"] == pytest.approx(b["voltage_v"], rel=1e-9)
+    assert fast["substations"][0]["binding"].endswith("current_limit")
