@@ -167,7 +167,11 @@ class PowerSolver:
                 tr_comp=tr_island,
             )
             out = state.active_set(np.zeros_like(src_mode), tr_mode, None)
-        if out is not None and _on_delivery_limit(out) and _verified(self.net, loc, state, out):
+        if (
+            out is not None
+            and (_on_delivery_limit(out) or _on_table_floor(state, out))
+            and _verified(self.net, loc, state, out)
+        ):
             out = _operated_branch(self.net, loc, state, out)
         factor, status, message = 1.0, "ok", ""
         if out is None or not out[0].outcome.converged:
@@ -277,12 +281,24 @@ def _on_delivery_limit(out: Outcome | None) -> bool:
     return out is not None and bool(np.isin(out[1], (L.S_I_OUT, L.S_P_OUT)).any())
 
 
+def _on_table_floor(state: ActiveSet, out: Outcome) -> bool:
+    """A consuming train below the first point of a limitation table that keeps power there
+    (a constant-power floor): a second, low-voltage operating point can exist."""
+    lim, fed = state.lim.limitation, state.fed
+    floor = lim.fraction[fed, 0] > 0.0
+    if not floor.any():
+        return False
+    below = out[0].tr_u < lim.voltage_v[fed, 0]
+    return bool(np.any(floor & below & (state.p[fed] > 0.0)))
+
+
 def _operated_branch(
     net: CompiledNetwork, loc: Location, state: ActiveSet, out: Outcome
 ) -> Outcome:
-    """With a source at its delivery limit, constant-power trains can have two valid operating
-    points; the operated one is the branch reached by continuation from zero demand. Keep the
-    continuation's answer where it reaches the full demand with no lower train voltage."""
+    """With a source at its delivery limit, or a train on the floor of its limitation table,
+    constant-power trains can have two valid operating points; the operated one is the branch
+    reached by continuation from zero demand. Keep the continuation's answer where it reaches
+    the full demand with no lower train voltage."""
     reached, alt = state.continued()
     if reached < 1.0 or alt is None or not _verified(net, loc, state, alt):
         return out

@@ -133,6 +133,9 @@ def _step(  # noqa: PLR0917 (numba: positional)
         for k in range(m):
             if not np.isfinite(u[k]):
                 return 4, 0, comp, ie, ie, e, e, e, e, e, e, e, fail
+            if line_p[k] > 0.0 and tab_f[k, 0] > 0.0 and u[k] < tab_u[k, 0]:
+                # on the constant-power floor of its table: the general path's branch check
+                return 5, 0, comp, ie, ie, e, e, e, e, e, e, e, fail
         new = R.train_modes(mode, line_p, u, i, vmax)
         if not R.sources_stable(src_mode, src_u, src_i, e_v, r_ohm, allow_in):
             return 6, iters, comp, mode, new, u, i, vf, src_u, src_i, cat_v, rail_v, fail

@@ -194,3 +194,18 @@ def test_bad_limitation_names_the_field(edit: Any, expected: str) -> None:
     data = base()
     edit(data)
     assert any(p.startswith(expected) for p in problems(data)), problems(data)
+
+
+@pytest.mark.parametrize("method", ["fast", "sparse"])
+def test_train_on_a_table_floor_gets_the_operated_branch(method: str) -> None:
+    # tables keeping 10-21 % of the power below their first point make the loads constant
+    # power at low voltage, so a second operating point exists: with the consuming train at
+    # 393 V (found first) or at 2493 V (reached by continuation from zero demand, and by
+    # ngspice). The operated one is the high one (random network, tables seed 5206)
+    from netsim.power.spice import random_snapshot
+    from tests.power.builders import solve_checked
+
+    data = random_snapshot(np.random.default_rng(5206), load_scale=3.0, limitation_tables=True)
+    _, res, _ = solve_checked(data, method)
+    assert res.status == "ok"
+    assert res.train_voltage_v[1] == pytest.approx(2493.0, abs=1.0)
