@@ -173,6 +173,7 @@ def snapshot_tables(snap: Snapshot) -> NetworkTables:
         np.array([s.reversible for s in ss], bool),
         _f([s.max_current_a for s in ss], math.inf),
         _f([s.max_return_current_a for s in ss], math.inf),
+        _f([s.inverter_voltage_v for s in ss], math.nan),
     )
     pp = snap.paralleling_posts
     ties = TieTable(
@@ -284,6 +285,8 @@ def result_dict(snap: Snapshot, solver: PowerSolver, res: PowerResult) -> dict[s
     subs = []
     for k, s in enumerate(snap.substations):
         mode = int(res.source_mode[k])
+        if s.inverter_voltage_v is not None:  # converter pieces of a dead-band substation
+            mode = {L.S_REG_OUT: L.S_BASE, L.S_BASE: INVERTING}.get(mode, mode)
         subs.append(
             {
                 "id": s.id,
@@ -323,8 +326,13 @@ def result_dict(snap: Snapshot, solver: PowerSolver, res: PowerResult) -> dict[s
     }
 
 
+#: pseudo-mode of the result: a dead-band substation's inverter piece
+INVERTING = -1
+
+
 def _sub_binding(mode: int) -> str:
     return {
+        INVERTING: "inverting",
         L.S_BASE: "conducting",
         L.S_OFF: "blocked",
         L.S_I_OUT: "current_limit",

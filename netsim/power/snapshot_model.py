@@ -39,6 +39,19 @@ class Substation(StrictModel):
     reversible: bool = False
     max_current_a: float | None = Field(default=None, gt=0.0)
     max_return_current_a: float | None = Field(default=None, gt=0.0)
+    inverter_voltage_v: float | None = Field(default=None, gt=0.0)
+
+    @model_validator(mode="after")
+    def _inverter(self) -> Substation:
+        if self.inverter_voltage_v is not None:
+            if not self.reversible:
+                raise ValueError("inverter_voltage_v needs reversible: true")
+            if self.inverter_voltage_v <= self.no_load_voltage_v:
+                raise ValueError(
+                    f"inverter_voltage_v ({self.inverter_voltage_v:g} V) must be above "
+                    f"no_load_voltage_v ({self.no_load_voltage_v:g} V)"
+                )
+        return self
 
 
 class ParallelingPost(StrictModel):

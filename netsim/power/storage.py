@@ -62,11 +62,17 @@ class StorageState:
         t = self.table
         inf = np.full(len(sub.ids), np.inf)
         e_sto = np.where(t.converter, t.charge_above_v, self.ocv())
+        # a reversible substation with an inverter threshold is a converter characteristic:
+        # rectifying below its no-load voltage, idle up to the threshold, inverting above
+        inv = sub.inverter_threshold()
+        dead_band = ~np.isnan(inv)
         return SourceParams(
-            e_v=np.concatenate((sub.no_load_voltage_v, e_sto)),
+            e_v=np.concatenate((np.where(dead_band, inv, sub.no_load_voltage_v), e_sto)),
             r_ohm=np.concatenate((sub.internal_resistance_ohm, t.series_resistance_ohm)),
-            converter=np.concatenate((np.zeros(inf.size, bool), t.converter)),
-            v_dis=np.concatenate((np.zeros(inf.size), t.discharge_below_v)),
+            converter=np.concatenate((dead_band, t.converter)),
+            v_dis=np.concatenate(
+                (np.where(dead_band, sub.no_load_voltage_v, 0.0), t.discharge_below_v)
+            ),
             i_out=np.concatenate((sub.max_current_a, t.max_discharge_current_a)),
             i_in=np.concatenate(
                 (np.where(sub.reversible, sub.max_return_current_a, 0.0), t.max_charge_current_a)

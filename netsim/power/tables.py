@@ -62,6 +62,15 @@ class FeedTable:
     reversible: BoolArray
     max_current_a: FloatArray  # inf: no limit (delivering)
     max_return_current_a: FloatArray  # inf: no limit (reversible, returning)
+    #: reversible only: the inverter returns power above this line voltage (rectifying below
+    #: the no-load voltage, idle between); NaN or None: it returns above the no-load voltage
+    inverter_voltage_v: FloatArray | None = None
+
+    def inverter_threshold(self) -> FloatArray:
+        """Per substation: the inverter's threshold, NaN where there is none."""
+        if self.inverter_voltage_v is None:
+            return np.full(len(self.ids), np.nan)
+        return np.where(self.reversible, self.inverter_voltage_v, np.nan)
 
 
 @dataclass(frozen=True)

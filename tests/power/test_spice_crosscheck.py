@@ -42,6 +42,7 @@ HEAVY_SEEDS = range(1000, 1025)  # load_scale 4: deep into the low-voltage limit
 LIMIT_SEEDS = range(3000, 3040)  # substation current limits
 STORAGE_SEEDS = range(4000, 4025)  # storage models, converters, SOC and storage limits
 TABLE_SEEDS = range(5000, 5030)  # load_scale 3, per-train limitation tables
+INVERTER_SEEDS = range(6000, 6030)  # reversible substations with inverter thresholds
 #: networks on which the solver, not ngspice, fails: see test_known_solver_failures. Empty
 #: since powerfix (limits seeds 3002, 3014, 3028 and "substation at its current limit" were
 #: fixed there; they are regression tests in test_current_limit_branches.py)
@@ -194,6 +195,18 @@ REGIMES |= {
 REGIMES["train on its own limitation table"] = line([(0, 3600, False)], [(19e3, 4e6)])
 REGIMES["train on its own limitation table"]["trains"][0]["traction_current_limitation"] = {
     "voltage_v": [1800.0, 2200.0, 3300.0], "power_fraction": [0.0, 0.4, 1.0]}  # fmt: skip
+INVERTER = {"inverter_voltage_v": 3700.0}
+REGIMES["inverter returns above its threshold"] = line([(0, 3600, True)], [(3e3, -1e6)])
+REGIMES["inverter idle between its thresholds"] = line(
+    [(0, 3650, False), (10e3, 3600, True)], [(2e3, 0.5e6)]
+)
+REGIMES["inverter rectifies under traction"] = line([(0, 3600, True)], [(8e3, 3e6)])
+for _name in (
+    "inverter returns above its threshold",
+    "inverter idle between its thresholds",
+    "inverter rectifies under traction",
+):
+    REGIMES[_name]["substations"][-1] |= INVERTER
 REGIMES["on-board storage first"] = line([(0, 3600, False)], [(5e3, 1e6), (10e3, -5e6)])
 REGIMES["on-board storage first"]["trains"][1]["onboard_storage_max_w"] = 2e6
 
@@ -204,7 +217,8 @@ def random_case(name: str) -> dict[str, Any]:
     opts = {"seed": {}, "heavy seed": {"load_scale": 4.0},
             "limits seed": {"current_limits": True},
             "storage seed": {"storage_variety": True},
-            "table seed": {"load_scale": 3.0, "limitation_tables": True}}[kind]  # fmt: skip
+            "table seed": {"load_scale": 3.0, "limitation_tables": True},
+            "inverter seed": {"inverter_thresholds": True}}[kind]  # fmt: skip
     return random_snapshot(np.random.default_rng(int(seed)), **opts)
 
 
@@ -221,6 +235,9 @@ def test_forced_regimes_really_reach_their_regime() -> None:
     assert res["regen fully curtailed (line above max)"]["trains"][0]["current_a"] == 0.0
     assert res["low-voltage limitation"]["trains"][0]["limited"] is True
     assert res["train on its own limitation table"]["trains"][0]["limited"] is True
+    assert res["inverter returns above its threshold"]["substations"][0]["binding"] == "inverting"
+    assert res["inverter idle between its thresholds"]["substations"][1]["current_a"] == 0.0
+    assert res["inverter rectifies under traction"]["substations"][0]["binding"] == "conducting"
     assert res["section gap leaves a train unfed"]["trains"][1]["unfed"] is True
     pieces = {name: r["storage"][0]["binding"] for name, r in res.items() if r["storage"]}
     assert pieces["converter discharging"] == "discharging"
@@ -241,6 +258,7 @@ def random_cases() -> dict[str, Case]:
     names += [f"limits seed {s}" for s in LIMIT_SEEDS]
     names += [f"storage seed {s}" for s in STORAGE_SEEDS]
     names += [f"table seed {s}" for s in TABLE_SEEDS]
+    names += [f"inverter seed {s}" for s in INVERTER_SEEDS]
     cases = {n: random_case(n) for n in names}
     out = {}
     for name, data in cases.items():
@@ -261,12 +279,13 @@ def test_random_networks_exercise_every_regime(
 ) -> None:
     """The random draw is only a cross-check if it reaches the non-smooth regimes."""
     seen = {"blocked": 0, "capped": 0, "limited": 0, "storage": 0, "posts": 0, "limit": 0}
-    seen["on own table"] = 0
+    seen["on own table"] = seen["inverting"] = 0
     for data, res, _ in random_cases.values():
         seen["on own table"] += any(
             t["limited"] and "traction_current_limitation" in d
             for t, d in zip(res["trains"], data["trains"], strict=True)
         )
+        seen["inverting"] += any(s["binding"] == "inverting" for s in res["substations"])
         seen["blocked"] += any(not s["conducting"] for s in res["substations"])
         seen["capped"] += any(t["binding"] == "max_voltage" for t in res["trains"])
         seen["limited"] += any(t["limited"] for t in res["trains"])

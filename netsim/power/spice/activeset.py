@@ -281,9 +281,9 @@ def _predict(
     try:
         vec = solve_op(net, None, deadline, exe, continuation=False, ramp=ramp)
     except NoOperatingPoint:
-        return net.initial_state(), None
+        return _initial(net), None
     if _collapsed(net, vec) or not _plausible(net, vec):
-        return net.initial_state(), None
+        return _initial(net), None
     source_v = [volt(vec, s.pos) - volt(vec, s.neg) for s in net.sources]
     if any(characteristic(s, v)[0] in _LIMITS for s, v in zip(net.sources, source_v, strict=True)):
         vec = {}  # the guess may sit on the low branch of a limit: start from nominal instead
@@ -299,7 +299,14 @@ def _predict(
             below_zero = t.power_w / v + KNEE_S * (v - t.max_voltage_v) < 0
             modes.append(CAPPED if below_zero else OFF)
     state = _anchor(net, SpiceState(source_mode, tuple(modes)), train_v)
-    return (net.initial_state(), None) if state is None else (state, vec or None)
+    return (_initial(net), None) if state is None else (state, vec or None)
+
+
+def _initial(net: SpiceNetlist) -> SpiceState:
+    """The default state, anchored: a part whose sources all start idle (a converter, or a
+    dead-band substation, beside regenerating trains only) would float."""
+    nominal = tuple(net.nominal_voltage_v for _ in net.trains)
+    return _anchor(net, net.initial_state(), nominal) or net.initial_state()
 
 
 def _predicted_piece(s: Source, v: float) -> int:

@@ -17,6 +17,7 @@ def random_snapshot(
     current_limits: bool = False,
     storage_variety: bool = False,
     limitation_tables: bool = False,
+    inverter_thresholds: bool = False,
 ) -> dict[str, Any]:
     """A random 3 kV snapshot for cross-checks (every conductor fed by a substation).
 
@@ -31,7 +32,9 @@ def random_snapshot(
     or converter), SOC and SOC limits, and current or power limits. With
     ``limitation_tables`` (drawn after that) half of the trains get their own random
     ``traction_current_limitation`` table (2-4 points between 1.2 and 3 kV, the first
-    fraction 0 or up to 0.3).
+    fraction 0 or up to 0.3). With ``inverter_thresholds`` (drawn after that) every
+    reversible substation and half of the others become reversible with an
+    ``inverter_voltage_v`` 20-200 V above their no-load voltage.
     """
     n_cond = int(rng.integers(1, 4))
     line_m = float(rng.uniform(10e3, 40e3))
@@ -87,6 +90,10 @@ def random_snapshot(
     for t in trains if limitation_tables else []:
         if rng.random() < 0.5:
             t["traction_current_limitation"] = _limitation_table(rng)
+    for sub in subs if inverter_thresholds else []:
+        if sub["reversible"] or rng.random() < 0.5:
+            sub["reversible"] = True
+            sub["inverter_voltage_v"] = sub["no_load_voltage_v"] + float(rng.uniform(20, 200))
     return {"nominal_voltage_v": 3000.0, "max_voltage_v": float(rng.uniform(3760, 3900)),
             "min_voltage_v": 2000.0, "zero_power_voltage_v": 1000.0,
             "low_voltage_limitation": True, "conductors": conductors, "substations": subs,

@@ -20,7 +20,7 @@ __all__ = ["snapshot_to_netlist"]
 #: cross-check does not reproduce (refused with a SolverError naming it).
 _MODELLED = {
     "substations": {"id", "position_m", "conductors", "no_load_voltage_v",
-                    "internal_resistance_ohm", "reversible", "max_current_a",
+                    "internal_resistance_ohm", "reversible", "max_current_a", "inverter_voltage_v",
                     "max_return_current_a"},
     "paralleling_posts": {"id", "position_m", "conductors", "resistance_ohm",
                           "rail_resistance_ohm", "bond_rails"},
@@ -193,7 +193,16 @@ def _substation(item: dict[str, Any], path: str) -> dict[str, Any]:
             "resistance_ohm": _need(item, "internal_resistance_ohm", path),
             "reversible": reversible, "max_out_a": _limit(item, "max_current_a", path),
             "max_in_a": _limit(item, "max_return_current_a", path) if reversible else 0.0,
-            }  # fmt: skip
+            } | _inverter(item, path, reversible)  # fmt: skip
+
+
+def _inverter(item: dict[str, Any], path: str, reversible: bool) -> dict[str, Any]:
+    """An inverter threshold makes the substation a dead-band converter: rectifying below
+    its no-load voltage (the discharge piece), idle, returning above the threshold."""
+    if item.get("inverter_voltage_v") is None or not reversible:
+        return {}
+    return {"emf_v": _need(item, "inverter_voltage_v", path),
+            "discharge_below_v": _need(item, "no_load_voltage_v", path)}  # fmt: skip
 
 
 def _storage(item: dict[str, Any], path: str) -> dict[str, Any]:

@@ -120,6 +120,8 @@ def result_dict(
             mode = state.source_mode[k]
             row["conducting"] = mode != S_OFF
             row["binding"] = SOURCE_BINDING[mode]
+            if s.converter:  # an inverter threshold: rectifying, idle, inverting
+                row["binding"] = {S_DIS: "conducting", S_ON: "inverting"}.get(mode, row["binding"])
         else:
             row["binding"] = STORAGE_BINDING[state.source_mode[k]]
         groups[s.kind].append(row)
