@@ -50,6 +50,23 @@ class Substation(StrictModel):
     )
     current_limit_a: Positive | None = None
     power_rating_w: Positive | None = Field(default=None, description="rated output, W")
+    inverter_voltage_v: Positive | None = Field(
+        default=None,
+        description="reversible only: returns power above this line voltage (idle between "
+        "no_load_voltage_v and it); default: returns above no_load_voltage_v",
+    )
+
+    @model_validator(mode="after")
+    def _inverter(self) -> Self:
+        if self.inverter_voltage_v is not None:
+            if self.type != "reversible":
+                raise ValueError("inverter_voltage_v needs type: reversible")
+            if self.inverter_voltage_v <= self.no_load_voltage_v:
+                raise ValueError(
+                    f"inverter_voltage_v ({self.inverter_voltage_v:g} V) must be above "
+                    f"no_load_voltage_v ({self.no_load_voltage_v:g} V)"
+                )
+        return self
 
 
 class ParallelingPost(StrictModel):

@@ -122,6 +122,11 @@ CASES: list[tuple[str, Callable[[Data], None], str]] = [
         "power_supply.substations[1].chainage_m",
     ),
     (
+        "inverter-threshold-on-a-diode",
+        _set("power_supply.substations[0].inverter_voltage_v", 3700),
+        "power_supply.substations[0]",
+    ),
+    (
         "substation-type-unknown",
         _set("power_supply.substations[0].type", "thyristor"),
         "power_supply.substations[0].type",
