@@ -5,13 +5,16 @@ step (rectangle rule: the step's powers are held for ``dt_s``).
 
 Attribution of regenerated energy (per step, per electrically isolated section):
 the regeneration accepted by the line ``R`` first supplies the traction ``T`` of
-the trains of the same section (``min(R, T)``; the ledger keeps section totals,
-a per-train share would be pro rata to traction), what is left charges the
+the trains of the same section (``min(R, T)``), what is left charges the
 section's storage (``min(., storage charging)``), then is returned to the grid
 through reversible substations (``min(., returned)``), and any remainder covers
 line losses. Regeneration
 burned on board (voltage limit) and absorbed by on-board storage are counted
-separately before the line.
+separately before the line. Per train (``EnergyLedger.trains``, by fleet index) each
+section's shares are split pro rata: among its regenerating trains by what each put into
+the line, the part used by traction among its consuming trains by their traction
+(:mod:`netsim.power.accounts`, which also keeps substation peak and RMS currents and the
+trains' lowest and mean useful voltages).
 
 Closure: ``substations delivered + storage discharged + regeneration accepted
 = traction + substations returned + storage charged + line losses``; the ledger
@@ -20,10 +23,11 @@ reports the difference, relative to the throughput.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, field, fields
 
 import numpy as np
 
+from netsim.power.accounts import SubstationAccounts, TrainAccounts, section_shares
 from netsim.power.result import PowerResult
 from netsim.power.storage import StorageStep
 from netsim.power.tables import FloatArray, IntArray
@@ -61,9 +65,12 @@ class EnergyLedger:
     unserved_traction_j: float = 0.0  # requested but not delivered (limitation, unfed, collapse)
     duration_s: float = 0.0
     steps: int = 0
+    trains: TrainAccounts = field(default_factory=lambda: TrainAccounts.zeros(0))
+    substations: SubstationAccounts = field(default_factory=lambda: SubstationAccounts.zeros(0))
 
     @classmethod
-    def for_network(cls, net: CompiledNetwork) -> EnergyLedger:
+    def for_network(cls, net: CompiledNetwork, *, n_trains: int = 0) -> EnergyLedger:
+        """An empty ledger; ``n_trains`` > 0 keeps per-train accounts (fleet indices)."""
         ns, nt = net.n_substations, net.n_sources - net.n_substations
         z = np.zeros
         return cls(
@@ -76,10 +83,20 @@ class EnergyLedger:
             z(nt),
             z(nt),
             z(nt),
+            trains=TrainAccounts.zeros(n_trains),
+            substations=SubstationAccounts.zeros(ns),
         )
 
-    def add(self, res: PowerResult, dt_s: float, storage: StorageStep | None = None) -> None:
-        """Accumulate one solve held over ``dt_s`` seconds."""
+    def add(
+        self,
+        res: PowerResult,
+        dt_s: float,
+        storage: StorageStep | None = None,
+        *,
+        train_index: IntArray | None = None,
+    ) -> None:
+        """Accumulate one solve held over ``dt_s`` seconds; ``train_index`` gives the fleet
+        index of every train row of ``res`` (default: row k is train k)."""
         ns = self.n_substations
         p_src = res.source_power_w
         self.substation_delivered_j += np.maximum(p_src[:ns], 0.0) * dt_s
@@ -103,13 +120,37 @@ class EnergyLedger:
         self.unserved_traction_j += float(np.maximum(asked - traction, 0.0).sum()) * dt_s
         self.losses_catenary_j += res.losses_catenary_w * dt_s
         self.losses_rail_j += res.losses_rail_w * dt_s
-        self._attribute(res, traction, accepted, dt_s)
+        shares = self._attribute(res, traction, accepted, dt_s)
+        self.substations.add(res.source_current_a[:ns], p_src[:ns], dt_s)
+        if self.trains.min_voltage_v.size:
+            idx = np.arange(p.size) if train_index is None else np.asarray(train_index, np.int64)
+            if idx.size != p.size or (
+                idx.size and not 0 <= idx.min() <= idx.max() < self.trains.min_voltage_v.size
+            ):
+                raise ValueError(
+                    f"train_index must give a fleet index below {self.trains.min_voltage_v.size}"
+                    f" for each of the {p.size} trains"
+                )
+            self.trains.add(
+                idx,
+                traction=traction,
+                requested=res.train_requested_w,
+                accepted=accepted,
+                burned=res.train_curtailed_w,
+                onboard=res.train_onboard_w,
+                unserved=np.maximum(asked - traction, 0.0),
+                voltage_v=res.train_voltage_v,
+                fed=res.train_component >= 0,
+                shares=shares,
+                dt_s=dt_s,
+            )
         self.duration_s += dt_s
         self.steps += 1
 
     def _attribute(
         self, res: PowerResult, traction: FloatArray, accepted: FloatArray, dt_s: float
-    ) -> None:
+    ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]:
+        """Section totals of the attribution rule; returns the per-row shares (W)."""
         nc = self.n_components
         comp = np.where(res.train_component >= 0, res.train_component, nc)
         t_c = np.bincount(comp, traction, nc + 1)[:nc]
@@ -127,6 +168,13 @@ class EnergyLedger:
         self.regen_to_storage_j += float(to_storage.sum()) * dt_s
         self.regen_to_grid_j += float(to_grid.sum()) * dt_s
         self.regen_to_losses_j += float((rest - to_grid).sum()) * dt_s
+        return (
+            section_shares(comp, accepted, to_trains, r_c),
+            section_shares(comp, accepted, to_storage, r_c),
+            section_shares(comp, accepted, to_grid, r_c),
+            section_shares(comp, accepted, rest - to_grid, r_c),
+            section_shares(comp, traction, to_trains, t_c),
+        )
 
     @property
     def losses_j(self) -> float:

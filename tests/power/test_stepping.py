@@ -59,7 +59,7 @@ def drive(solver: PowerSolver, steps: int, dt: float, seed: int = 3):
 def test_ledger_closes_and_soc_follows_eq9(method: str, control: str) -> None:
     net = network_with_storage(control)
     solver = PowerSolver(net, method=method)
-    ledger = EnergyLedger.for_network(net)
+    ledger = EnergyLedger.for_network(net, n_trains=4)
     dt, soc0 = 1.0, float(solver.storage.soc[0])
     stored = 0.0
     for cond, pos, power in drive(solver, 120, dt):
@@ -90,6 +90,13 @@ def test_ledger_closes_and_soc_follows_eq9(method: str, control: str) -> None:
         ledger.storage_stored_change_j.sum() + ledger.storage_losses_j.sum(), rel=1e-9
     )
     assert ledger.storage_losses_j.sum() > 0.0
+    # the per-train accounts split the same totals
+    acc = ledger.trains
+    for name in ("traction_j", "regen_line_j", "regen_burned_j", "regen_to_trains_j",
+                 "regen_to_storage_j", "regen_to_grid_j", "regen_to_losses_j"):  # fmt: skip
+        assert getattr(acc, name).sum() == pytest.approx(getattr(ledger, name), rel=1e-12), name
+    assert acc.traction_from_regen_j.sum() == pytest.approx(ledger.regen_to_trains_j, rel=1e-12)
+    assert np.all(acc.mean_useful_voltage_v >= acc.min_voltage_v)
 
 
 def test_passive_storage_soc_step_by_hand() -> None:
