@@ -111,6 +111,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--load-scale", type=float, default=1.0, help="scale of the train powers")
     ap.add_argument("--current-limits", action="store_true", help="substation current limits")
     ap.add_argument("--storage-variety", action="store_true", help="storage models and limits")
+    ap.add_argument("--limitation-tables", action="store_true", help="per-train limitation tables")
+    ap.add_argument(
+        "--inverter-thresholds", action="store_true", help="reversible substations' inverters"
+    )
     args = ap.parse_args(argv)
     cases: list[tuple[str, dict[str, Any]]]
     if args.snapshots:
@@ -118,7 +122,9 @@ def main(argv: list[str] | None = None) -> int:
     else:
         seeds = range(args.seed, args.seed + args.count)
         opts = {"load_scale": args.load_scale, "current_limits": args.current_limits,
-                "storage_variety": args.storage_variety}  # fmt: skip
+                "storage_variety": args.storage_variety,
+                "limitation_tables": args.limitation_tables,
+                "inverter_thresholds": args.inverter_thresholds}  # fmt: skip
         cases = [(f"seed {s}", random_snapshot(np.random.default_rng(s), **opts))
                  for s in seeds]  # fmt: skip
     worst: dict[str, tuple[float, str]] = {}

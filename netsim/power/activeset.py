@@ -196,8 +196,7 @@ class ActiveSet:
 
     def max_feasible(self) -> tuple[float, tuple[PassResult, IntArray, IntArray, int]]:
         """Bisection on the factor scaling every consuming train's demand."""
-        n_src = self.sp.e_v.size
-        lo_out = self.active_set(np.zeros(n_src, np.int64), self._free(), None, 0.0)
+        lo_out = self.active_set(self.sp.initial_modes(), self._free(), None, 0.0)
         if lo_out is None:
             raise_solver(self.failure)
         lo, hi = 0.0, 1.0
@@ -222,8 +221,7 @@ class ActiveSet:
         The operated (high-voltage) branch where it reaches 1 without a fold. Returns the factor
         reached and its answer (None if even the start cannot be solved)."""
         if start is None:
-            n_src = self.sp.e_v.size
-            start = (0.0, self.active_set(np.zeros(n_src, np.int64), self._free(), None, 0.0))
+            start = (0.0, self.active_set(self.sp.initial_modes(), self._free(), None, 0.0))
         s, out = start
         step = 0.25
         while out is not None and s < 1.0:

@@ -169,11 +169,21 @@ class SourceParams:
     p_in: FloatArray
     allow_in: BoolArray  # may absorb (reversible substation, storage below soc_max)
     allow_out: BoolArray  # may deliver (storage above soc_min)
+    #: the mode a cold solve starts from (None: S_BASE); a dead-band substation starts
+    #: rectifying (S_REG_OUT), so that an island without load sits at its no-load voltage
+    start_mode: IntArray | None = None
     simple: bool = field(init=False)  # no limits/converters, all may deliver (fast mode check)
 
     def take(self, idx: IntArray) -> SourceParams:
         """The parameters of the sources ``idx``."""
-        return SourceParams(*(getattr(self, f)[idx] for f in _SP_ARRAYS))
+        start = None if self.start_mode is None else self.start_mode[idx]
+        return SourceParams(**{f: getattr(self, f)[idx] for f in _SP_ARRAYS}, start_mode=start)
+
+    def initial_modes(self) -> IntArray:
+        """A fresh copy of the cold-start modes."""
+        if self.start_mode is None:
+            return np.zeros(self.e_v.size, np.int64)
+        return self.start_mode.copy()
 
     def __post_init__(self) -> None:
         limits = (self.i_out, self.i_in[self.allow_in], self.p_out, self.p_in[self.allow_in])

@@ -60,7 +60,7 @@ class PowerSolver:
             (sub.internal_resistance_ohm, net.tables.storage.series_resistance_ohm)
         )
         self._fast = FastCore(net, self._r) if self.method == "fast" else None
-        self._src_mode = np.zeros(net.n_sources, np.int64)
+        self._src_mode = self.storage.source_params(net.tables.substations).initial_modes()
         self._tr_mode: IntArray | None = None
         self._tr_u: FloatArray | None = None
         e = np.concatenate((sub.no_load_voltage_v, net.tables.storage.open_circuit_voltage_v))
@@ -139,7 +139,7 @@ class PowerSolver:
         if merged is not None:  # followers carry no power: never on a voltage law
             follower = merged[1] != np.arange(n)
             tr_mode[follower & loc.fed] = L.T_FREE
-        src_mode = self._src_mode.copy() if warm else np.zeros(self.net.n_sources, np.int64)
+        src_mode = self._src_mode.copy() if warm else sp.initial_modes()
         warm_u = self._tr_u[fed] if warm_ok and self._tr_u is not None else None
         tr_island = self.net.node_cat_island[self.net.seg_cat_a[loc.segment[fed]]]
         state = ActiveSet(
@@ -166,7 +166,7 @@ class PowerSolver:
                 src_comp=self._src_comp,
                 tr_comp=tr_island,
             )
-            out = state.active_set(np.zeros_like(src_mode), tr_mode, None)
+            out = state.active_set(sp.initial_modes(), tr_mode, None)
         if (
             out is not None
             and (_on_delivery_limit(out) or _on_table_floor(state, out))

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from netsim.power.laws import SourceParams
+from netsim.power.laws import S_BASE, S_REG_OUT, SourceParams
 from netsim.power.result import PowerResult
 from netsim.power.tables import OCV_SQRT, OCV_TABLE, FeedTable, FloatArray, StorageTable
 
@@ -81,6 +81,9 @@ class StorageState:
             p_in=np.concatenate((inf, t.max_charge_power_w)),
             allow_in=np.concatenate((sub.reversible, self.soc < t.soc_max)),
             allow_out=np.concatenate((np.ones(inf.size, bool), self.soc > t.soc_min)),
+            start_mode=np.concatenate(
+                (np.where(dead_band, S_REG_OUT, S_BASE), np.full(len(t.ids), S_BASE))
+            ).astype(np.int64),
         )
 
     def advance(self, result: PowerResult, dt_s: float, *, n_substations: int) -> StorageStep:

@@ -76,3 +76,15 @@ def test_bad_inverter_threshold_names_the_field(
     data = base()
     data["substations"][0] |= {"inverter_voltage_v": threshold, "reversible": reversible}
     assert any(p.startswith(expected) for p in problems(data)), problems(data)
+
+
+@pytest.mark.parametrize("method", ["fast", "sparse"])
+def test_unloaded_section_sits_at_the_no_load_voltage(method: str) -> None:
+    # no current anywhere: every voltage of the dead band is a solution; like an unloaded
+    # rectifier, the substation reports its no-load voltage (it starts rectifying), not
+    # its inverter threshold (random network 100110 of the ngspice sweep)
+    data = line(subs=[dead_band("S", 0.0)], trains=[])
+    res = solve_snapshot_data(data, method=method)
+    (s,) = res["substations"]
+    assert s["voltage_v"] == pytest.approx(3600.0, rel=1e-12)
+    assert s["binding"] == "conducting" and s["current_a"] == 0.0

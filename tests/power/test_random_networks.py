@@ -56,6 +56,8 @@ def networks(draw: st.DrawFn) -> dict[str, Any]:
         }
         if draw(st.booleans()):
             s["max_current_a"] = draw(_floats(1500.0, 6000.0))
+        if s["reversible"] and draw(st.booleans()):
+            s["inverter_voltage_v"] = s["no_load_voltage_v"] + draw(_floats(10.0, 250.0))
         subs.append(s)
     posts = []
     for k in range(draw(st.integers(0, 3))):
@@ -103,11 +105,21 @@ def networks(draw: st.DrawFn) -> dict[str, Any]:
                 "power_w": draw(_floats(-6e6, 8e6)),
             }
         )
+        if draw(st.integers(0, 3)) == 0:  # a train's own limitation table
+            volts = sorted(set(draw(st.lists(_floats(800.0, 3200.0), min_size=2, max_size=4))))
+            if len(volts) >= 2:
+                fracs = sorted(draw(st.lists(_floats(0.0, 1.0), min_size=len(volts),
+                                             max_size=len(volts))))  # fmt: skip
+                trains[-1]["traction_current_limitation"] = {
+                    "voltage_v": volts, "power_fraction": fracs}  # fmt: skip
+    limitation = draw(st.booleans())
+    for t in trains if not limitation else []:  # tables need the limitation on
+        t.pop("traction_current_limitation", None)
     return {
         "nominal_voltage_v": 3000,
         "max_voltage_v": 3900,
         "min_voltage_v": 2000,
-        "low_voltage_limitation": draw(st.booleans()),
+        "low_voltage_limitation": limitation,
         "conductors": conductors,
         "substations": subs,
         "paralleling_posts": posts,
