@@ -37,6 +37,18 @@ class TrainLimits:
     limitation: Limitation
 
 
+def _limit_power(
+    sp: L.SourceParams, mode: IntArray, members: IntArray, threshold: FloatArray
+) -> float:
+    """Power the ``members`` on limit pieces take from the line (< 0: they deliver)."""
+    m = mode[members]
+    out = np.where(m == L.S_P_OUT, -sp.p_out[members], 0.0)
+    out += np.where(m == L.S_P_IN, sp.p_in[members], 0.0)
+    out += np.where(m == L.S_I_OUT, -sp.i_out[members] * threshold[members], 0.0)
+    out += np.where(m == L.S_I_IN, sp.i_in[members] * threshold[members], 0.0)
+    return float(out.sum())
+
+
 class ActiveSet:
     """One instant's active-set iteration over a fixed pass function."""
 
@@ -186,10 +198,15 @@ class ActiveSet:
             pinned = bool((tr_mode[fed][in_c] == L.T_AT_LIMIT).any())
             free_p = np.where(tr_mode[fed][in_c] == L.T_FREE, p[fed][in_c], 0.0)
             idle = not bool(np.any(free_p != 0.0))  # nothing on the island sets its voltage
-            all_off = bool(off[members].all())
-            if pinned or not (idle or force or (all_off and float(free_p.sum()) > 0.0)):
+            # sources on a limit piece are current or power sources: they set no voltage
+            # either; with them the island's net demand decides (limits at the source's
+            # threshold voltage)
+            demand = float(free_p.sum()) + _limit_power(sp, src_mode, members, threshold)
+            some_off = bool(off[members].any())
+            if pinned or not (idle or force or (some_off and demand > 0.0)):
                 continue
-            k = members[np.argmax(threshold[members])]
+            candidates = members[off[members]] if some_off else members
+            k = candidates[np.argmax(threshold[candidates])]
             new[k] = L.S_REG_OUT if sp.converter[k] else L.S_BASE
             woke = True
         return new if woke else None

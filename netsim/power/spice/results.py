@@ -138,7 +138,7 @@ def result_dict(
 
 
 def _train_row(t: Train, mode: int, v: float, i: float) -> dict[str, Any]:
-    limited = t.fed and t.power_w > 0 and limitation_share(t, v) < 1.0
+    limited = t.fed and t.power_w > 0 and limitation_share(t, v) < 1.0 - 1e-12  # rounding
     binding = "free" if mode == FREE else "max_voltage"
     binding = "unfed" if not t.fed else "low_voltage_limitation" if limited else binding
     return {"id": t.id, "voltage_v": v, "current_a": i, "power_w": v * i,
