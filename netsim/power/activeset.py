@@ -22,8 +22,9 @@ from netsim.power.tables import FloatArray, IntArray
 __all__ = ["MAX_PASSES", "ActiveSet", "TrainLimits"]
 
 MAX_PASSES = 60
-#: low start of a state with a source at its limit, relative to the largest source voltage
-LOW_START = 0.45
+#: low starts of a state with a source at its limit, relative to the largest source voltage,
+#: tried in turn (the highest first: of several valid low roots the highest is kept)
+LOW_STARTS = (0.85, 0.75, 0.65, 0.55, 0.45, 0.35)
 
 
 Solved = tuple[PassResult, IntArray, IntArray, int]  # answer, source and train modes, iterations
@@ -85,7 +86,7 @@ class ActiveSet:
     ) -> tuple[PassResult, IntArray, IntArray, int] | None:
         seen: set[bytes] = set()
         seen_single: set[bytes] = set()
-        tried_low: set[bytes] = set()
+        tried_low: dict[bytes, int] = {}
         single = False
         warm_src: FloatArray | None = None
         fed = self.fed
@@ -119,12 +120,14 @@ class ActiveSet:
             if np.array_equal(new_src, src_mode) and np.array_equal(new_tr, tr_mode):
                 return pas, src_mode, tr_mode, self.iterations
             key = src_mode.tobytes() + tr_mode.tobytes()
-            if key not in tried_low and _leaves_limit(src_mode, new_src):
-                # a current-limited source feeding constant-power loads has two roots; Newton
-                # from a normal start lands on the high one, where the Thevenin current is below
-                # the limit (so the limit cannot hold there): the valid root, if any, is low
-                tried_low.add(key)
-                warm_u, warm_src = self._low_start(pas), None
+            tried = tried_low.get(key, 0)
+            if tried < len(LOW_STARTS) and _leaves_limit(src_mode, new_src):
+                # a current-limited source feeding constant-power loads has two roots (more
+                # with limitation tables); Newton from a normal start lands on the high one,
+                # where the Thevenin current is below the limit (so the limit cannot hold
+                # there): the valid root, if any, is lower
+                tried_low[key] = tried + 1
+                warm_u, warm_src = self._low_start(pas, LOW_STARTS[tried]), None
                 continue
             key = new_src.tobytes() + new_tr.tobytes()
             if single or key in seen:
@@ -141,13 +144,14 @@ class ActiveSet:
         self.failure = f"active set did not settle in {MAX_PASSES} passes"
         return None
 
-    def _low_start(self, pas: PassResult) -> FloatArray:
-        """Start the next Newton solve of the same modes at LOW_START of the present voltages."""
+    def _low_start(self, pas: PassResult, level: float) -> FloatArray:
+        """Start the next Newton solve of the same modes at ``level`` x the largest source
+        voltage (node voltages scaled alike)."""
         if isinstance(self.run, SparsePass) and self.run.v_prev is not None:
             top = float(np.max(np.abs(self.run.v_prev), initial=0.0))
             if top > 0.0:
-                self.run.v_prev = self.run.v_prev * (LOW_START * self.v_scale / top)
-        return np.full(pas.tr_u.size, LOW_START * self.v_scale)
+                self.run.v_prev = self.run.v_prev * (level * self.v_scale / top)
+        return np.full(pas.tr_u.size, level * self.v_scale)
 
     def _recover(
         self, pas: PassResult, src_mode: IntArray, tr_mode: IntArray, p: FloatArray
@@ -202,10 +206,11 @@ class ActiveSet:
             # either; with them the island's net demand decides (limits at the source's
             # threshold voltage)
             demand = float(free_p.sum()) + _limit_power(sp, src_mode, members, threshold)
-            some_off = bool(off[members].any())
-            if pinned or not (idle or force or (some_off and demand > 0.0)):
+            # an idle source that may deliver (not storage at its SOC minimum)
+            can_wake = off[members] & sp.allow_out[members]
+            if pinned or not (idle or force or (can_wake.any() and demand > 0.0)):
                 continue
-            candidates = members[off[members]] if some_off else members
+            candidates = members[can_wake] if can_wake.any() else members
             k = candidates[np.argmax(threshold[candidates])]
             new[k] = L.S_REG_OUT if sp.converter[k] else L.S_BASE
             woke = True

@@ -195,3 +195,43 @@ def test_fast_path_answers_a_lone_source_at_its_limit_itself(
     for a, b in zip(fast["trains"], sparse["trains"], strict=True):
         assert a["voltage_v"] == pytest.approx(b["voltage_v"], rel=1e-9)
     assert fast["substations"][0]["binding"].endswith("current_limit")
+
+
+def sweep_case(seed: int) -> dict[str, Any]:
+    """The mix of every random option (limits, storage, tables, inverters), as in the ngspice
+    sweeps of docs/power-crosscheck.md."""
+    rng = np.random.default_rng(seed)
+    return random_snapshot(rng, load_scale=(1.0, 2.0, 3.0)[seed % 3], current_limits=True,
+                           storage_variety=True, limitation_tables=True,
+                           inverter_thresholds=True)  # fmt: skip
+
+
+@pytest.mark.parametrize("method", METHODS)
+@pytest.mark.parametrize(
+    ("seed", "expected_v"),
+    [
+        # dead-band substation idle, storage at its discharge power limit: the island was
+        # taken as held and the active set cycled idle/inverting (false collapse at 91 %)
+        (100224, None),
+        # one current-limited substation, two trains on their tables: the valid root at
+        # 2.7 kV lies between the invalid high one and a 0.3 kV one (false collapse at 77 %;
+        # ngspice: 2688 and 2609 V)
+        (100484, (2688.0, 2609.0)),
+    ],
+)
+def test_formerly_collapsing_sweep_networks(
+    seed: int, expected_v: tuple[float, ...] | None, method: str
+) -> None:
+    res = solve_snapshot_data(sweep_case(seed), method=method)
+    assert res["status"] == "ok", res["message"]
+    if expected_v is not None:
+        got = [t["voltage_v"] for t in res["trains"]]
+        assert got == pytest.approx(expected_v, abs=1.0)
+
+
+@pytest.mark.service
+@needs_ngspice
+@pytest.mark.parametrize("seed", [100110, 100224, 100484])
+def test_formerly_failing_sweep_networks_agree_with_ngspice(seed: int) -> None:
+    data = sweep_case(seed)
+    assert disagreements(data, solve_with_ngspice(data)) == []
