@@ -105,6 +105,14 @@ class ActiveSet:
             )
             self.iterations += pas.outcome.iterations
             if not pas.outcome.converged:
+                key = src_mode.tobytes() + tr_mode.tobytes()
+                tried = tried_low.get(key, 0)
+                if tried < len(LOW_STARTS) and _on_limit(src_mode):
+                    # Newton failed from this start on a state with a source at its limit:
+                    # its valid root, if any, may be a low one (see below)
+                    tried_low[key] = tried + 1
+                    warm_u, warm_src = self._low_start(pas, LOW_STARTS[tried]), None
+                    continue
                 fix = self._recover(pas, src_mode, tr_mode, p)
                 if fix is None:
                     self.failure = f"Newton failed: {pas.outcome.reason}"
@@ -272,6 +280,11 @@ def _leaves_limit(src: IntArray, new_src: IntArray) -> bool:
     on = (src == L.S_I_OUT) | (src == L.S_P_OUT)
     off = (new_src != L.S_I_OUT) & (new_src != L.S_P_OUT)
     return bool((on & off).any())
+
+
+def _on_limit(mode: IntArray) -> bool:
+    """A source on a current or power limit piece."""
+    return bool(np.isin(mode, (L.S_I_OUT, L.S_I_IN, L.S_P_OUT, L.S_P_IN)).any())
 
 
 def _one_change(

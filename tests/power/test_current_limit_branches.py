@@ -217,6 +217,10 @@ def sweep_case(seed: int) -> dict[str, Any]:
         # 2.7 kV lies between the invalid high one and a 0.3 kV one (false collapse at 77 %;
         # ngspice: 2688 and 2609 V)
         (100484, (2688.0, 2609.0)),
+        # a dead-band substation and a current-limited one: Newton stalled on the state with
+        # the limit, the recovery dropped the limit, and the active set cycled (false collapse
+        # at 87 %; ngspice: the dead-band one rectifying 978 A, the other at its limit)
+        (100853, (3439.0, 3130.0, 3266.0, 3263.0, 1935.0)),
     ],
 )
 def test_formerly_collapsing_sweep_networks(
@@ -231,7 +235,7 @@ def test_formerly_collapsing_sweep_networks(
 
 @pytest.mark.service
 @needs_ngspice
-@pytest.mark.parametrize("seed", [100110, 100224, 100484])
+@pytest.mark.parametrize("seed", [100110, 100224, 100484, 100853])
 def test_formerly_failing_sweep_networks_agree_with_ngspice(seed: int) -> None:
     data = sweep_case(seed)
     assert disagreements(data, solve_with_ngspice(data)) == []
