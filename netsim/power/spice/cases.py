@@ -106,7 +106,10 @@ def _limitation_table(rng: np.random.Generator) -> dict[str, list[float]]:
     fractions = np.sort(rng.uniform(0.0, 1.0, k))
     fractions[0] = 0.0 if rng.random() < 0.6 else float(rng.uniform(0.0, 0.3))
     fractions[-1] = 1.0
-    return {"voltage_v": [round(float(v), 1) for v in volts],
+    volts = np.round(volts, 1)
+    for j in range(1, k):  # strictly increasing after rounding (a tie is a step, refused)
+        volts[j] = max(volts[j], round(volts[j - 1] + 0.1, 1))
+    return {"voltage_v": [float(v) for v in volts],
             "power_fraction": [float(f) for f in np.maximum.accumulate(fractions)]}  # fmt: skip
 
 
