@@ -15,6 +15,11 @@ Part 2, networks of increasing size (extra section points on the same line, 30 t
 warm-started solve in milliseconds for the sparse path, the fast path (up to its node limit)
 and the naive dense solve (up to 4,000 nodes: beyond it takes seconds per solve).
 
+Part 3, a 750 V metro line with storage (examples/power/metro_750v_storage.yaml: nine
+current-limited substations, one with an inverter threshold, a converter supercapacitor
+and a passive battery, SOC integrated every step), 20 trains: solves per second of the
+fast and sparse paths and the share of steps the compiled steady kernel took.
+
 Times are process CPU time (time.process_time), which is less disturbed by other programs on
 a shared machine than wall time; wall time is printed beside it.
 """
@@ -30,7 +35,8 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # this checkout, not an install
 
-from netsim.power import PowerSolver, compile_network
+from netsim.power import PowerSolver, compile_network, kernel
+from netsim.power.snapshot import load_snapshot, snapshot_tables
 from netsim.power.synthetic import multi_track_line
 
 LIMITS = {"max_voltage_v": 3900.0, "min_voltage_v": 2000.0, "zero_power_voltage_v": 1000.0}
@@ -99,6 +105,42 @@ def part2(sizes: list[int], steps: int) -> None:
         )
 
 
+METRO = Path(__file__).resolve().parents[1] / "examples" / "power" / "metro_750v_storage.yaml"
+METRO_LIMITS = {"max_voltage_v": 1000.0, "min_voltage_v": 500.0, "zero_power_voltage_v": 400.0}
+
+
+def metro(method: str, steps: int, n_trains: int = 20) -> tuple[float, float, float]:
+    """(cpu s per solve, wall s per solve, share of steps in the steady kernel)."""
+    net = compile_network(snapshot_tables(load_snapshot(METRO)))
+    solver = PowerSolver(net, method=method)
+    rng = np.random.default_rng(2)
+    length = 20_500.0
+    cond = np.arange(n_trains) % 2
+    pos = rng.uniform(0.0, length, n_trains)
+    phase = rng.uniform(0.0, 2.0 * np.pi, n_trains)
+    direction = np.where(cond == 0, 1.0, -1.0)
+    solver.solve(cond, pos, 2e6 * np.sin(phase), **METRO_LIMITS)  # cold
+    before = kernel.STATS["steady"]
+    cpu0, wall0 = time.process_time(), time.perf_counter()
+    for k in range(steps):
+        pos = pos + 15.0 * direction
+        turn = (pos < 0.0) | (pos > length)
+        direction[turn] *= -1.0
+        pos = np.clip(pos, 0.0, length)
+        res = solver.solve(cond, pos, 2e6 * np.sin(phase + 0.02 * k), **METRO_LIMITS)
+        solver.advance(res, 1.0)
+    cpu, wall = time.process_time() - cpu0, time.perf_counter() - wall0
+    return cpu / steps, wall / steps, (kernel.STATS["steady"] - before) / steps
+
+
+def part3(steps: int) -> None:
+    print("\n750 V metro, 9 substations, converter supercapacitor + battery, 20 trains, SOC")
+    print(f"{'path':<8} {'solves/s (cpu)':>15} {'solves/s (wall)':>16} {'steady kernel':>14}")
+    for method, n in (("fast", steps), ("sparse", max(steps // 10, 20))):
+        cpu, wall, share = metro(method, n)
+        print(f"{method:<8} {1 / cpu:>15.0f} {1 / wall:>16.0f} {share:>13.1%}")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="fewer steps and sizes")
@@ -106,6 +148,7 @@ def main() -> None:
     part1(300 if args.quick else 3000)
     sizes = [0, 250, 1000] if args.quick else [0, 250, 500, 1000, 1500, 2000, 2500]
     part2(sizes, 5 if args.quick else 20)
+    part3(300 if args.quick else 3000)
 
 
 if __name__ == "__main__":

@@ -33,6 +33,7 @@ class PassResult:
     node_v: FloatArray  # compiled-network nodes
     cat_v: FloatArray
     rail_v: FloatArray
+    exact: bool = True  # False: a fast-path formulation whose answer must be verified
 
 
 class FastPass:
@@ -62,7 +63,9 @@ class FastPass:
             )
         if s.outcome.converged and not np.all(np.isfinite(s.tr_u)):
             s.outcome.converged, s.outcome.reason = False, "singular"
-        return PassResult(s.src_u, s.src_i, s.tr_u, s.tr_i, s.outcome, s.vf, s.cat_v, s.rail_v)
+        return PassResult(
+            s.src_u, s.src_i, s.tr_u, s.tr_i, s.outcome, s.vf, s.cat_v, s.rail_v, s.exact
+        )
 
 
 class SparsePass:

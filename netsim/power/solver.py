@@ -265,7 +265,7 @@ def _verified(
     if out is None or not out[0].outcome.converged:
         return False
     pas, src_mode, tr_mode, _ = out
-    if not np.isin(src_mode, _LIMIT_MODES).any():
+    if pas.exact or not np.isin(src_mode, _LIMIT_MODES).any():
         return True
     err = residual(
         net, loc, state.fed, state.sp, pas, src_mode=src_mode, tr_laws=state.laws(tr_mode, 1.0)

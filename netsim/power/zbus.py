@@ -21,7 +21,7 @@ from __future__ import annotations
 import numpy as np
 
 from netsim.power import kernel
-from netsim.power.laws import S_BASE, Laws, SourceParams, source_laws
+from netsim.power.laws import S_BASE, Laws, SourceParams, concat_laws, source_laws
 from netsim.power.newton import NewtonOutcome
 from netsim.power.tables import FloatArray, IntArray
 from netsim.power.terminal_newton import newton, terminal_laws, terminal_state
@@ -71,6 +71,7 @@ class FastCore:
             m = (ia >= 0) & (ib >= 0)
             np.add.at(self._g_branch, (ia[m], ib[m]), sgn * conductance[:nb][m])
         self._mode_cache: dict[bytes, tuple[FloatArray, FloatArray] | None] = {}
+        self._mode_z: dict[bytes, FloatArray | None] = {}
         self._law_cache: dict[bytes, tuple[FloatArray, FloatArray]] = {}
         #: small networks: a fresh impedance matrix per mode set (exact conditioning) is cheap
         self.refactor_modes = act.size <= 800
@@ -107,32 +108,46 @@ class FastCore:
         self, sp: SourceParams, mode: IntArray
     ) -> tuple[FloatArray, FloatArray] | None:
         """Impedance matrix and no-train voltages of the network with every source on its linear
-        law in ``mode`` (None if a law is nonlinear or the network floats). Cached."""
+        law in ``mode`` (None if a law is nonlinear or the network floats). Cached: the matrix
+        per mode set (it depends on the conductances only), the voltages per mode set and
+        source voltages (storage voltages move with SOC every step)."""
         key = mode.tobytes() + sp.e_v.tobytes()
         if key in self._mode_cache:
             return self._mode_cache[key]
         law = source_laws(sp, mode)
         out: tuple[FloatArray, FloatArray] | None = None
         if not np.any(law.p != 0.0):
-            net, pos = self.net, self._pos
-            g = self._g_branch.copy()
-            ip, in_ = pos[net.src_p], pos[net.src_n]
-            inj = np.zeros(self._act.size)
-            for ra, rb, sgn in ((ip, ip, 1.0), (in_, in_, 1.0), (ip, in_, -1.0), (in_, ip, -1.0)):
-                m = (ra >= 0) & (rb >= 0)
-                np.add.at(g, (ra[m], rb[m]), sgn * law.b[m])
-            np.add.at(inj, ip[ip >= 0], -law.a[ip >= 0])
-            np.add.at(inj, in_[in_ >= 0], law.a[in_ >= 0])
-            if self._act.size and np.linalg.cond(g) < 1e12:
-                zf = np.zeros_like(self.zf)
-                zf[np.ix_(self._act, self._act)] = np.linalg.inv(g)
-                v0 = np.zeros(net.n_nodes)
-                v0[self._act] = zf[np.ix_(self._act, self._act)] @ inj
-                out = (zf, v0)
+            zf = self._mode_matrix(mode, law.b)
+            if zf is not None:
+                net = self.net
+                inj = np.zeros(net.n_nodes)
+                np.add.at(inj, net.src_p, -law.a)
+                np.add.at(inj, net.src_n, law.a)
+                out = (zf, zf @ inj)  # zf is zero outside the fed, non-reference nodes
         if len(self._mode_cache) > self._mode_cache_size:
             self._mode_cache.clear()
         self._mode_cache[key] = out
         return out
+
+    def _mode_matrix(self, mode: IntArray, b: FloatArray) -> FloatArray | None:
+        """The impedance matrix with the sources' conductances ``b`` (None: it floats)."""
+        key = mode.tobytes() + b.tobytes()
+        if key in self._mode_z:
+            return self._mode_z[key]
+        net, pos = self.net, self._pos
+        g = self._g_branch.copy()
+        ip, in_ = pos[net.src_p], pos[net.src_n]
+        for ra, rb, sgn in ((ip, ip, 1.0), (in_, in_, 1.0), (ip, in_, -1.0), (in_, ip, -1.0)):
+            m = (ra >= 0) & (rb >= 0)
+            np.add.at(g, (ra[m], rb[m]), sgn * b[m])
+        zf: FloatArray | None = None
+        if self._act.size and np.linalg.cond(g) < 1e12:
+            zf = np.zeros_like(self.zf)
+            zf[np.ix_(self._act, self._act)] = np.linalg.inv(g)
+        if len(self._mode_z) > self._mode_cache_size:
+            self._mode_z.clear()
+        self._mode_z[key] = zf
+        return zf
 
     def lazy_step(self, loc: Location, v0: FloatArray) -> LazyStep:
         """A per-step cache of prepared trains, one per impedance matrix used in the step."""
@@ -193,6 +208,12 @@ class FastCore:
                     v_scale=v_scale,
                     warm_u=warm_u,
                 )
+            power = self._solve_power_terminals(
+                lazy, sp, src_mode, tr_laws=tr_laws, v_scale=v_scale, warm_u=warm_u,
+                warm_src_u=warm_src_u,
+            )  # fmt: skip
+            if power is not None:
+                return power
         if not comp.size:
             fast = self._kernel_pass(
                 lazy, self.zf, lazy.v0, tr_laws=tr_laws, v_scale=v_scale, warm_u=warm_u
@@ -242,7 +263,7 @@ class FastCore:
         if elim is not None:
             src_i[comp] += c
         cat_v, rail_v = _potentials(step, vf, i_t)
-        return FastSolution(src_u, src_i, u_t, i_t, vf, out, cat_v, rail_v)
+        return FastSolution(src_u, src_i, u_t, i_t, vf, out, cat_v, rail_v, exact=elim is None)
 
     def _solve_mode_network(
         self,
@@ -282,6 +303,59 @@ class FastCore:
         src_i = law.a + law.b * src_u
         cat_v, rail_v = _potentials(st, vf, i_t)
         return FastSolution(src_u, src_i, u_t, i_t, vf, out, cat_v, rail_v)
+
+    def _solve_power_terminals(
+        self,
+        lazy: LazyStep,
+        sp: SourceParams,
+        src_mode: IntArray,
+        *,
+        tr_laws: Laws,
+        v_scale: float,
+        warm_u: FloatArray | None,
+        warm_src_u: FloatArray | None,
+    ) -> FastSolution | None:
+        """Sources at a power limit are constant-power elements like trains: leave them out
+        of the mode network (linear laws folded in) and solve them as extra terminals at
+        their busbars, in the compiled kernel. Exact; None where the kernel hands over or the
+        rest of the network floats (then the compensated formulation solves the pass)."""
+        law = source_laws(sp, src_mode)
+        pw = np.flatnonzero(law.p != 0.0)
+        lin_a, lin_b = law.a.copy(), law.b.copy()
+        lin_a[pw], lin_b[pw] = 0.0, 0.0
+        zf = self._mode_matrix(src_mode, lin_b)
+        if zf is None:
+            return None
+        net = self.net
+        inj = np.zeros(net.n_nodes)
+        np.add.at(inj, net.src_p, -lin_a)
+        np.add.at(inj, net.src_n, lin_a)
+        v0 = zf @ inj
+        g = _with_terminals(lazy.geometry(), net.src_p[pw], net.src_n[pw])
+        m_t = tr_laws.p.size
+        terminals = Laws(
+            np.zeros(pw.size), np.zeros(pw.size), law.p[pw], law.lam_u[pw], law.lam_f[pw],
+            np.zeros(pw.size, bool), np.zeros(pw.size),
+        )  # fmt: skip
+        laws = concat_laws(tr_laws, terminals)
+        warm: FloatArray | None = None
+        if warm_u is not None and warm_u.size == m_t:
+            start = v0[net.src_p[pw]] - v0[net.src_n[pw]]
+            if warm_src_u is not None and warm_src_u.size == sp.e_v.size:
+                start = np.where(warm_src_u[pw] > 0.0, warm_src_u[pw], start)
+            warm = np.concatenate((warm_u, start))
+        res = kernel.run_pass(zf, v0, g, laws, tol=1e-12 * v_scale, net=net, warm=warm)
+        if res is None:  # the numpy reference of the same formulation
+            out, (u_t, i_t, vf, src_u, cat_v, rail_v) = _terminal_pass(
+                zf, v0, g, laws, net=net, v_scale=v_scale, warm=warm
+            )
+        else:
+            iters, u_t, i_t, vf, src_u, cat_v, rail_v = res
+            out = NewtonOutcome(u_t, True, iters, "ok", i_t)
+        src_i = lin_a + lin_b * src_u
+        src_i[pw] = i_t[m_t:]
+        out.x, out.i = out.x[:m_t], (None if out.i is None else out.i[:m_t])
+        return FastSolution(src_u, src_i, u_t[:m_t], i_t[:m_t], vf, out, cat_v[:m_t], rail_v[:m_t])
 
     def _kernel_pass(
         self,
@@ -379,7 +453,58 @@ class FastCore:
         src_i[comp] += i[m_t:]
         u_t, i_t = u[:m_t], i[:m_t]
         cat_v, rail_v = _potentials(step, vf, i_t)
-        return FastSolution(src_u, src_i, u_t, i_t, vf, out, cat_v, rail_v)
+        return FastSolution(src_u, src_i, u_t, i_t, vf, out, cat_v, rail_v, exact=False)
+
+
+def _terminal_pass(
+    zf: FloatArray,
+    v0: FloatArray,
+    g: kernel.Geometry,
+    laws: Laws,
+    *,
+    net: CompiledNetwork,
+    v_scale: float,
+    warm: FloatArray | None,
+) -> tuple[NewtonOutcome, tuple[FloatArray, ...]]:
+    """numpy reference of :func:`kernel.run_pass` for a general geometry (the same
+    arithmetic: insert the terminals, terminal Newton, node voltages and potentials)."""
+    y_t = np.einsum("kc,kcn->kn", g.wt, zf[g.idx])  # (m, n): node voltage per unit current
+    z = (y_t[:, g.idx] * g.wt[None, :, :]).sum(axis=2)
+    same = g.seg[:, None] == g.seg[None, :]
+    lo, hi = np.minimum.outer(g.t, g.t), np.maximum.outer(g.t, g.t)
+    local = np.where(same, g.r_sum[:, None] * lo * (1.0 - hi), 0.0)
+    z = z + local
+    u0 = (v0[g.idx] * g.wt).sum(axis=1)
+    x0 = u0.copy() if warm is None else np.where(warm > 0.0, warm, u0)
+    x0[laws.fixed] = 0.0
+    out = newton(z, u0, laws, x0, v_scale)
+    if out.i is not None:
+        u, i = np.where(laws.fixed, laws.u_fixed, out.x), out.i
+    else:
+        u, i = terminal_state(laws, out.x)
+    vf = v0 - y_t.T @ i
+    src_u = vf[net.src_p] - vf[net.src_n]
+    li = local @ i
+    cat_v = (vf[g.idx[:, :2]] * g.wt[:, :2]).sum(axis=1) - (1.0 - g.rail_share) * li
+    rail_v = -(vf[g.idx[:, 2:]] * g.wt[:, 2:]).sum(axis=1) + g.rail_share * li
+    return out, (u, i, vf, src_u, cat_v, rail_v)
+
+
+def _with_terminals(g: kernel.Geometry, pos: IntArray, neg: IntArray) -> kernel.Geometry:
+    """Train geometry plus terminals between node pairs (``pos``, ``neg``): weight 1 at the
+    first node of each side, a segment of their own (negative ids, no local terms)."""
+    k = pos.size
+    idx = np.stack((pos, pos, neg, neg), axis=1)
+    wt = np.zeros((k, 4))
+    wt[:, 0], wt[:, 2] = 1.0, -1.0
+    return kernel.Geometry(
+        np.ascontiguousarray(np.concatenate((g.idx, idx))),
+        np.ascontiguousarray(np.concatenate((g.wt, wt))),
+        np.concatenate((g.seg, -1 - np.arange(k))),
+        np.concatenate((g.t, np.zeros(k))),
+        np.concatenate((g.r_sum, np.zeros(k))),
+        np.concatenate((g.rail_share, np.zeros(k))),
+    )
 
 
 def _potentials(step: FastStep, vf: FloatArray, i_t: FloatArray) -> tuple[FloatArray, FloatArray]:

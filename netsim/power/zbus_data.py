@@ -26,6 +26,8 @@ class FastSolution:
     outcome: NewtonOutcome
     cat_v: FloatArray  # catenary / rail potential at each fed train
     rail_v: FloatArray
+    #: False for the Woodbury and compensated formulations (their answers are verified)
+    exact: bool = True
 
 
 @dataclass
