@@ -73,6 +73,18 @@ def test_json_keys_of_the_issue(run_cli: CliRunner) -> None:
     assert abs(out["balance_error_w"]) <= 1e-9 * throughput
 
 
+def test_metro_example_with_storage_and_tables(run_cli: CliRunner) -> None:
+    example = EXAMPLE.with_name("metro_750v_storage.yaml")
+    res = run_cli("power", "solve", str(example), "--json")
+    assert res.code == 0, res.err
+    out = json.loads(res.out)
+    assert out["converged"] and [s["id"] for s in out["storage"]] == ["SC01", "BAT01"]
+    throughput = sum(abs(s["power_w"]) for s in out["substations"] + out["storage"])
+    assert abs(out["balance_error_w"]) <= 1e-9 * throughput
+    # the trains with their own 500/600/675 V table are above it: full power
+    assert all(t["power_w"] == pytest.approx(t["requested_w"]) for t in out["trains"])
+
+
 def test_table_output(run_cli: CliRunner) -> None:
     res = run_cli("power", "solve", str(EXAMPLE))
     assert res.code == 0
