@@ -90,6 +90,7 @@ def _step(  # noqa: PLR0917 (numba: positional)
     law_b: Any,
     tol: float,
     seen: Any,
+    simple: bool,
 ) -> Any:
     """Locate, check, active-set passes over train modes for fixed source modes.
 
@@ -137,6 +138,9 @@ def _step(  # noqa: PLR0917 (numba: positional)
                 # on the constant-power floor of its table: the general path's branch check
                 return 5, 0, comp, ie, ie, e, e, e, e, e, e, e, fail
         new = R.train_modes(mode, line_p, u, i, vmax)
+        if not simple:  # converters, limits: the sources' rules are checked in Python
+            res = _result_arrays(line_p, u, i, vf, src_u, src_i, cat_v, rail_v, src_p, src_n)
+            return 6, iters, comp, mode, new, u, i, vf, src_u, src_i, cat_v, rail_v, res
         if not R.sources_stable(src_mode, src_u, src_i, e_v, r_ohm, allow_in):
             return 6, iters, comp, mode, new, u, i, vf, src_u, src_i, cat_v, rail_v, fail
         if np.array_equal(new, mode):
@@ -238,6 +242,10 @@ def _mode_set(
     return out
 
 
+def _delivery_limit(src_mode: IntArray) -> bool:
+    return bool(np.any((src_mode == L.S_I_OUT) | (src_mode == L.S_P_OUT)))
+
+
 def _fallback() -> None:
     kernel.STATS["steady_fallback"] += 1
 
@@ -259,9 +267,9 @@ def steady_solve(
     if core is None or prev_mode is None or warm is None or prev_mode.size != n:
         return None
     sp = solver.storage.source_params(solver.net.tables.substations)
-    if not sp.simple:
-        return None
     src_mode = solver._src_mode.copy()
+    if _delivery_limit(src_mode):
+        return None  # the general path's low starts and branch continuation apply
     seen = np.zeros((MAX_PASSES + 1, 1 + src_mode.size + n), np.int64)
     tr_mode, iters_done = prev_mode, 0
     static = (
@@ -279,8 +287,9 @@ def steady_solve(
             return None
         zf, v0, law_a, law_b = mode_set
         status, iters, comp, mode, new_tr, u, i, vf, src_u, src_i, cat_v, rail_v, res = _step(
-            *static, tr_mode, src_mode, warm, zf, v0, law_a, law_b, 1e-12 * solver.v_scale, seen
-        )
+            *static, tr_mode, src_mode, warm, zf, v0, law_a, law_b, 1e-12 * solver.v_scale,
+            seen, sp.simple,
+        )  # fmt: skip
         iters_done += iters
         if status == 0:
             break
@@ -289,7 +298,13 @@ def steady_solve(
             return None
         # the general path's source re-selection, then on with both new mode sets
         new_src = L.source_modes(sp, src_mode, src_u, src_i)
-        if np.array_equal(new_src, src_mode) or not _record(seen, new_src, new_tr):
+        same_src = np.array_equal(new_src, src_mode)
+        if not sp.simple and same_src and np.array_equal(new_tr, mode):
+            break  # every rule holds (the kernel left the source rules to Python)
+        if (sp.simple and same_src) or _delivery_limit(new_src):
+            _fallback()
+            return None
+        if not _record(seen, new_src, new_tr):
             _fallback()
             return None
         src_mode, tr_mode, warm = new_src, new_tr, u
