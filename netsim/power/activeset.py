@@ -82,8 +82,17 @@ class ActiveSet:
         )
 
     def active_set(
-        self, src_mode: IntArray, tr_mode: IntArray, warm_u: FloatArray | None, scale: float = 1.0
+        self,
+        src_mode: IntArray,
+        tr_mode: IntArray,
+        warm_u: FloatArray | None,
+        scale: float = 1.0,
+        *,
+        low_starts: bool = True,
     ) -> tuple[PassResult, IntArray, IntArray, int] | None:
+        """Settle the element modes from ``src_mode``, ``tr_mode``. ``low_starts=False`` (the
+        continuation, which follows its branch from the last point) never restarts Newton
+        low to look for another root of a limit state."""
         seen: set[bytes] = set()
         seen_single: set[bytes] = set()
         tried_low: dict[bytes, int] = {}
@@ -106,7 +115,7 @@ class ActiveSet:
             self.iterations += pas.outcome.iterations
             if not pas.outcome.converged:
                 key = src_mode.tobytes() + tr_mode.tobytes()
-                tried = tried_low.get(key, 0)
+                tried = tried_low.get(key, 0) if low_starts else len(LOW_STARTS)
                 if tried < len(LOW_STARTS) and _on_limit(src_mode):
                     # Newton failed from this start on a state with a source at its limit:
                     # its valid root, if any, may be a low one (see below)
@@ -128,7 +137,7 @@ class ActiveSet:
             if np.array_equal(new_src, src_mode) and np.array_equal(new_tr, tr_mode):
                 return pas, src_mode, tr_mode, self.iterations
             key = src_mode.tobytes() + tr_mode.tobytes()
-            tried = tried_low.get(key, 0)
+            tried = tried_low.get(key, 0) if low_starts else len(LOW_STARTS)
             if tried < len(LOW_STARTS) and _leaves_limit(src_mode, new_src):
                 # a current-limited source feeding constant-power loads has two roots (more
                 # with limitation tables); Newton from a normal start lands on the high one,
@@ -256,7 +265,7 @@ class ActiveSet:
         step = 0.25
         while out is not None and s < 1.0:
             t = min(1.0, s + step)
-            nxt = self.active_set(out[1].copy(), out[2].copy(), out[0].tr_u, t)
+            nxt = self.active_set(out[1].copy(), out[2].copy(), out[0].tr_u, t, low_starts=False)
             if nxt is not None and nxt[0].outcome.converged:
                 s, out, step = t, nxt, min(2.0 * step, 0.5)
             elif step > 1.0 / 64.0:

@@ -20,7 +20,7 @@ from netsim.power.spice import random_snapshot, solve_with_ngspice
 from tests.power.test_spice_crosscheck import disagreements, random_case
 from tests.power.test_spice_netlist import line, sub, train
 
-METHODS = ("auto", "sparse")
+METHODS = ("fast", "sparse")
 
 
 def limited_line(p_w: float) -> dict[str, Any]:
@@ -221,6 +221,10 @@ def sweep_case(seed: int) -> dict[str, Any]:
         # the limit, the recovery dropped the limit, and the active set cycled (false collapse
         # at 87 %; ngspice: the dead-band one rectifying 978 A, the other at its limit)
         (100853, (3439.0, 3130.0, 3266.0, 3263.0, 1935.0)),
+        # four current-limited substations: the fast path's branch continuation took a
+        # low start on the way and ended at 167 V where the sparse path and ngspice stay
+        # at 2.9 kV (the continuation now follows its branch without low starts)
+        (100668, (3627.0, 2920.0, 3659.0, 3011.0, 2850.0, 3634.0)),
     ],
 )
 def test_formerly_collapsing_sweep_networks(
@@ -235,7 +239,7 @@ def test_formerly_collapsing_sweep_networks(
 
 @pytest.mark.service
 @needs_ngspice
-@pytest.mark.parametrize("seed", [100110, 100224, 100484, 100853])
+@pytest.mark.parametrize("seed", [100110, 100224, 100484, 100668, 100853])
 def test_formerly_failing_sweep_networks_agree_with_ngspice(seed: int) -> None:
     data = sweep_case(seed)
     assert disagreements(data, solve_with_ngspice(data)) == []
