@@ -13,7 +13,7 @@ from typing import Literal
 from pydantic import Field, model_validator
 
 from netsim.loading import StrictModel
-from netsim.scenario.tables import CurrentLimitTable
+from netsim.scenario.tables import CurrentLimitTable, check_inverter
 
 __all__ = ["Snapshot"]
 
@@ -21,6 +21,15 @@ Pos = Field(ge=0.0)
 Ohm = Field(ge=0.0)
 PosOhm = Field(gt=0.0)
 Volt = Field(gt=0.0)
+
+
+def _one_limitation_rule(item: Train | Snapshot) -> None:
+    """A table or a ramp (``min_voltage_v``/``zero_power_voltage_v``), not both."""
+    ramp = item.min_voltage_v is not None or item.zero_power_voltage_v is not None
+    if item.traction_current_limitation is not None and ramp:
+        raise ValueError(
+            "give either traction_current_limitation or min_voltage_v/zero_power_voltage_v"
+        )
 
 
 class Conductor(StrictModel):
@@ -43,14 +52,8 @@ class Substation(StrictModel):
 
     @model_validator(mode="after")
     def _inverter(self) -> Substation:
-        if self.inverter_voltage_v is not None:
-            if not self.reversible:
-                raise ValueError("inverter_voltage_v needs reversible: true")
-            if self.inverter_voltage_v <= self.no_load_voltage_v:
-                raise ValueError(
-                    f"inverter_voltage_v ({self.inverter_voltage_v:g} V) must be above "
-                    f"no_load_voltage_v ({self.no_load_voltage_v:g} V)"
-                )
+        check_inverter(self.inverter_voltage_v, self.no_load_voltage_v, self.reversible,
+                       "reversible: true")  # fmt: skip
         return self
 
 
@@ -137,12 +140,7 @@ class Train(StrictModel):
 
     @model_validator(mode="after")
     def _one_rule(self) -> Train:
-        if self.traction_current_limitation is not None and (
-            self.min_voltage_v is not None or self.zero_power_voltage_v is not None
-        ):
-            raise ValueError(
-                "give either traction_current_limitation or min_voltage_v/zero_power_voltage_v"
-            )
+        _one_limitation_rule(self)
         return self
 
 
@@ -162,12 +160,7 @@ class Snapshot(StrictModel):
 
     @model_validator(mode="after")
     def _one_rule(self) -> Snapshot:
-        if self.traction_current_limitation is not None and (
-            self.min_voltage_v is not None or self.zero_power_voltage_v is not None
-        ):
-            raise ValueError(
-                "give either traction_current_limitation or min_voltage_v/zero_power_voltage_v"
-            )
+        _one_limitation_rule(self)
         return self
 
     @property

@@ -14,7 +14,14 @@ from pydantic import Field, model_validator
 
 from netsim.loading import StrictModel
 from netsim.scenario.line import Id
-from netsim.scenario.tables import Fraction, NonNegative, Positive, check_columns, check_increasing
+from netsim.scenario.tables import (
+    Fraction,
+    NonNegative,
+    Positive,
+    check_columns,
+    check_increasing,
+    check_inverter,
+)
 
 __all__ = [
     "Conductor",
@@ -58,14 +65,10 @@ class Substation(StrictModel):
 
     @model_validator(mode="after")
     def _inverter(self) -> Self:
-        if self.inverter_voltage_v is not None:
-            if self.type != "reversible":
-                raise ValueError("inverter_voltage_v needs type: reversible")
-            if self.inverter_voltage_v <= self.no_load_voltage_v:
-                raise ValueError(
-                    f"inverter_voltage_v ({self.inverter_voltage_v:g} V) must be above "
-                    f"no_load_voltage_v ({self.no_load_voltage_v:g} V)"
-                )
+        reversible = self.type == "reversible"
+        check_inverter(
+            self.inverter_voltage_v, self.no_load_voltage_v, reversible, "type: reversible"
+        )
         return self
 
 

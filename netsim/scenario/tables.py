@@ -47,6 +47,22 @@ def check_columns(a: list[float], b: list[float], names: tuple[str, str]) -> Non
         raise ValueError(f"a table needs at least 2 points ({len(a)} given)")
 
 
+def check_inverter(
+    inverter_v: float | None, no_load_v: float, reversible: bool, needs: str
+) -> None:
+    """A substation's inverter threshold: only on a reversible one, above its no-load voltage
+    (``needs``: how the caller's format spells "reversible")."""
+    if inverter_v is None:
+        return
+    if not reversible:
+        raise ValueError(f"inverter_voltage_v needs {needs}")
+    if inverter_v <= no_load_v:
+        raise ValueError(
+            f"inverter_voltage_v ({inverter_v:g} V) must be above no_load_voltage_v "
+            f"({no_load_v:g} V)"
+        )
+
+
 class EffortTable(StrictModel):
     """Maximum effort at the wheel as a function of speed (traction or electric braking)."""
 
