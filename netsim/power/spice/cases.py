@@ -31,8 +31,8 @@ def random_snapshot(
     storage unit gets a random model (Thevenin, battery, supercapacitor), control (passive
     or converter), SOC and SOC limits, and current or power limits. With
     ``limitation_tables`` (drawn after that) half of the trains get their own random
-    ``traction_current_limitation`` table (2-4 points between 1.2 and 3 kV, the first
-    fraction 0 or up to 0.3). With ``inverter_thresholds`` (drawn after that) every
+    ``traction_current_limitation`` table (2-4 points between 1.2 and 3 kV, at least 50 V
+    apart, the first fraction 0 or up to 0.3). With ``inverter_thresholds`` (drawn after that) every
     reversible substation and half of the others become reversible with an
     ``inverter_voltage_v`` 20-200 V above their no-load voltage.
     """
@@ -107,8 +107,8 @@ def _limitation_table(rng: np.random.Generator) -> dict[str, list[float]]:
     fractions[0] = 0.0 if rng.random() < 0.6 else float(rng.uniform(0.0, 0.3))
     fractions[-1] = 1.0
     volts = np.round(volts, 1)
-    for j in range(1, k):  # strictly increasing after rounding (a tie is a step, refused)
-        volts[j] = max(volts[j], round(volts[j - 1] + 0.1, 1))
+    for j in range(1, k):  # at least 50 V apart: rolling stock has no near-vertical ramps
+        volts[j] = max(volts[j], round(volts[j - 1] + 50.0, 1))
     return {"voltage_v": [float(v) for v in volts],
             "power_fraction": [float(f) for f in np.maximum.accumulate(fractions)]}  # fmt: skip
 
