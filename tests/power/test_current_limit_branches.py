@@ -138,7 +138,8 @@ def test_one_train_behind_current_limits_is_the_closed_form(data: dict[str, Any]
     res = solve_snapshot_data(data)
     assert res["status"] == "ok"
     assert {s["binding"] for s in res["substations"]} == {"current_limit"}
-    assert sum(s["current_a"] for s in res["substations"]) == pytest.approx(i_max, rel=1e-12)
+    # (the compensated formulation of a floating section: currents to ~1e-12 relative)
+    assert sum(s["current_a"] for s in res["substations"]) == pytest.approx(i_max, rel=1e-11)
     v = p * u0 / (p - i_max * (u1 - u0))
     assert res["trains"][0]["voltage_v"] == pytest.approx(v, rel=1e-9)
 
