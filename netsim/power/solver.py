@@ -218,7 +218,7 @@ class PowerSolver:
     ) -> TrainLimits:
         """The trains' limits, reused while the same scalars (or the same table) come in."""
         values = (max_v, min_v, zero_v)
-        if all(np.ndim(v) == 0 for v in values):
+        if all(isinstance(v, float | int) for v in values) or all(np.ndim(v) == 0 for v in values):
             key = (n, *(float(v) for v in values), id(table))
             if key != self._lim_key or (table is not None and table is not self._lim.limitation):
                 self._lim = _train_limits(n, max_v, min_v, zero_v, table)

@@ -268,7 +268,7 @@ def steady_solve(
         return None
     sp = solver.storage.source_params(solver.net.tables.substations)
     src_mode = solver._src_mode.copy()
-    if _delivery_limit(src_mode):
+    if not sp.simple and _delivery_limit(src_mode):
         return None  # the general path's low starts and branch continuation apply
     seen = np.zeros((MAX_PASSES + 1, 1 + src_mode.size + n), np.int64)
     tr_mode, iters_done = prev_mode, 0
@@ -301,7 +301,7 @@ def steady_solve(
         same_src = np.array_equal(new_src, src_mode)
         if not sp.simple and same_src and np.array_equal(new_tr, mode):
             break  # every rule holds (the kernel left the source rules to Python)
-        if (sp.simple and same_src) or _delivery_limit(new_src):
+        if (sp.simple and same_src) or (not sp.simple and _delivery_limit(new_src)):
             _fallback()
             return None
         if not _record(seen, new_src, new_tr):
