@@ -25,3 +25,24 @@ def test_unknown_command_is_usage_error(run_cli: CliRunner) -> None:
     res = run_cli("frobnicate")
     assert res.code == 2
     assert "Traceback" not in res.err
+
+
+def test_a_closed_pipe_is_not_a_traceback() -> None:
+    # `netsim schema | head -c 10`: the reader goes away before netsim writes
+    import subprocess
+    import sys
+
+    from tests.conftest import REPO
+
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "netsim", "schema"],
+        cwd=REPO,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+    )
+    assert proc.stdout is not None and proc.stderr is not None
+    proc.stdout.close()  # long before the interpreter has started and written anything
+    with proc.stderr:
+        err = proc.stderr.read().decode()
+    proc.wait(timeout=60)
+    assert "Traceback" not in err and "BrokenPipeError" not in err
