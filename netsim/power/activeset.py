@@ -114,13 +114,15 @@ class ActiveSet:
             )
             self.iterations += pas.outcome.iterations
             if not pas.outcome.converged:
-                key = src_mode.tobytes() + tr_mode.tobytes()
-                tried = tried_low.get(key, 0) if low_starts else len(LOW_STARTS)
-                if tried < len(LOW_STARTS) and _on_limit(src_mode):
-                    # Newton failed from this start on a state with a source at its limit:
-                    # its valid root, if any, may be a low one (see below)
-                    tried_low[key] = tried + 1
-                    warm_u, warm_src = self._low_start(pas, LOW_STARTS[tried]), None
+                # Newton failed from this start on a state with a source at its limit: its
+                # valid root, if any, may be a low one (see below)
+                low = (
+                    self._next_low_start(tried_low, src_mode, tr_mode, pas, low_starts)
+                    if _on_limit(src_mode)
+                    else None
+                )
+                if low is not None:
+                    warm_u, warm_src = low, None
                     continue
                 fix = self._recover(pas, src_mode, tr_mode, p)
                 if fix is None:
@@ -136,16 +138,15 @@ class ActiveSet:
             )
             if np.array_equal(new_src, src_mode) and np.array_equal(new_tr, tr_mode):
                 return pas, src_mode, tr_mode, self.iterations
-            key = src_mode.tobytes() + tr_mode.tobytes()
-            tried = tried_low.get(key, 0) if low_starts else len(LOW_STARTS)
-            if tried < len(LOW_STARTS) and _leaves_limit(src_mode, new_src):
+            if _leaves_limit(src_mode, new_src):
                 # a current-limited source feeding constant-power loads has two roots (more
                 # with limitation tables); Newton from a normal start lands on the high one,
                 # where the Thevenin current is below the limit (so the limit cannot hold
                 # there): the valid root, if any, is lower
-                tried_low[key] = tried + 1
-                warm_u, warm_src = self._low_start(pas, LOW_STARTS[tried]), None
-                continue
+                low = self._next_low_start(tried_low, src_mode, tr_mode, pas, low_starts)
+                if low is not None:
+                    warm_u, warm_src = low, None
+                    continue
             key = new_src.tobytes() + new_tr.tobytes()
             if single or key in seen:
                 single = True  # a cycle of simultaneous flips: from now on one change per pass
@@ -160,6 +161,22 @@ class ActiveSet:
             warm_u, warm_src = pas.tr_u, pas.src_u
         self.failure = f"active set did not settle in {MAX_PASSES} passes"
         return None
+
+    def _next_low_start(
+        self,
+        tried: dict[bytes, int],
+        src_mode: IntArray,
+        tr_mode: IntArray,
+        pas: PassResult,
+        enabled: bool,
+    ) -> FloatArray | None:
+        """The next untried low start of this mode set (None: all tried, or not enabled)."""
+        key = src_mode.tobytes() + tr_mode.tobytes()
+        k = tried.get(key, 0)
+        if not enabled or k >= len(LOW_STARTS):
+            return None
+        tried[key] = k + 1
+        return self._low_start(pas, LOW_STARTS[k])
 
     def _low_start(self, pas: PassResult, level: float) -> FloatArray:
         """Start the next Newton solve of the same modes at ``level`` x the largest source
@@ -293,7 +310,7 @@ def _leaves_limit(src: IntArray, new_src: IntArray) -> bool:
 
 def _on_limit(mode: IntArray) -> bool:
     """A source on a current or power limit piece."""
-    return bool(np.isin(mode, (L.S_I_OUT, L.S_I_IN, L.S_P_OUT, L.S_P_IN)).any())
+    return bool(np.isin(mode, L.LIMIT_MODES).any())
 
 
 def _one_change(

@@ -43,6 +43,8 @@ S_I_IN = 3  # absorbing at its current limit
 S_P_OUT = 4  # delivering at its power limit
 S_P_IN = 5  # absorbing at its power limit
 S_REG_OUT = 6  # converter discharge regulation (source of discharge_below_v)
+#: the limit pieces (current and power limits, both directions)
+LIMIT_MODES = (S_I_OUT, S_I_IN, S_P_OUT, S_P_IN)
 SOURCE_MODE_NAMES = (
     "conducting",
     "off",

@@ -265,7 +265,7 @@ def _verified(
     if out is None or not out[0].outcome.converged:
         return False
     pas, src_mode, tr_mode, _ = out
-    if pas.exact or not np.isin(src_mode, _LIMIT_MODES).any():
+    if pas.exact or not np.isin(src_mode, L.LIMIT_MODES).any():
         return True
     err = residual(
         net, loc, state.fed, state.sp, pas, src_mode=src_mode, tr_laws=state.laws(tr_mode, 1.0)
@@ -273,7 +273,6 @@ def _verified(
     return err < VERIFY_TOL
 
 
-_LIMIT_MODES = (L.S_I_OUT, L.S_I_IN, L.S_P_OUT, L.S_P_IN)
 Outcome = tuple[PassResult, IntArray, IntArray, int]
 
 

@@ -119,15 +119,21 @@ class FastCore:
         if not np.any(law.p != 0.0):
             zf = self._mode_matrix(mode, law.b)
             if zf is not None:
-                net = self.net
-                inj = np.zeros(net.n_nodes)
-                np.add.at(inj, net.src_p, -law.a)
-                np.add.at(inj, net.src_n, law.a)
-                out = (zf, zf @ inj)  # zf is zero outside the fed, non-reference nodes
+                out = (zf, zf @ self._injection(law.a))
         if len(self._mode_cache) > self._mode_cache_size:
             self._mode_cache.clear()
         self._mode_cache[key] = out
         return out
+
+    def _injection(self, a: FloatArray) -> FloatArray:
+        """Node injections of the sources' constant currents ``a`` (consumer frame); with a
+        mode impedance matrix (zero outside the fed, non-reference nodes) ``zf @ inj`` are the
+        no-train node voltages."""
+        net = self.net
+        inj = np.zeros(net.n_nodes)
+        np.add.at(inj, net.src_p, -a)
+        np.add.at(inj, net.src_n, a)
+        return inj
 
     def _mode_matrix(self, mode: IntArray, b: FloatArray) -> FloatArray | None:
         """The impedance matrix with the sources' conductances ``b`` (None: it floats)."""
@@ -317,8 +323,9 @@ class FastCore:
     ) -> FastSolution | None:
         """Sources at a power limit are constant-power elements like trains: leave them out
         of the mode network (linear laws folded in) and solve them as extra terminals at
-        their busbars, in the compiled kernel. Exact; None where the kernel hands over or the
-        rest of the network floats (then the compensated formulation solves the pass)."""
+        their busbars, in the compiled kernel (its numpy reference where it hands over).
+        Exact; None where the rest of the network floats (the compensated formulation then
+        solves the pass)."""
         law = source_laws(sp, src_mode)
         pw = np.flatnonzero(law.p != 0.0)
         lin_a, lin_b = law.a.copy(), law.b.copy()
@@ -327,10 +334,7 @@ class FastCore:
         if zf is None:
             return None
         net = self.net
-        inj = np.zeros(net.n_nodes)
-        np.add.at(inj, net.src_p, -lin_a)
-        np.add.at(inj, net.src_n, lin_a)
-        v0 = zf @ inj
+        v0 = zf @ self._injection(lin_a)
         g = _with_terminals(lazy.geometry(), net.src_p[pw], net.src_n[pw])
         m_t = tr_laws.p.size
         terminals = Laws(
