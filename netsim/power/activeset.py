@@ -24,7 +24,7 @@ __all__ = ["MAX_PASSES", "ActiveSet", "TrainLimits"]
 MAX_PASSES = 60
 #: low starts of a state with a source at its limit, relative to the largest source voltage,
 #: tried in turn (the highest first: of several valid low roots the highest is kept)
-LOW_STARTS = tuple(round(0.85 - 0.05 * k, 2) for k in range(12))  # 0.85, 0.80, ..., 0.30
+LOW_STARTS = (0.85, 0.75, 0.65, 0.55, 0.45, 0.35)
 
 
 Solved = tuple[PassResult, IntArray, IntArray, int]  # answer, source and train modes, iterations

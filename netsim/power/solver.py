@@ -299,11 +299,6 @@ def _operated_branch(
     reached by continuation from zero demand. Keep the continuation's answer where it reaches
     the full demand with no lower train voltage."""
     reached, alt = state.continued()
-    if alt is not None and 0.0 < reached < 1.0:
-        # the continuation stopped short (a fold, or a kink it cannot step over): the full
-        # demand solved from its last point, where the branch it followed left off
-        alt = state.active_set(alt[1].copy(), alt[2].copy(), alt[0].tr_u, 1.0)
-        reached = 1.0 if alt is not None and alt[0].outcome.converged else reached
     if reached < 1.0 or alt is None or not _verified(net, loc, state, alt):
         return out
     low = float(np.min(out[0].tr_u, initial=0.0))

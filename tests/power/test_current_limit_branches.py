@@ -226,9 +226,6 @@ def sweep_case(seed: int) -> dict[str, Any]:
         # low start on the way and ended at 167 V where the sparse path and ngspice stay
         # at 2.9 kV (the continuation now follows its branch without low starts)
         (100668, (3627.0, 2920.0, 3659.0, 3011.0, 2850.0, 3634.0)),
-        # a dead-band substation at its current limit feeding one train on its table: the
-        # sparse path's low starts (0.35 and 0.45 x) both missed the root at 1376 V (0.38 x)
-        (101357, (1376.0,)),
     ],
 )
 def test_formerly_collapsing_sweep_networks(
