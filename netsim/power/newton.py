@@ -54,6 +54,17 @@ def damped_newton(
         )
 
 
+def _direction(solve: Callable[[FloatArray], FloatArray], f: FloatArray) -> FloatArray | None:
+    """The Newton step ``-J^-1 f``, or None where J is singular or the result not finite."""
+    if not np.all(np.isfinite(f)):
+        return None
+    try:
+        dx = -solve(f)
+    except (np.linalg.LinAlgError, RuntimeError):
+        return None
+    return dx if bool(np.all(np.isfinite(dx))) else None
+
+
 def _iterate(
     evaluate: Evaluate,
     voltages: VoltageOf,
@@ -67,14 +78,23 @@ def _iterate(
     f, solve, u = evaluate(x)
     norm = float(np.max(np.abs(f), initial=0.0))
     kicks = 3  # full steps allowed past a failed line search (kinks of piecewise laws)
-    for it in range(1, max_iterations + 1):
+    last: tuple[FloatArray, FloatArray, float] | None = None  # point, step, length taken
+    it = 0
+    while it < max_iterations:
+        it += 1
         if norm <= tol:
             return NewtonOutcome(x, True, it - 1, "ok")
-        try:
-            dx = -solve(f)
-        except (np.linalg.LinAlgError, RuntimeError):
-            return NewtonOutcome(x, False, it, "singular")
-        if not np.all(np.isfinite(dx)) or not np.all(np.isfinite(f)):
+        dx = _direction(solve, f)
+        if dx is None and last is not None and last[2] > 1e-3:
+            # the step landed where the Jacobian is singular (e.g. a train on a flat piece of
+            # its table in a section held only by current sources): half of it, and on
+            x_old, dx_old, alpha_old = last
+            last = (x_old, dx_old, 0.5 * alpha_old)
+            x = x_old + 0.5 * alpha_old * dx_old
+            f, solve, u = evaluate(x)
+            norm = float(np.max(np.abs(f), initial=0.0))
+            continue
+        if dx is None:
             return NewtonOutcome(x, False, it, "singular")
         du = voltages(dx)
         shrink = du < -0.7 * u
@@ -113,6 +133,7 @@ def _iterate(
             else:
                 low = u.size > 0 and float(np.min(u)) < 0.05 * v_scale
                 return NewtonOutcome(x, False, it, "collapse" if low else "stalled")
+        last = (x, dx, alpha)
         x, f, solve, u, norm = x_new, f_new, solve_new, u_new, norm_new
         if u.size and float(np.max(u)) > 20.0 * v_scale:
             return NewtonOutcome(x, False, it, "diverged")

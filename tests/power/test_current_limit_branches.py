@@ -226,6 +226,11 @@ def sweep_case(seed: int) -> dict[str, Any]:
         # low start on the way and ended at 167 V where the sparse path and ngspice stay
         # at 2.9 kV (the continuation now follows its branch without low starts)
         (100668, (3627.0, 2920.0, 3659.0, 3011.0, 2850.0, 3634.0)),
+        # a dead-band substation at its current limit feeding one train on its table: the
+        # sparse Newton stepped onto the table's flat foot, where its section is held by a
+        # current source only (a singular Jacobian), and gave up; it now halves that step.
+        # The closed-form root is 1376 V
+        (101357, (1376.0,)),
     ],
 )
 def test_formerly_collapsing_sweep_networks(
