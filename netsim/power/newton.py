@@ -54,15 +54,25 @@ def damped_newton(
         )
 
 
-def _direction(solve: Callable[[FloatArray], FloatArray], f: FloatArray) -> FloatArray | None:
-    """The Newton step ``-J^-1 f``, or None where J is singular or the result not finite."""
+#: a Newton step beyond this many times the network's voltage scale comes from a
+#: numerically singular Jacobian (a pivot of rounding size, not an exact zero)
+SINGULAR_STEP = 1e6
+
+
+def _direction(
+    solve: Callable[[FloatArray], FloatArray], f: FloatArray, v_scale: float
+) -> FloatArray | None:
+    """The Newton step ``-J^-1 f``, or None where J is singular (exactly, or numerically: a
+    step beyond ``SINGULAR_STEP`` x ``v_scale``) or the result not finite."""
     if not np.all(np.isfinite(f)):
         return None
     try:
         dx = -solve(f)
     except (np.linalg.LinAlgError, RuntimeError):
         return None
-    return dx if bool(np.all(np.isfinite(dx))) else None
+    if not bool(np.all(np.isfinite(dx))):
+        return None
+    return dx if float(np.max(np.abs(dx), initial=0.0)) <= SINGULAR_STEP * v_scale else None
 
 
 def _iterate(
@@ -84,7 +94,7 @@ def _iterate(
         it += 1
         if norm <= tol:
             return NewtonOutcome(x, True, it - 1, "ok")
-        dx = _direction(solve, f)
+        dx = _direction(solve, f, v_scale)
         if dx is None and last is not None and last[2] > 1e-3:
             # the step landed where the Jacobian is singular (e.g. a train on a flat piece of
             # its table in a section held only by current sources): half of it, and on

@@ -98,56 +98,65 @@ def solve_netlist(
         v[mask] = x[sysm.unknown[mask]]
         return v
 
-    def incidence(elems: IntArray, weights: FloatArray) -> tuple[IntArray, IntArray, FloatArray]:
-        """Rows (unknowns) of elements' + and - nodes, with +w / -w."""
-        pr, nr = up[elems], un[elems]
-        rows = np.concatenate((pr, nr))
-        cols = np.concatenate((elems, elems))
-        vals = np.concatenate((weights, -weights))
-        m = rows >= 0
-        return rows[m], cols[m], vals[m]
+    def incidence(elems: IntArray) -> Callable[[FloatArray], FloatArray]:
+        """The unknowns' sums of the elements' currents: +w at + nodes, -w at - nodes."""
+        both = np.concatenate((up[elems], un[elems]))
+        m = both >= 0
+        sign = np.concatenate((np.ones(elems.size), -np.ones(elems.size)))[m]
+        rows = both[m]
+
+        def stamp(w: FloatArray) -> FloatArray:
+            sums = np.bincount(rows, weights=np.concatenate((w, w))[m] * sign, minlength=n_x)
+            out: FloatArray = sums.astype(np.float64, copy=False)
+            return out
+
+        return stamp
+
+    sub = laws.take(fidx)
+    stamp_free, stamp_fixed = incidence(fidx), incidence(fixed)
+
+    ep, en = up[fidx], un[fidx]
+    stamps = [
+        (ra, ca, s, (ra >= 0) & (ca >= 0))
+        for ra, ca, s in ((ep, ep, 1.0), (en, en, 1.0), (ep, en, -1.0), (en, ep, -1.0))
+    ]
+    border_r: list[IntArray] = []
+    border_c: list[IntArray] = []
+    border_v: list[FloatArray] = []
+    col = n_v + np.arange(fixed.size)
+    for nodes, s in ((up[fixed], 1.0), (un[fixed], -1.0)):
+        m = nodes >= 0
+        border_r += [nodes[m], col[m]]
+        border_c += [col[m], nodes[m]]
+        border_v += [np.full(int(m.sum()), s), np.full(int(m.sum()), s)]
+    g_coo = sysm.g.tocoo()
+    jac_r = np.concatenate([g_coo.row, *(ra[m] for ra, _, _, m in stamps), *border_r])
+    jac_c = np.concatenate([g_coo.col, *(ca[m] for _, ca, _, m in stamps), *border_c])
+
+    def jacobian(di: FloatArray) -> sps.csc_matrix:
+        """G + sum_e di_e (e_p - e_n)(e_p - e_n)^T, bordered by the fixed elements' rows."""
+        vals = np.concatenate([g_coo.data, *(s * di[m] for _, _, s, m in stamps), *border_v])
+        return sps.csc_matrix((vals, (jac_r, jac_c)), shape=(n_x, n_x))
 
     def evaluate(
         x: FloatArray,
     ) -> tuple[FloatArray, Callable[[FloatArray], FloatArray], FloatArray]:
         v = full_v(x)
         u = v[netlist.elem_p] - v[netlist.elem_n]
-        sub = laws.take(fidx)
         i_free, di, _ = law_current(sub, u[fidx])
-        f = np.zeros(n_x)
-        f[:n_v] = sysm.g @ x[:n_v]
-        r, _, w = incidence(fidx, i_free)
-        np.add.at(f, r, w)
-        r, _, w = incidence(fixed, x[n_v:])
-        np.add.at(f, r, w)
+        f = stamp_free(i_free) + stamp_fixed(x[n_v:])
+        f[:n_v] += sysm.g @ x[:n_v]
         f[n_v:] = u[fixed] - laws.u_fixed[fixed]
-        # Jacobian: G + sum_e di_e (e_p - e_n)(e_p - e_n)^T, bordered by fixed elements
-        ep, en = up[fidx], un[fidx]
-        jr, jc, jv = [], [], []
-        for ra, ca, s in ((ep, ep, 1.0), (en, en, 1.0), (ep, en, -1.0), (en, ep, -1.0)):
-            m = (ra >= 0) & (ca >= 0)
-            jr.append(ra[m])
-            jc.append(ca[m])
-            jv.append(s * di[m])
-        col = n_v + np.arange(fixed.size)
-        for nodes, s in ((up[fixed], 1.0), (un[fixed], -1.0)):
-            m = nodes >= 0
-            jr += [nodes[m], col[m]]
-            jc += [col[m], nodes[m]]
-            jv += [np.full(int(m.sum()), s), np.full(int(m.sum()), s)]
-        extra = sps.csr_matrix(
-            (np.concatenate(jv), (np.concatenate(jr), np.concatenate(jc))), shape=(n_x, n_x)
-        )
-        jac = (sps.block_diag((sysm.g, sps.csr_matrix((fixed.size, fixed.size)))) + extra).tocsc()
+        factor: list[Callable[[FloatArray], FloatArray]] = []
 
         def solve(rhs: FloatArray) -> FloatArray:
+            # the Jacobian is assembled and factorised only where a step is taken from x
+            # (the line search evaluates residuals alone)
             if n_x == 0:
                 return np.zeros(0)
-            if dense:  # the naive baseline of the benchmarks
-                out_d: FloatArray = np.linalg.solve(jac.toarray(), rhs)
-                return out_d
-            out: FloatArray = spla.splu(jac).solve(rhs)
-            return out
+            if not factor:
+                factor.append(_factorise(jacobian(di), dense=dense))
+            return factor[0](rhs)
 
         return f, solve, u[fidx][np.abs(sub.p) > 0.0]
 
@@ -195,3 +204,22 @@ def _linear_start(
         mask = sysm.unknown >= 0
         v[mask] = spla.spsolve(g.tocsc(), rhs)[sysm.unknown[mask]]
     return v
+
+
+def _factorise(jac: sps.csc_matrix, *, dense: bool) -> Callable[[FloatArray], FloatArray]:
+    """A solver of ``jac x = rhs``: SuperLU, or a dense LU (the benchmarks' naive baseline)."""
+    if dense:
+        full = jac.toarray()
+
+        def solve_dense(rhs: FloatArray) -> FloatArray:
+            out: FloatArray = np.linalg.solve(full, rhs)
+            return out
+
+        return solve_dense
+    lu = spla.splu(jac)
+
+    def solve_sparse(rhs: FloatArray) -> FloatArray:
+        out: FloatArray = lu.solve(rhs)
+        return out
+
+    return solve_sparse
