@@ -19,7 +19,7 @@ from netsim.power.cores import FastPass, PassResult, SparsePass
 from netsim.power.limitation import Limitation
 from netsim.power.tables import FloatArray, IntArray
 
-__all__ = ["MAX_PASSES", "ActiveSet", "TrainLimits"]
+__all__ = ["LOW_STARTS", "MAX_PASSES", "ActiveSet", "Solved", "TrainLimits"]
 
 MAX_PASSES = 60
 #: low starts of a state with a source at its limit, relative to the largest source voltage,
@@ -71,6 +71,9 @@ class ActiveSet:
         self.n_islands = int(src_comp.max(initial=-1)) + 1
         self.failure = ""
         self.iterations = 0
+        #: sources whose mode changed in any pass so far (narrows the last-resort search)
+        self.varied_sources = np.zeros(sp.e_v.size, bool)
+        self._first_src: IntArray | None = None
 
     def laws(self, tr_mode: IntArray, scale: float) -> L.Laws:
         p = np.where(self.p > 0.0, self.p * scale, self.p)
@@ -104,6 +107,10 @@ class ActiveSet:
             woken = self._wake_floating(src_mode, tr_mode, p)
             if woken is not None:
                 src_mode = woken
+            if self._first_src is None:
+                self._first_src = src_mode.copy()
+            else:
+                self.varied_sources |= src_mode != self._first_src
             pas = self.run(
                 self.sp,
                 src_mode,
@@ -181,11 +188,16 @@ class ActiveSet:
     def _low_start(self, pas: PassResult, level: float) -> FloatArray:
         """Start the next Newton solve of the same modes at ``level`` x the largest source
         voltage (node voltages scaled alike)."""
+        self.reset_start(level)
+        return np.full(pas.tr_u.size, level * self.v_scale)
+
+    def reset_start(self, level: float) -> None:
+        """Scale the sparse path's stored start to ``level`` x the largest source voltage
+        (the fast path starts from the trains' voltages it is given)."""
         if isinstance(self.run, SparsePass) and self.run.v_prev is not None:
             top = float(np.max(np.abs(self.run.v_prev), initial=0.0))
             if top > 0.0:
                 self.run.v_prev = self.run.v_prev * (level * self.v_scale / top)
-        return np.full(pas.tr_u.size, level * self.v_scale)
 
     def _recover(
         self, pas: PassResult, src_mode: IntArray, tr_mode: IntArray, p: FloatArray
@@ -252,7 +264,7 @@ class ActiveSet:
 
     def max_feasible(self) -> tuple[float, tuple[PassResult, IntArray, IntArray, int]]:
         """Bisection on the factor scaling every consuming train's demand."""
-        lo_out = self.active_set(self.sp.initial_modes(), self._free(), None, 0.0)
+        lo_out = self.active_set(self.sp.initial_modes(), self.free_modes(), None, 0.0)
         if lo_out is None:
             raise_solver(self.failure)
         lo, hi = 0.0, 1.0
@@ -277,7 +289,7 @@ class ActiveSet:
         The operated (high-voltage) branch where it reaches 1 without a fold. Returns the factor
         reached and its answer (None if even the start cannot be solved)."""
         if start is None:
-            start = (0.0, self.active_set(self.sp.initial_modes(), self._free(), None, 0.0))
+            start = (0.0, self.active_set(self.sp.initial_modes(), self.free_modes(), None, 0.0))
         s, out = start
         step = 0.25
         while out is not None and s < 1.0:
@@ -291,7 +303,7 @@ class ActiveSet:
                 break
         return s, out
 
-    def _free(self) -> IntArray:
+    def free_modes(self) -> IntArray:
         mode = np.full(self.p.size, L.T_UNFED, np.int64)
         mode[self.fed] = L.T_FREE
         return mode

@@ -25,6 +25,7 @@ from netsim.power.activeset import ActiveSet, TrainLimits
 from netsim.power.colocated import merge_colocated, split_colocated
 from netsim.power.cores import FastPass, PassResult, SparsePass
 from netsim.power.limitation import Limitation
+from netsim.power.mode_search import search_modes
 from netsim.power.result import PowerResult
 from netsim.power.steady import steady_inputs, steady_solve
 from netsim.power.storage import StorageState, StorageStep
@@ -185,6 +186,16 @@ class PowerSolver:
                 factor, out = reached, full
                 reason = "" if reached >= 1.0 and _verified(self.net, loc, state, out) else reason
             if reason:
+                # before reporting a collapse: try the sources' pieces directly
+                found = search_modes(
+                    state,
+                    out[1],
+                    state.free_modes(),
+                    lambda o: _verified(self.net, loc, state, o, always=True),
+                )
+                if found is not None:
+                    factor, out, reason = 1.0, found, ""
+            if reason:
                 status = "voltage_collapse" if factor < 1.0 else "not_converged"
                 message = _collapse_message(factor, line_p, reason) if factor < 1.0 else reason
         pas, src_mode, tr_mode, iters = out
@@ -258,14 +269,16 @@ def _verified(
     loc: Location,
     state: ActiveSet,
     out: tuple[PassResult, IntArray, IntArray, int] | None,
+    *,
+    always: bool = False,
 ) -> bool:
     """A converged answer that satisfies KCL and every element law on the full netlist. Checked
-    where a source is on a limit piece (the fast path's compensated formulations); elsewhere
-    the fast path's answer is exact by construction."""
+    where a source is on a limit piece (the fast path's compensated formulations) or
+    ``always``; elsewhere the fast path's answer is exact by construction."""
     if out is None or not out[0].outcome.converged:
         return False
     pas, src_mode, tr_mode, _ = out
-    if pas.exact or not np.isin(src_mode, L.LIMIT_MODES).any():
+    if not always and (pas.exact or not np.isin(src_mode, L.LIMIT_MODES).any()):
         return True
     err = residual(
         net, loc, state.fed, state.sp, pas, src_mode=src_mode, tr_laws=state.laws(tr_mode, 1.0)

@@ -231,6 +231,17 @@ def sweep_case(seed: int) -> dict[str, Any]:
         # current source only (a singular Jacobian), and gave up; it now halves that step.
         # The closed-form root is 1376 V
         (101357, (1376.0,)),
+        # a current-limited substation and a supercapacitor at 17 % SOC charging at its power
+        # limit: the active set cycled between "both at their limits" (whose only root is
+        # 4.4 kV, where the substation would not be at its limit) and "the substation
+        # conducting"; the valid state has the substation at its limit and the storage on
+        # its Thevenin piece, found by the mode search (was a false collapse at 30 %)
+        (101263, (1648.0,)),
+        # a dead-band substation and two converter storage units: the high-voltage branch
+        # folds at 97 % of the demand near the inverter threshold; the valid state is on the
+        # low branch, every source delivering, one train limited at 1984 V (was a false
+        # collapse at 97 %)
+        (101026, (1984.0, 3574.0, 3569.0)),
     ],
 )
 def test_formerly_collapsing_sweep_networks(
@@ -245,7 +256,7 @@ def test_formerly_collapsing_sweep_networks(
 
 @pytest.mark.service
 @needs_ngspice
-@pytest.mark.parametrize("seed", [100110, 100224, 100484, 100668, 100853])
+@pytest.mark.parametrize("seed", [100110, 100224, 100484, 100668, 100853, 101026, 101263])
 def test_formerly_failing_sweep_networks_agree_with_ngspice(seed: int) -> None:
     data = sweep_case(seed)
     assert disagreements(data, solve_with_ngspice(data)) == []
