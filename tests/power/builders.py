@@ -8,10 +8,12 @@ import numpy as np
 import pytest
 
 from netsim.loading import Document
+from netsim.power import laws as L
 from netsim.power.checks import check_result
 from netsim.power.result import PowerResult
 from netsim.power.snapshot import Snapshot, _checked, solve_snapshot
 from netsim.power.solver import PowerSolver
+from netsim.power.tables import IntArray
 
 TOL = 1e-9
 
@@ -98,6 +100,18 @@ def solve_both(data: dict[str, Any]) -> PowerResult:
     np.testing.assert_allclose(
         res_f.train_current_a, res_s.train_current_a, rtol=0, atol=1e-9 * i_scale
     )
-    np.testing.assert_array_equal(res_f.train_mode, res_s.train_mode)
+    np.testing.assert_array_equal(
+        _boundary_off(res_f, i_scale), _boundary_off(res_s, i_scale), err_msg="train modes"
+    )
     np.testing.assert_array_equal(res_f.source_mode, res_s.source_mode)
     return res_s
+
+
+def _boundary_off(res: PowerResult, i_scale: float) -> IntArray:
+    """Train modes with the one degenerate pair merged: a regenerating train at its maximum
+    voltage that the line accepts nothing from is both "at the limit, all curtailed" and
+    "off" (the two pieces meet there); both paths may report either."""
+    mode = res.train_mode.copy()
+    idle = np.abs(res.train_current_a) <= 1e-9 * i_scale
+    mode[(mode == L.T_AT_LIMIT) & idle] = L.T_OFF
+    return mode
