@@ -145,6 +145,13 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="fewer steps and sizes")
     args = parser.parse_args()
+    # the first solves of a process compile (or load) the numba kernels: not steady stepping
+    t0 = time.perf_counter()
+    stepping("fast", 200)
+    metro("fast", 200)
+    print(
+        f"(kernels compiled or loaded and warmed up in {time.perf_counter() - t0:.1f} s, not timed)"
+    )
     part1(300 if args.quick else 3000)
     sizes = [0, 250, 1000] if args.quick else [0, 250, 500, 1000, 1500, 2000, 2500]
     part2(sizes, 5 if args.quick else 20)
