@@ -314,8 +314,8 @@ def _operated_branch(
     reached, alt = state.continued()
     if reached < 1.0 or alt is None or not _verified(net, loc, state, alt):
         return out
-    low = float(np.min(out[0].tr_u, initial=0.0))
-    return alt if float(np.min(alt[0].tr_u, initial=0.0)) >= low - 1e-9 * state.v_scale else out
+    low = float(np.min(out[0].tr_u, initial=np.inf))
+    return alt if float(np.min(alt[0].tr_u, initial=np.inf)) >= low - 1e-9 * state.v_scale else out
 
 
 def _collapse_message(factor: float, line_p: FloatArray, reason: str) -> str:

@@ -260,3 +260,18 @@ def test_formerly_collapsing_sweep_networks(
 def test_formerly_failing_sweep_networks_agree_with_ngspice(seed: int) -> None:
     data = sweep_case(seed)
     assert disagreements(data, solve_with_ngspice(data)) == []
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_the_continuation_answer_is_kept_only_without_a_lower_voltage(method: str) -> None:
+    # every source at its current limit (load x 3 of the mixed sweep, seed 103050): the fast
+    # path's active set reached the 1.4 kV state ngspice reports, its branch continuation a
+    # valid 0.2-0.6 kV one, and the comparison meant to keep the higher answer took the
+    # minimum of each with 0 (so the continuation's always won)
+    rng = np.random.default_rng(103050)
+    data = random_snapshot(rng, load_scale=3.0, current_limits=True, storage_variety=True,
+                           limitation_tables=True, inverter_thresholds=True)  # fmt: skip
+    res = solve_snapshot_data(data, method=method)
+    assert res["status"] == "ok", res["message"]
+    got = [t["voltage_v"] for t in res["trains"]]
+    assert got == pytest.approx([1423.0, 1405.0, 1420.0, 1403.0], abs=1.0)
