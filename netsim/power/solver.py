@@ -228,6 +228,11 @@ class PowerSolver:
         table: Limitation | None,
     ) -> TrainLimits:
         """The trains' limits, reused while the same scalars (or the same table) come in."""
+        if type(max_v) is float and type(min_v) is float and type(zero_v) is float:
+            # the stepping loop's common case, checked first: Python floats are immutable
+            key: tuple[Any, ...] = (n, max_v, min_v, zero_v, id(table))
+            if key == self._lim_key and (table is None or table is self._lim.limitation):
+                return self._lim
         values = (max_v, min_v, zero_v)
         if all(isinstance(v, float | int) for v in values) or all(np.ndim(v) == 0 for v in values):
             key = (n, *(float(v) for v in values), id(table))

@@ -147,9 +147,10 @@ class FastCore:
             m = (ra >= 0) & (rb >= 0)
             np.add.at(g, (ra[m], rb[m]), sgn * b[m])
         zf: FloatArray | None = None
-        if self._act.size and np.linalg.cond(g) < 1e12:
+        inv = _inverse(g) if self._act.size else None
+        if inv is not None:
             zf = np.zeros_like(self.zf)
-            zf[np.ix_(self._act, self._act)] = np.linalg.inv(g)
+            zf[np.ix_(self._act, self._act)] = inv
         if len(self._mode_z) > self._mode_cache_size:
             self._mode_z.clear()
         self._mode_z[key] = zf
@@ -518,3 +519,19 @@ def _potentials(step: FastStep, vf: FloatArray, i_t: FloatArray) -> tuple[FloatA
     cat_v = (vf[step.idx[:, :2]] * step.wt[:, :2]).sum(axis=1) - (1.0 - step.rail_share) * li
     rail_v = -(vf[step.idx[:, 2:]] * step.wt[:, 2:]).sum(axis=1) + step.rail_share * li
     return cat_v, rail_v
+
+
+#: a mode network whose conductance matrix has a condition number (infinity norm) above
+#: this floats: some island has no source fixing its voltage
+FLOAT_COND = 1e12
+
+
+def _inverse(g: FloatArray) -> FloatArray | None:
+    """``g``'s inverse, or None where it is singular or its condition number (infinity norm,
+    from the inverse itself: cheaper than an SVD) exceeds ``FLOAT_COND``."""
+    try:
+        inv = np.asarray(np.linalg.inv(g), np.float64)
+    except np.linalg.LinAlgError:
+        return None
+    cond = float(np.abs(g).sum(axis=1).max()) * float(np.abs(inv).sum(axis=1).max())
+    return inv if np.isfinite(cond) and cond < FLOAT_COND else None
