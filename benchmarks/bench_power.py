@@ -60,14 +60,17 @@ def stepping(
     solver = PowerSolver(net, method=method)
     cond, pos, phase, direction = trains(n_trains)
     solver.solve(cond, pos, 4e6 * np.sin(phase), **LIMITS)  # first solve: cold
-    failures = 0
-    cpu0, wall0 = time.process_time(), time.perf_counter()
+    inputs = []  # the trains' movement, computed before the timed loop (it is not the solver)
     for k in range(steps):
         pos = pos + 20.0 * direction
         turn = (pos < 0.0) | (pos > LENGTH)  # trains turn back at the line ends
         direction[turn] *= -1.0
         pos = np.clip(pos, 0.0, LENGTH)
-        res = solver.solve(cond, pos, 4e6 * np.sin(phase + 0.01 * k), **LIMITS)
+        inputs.append((pos, 4e6 * np.sin(phase + 0.01 * k)))
+    failures = 0
+    cpu0, wall0 = time.process_time(), time.perf_counter()
+    for pos_k, p_k in inputs:
+        res = solver.solve(cond, pos_k, p_k, **LIMITS)
         failures += not res.converged
     cpu, wall = time.process_time() - cpu0, time.perf_counter() - wall0
     return cpu / steps, wall / steps, net.n_nodes, failures
@@ -120,14 +123,17 @@ def metro(method: str, steps: int, n_trains: int = 20) -> tuple[float, float, fl
     phase = rng.uniform(0.0, 2.0 * np.pi, n_trains)
     direction = np.where(cond == 0, 1.0, -1.0)
     solver.solve(cond, pos, 2e6 * np.sin(phase), **METRO_LIMITS)  # cold
-    before = kernel.STATS["steady"]
-    cpu0, wall0 = time.process_time(), time.perf_counter()
+    inputs = []
     for k in range(steps):
         pos = pos + 15.0 * direction
         turn = (pos < 0.0) | (pos > length)
         direction[turn] *= -1.0
         pos = np.clip(pos, 0.0, length)
-        res = solver.solve(cond, pos, 2e6 * np.sin(phase + 0.02 * k), **METRO_LIMITS)
+        inputs.append((pos, 2e6 * np.sin(phase + 0.02 * k)))
+    before = kernel.STATS["steady"]
+    cpu0, wall0 = time.process_time(), time.perf_counter()
+    for pos_k, p_k in inputs:
+        res = solver.solve(cond, pos_k, p_k, **METRO_LIMITS)
         solver.advance(res, 1.0)
     cpu, wall = time.process_time() - cpu0, time.perf_counter() - wall0
     return cpu / steps, wall / steps, (kernel.STATS["steady"] - before) / steps
