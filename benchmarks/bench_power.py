@@ -52,6 +52,24 @@ def trains(n: int, seed: int = 1) -> tuple[np.ndarray, np.ndarray, np.ndarray, n
     return cond, pos, phase, direction
 
 
+def movements(
+    pos: np.ndarray, direction: np.ndarray, phase: np.ndarray, *, steps: int, length: float,
+    step_m: float, power_w: float, rate: float,
+) -> list[tuple[np.ndarray, np.ndarray]]:  # fmt: skip
+    """The trains' positions and powers of every step, computed before a timed loop (they are
+    not the solver's work): ``step_m`` a step, turning back at the line ends, powers
+    ``power_w * sin(phase + rate * k)``."""
+    direction = direction.copy()
+    out = []
+    for k in range(steps):
+        pos = pos + step_m * direction
+        turn = (pos < 0.0) | (pos > length)
+        direction[turn] *= -1.0
+        pos = np.clip(pos, 0.0, length)
+        out.append((pos, power_w * np.sin(phase + rate * k)))
+    return out
+
+
 def stepping(
     method: str, steps: int, n_trains: int = 30, extra: int = 0
 ) -> tuple[float, float, int, int]:
@@ -60,13 +78,8 @@ def stepping(
     solver = PowerSolver(net, method=method)
     cond, pos, phase, direction = trains(n_trains)
     solver.solve(cond, pos, 4e6 * np.sin(phase), **LIMITS)  # first solve: cold
-    inputs = []  # the trains' movement, computed before the timed loop (it is not the solver)
-    for k in range(steps):
-        pos = pos + 20.0 * direction
-        turn = (pos < 0.0) | (pos > LENGTH)  # trains turn back at the line ends
-        direction[turn] *= -1.0
-        pos = np.clip(pos, 0.0, LENGTH)
-        inputs.append((pos, 4e6 * np.sin(phase + 0.01 * k)))
+    inputs = movements(pos, direction, phase, steps=steps, length=LENGTH, step_m=20.0,
+                       power_w=4e6, rate=0.01)  # fmt: skip
     failures = 0
     cpu0, wall0 = time.process_time(), time.perf_counter()
     for pos_k, p_k in inputs:
@@ -123,13 +136,8 @@ def metro(method: str, steps: int, n_trains: int = 20) -> tuple[float, float, fl
     phase = rng.uniform(0.0, 2.0 * np.pi, n_trains)
     direction = np.where(cond == 0, 1.0, -1.0)
     solver.solve(cond, pos, 2e6 * np.sin(phase), **METRO_LIMITS)  # cold
-    inputs = []
-    for k in range(steps):
-        pos = pos + 15.0 * direction
-        turn = (pos < 0.0) | (pos > length)
-        direction[turn] *= -1.0
-        pos = np.clip(pos, 0.0, length)
-        inputs.append((pos, 2e6 * np.sin(phase + 0.02 * k)))
+    inputs = movements(pos, direction, phase, steps=steps, length=length, step_m=15.0,
+                       power_w=2e6, rate=0.02)  # fmt: skip
     before = kernel.STATS["steady"]
     cpu0, wall0 = time.process_time(), time.perf_counter()
     for pos_k, p_k in inputs:

@@ -70,17 +70,17 @@ def _combinations(state: ActiveSet, base: IntArray) -> list[IntArray] | None:
 
 
 def _settle(
-    state: ActiveSet, src_mode: IntArray, tr_mode: IntArray, level: float | None, scale: float
+    state: ActiveSet, src_mode: IntArray, tr_mode: IntArray, level: float | None
 ) -> Solved | None:
-    """Solve ``src_mode`` held, trains re-selected until they settle; None unless every mode
-    is re-selected unchanged (a valid state)."""
-    fed, p = state.fed, np.where(state.p > 0.0, state.p * scale, state.p)
+    """Solve ``src_mode`` held at the full demand, trains re-selected until they settle; None
+    unless every mode is re-selected unchanged (a valid state)."""
+    fed, p = state.fed, state.p
     warm = None if level is None else np.full(fed.size, level * state.v_scale)
     for _ in range(TRAIN_PASSES):
         if level is not None:
             state.reset_start(level)
         pas = state.run(
-            state.sp, src_mode, state.laws(tr_mode, scale), v_scale=state.v_scale, warm_u=warm
+            state.sp, src_mode, state.laws(tr_mode, 1.0), v_scale=state.v_scale, warm_u=warm
         )
         state.iterations += pas.outcome.iterations
         if not pas.outcome.converged:
@@ -106,7 +106,6 @@ def search_modes(
     base: IntArray,
     tr_mode: IntArray,
     verify: Callable[[Solved], bool],
-    scale: float = 1.0,
 ) -> Solved | None:
     """The valid state of the highest lowest train voltage among the source-mode
     combinations (see the module docstring), or None if none is found. ``base``: the source
@@ -120,7 +119,7 @@ def search_modes(
         # a current or power limit makes constant-power loads' low roots valid: look for them
         limit = bool(np.isin(src_mode, L.LIMIT_MODES).any())
         for level in (None, *LOW_STARTS[::2]) if limit else (None,):
-            out = _settle(state, src_mode, tr_mode.copy(), level, scale)
+            out = _settle(state, src_mode, tr_mode.copy(), level)
             if out is None or not verify(out):
                 continue
             low = float(np.min(out[0].tr_u, initial=np.inf))
