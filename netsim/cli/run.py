@@ -1,31 +1,76 @@
-"""``netsim run SCENARIO``: the main job.
-
-The coupled engine (SUMO traffic, train physics, power solve, voltage back to the
-trains) is built by a later issue. Until then this command loads and validates the
-scenario, prints what it contains, and says plainly that no simulation was run.
-"""
+"""``netsim run SCENARIO``: the main job — SUMO traffic, train physics and the DC power
+network coupled every step; a summary table, ``summary.json`` and Parquet results."""
 
 from __future__ import annotations
 
 import argparse
+import sys
+from pathlib import Path
 from typing import Any
+
+from netsim.errors import InputError
 
 
 def register(sub: Any) -> None:
     p: argparse.ArgumentParser = sub.add_parser(
-        "run", help="run a scenario (for now: load, validate and summarise it)"
+        "run", help="run a scenario: SUMO traffic + train physics + DC power network"
     )
     p.add_argument("scenario", metavar="SCENARIO", help="scenario YAML file")
+    p.add_argument("--from", dest="start", metavar="HH:MM", help="start (default: scenario)")
+    p.add_argument("--until", dest="end", metavar="HH:MM", help="end (default: scenario)")
+    p.add_argument("--step", type=float, metavar="S", help="step length, s (default: scenario)")
+    p.add_argument(
+        "--out", type=Path, metavar="DIR", help="results folder (default: out/<scenario name>)"
+    )
+    p.add_argument(
+        "--no-power",
+        action="store_true",
+        help="ideal supply at nominal voltage (the baseline to compare against)",
+    )
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
 
 
+def _time(value: str | None, flag: str, file: str) -> float | None:
+    from netsim.scenario import parse_time
+
+    if value is None:
+        return None
+    try:
+        return parse_time(value)
+    except ValueError as exc:
+        raise InputError.single(file, flag, str(exc)) from None
+
+
 def run(args: argparse.Namespace) -> int:
-    from netsim.scenario import describe, load_scenario
+    from netsim.engine.report import format_summary, progress_bar
+    from netsim.engine.run import RunOptions, run_scenario
+    from netsim.scenario import load_scenario
 
     scenario = load_scenario(args.scenario)
-    print(describe(scenario))
-    print(
-        "netsim run: scenario is valid. The coupled traffic/power engine is not built yet, "
-        "so no simulation was run."
+    if args.step is not None and not 0.0 < args.step <= 10.0:
+        raise InputError.single(args.scenario, "--step", f"must be in (0, 10] s, not {args.step}")
+    out = args.out if args.out is not None else Path("out") / scenario.name
+    options = RunOptions(
+        start_s=_time(args.start, "--from", args.scenario),
+        end_s=_time(args.end, "--until", args.scenario),
+        step_s=args.step,
+        power=not args.no_power,
+        out_dir=out,
     )
+    bar = None if args.quiet else progress_bar(scenario, options)
+    try:
+        result = run_scenario(scenario, options, progress=bar)
+    finally:
+        if bar is not None:
+            bar.close()
+    print(format_summary(result.summary))
+    print(f"results: {out}/summary.json, {out}/trains.parquet, ...")
+    status = result.outcome.status
+    if status == "interrupted":
+        print(f"netsim run: {result.outcome.message}; results up to then written", file=sys.stderr)
+        return 130
+    if status != "finished":
+        print(f"netsim run: {status}: {result.outcome.message}", file=sys.stderr)
+        return 1
     return 0

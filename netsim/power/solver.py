@@ -64,6 +64,7 @@ class PowerSolver:
         self._src_mode = self.storage.source_params(net.tables.substations).initial_modes()
         self._tr_mode: IntArray | None = None
         self._tr_u: FloatArray | None = None
+        self._tr_keys: IntArray | None = None  # whose warm start _tr_mode/_tr_u hold
         e = np.concatenate((sub.no_load_voltage_v, net.tables.storage.open_circuit_voltage_v))
         self.v_scale = float(np.max(e, initial=1.0))
         self._lim_key: tuple[float, ...] = ()
@@ -90,15 +91,23 @@ class PowerSolver:
         limitation: Limitation | None = None,
         onboard_max_w: float | FloatArray = 0.0,
         warm: bool = True,
+        keys: IntArray | None = None,
     ) -> PowerResult:
         """Solve one instant; trains are given as arrays (conductor index, chainage, power).
 
         The low-voltage limitation of consuming trains is ``limitation`` (one table per
         train) if given, else the linear ramp from ``zero_power_voltage_v`` (no power) to
         ``min_voltage_v`` (full power); both 0: no limitation.
+
+        ``keys`` (one stable integer per train, e.g. the engine's slot of a train id) tie
+        the warm start to the trains, not to their index in today's arrays: when trains
+        enter, leave or change order, each train keeps its own last voltage and mode and
+        a new one starts cold. Without keys the warm start follows the array index.
         """
         conductor = np.asarray(conductor, np.int64)
         n = conductor.size
+        if keys is not None:
+            self._follow_keys(np.asarray(keys, np.int64))
         power_w = np.asarray(power_w, np.float64).reshape(n)
         lim = self._limits(n, max_voltage_v, min_voltage_v, zero_power_voltage_v, limitation)
         if (isinstance(onboard_max_w, float | int) or np.ndim(onboard_max_w) == 0) and float(
@@ -218,6 +227,28 @@ class PowerSolver:
             loc=loc,
         )
         return res if merged is None else split_colocated(res, line_p_orig, merged[1])
+
+    def _follow_keys(self, keys: IntArray) -> None:
+        """Re-order the trains' warm start to ``keys``; new trains get none of another's."""
+        old = self._tr_keys
+        if old is not None and old.size == keys.size and np.array_equal(old, keys):
+            return
+        self._tr_keys = keys.copy()
+        if old is None or old.size == 0 or keys.size == 0:
+            self._tr_mode = self._tr_u = None
+            return
+        if self._tr_mode is None or self._tr_u is None:
+            return
+        order = np.argsort(old, kind="stable")
+        pos = np.minimum(np.searchsorted(old[order], keys), old.size - 1)
+        src = order[pos]
+        hit = old[src] == keys
+        mode = np.full(keys.size, L.T_FREE, np.int64)
+        u = np.full(keys.size, self.v_scale)
+        mode[hit] = self._tr_mode[src[hit]]
+        u[hit] = self._tr_u[src[hit]]
+        # a train in a new position of the arrays is cold where it has no history
+        self._tr_mode, self._tr_u = mode, u
 
     def _limits(
         self,

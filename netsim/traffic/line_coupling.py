@@ -44,7 +44,8 @@ def apply_line_response(
     """Reduce ``plan`` in place to what the line allows; return the power burned on board, W.
 
     - Traction: scaled by the current-limitation share at ``pantograph_voltage_v`` and,
-      if given, by ``delivered_power_w / line_draw_w`` (the power the line delivered).
+      if given, so that the pantograph draw falls to ``delivered_power_w`` (the power the
+      line delivered), the shortfall taken from the traction motors alone.
     - Regeneration the line refused (offered − accepted) is burned in the on-board
       rheostat up to its rating; beyond that the electric brake is cut and the pneumatic
       brake tops up by the same effort, so the train still brakes as requested (as far
@@ -55,11 +56,14 @@ def apply_line_response(
     elec = plan.electrical
     share = traction_power_fraction(fleet, pantograph_voltage_v)
     if delivered_power_w is not None:
+        # the shortfall is taken from traction alone (auxiliaries and on-board storage keep
+        # their share of the pantograph power): share of the motor power still delivered
+        shortfall = np.maximum(elec.line_draw_w - delivered_power_w, 0.0)
         ratio = np.divide(
-            delivered_power_w,
-            elec.line_draw_w,
+            elec.motor_w - shortfall,
+            elec.motor_w,
             out=np.ones_like(share),
-            where=elec.line_draw_w > 0,
+            where=elec.motor_w > 0,
         )
         share = np.minimum(share, np.clip(ratio, 0.0, 1.0))
     plan.efforts_mean_n[0] *= share

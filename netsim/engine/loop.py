@@ -1,0 +1,342 @@
+"""The step loop: SUMO traffic, train physics and the power solve, coupled each step.
+
+One step of length dt (docs/architecture.md has the picture)::
+
+    traffic.step()             SUMO moves the trains by the speeds set last step, capped
+                               by its signalling; departures and arrivals by id
+    read + sync_from_sumo      positions, speeds, tracks of the running trains: the truth
+    stops                      a train whose SUMO stop ended aims at its next stop
+    observe + drive            driver requests (held where SUMO holds the train)
+    prepare_efforts            efforts after the lag, the demand at the pantograph
+    power solve                voltages, delivered power, accepted regeneration
+    apply_line_response        traction cut to what was delivered, refused regen burned
+    advance                    motion and the trains' energy ledger
+    traffic.set_speed          the speed each train ends the step with
+    sinks                      the step's record
+
+Everything runs on arrays over the slots (one per vehicle of the day, see
+:mod:`netsim.engine.slots`); only running trains go to the power solver, with their
+slots as warm-start keys.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+from numpy.typing import NDArray
+
+from netsim.engine.model import RunModel
+from netsim.engine.profile import VoltageProfile
+from netsim.engine.record import StepRecord
+from netsim.engine.sinks import RunOutcome, Sink
+from netsim.engine.slots import TrainSlots
+from netsim.engine.stops import StopPlan
+from netsim.engine.tally import Tally
+from netsim.engine.traffic import Traffic
+from netsim.power.ledger import EnergyLedger
+from netsim.power.limitation import Limitation
+from netsim.power.solver import PowerSolver, compile_network
+from netsim.traffic.driver import STOP_SLOT, drive, new_driver, set_target
+from netsim.traffic.efforts import EffortPlan, StepContext, observe, prepare_efforts
+from netsim.traffic.line_coupling import apply_line_response
+from netsim.traffic.motion import advance
+from netsim.traffic.state import Commands, new_state, sync_from_sumo
+
+__all__ = ["DEADLOCK_S", "Engine"]
+
+FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.intp]
+#: every running train standing still outside a stop this long: a deadlock
+DEADLOCK_S = 900.0
+_HOLD_BRAKE = 1.0
+
+
+class Engine:
+    """One run: ``Engine(model, traffic, sinks=...).run()``."""
+
+    def __init__(
+        self,
+        model: RunModel,
+        traffic: Traffic,
+        *,
+        sinks: Sequence[Sink] = (),
+        profile_every_s: float = 60.0,
+        profile_spacing_m: float = 500.0,
+        solver_method: str = "auto",
+    ) -> None:
+        self.model = model
+        self.traffic = traffic
+        self.sinks = list(sinks)
+        fleet = model.fleet
+        n = fleet.n
+        self.n = n
+        self.dt = model.step_s
+        self.slots = TrainSlots(model.vehicle_ids)
+        self.stops = StopPlan(model)
+        self.state = new_state(
+            fleet,
+            position_m=self.stops.origin_m.copy(),
+            direction=model.direction,
+            pantograph_voltage_v=model.nominal_voltage_v,
+        )
+        self.driver = new_driver(fleet, model.envelope_row)
+        self.cmd = Commands.zeros(n)
+        # auxiliaries draw only while a train runs: the fleet's column follows the slots
+        self._aux = fleet.auxiliary_power_w.copy()
+        fleet.auxiliary_power_w[:] = 0.0
+        self.track = model.track_of.copy()
+        # read buffers (the first m entries are the running trains)
+        self._track = np.zeros(n, np.intp)
+        self._chain = np.zeros(n)
+        self._speed = np.zeros(n)
+        self._stopped = np.zeros(n, bool)
+        self._pos_full = np.zeros(n)
+        self._v_full = np.zeros(n)
+        self.was_stopped = np.zeros(n, bool)
+        self.tally = Tally(model)
+        self.time_s = model.start_s
+        self.still_s = 0.0
+        self.power = model.power
+        self.solver: PowerSolver | None = None
+        self.ledger: EnergyLedger | None = None
+        self.profile: VoltageProfile | None = None
+        self.profile_every = max(1, round(profile_every_s / self.dt)) if profile_every_s else 0
+        if self.power is not None:
+            net = compile_network(self.power.tables)
+            self.solver = PowerSolver(net, method=solver_method)
+            self.ledger = EnergyLedger.for_network(net, n_trains=n)
+            self.profile = VoltageProfile(net, model, spacing_m=profile_spacing_m)
+        self._lim_version = -1
+        self._lim: Limitation | None = None
+        self._vmax = np.zeros(0)
+        self.steps = 0
+        self.collapse_steps = 0
+        self.nonconverged_steps = 0
+
+    # ---- trains entering and leaving -------------------------------------------------
+    def _enter(self, ids: list[str]) -> None:
+        slots = self.slots.enter(ids)
+        st, fleet = self.state, self.model.fleet
+        fleet.auxiliary_power_w[slots] = self._aux[slots]
+        st.speed_m_per_s[slots] = 0.0
+        st.acceleration_m_per_s2[slots] = 0.0
+        st.efforts_n[:, slots] = 0.0
+        st.pantograph_voltage_v[slots] = self.model.nominal_voltage_v
+        self.was_stopped[slots] = False
+        self.tally.entered(slots, self.time_s)
+
+    def _leave(self, ids: list[str]) -> None:
+        slots = self.slots.leave(ids)
+        self.model.fleet.auxiliary_power_w[slots] = 0.0
+        self.tally.left(slots, self.time_s, self.state)
+        self.driver.target_position_m[STOP_SLOT, slots] = np.nan
+
+    def _retarget(self, slots: FloatArray | NDArray[np.intp]) -> None:
+        """Aim ``slots`` at their next scheduled stop ahead (or none)."""
+        idx = np.asarray(slots, np.intp)
+        target = self.stops.next_target(idx, self.state.position_m[idx])
+        set_target(
+            self.driver,
+            self.model.fleet,
+            self.state,
+            self.model.profile,
+            slot=STOP_SLOT,
+            trains=idx,
+            position_m=target,
+            speed_m_per_s=np.zeros(idx.size),
+        )
+
+    # ---- one step ----------------------------------------------------------------------
+    def step(self) -> StepRecord | None:
+        ev = self.traffic.step()
+        self.time_s = ev.time_s
+        if ev.arrived:
+            self._leave(ev.arrived)
+        new = ev.departed
+        if new:
+            self._enter(new)
+        act = self.slots.active
+        m = act.size
+        if m == 0:
+            self.steps += 1
+            return None
+        ids = self.slots.active_ids
+        track, chain = self._track[:m], self._chain[:m]
+        speed, stopped = self._speed[:m], self._stopped[:m]
+        self.traffic.read(ids, track=track, chainage_m=chain, speed_m_per_s=speed, stopped=stopped)
+        st, fleet, model = self.state, self.model.fleet, self.model
+        np.copyto(self._pos_full, st.position_m)
+        np.copyto(self._v_full, st.speed_m_per_s)
+        self._pos_full[act] = chain
+        self._v_full[act] = speed
+        sync_from_sumo(fleet, st, speed_m_per_s=self._v_full, position_m=self._pos_full)
+        self.track[act] = track
+        # stops: a new train, or one whose SUMO stop just ended, aims at its next stop
+        ended = self.was_stopped[act] & ~stopped
+        if new or ended.any():
+            fresh = self.slots.slot_of
+            todo = act[ended]
+            if new:
+                todo = np.union1d(todo, [fresh[i] for i in new]).astype(np.intp)
+            self._retarget(todo)
+        self.was_stopped[act] = stopped
+        self.tally.arrivals(act, st, self.stops, self.driver, self.time_s)
+
+        ctx = observe(fleet, st, model.profile, dt_s=self.dt)
+        drive(fleet, st, ctx, self.driver, model.envelopes, dt_s=self.dt, out=self.cmd)
+        hold = ~self.slots.mask
+        hold[act[stopped]] = True
+        self.cmd.fractions[0, hold] = 0.0
+        self.cmd.fractions[1, hold] = _HOLD_BRAKE
+        plan = prepare_efforts(fleet, st, ctx, self.cmd, dt_s=self.dt)
+        rec = self._power(plan, ctx, act, track, chain)
+        advance(fleet, st, plan, ctx)
+        self.traffic.set_speed(ids, st.speed_m_per_s[act])
+        rec.acceleration_m_per_s2 = st.acceleration_m_per_s2[act]
+        self.tally.step(rec, self.dt)
+        self._watch_deadlock(speed, stopped)
+        self.steps += 1
+        for sink in self.sinks:
+            sink.step(rec)
+        return rec
+
+    def _limits(self, act: IntArray) -> tuple[Limitation, FloatArray]:
+        """The running trains' limitation tables and regeneration limits (on change only)."""
+        assert self.power is not None
+        if self._lim is None or self._lim_version != self.slots.version:
+            self._lim = self.power.limitation.take(act)
+            self._vmax = self.power.max_voltage_v[act]
+            self._lim_version = self.slots.version
+        return self._lim, self._vmax
+
+    def _power(
+        self, plan: EffortPlan, ctx: StepContext, act: IntArray, track: IntArray, chain: FloatArray
+    ) -> StepRecord:
+        """Solve the network for the running trains and hand the answer back to them."""
+        elec = plan.electrical
+        demand = (elec.line_draw_w - elec.regen_offered_w)[act]
+        rec = self._record(plan, act, track, chain, demand)
+        if self.power is None or self.solver is None or self.ledger is None:
+            rec.status = "ideal"
+            return rec
+        lim, vmax = self._limits(act)
+        cond = self.power.conductor_of_track[track]
+        res = self.solver.solve(cond, chain, demand, max_voltage_v=vmax, limitation=lim, keys=act)
+        if res.status == "voltage_collapse":
+            self.collapse_steps += 1
+        elif not res.converged:
+            self.nonconverged_steps += 1
+        v_full = np.full(self.n, self.model.nominal_voltage_v)
+        delivered = elec.line_draw_w.copy()
+        accepted = elec.regen_offered_w.copy()
+        p = res.train_power_w
+        v_full[act] = res.train_voltage_v
+        delivered[act] = np.maximum(p, 0.0)
+        accepted[act] = np.maximum(-p, 0.0)
+        apply_line_response(
+            self.model.fleet,
+            self.state,
+            plan,
+            ctx,
+            pantograph_voltage_v=v_full,
+            accepted_regen_w=accepted,
+            delivered_power_w=delivered,
+        )
+        storage = self.solver.advance(res, self.dt)
+        self.ledger.add(res, self.dt, storage, train_index=act)
+        n_sub = self.solver.n_substations
+        rec.pantograph_power_w = p
+        rec.pantograph_voltage_v = res.train_voltage_v
+        rec.current_a = res.train_current_a
+        rec.curtailed_power_w = res.train_curtailed_w
+        rec.substation_voltage_v = res.source_voltage_v[:n_sub]
+        rec.substation_current_a = res.source_current_a[:n_sub]
+        rec.substation_power_w = res.source_power_w[:n_sub]
+        rec.storage_power_w = res.source_power_w[n_sub:]
+        rec.storage_soc = self.solver.storage.soc
+        rec.status = res.status
+        rec.load_factor = res.max_load_factor
+        if self.profile is not None and self.profile_every and self.steps % self.profile_every == 0:
+            rec.profile_chainage_m = self.profile.chainage_m
+            rec.profile_voltage_v = self.profile.evaluate(res, cond, chain)
+        return rec
+
+    def _record(
+        self,
+        plan: EffortPlan,
+        act: IntArray,
+        track: IntArray,
+        chain: FloatArray,
+        demand: FloatArray,
+    ) -> StepRecord:
+        """The step's record as with an ideal supply (the power solve overwrites it)."""
+        empty = np.zeros(0)
+        v = np.full(act.size, self.model.nominal_voltage_v)
+        return StepRecord(
+            time_s=self.time_s,
+            step_s=self.dt,
+            slot=act,
+            track=track,
+            chainage_m=chain,
+            speed_m_per_s=self.state.speed_m_per_s[act],
+            acceleration_m_per_s2=empty,
+            traction_n=plan.traction_mean_n[act],
+            electric_brake_n=plan.electric_brake_mean_n[act],
+            pneumatic_brake_n=plan.pneumatic_brake_mean_n[act],
+            requested_power_w=demand,
+            pantograph_power_w=demand,
+            pantograph_voltage_v=v,
+            current_a=demand / v,
+            curtailed_power_w=np.zeros(act.size),
+            substation_voltage_v=empty,
+            substation_current_a=empty,
+            substation_power_w=empty,
+            storage_power_w=empty,
+            storage_soc=empty,
+            status="ok",
+            load_factor=1.0,
+        )
+
+    def _watch_deadlock(self, speed: FloatArray, stopped: NDArray[np.bool_]) -> None:
+        if bool(np.all(speed <= 0.0)) and not bool(stopped.any()):
+            self.still_s += self.dt
+        else:
+            self.still_s = 0.0
+
+    # ---- the run -----------------------------------------------------------------------
+    def run(self, *, progress: object = None) -> RunOutcome:
+        """Step until the end of the window (or every vehicle has left); sinks get every
+        step; Ctrl-C, a deadlock or a solver failure end the run with the results so far."""
+        for sink in self.sinks:
+            sink.start(self.model)
+        outcome = RunOutcome("finished", "", self.time_s)
+        try:
+            while self.time_s + 0.5 * self.dt < self.model.end_s:
+                self.step()
+                if progress is not None:
+                    progress(self)  # type: ignore[operator]
+                if self.still_s >= DEADLOCK_S:
+                    where = ", ".join(
+                        f"{self.model.vehicle_ids[k]} at {self.state.position_m[k]:.0f} m"
+                        for k in self.slots.active
+                    )
+                    outcome = RunOutcome(
+                        "deadlock",
+                        f"no running train moved for {self.still_s:.0f} s: {where}",
+                        self.time_s,
+                    )
+                    break
+                if self.slots.finished.all():
+                    break
+            else:
+                pass
+            if outcome.status == "finished":
+                outcome = RunOutcome("finished", "", self.time_s)
+        except KeyboardInterrupt:
+            outcome = RunOutcome("interrupted", "stopped by the user (Ctrl-C)", self.time_s)
+        finally:
+            self.traffic.close()
+            for sink in self.sinks:
+                sink.finish(outcome)
+        return outcome

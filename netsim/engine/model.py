@@ -1,0 +1,218 @@
+"""One compile step: a validated scenario → everything the step loop needs.
+
+``compile_run(scenario)`` expands the timetable into vehicles (one per trip), compiles
+their rolling stock into one fleet (a slot per vehicle), the line into a physics profile
+and braking envelopes per (track, direction, rolling stock), and — unless the supply is
+ideal — the power supply into the solver's tables with a track → conductor map and the
+per-vehicle regeneration limits and low-voltage limitation tables.
+
+One owner per rule in the coupled run: the power solver applies the low-voltage
+limitation (the trains' tables are handed to it and stripped from the fleet, so the
+traffic side never scales traction by voltage a second time); on-board storage belongs
+to the train physics (the solver is told there is none); the regeneration limit belongs
+to the solver (``max_voltage_v`` per vehicle).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numpy.typing import NDArray
+
+from netsim.errors import InputError
+from netsim.scenario import Scenario, Trip, expand_trips
+from netsim.scenario.rolling_stock import RollingStock
+from netsim.traffic.envelope import EnvelopeSpec, SpeedEnvelopes, build_envelopes
+from netsim.traffic.fleet import Fleet, compile_fleet
+from netsim.traffic.line_profile import LineProfile, profile_from_line
+
+if TYPE_CHECKING:
+    from netsim.power.limitation import Limitation
+    from netsim.power.tables import NetworkTables
+
+__all__ = ["PowerModel", "RunModel", "compile_run", "en50163_limits"]
+
+FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.intp]
+KMH = 1.0 / 3.6
+
+#: EN 50163 (DC) voltage levels by nominal voltage: Umin2, Umin1, Umax1, Umax2
+_EN50163: dict[float, tuple[float, float, float, float]] = {
+    3000.0: (1000.0, 2000.0, 3600.0, 3900.0),
+    1500.0: (1000.0, 1000.0, 1800.0, 1950.0),
+    750.0: (500.0, 500.0, 900.0, 1000.0),
+    600.0: (400.0, 400.0, 720.0, 800.0),
+}
+
+
+def en50163_limits(nominal_voltage_v: float) -> tuple[float, float, float, float]:
+    """(Umin2, Umin1, Umax1, Umax2) for a DC nominal voltage (scaled from 3 kV if other)."""
+    if nominal_voltage_v in _EN50163:
+        return _EN50163[nominal_voltage_v]
+    k = nominal_voltage_v / 3000.0
+    u = _EN50163[3000.0]
+    return (u[0] * k, u[1] * k, u[2] * k, u[3] * k)
+
+
+@dataclass(frozen=True)
+class PowerModel:
+    """The power supply as the solver sees it, and the vehicles' limits (by slot)."""
+
+    tables: NetworkTables
+    conductor_of_track: IntArray  # by track index; −1: track not electrified
+    max_voltage_v: FloatArray  # per slot: regeneration limit at the pantograph
+    limitation: Limitation  # per slot: low-voltage limitation tables
+    substation_ids: tuple[str, ...]
+    storage_ids: tuple[str, ...]
+    out_of_service: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class RunModel:
+    """Everything fixed about a run (built once)."""
+
+    scenario: Scenario
+    start_s: float
+    end_s: float
+    step_s: float
+    trips: tuple[Trip, ...]
+    vehicle_ids: tuple[str, ...]
+    fleet: Fleet
+    profile: LineProfile
+    envelopes: SpeedEnvelopes
+    envelope_row: IntArray  # per slot: row offset of its (track, direction, stock) envelope
+    track_ids: tuple[str, ...]
+    track_of: IntArray  # per slot: the trip's track index
+    direction: FloatArray  # per slot: +1 up, −1 down
+    nominal_voltage_v: float
+    umin1_v: float
+    umax2_v: float
+    power: PowerModel | None  # None: ideal supply at nominal voltage (--no-power)
+
+
+def _trip_track(trip: Trip, scenario: Scenario) -> str:
+    tracks = scenario.line.tracks
+    if trip.track is not None:
+        return trip.track
+    for wanted in (trip.direction, "both"):
+        for t in tracks:
+            if t.direction == wanted:
+                return t.id
+    return tracks[0].id
+
+
+def _problem(field: str, message: str) -> InputError:
+    return InputError.single(None, field, message)
+
+
+def _stock(scenario: Scenario, trips: list[Trip]) -> list[RollingStock]:
+    stocks = []
+    for trip in trips:
+        if trip.units != 1:
+            raise _problem(
+                f"timetable.services.{trip.service}.units",
+                "the engine runs single units only for now (units: 1)",
+            )
+        rs = scenario.rolling_stock[trip.rolling_stock]
+        # the power solver owns the low-voltage limitation in a coupled run
+        stocks.append(rs.model_copy(update={"traction_current_limitation": None}))
+    return stocks
+
+
+def compile_run(
+    scenario: Scenario,
+    *,
+    start_s: float | None = None,
+    end_s: float | None = None,
+    step_s: float | None = None,
+    power: bool = True,
+) -> RunModel:
+    """Compile ``scenario`` for a run over [start, end) with steps of ``step_s``."""
+    sim = scenario.simulation
+    t0 = sim.start if start_s is None else start_s
+    t1 = sim.end if end_s is None else end_s
+    dt = sim.step_s if step_s is None else step_s
+    if not t1 > t0:
+        raise _problem("simulation.end", f"the run must end after it starts ({t0:g}..{t1:g} s)")
+    if not 0.0 < dt <= 10.0:
+        raise _problem("simulation.step_s", f"step must be in (0, 10] s ({dt:g} given)")
+    line = scenario.line
+    trips = [t for t in expand_trips(scenario.timetable, line) if t0 <= t.departure_s < t1]
+    if not trips:
+        raise _problem("timetable", "no trip departs inside the simulated window")
+    stocks = _stock(scenario, trips)
+    ids = tuple(t.id for t in trips)
+    fleet = compile_fleet(stocks, names=ids)
+    track_ids = tuple(line.track_ids())
+    track_name = [_trip_track(t, scenario) for t in trips]
+    track_of = np.array([track_ids.index(t) for t in track_name], dtype=np.intp)
+    direction = np.array([1.0 if t.direction == "up" else -1.0 for t in trips])
+    profile = profile_from_line(line, track=track_ids[0])
+    keys: dict[tuple[str, float, str], int] = {}
+    specs: list[EnvelopeSpec] = []
+    rows = np.zeros(len(trips), dtype=np.intp)
+    for k, (trip, tname) in enumerate(zip(trips, track_name, strict=True)):
+        key = (tname, float(direction[k]), trip.rolling_stock)
+        if key not in keys:
+            rs = scenario.rolling_stock[trip.rolling_stock]
+            keys[key] = len(specs)
+            specs.append(
+                EnvelopeSpec(
+                    float(direction[k]),
+                    rs.length_m,
+                    rs.max_speed_kmh * KMH,
+                    rs.braking.service_deceleration_m_per_s2,
+                    rs.rotating_mass_factor,
+                    limits=profile_from_line(line, track=tname).speed_limits,
+                )
+            )
+        rows[k] = keys[key]
+    envelopes = build_envelopes(profile, specs)
+    nominal = line.electrification.nominal_voltage_v
+    _umin2, umin1, _umax1, umax2 = en50163_limits(nominal)
+    power_model = _power_model(scenario, trips, track_ids) if power else None
+    return RunModel(
+        scenario=scenario,
+        start_s=t0,
+        end_s=t1,
+        step_s=dt,
+        trips=tuple(trips),
+        vehicle_ids=ids,
+        fleet=fleet,
+        profile=profile,
+        envelopes=envelopes,
+        envelope_row=envelopes.row_offset(rows),
+        track_ids=track_ids,
+        track_of=track_of,
+        direction=direction,
+        nominal_voltage_v=nominal,
+        umin1_v=umin1,
+        umax2_v=umax2,
+        power=power_model,
+    )
+
+
+def _power_model(scenario: Scenario, trips: list[Trip], track_ids: tuple[str, ...]) -> PowerModel:
+    from netsim.power.from_scenario import network_tables, train_limitation
+
+    net = network_tables(scenario.line, scenario.power_supply)
+    cond = np.array([net.conductor_of_track.get(t, -1) for t in track_ids], dtype=np.intp)
+    stocks = [scenario.rolling_stock[t.rolling_stock] for t in trips]
+    vmax = np.array(
+        [
+            rs.max_regen_voltage_v if rs.max_regen_voltage_v is not None else net.max_voltage_v
+            for rs in stocks
+        ]
+    )
+    limitation = train_limitation([rs.traction_current_limitation for rs in stocks], net)
+    return PowerModel(
+        tables=net.tables,
+        conductor_of_track=cond,
+        max_voltage_v=vmax,
+        limitation=limitation,
+        substation_ids=net.tables.substations.ids,
+        storage_ids=net.tables.storage.ids,
+        out_of_service=tuple(net.out_of_service),
+    )

@@ -1,0 +1,55 @@
+"""The one record between traffic and power, and what each step hands to the sinks.
+
+``StepRecord`` holds, for the trains running in one step (rows in slot order) and for
+every substation and storage unit, the values of that step's power solve: the position
+the solver used, the power it was asked for and what it delivered, the voltage it gave.
+Sign convention (docs/units.md): train power and current > 0 drawn from the line, < 0
+regeneration accepted by it; substation power > 0 delivered to the line; storage power
+> 0 discharging into the line.
+
+The arrays are views into buffers the loop reuses: a sink that keeps them must copy.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+__all__ = ["StepRecord"]
+
+FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.intp]
+
+
+@dataclass(slots=True)
+class StepRecord:
+    time_s: float  # start of the step, seconds since midnight
+    step_s: float
+    # trains running in this step, in slot order
+    slot: IntArray
+    track: IntArray
+    chainage_m: FloatArray
+    speed_m_per_s: FloatArray  # at the start of the step (what SUMO reported)
+    acceleration_m_per_s2: FloatArray  # mean over the step
+    traction_n: FloatArray  # mean applied over the step, at the wheel
+    electric_brake_n: FloatArray
+    pneumatic_brake_n: FloatArray
+    requested_power_w: FloatArray  # asked of the line at the pantograph
+    pantograph_power_w: FloatArray  # delivered (> 0) or accepted (< 0) by the line
+    pantograph_voltage_v: FloatArray
+    current_a: FloatArray
+    curtailed_power_w: FloatArray  # regeneration refused by the line, burned on board
+    # sources
+    substation_voltage_v: FloatArray
+    substation_current_a: FloatArray
+    substation_power_w: FloatArray
+    storage_power_w: FloatArray
+    storage_soc: FloatArray
+    # the solve
+    status: str  # "ok", "voltage_collapse", "not_converged", "ideal"
+    load_factor: float  # < 1: demand scaled by the solver (collapse)
+    # voltage profile along each track, only on profile steps (else None)
+    profile_chainage_m: FloatArray | None = None
+    profile_voltage_v: FloatArray | None = None  # shape (n_tracks, n_points)

@@ -1,0 +1,134 @@
+"""A whole run from a scenario file: compile, build the SUMO network, step, summarise.
+
+Used by ``netsim run`` (and later by the service and the sweeps)."""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from netsim.engine.loop import Engine
+from netsim.engine.model import RunModel, compile_run
+from netsim.engine.sinks import ParquetSink, RunOutcome, Sink
+from netsim.engine.summary import build_summary
+from netsim.engine.traffic import Traffic
+from netsim.scenario import Scenario, load_scenario
+
+__all__ = ["RunOptions", "RunResult", "default_cache_dir", "run_model", "run_scenario"]
+
+
+def default_cache_dir() -> Path:
+    """Where built SUMO networks are kept (``NETSIM_CACHE`` or the user cache folder)."""
+    env = os.environ.get("NETSIM_CACHE")
+    if env:
+        return Path(env)
+    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(base) / "netsim"
+
+
+@dataclass(frozen=True)
+class RunOptions:
+    start_s: float | None = None
+    end_s: float | None = None
+    step_s: float | None = None
+    power: bool = True
+    out_dir: Path | None = None
+    cache_dir: Path | None = None
+    profile_every_s: float = 60.0
+    profile_spacing_m: float = 500.0
+    solver_method: str = "auto"
+    seed: int = 42
+
+
+@dataclass
+class RunResult:
+    engine: Engine
+    outcome: RunOutcome
+    summary: dict[str, Any]
+    wall_time_s: float
+    setup_s: float
+    extra: dict[str, Any] = field(default_factory=dict)
+
+
+def sumo_traffic(model: RunModel, *, cache_dir: Path, work_dir: Path, seed: int) -> Traffic:
+    """Build (or reuse) the SUMO network of the scenario's line and start libsumo."""
+    from netsim.traffic.sumo.adapter import SumoTraffic
+    from netsim.traffic.sumo.network import build_network
+    from netsim.traffic.sumo.routes import write_routes
+
+    sc = model.scenario
+    network = build_network(sc.line, cache_dir=cache_dir)
+    routes = work_dir / "routes.rou.xml"
+    write_routes(model.trips, network, sc.line, sc.rolling_stock, routes)
+    return SumoTraffic(
+        network,
+        routes,
+        begin_s=model.start_s,
+        end_s=model.end_s,
+        step_s=model.step_s,
+        seed=seed,
+    )
+
+
+def run_model(
+    model: RunModel,
+    traffic: Traffic,
+    options: RunOptions,
+    *,
+    sinks: Sequence[Sink] = (),
+    progress: Callable[[Engine], None] | None = None,
+    setup_s: float = 0.0,
+) -> RunResult:
+    all_sinks = list(sinks)
+    if options.out_dir is not None:
+        all_sinks.insert(0, ParquetSink(options.out_dir))
+    engine = Engine(
+        model,
+        traffic,
+        sinks=all_sinks,
+        profile_every_s=options.profile_every_s,
+        profile_spacing_m=options.profile_spacing_m,
+        solver_method=options.solver_method,
+    )
+    t0 = time.perf_counter()
+    outcome = engine.run(progress=progress)
+    wall = time.perf_counter() - t0
+    summary = build_summary(engine, outcome, wall_time_s=wall + setup_s)
+    summary["setup_s"] = round(setup_s, 3)
+    if options.out_dir is not None:
+        options.out_dir.mkdir(parents=True, exist_ok=True)
+        path = options.out_dir / "summary.json"
+        path.write_text(json.dumps(summary, indent=2, allow_nan=False) + "\n")
+    return RunResult(engine, outcome, summary, wall, setup_s)
+
+
+def run_scenario(
+    scenario: Scenario | str | Path,
+    options: RunOptions = RunOptions(),
+    *,
+    sinks: Sequence[Sink] = (),
+    progress: Callable[[Engine], None] | None = None,
+    traffic_factory: Callable[[RunModel, Path], Traffic] | None = None,
+) -> RunResult:
+    """Run a scenario with real SUMO (or ``traffic_factory``'s traffic)."""
+    t0 = time.perf_counter()
+    sc = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
+    model = compile_run(
+        sc, start_s=options.start_s, end_s=options.end_s, step_s=options.step_s,
+        power=options.power,
+    )  # fmt: skip
+    with tempfile.TemporaryDirectory(prefix="netsim-run-") as tmp:
+        work = Path(tmp)
+        if traffic_factory is not None:
+            traffic = traffic_factory(model, work)
+        else:
+            cache = options.cache_dir or default_cache_dir()
+            traffic = sumo_traffic(model, cache_dir=cache, work_dir=work, seed=options.seed)
+        setup = time.perf_counter() - t0
+        return run_model(model, traffic, options, sinks=sinks, progress=progress, setup_s=setup)
