@@ -21,7 +21,7 @@ slots as warm-start keys.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 from numpy.typing import NDArray
@@ -42,6 +42,7 @@ from netsim.traffic.efforts import EffortPlan, StepContext, observe, prepare_eff
 from netsim.traffic.line_coupling import apply_line_response
 from netsim.traffic.motion import advance
 from netsim.traffic.state import Commands, new_state, sync_from_sumo
+from netsim.traffic.sumo.routes import VehicleInfo
 
 __all__ = ["DEADLOCK_S", "Engine"]
 
@@ -50,15 +51,19 @@ IntArray = NDArray[np.intp]
 #: every running train standing still outside a stop this long: a deadlock
 DEADLOCK_S = 900.0
 _HOLD_BRAKE = 1.0
+#: the deadlock watch looks every this many steps
+_WATCH_EVERY = 10
 
 
 class Engine:
-    """One run: ``Engine(model, traffic, sinks=...).run()``."""
+    """One run: ``Engine(model, traffic, vehicles, sinks=...).run()`` (``vehicles``: the
+    routes the traffic runs, by id, from ``write_routes``)."""
 
     def __init__(
         self,
         model: RunModel,
         traffic: Traffic,
+        vehicles: Mapping[str, VehicleInfo],
         *,
         sinks: Sequence[Sink] = (),
         profile_every_s: float = 60.0,
@@ -73,7 +78,9 @@ class Engine:
         self.n = n
         self.dt = model.step_s
         self.slots = TrainSlots(model.vehicle_ids)
-        self.stops = StopPlan(model)
+        self.stops = StopPlan(model.vehicle_ids, vehicles)
+        if not np.array_equal(self.stops.direction, model.direction):
+            raise ValueError("the vehicles' routes and the run model disagree on directions")
         self.state = new_state(
             fleet,
             position_m=self.stops.origin_m.copy(),
@@ -180,8 +187,10 @@ class Engine:
             if new:
                 todo = np.union1d(todo, [fresh[i] for i in new]).astype(np.intp)
             self._retarget(todo)
+        began = ~self.was_stopped[act] & stopped
+        if began.any():
+            self.tally.arrivals(act[began], st.position_m, self.stops, self.time_s)
         self.was_stopped[act] = stopped
-        self.tally.arrivals(act, st, self.stops, self.driver, self.time_s)
 
         ctx = observe(fleet, st, model.profile, dt_s=self.dt)
         drive(fleet, st, ctx, self.driver, model.envelopes, dt_s=self.dt, out=self.cmd)
@@ -195,7 +204,8 @@ class Engine:
         self.traffic.set_speed(ids, st.speed_m_per_s[act])
         rec.acceleration_m_per_s2 = st.acceleration_m_per_s2[act]
         self.tally.step(rec, self.dt)
-        self._watch_deadlock(speed, stopped)
+        if self.steps % _WATCH_EVERY == 0:
+            self._watch_deadlock(speed, stopped)
         self.steps += 1
         for sink in self.sinks:
             sink.step(rec)
@@ -299,8 +309,8 @@ class Engine:
         )
 
     def _watch_deadlock(self, speed: FloatArray, stopped: NDArray[np.bool_]) -> None:
-        if bool(np.all(speed <= 0.0)) and not bool(stopped.any()):
-            self.still_s += self.dt
+        if float(speed.max()) <= 0.0 and not bool(stopped.any()):
+            self.still_s += self.dt * _WATCH_EVERY
         else:
             self.still_s = 0.0
 

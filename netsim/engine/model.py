@@ -27,6 +27,7 @@ from netsim.scenario.rolling_stock import RollingStock
 from netsim.traffic.envelope import EnvelopeSpec, SpeedEnvelopes, build_envelopes
 from netsim.traffic.fleet import Fleet, compile_fleet
 from netsim.traffic.line_profile import LineProfile, profile_from_line
+from netsim.traffic.sumo.routes import trip_track
 
 if TYPE_CHECKING:
     from netsim.power.limitation import Limitation
@@ -38,22 +39,14 @@ FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.intp]
 KMH = 1.0 / 3.6
 
-#: EN 50163 (DC) voltage levels by nominal voltage: Umin2, Umin1, Umax1, Umax2
-_EN50163: dict[float, tuple[float, float, float, float]] = {
-    3000.0: (1000.0, 2000.0, 3600.0, 3900.0),
-    1500.0: (1000.0, 1000.0, 1800.0, 1950.0),
-    750.0: (500.0, 500.0, 900.0, 1000.0),
-    600.0: (400.0, 400.0, 720.0, 800.0),
-}
 
+def en50163_limits(nominal_voltage_v: float) -> tuple[float, float]:
+    """(Umin1, Umax2) of EN 50163 for a DC nominal voltage (the table beside the compile)."""
+    from netsim.power.from_scenario import EN50163_UMIN1_UMAX2_V
 
-def en50163_limits(nominal_voltage_v: float) -> tuple[float, float, float, float]:
-    """(Umin2, Umin1, Umax1, Umax2) for a DC nominal voltage (scaled from 3 kV if other)."""
-    if nominal_voltage_v in _EN50163:
-        return _EN50163[nominal_voltage_v]
-    k = nominal_voltage_v / 3000.0
-    u = _EN50163[3000.0]
-    return (u[0] * k, u[1] * k, u[2] * k, u[3] * k)
+    return EN50163_UMIN1_UMAX2_V.get(
+        float(nominal_voltage_v), (nominal_voltage_v * 2.0 / 3.0, nominal_voltage_v * 1.3)
+    )
 
 
 @dataclass(frozen=True)
@@ -90,17 +83,6 @@ class RunModel:
     umin1_v: float
     umax2_v: float
     power: PowerModel | None  # None: ideal supply at nominal voltage (--no-power)
-
-
-def _trip_track(trip: Trip, scenario: Scenario) -> str:
-    tracks = scenario.line.tracks
-    if trip.track is not None:
-        return trip.track
-    for wanted in (trip.direction, "both"):
-        for t in tracks:
-            if t.direction == wanted:
-                return t.id
-    return tracks[0].id
 
 
 def _problem(field: str, message: str) -> InputError:
@@ -146,8 +128,11 @@ def compile_run(
     ids = tuple(t.id for t in trips)
     fleet = compile_fleet(stocks, names=ids)
     track_ids = tuple(line.track_ids())
-    track_name = [_trip_track(t, scenario) for t in trips]
-    track_of = np.array([track_ids.index(t) for t in track_name], dtype=np.intp)
+    try:
+        track_of = np.array([trip_track(t, line) for t in trips], dtype=np.intp)
+    except ValueError as exc:
+        raise _problem("timetable.services", str(exc)) from None
+    track_name = [track_ids[k] for k in track_of]
     direction = np.array([1.0 if t.direction == "up" else -1.0 for t in trips])
     profile = profile_from_line(line, track=track_ids[0])
     keys: dict[tuple[str, float, str], int] = {}
@@ -171,7 +156,7 @@ def compile_run(
         rows[k] = keys[key]
     envelopes = build_envelopes(profile, specs)
     nominal = line.electrification.nominal_voltage_v
-    _umin2, umin1, _umax1, umax2 = en50163_limits(nominal)
+    umin1, umax2 = en50163_limits(nominal)
     power_model = _power_model(scenario, trips, track_ids) if power else None
     return RunModel(
         scenario=scenario,
@@ -195,23 +180,23 @@ def compile_run(
 
 
 def _power_model(scenario: Scenario, trips: list[Trip], track_ids: tuple[str, ...]) -> PowerModel:
-    from netsim.power.from_scenario import network_tables, train_limitation
+    from netsim.power.from_scenario import network_tables, train_limitation, train_max_voltage
 
     net = network_tables(scenario.line, scenario.power_supply)
-    cond = np.array([net.conductor_of_track.get(t, -1) for t in track_ids], dtype=np.intp)
+    missing = [t for t in track_ids if t not in net.conductor_of_track]
+    if missing:
+        raise _problem(
+            "power_supply.conductors",
+            f"track(s) {', '.join(missing)} have no conductor: every track of the line needs "
+            "one (the engine runs electric trains only)",
+        )
+    cond = np.array([net.conductor_of_track[t] for t in track_ids], dtype=np.intp)
     stocks = [scenario.rolling_stock[t.rolling_stock] for t in trips]
-    vmax = np.array(
-        [
-            rs.max_regen_voltage_v if rs.max_regen_voltage_v is not None else net.max_voltage_v
-            for rs in stocks
-        ]
-    )
-    limitation = train_limitation([rs.traction_current_limitation for rs in stocks], net)
     return PowerModel(
         tables=net.tables,
         conductor_of_track=cond,
-        max_voltage_v=vmax,
-        limitation=limitation,
+        max_voltage_v=train_max_voltage([rs.max_regen_voltage_v for rs in stocks], net),
+        limitation=train_limitation([rs.traction_current_limitation for rs in stocks], net),
         substation_ids=net.tables.substations.ids,
         storage_ids=net.tables.storage.ids,
         out_of_service=tuple(net.out_of_service),

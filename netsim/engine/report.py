@@ -80,6 +80,7 @@ def format_summary(s: dict[str, Any]) -> str:
         ("  to storage", "regeneration_to_storage_kwh"),
         ("  to the grid", "regeneration_to_grid_kwh"),
         ("  to line losses", "regeneration_to_line_losses_kwh"),
+        ("regeneration refused by the line (limit)", "regeneration_refused_by_line_kwh"),
         ("on-board resistors", "onboard_resistors_kwh"),
         ("pneumatic brake heat", "pneumatic_brake_heat_kwh"),
         ("line losses", "line_losses_kwh"),

@@ -8,7 +8,7 @@ import json
 import os
 import tempfile
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -19,8 +19,19 @@ from netsim.engine.sinks import ParquetSink, RunOutcome, Sink
 from netsim.engine.summary import build_summary
 from netsim.engine.traffic import Traffic
 from netsim.scenario import Scenario, load_scenario
+from netsim.traffic.sumo.routes import VehicleInfo
 
-__all__ = ["RunOptions", "RunResult", "default_cache_dir", "run_model", "run_scenario"]
+#: (model, cache_dir=, work_dir=, seed=) -> (traffic, vehicles by id): SUMO or a twin
+TrafficFactory = Callable[..., tuple[Traffic, dict[str, VehicleInfo]]]
+
+__all__ = [
+    "RunOptions",
+    "RunResult",
+    "TrafficFactory",
+    "default_cache_dir",
+    "run_model",
+    "run_scenario",
+]
 
 
 def default_cache_dir() -> Path:
@@ -56,8 +67,11 @@ class RunResult:
     extra: dict[str, Any] = field(default_factory=dict)
 
 
-def sumo_traffic(model: RunModel, *, cache_dir: Path, work_dir: Path, seed: int) -> Traffic:
-    """Build (or reuse) the SUMO network of the scenario's line and start libsumo."""
+def sumo_traffic(
+    model: RunModel, *, cache_dir: Path, work_dir: Path, seed: int
+) -> tuple[Traffic, dict[str, VehicleInfo]]:
+    """Build (or reuse) the SUMO network of the scenario's line, write the vehicles' routes
+    and start libsumo; returns the traffic and the routes by vehicle id."""
     from netsim.traffic.sumo.adapter import SumoTraffic
     from netsim.traffic.sumo.network import build_network
     from netsim.traffic.sumo.routes import write_routes
@@ -65,8 +79,8 @@ def sumo_traffic(model: RunModel, *, cache_dir: Path, work_dir: Path, seed: int)
     sc = model.scenario
     network = build_network(sc.line, cache_dir=cache_dir)
     routes = work_dir / "routes.rou.xml"
-    write_routes(model.trips, network, sc.line, sc.rolling_stock, routes)
-    return SumoTraffic(
+    vehicles = write_routes(model.trips, network, sc.line, sc.rolling_stock, routes)
+    traffic = SumoTraffic(
         network,
         routes,
         begin_s=model.start_s,
@@ -74,11 +88,13 @@ def sumo_traffic(model: RunModel, *, cache_dir: Path, work_dir: Path, seed: int)
         step_s=model.step_s,
         seed=seed,
     )
+    return traffic, vehicles
 
 
 def run_model(
     model: RunModel,
     traffic: Traffic,
+    vehicles: Mapping[str, VehicleInfo],
     options: RunOptions,
     *,
     sinks: Sequence[Sink] = (),
@@ -91,6 +107,7 @@ def run_model(
     engine = Engine(
         model,
         traffic,
+        vehicles,
         sinks=all_sinks,
         profile_every_s=options.profile_every_s,
         profile_spacing_m=options.profile_spacing_m,
@@ -114,7 +131,7 @@ def run_scenario(
     *,
     sinks: Sequence[Sink] = (),
     progress: Callable[[Engine], None] | None = None,
-    traffic_factory: Callable[[RunModel, Path], Traffic] | None = None,
+    traffic_factory: TrafficFactory | None = None,
 ) -> RunResult:
     """Run a scenario with real SUMO (or ``traffic_factory``'s traffic)."""
     t0 = time.perf_counter()
@@ -125,10 +142,10 @@ def run_scenario(
     )  # fmt: skip
     with tempfile.TemporaryDirectory(prefix="netsim-run-") as tmp:
         work = Path(tmp)
-        if traffic_factory is not None:
-            traffic = traffic_factory(model, work)
-        else:
-            cache = options.cache_dir or default_cache_dir()
-            traffic = sumo_traffic(model, cache_dir=cache, work_dir=work, seed=options.seed)
+        cache = options.cache_dir or default_cache_dir()
+        factory = traffic_factory or sumo_traffic
+        traffic, vehicles = factory(model, cache_dir=cache, work_dir=work, seed=options.seed)
         setup = time.perf_counter() - t0
-        return run_model(model, traffic, options, sinks=sinks, progress=progress, setup_s=setup)
+        return run_model(
+            model, traffic, vehicles, options, sinks=sinks, progress=progress, setup_s=setup
+        )

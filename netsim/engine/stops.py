@@ -1,65 +1,52 @@
 """Each vehicle's scheduled stops along its track, and which one its driver aims at.
 
-A stop's chainage is the platform's ``stop_position_m`` on the vehicle's track (default:
-the station's chainage). The driver brakes to it; SUMO, which has the same stop in the
-vehicle's route, holds the train there until its departure time.
+The stops are those of the vehicle's SUMO route (:func:`netsim.traffic.sumo.routes.
+write_routes` gives them as ``VehicleInfo``: first station, timed stops, last station,
+each at its stop point). The driver brakes to a point ``AIM_BEYOND_M`` beyond the stop
+point, so that SUMO's own stop-speed cap does the last centimetres and halts the head
+exactly at the stop point, where SUMO registers the stop and holds the train until its
+departure time (netsim.traffic.sumo.adapter explains why).
 """
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+
 import numpy as np
 from numpy.typing import NDArray
 
-from netsim.engine.model import RunModel
-from netsim.scenario.line import Line
+from netsim.traffic.sumo.routes import VehicleInfo
 
-__all__ = ["AIM_BEYOND_M", "StopPlan", "stop_chainage"]
+__all__ = ["AHEAD_M", "AIM_BEYOND_M", "StopPlan"]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.intp]
-#: the driver aims this far beyond the stop point, so that SUMO's own safe speed does the
-#: last centimetres and SUMO registers the stop (its stop ends exactly at the stop point)
+#: the driver aims this far beyond the stop point (see the module docstring)
 AIM_BEYOND_M = 0.2
 #: a stop less than this far ahead is behind the train (it is standing at it or passed it)
 AHEAD_M = 1.0
 
 
-def stop_chainage(line: Line, station_id: str, track: str) -> float:
-    station = line.station(station_id)
-    if station is None:
-        raise ValueError(f"unknown station {station_id!r}")
-    for p in station.platforms:
-        if p.track == track:
-            return float(p.stop_position_m)
-    return float(station.chainage_m)
+def _times(values: list[float | None]) -> FloatArray:
+    return np.array([np.nan if v is None else v for v in values], dtype=np.float64)
 
 
 class StopPlan:
     """Per slot: stop chainages, scheduled arrival and departure (NaN: none)."""
 
-    def __init__(self, model: RunModel) -> None:
-        line = model.scenario.line
-        n = len(model.trips)
-        self.chainage: list[FloatArray] = []
-        self.arrival_s: list[FloatArray] = []
-        self.departure_s: list[FloatArray] = []
-        self.station: list[tuple[str, ...]] = []
-        self.origin_m = np.zeros(n)
-        for k, trip in enumerate(model.trips):
-            track = model.track_ids[int(model.track_of[k])]
-            stops = [s for s in trip.stops if s.station in trip.route]
-            x = np.array([stop_chainage(line, s.station, track) for s in stops])
-            self.chainage.append(x)
-            self.arrival_s.append(
-                np.array([np.nan if s.arrival_s is None else s.arrival_s for s in stops])
-            )
-            self.departure_s.append(
-                np.array([np.nan if s.departure_s is None else s.departure_s for s in stops])
-            )
-            self.station.append(tuple(s.station for s in stops))
-            first = trip.route[0]
-            self.origin_m[k] = stop_chainage(line, first, track)
-        self.direction = model.direction
+    def __init__(self, ids: tuple[str, ...], vehicles: Mapping[str, VehicleInfo]) -> None:
+        n = len(ids)
+        missing = [v for v in ids if v not in vehicles]
+        if missing:
+            raise ValueError(f"no route for vehicle(s) {', '.join(missing[:5])}")
+        infos = [vehicles[v] for v in ids]
+        self.chainage = [np.array([s.chainage_m for s in i.stops]) for i in infos]
+        self.arrival_s = [_times([s.arrival_s for s in i.stops]) for i in infos]
+        self.departure_s = [_times([s.departure_s for s in i.stops]) for i in infos]
+        self.station = [tuple(s.station for s in i.stops) for i in infos]
+        self.origin_m = np.array([x[0] for x in self.chainage])
+        self.direction = np.array([float(i.direction) for i in infos])
+        self.track = np.array([i.track for i in infos], dtype=np.intp)
         self.target = np.full(n, -1, np.intp)  # index of the stop aimed at, −1: none
         self.arrived_s = [np.full(x.size, np.nan) for x in self.chainage]
 

@@ -75,7 +75,9 @@ def _energy(engine: Engine) -> dict[str, Any]:
             "regeneration_to_storage_kwh": s["regen_to_storage_kwh"],
             "regeneration_to_grid_kwh": s["regen_to_grid_kwh"],
             "regeneration_to_line_losses_kwh": s["regen_to_losses_kwh"],
-            "regeneration_curtailed_kwh": s["regen_burned_kwh"],
+            # offered but refused at the voltage limit; the train then burns it in its
+            # resistors or brakes pneumatically instead (see onboard_resistors_kwh)
+            "regeneration_refused_by_line_kwh": s["regen_burned_kwh"],
             "line_losses_kwh": s["losses_kwh"],
             "line_losses_catenary_kwh": s["losses_catenary_kwh"],
             "line_losses_rail_kwh": s["losses_rail_kwh"],
@@ -84,7 +86,7 @@ def _energy(engine: Engine) -> dict[str, Any]:
             "storage_losses_kwh": s["storage_losses_kwh"],
             "unserved_traction_kwh": s["unserved_traction_kwh"],
             "balance_error_kwh": s["closure_error_kwh"],
-            "traffic_vs_power_pantograph_kwh": traffic_net / KWH
+            "traffic_vs_power_pantograph_kwh": traffic_net
             - (s["traction_kwh"] - s["regen_line_kwh"]),
         }
     )

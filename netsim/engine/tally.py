@@ -8,16 +8,15 @@ from numpy.typing import NDArray
 from netsim.engine.model import RunModel
 from netsim.engine.record import StepRecord
 from netsim.engine.stops import StopPlan
-from netsim.traffic.driver import STOP_SLOT, DriverState
 from netsim.traffic.state import TrainState
 
-__all__ = ["ARRIVED_M", "Tally"]
+__all__ = ["AT_STOP_M", "Tally"]
+
+#: a stop that begins this close to a scheduled stop point is the arrival there
+AT_STOP_M = 5.0
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.intp]
-#: a train standing this close to a stop point has arrived there
-ARRIVED_M = 2.0
-_STANDING_M_PER_S = 0.05
 
 
 class Tally:
@@ -54,33 +53,29 @@ class Tally:
                 plan.arrived_s[k][i] = time_s
 
     def arrivals(
-        self,
-        act: IntArray,
-        state: TrainState,
-        plan: StopPlan,
-        driver: DriverState,
-        time_s: float,
+        self, began: IntArray, position_m: FloatArray, plan: StopPlan, time_s: float
     ) -> None:
+        """Trains whose SUMO stop began this step, at the stop they aimed at, arrived there
+        (a stop that begins elsewhere, e.g. at the origin before departure, is not one)."""
         self.stops = plan
-        aim = driver.target_position_m[STOP_SLOT, act]
-        dist = np.abs(aim - state.position_m[act])
-        standing = state.speed_m_per_s[act] <= _STANDING_M_PER_S
-        at = np.flatnonzero((dist < ARRIVED_M) & standing)
-        for j in at:
-            k = int(act[j])
+        for k in began:
             i = int(plan.target[k])
-            if i >= 0 and np.isnan(plan.arrived_s[k][i]):
+            near = i >= 0 and abs(position_m[k] - plan.chainage[k][i]) <= AT_STOP_M
+            if near and np.isnan(plan.arrived_s[k][i]):
                 plan.arrived_s[k][i] = time_s
 
     def step(self, rec: StepRecord, dt_s: float) -> None:
         act, v = rec.slot, rec.pantograph_voltage_v
         below, above = v < self.umin1, v > self.umax2
-        self.below_s[act] += np.where(below, dt_s, 0.0)
-        self.above_s[act] += np.where(above, dt_s, 0.0)
-        self.below_count[act] += below & ~self._below[act]
-        self.above_count[act] += above & ~self._above[act]
-        self._below[act], self._above[act] = below, above
-        np.maximum.at(self.max_voltage_v, act, v)
-        np.minimum.at(self.min_voltage_v, act, v)
+        if below.any() or self._below[act].any():
+            self.below_s[act] += below * dt_s
+            self.below_count[act] += below & ~self._below[act]
+            self._below[act] = below
+        if above.any() or self._above[act].any():
+            self.above_s[act] += above * dt_s
+            self.above_count[act] += above & ~self._above[act]
+            self._above[act] = above
+        self.max_voltage_v[act] = np.maximum(self.max_voltage_v[act], v)
+        self.min_voltage_v[act] = np.minimum(self.min_voltage_v[act], v)
         self.steps += 1
         self.train_steps += act.size
