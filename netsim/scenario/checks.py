@@ -16,6 +16,7 @@ from netsim.errors import Problem
 from netsim.loading import Document, PathKey, format_path
 from netsim.scenario.line import Line
 from netsim.scenario.model import Scenario
+from netsim.scenario.power_checks import check_power_supply, check_train_table
 from netsim.scenario.schedule import Trip, expand_trips
 from netsim.scenario.timetable import Stop, format_time
 
@@ -64,17 +65,6 @@ class _Span(Protocol):
     def from_m(self) -> float: ...
     @property
     def to_m(self) -> float: ...
-
-
-class _Sited(Protocol):
-    """A power-supply element at one chainage tied to some tracks."""
-
-    @property
-    def id(self) -> str: ...
-    @property
-    def chainage_m(self) -> float: ...
-    @property
-    def tracks(self) -> list[str]: ...
 
 
 def _check_ranges(c: _Collector, name: str, ranges: Sequence[_Span], length: float) -> None:
@@ -159,50 +149,9 @@ def _check_speed_limits(c: _Collector, line: Line, tracks: set[str]) -> None:
 
 
 def _check_power(c: _Collector, sc: Scenario) -> None:
-    ps, line = sc.power_supply, sc.line
-    tracks = set(line.track_ids())
-    cond_tracks = [cd.track for cd in ps.conductors]
-    for i, t in enumerate(cond_tracks):
-        _track_ref(c, ("power_supply", "conductors", i, "track"), t, tracks)
-    for i, t in enumerate(cond_tracks):
-        if cond_tracks.count(t) > 1:
-            c.add(("power_supply", "conductors", i, "track"), f"track '{t}' has two conductors")
-    for t in sorted(tracks - set(cond_tracks)):
-        c.add(("power_supply", "conductors"), f"track '{t}' has no conductor (catenary and rail)")
-    ids = [
-        *(s.id for s in ps.substations),
-        *(p.id for p in ps.paralleling_posts),
-        *(g.id for g in ps.section_gaps),
-        *(s.id for s in ps.storage),
-    ]
-    dup = _duplicates(ids)
-    groups: list[tuple[str, Sequence[_Sited]]] = [
-        ("substations", ps.substations),
-        ("paralleling_posts", ps.paralleling_posts),
-        ("storage", ps.storage),
-    ]
-    for name, items in groups:
-        for i, item in enumerate(items):
-            base = ("power_supply", name, i)
-            if item.id in dup:
-                c.add((*base, "id"), f"duplicate power-supply element id '{item.id}'")
-            _track_refs(c, (*base, "tracks"), item.tracks, tracks)
-            _within(c, (*base, "chainage_m"), item.chainage_m, line.length_m)
-    for i, g in enumerate(ps.section_gaps):
-        _track_ref(c, ("power_supply", "section_gaps", i, "track"), g.track, tracks)
-        _within(c, ("power_supply", "section_gaps", i, "chainage_m"), g.chainage_m, line.length_m)
-    nominal = line.electrification.nominal_voltage_v
-    for i, s in enumerate(ps.substations):
-        if not nominal <= s.no_load_voltage_v <= 1.5 * nominal:
-            c.add(
-                ("power_supply", "substations", i, "no_load_voltage_v"),
-                f"{s.no_load_voltage_v:g} V is implausible for a {nominal:g} V line "
-                f"(expected {nominal:g}–{1.5 * nominal:g} V)",
-            )
-    if ps.max_voltage_v is not None and ps.max_voltage_v <= nominal:
-        c.add(("power_supply", "max_voltage_v"), f"must be above the nominal {nominal:g} V")
-    if ps.min_voltage_v is not None and ps.min_voltage_v >= nominal:
-        c.add(("power_supply", "min_voltage_v"), f"must be below the nominal {nominal:g} V")
+    lengths = dict.fromkeys(sc.line.track_ids(), sc.line.length_m)
+    nominal = sc.line.electrification.nominal_voltage_v
+    check_power_supply(c.add, sc.power_supply, lengths, nominal)
 
 
 def _check_rolling_stock(c: _Collector, sc: Scenario) -> None:
@@ -213,6 +162,8 @@ def _check_rolling_stock(c: _Collector, sc: Scenario) -> None:
                 ("rolling_stock", rs_id, "max_regen_voltage_v"),
                 f"{rs.max_regen_voltage_v:g} V must be above the line's nominal {nominal:g} V",
             )
+        path = ("rolling_stock", rs_id, "traction_current_limitation")
+        check_train_table(c.add, path, rs.traction_current_limitation, sc.power_supply)
 
 
 def _check_services(c: _Collector, sc: Scenario) -> None:

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -11,7 +11,7 @@ from netsim.loading import Document, PathKey, read_document, validate
 from netsim.scenario.checks import check_scenario
 from netsim.scenario.model import Scenario
 
-__all__ = ["load_scenario"]
+__all__ = ["assemble", "load_scenario"]
 
 #: sections whose entries (by id) may come from several files
 _MERGED_BY_ID = ("rolling_stock",)
@@ -125,16 +125,21 @@ class _Assembly:
             self.add(child, (*stack, target.resolve()))
 
 
-def load_scenario(path: str | Path) -> Scenario:
-    """Load, validate and cross-check a scenario; raise :class:`InputError` with every problem."""
-    main = read_document(path)
+def assemble(main: Document) -> tuple[Document, Callable[[PathKey], Document]]:
+    """A document merged with its includes (paths relative to ``main.file``), and the
+    function that gives the document each field path came from."""
     asm = _Assembly(main)
-    asm.add(main, (Path(path).resolve(),))
+    asm.add(main, (Path(main.file).resolve(),))
     if asm.problems:
         raise InputError(asm.problems)
-    merged = Document(main.file, asm.data, main.lines)
-    scenario = validate(Scenario, merged, locate=asm.locate)
-    problems = check_scenario(scenario, asm.locate)
+    return Document(main.file, asm.data, main.lines), asm.locate
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """Load, validate and cross-check a scenario; raise :class:`InputError` with every problem."""
+    merged, locate = assemble(read_document(path))
+    scenario = validate(Scenario, merged, locate=locate)
+    problems = check_scenario(scenario, locate)
     if problems:
         raise InputError(problems)
     return scenario

@@ -3,7 +3,11 @@
 Positions are line chainages (m). Resistances are per km of single track. A
 substation's positive busbar feeds the catenary and its negative busbar the rail of
 every track it lists; a paralleling post ties the listed tracks' catenaries (and
-rails) together.
+rails) together. This is the one schema of power elements: a scenario's
+``power_supply`` and the snapshot of ``netsim power solve`` (which adds tracks and
+trains) both use it, and :mod:`netsim.power.from_scenario` compiles it for the solver.
+Substations, storage units and paralleling posts with ``in_service: false`` are left
+out of the compiled network (an outage is data).
 """
 
 from __future__ import annotations
@@ -15,6 +19,7 @@ from pydantic import Field, model_validator
 from netsim.loading import StrictModel
 from netsim.scenario.line import Id
 from netsim.scenario.tables import (
+    CurrentLimitTable,
     Fraction,
     NonNegative,
     Positive,
@@ -55,13 +60,19 @@ class Substation(StrictModel):
     type: Literal["diode", "reversible"] = Field(
         default="diode", description="diode rectifier (no return to grid) or reversible"
     )
-    current_limit_a: Positive | None = None
+    current_limit_a: Positive | None = Field(
+        default=None, description="output (delivering) current limit, A; none: no limit"
+    )
+    return_current_limit_a: Positive | None = Field(
+        default=None, description="reversible only: limit of the current returned, A"
+    )
     power_rating_w: Positive | None = Field(default=None, description="rated output, W")
     inverter_voltage_v: Positive | None = Field(
         default=None,
         description="reversible only: returns power above this line voltage (idle between "
         "no_load_voltage_v and it); default: returns above no_load_voltage_v",
     )
+    in_service: bool = Field(default=True, description="false: out of service, does not feed")
 
     @model_validator(mode="after")
     def _inverter(self) -> Self:
@@ -69,6 +80,8 @@ class Substation(StrictModel):
         check_inverter(
             self.inverter_voltage_v, self.no_load_voltage_v, reversible, "type: reversible"
         )
+        if self.return_current_limit_a is not None and not reversible:
+            raise ValueError("return_current_limit_a needs type: reversible")
         return self
 
 
@@ -76,7 +89,14 @@ class ParallelingPost(StrictModel):
     id: Id
     chainage_m: NonNegative
     tracks: list[Id] = Field(min_length=2)
-    resistance_ohm: NonNegative = Field(default=0.0, description="0 = solid tie")
+    resistance_ohm: NonNegative = Field(
+        default=0.0, description="catenary tie, per track to the post's busbar, Ω; 0 = solid"
+    )
+    rail_resistance_ohm: NonNegative = Field(
+        default=0.0, description="rail tie, per track to the post's busbar, Ω; 0 = solid"
+    )
+    bond_rails: bool = Field(default=True, description="false: the rails are not tied")
+    in_service: bool = Field(default=True, description="false: out of service, does not tie")
 
 
 class SectionGap(StrictModel):
@@ -122,14 +142,24 @@ class OcvTable(StrictModel):
 
 
 class Storage(StrictModel):
-    """Stationary storage: ideal source E(SOC) + series R, parallel R across the source."""
+    """Stationary storage: ideal source E(SOC) + series R, parallel R across the source.
+
+    ``thevenin``: a constant E (``open_circuit_voltage_v``), no SOC dynamics. Power and
+    current limits: ``max_power_w`` / ``max_current_a`` for both directions, overridden
+    per direction by ``max_charge_*`` / ``max_discharge_*``.
+    """
 
     id: Id
     chainage_m: NonNegative
     tracks: list[Id] = Field(min_length=1)
-    technology: Literal["battery", "supercapacitor"]
-    capacity_kwh: Positive
+    technology: Literal["battery", "supercapacitor", "thevenin"]
+    capacity_kwh: Positive | None = Field(
+        default=None, description="stored energy at SOC 1, kWh; battery, supercapacitor"
+    )
     open_circuit_voltage: OcvTable | None = Field(default=None, description="battery only: E(SOC)")
+    open_circuit_voltage_v: Positive | None = Field(
+        default=None, description="thevenin only: the constant E, V"
+    )
     rated_voltage_v: Positive | None = Field(
         default=None, description="supercapacitor only: E at full charge; E = rated·√SOC"
     )
@@ -137,8 +167,12 @@ class Storage(StrictModel):
     parallel_resistance_ohm: Positive | None = Field(
         default=None, description="self-discharge across the ideal source; absent = none"
     )
-    max_power_w: Positive
-    max_current_a: Positive | None = None
+    max_power_w: Positive | None = Field(default=None, description="both directions, W")
+    max_charge_power_w: Positive | None = Field(default=None, description="W; max_power_w")
+    max_discharge_power_w: Positive | None = Field(default=None, description="W; max_power_w")
+    max_current_a: Positive | None = Field(default=None, description="both directions, A")
+    max_charge_current_a: Positive | None = Field(default=None, description="A; max_current_a")
+    max_discharge_current_a: Positive | None = Field(default=None, description="A; max_current_a")
     efficiency: Annotated[float, Field(gt=0, le=1)] = Field(
         default=0.95, description="η of seed 000 eq. 9, applied to charging energy"
     )
@@ -148,13 +182,20 @@ class Storage(StrictModel):
     control: PassiveControl | ConverterControl = Field(
         default_factory=lambda: PassiveControl(mode="passive"), discriminator="mode"
     )
+    in_service: bool = Field(default=True, description="false: out of service, absent")
 
     @model_validator(mode="after")
     def _check(self) -> Self:
-        if self.technology == "battery" and self.open_circuit_voltage is None:
+        tech = self.technology
+        if tech == "battery" and self.open_circuit_voltage is None:
             raise ValueError("a battery needs open_circuit_voltage (soc/voltage_v table)")
-        if self.technology == "supercapacitor" and self.rated_voltage_v is None:
+        if tech == "supercapacitor" and self.rated_voltage_v is None:
             raise ValueError("a supercapacitor needs rated_voltage_v")
+        if tech != "thevenin" and self.capacity_kwh is None:
+            raise ValueError(f"a {tech} needs capacity_kwh")
+        passive = self.control.mode == "passive"
+        if tech == "thevenin" and passive and self.open_circuit_voltage_v is None:
+            raise ValueError("a passive thevenin storage needs open_circuit_voltage_v")
         if not self.soc_min < self.soc_max:
             raise ValueError(f"soc_min ({self.soc_min:g}) must be < soc_max ({self.soc_max:g})")
         if not self.soc_min <= self.soc_initial <= self.soc_max:
@@ -163,16 +204,46 @@ class Storage(StrictModel):
 
 
 class PowerSupply(StrictModel):
+    """Conductors and elements, and the voltage limits trains get unless they have their own.
+
+    Defaults of the limits follow EN 50163 by the line's nominal voltage (resolved in
+    :func:`netsim.power.from_scenario.voltage_limits`)."""
+
     max_voltage_v: Positive | None = Field(
         default=None,
         description="regeneration limit for trains without their own; "
         "default EN 50163 Umax2 (3900 V at 3 kV)",
     )
     min_voltage_v: Positive | None = Field(
-        default=None, description="below this, traction current limitation; default Umin1"
+        default=None,
+        description="full traction power at and above; default EN 50163 Umin1 (2000 V at 3 kV)",
+    )
+    zero_power_voltage_v: NonNegative | None = Field(
+        default=None,
+        description="no traction power at and below; default nominal / 3 (1000 V at 3 kV)",
+    )
+    low_voltage_limitation: bool = Field(
+        default=True, description="false: trains are pure constant-power loads"
+    )
+    traction_current_limitation: CurrentLimitTable | None = Field(
+        default=None,
+        description="table for trains without their own, instead of the min/zero ramp",
     )
     conductors: list[Conductor] = Field(min_length=1)
     substations: list[Substation] = Field(min_length=1)
     paralleling_posts: list[ParallelingPost] = Field(default_factory=list)
     section_gaps: list[SectionGap] = Field(default_factory=list)
     storage: list[Storage] = Field(default_factory=list)
+
+    @model_validator(mode="after")
+    def _one_rule(self) -> Self:
+        ramp = self.min_voltage_v is not None or self.zero_power_voltage_v is not None
+        if self.traction_current_limitation is not None and ramp:
+            raise ValueError(
+                "give either traction_current_limitation or min_voltage_v/zero_power_voltage_v"
+            )
+        if self.traction_current_limitation is not None and not self.low_voltage_limitation:
+            raise ValueError(
+                "traction_current_limitation given, but low_voltage_limitation is false"
+            )
+        return self
