@@ -147,7 +147,7 @@ def _voltage(engine: Engine) -> dict[str, Any]:
 def _punctuality(engine: Engine) -> dict[str, Any]:
     plan = engine.stops
     delays: list[float] = []
-    missing = 0
+    missing = after_end = 0
     per_stop: list[dict[str, Any]] = []
     for k, tid in enumerate(engine.model.vehicle_ids):
         if math.isnan(engine.tally.entered_s[k]):
@@ -158,6 +158,10 @@ def _punctuality(engine: Engine) -> dict[str, Any]:
                 continue
             actual = plan.arrived_s[k][i]
             if math.isnan(actual):
+                # due after the run ended: not a missed stop
+                if sched >= engine.time_s:
+                    after_end += 1
+                    continue
                 missing += 1
                 per_stop.append({"train": tid, "station": st, "delay_s": None})
                 continue
@@ -167,6 +171,7 @@ def _punctuality(engine: Engine) -> dict[str, Any]:
     return {
         "stops": len(per_stop),
         "not_reached": missing,
+        "due_after_end": after_end,
         "mean_delay_s": _f(arr.mean()) if arr.size else None,
         "max_delay_s": _f(arr.max()) if arr.size else None,
         "min_delay_s": _f(arr.min()) if arr.size else None,

@@ -86,13 +86,15 @@ class TrainAccounts:
         shares: tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray],
         dt_s: float,
     ) -> None:
-        """Accumulate one step's rows ``idx`` (``shares``: to trains, storage, grid, losses,
-        traction from regeneration, all in W per row)."""
-        np.add.at(self.traction_j, idx, traction * dt_s)
-        np.add.at(self.regen_line_j, idx, accepted * dt_s)
-        np.add.at(self.regen_burned_j, idx, burned * dt_s)
-        np.add.at(self.regen_onboard_j, idx, onboard * dt_s)
-        np.add.at(self.unserved_traction_j, idx, unserved * dt_s)
+        """Accumulate one step's rows ``idx`` (distinct trains; ``shares``: to trains, storage,
+        grid, losses, traction from regeneration, all in W per row)."""
+        # rows are distinct trains (``idx`` has no repeats): plain fancy-index updates, not
+        # the far slower unbuffered ``ufunc.at``
+        self.traction_j[idx] += traction * dt_s
+        self.regen_line_j[idx] += accepted * dt_s
+        self.regen_burned_j[idx] += burned * dt_s
+        self.regen_onboard_j[idx] += onboard * dt_s
+        self.unserved_traction_j[idx] += unserved * dt_s
         for acc, share in zip(
             (
                 self.regen_to_trains_j,
@@ -104,12 +106,12 @@ class TrainAccounts:
             shares,
             strict=True,
         ):
-            np.add.at(acc, idx, share * dt_s)
+            acc[idx] += share * dt_s
         u_fed = np.where(fed, voltage_v, np.inf)
-        np.minimum.at(self.min_voltage_v, idx, u_fed)
+        self.min_voltage_v[idx] = np.minimum(self.min_voltage_v[idx], u_fed)
         drawing = fed & (requested > 0.0) & (traction > 0.0)
-        np.add.at(self.useful_voltage_vs, idx, np.where(drawing, voltage_v * dt_s, 0.0))
-        np.add.at(self.traction_time_s, idx, np.where(drawing, dt_s, 0.0))
+        self.useful_voltage_vs[idx] += np.where(drawing, voltage_v * dt_s, 0.0)
+        self.traction_time_s[idx] += np.where(drawing, dt_s, 0.0)
 
 
 @dataclass

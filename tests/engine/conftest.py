@@ -61,9 +61,9 @@ Runner = Callable[..., RunResult]
 def run_fake(cache_dir: Path) -> Runner:
     """Run a scenario with the in-memory traffic twin."""
 
-    def run(scenario: Scenario | Path | str, **options: Any) -> RunResult:
+    def run(scenario: Scenario | Path | str, sinks: Any = (), **options: Any) -> RunResult:
         opts = RunOptions(cache_dir=cache_dir, **options)
-        return run_scenario(scenario, opts, traffic_factory=fake_traffic)
+        return run_scenario(scenario, opts, sinks=sinks, traffic_factory=fake_traffic)
 
     return run
 
@@ -72,7 +72,7 @@ def run_fake(cache_dir: Path) -> Runner:
 def run_sumo(cache_dir: Path) -> Runner:
     """Run a scenario with real SUMO (libsumo)."""
 
-    def run(scenario: Scenario | Path | str, **options: Any) -> RunResult:
-        return run_scenario(scenario, RunOptions(cache_dir=cache_dir, **options))
+    def run(scenario: Scenario | Path | str, sinks: Any = (), **options: Any) -> RunResult:
+        return run_scenario(scenario, RunOptions(cache_dir=cache_dir, **options), sinks=sinks)
 
     return run

@@ -190,3 +190,56 @@ def test_half_second_step_changes_little(run_sumo: Runner) -> None:
         assert abs(a - b) <= 0.02 * b, (key, a, b)
     for a, b in zip(one["punctuality"]["arrivals"], half["punctuality"]["arrivals"], strict=True):
         assert abs(a["delay_s"] - b["delay_s"]) <= 3.0
+
+
+def _dense_with_delay() -> dict[str, Any]:
+    """Three up trains two minutes apart; the first is held six minutes at GAMMA (5 km)."""
+    data = tiny_data()
+    data["line"]["stations"].insert(1, {"id": "GAMMA", "name": "Gamma", "chainage_m": 5000})
+    up = data["timetable"]["services"][0]
+    services = []
+    for k, (dep, extra) in enumerate((("08:01", 360), ("08:03", 0), ("08:05", 0))):
+        s = copy.deepcopy(up)
+        s["id"] = f"T10{2 * k + 1}"
+        s["route"] = ["ALPHA", "GAMMA", "BETA"]
+        s["departure"] = dep
+        h, m = map(int, dep.split(":"))
+        t = lambda minutes: f"{h + (m + minutes) // 60:02d}:{(m + minutes) % 60:02d}"  # noqa: E731
+        s["stops"] = [
+            {"station": "ALPHA", "departure": dep},
+            {"station": "GAMMA", "arrival": t(3), "departure": t(4 + extra // 60)},
+            {"station": "BETA", "arrival": t(9 + extra // 60)},
+        ]
+        services.append(s)
+    data["timetable"]["services"] = services
+    data["simulation"]["end"] = "08:40"
+    return data
+
+
+def test_followers_wait_at_signals_behind_a_delayed_train(run_sumo: Runner, tmp_path: Path) -> None:
+    from netsim.engine.sinks import ListSink
+
+    sink = ListSink()
+    res = run_sumo(scenario_from(_dense_with_delay(), tmp_path, "dense"), sinks=[sink])
+    s = res.summary
+    assert res.outcome.status == "finished"
+    assert s["safety"] == {"collisions": 0, "emergency_braking": 0, "teleports": 0}
+    assert s["punctuality"]["not_reached"] == 0
+    ids = res.engine.model.vehicle_ids
+    length = 105.0
+    block = 2000.0
+    waited_at_signal = False
+    for rec in sink.records:
+        pos = {ids[k]: x for k, x in zip(rec.slot, rec.chainage_m, strict=True)}
+        speed = {ids[k]: v for k, v in zip(rec.slot, rec.speed_m_per_s, strict=True)}
+        for lead, follow in (("T101", "T103"), ("T103", "T105")):
+            if lead in pos and follow in pos:
+                tail = pos[lead] - length
+                assert pos[follow] < tail  # order kept, never overlapping
+                # never two trains in one block: the follower's head is in an earlier block
+                assert int(pos[follow] // block) < int(tail // block) or tail % block == 0
+                if speed[follow] == 0.0 and 3000.0 < pos[follow] < 4000.0:
+                    waited_at_signal = True
+    assert waited_at_signal  # T103 stood before the 4 km signal while T101 dwelt at GAMMA
+    arr = {(a["train"], a["station"]): a["delay_s"] for a in s["punctuality"]["arrivals"]}
+    assert arr[("T103", "BETA")] > 60.0  # the follower was delayed by the held train
