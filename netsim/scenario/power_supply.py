@@ -176,7 +176,9 @@ class Storage(StrictModel):
     efficiency: Annotated[float, Field(gt=0, le=1)] = Field(
         default=0.95, description="η of seed 000 eq. 9, applied to charging energy"
     )
-    soc_initial: Fraction = 0.5
+    soc_initial: Fraction = Field(
+        default=0.5, description="outside the window it can only charge (below) / discharge"
+    )
     soc_min: Fraction = 0.05
     soc_max: Fraction = 0.95
     control: PassiveControl | ConverterControl = Field(
@@ -198,8 +200,6 @@ class Storage(StrictModel):
             raise ValueError("a passive thevenin storage needs open_circuit_voltage_v")
         if not self.soc_min < self.soc_max:
             raise ValueError(f"soc_min ({self.soc_min:g}) must be < soc_max ({self.soc_max:g})")
-        if not self.soc_min <= self.soc_initial <= self.soc_max:
-            raise ValueError("soc_initial must lie between soc_min and soc_max")
         return self
 
 
