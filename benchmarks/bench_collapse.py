@@ -26,7 +26,7 @@ def overloaded(seed: int) -> dict[str, Any]:
     data = random_snapshot(np.random.default_rng(seed), load_scale=3.0, current_limits=True,
                            storage_variety=True, limitation_tables=True,
                            inverter_thresholds=True)  # fmt: skip
-    data["low_voltage_limitation"] = False
+    data["power_supply"]["low_voltage_limitation"] = False
     for t in data["trains"]:
         t.pop("traction_current_limitation", None)
     return data

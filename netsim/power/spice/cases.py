@@ -40,8 +40,8 @@ def random_snapshot(
     line_m = float(rng.uniform(10e3, 40e3))
     conductors: list[dict[str, Any]] = [
         {"id": f"track{c + 1}", "length_m": line_m * (1 if c == 0 else float(rng.uniform(0.6, 1))),
-         "catenary_ohm_per_km": float(rng.uniform(0.03, 0.06)),
-         "rail_ohm_per_km": 0.0 if rng.random() < 0.25 else float(rng.uniform(0.008, 0.02))}
+         "cat": float(rng.uniform(0.03, 0.06)),
+         "rail": 0.0 if rng.random() < 0.25 else float(rng.uniform(0.008, 0.02))}
         for c in range(n_cond)
     ]  # fmt: skip
     short_m = float(min(c["length_m"] for c in conductors))
@@ -55,49 +55,81 @@ def random_snapshot(
     n_subs = int(rng.integers(1, 5))
     for i in range(n_subs):  # spread along the line, so that most cases are feasible
         pos = float(rng.uniform(i, i + 1) * (short_m if i == 0 else line_m) / n_subs)
-        subs.append({"id": f"SS{i + 1}", "position_m": pos, "conductors": subset(pos, 1),
+        subs.append({"id": f"SS{i + 1}", "chainage_m": pos, "tracks": subset(pos, 1),
                      "no_load_voltage_v": float(rng.uniform(3500, 3700)),
                      "internal_resistance_ohm": float(rng.uniform(0.05, 0.15)),
-                     "reversible": bool(rng.random() < 0.35)})  # fmt: skip
+                     "type": "reversible" if rng.random() < 0.35 else "diode"})  # fmt: skip
     for c in conductors:  # every conductor fed by at least one substation
-        if not any(c["id"] in s["conductors"] for s in subs):
-            s = next(s for s in subs if s["position_m"] <= c["length_m"])
-            s["conductors"] = sorted([*s["conductors"], c["id"]])
+        if not any(c["id"] in s["tracks"] for s in subs):
+            s = next(s for s in subs if s["chainage_m"] <= c["length_m"])
+            s["tracks"] = sorted([*s["tracks"], c["id"]])
     posts: list[dict[str, Any]] = []
     for i in range(int(rng.integers(0, 4)) if n_cond > 1 else 0):
         pos = float(rng.uniform(0, short_m))
-        posts.append({"id": f"PP{i + 1}", "position_m": pos, "conductors": subset(pos, 2)})
+        posts.append({"id": f"PP{i + 1}", "chainage_m": pos, "tracks": subset(pos, 2)})
     storage: list[dict[str, Any]] = []
     for i in range(int(rng.integers(0, 3))):
         pos = float(rng.uniform(0, line_m))
-        storage.append({"id": f"ESS{i + 1}", "position_m": pos, "conductors": subset(pos, 1),
+        storage.append({"id": f"ESS{i + 1}", "chainage_m": pos, "tracks": subset(pos, 1),
                         "open_circuit_voltage_v": float(rng.uniform(3550, 3750)),
                         "series_resistance_ohm": float(rng.uniform(0.1, 0.5))})  # fmt: skip
     trains: list[dict[str, Any]] = []
     for i in range(int(rng.integers(1, 9))):
         c = conductors[int(rng.integers(n_cond))]
         power_w = load_scale * float(rng.uniform(0.3e6, 3.0e6))
-        trains.append({"id": f"T{i + 1}", "conductor": c["id"],
-                       "position_m": float(rng.uniform(0, c["length_m"])),
+        trains.append({"id": f"T{i + 1}", "track": c["id"],
+                       "chainage_m": float(rng.uniform(0, c["length_m"])),
                        "power_w": power_w if rng.random() < 0.55 else -power_w})  # fmt: skip
     for sub in subs if current_limits else []:
         if rng.random() < 0.5:
-            sub["max_current_a"] = float(rng.uniform(300, 1500))
-        if sub["reversible"] and rng.random() < 0.5:
-            sub["max_return_current_a"] = float(rng.uniform(100, 800))
+            sub["current_limit_a"] = float(rng.uniform(300, 1500))
+        if sub["type"] == "reversible" and rng.random() < 0.5:
+            sub["return_current_limit_a"] = float(rng.uniform(100, 800))
     for unit in storage if storage_variety else []:
         unit.update(_storage_variety(rng))
     for t in trains if limitation_tables else []:
         if rng.random() < 0.5:
             t["traction_current_limitation"] = _limitation_table(rng)
     for sub in subs if inverter_thresholds else []:
-        if sub["reversible"] or rng.random() < 0.5:
-            sub["reversible"] = True
+        if sub["type"] == "reversible" or rng.random() < 0.5:
+            sub["type"] = "reversible"
             sub["inverter_voltage_v"] = sub["no_load_voltage_v"] + float(rng.uniform(20, 200))
-    return {"nominal_voltage_v": 3000.0, "max_voltage_v": float(rng.uniform(3760, 3900)),
-            "min_voltage_v": 2000.0, "zero_power_voltage_v": 1000.0,
-            "low_voltage_limitation": True, "conductors": conductors, "substations": subs,
-            "paralleling_posts": posts, "storage": storage, "trains": trains}  # fmt: skip
+    supply = {"max_voltage_v": float(rng.uniform(3760, 3900)), "min_voltage_v": 2000.0,
+              "zero_power_voltage_v": 1000.0, "low_voltage_limitation": True,
+              "conductors": [{"track": c["id"], "catenary_resistance_ohm_per_km": c["cat"],
+                              "rail_resistance_ohm_per_km": c["rail"]} for c in conductors],
+              "substations": subs, "paralleling_posts": posts,
+              "storage": [_storage_entry(u) for u in storage]}  # fmt: skip
+    return {"nominal_voltage_v": 3000.0,
+            "tracks": [{"id": c["id"], "length_m": c["length_m"]} for c in conductors],
+            "power_supply": supply, "trains": trains}  # fmt: skip
+
+
+def _storage_entry(unit: dict[str, Any]) -> dict[str, Any]:
+    """A drawn storage unit in the power_supply schema (SOC window 0-1 unless drawn)."""
+    out = {k: unit[k] for k in ("id", "chainage_m", "tracks", "series_resistance_ohm")}
+    out |= {"soc_min": unit.get("soc_min", 0.0), "soc_max": unit.get("soc_max", 1.0),
+            "soc_initial": unit.get("initial_soc", 0.5)}  # fmt: skip
+    model = unit.get("model", "thevenin")
+    out["technology"] = model
+    if model == "battery":
+        points = unit["ocv_table"]
+        out["open_circuit_voltage"] = {"soc": [p["soc"] for p in points],
+                                       "voltage_v": [p["voltage_v"] for p in points]}  # fmt: skip
+    elif model == "supercapacitor":
+        out["rated_voltage_v"] = unit["max_voltage_v"]
+    else:
+        out["open_circuit_voltage_v"] = unit["open_circuit_voltage_v"]
+    if model != "thevenin":
+        out["capacity_kwh"] = unit["capacity_kwh"]
+    if unit.get("control") == "converter":
+        out["control"] = {"mode": "converter", "charge_above_v": unit["charge_above_v"],
+                          "discharge_below_v": unit["discharge_below_v"]}  # fmt: skip
+    for key in ("max_discharge_current_a", "max_charge_current_a", "max_discharge_power_w",
+                "max_charge_power_w"):  # fmt: skip
+        if key in unit:
+            out[key] = unit[key]
+    return out
 
 
 def _limitation_table(rng: np.random.Generator) -> dict[str, list[float]]:

@@ -16,24 +16,32 @@ from netsim.power.spice.sources import Source
 __all__ = ["snapshot_to_netlist"]
 
 
-#: snapshot keys the export models; any other key is a feature of the solver that this
-#: cross-check does not reproduce (refused with a SolverError naming it).
+#: snapshot keys the export models (docs/power.md, the scenario's power_supply schema);
+#: any other key is a feature of the solver that this cross-check does not reproduce
+#: (refused with a SolverError naming it).
 _MODELLED = {
-    "substations": {"id", "position_m", "conductors", "no_load_voltage_v",
-                    "internal_resistance_ohm", "reversible", "max_current_a", "inverter_voltage_v",
-                    "max_return_current_a"},
-    "paralleling_posts": {"id", "position_m", "conductors", "resistance_ohm",
-                          "rail_resistance_ohm", "bond_rails"},
-    "section_gaps": {"conductor", "position_m"},
-    "storage": {"id", "position_m", "conductors", "series_resistance_ohm",
-                "open_circuit_voltage_v", "model", "ocv_table", "max_voltage_v", "capacity_kwh",
-                "initial_soc", "soc_min", "soc_max", "parallel_resistance_ohm", "efficiency",
-                "control", "charge_above_v", "discharge_below_v", "max_charge_power_w",
-                "max_discharge_power_w", "max_charge_current_a", "max_discharge_current_a"},
-    "conductors": {"id", "length_m", "catenary_ohm_per_km", "rail_ohm_per_km"},
-    "trains": {"id", "conductor", "position_m", "power_w", "max_voltage_v", "min_voltage_v",
-               "zero_power_voltage_v", "traction_current_limitation", "onboard_storage_max_w"},
+    "substations": {"id", "name", "chainage_m", "tracks", "no_load_voltage_v",
+                    "internal_resistance_ohm", "type", "current_limit_a", "inverter_voltage_v",
+                    "return_current_limit_a", "power_rating_w", "in_service"},
+    "paralleling_posts": {"id", "chainage_m", "tracks", "resistance_ohm",
+                          "rail_resistance_ohm", "bond_rails", "in_service"},
+    "section_gaps": {"id", "track", "chainage_m"},
+    "storage": {"id", "chainage_m", "tracks", "series_resistance_ohm", "technology",
+                "open_circuit_voltage_v", "open_circuit_voltage", "rated_voltage_v",
+                "capacity_kwh", "soc_initial", "soc_min", "soc_max", "parallel_resistance_ohm",
+                "efficiency", "control", "max_power_w", "max_charge_power_w",
+                "max_discharge_power_w", "max_current_a", "max_charge_current_a",
+                "max_discharge_current_a", "in_service"},
+    "conductors": {"track", "catenary_resistance_ohm_per_km", "rail_resistance_ohm_per_km"},
 }  # fmt: skip
+_TRAIN_KEYS = {"id", "track", "chainage_m", "power_w", "max_voltage_v",
+               "traction_current_limitation", "onboard_storage_max_w"}  # fmt: skip
+_SUPPLY_KEYS = {"max_voltage_v", "min_voltage_v", "zero_power_voltage_v",
+                "low_voltage_limitation", "traction_current_limitation", *_MODELLED}  # fmt: skip
+_TOP_LEVEL = {"nominal_voltage_v", "tracks", "power_supply", "trains", "description"}
+
+#: EN 50163 defaults by nominal voltage (docs/power.md): Umin1, Umax2
+_EN50163 = {3000.0: (2000.0, 3900.0), 1500.0: (1000.0, 1950.0), 750.0: (500.0, 1000.0)}
 
 
 def _need(obj: Any, key: str, path: str, kind: type = float, default: Any = ...) -> Any:
@@ -48,21 +56,78 @@ def _need(obj: Any, key: str, path: str, kind: type = float, default: Any = ...)
     return float(value) if kind is float else value
 
 
-_TOP_LEVEL = {"nominal_voltage_v", "max_voltage_v", "min_voltage_v", "zero_power_voltage_v",
-              "low_voltage_limitation", "traction_current_limitation", *_MODELLED}  # fmt: skip
-
-
 def _check_modelled(data: dict[str, Any]) -> None:
-    for key in data:
-        if key not in _TOP_LEVEL:
-            raise SolverError(f"{key} is not modelled by the SPICE export")
-    for group, keys in _MODELLED.items():
-        for i, item in enumerate(data.get(group) or []):
+    supply = data.get("power_supply") or {}
+    for where, keys, known in (("", data, _TOP_LEVEL), ("power_supply.", supply, _SUPPLY_KEYS)):
+        for key in keys:
+            if key not in known:
+                raise SolverError(f"{where}{key} is not modelled by the SPICE export")
+    groups = [(f"power_supply.{g}", supply.get(g) or [], keys) for g, keys in _MODELLED.items()]
+    for group, items, keys in [*groups, ("trains", data.get("trains") or [], _TRAIN_KEYS)]:
+        for i, item in enumerate(items):
             for key, value in item.items():
                 if key not in keys:
                     raise SolverError(
                         f"{group}[{i}].{key} = {value!r} is not modelled by the SPICE export"
                     )
+
+
+def _flat(data: dict[str, Any]) -> dict[str, Any]:
+    """The snapshot read into this export's own flat layout (conductors with their length,
+    positions, the storage control and limits per direction spelt out; elements out of
+    service dropped), independently of the solver's compile."""
+    supply = _need(data, "power_supply", "", dict)
+    lengths = {t["id"]: t["length_m"] for t in _need(data, "tracks", "", list)}
+    conductors = [{"id": c["track"], "length_m": lengths.get(c["track"], 0.0),
+                   "catenary_ohm_per_km": c.get("catenary_resistance_ohm_per_km"),
+                   "rail_ohm_per_km": c.get("rail_resistance_ohm_per_km")}
+                  for c in supply.get("conductors") or []]  # fmt: skip
+
+    def sited(item: dict[str, Any]) -> dict[str, Any]:
+        out = {k: v for k, v in item.items() if k not in ("chainage_m", "tracks", "in_service")}
+        return out | {"position_m": item.get("chainage_m"), "conductors": item.get("tracks")}
+
+    def live(group: str) -> list[dict[str, Any]]:
+        return [sited(x) for x in supply.get(group) or [] if x.get("in_service", True)]
+
+    subs = []
+    for s in live("substations"):
+        s["reversible"] = s.pop("type", "diode") == "reversible"
+        s["max_current_a"] = s.pop("current_limit_a", None)
+        s["max_return_current_a"] = s.pop("return_current_limit_a", None)
+        subs.append(s)
+    storage = []
+    for st in live("storage"):
+        control = st.pop("control", {"mode": "passive"})
+        st |= {"control": control.get("mode"), "model": st.pop("technology", None),
+               "initial_soc": st.pop("soc_initial", 0.5), "soc_min": st.get("soc_min", 0.05),
+               "soc_max": st.get("soc_max", 0.95), "max_voltage_v": st.pop("rated_voltage_v", None),
+               "charge_above_v": control.get("charge_above_v"),
+               "discharge_below_v": control.get("discharge_below_v")}  # fmt: skip
+        table = st.pop("open_circuit_voltage", None)
+        if table is not None:
+            pairs = zip(table["soc"], table["voltage_v"], strict=True)
+            st["ocv_table"] = [{"soc": a, "voltage_v": b} for a, b in pairs]
+        for kind in ("power_w", "current_a"):
+            both = st.pop(f"max_{kind}", None)
+            for way in ("charge", "discharge"):
+                st[f"max_{way}_{kind}"] = st.get(f"max_{way}_{kind}", both)
+        storage.append(st)
+    nominal = _need(data, "nominal_voltage_v", "")
+    umin1, umax2 = _EN50163.get(nominal, (nominal * 2 / 3, nominal * 1.3))
+    rule = {"max_voltage_v": supply.get("max_voltage_v", umax2),
+            "min_voltage_v": supply.get("min_voltage_v", umin1),
+            "zero_power_voltage_v": supply.get("zero_power_voltage_v", nominal / 3),
+            "low_voltage_limitation": supply.get("low_voltage_limitation", True),
+            "traction_current_limitation": supply.get("traction_current_limitation")}  # fmt: skip
+    trains = [{k: v for k, v in t.items() if k not in ("track", "chainage_m")}
+              | {"conductor": t.get("track"), "position_m": t.get("chainage_m")}
+              for t in data.get("trains") or []]  # fmt: skip
+    gaps = [{"conductor": g.get("track"), "position_m": g.get("chainage_m")}
+            for g in supply.get("section_gaps") or []]  # fmt: skip
+    return {"nominal_voltage_v": nominal, **rule, "conductors": conductors, "substations": subs,
+            "paralleling_posts": live("paralleling_posts"), "section_gaps": gaps,
+            "storage": storage, "trains": trains}  # fmt: skip
 
 
 @dataclass
@@ -111,10 +176,11 @@ class _Compiler:
 def snapshot_to_netlist(data: dict[str, Any]) -> SpiceNetlist:
     """Compile a snapshot dict into a :class:`SpiceNetlist` (nodes exact, ties shared).
 
-    Defaults follow the solver's snapshot format (docs/power.md): max_voltage_v 1.3 x
-    nominal, min_voltage_v 2/3 x nominal, zero_power_voltage_v 1/3 x nominal.
+    Defaults follow the snapshot format (docs/power.md): max_voltage_v EN 50163 Umax2,
+    min_voltage_v Umin1, zero_power_voltage_v 1/3 x nominal.
     """
     _check_modelled(data)
+    data = _flat(data)
     nominal = _need(data, "nominal_voltage_v", "")
     comp = _Compiler({}, {}, set(), Nodes(), [])
     for i, c in enumerate(data.get("conductors") or []):
@@ -268,29 +334,18 @@ def _finish(
 
 def _train_law(data: dict[str, Any], t: dict[str, Any], nominal: float) -> dict[str, Any]:
     """A train's voltage cap and low-voltage limitation points (docs/power.md: its own table,
-    else its own ramp, else the snapshot's table, else the snapshot's ramp; 0 V for
-    min_voltage_v, or low_voltage_limitation false: none)."""
-
-    def pick(key: str, default: float) -> float:
-        for where in (t, data):
-            if where.get(key) is not None:
-                return float(where[key])
-        return default
-
-    law: dict[str, Any] = {"max_voltage_v": pick("max_voltage_v", 1.3 * nominal)}
-    own_ramp = t.get("min_voltage_v") is not None or t.get("zero_power_voltage_v") is not None
-    table = t.get("traction_current_limitation")
-    if table is None and not own_ramp:
-        table = data.get("traction_current_limitation")
-    if not data.get("low_voltage_limitation", True):
+    else the supply's table, else the supply's ramp; low_voltage_limitation false: none)."""
+    own_max = t.get("max_voltage_v")
+    law: dict[str, Any] = {"max_voltage_v": float(own_max or data["max_voltage_v"])}
+    table = t.get("traction_current_limitation") or data.get("traction_current_limitation")
+    if not data["low_voltage_limitation"]:
         law["points"] = ((), ())
     elif table is not None:
         law["points"] = (tuple(map(float, table["voltage_v"])),
                          tuple(map(float, table["power_fraction"])))  # fmt: skip
     else:
-        full = pick("min_voltage_v", 2 / 3 * nominal)
-        zero = pick("zero_power_voltage_v", nominal / 3)
-        law["points"] = ((zero, full), (0.0, 1.0)) if full > 0 else ((), ())
+        zero, full = float(data["zero_power_voltage_v"]), float(data["min_voltage_v"])
+        law["points"] = ((zero, full), (0.0, 1.0))
     return law
 
 
