@@ -7,15 +7,48 @@ from typing import Any
 import numpy as np
 import pytest
 
-from netsim.loading import Document
 from netsim.power import laws as L
 from netsim.power.checks import check_result
 from netsim.power.result import PowerResult
-from netsim.power.snapshot import Snapshot, _checked, solve_snapshot
+from netsim.power.snapshot import (
+    Snapshot,
+    parse_snapshot,
+    snapshot_network,
+    snapshot_trains,
+    solve_snapshot,
+)
 from netsim.power.solver import PowerSolver
 from netsim.power.tables import IntArray
 
 TOL = 1e-9
+
+
+#: snapshot keys that belong to its power_supply section
+SUPPLY_KEYS = frozenset({
+    "max_voltage_v", "min_voltage_v", "zero_power_voltage_v", "low_voltage_limitation",
+    "traction_current_limitation", "conductors", "substations", "paralleling_posts",
+    "section_gaps", "storage",
+})  # fmt: skip
+
+
+def snapshot(
+    tracks: dict[str, float], *, nominal_v: float = 3000.0, trains: Any = (), **supply: Any
+) -> dict[str, Any]:
+    """A snapshot dict: tracks (id -> length m), power_supply keys, trains."""
+    return {
+        "nominal_voltage_v": nominal_v,
+        "tracks": [{"id": t, "length_m": x} for t, x in tracks.items()],
+        "power_supply": supply,
+        "trains": list(trains),
+    }
+
+
+def conductor(track: str, cat: float = 0.034, rail: float = 0.011) -> dict[str, Any]:
+    return {
+        "track": track,
+        "catenary_resistance_ohm_per_km": cat,
+        "rail_resistance_ohm_per_km": rail,
+    }
 
 
 def line(
@@ -27,45 +60,67 @@ def line(
     trains: list[dict[str, Any]] | None = None,
     **extra: Any,
 ) -> dict[str, Any]:
-    """A single-track snapshot dict (conductor 'T1'); low-voltage limitation off unless asked."""
-    data: dict[str, Any] = {
-        "nominal_voltage_v": 3000,
+    """A single-track snapshot dict (track 'T1'); low-voltage limitation off unless asked.
+    Keys of ``extra`` go to the power_supply section (``SUPPLY_KEYS``) or the top level."""
+    supply: dict[str, Any] = {
         "max_voltage_v": 3900,
         "low_voltage_limitation": False,
-        "conductors": [
-            {"id": "T1", "length_m": length_m, "catenary_ohm_per_km": cat, "rail_ohm_per_km": rail}
-        ],
+        "conductors": [conductor("T1", cat, rail)],
         "substations": subs or [],
-        "trains": trains or [],
     }
-    data.update(extra)
+    supply |= {k: v for k, v in extra.items() if k in SUPPLY_KEYS}
+    data = snapshot({"T1": length_m}, trains=trains or [], **supply)
+    data |= {k: v for k, v in extra.items() if k not in SUPPLY_KEYS}
     return data
 
 
 def sub(
-    sid: str, x: float, *, e: float = 3600.0, r: float = 0.08, cond: str = "T1", **kw: Any
+    sid: str,
+    x: float,
+    *,
+    e: float = 3600.0,
+    r: float = 0.08,
+    cond: str = "T1",
+    reversible: bool = False,
+    **kw: Any,
 ) -> dict[str, Any]:
     return {
         "id": sid,
-        "position_m": x,
-        "conductors": [cond],
+        "chainage_m": x,
+        "tracks": [cond],
         "no_load_voltage_v": e,
         "internal_resistance_ohm": r,
+        "type": "reversible" if reversible else "diode",
+        **kw,
+    }
+
+
+def storage(
+    sid: str, x: float, *, e: float, r: float, cond: str = "T1", **kw: Any
+) -> dict[str, Any]:
+    """A passive Thevenin storage unit (SOC window 0-1)."""
+    return {
+        "id": sid,
+        "chainage_m": x,
+        "tracks": [cond],
+        "technology": "thevenin",
+        "open_circuit_voltage_v": e,
+        "series_resistance_ohm": r,
+        "soc_min": 0.0,
+        "soc_max": 1.0,
         **kw,
     }
 
 
 def train(tid: str, x: float, p: float, *, cond: str = "T1", **kw: Any) -> dict[str, Any]:
-    return {"id": tid, "conductor": cond, "position_m": x, "power_w": p, **kw}
+    return {"id": tid, "track": cond, "chainage_m": x, "power_w": p, **kw}
 
 
 def solve_checked(data: dict[str, Any], method: str) -> tuple[PowerSolver, PowerResult, Snapshot]:
     """Solve with one path and assert KCL and the power balance to 1e-9."""
-    snap = _checked(Document("<test>", data, {}))
+    snap = parse_snapshot(data, file="<test>")
     solver, res = solve_snapshot(snap, method=method)
-    cidx = {c.id: k for k, c in enumerate(snap.conductors)}
-    cond = np.array([cidx[t.conductor] for t in snap.trains], np.int64)
-    pos = np.array([t.position_m for t in snap.trains], np.float64)
+    cond, pos = snapshot_trains(snap, snapshot_network(snap))
     rep = check_result(solver, res, cond, pos)
     assert rep.kcl_relative <= TOL, f"KCL violated: {rep.kcl_relative:.3g}"
     assert rep.balance_relative <= TOL, f"power balance violated: {rep.balance_relative:.3g}"
@@ -115,3 +170,12 @@ def _boundary_off(res: PowerResult, i_scale: float) -> IntArray:
     idle = np.abs(res.train_current_a) <= 1e-9 * i_scale
     mode[(mode == L.T_AT_LIMIT) & idle] = L.T_OFF
     return mode
+
+
+def add_track(
+    data: dict[str, Any], tid: str, length_m: float, *, cat: float = 0.034, rail: float = 0.011
+) -> dict[str, Any]:
+    """A further track with its conductor in a snapshot dict (returned for chaining)."""
+    data["tracks"].append({"id": tid, "length_m": length_m})
+    data["power_supply"]["conductors"].append(conductor(tid, cat, rail))
+    return data

@@ -25,7 +25,7 @@ METHODS = ("fast", "sparse")
 
 def limited_line(p_w: float) -> dict[str, Any]:
     # E = 3600 V, R = 0.1 ohm, 5 km of 0.04 + 0.01 ohm/km: 0.35 ohm to the train; 1 kA limit
-    return line(substations=[dict(sub("S", 0, 3600, 0.1), max_current_a=1000.0)],
+    return line(substations=[dict(sub("S", 0, 3600, 0.1), current_limit_a=1000.0)],
                 trains=[train("A", 5e3, p_w)], zero_power_voltage_v=1000.0)  # fmt: skip
 
 
@@ -61,7 +61,9 @@ def test_below_the_limit_the_normal_branch_is_kept(method: str) -> None:
 def test_demand_beyond_the_limit_without_limitation_is_a_collapse(method: str) -> None:
     # no low-voltage limitation: at the limit the source voltage E - R I_max = 3500 V bounds the
     # train's at 3500 - 0.25 x 1000 = 3250 V, so at most 3.25 MW of the 4 MW (factor 0.8125)
-    data = limited_line(4.0e6) | {"zero_power_voltage_v": 0.0, "min_voltage_v": 0.0}
+    data = limited_line(4.0e6)
+    del data["power_supply"]["zero_power_voltage_v"]
+    data["power_supply"]["low_voltage_limitation"] = False
     res = solve_snapshot_data(data, method=method)
     assert res["status"] == "voltage_collapse"
     assert res["max_load_factor"] == pytest.approx(0.8125, abs=1e-6)
@@ -132,9 +134,10 @@ def test_one_train_behind_current_limits_is_the_closed_form(data: dict[str, Any]
     # whatever the line resistances. ngspice's active set finds no state on these three
     # (docs/power-crosscheck.md); before powerfix netsim reported a collapse
     (t,) = data["trains"]
-    assert not data["storage"]
-    p, i_max = float(t["power_w"]), sum(float(s["max_current_a"]) for s in data["substations"])
-    u0, u1 = float(data["zero_power_voltage_v"]), float(data["min_voltage_v"])
+    ps = data["power_supply"]
+    assert not ps["storage"]
+    p, i_max = float(t["power_w"]), sum(float(s["current_limit_a"]) for s in ps["substations"])
+    u0, u1 = float(ps["zero_power_voltage_v"]), float(ps["min_voltage_v"])
     res = solve_snapshot_data(data)
     assert res["status"] == "ok"
     assert {s["binding"] for s in res["substations"]} == {"current_limit"}
@@ -149,10 +152,9 @@ def test_stepping_into_and_out_of_the_limit_matches_cold_solves(method: str) -> 
     # a train's demand ramps 1 -> 4.5 -> 1 MW behind the 1 kA limit, warm-started step by
     # step: every step equals the cold solve of that instant (both closed-form branches:
     # Thevenin below 3.25 MW, V = P lam(V) / I_max above)
-    from netsim.loading import Document
-    from netsim.power.snapshot import _checked, solve_snapshot
+    from netsim.power.snapshot import parse_snapshot, solve_snapshot
 
-    snap = _checked(Document("<test>", limited_line(1.0e6), {}))
+    snap = parse_snapshot(limited_line(1.0e6))
     solver, _ = solve_snapshot(snap, method=method)
     for p in np.concatenate((np.linspace(1e6, 4.5e6, 15), np.linspace(4.5e6, 1e6, 15))):
         res = solver.solve(np.zeros(1, np.int64), np.array([5e3]), np.array([p]),

@@ -66,15 +66,16 @@ def test_snapshot_reports_the_inverting_piece() -> None:
 @pytest.mark.parametrize(
     ("threshold", "reversible", "expected"),
     [
-        (3700.0, False, "substations[0]: inverter_voltage_v needs reversible: true"),
-        (3500.0, True, "substations[0]: inverter_voltage_v (3500 V) must be above"),
+        (3700.0, False, "power_supply.substations[0]: inverter_voltage_v needs type: reversible"),
+        (3500.0, True, "power_supply.substations[0]: inverter_voltage_v (3500 V) must be above"),
     ],
 )
 def test_bad_inverter_threshold_names_the_field(
     threshold: float, reversible: bool, expected: str
 ) -> None:
     data = base()
-    data["substations"][0] |= {"inverter_voltage_v": threshold, "reversible": reversible}
+    kind = "reversible" if reversible else "diode"
+    data["power_supply"]["substations"][0] |= {"inverter_voltage_v": threshold, "type": kind}
     assert any(p.startswith(expected) for p in problems(data)), problems(data)
 
 

@@ -146,47 +146,57 @@ def test_kernel_and_reference_agree_on_tables() -> None:
     ("edit", "expected"),
     [
         (
-            lambda d: d.update(
+            lambda d: d["power_supply"].update(
                 traction_current_limitation={"voltage_v": [2000, 1000], "power_fraction": [0, 1]}
             ),
-            "traction_current_limitation: voltages must increase (1000 V after 2000 V)",
+            "power_supply.traction_current_limitation: voltages must increase (1000 V after 2000",
         ),
         (
-            lambda d: d.update(
+            lambda d: d["power_supply"].update(
                 traction_current_limitation={"voltage_v": [1000, 2000], "power_fraction": [0, 1.5]}
             ),
-            "traction_current_limitation.power_fraction[1]: must be <= 1",
+            "power_supply.traction_current_limitation.power_fraction[1]: must be <= 1",
         ),
         (
-            lambda d: d.update(
+            lambda d: d["trains"][0].update(
                 traction_current_limitation={
                     "voltage_v": [1000, 2000, 2500],
                     "power_fraction": [0, 1],
                 }
             ),
-            "traction_current_limitation: voltage_v and power_fraction must have the same",
+            "trains[0].traction_current_limitation: voltage_v and power_fraction must have the",
         ),
         (
-            lambda d: d["trains"][0].update(
+            lambda d: d["power_supply"].update(
                 min_voltage_v=2000,
                 traction_current_limitation={"voltage_v": [1, 2], "power_fraction": [0, 1]},
             ),
-            "trains[0]: give either traction_current_limitation or min_voltage_v",
+            "power_supply: give either traction_current_limitation or min_voltage_v",
         ),
         (
-            lambda d: d["trains"][0].update(zero_power_voltage_v=2500),
-            "trains[0].zero_power_voltage_v: zero_power_voltage_v (2500 V) must be below",
+            lambda d: d["trains"][0].update(min_voltage_v=2000),
+            "trains[0].min_voltage_v: unknown field",
         ),
         (
-            lambda d: d.update(zero_power_voltage_v=2000),
-            "zero_power_voltage_v: must be below min_voltage_v (2000 V)",
+            lambda d: d["power_supply"].update(zero_power_voltage_v=2000),
+            "power_supply.zero_power_voltage_v: zero_power_voltage_v (2000 V) must be below "
+            "min_voltage_v (2000 V)",
         ),
         (
-            lambda d: d.update(
+            lambda d: d["power_supply"].update(
                 low_voltage_limitation=False,
                 traction_current_limitation={"voltage_v": [1, 2], "power_fraction": [0, 1]},
             ),
-            "traction_current_limitation: given, but low_voltage_limitation is false",
+            "power_supply: traction_current_limitation given, but low_voltage_limitation is false",
+        ),
+        (
+            lambda d: (
+                d["power_supply"].update(low_voltage_limitation=False),
+                d["trains"][0].update(
+                    traction_current_limitation={"voltage_v": [1, 2], "power_fraction": [0, 1]}
+                ),
+            ),
+            "trains[0].traction_current_limitation: given, but power_supply.low_voltage_limitation",
         ),
     ],
 )

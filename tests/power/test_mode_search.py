@@ -49,7 +49,7 @@ def test_a_true_collapse_stays_a_collapse() -> None:
     # so the search must not invent one (R = 0.1 + 10 km x 0.05 = 0.6 ohm, E = 3600 V:
     # at most 5.4 MW)
     data = line(substations=[sub("S", 0, 3600, 0.1)], trains=[train("A", 10e3, 6.0e6)],
-                zero_power_voltage_v=0.0, min_voltage_v=0.0)  # fmt: skip
+                low_voltage_limitation=False)  # fmt: skip
     res = solve_snapshot_data(data)
     assert res["status"] == "voltage_collapse"
     assert res["max_load_factor"] == pytest.approx(3600.0**2 / (4 * 0.6) / 6.0e6, abs=1e-6)

@@ -9,7 +9,10 @@ import pytest
 from scipy.optimize import brentq
 
 from netsim.power import laws as L
-from tests.power.builders import line, solve_both, solve_checked, sub, train
+from tests.power.builders import add_track, line, solve_both, solve_checked, sub, train
+from tests.power.builders import storage as make_storage
+
+CONVERTER = {"mode": "converter", "charge_above_v": 3700.0, "discharge_below_v": 3300.0}
 
 RHO = (0.034 + 0.011) / 1000.0  # catenary + rail, ohm per metre
 
@@ -132,7 +135,7 @@ def test_substation_current_limit_shifts_load_to_the_neighbour() -> None:
     # S1 (limit 1000 A) is 2 km from a 5 MW train, S2 18 km away supplies the rest:
     # u^2 - (E2 + 1000 R2) u + R2 P = 0 with R2 = Rs2 + rho (L - x)
     i_max, x, p, length = 1000.0, 2000.0, 5e6, 20000.0
-    subs = [sub("S1", 0.0, max_current_a=i_max), sub("S2", length)]
+    subs = [sub("S1", 0.0, current_limit_a=i_max), sub("S2", length)]
     res = solve_both(line(length_m=length, subs=subs, trains=[train("A", x, p)]))
     r2 = 0.08 + RHO * (length - x)
     b = 3600.0 + i_max * r2
@@ -147,7 +150,7 @@ def test_substation_current_limit_shifts_load_to_the_neighbour() -> None:
 def test_current_limit_beyond_the_nose_is_a_voltage_collapse() -> None:
     # one source limited to 1500 A: at most (E - R I) I = 4.2075 MW at the train
     res = solve_both(
-        line(subs=[sub("S", 0.0, max_current_a=1500.0)], trains=[train("A", 10000.0, 4.5e6)])
+        line(subs=[sub("S", 0.0, current_limit_a=1500.0)], trains=[train("A", 10000.0, 4.5e6)])
     )
     r = 0.08 + RHO * 10000.0
     assert res.status == "voltage_collapse"
@@ -173,15 +176,7 @@ def test_low_voltage_traction_limitation_default_ramp() -> None:
 
 def test_passive_storage_is_a_second_thevenin_source() -> None:
     x = 15000.0
-    storage = [
-        {
-            "id": "E",
-            "position_m": 30000.0,
-            "conductors": ["T1"],
-            "open_circuit_voltage_v": 3650.0,
-            "series_resistance_ohm": 0.05,
-        }
-    ]
+    storage = [make_storage("E", 30000.0, e=3650.0, r=0.05)]
     res = solve_both(line(subs=[sub("S", 0.0)], trains=[train("A", x, 5e6)], storage=storage))
     r1, r2 = 0.08 + RHO * x, 0.05 + RHO * 15000.0
     e_th = (3600.0 / r1 + 3650.0 / r2) / (1 / r1 + 1 / r2)
@@ -194,12 +189,11 @@ def test_converter_storage_charges_up_to_its_power_limit() -> None:
     storage = [
         {
             "id": "E",
-            "position_m": 20000.0,
-            "conductors": ["T1"],
+            "chainage_m": 20000.0,
+            "tracks": ["T1"],
+            "technology": "thevenin",
             "series_resistance_ohm": 0.02,
-            "control": "converter",
-            "charge_above_v": 3700.0,
-            "discharge_below_v": 3300.0,
+            "control": CONVERTER,
             "max_charge_power_w": 2e6,
         }
     ]
@@ -216,12 +210,11 @@ def test_converter_storage_regulates_below_its_power_limit() -> None:
     storage = [
         {
             "id": "E",
-            "position_m": 20000.0,
-            "conductors": ["T1"],
+            "chainage_m": 20000.0,
+            "tracks": ["T1"],
+            "technology": "thevenin",
             "series_resistance_ohm": 0.02,
-            "control": "converter",
-            "charge_above_v": 3700.0,
-            "discharge_below_v": 3300.0,
+            "control": CONVERTER,
         }
     ]
     res = solve_both(
@@ -236,7 +229,7 @@ def test_train_beyond_a_section_gap_without_source_is_unfed() -> None:
     data = line(
         subs=[sub("S", 0.0)],
         trains=[train("A", 5000.0, 2e6), train("B", 30000.0, 3e6)],
-        section_gaps=[{"conductor": "T1", "position_m": 20000.0}],
+        section_gaps=[{"id": "G", "track": "T1", "chainage_m": 20000.0}],
     )
     res = solve_both(data)
     assert res.train_mode[1] == L.T_UNFED
@@ -253,18 +246,16 @@ def test_paralleling_post_with_zero_resistance_merges_nodes_exactly() -> None:
         subs=[
             {
                 "id": "S",
-                "position_m": 0.0,
-                "conductors": ["T1", "T2"],
+                "chainage_m": 0.0,
+                "tracks": ["T1", "T2"],
                 "no_load_voltage_v": 3600.0,
                 "internal_resistance_ohm": 0.08,
             }
         ],
         trains=[train("A", x, 5e6)],
-        paralleling_posts=[{"id": "P", "position_m": x, "conductors": ["T1", "T2"]}],
+        paralleling_posts=[{"id": "P", "chainage_m": x, "tracks": ["T1", "T2"]}],
     )
-    data["conductors"].append(
-        {"id": "T2", "length_m": 40000.0, "catenary_ohm_per_km": 0.034, "rail_ohm_per_km": 0.011}
-    )
+    add_track(data, "T2", 40000.0)
     res = solve_both(data)
     r = 0.08 + RHO * x / 2.0
     assert res.train_voltage_v[0] == pytest.approx(one_source_voltage(3600.0, r, 5e6), rel=1e-12)
@@ -276,12 +267,10 @@ def test_tie_with_resistance() -> None:
         subs=[sub("S", 0.0)],
         trains=[train("A", 0.0, 3e6, cond="T2")],
         paralleling_posts=[
-            {"id": "P", "position_m": 0.0, "conductors": ["T1", "T2"], "resistance_ohm": 0.1}
+            {"id": "P", "chainage_m": 0.0, "tracks": ["T1", "T2"], "resistance_ohm": 0.1}
         ],
     )
-    data["conductors"].append(
-        {"id": "T2", "length_m": 1000.0, "catenary_ohm_per_km": 0.034, "rail_ohm_per_km": 0.011}
-    )
+    add_track(data, "T2", 1000.0)
     res = solve_both(data)
     assert res.train_voltage_v[0] == pytest.approx(
         one_source_voltage(3600.0, 0.08 + 0.2, 3e6), rel=1e-12

@@ -8,7 +8,7 @@ import numpy as np
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from tests.power.builders import solve_both
+from tests.power.builders import conductor, snapshot, solve_both
 
 
 def _floats(lo: float, hi: float) -> st.SearchStrategy[float]:
@@ -32,8 +32,8 @@ def networks(draw: st.DrawFn) -> dict[str, Any]:
         {
             "id": f"C{k}",
             "length_m": lengths[k],
-            "catenary_ohm_per_km": draw(_floats(0.02, 0.2)),
-            "rail_ohm_per_km": draw(st.sampled_from([0.0, 0.011, draw(_floats(0.005, 0.05))])),
+            "cat": draw(_floats(0.02, 0.2)),
+            "rail": draw(st.sampled_from([0.0, 0.011, draw(_floats(0.005, 0.05))])),
         }
         for k in range(n_c)
     ]
@@ -115,18 +115,54 @@ def networks(draw: st.DrawFn) -> dict[str, Any]:
     limitation = draw(st.booleans())
     for t in trains if not limitation else []:  # tables need the limitation on
         t.pop("traction_current_limitation", None)
-    return {
-        "nominal_voltage_v": 3000,
+    elements = {"subs": subs, "posts": posts, "storage": storage, "gaps": gaps}
+    return _snapshot(conductors, elements, trains, limitation=limitation)
+
+
+def _sited(item: dict[str, Any]) -> dict[str, Any]:
+    """A drawn element (position, conductors) in the power_supply schema (chainage, tracks)."""
+    out = {k: v for k, v in item.items() if k not in ("position_m", "conductors")}
+    return out | {"chainage_m": item["position_m"], "tracks": item["conductors"]}
+
+
+def _snapshot(
+    conductors: list[dict[str, Any]],
+    elements: dict[str, list[dict[str, Any]]],
+    trains: list[dict[str, Any]],
+    *,
+    limitation: bool,
+) -> dict[str, Any]:
+    subs, posts, storage = elements["subs"], elements["posts"], elements["storage"]
+    for s in subs:
+        s["type"] = "reversible" if s.pop("reversible") else "diode"
+        if "max_current_a" in s:
+            s["current_limit_a"] = s.pop("max_current_a")
+    for e in storage:
+        e |= {"technology": "thevenin", "soc_min": 0.0, "soc_max": 1.0}
+        if e.get("control") == "converter":
+            e["control"] = {"mode": "converter", "charge_above_v": e.pop("charge_above_v"),
+                            "discharge_below_v": e.pop("discharge_below_v")}  # fmt: skip
+    supply = {
         "max_voltage_v": 3900,
         "min_voltage_v": 2000,
         "low_voltage_limitation": limitation,
-        "conductors": conductors,
-        "substations": subs,
-        "paralleling_posts": posts,
-        "storage": storage,
-        "section_gaps": gaps,
-        "trains": trains,
+        "conductors": [conductor(c["id"], c["cat"], c["rail"]) for c in conductors],
+        "substations": [_sited(s) for s in subs],
+        # a post on one track ties nothing: left out (the schema wants two)
+        "paralleling_posts": [_sited(p) for p in posts if len(p["conductors"]) > 1],
+        "storage": [_sited(e) for e in storage],
+        "section_gaps": [
+            {"id": f"G{k}", "track": g["conductor"], "chainage_m": g["position_m"]}
+            for k, g in enumerate(elements["gaps"])
+        ],
     }
+    tracks = {c["id"]: c["length_m"] for c in conductors}
+    moved = [
+        {k: v for k, v in t.items() if k not in ("conductor", "position_m")}
+        | {"track": t["conductor"], "chainage_m": t["position_m"]}
+        for t in trains
+    ]
+    return snapshot(tracks, nominal_v=3000, trains=moved, **supply)
 
 
 @SETTINGS
@@ -143,11 +179,12 @@ def test_paths_agree_and_physics_holds(data: dict[str, Any]) -> None:
 @given(networks(), st.randoms(use_true_random=False))
 def test_results_do_not_depend_on_element_order(data: dict[str, Any], rnd: Any) -> None:
     base = solve_both(data)
-    shuffled = dict(data)
+    shuffled = dict(data, power_supply=dict(data["power_supply"]))
     for key in ("trains", "substations", "paralleling_posts", "storage"):
-        items = list(data[key])
+        where = data if key == "trains" else data["power_supply"]
+        items = list(where[key])
         rnd.shuffle(items)
-        shuffled[key] = items
+        (shuffled if key == "trains" else shuffled["power_supply"])[key] = items
     res = solve_both(shuffled)
     assert res.status == base.status
     if base.status != "ok":
@@ -160,7 +197,9 @@ def test_results_do_not_depend_on_element_order(data: dict[str, Any], rnd: Any) 
     a = by_id(data["trains"], base.train_voltage_v)
     b = by_id(shuffled["trains"], res.train_voltage_v)
     assert all(abs(a[k] - b[k]) <= scale for k in a)
-    ns = len(data["substations"])
-    a = by_id(data["substations"], base.source_current_a[:ns])
-    b = by_id(shuffled["substations"], res.source_current_a[:ns])
+    subs = data["power_supply"]["substations"]
+    shuffled_subs = shuffled["power_supply"]["substations"]
+    ns = len(subs)
+    a = by_id(subs, base.source_current_a[:ns])
+    b = by_id(shuffled_subs, res.source_current_a[:ns])
     assert all(abs(a[k] - b[k]) <= 1e-9 * max(1.0, abs(a[k])) + 1e-6 for k in a)

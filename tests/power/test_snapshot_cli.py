@@ -15,27 +15,39 @@ from tests.conftest import CliRunner
 EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "power" / "double_track.yaml"
 
 
+STORAGE = {
+    "id": "E",
+    "chainage_m": 1,
+    "tracks": ["track1"],
+    "technology": "thevenin",
+    "open_circuit_voltage_v": 3600,
+    "series_resistance_ohm": 0.1,
+}
+
+
 def base() -> dict[str, Any]:
     return {
         "nominal_voltage_v": 3000,
-        "conductors": [
-            {
-                "id": "track1",
-                "length_m": 40000,
-                "catenary_ohm_per_km": 0.034,
-                "rail_ohm_per_km": 0.011,
-            }
-        ],
-        "substations": [
-            {
-                "id": "SSE1",
-                "position_m": 0,
-                "conductors": ["track1"],
-                "no_load_voltage_v": 3600,
-                "internal_resistance_ohm": 0.08,
-            }
-        ],
-        "trains": [{"id": "R1", "conductor": "track1", "position_m": 5000, "power_w": 4.0e6}],
+        "tracks": [{"id": "track1", "length_m": 40000}],
+        "power_supply": {
+            "conductors": [
+                {
+                    "track": "track1",
+                    "catenary_resistance_ohm_per_km": 0.034,
+                    "rail_resistance_ohm_per_km": 0.011,
+                }
+            ],
+            "substations": [
+                {
+                    "id": "SSE1",
+                    "chainage_m": 0,
+                    "tracks": ["track1"],
+                    "no_load_voltage_v": 3600,
+                    "internal_resistance_ohm": 0.08,
+                }
+            ],
+        },
+        "trains": [{"id": "R1", "track": "track1", "chainage_m": 5000, "power_w": 4.0e6}],
     }
 
 
@@ -95,34 +107,47 @@ def test_table_output(run_cli: CliRunner) -> None:
     ("edit", "expected"),
     [
         (
-            lambda d: d["trains"][0].update(conductor="track9"),
-            "trains[0].conductor: unknown conductor 'track9'",
+            lambda d: d["trains"][0].update(track="track9"),
+            "trains[0].track: unknown track 'track9'",
         ),
         (
-            lambda d: d["trains"][0].update(position_m=50000),
-            "trains[0].conductor: position 50000 m is beyond",
+            lambda d: d["trains"][0].update(chainage_m=50000),
+            "trains[0].chainage_m: 50000 m is beyond the end of track 'track1'",
         ),
         (
-            lambda d: d["conductors"][0].update(rail_ohm_per_km=-1),
-            "conductors[0].rail_ohm_per_km: must be >= 0",
+            lambda d: d["power_supply"]["conductors"][0].update(rail_resistance_ohm_per_km=-1),
+            "power_supply.conductors[0].rail_resistance_ohm_per_km: must be >= 0",
         ),
-        (lambda d: d["trains"].append(dict(d["trains"][0])), "trains[1].id: duplicate id 'R1'"),
+        (lambda d: d["trains"].append(dict(d["trains"][0])), "trains[1].id: duplicate train id"),
         (
-            lambda d: d["substations"][0].pop("no_load_voltage_v"),
-            "substations[0].no_load_voltage_v: required field is missing",
-        ),
-        (
-            lambda d: d["substations"][0].update(conductors=["nope"]),
-            "substations[0].conductors[0]: unknown conductor 'nope'",
+            lambda d: d["power_supply"]["substations"][0].pop("no_load_voltage_v"),
+            "power_supply.substations[0].no_load_voltage_v: required field is missing",
         ),
         (
-            lambda d: d.update(
+            lambda d: d["power_supply"]["substations"][0].update(tracks=["nope"]),
+            "power_supply.substations[0].tracks[0]: unknown track 'nope'",
+        ),
+        (
+            lambda d: d["power_supply"].update(
                 paralleling_posts=[
-                    {"id": "P", "position_m": 1, "conductors": ["track1"], "resistance_ohm": -2}
+                    {"id": "P", "chainage_m": 1, "tracks": ["track1"], "resistance_ohm": -2}
                 ]
             ),
-            "paralleling_posts[0].resistance_ohm: must be >= 0",
+            "power_supply.paralleling_posts[0].resistance_ohm: must be >= 0",
         ),
+        (
+            lambda d: d["power_supply"]["substations"][0].update(in_service="no"),
+            "power_supply.substations[0].in_service: expected true or false",
+        ),
+        (
+            lambda d: d["power_supply"].update(storage=[dict(STORAGE, tracks=["track7"])]),
+            "power_supply.storage[0].tracks[0]: unknown track 'track7'",
+        ),
+        (
+            lambda d: d.update(tracks=[{"id": "track1", "length_m": 40000}] * 2),
+            "tracks[1].id: duplicate track id 'track1'",
+        ),
+        (lambda d: d.pop("tracks"), ": give either tracks (with nominal_voltage_v) or a line"),
     ],
 )
 def test_bad_snapshots_name_the_field(edit: Any, expected: str) -> None:
@@ -133,25 +158,25 @@ def test_bad_snapshots_name_the_field(edit: Any, expected: str) -> None:
 
 def test_bad_snapshot_exits_2_without_traceback(run_cli: CliRunner, tmp_path: Path) -> None:
     data = base()
-    data["trains"][0]["conductor"] = "track9"
+    data["trains"][0]["track"] = "track9"
     path = tmp_path / "bad.json"
     path.write_text(json.dumps(data))
     res = run_cli("power", "solve", str(path), "--json")
     assert res.code == 2
-    assert "trains[0].conductor" in res.err and "Traceback" not in res.err
+    assert "trains[0].track" in res.err and "Traceback" not in res.err
 
 
 def test_load_snapshot_reports_lines(tmp_path: Path) -> None:
     path = tmp_path / "s.yaml"
     path.write_text(
         EXAMPLE.read_text().replace(
-            "conductor: track1, position_m: 5000", "conductor: trackX, position_m: 5000"
+            "track: track1, chainage_m: 5000", "track: trackX, chainage_m: 5000"
         )
     )
     with pytest.raises(InputError) as info:
         load_snapshot(path)
     (p,) = info.value.problems
-    assert p.path == "trains[0].conductor" and p.line is not None
+    assert p.path == "trains[0].track" and p.line is not None
 
 
 def test_minimal_keys_keep_their_meaning() -> None:

@@ -19,6 +19,7 @@ import numpy as np
 import pytest
 
 from netsim.power.spice import max_deviations, random_snapshot, solve_with_ngspice
+from tests.power.builders import add_track, conductor, snapshot
 
 try:
     from netsim.power.snapshot import solve_snapshot_data
@@ -69,7 +70,7 @@ def disagreements(data: dict[str, Any], spice: dict[str, Any] | None = None) -> 
         for key in ("limited", "unfed"):  # an unfed train's "limited" is a convention
             if a[key] != b[key] and not (key == "limited" and a["unfed"]):
                 out.append(f"train {a['id']}: {key} {b[key]} (ngspice {a[key]})")
-        umax = float(data["max_voltage_v"])
+        umax = float(data["power_supply"]["max_voltage_v"])
         if abs(a["voltage_v"] - umax) > 1e-3 and a["binding"] != b["binding"]:
             out.append(f"train {a['id']}: binding {b['binding']} (ngspice {a['binding']})")
     for group in ("substations", "storage"):  # the piece, away from a piece boundary
@@ -83,19 +84,19 @@ def disagreements(data: dict[str, Any], spice: dict[str, Any] | None = None) -> 
 
 
 def line(subs: list[dict[str, Any]], trains: list[dict[str, Any]], **extra: Any) -> dict[str, Any]:
-    data: dict[str, Any] = {
-        "nominal_voltage_v": 3000.0, "max_voltage_v": 3900.0, "min_voltage_v": 2000.0,
-        "zero_power_voltage_v": 1000.0,
-        "conductors": [{"id": "t1", "length_m": 20e3, "catenary_ohm_per_km": 0.04,
-                        "rail_ohm_per_km": 0.01}],
-        "substations": [{"id": f"S{k}", "position_m": x, "conductors": ["t1"],
+    """Track 't1' (20 km); ``subs``: (chainage, E, reversible); ``trains``: (chainage, P);
+    ``extra``: power_supply keys."""
+    supply = {
+        "max_voltage_v": 3900.0, "min_voltage_v": 2000.0, "zero_power_voltage_v": 1000.0,
+        "conductors": [conductor("t1", 0.04, 0.01)],
+        "substations": [{"id": f"S{k}", "chainage_m": x, "tracks": ["t1"],
                          "no_load_voltage_v": e, "internal_resistance_ohm": 0.1,
-                         "reversible": rev} for k, (x, e, rev) in enumerate(subs)],
-        "trains": [{"id": f"T{k}", "conductor": "t1", "position_m": x, "power_w": p}
-                   for k, (x, p) in enumerate(trains)],
-    }  # fmt: skip
-    data.update(extra)
-    return data
+                         "type": "reversible" if rev else "diode"}
+                        for k, (x, e, rev) in enumerate(subs)],
+    } | extra  # fmt: skip
+    trains_ = [{"id": f"T{k}", "track": "t1", "chainage_m": x, "power_w": p}
+               for k, (x, p) in enumerate(trains)]  # fmt: skip
+    return snapshot({"t1": 20e3}, trains=trains_, **supply)
 
 
 REGIMES = {
@@ -110,11 +111,11 @@ REGIMES = {
     ),
     "section gap leaves a train unfed": line(
         [(0, 3600, False)], [(5e3, 1e6), (15e3, 1e6)],
-        section_gaps=[{"conductor": "t1", "position_m": 10e3}],
+        section_gaps=[{"id": "G", "track": "t1", "chainage_m": 10e3}],
     ),
     "storage absorbs regen, substation blocks": line(
         [(0, 3600, False)], [(12e3, -3e6)],
-        storage=[{"id": "E", "position_m": 15e3, "conductors": ["t1"],
+        storage=[{"id": "E", "chainage_m": 15e3, "tracks": ["t1"], "technology": "thevenin",
                   "open_circuit_voltage_v": 3650.0, "series_resistance_ohm": 0.2}],
     ),
 }  # fmt: skip
@@ -122,13 +123,14 @@ REGIMES = {
 
 def double_track_with_posts() -> dict[str, Any]:
     data = line([(0, 3600, False), (20e3, 3620, True)], [(6e3, 3e6), (14e3, -2.5e6)])
-    data["conductors"].append(dict(data["conductors"][0], id="t2", rail_ohm_per_km=0.0))
-    for s in data["substations"]:
-        s["conductors"] = ["t1", "t2"]
-    data["trains"].append({"id": "U", "conductor": "t2", "position_m": 9e3, "power_w": 2e6})
-    data["paralleling_posts"] = [
-        {"id": "P1", "position_m": 10e3, "conductors": ["t1", "t2"]},
-        {"id": "P2", "position_m": 15e3, "conductors": ["t1", "t2"], "resistance_ohm": 0.02,
+    add_track(data, "t2", 20e3, cat=0.04, rail=0.0)
+    ps = data["power_supply"]
+    for s in ps["substations"]:
+        s["tracks"] = ["t1", "t2"]
+    data["trains"].append({"id": "U", "track": "t2", "chainage_m": 9e3, "power_w": 2e6})
+    ps["paralleling_posts"] = [
+        {"id": "P1", "chainage_m": 10e3, "tracks": ["t1", "t2"]},
+        {"id": "P2", "chainage_m": 15e3, "tracks": ["t1", "t2"], "resistance_ohm": 0.02,
          "bond_rails": False},
     ]  # fmt: skip
     return data
@@ -137,18 +139,19 @@ def double_track_with_posts() -> dict[str, Any]:
 def separate_tracks(*, bond_rails: bool | None, regen_w: float) -> dict[str, Any]:
     """Track 2 fed by two diode substations of its own; posts (if any) tie catenaries only."""
     data = line([(0, 3600, False)], [(8e3, 2e6)])
-    data["conductors"].append(dict(data["conductors"][0], id="t2"))
-    data["substations"] += [
-        {"id": f"S2{k}", "position_m": x, "conductors": ["t2"], "no_load_voltage_v": e,
-         "internal_resistance_ohm": 0.1, "reversible": False}
+    add_track(data, "t2", 20e3, cat=0.04, rail=0.01)
+    ps = data["power_supply"]
+    ps["substations"] += [
+        {"id": f"S2{k}", "chainage_m": x, "tracks": ["t2"], "no_load_voltage_v": e,
+         "internal_resistance_ohm": 0.1}
         for k, (x, e) in enumerate([(5e3, 3650.0), (15e3, 3600.0)])
     ]  # fmt: skip
     if bond_rails is not None:
-        data["paralleling_posts"] = [
-            {"id": "P", "position_m": 10e3, "conductors": ["t1", "t2"], "bond_rails": bond_rails}
+        ps["paralleling_posts"] = [
+            {"id": "P", "chainage_m": 10e3, "tracks": ["t1", "t2"], "bond_rails": bond_rails}
         ]
     if regen_w:
-        data["trains"].append({"id": "B", "conductor": "t2", "position_m": 12e3,
+        data["trains"].append({"id": "B", "track": "t2", "chainage_m": 12e3,
                                "power_w": -regen_w})  # fmt: skip
     return data
 
@@ -160,26 +163,30 @@ REGIMES["isolated track without load"] = separate_tracks(bond_rails=None, regen_
 REGIMES["unbonded rails, regen without return"] = separate_tracks(bond_rails=False, regen_w=1e6)
 REGIMES["unbonded rails, regen with return"] = separate_tracks(bond_rails=True, regen_w=1e6)
 REGIMES["substation at its current limit"] = line([(0, 3600, False)], [(5e3, 4e6)])
-REGIMES["substation at its current limit"]["substations"][0]["max_current_a"] = 1000.0
+REGIMES["substation at its current limit"]["power_supply"]["substations"][0] |= {
+    "current_limit_a": 1000.0}  # fmt: skip
 REGIMES["return current limit"] = line([(0, 3600, True)], [(5e3, -2e6)])
-REGIMES["return current limit"]["substations"][0]["max_return_current_a"] = 300.0
+REGIMES["return current limit"]["power_supply"]["substations"][0] |= {
+    "return_current_limit_a": 300.0}  # fmt: skip
 
 
 def with_storage(trains: list[tuple[float, float]], **unit: Any) -> dict[str, Any]:
     data = line([(0, 3600, False)], trains)
-    data["storage"] = [{"id": "E", "position_m": 15e3, "conductors": ["t1"],
-                        "series_resistance_ohm": 0.2} | unit]  # fmt: skip
+    data["power_supply"]["storage"] = [{"id": "E", "chainage_m": 15e3, "tracks": ["t1"],
+                                        "technology": "thevenin",
+                                        "series_resistance_ohm": 0.2} | unit]  # fmt: skip
     return data
 
 
-OCV = [{"soc": 0.0, "voltage_v": 3400.0}, {"soc": 1.0, "voltage_v": 3800.0}]
-CONVERTER = {"control": "converter", "charge_above_v": 3700.0, "discharge_below_v": 3500.0,
+OCV = {"soc": [0.0, 1.0], "voltage_v": [3400.0, 3800.0]}
+CONVERTER = {"control": {"mode": "converter", "charge_above_v": 3700.0,
+                         "discharge_below_v": 3500.0},
              "open_circuit_voltage_v": 3600.0}  # fmt: skip
 REGIMES |= {
-    "battery at 30 % SOC": with_storage([(12e3, 3e6)], model="battery", capacity_kwh=50.0,
-                                        initial_soc=0.3, ocv_table=OCV),
-    "supercapacitor": with_storage([(12e3, -2e6)], model="supercapacitor", capacity_kwh=5.0,
-                                   max_voltage_v=3900.0, initial_soc=0.7),
+    "battery at 30 % SOC": with_storage([(12e3, 3e6)], technology="battery", capacity_kwh=50.0,
+                                        soc_initial=0.3, open_circuit_voltage=OCV),
+    "supercapacitor": with_storage([(12e3, -2e6)], technology="supercapacitor",
+                                   capacity_kwh=5.0, rated_voltage_v=3900.0, soc_initial=0.7),
     "converter discharging": with_storage([(14e3, 4e6)], **CONVERTER),
     "converter charging": with_storage([(14e3, -4e6)], **CONVERTER),
     "converter idle": with_storage([(3e3, 0.5e6)], **CONVERTER),
@@ -188,9 +195,9 @@ REGIMES |= {
     "storage at its charge current limit": with_storage(
         [(14e3, -4e6)], open_circuit_voltage_v=3600.0, max_charge_current_a=200.0),
     "full storage cannot charge": with_storage(
-        [(14e3, -3e6)], open_circuit_voltage_v=3600.0, initial_soc=1.0),
+        [(14e3, -3e6)], open_circuit_voltage_v=3600.0, soc_initial=1.0),
     "empty storage cannot deliver": with_storage(
-        [(14e3, 3e6)], open_circuit_voltage_v=3700.0, initial_soc=0.0),
+        [(14e3, 3e6)], open_circuit_voltage_v=3700.0, soc_initial=0.0),
 }  # fmt: skip
 REGIMES["train on its own limitation table"] = line([(0, 3600, False)], [(19e3, 4e6)])
 REGIMES["train on its own limitation table"]["trains"][0]["traction_current_limitation"] = {
@@ -206,7 +213,7 @@ for _name in (
     "inverter idle between its thresholds",
     "inverter rectifies under traction",
 ):
-    REGIMES[_name]["substations"][-1] |= INVERTER
+    REGIMES[_name]["power_supply"]["substations"][-1] |= INVERTER
 REGIMES["on-board storage first"] = line([(0, 3600, False)], [(5e3, 1e6), (10e3, -5e6)])
 REGIMES["on-board storage first"]["trains"][1]["onboard_storage_max_w"] = 2e6
 
@@ -290,7 +297,7 @@ def test_random_networks_exercise_every_regime(
         seen["capped"] += any(t["binding"] == "max_voltage" for t in res["trains"])
         seen["limited"] += any(t["limited"] for t in res["trains"])
         seen["storage"] += bool(res["storage"])
-        seen["posts"] += bool(data["paralleling_posts"])
+        seen["posts"] += bool(data["power_supply"].get("paralleling_posts"))
         seen["limit"] += any(s["binding"].endswith("current_limit") for s in res["substations"])
     # current limits bind rarely at these loads: they are covered mainly by the forced regimes
     # and test_current_limit_branches.py

@@ -17,6 +17,7 @@ from netsim.power.spice import (
     snapshot_to_netlist,
     solve_with_ngspice,
 )
+from tests.power.builders import SUPPLY_KEYS, add_track, conductor, snapshot
 
 
 def needs_ngspice(test: Any) -> Any:
@@ -31,25 +32,23 @@ REL = 1e-9  # ngspice with the exporter's options lands ~1e-12 from the closed f
 def line(
     *, length_m: float = 20e3, cat: float = 0.04, rail: float = 0.01, **elements: Any
 ) -> dict[str, Any]:
-    data: dict[str, Any] = {
-        "nominal_voltage_v": 3000.0,
-        "max_voltage_v": 3900.0,
-        "min_voltage_v": 2000.0,
-        "conductors": [
-            {"id": "t1", "length_m": length_m, "catenary_ohm_per_km": cat, "rail_ohm_per_km": rail}
-        ],
-    }
-    data.update(elements)
+    """A single-track snapshot (track 't1'); ``elements``: power_supply keys, or trains."""
+    supply = {"max_voltage_v": 3900.0, "min_voltage_v": 2000.0,
+              "conductors": [conductor("t1", cat, rail)]}  # fmt: skip
+    supply |= {k: v for k, v in elements.items() if k in SUPPLY_KEYS}
+    data = snapshot({"t1": length_m}, trains=elements.get("trains", []), **supply)
+    data |= {k: v for k, v in elements.items() if k not in SUPPLY_KEYS | {"trains"}}
     return data
 
 
 def sub(name: str, pos: float, e: float, r: float, reversible: bool = False) -> dict[str, Any]:
-    return {"id": name, "position_m": pos, "conductors": ["t1"], "no_load_voltage_v": e,
-            "internal_resistance_ohm": r, "reversible": reversible}  # fmt: skip
+    kind = "reversible" if reversible else "diode"
+    return {"id": name, "chainage_m": pos, "tracks": ["t1"], "no_load_voltage_v": e,
+            "internal_resistance_ohm": r, "type": kind}  # fmt: skip
 
 
 def train(name: str, pos: float, p: float, cond: str = "t1") -> dict[str, Any]:
-    return {"id": name, "conductor": cond, "position_m": pos, "power_w": p}
+    return {"id": name, "track": cond, "chainage_m": pos, "power_w": p}
 
 
 def one_source_voltage(e: float, r: float, p: float) -> float:
@@ -61,9 +60,10 @@ def one_source_voltage(e: float, r: float, p: float) -> float:
 
 def test_zero_resistance_ties_are_shared_nodes_not_resistors() -> None:
     data = line(rail=0.0, substations=[sub("S1", 0, 3600, 0.1)], trains=[train("A", 5e3, 1e6)])
-    data["conductors"].append(dict(data["conductors"][0], id="t2", rail_ohm_per_km=0.01))
-    data["substations"][0]["conductors"] = ["t1", "t2"]
-    data["paralleling_posts"] = [{"id": "P", "position_m": 5e3, "conductors": ["t1", "t2"]}]
+    add_track(data, "t2", 20e3, cat=0.04, rail=0.01)
+    ps = data["power_supply"]
+    ps["substations"][0]["tracks"] = ["t1", "t2"]
+    ps["paralleling_posts"] = [{"id": "P", "chainage_m": 5e3, "tracks": ["t1", "t2"]}]
     net = snapshot_to_netlist(data)
     src, tr = net.sources[0], net.trains[0]
     # 0 -> 5 km: the two catenaries in parallel; the ideal t1 rail is one node, and the t2
@@ -77,8 +77,8 @@ def test_zero_resistance_ties_are_shared_nodes_not_resistors() -> None:
 
 def test_every_island_gets_its_own_reference() -> None:
     data = line(substations=[sub("S1", 0, 3600, 0.1)], trains=[train("A", 5e3, 1e6)])
-    data["conductors"].append(dict(data["conductors"][0], id="t2"))
-    data["substations"].append(dict(sub("S2", 0, 3600, 0.1), conductors=["t2"]))
+    add_track(data, "t2", 20e3, cat=0.04, rail=0.01)
+    data["power_supply"]["substations"].append(dict(sub("S2", 0, 3600, 0.1), tracks=["t2"]))
     data["trains"].append(train("B", 5e3, 1e6, "t2"))
     text = snapshot_to_netlist(data).text
     assert text.count(" 0 DC") == 2  # each island's source sits on its own ground rail
@@ -88,11 +88,11 @@ def test_bad_input_names_the_field() -> None:
     data = line(substations=[sub("S1", 0, 3600, 0.1)], trains=[train("A", 25e3, 1e6)])
     with pytest.raises(InputError, match=r"trains\[0\].conductor: position 25000"):
         snapshot_to_netlist(data)
-    data["trains"][0].update(position_m=1e3, conductor="nope")
+    data["trains"][0].update(chainage_m=1e3, track="nope")
     with pytest.raises(InputError, match="unknown conductor 'nope'"):
         snapshot_to_netlist(data)
-    del data["substations"][0]["no_load_voltage_v"]
-    data["trains"][0]["conductor"] = "t1"
+    del data["power_supply"]["substations"][0]["no_load_voltage_v"]
+    data["trains"][0]["track"] = "t1"
     with pytest.raises(InputError, match=r"substations\[0\].no_load_voltage_v: is required"):
         snapshot_to_netlist(data)
 
@@ -217,7 +217,7 @@ def test_regeneration_fully_curtailed_when_the_line_is_already_above_max_voltage
 def test_overload_beyond_collapse_is_reported_not_returned() -> None:
     e, r = 3600.0, 0.5
     data = line(substations=[sub("S", 0, e, r)], trains=[train("A", 1e3, 1.2 * e * e / (4 * r))])
-    data["low_voltage_limitation"] = False  # with it, the train backs off instead
+    data["power_supply"]["low_voltage_limitation"] = False  # with it, the train backs off instead
     with pytest.raises(SolverError, match=r"collapse|no operating point"):
         solve_with_ngspice(data)
 
@@ -278,7 +278,7 @@ def test_limitation_table_closed_form(segment: int) -> None:
 def test_train_in_a_section_without_source_is_unfed() -> None:
     data = line(substations=[sub("S", 0, 3600, 0.1)],
                 trains=[train("A", 5e3, 1e6), train("B", 15e3, 1e6)],
-                section_gaps=[{"conductor": "t1", "position_m": 10e3}])  # fmt: skip
+                section_gaps=[{"id": "G", "track": "t1", "chainage_m": 10e3}])  # fmt: skip
     a, b = solve_with_ngspice(data)["trains"]
     assert a["unfed"] is False and a["voltage_v"] > 3000
     assert b["unfed"] is True and b["current_a"] == 0.0
@@ -289,10 +289,10 @@ def test_resistive_paralleling_post_is_a_star_to_its_busbar() -> None:
     # two identical tracks fed at 0, a post at the train's position: by symmetry the post
     # carries half of the train's current through each of its two arms (0.5 + 0.5 ohm)
     data = line(rail=0.0, substations=[sub("S", 0, 3600, 0.1)], trains=[train("A", 10e3, 2e6)])
-    data["conductors"].append(dict(data["conductors"][0], id="t2"))
-    data["substations"][0]["conductors"] = ["t1", "t2"]
-    data["paralleling_posts"] = [
-        {"id": "P", "position_m": 10e3, "conductors": ["t1", "t2"], "resistance_ohm": 0.5}
+    add_track(data, "t2", 20e3, cat=0.04, rail=0.0)
+    data["power_supply"]["substations"][0]["tracks"] = ["t1", "t2"]
+    data["power_supply"]["paralleling_posts"] = [
+        {"id": "P", "chainage_m": 10e3, "tracks": ["t1", "t2"], "resistance_ohm": 0.5}
     ]
     (t,) = solve_with_ngspice(data)["trains"]
     # track 1 direct (0.4 ohm) in parallel with track 2 + both arms (0.4 + 1.0 ohm)
@@ -302,14 +302,15 @@ def test_resistive_paralleling_post_is_a_star_to_its_busbar() -> None:
 
 def two_separate_tracks(*, regen_w: float, bond_rails: bool | None) -> dict[str, Any]:
     data = line(substations=[sub("S1", 0, 3600, 0.1)], trains=[train("A", 8e3, 2e6)])
-    data["conductors"].append(dict(data["conductors"][0], id="t2"))
-    data["substations"] += [dict(sub("S2", 5e3, 3650, 0.1), conductors=["t2"]),
-                            dict(sub("S3", 15e3, 3600, 0.1), conductors=["t2"])]  # fmt: skip
+    add_track(data, "t2", 20e3, cat=0.04, rail=0.01)
+    ps = data["power_supply"]
+    ps["substations"] += [dict(sub("S2", 5e3, 3650, 0.1), tracks=["t2"]),
+                          dict(sub("S3", 15e3, 3600, 0.1), tracks=["t2"])]  # fmt: skip
     if regen_w:
         data["trains"].append(train("B", 12e3, -regen_w, "t2"))
     if bond_rails is not None:
-        data["paralleling_posts"] = [
-            {"id": "P", "position_m": 10e3, "conductors": ["t1", "t2"], "bond_rails": bond_rails}
+        ps["paralleling_posts"] = [
+            {"id": "P", "chainage_m": 10e3, "tracks": ["t1", "t2"], "bond_rails": bond_rails}
         ]
     return data
 
@@ -344,7 +345,7 @@ def test_substation_at_its_current_limit_drives_the_train_into_limitation() -> N
     # natural current 1.27 kA > 1 kA. On the normal branch a binding current limit is
     # infeasible for a constant-power load ((E - R I) I grows with I), so the train must
     # take less: P (V - u0)/(u1 - u0) = V I_max with u0 = 1000, u1 = 2000 -> V = 4000/3
-    data = line(substations=[dict(sub("S", 0, 3600, 0.1), max_current_a=1000.0)],
+    data = line(substations=[dict(sub("S", 0, 3600, 0.1), current_limit_a=1000.0)],
                 trains=[train("A", 5e3, 4.0e6)], zero_power_voltage_v=1000.0)  # fmt: skip
     res = solve_with_ngspice(data)
     (t,), (s,) = res["trains"], res["substations"]
@@ -383,7 +384,8 @@ def test_onboard_storage_takes_regeneration_before_the_line() -> None:
 
 def storage_line(**storage: Any) -> dict[str, Any]:
     """A train fed only by one storage unit at the same point (Thevenin loop: R only)."""
-    unit = {"id": "E", "position_m": 0.0, "conductors": ["t1"], "series_resistance_ohm": 0.2}
+    unit = {"id": "E", "chainage_m": 0.0, "tracks": ["t1"], "series_resistance_ohm": 0.2,
+            "technology": "thevenin", "soc_min": 0.0, "soc_max": 1.0}  # fmt: skip
     return line(rail=0.0, storage=[unit | storage], trains=[train("A", 0.0, 2e6)])
 
 
@@ -392,11 +394,11 @@ def storage_line(**storage: Any) -> dict[str, Any]:
     ("storage", "emf"),
     [
         ({"open_circuit_voltage_v": 3650.0}, 3650.0),
-        ({"model": "battery", "capacity_kwh": 100.0, "initial_soc": 0.25,
-          "ocv_table": [{"soc": 0.0, "voltage_v": 3400.0}, {"soc": 1.0, "voltage_v": 3800.0}]},
+        ({"technology": "battery", "capacity_kwh": 100.0, "soc_initial": 0.25,
+          "open_circuit_voltage": {"soc": [0.0, 1.0], "voltage_v": [3400.0, 3800.0]}},
          3500.0),
-        ({"model": "supercapacitor", "capacity_kwh": 10.0, "max_voltage_v": 3900.0,
-          "initial_soc": 0.81}, 3900.0 * 0.9),
+        ({"technology": "supercapacitor", "capacity_kwh": 10.0, "rated_voltage_v": 3900.0,
+          "soc_initial": 0.81}, 3900.0 * 0.9),
     ],
 )  # fmt: skip
 def test_storage_models_give_their_open_circuit_voltage(
@@ -408,14 +410,16 @@ def test_storage_models_give_their_open_circuit_voltage(
 
 @needs_ngspice
 def test_storage_converter_idles_between_its_thresholds_and_discharges_below() -> None:
-    conv = {"control": "converter", "charge_above_v": 3700.0, "discharge_below_v": 3500.0}
+    conv = {"control": {"mode": "converter", "charge_above_v": 3700.0,
+                        "discharge_below_v": 3500.0}}  # fmt: skip
     res = solve_with_ngspice(storage_line(**conv, open_circuit_voltage_v=3600.0))
     # the train pulls the line below 3500 V: discharge law i = (3500 - u)/R
     assert res["trains"][0]["voltage_v"] == pytest.approx(
         one_source_voltage(3500.0, 0.2, 2e6), rel=REL
     )
     data = storage_line(**conv, open_circuit_voltage_v=3600.0)
-    data["substations"] = [sub("S", 0.0, 3600.0, 0.1)]  # holds the line inside the band
+    # the substation holds the line inside the band
+    data["power_supply"]["substations"] = [sub("S", 0.0, 3600.0, 0.1)]
     data["trains"][0]["power_w"] = 1e5
     e, s = solve_with_ngspice(data)["storage"][0], solve_with_ngspice(data)["substations"][0]
     assert e["current_a"] == 0.0  # idle
@@ -426,12 +430,12 @@ def test_storage_converter_idles_between_its_thresholds_and_discharges_below() -
 def test_storage_power_and_soc_limits() -> None:
     # discharge power limited to 1 MW: the storage is a constant-power source, V = P / I
     data = storage_line(open_circuit_voltage_v=3650.0, max_discharge_power_w=1e6)
-    data["substations"] = [sub("S", 0.0, 3600.0, 0.1)]
+    data["power_supply"]["substations"] = [sub("S", 0.0, 3600.0, 0.1)]
     res = solve_with_ngspice(data)
     assert res["storage"][0]["power_w"] == pytest.approx(1e6, rel=REL)
     # at soc_min it cannot deliver at all: the substation feeds the train alone
-    data = storage_line(open_circuit_voltage_v=3650.0, initial_soc=0.1, soc_min=0.1)
-    data["substations"] = [sub("S", 0.0, 3600.0, 0.1)]
+    data = storage_line(open_circuit_voltage_v=3650.0, soc_initial=0.1, soc_min=0.1)
+    data["power_supply"]["substations"] = [sub("S", 0.0, 3600.0, 0.1)]
     res = solve_with_ngspice(data)
     assert res["storage"][0]["current_a"] == 0.0
     assert res["trains"][0]["voltage_v"] == pytest.approx(

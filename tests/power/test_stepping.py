@@ -5,9 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from netsim.loading import Document
 from netsim.power import EnergyLedger, PowerSolver, check_result, compile_network
-from netsim.power.snapshot import _checked, snapshot_tables
+from netsim.power.snapshot import parse_snapshot, snapshot_tables
 from netsim.power.synthetic import multi_track_line
 from tests.power.builders import line, sub
 
@@ -17,26 +16,25 @@ LIMITS = {"max_voltage_v": 3900.0, "min_voltage_v": 2000.0, "zero_power_voltage_
 def network_with_storage(control: str = "passive"):
     storage = {
         "id": "B",
-        "position_m": 20000.0,
-        "conductors": ["T1"],
+        "chainage_m": 20000.0,
+        "tracks": ["T1"],
         "series_resistance_ohm": 0.05,
-        "model": "battery",
+        "technology": "battery",
         "capacity_kwh": 50.0,
-        "initial_soc": 0.5,
+        "soc_initial": 0.5,
+        "soc_min": 0.0,
+        "soc_max": 1.0,
         "efficiency": 0.95,
         "parallel_resistance_ohm": 5000.0,
-        "ocv_table": [{"soc": 0.0, "voltage_v": 3300.0}, {"soc": 1.0, "voltage_v": 3800.0}],
+        "open_circuit_voltage": {"soc": [0.0, 1.0], "voltage_v": [3300.0, 3800.0]},
     }
     if control == "converter":
         storage.update(
-            control="converter",
-            charge_above_v=3650.0,
-            discharge_below_v=3400.0,
-            max_charge_power_w=1.5e6,
-            max_discharge_power_w=1.5e6,
+            control={"mode": "converter", "charge_above_v": 3650.0, "discharge_below_v": 3400.0},
+            max_power_w=1.5e6,
         )
     data = line(subs=[sub("S1", 0.0), sub("S2", 40000.0, reversible=True)], storage=[storage])
-    return compile_network(snapshot_tables(_checked(Document("<t>", data, {}))))
+    return compile_network(snapshot_tables(parse_snapshot(data)))
 
 
 def drive(solver: PowerSolver, steps: int, dt: float, seed: int = 3):
