@@ -203,8 +203,11 @@ def _dense_with_delay() -> dict[str, Any]:
         s["id"] = f"T10{2 * k + 1}"
         s["route"] = ["ALPHA", "GAMMA", "BETA"]
         s["departure"] = dep
-        h, m = map(int, dep.split(":"))
-        t = lambda minutes: f"{h + (m + minutes) // 60:02d}:{(m + minutes) % 60:02d}"  # noqa: E731
+        start = int(dep[:2]) * 60 + int(dep[3:])
+
+        def t(minutes: int, start: int = start) -> str:
+            return f"{(start + minutes) // 60:02d}:{(start + minutes) % 60:02d}"
+
         s["stops"] = [
             {"station": "ALPHA", "departure": dep},
             {"station": "GAMMA", "arrival": t(3), "departure": t(4 + extra // 60)},
