@@ -1,0 +1,204 @@
+"""The narrow interface between netsim and SUMO: step, read, set_speed, safety, close.
+
+:class:`SumoTraffic` is the only place in netsim that calls libsumo; :class:`FakeTraffic`
+(:mod:`netsim.traffic.sumo.fake`) is its in-memory twin for tests.
+
+Driving a train with ``set_speed`` (speedMode 31: SUMO's own safe speed still caps
+the command, so trains stop at red signals and behind leaders):
+
+* The engine computes the next speed from its own physics and calls ``set_speed``
+  every step for every train; ``read`` after ``step`` is the truth (SUMO may have
+  braked for a signal).
+* Stopping at a station: brake so as to come to rest at the stop's chainage
+  **plus 0.2 m in the running direction** (``VehicleStop.chainage_m + direction·0.2``).
+  SUMO's stop-speed cap does the last centimetres and halts the head exactly at the
+  stop point, where SUMO recognises the stop (``stopped`` becomes True). The
+  ``<trainStop>`` spans the platform: ``endPos`` = the stop point, ``startPos`` = the
+  platform length behind it. Measured (tiny line, 105 m train): SUMO also accepts a
+  train at rest with its whole length on the platform (head between platform start +
+  train length and the stop point); a train at rest short of that is not at its stop
+  and a driver holding it at 0 waits forever. So never aim short of the stop point.
+* While ``stopped`` is True SUMO holds the train whatever speed is set; it becomes
+  False at the first step at or after the stop's ``until`` (and after its
+  ``duration``), and the train then follows ``set_speed`` again. At the last stop the
+  train disappears (``arrived``) one second after coming to rest.
+* ``step()`` returns the time at the end of the step (``simulation.getTime``); a
+  vehicle departs in the step that begins at its ``depart`` and so first appears in
+  ``departed`` with ``time_s = departure + step_s``, at rest at its first stop point.
+* ``--step-method.ballistic``: a step advances the position by the mean of the old and
+  the new speed, as netsim's own integration does.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Protocol
+
+import numpy as np
+from numpy.typing import NDArray
+
+from netsim.traffic.sumo.network import SumoNetwork
+
+__all__ = ["SafetyCounters", "StepEvents", "SumoTraffic", "Traffic"]
+
+IntArray = NDArray[np.int64]
+FloatArray = NDArray[np.float64]
+BoolArray = NDArray[np.bool_]
+
+
+@dataclass(frozen=True, slots=True)
+class StepEvents:
+    time_s: float
+    departed: list[str] = field(default_factory=list)
+    arrived: list[str] = field(default_factory=list)
+
+
+@dataclass(frozen=True, slots=True)
+class SafetyCounters:
+    """Cumulative since the start; all zero in a sound run."""
+
+    collisions: int = 0
+    emergency_braking: int = 0
+    teleports: int = 0
+
+
+class Traffic(Protocol):
+    def step(self) -> StepEvents: ...
+
+    def read(
+        self,
+        ids: Sequence[str],
+        *,
+        track: IntArray,
+        chainage_m: FloatArray,
+        speed_m_per_s: FloatArray,
+        stopped: BoolArray,
+    ) -> None: ...
+
+    def set_speed(self, ids: Sequence[str], speed_m_per_s: FloatArray) -> None: ...
+
+    def safety(self) -> SafetyCounters: ...
+
+    def close(self) -> None: ...
+
+
+_active: list[SumoTraffic] = []  # libsumo holds one simulation per process
+
+
+class SumoTraffic:
+    """A libsumo simulation of ``network`` with the vehicles of ``routes_file``.
+
+    ``track`` read for a vehicle off the track edges (a crossover) keeps its last
+    known value (−1 before any). ``set_speed`` takes negative speeds as 0 (libsumo
+    would read them as "hand the vehicle back to SUMO's own driving").
+    """
+
+    def __init__(
+        self,
+        network: SumoNetwork,
+        routes_file: Path,
+        *,
+        begin_s: float,
+        end_s: float,
+        step_s: float,
+        seed: int = 42,
+        extra_args: Sequence[str] = (),
+    ) -> None:
+        import libsumo
+
+        if _active:
+            raise RuntimeError("a SumoTraffic is already running in this process: close it first")
+        args = [
+            "sumo",
+            "--net-file", str(network.net_file),
+            "--additional-files", str(network.additional_file),
+            "--route-files", str(routes_file),
+            "--begin", f"{begin_s:g}",
+            "--end", f"{end_s:g}",
+            "--step-length", f"{step_s:g}",
+            "--step-method.ballistic", "true",
+            "--time-to-teleport", "-1",
+            "--collision.action", "warn",
+            "--collision.check-junctions", "true",
+            "--collision.mingap-factor", "0",
+            "--seed", str(seed),
+            "--no-step-log", "true",
+            "--no-warnings", "true",
+            "--duration-log.disable", "true",
+            *extra_args,
+        ]  # fmt: skip
+        try:
+            libsumo.start(args)
+        except libsumo.TraCIException as exc:
+            raise RuntimeError(f"SUMO did not start ({' '.join(args)}): {exc}") from exc
+        _active.append(self)
+        self._sumo: Any = libsumo
+        self._vehicle: Any = libsumo.vehicle
+        self._edge_track = {e.id: e.track for e in network.edges.values()}
+        self._last_track: dict[str, int] = {}
+        self._counts = [0, 0, 0]
+        self._open = True
+
+    def step(self) -> StepEvents:
+        sim = self._sumo.simulation
+        self._sumo.simulationStep()
+        departed = list(sim.getDepartedIDList())
+        for vid in departed:
+            self._vehicle.setSpeedMode(vid, 31)
+        arrived = list(sim.getArrivedIDList())
+        for vid in arrived:
+            self._last_track.pop(vid, None)
+        counts = self._counts
+        counts[0] += sim.getCollidingVehiclesNumber()
+        counts[1] += sim.getEmergencyStoppingVehiclesNumber()
+        counts[2] += sim.getStartingTeleportNumber()
+        return StepEvents(sim.getTime(), departed, arrived)
+
+    def read(
+        self,
+        ids: Sequence[str],
+        *,
+        track: IntArray,
+        chainage_m: FloatArray,
+        speed_m_per_s: FloatArray,
+        stopped: BoolArray,
+    ) -> None:
+        v, edge_track, last = self._vehicle, self._edge_track, self._last_track
+        road_of, distance_of, speed_of, stopped_of = (
+            v.getRoadID,
+            v.getReferenceDistance,
+            v.getSpeed,
+            v.isStopped,
+        )
+        for i, vid in enumerate(ids):
+            k = edge_track.get(road_of(vid))
+            if k is None:
+                k = last.get(vid, -1)
+            else:
+                last[vid] = k
+            track[i] = k
+            chainage_m[i] = distance_of(vid)
+            speed_m_per_s[i] = speed_of(vid)
+            stopped[i] = stopped_of(vid)
+
+    def set_speed(self, ids: Sequence[str], speed_m_per_s: FloatArray) -> None:
+        set_one = self._vehicle.setSpeed
+        for vid, s in zip(ids, speed_m_per_s.tolist(), strict=True):
+            set_one(vid, s if s > 0.0 else 0.0)
+
+    def safety(self) -> SafetyCounters:
+        return SafetyCounters(*self._counts)
+
+    def close(self) -> None:
+        if self._open:
+            self._open = False
+            _active.remove(self)
+            self._sumo.close()
+
+    def __enter__(self) -> SumoTraffic:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()

@@ -1,0 +1,174 @@
+"""SUMO demand of a timetable: one vType per rolling stock, one vehicle per trip.
+
+Each trip is its own vehicle (id = trip id), running on one track from the platform
+of its first station to that of its last. Circulations are ignored: a trip's train
+disappears at its last stop and the next trip of the circulation departs as a new
+vehicle (SUMO cannot reverse it here anyway, see :mod:`netsim.traffic.sumo.network`).
+
+* ``depart`` = the trip's departure (seconds since midnight, as SUMO's ``--begin``),
+  ``departPos`` = the first stop point, no ``<stop>`` at the first station (the train
+  simply starts there at its departure time).
+* Every later timed stop is ``<stop trainStop=... arrival=... until=... duration=...>``
+  (``until`` only where the timetable gives a departure); stations of the route that
+  are not in the trip's stops are passed. The last stop has ``arrival`` and
+  ``duration`` (its dwell, at least one second) and ``arrivalPos`` is the platform's
+  start, so the vehicle leaves the simulation when that stop ends wherever on the
+  platform SUMO accepted it as stopped.
+* vType: ``carFollowModel="Krauss"`` with ``sigma=0``, generous ``accel`` (3 m/s²) and a
+  short reaction time, so that netsim's own physics, imposed with ``setSpeed``, is not
+  limited by SUMO's. Not ``Rail``: SUMO 1.28 aborts a Rail-model vehicle under
+  ``--step-method.ballistic`` ("Anything else than semi implicit euler update is not
+  yet implemented"), and ballistic stepping is what matches netsim's integration.
+  ``decel`` = the service deceleration (SUMO plans its braking for signals and stops
+  with it, and with speedMode 31 a ``setSpeed`` cannot brake harder than that in one
+  step), ``emergencyDecel`` the pneumatic emergency one.
+"""
+
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+from netsim.scenario.line import Line
+from netsim.scenario.rolling_stock import RollingStock
+from netsim.scenario.schedule import Trip
+from netsim.traffic.sumo.network import SumoNetwork
+
+__all__ = ["VehicleInfo", "VehicleStop", "trip_track", "write_routes"]
+
+GENEROUS_POWER_KW = 40_000.0
+GENEROUS_TRACTION_KN = 1_500.0
+GENEROUS_ACCEL_M_PER_S2 = 3.0
+#: Krauss's reaction time: small, so that SUMO's safe speed is close to a pure braking curve
+REACTION_TIME_S = 0.1
+#: a last stop dwells at least this long so that SUMO reports the train as stopped
+MIN_LAST_DWELL_S = 1.0
+
+
+@dataclass(frozen=True, slots=True)
+class VehicleStop:
+    stop_id: str
+    station: str
+    chainage_m: float  # the stop point: where the head of the stopped train is
+    arrival_s: float | None  # None at the first stop
+    departure_s: float | None  # None at the last stop
+    dwell_s: float
+
+
+@dataclass(frozen=True, slots=True)
+class VehicleInfo:
+    id: str
+    track: int
+    direction: int  # +1 up, −1 down
+    departure_s: float
+    stops: tuple[VehicleStop, ...]  # first station, timed stops, last station
+
+
+def trip_track(trip: Trip, line: Line) -> int:
+    """``Trip.track``, else the first track of the trip's direction, else a two-way one."""
+    ids = [t.id for t in line.tracks]
+    if trip.track is not None:
+        return ids.index(trip.track)
+    for wanted in (trip.direction, "both"):
+        for k, t in enumerate(line.tracks):
+            if t.direction == wanted:
+                return k
+    raise ValueError(f"trip {trip.id}: no track runs {trip.direction} or both ways")
+
+
+def _vehicle_stops(trip: Trip, network: SumoNetwork, track: int, d: int) -> list[VehicleStop]:
+    timed = {s.station: s for s in trip.stops}
+    first, last = trip.route[0], trip.route[-1]
+    out = []
+    for station in trip.route:
+        s = timed.get(station)
+        if s is None and station not in (first, last):
+            continue
+        place = network.stop(station, track, d)
+        arrival = None if station == first or s is None else s.arrival_s
+        departure = trip.departure_s if station == first else None
+        if s is not None and station not in (first, last):
+            departure = s.departure_s
+        dwell = 0.0 if s is None else s.dwell_s
+        out.append(VehicleStop(place.id, station, place.chainage_m, arrival, departure, dwell))
+    return out
+
+
+def _vtype(root: ET.Element, vid: str, stock: RollingStock, units: int) -> None:
+    decel = stock.braking.service_deceleration_m_per_s2
+    emergency = max(stock.braking.pneumatic.emergency_deceleration_m_per_s2, decel)
+    ET.SubElement(
+        root,
+        "vType",
+        id=vid,
+        vClass="rail_electric",
+        carFollowModel="Krauss",
+        length=f"{stock.length_m * units:g}",
+        maxSpeed=f"{stock.max_speed_kmh / 3.6:.4f}",
+        accel=f"{GENEROUS_ACCEL_M_PER_S2:g}",
+        decel=f"{decel:g}",
+        emergencyDecel=f"{emergency:g}",
+        mass=f"{stock.mass_kg * units:g}",
+        minGap="0",
+        sigma="0",
+        tau=f"{REACTION_TIME_S:g}",
+    )
+
+
+def _stop_element(
+    vehicle: ET.Element, stop: VehicleStop, *, last: bool, network_stop_id: str
+) -> None:
+    attrs = {"trainStop": network_stop_id}
+    if stop.arrival_s is not None:
+        attrs["arrival"] = f"{stop.arrival_s:g}"
+    if stop.departure_s is not None and not last:
+        attrs["until"] = f"{stop.departure_s:g}"
+    dwell = max(stop.dwell_s, MIN_LAST_DWELL_S) if last else stop.dwell_s
+    attrs["duration"] = f"{dwell:g}"
+    ET.SubElement(vehicle, "stop", attrs)
+
+
+def write_routes(
+    trips: Sequence[Trip],
+    network: SumoNetwork,
+    line: Line,
+    rolling_stock: Mapping[str, RollingStock],
+    path: Path,
+) -> dict[str, VehicleInfo]:
+    """Write the route file of ``trips`` to ``path``; return what netsim needs per vehicle."""
+    root = ET.Element("routes")
+    kinds = sorted({(t.rolling_stock, t.units) for t in trips})
+    for name, units in kinds:
+        _vtype(root, f"{name}_x{units}", rolling_stock[name], units)
+    out: dict[str, VehicleInfo] = {}
+    for trip in sorted(trips, key=lambda t: (t.departure_s, t.id)):
+        track = trip_track(trip, line)
+        d = 1 if trip.direction == "up" else -1
+        if (track, d) not in network.routes:
+            raise ValueError(f"trip {trip.id}: track {network.tracks[track]} does not run {d:+d}")
+        stops = _vehicle_stops(trip, network, track, d)
+        first = network.stops[stops[0].station, track, d]
+        last = network.stops[stops[-1].station, track, d]
+        chain = network.routes[track, d]
+        edges = chain[chain.index(first.edge) : chain.index(last.edge) + 1]
+        if not edges:
+            raise ValueError(f"trip {trip.id}: {last.station} is not beyond {first.station}")
+        vehicle = ET.SubElement(
+            root,
+            "vehicle",
+            id=trip.id,
+            type=f"{trip.rolling_stock}_x{trip.units}",
+            depart=f"{trip.departure_s:g}",
+            departPos=f"{first.end_pos_m:.3f}",
+            departSpeed="0",
+            arrivalPos=f"{last.start_pos_m:.3f}",
+        )
+        ET.SubElement(vehicle, "route", edges=" ".join(edges))
+        for i, stop in enumerate(stops[1:], start=1):
+            _stop_element(vehicle, stop, last=i == len(stops) - 1, network_stop_id=stop.stop_id)
+        out[trip.id] = VehicleInfo(trip.id, track, d, trip.departure_s, tuple(stops))
+    ET.indent(root)
+    Path(path).write_bytes(ET.tostring(root, encoding="utf-8", xml_declaration=True) + b"\n")
+    return out
