@@ -136,6 +136,21 @@ class SumoTraffic:
         _active.append(self)
         self._sumo: Any = libsumo
         self._vehicle: Any = libsumo.vehicle
+        # the SWIG functions themselves: libsumo.vehicle.getX wraps each in one more
+        # Python call, and isStopped is getStopState & 1 in Python
+        raw: Any = getattr(getattr(libsumo, "libsumo", None), "_libsumo", None)
+        v = self._vehicle
+        self._getters = (
+            (v.getRoadID, v.getReferenceDistance, v.getSpeed, v.getStopState)
+            if raw is None
+            else (
+                raw.vehicle_getRoadID,
+                raw.vehicle_getReferenceDistance,
+                raw.vehicle_getSpeed,
+                raw.vehicle_getStopState,
+            )
+        )
+        self._set_speed = v.setSpeed if raw is None else raw.vehicle_setSpeed
         self._edge_track = {e.id: e.track for e in network.edges.values()}
         self._last_track: dict[str, int] = {}
         self._counts = [0, 0, 0]
@@ -165,26 +180,23 @@ class SumoTraffic:
         speed_m_per_s: FloatArray,
         stopped: BoolArray,
     ) -> None:
-        v, edge_track, last = self._vehicle, self._edge_track, self._last_track
-        road_of, distance_of, speed_of, stopped_of = (
-            v.getRoadID,
-            v.getReferenceDistance,
-            v.getSpeed,
-            v.isStopped,
-        )
-        for i, vid in enumerate(ids):
-            k = edge_track.get(road_of(vid))
-            if k is None:
-                k = last.get(vid, -1)
+        edge_track, last = self._edge_track, self._last_track
+        road_of, distance_of, speed_of, state_of = self._getters
+        n = len(ids)
+        # one comprehension per quantity and one bulk store: cheaper than n numpy stores
+        chainage_m[:n] = [distance_of(vid) for vid in ids]
+        speed_m_per_s[:n] = [speed_of(vid) for vid in ids]
+        stopped[:n] = [state_of(vid) & 1 for vid in ids]  # bit 0 of the stop state
+        tracks = [edge_track.get(road_of(vid), -1) for vid in ids]
+        for i, k in enumerate(tracks):
+            if k < 0:  # off the track edges (a crossover): keep the last known track
+                tracks[i] = last.get(ids[i], -1)
             else:
-                last[vid] = k
-            track[i] = k
-            chainage_m[i] = distance_of(vid)
-            speed_m_per_s[i] = speed_of(vid)
-            stopped[i] = stopped_of(vid)
+                last[ids[i]] = k
+        track[:n] = tracks
 
     def set_speed(self, ids: Sequence[str], speed_m_per_s: FloatArray) -> None:
-        set_one = self._vehicle.setSpeed
+        set_one = self._set_speed
         for vid, s in zip(ids, speed_m_per_s.tolist(), strict=True):
             set_one(vid, s if s > 0.0 else 0.0)
 
