@@ -22,7 +22,8 @@ IntArray = NDArray[np.intp]
 class Tally:
     def __init__(self, model: RunModel) -> None:
         n = len(model.vehicle_ids)
-        self.umin1, self.umax2 = model.umin1_v, model.umax2_v
+        # a voltage held at a limit equal to Umax2 is not above it: one part in 1e9 of slack
+        self.umin1, self.umax2 = model.umin1_v, model.umax2_v * (1.0 + 1e-9)
         self.entered_s = np.full(n, np.nan)
         self.left_s = np.full(n, np.nan)
         self.below_s = np.zeros(n)

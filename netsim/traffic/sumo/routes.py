@@ -19,9 +19,13 @@ vehicle (SUMO cannot reverse it here anyway, see :mod:`netsim.traffic.sumo.netwo
   limited by SUMO's. Not ``Rail``: SUMO 1.28 aborts a Rail-model vehicle under
   ``--step-method.ballistic`` ("Anything else than semi implicit euler update is not
   yet implemented"), and ballistic stepping is what matches netsim's integration.
-  ``decel`` = the service deceleration (SUMO plans its braking for signals and stops
-  with it, and with speedMode 31 a ``setSpeed`` cannot brake harder than that in one
-  step), ``emergencyDecel`` the pneumatic emergency one.
+  ``decel`` = the larger of the pneumatic emergency deceleration and 1.5 × the service
+  deceleration: with speedMode 31 a ``setSpeed`` cannot brake harder than ``decel`` in
+  one step, and SUMO plans its own stop approach with it — at the service deceleration
+  SUMO's stop curve lay above netsim's gradient-aware braking curve on rising track and
+  braked trains early (measured on the metro). SUMO's braking for red signals uses it
+  too, harder than a driver would: netsim books what SUMO takes away as a correction.
+  ``emergencyDecel`` = ``decel`` × 1.25.
 """
 
 from __future__ import annotations
@@ -97,8 +101,9 @@ def _vehicle_stops(trip: Trip, network: SumoNetwork, track: int, d: int) -> list
 
 
 def _vtype(root: ET.Element, vid: str, stock: RollingStock, units: int) -> None:
-    decel = stock.braking.service_deceleration_m_per_s2
-    emergency = max(stock.braking.pneumatic.emergency_deceleration_m_per_s2, decel)
+    service = stock.braking.service_deceleration_m_per_s2
+    decel = max(stock.braking.pneumatic.emergency_deceleration_m_per_s2, 1.5 * service)
+    emergency = 1.25 * decel
     ET.SubElement(
         root,
         "vType",

@@ -27,7 +27,8 @@ def test_tiny_routes(tiny: Scenario, tiny_network: SumoNetwork, tmp_path: Path) 
     root = ET.parse(path).getroot()
     (vtype,) = root.iter("vType")
     assert vtype.get("length") == "105" and vtype.get("mass") == "200000"
-    assert vtype.get("decel") == "0.7" and vtype.get("vClass") == "rail_electric"
+    # decel: max(emergency 1.2, 1.5 × service 0.7 = 1.05) so SUMO never brakes before netsim
+    assert vtype.get("decel") == "1.2" and vtype.get("vClass") == "rail_electric"
     veh = {v.get("id"): v for v in root.iter("vehicle")}
     assert veh["T101"].get("depart") == "28860"
     (route,) = veh["T101"].iter("route")
