@@ -1,8 +1,8 @@
 """The power network as data: element tables in SI units, before compilation.
 
 Every element kind is one table (a frozen dataclass of equal-length columns).
-The solver never sees the snapshot/scenario data model: ``netsim.power.snapshot``
-(and the engine) build these tables, ``netsim.power.topology`` compiles them.
+The solver never sees the scenario data model: ``netsim.power.from_scenario`` (for a
+scenario and for a snapshot) builds these tables, ``netsim.power.topology`` compiles them.
 
 Units: metres, ohms, ohms per metre, volts, amperes, watts, joules.
 """

@@ -107,7 +107,7 @@ REGIMES = {
     "surplus regen capped at max voltage": line([(0, 3600, False)], [(5e3, 1e6), (10e3, -5e6)]),
     "regen fully curtailed (line above max)": line([(0, 3950, True)], [(5e3, -2e6)]),
     "low-voltage limitation": line(
-        [(0, 3600, False)], [(19e3, 4e6)], min_voltage_v=3000.0, zero_power_voltage_v=1000.0
+        [(0, 3600, False)], [(19e3, 4e6)], min_voltage_v=2950.0, zero_power_voltage_v=1000.0
     ),
     "section gap leaves a train unfed": line(
         [(0, 3600, False)], [(5e3, 1e6), (15e3, 1e6)],

@@ -359,7 +359,7 @@ def test_substation_at_its_current_limit_drives_the_train_into_limitation() -> N
 def test_return_current_limit_caps_what_a_reversible_substation_takes_back() -> None:
     # 2 MW of regeneration, the substation returns at most 300 A: the train sits at max
     # voltage and delivers 3900 V x 300 A, the rest is curtailed
-    data = line(substations=[dict(sub("S", 0, 3600, 0.1, True), max_return_current_a=300.0)],
+    data = line(substations=[dict(sub("S", 0, 3600, 0.1, True), return_current_limit_a=300.0)],
                 trains=[train("G", 5e3, -2e6)])  # fmt: skip
     res = solve_with_ngspice(data)
     (g,), (s,) = res["trains"], res["substations"]

@@ -26,8 +26,8 @@ def random_snapshot(
     2-3 reaches the low-voltage limitation); max_voltage_v is drawn low enough that regen
     curtailment and blocking diodes both occur in a fair share of the cases. With
     ``current_limits`` (drawn last, so the rest of a seed's network is unchanged) half of
-    the substations get a max_current_a of 300-1500 A and half of the reversible ones a
-    max_return_current_a of 100-800 A. With ``storage_variety`` (drawn after that) each
+    the substations get a current_limit_a of 300-1500 A and half of the reversible ones a
+    return_current_limit_a of 100-800 A. With ``storage_variety`` (drawn after that) each
     storage unit gets a random model (Thevenin, battery, supercapacitor), control (passive
     or converter), SOC and SOC limits, and current or power limits. With
     ``limitation_tables`` (drawn after that) half of the trains get their own random
