@@ -184,6 +184,7 @@ class Engine:
         if new or ended.any():
             fresh = self.slots.slot_of
             todo = act[ended]
+            self.stops.departed(todo, self.time_s)
             if new:
                 todo = np.union1d(todo, [fresh[i] for i in new]).astype(np.intp)
             self._retarget(todo)

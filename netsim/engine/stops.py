@@ -49,6 +49,14 @@ class StopPlan:
         self.track = np.array([i.track for i in infos], dtype=np.intp)
         self.target = np.full(n, -1, np.intp)  # index of the stop aimed at, −1: none
         self.arrived_s = [np.full(x.size, np.nan) for x in self.chainage]
+        self.left_s = [np.full(x.size, np.nan) for x in self.chainage]
+
+    def departed(self, slots: IntArray, time_s: float) -> None:
+        """Trains whose SUMO stop ended: they leave the stop they were aiming at."""
+        for k in slots:
+            i = int(self.target[k])
+            if i >= 0 and np.isnan(self.left_s[k][i]):
+                self.left_s[k][i] = time_s
 
     def next_target(self, slots: IntArray, position_m: FloatArray) -> FloatArray:
         """The next stop at least ``AHEAD_M`` ahead of each train (NaN: none); remembered."""

@@ -19,27 +19,17 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
+from netsim.power.ledger_kernel import N_TRAIN_ROWS, TRAIN_ROWS
+from netsim.power.tables import FloatArray
 
-from netsim.power.tables import BoolArray, FloatArray, IntArray
-
-__all__ = ["SubstationAccounts", "TrainAccounts", "section_shares"]
-
-
-def section_shares(
-    comp: IntArray, values: FloatArray, per_section: NDArray[Any], totals: NDArray[Any]
-) -> FloatArray:
-    """Each row's pro-rata share ``values / totals[comp] * per_section[comp]`` (0 where the
-    section total is 0; ``comp`` = n_sections for rows outside every section)."""
-    tot = np.append(totals, 0.0)[comp]
-    alloc = np.append(per_section, 0.0)[comp]
-    out: FloatArray = np.divide(values * alloc, tot, out=np.zeros(values.size), where=tot > 0.0)
-    return out
+__all__ = ["SubstationAccounts", "TrainAccounts"]
 
 
 @dataclass
 class TrainAccounts:
-    """Per train (by fleet index), joules unless named otherwise."""
+    """Per train (by fleet index), joules unless named otherwise. Every field is a row view
+    of ``values`` (rows :data:`netsim.power.ledger_kernel.TRAIN_ROWS`), which the ledger's
+    kernel updates in place."""
 
     traction_j: FloatArray
     regen_line_j: FloatArray  # accepted by the line
@@ -54,13 +44,14 @@ class TrainAccounts:
     min_voltage_v: FloatArray  # lowest pantograph voltage while fed (inf: never fed)
     useful_voltage_vs: FloatArray = field(repr=False)  # integral of u dt while in traction
     traction_time_s: FloatArray = field(repr=False)
+    values: FloatArray = field(repr=False, default_factory=lambda: np.zeros((N_TRAIN_ROWS, 0)))
 
     @classmethod
     def zeros(cls, n: int) -> TrainAccounts:
-        def z() -> FloatArray:
-            return np.zeros(n)
-
-        return cls(z(), z(), z(), z(), z(), z(), z(), z(), z(), z(), np.full(n, np.inf), z(), z())
+        values = np.zeros((N_TRAIN_ROWS, n))
+        values[TRAIN_ROWS.index("min_voltage_v")] = np.inf
+        rows: dict[str, Any] = {name: values[k] for k, name in enumerate(TRAIN_ROWS)}
+        return cls(**rows, values=values)
 
     @property
     def mean_useful_voltage_v(self) -> FloatArray:
@@ -71,74 +62,46 @@ class TrainAccounts:
         )
         return out
 
-    def add(
-        self,
-        idx: IntArray,
-        *,
-        traction: FloatArray,
-        requested: FloatArray,
-        accepted: FloatArray,
-        burned: FloatArray,
-        onboard: FloatArray,
-        unserved: FloatArray,
-        voltage_v: FloatArray,
-        fed: BoolArray,
-        shares: tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray],
-        dt_s: float,
-    ) -> None:
-        """Accumulate one step's rows ``idx`` (distinct trains; ``shares``: to trains, storage,
-        grid, losses, traction from regeneration, all in W per row)."""
-        # rows are distinct trains (``idx`` has no repeats): plain fancy-index updates, not
-        # the far slower unbuffered ``ufunc.at``
-        self.traction_j[idx] += traction * dt_s
-        self.regen_line_j[idx] += accepted * dt_s
-        self.regen_burned_j[idx] += burned * dt_s
-        self.regen_onboard_j[idx] += onboard * dt_s
-        self.unserved_traction_j[idx] += unserved * dt_s
-        for acc, share in zip(
-            (
-                self.regen_to_trains_j,
-                self.regen_to_storage_j,
-                self.regen_to_grid_j,
-                self.regen_to_losses_j,
-                self.traction_from_regen_j,
-            ),
-            shares,
-            strict=True,
-        ):
-            acc[idx] += share * dt_s
-        u_fed = np.where(fed, voltage_v, np.inf)
-        self.min_voltage_v[idx] = np.minimum(self.min_voltage_v[idx], u_fed)
-        drawing = fed & (requested > 0.0) & (traction > 0.0)
-        self.useful_voltage_vs[idx] += np.where(drawing, voltage_v * dt_s, 0.0)
-        self.traction_time_s[idx] += np.where(drawing, dt_s, 0.0)
-
 
 @dataclass
 class SubstationAccounts:
-    """Per substation: loading over the run."""
+    """Per substation: loading over the run (rows of ``values``: peak current, peak return
+    current, peak power, ∫i² dt; updated in place by the ledger's kernel)."""
 
-    peak_current_a: FloatArray  # largest current delivered to the line
-    peak_return_current_a: FloatArray  # largest current returned (reversible)
-    peak_power_w: FloatArray
-    current_squared_as: FloatArray = field(repr=False)  # integral of i^2 dt (A^2 s)
+    values: FloatArray  # shape (4, n_substations)
     duration_s: float = 0.0
 
     @classmethod
     def zeros(cls, n: int) -> SubstationAccounts:
-        return cls(np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n))
+        return cls(np.zeros((4, n)))
 
-    def add(self, current_a: FloatArray, power_w: FloatArray, dt_s: float) -> None:
-        np.maximum(self.peak_current_a, current_a, out=self.peak_current_a)
-        np.maximum(self.peak_return_current_a, -current_a, out=self.peak_return_current_a)
-        np.maximum(self.peak_power_w, power_w, out=self.peak_power_w)
-        self.current_squared_as += current_a * current_a * dt_s
-        self.duration_s += dt_s
+    @property
+    def peak_current_a(self) -> FloatArray:
+        """Largest current delivered to the line."""
+        out: FloatArray = self.values[0]
+        return out
+
+    @property
+    def peak_return_current_a(self) -> FloatArray:
+        """Largest current returned (reversible)."""
+        out: FloatArray = self.values[1]
+        return out
+
+    @property
+    def peak_power_w(self) -> FloatArray:
+        out: FloatArray = self.values[2]
+        return out
+
+    @property
+    def current_squared_as(self) -> FloatArray:
+        """Integral of i² dt, A² s."""
+        out: FloatArray = self.values[3]
+        return out
 
     @property
     def rms_current_a(self) -> FloatArray:
         """RMS current over the run (thermal loading of rectifiers and feeders)."""
         if self.duration_s <= 0.0:
-            return np.zeros(self.current_squared_as.size)
+            return np.zeros(self.values.shape[1])
         out: FloatArray = np.sqrt(self.current_squared_as / self.duration_s)
         return out

@@ -27,7 +27,8 @@ from dataclasses import dataclass, field, fields
 
 import numpy as np
 
-from netsim.power.accounts import SubstationAccounts, TrainAccounts, section_shares
+from netsim.power.accounts import SubstationAccounts, TrainAccounts
+from netsim.power.ledger_kernel import N_TOTALS, ledger_step
 from netsim.power.result import PowerResult
 from netsim.power.storage import StorageStep
 from netsim.power.tables import FloatArray, IntArray
@@ -45,10 +46,7 @@ class EnergyLedger:
     source_component: IntArray
     n_substations: int
     n_components: int
-    substation_delivered_j: FloatArray
-    substation_returned_j: FloatArray
-    storage_discharged_j: FloatArray
-    storage_charged_j: FloatArray
+    _sources: FloatArray  # (2, n_sources): delivered / discharged, returned / charged
     storage_losses_j: FloatArray
     storage_stored_change_j: FloatArray
     traction_j: float = 0.0
@@ -67,22 +65,20 @@ class EnergyLedger:
     steps: int = 0
     trains: TrainAccounts = field(default_factory=lambda: TrainAccounts.zeros(0))
     substations: SubstationAccounts = field(default_factory=lambda: SubstationAccounts.zeros(0))
+    _totals: FloatArray = field(default_factory=lambda: np.zeros(N_TOTALS), repr=False)
+    _no_index: IntArray = field(default_factory=lambda: np.zeros(0, np.int64), repr=False)
 
     @classmethod
     def for_network(cls, net: CompiledNetwork, *, n_trains: int = 0) -> EnergyLedger:
         """An empty ledger; ``n_trains`` > 0 keeps per-train accounts (fleet indices)."""
         ns, nt = net.n_substations, net.n_sources - net.n_substations
-        z = np.zeros
         return cls(
-            net.node_component[net.src_p],
+            net.node_component[net.src_p].astype(np.int64),
             ns,
             net.n_components,
-            z(ns),
-            z(ns),
-            z(nt),
-            z(nt),
-            z(nt),
-            z(nt),
+            np.zeros((2, ns + nt)),
+            np.zeros(nt),
+            np.zeros(nt),
             trains=TrainAccounts.zeros(n_trains),
             substations=SubstationAccounts.zeros(ns),
         )
@@ -96,85 +92,80 @@ class EnergyLedger:
         train_index: IntArray | None = None,
     ) -> None:
         """Accumulate one solve held over ``dt_s`` seconds; ``train_index`` gives the fleet
-        index of every train row of ``res`` (default: row k is train k)."""
+        index of every train row of ``res`` (distinct; default: row k is train k)."""
         ns = self.n_substations
-        p_src = res.source_power_w
-        self.substation_delivered_j += np.maximum(p_src[:ns], 0.0) * dt_s
-        self.substation_returned_j += np.maximum(-p_src[:ns], 0.0) * dt_s
-        self.storage_discharged_j += np.maximum(p_src[ns:], 0.0) * dt_s
-        self.storage_charged_j += np.maximum(-p_src[ns:], 0.0) * dt_s
-        if storage is not None:
-            self.storage_losses_j += storage.losses_j
-            self.storage_stored_change_j += storage.stored_change_j
         p = res.train_power_w
-        traction = np.maximum(p, 0.0)
-        accepted = np.maximum(-p, 0.0)
-        self.traction_j += float(traction.sum()) * dt_s
-        self.regen_line_j += float(accepted.sum()) * dt_s
-        self.regen_burned_j += float(res.train_curtailed_w.sum()) * dt_s
-        self.regen_onboard_j += float(res.train_onboard_w.sum()) * dt_s
-        self.regen_total_j += (
-            float(accepted.sum() + res.train_curtailed_w.sum() + res.train_onboard_w.sum()) * dt_s
-        )
-        asked = np.maximum(res.train_requested_w, 0.0)
-        self.unserved_traction_j += float(np.maximum(asked - traction, 0.0).sum()) * dt_s
-        self.losses_catenary_j += res.losses_catenary_w * dt_s
-        self.losses_rail_j += res.losses_rail_w * dt_s
-        shares = self._attribute(res, traction, accepted, dt_s)
-        self.substations.add(res.source_current_a[:ns], p_src[:ns], dt_s)
-        if self.trains.min_voltage_v.size:
+        accounts = self.trains.values
+        if accounts.shape[1]:
             idx = np.arange(p.size) if train_index is None else np.asarray(train_index, np.int64)
             if idx.size != p.size or (
-                idx.size and not 0 <= idx.min() <= idx.max() < self.trains.min_voltage_v.size
+                idx.size and not 0 <= idx.min() <= idx.max() < accounts.shape[1]
             ):
                 raise ValueError(
-                    f"train_index must give a fleet index below {self.trains.min_voltage_v.size}"
+                    f"train_index must give a fleet index below {accounts.shape[1]}"
                     f" for each of the {p.size} trains"
                 )
-            self.trains.add(
-                idx,
-                traction=traction,
-                requested=res.train_requested_w,
-                accepted=accepted,
-                burned=res.train_curtailed_w,
-                onboard=res.train_onboard_w,
-                unserved=np.maximum(asked - traction, 0.0),
-                voltage_v=res.train_voltage_v,
-                fed=res.train_component >= 0,
-                shares=shares,
-                dt_s=dt_s,
-            )
+        else:
+            idx = self._no_index
+        src = self._sources
+        ledger_step(
+            p,
+            res.train_requested_w,
+            res.train_curtailed_w,
+            res.train_onboard_w,
+            res.train_voltage_v,
+            res.train_component,
+            res.source_power_w,
+            res.source_current_a,
+            self.source_component,
+            ns,
+            self.n_components,
+            dt_s,
+            idx,
+            accounts,
+            self._totals,
+            src,
+            self.substations.values,
+        )
+        t = self._totals
+        self.traction_j += float(t[0])
+        self.regen_line_j += float(t[1])
+        self.regen_burned_j += float(t[2])
+        self.regen_onboard_j += float(t[3])
+        self.regen_total_j += float(t[1] + t[2] + t[3])
+        self.unserved_traction_j += float(t[4])
+        self.regen_to_trains_j += float(t[5])
+        self.regen_to_storage_j += float(t[6])
+        self.regen_to_grid_j += float(t[7])
+        self.regen_to_losses_j += float(t[8])
+        self.losses_catenary_j += res.losses_catenary_w * dt_s
+        self.losses_rail_j += res.losses_rail_w * dt_s
+        if storage is not None and storage.losses_j.size:
+            self.storage_losses_j += storage.losses_j
+            self.storage_stored_change_j += storage.stored_change_j
+        self.substations.duration_s += dt_s
         self.duration_s += dt_s
         self.steps += 1
 
-    def _attribute(
-        self, res: PowerResult, traction: FloatArray, accepted: FloatArray, dt_s: float
-    ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]:
-        """Section totals of the attribution rule; returns the per-row shares (W)."""
-        nc = self.n_components
-        comp = np.where(res.train_component >= 0, res.train_component, nc)
-        t_c = np.bincount(comp, traction, nc + 1)[:nc]
-        r_c = np.bincount(comp, accepted, nc + 1)[:nc]
-        ns = self.n_substations
-        p_src = res.source_power_w
-        s_c = np.bincount(self.source_component[ns:], np.maximum(-p_src[ns:], 0.0), nc)
-        g_c = np.bincount(self.source_component[:ns], np.maximum(-p_src[:ns], 0.0), nc)
-        to_trains = np.minimum(r_c, t_c)
-        rest = r_c - to_trains
-        to_storage = np.minimum(rest, s_c)
-        rest -= to_storage
-        to_grid = np.minimum(rest, g_c)
-        self.regen_to_trains_j += float(to_trains.sum()) * dt_s
-        self.regen_to_storage_j += float(to_storage.sum()) * dt_s
-        self.regen_to_grid_j += float(to_grid.sum()) * dt_s
-        self.regen_to_losses_j += float((rest - to_grid).sum()) * dt_s
-        return (
-            section_shares(comp, accepted, to_trains, r_c),
-            section_shares(comp, accepted, to_storage, r_c),
-            section_shares(comp, accepted, to_grid, r_c),
-            section_shares(comp, accepted, rest - to_grid, r_c),
-            section_shares(comp, traction, to_trains, t_c),
-        )
+    @property
+    def substation_delivered_j(self) -> FloatArray:
+        out: FloatArray = self._sources[0, : self.n_substations]
+        return out
+
+    @property
+    def substation_returned_j(self) -> FloatArray:
+        out: FloatArray = self._sources[1, : self.n_substations]
+        return out
+
+    @property
+    def storage_discharged_j(self) -> FloatArray:
+        out: FloatArray = self._sources[0, self.n_substations :]
+        return out
+
+    @property
+    def storage_charged_j(self) -> FloatArray:
+        out: FloatArray = self._sources[1, self.n_substations :]
+        return out
 
     @property
     def losses_j(self) -> float:
@@ -204,10 +195,14 @@ class EnergyLedger:
     def summary_kwh(self) -> dict[str, float]:
         """Every total in kWh (per-source arrays summed), plus the closure."""
         out: dict[str, float] = {}
-        for f in fields(self):
-            value = getattr(self, f.name)
-            if f.name.endswith("_j"):
-                out[f.name[:-2] + "_kwh"] = float(np.sum(value)) / KWH
+        names = [f.name for f in fields(self) if f.name.endswith("_j")] + [
+            "substation_delivered_j",
+            "substation_returned_j",
+            "storage_discharged_j",
+            "storage_charged_j",
+        ]
+        for name in names:
+            out[name[:-2] + "_kwh"] = float(np.sum(getattr(self, name))) / KWH
         out["losses_kwh"] = self.losses_j / KWH
         out["closure_error_kwh"] = self.closure_error_j() / KWH
         return out

@@ -36,6 +36,10 @@ class StorageStep:
     losses_j: FloatArray  # series resistance, self-discharge and conversion losses
 
 
+_NONE = np.zeros(0)
+_NO_STORAGE = StorageStep(_NONE, _NONE, _NONE, _NONE)
+
+
 class StorageState:
     """State of charge of every storage; builds the sources' parameters for a solve."""
 
@@ -88,6 +92,8 @@ class StorageState:
 
     def advance(self, result: PowerResult, dt_s: float, *, n_substations: int) -> StorageStep:
         t = self.table
+        if not t.ids:
+            return _NO_STORAGE
         u = result.source_voltage_v[n_substations:]
         i_in = -result.source_current_a[n_substations:]  # charging current
         p_term = u * i_in

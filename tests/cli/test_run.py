@@ -1,17 +1,34 @@
+"""``netsim run``: bad input ends with exit 2 and a message, never a traceback.
+
+The run itself is tested in tests/engine (real SUMO, real networks)."""
+
 from __future__ import annotations
 
+import pytest
+
 from tests.conftest import CliRunner
-
-
-def test_run_summarises_and_says_no_simulation_ran(run_cli: CliRunner) -> None:
-    res = run_cli("run", "timetables/tiny.yaml")
-    assert res.code == 0, res.err
-    assert "2 trips (1 up, 1 down)" in res.out
-    assert "no simulation was run" in res.out
 
 
 def test_run_bad_file_exits_2(run_cli: CliRunner) -> None:
     res = run_cli("run", "timetables/does-not-exist.yaml")
     assert res.code == 2
     assert "file not found" in res.err
+    assert "Traceback" not in res.err
+
+
+@pytest.mark.parametrize(
+    ("args", "expected"),
+    [
+        (["--from", "25:99"], "--from"),
+        (["--until", "soon"], "--until"),
+        (["--step", "0"], "--step"),
+        (["--step", "60"], "--step"),
+        (["--from", "08:30", "--until", "08:10"], "simulation.end"),
+        (["--from", "09:00", "--until", "09:30"], "no trip departs"),
+    ],
+)
+def test_run_bad_options_exit_2(run_cli: CliRunner, args: list[str], expected: str) -> None:
+    res = run_cli("run", "timetables/tiny.yaml", "--quiet", *args)
+    assert res.code == 2, res.err
+    assert expected in res.err
     assert "Traceback" not in res.err

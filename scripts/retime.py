@@ -1,0 +1,119 @@
+"""Re-time a scenario's timetable with the engine: every leg's running time becomes what
+the coupled run gives, rounded up to the whole minute, so that an undisturbed day keeps
+time (every arrival within a minute of the timetable, none late by more than noise).
+
+    python scripts/retime.py timetables/tiny.yaml            # print the changes
+    python scripts/retime.py timetables/tiny.yaml --write    # and write them
+
+Each repeated service is re-timed from the slowest of its copies (leg by leg); dwell
+times at intermediate stops are kept. The file holding the timetable (the scenario or its
+``include:`` part) is rewritten in place with ruamel's round trip, so comments stay.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from collections import defaultdict
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from netsim.engine.run import RunOptions, run_scenario  # noqa: E402
+from netsim.scenario import format_time, load_scenario  # noqa: E402
+
+
+def _clock(seconds: float) -> str:
+    text = format_time(seconds)
+    return text[:5] if text.endswith(":00") else text
+
+
+def leg_times(path: Path) -> dict[str, list[float]]:
+    """Per service: the slowest running time of each leg over its copies, s."""
+    result = run_scenario(path, RunOptions())
+    engine = result.engine
+    plan = engine.stops
+    legs: dict[str, list[list[float]]] = defaultdict(list)
+    for k, trip in enumerate(engine.model.trips):
+        if math.isnan(engine.tally.entered_s[k]):
+            continue
+        left = plan.left_s[k].copy()
+        left[0] = trip.departure_s
+        times = [plan.arrived_s[k][i] - left[i - 1] for i in range(1, left.size)]
+        legs[trip.service].append(times)
+    return {s: list(np.nanmax(np.array(v), axis=0)) for s, v in legs.items()}
+
+
+def _timetable_file(path: Path) -> Path:
+    from ruamel.yaml import YAML
+
+    data = YAML(typ="safe", pure=True).load(path.read_text())
+    if "timetable" in data:
+        return path
+    for part in data.get("include", []):
+        inc = path.parent / part
+        if "timetable" in (YAML(typ="safe", pure=True).load(inc.read_text()) or {}):
+            return inc
+    raise SystemExit(f"{path}: no timetable section found")
+
+
+def retime(path: Path, *, write: bool) -> int:
+    from ruamel.yaml import YAML
+
+    legs = leg_times(path)
+    sc = load_scenario(path)
+    target = _timetable_file(path)
+    yaml = YAML()
+    yaml.preserve_quotes = True
+    yaml.width = 100
+    doc: Any = yaml.load(target.read_text())
+    services = {s["id"]: s for s in doc["timetable"]["services"]}
+    changed = 0
+    for service in sc.timetable.services:
+        times = legs.get(service.id)
+        if times is None or any(math.isnan(t) for t in times):
+            print(f"{service.id}: not every leg was run, left as it is")
+            continue
+        node = services[service.id]
+        stops = {s["station"]: s for s in node.get("stops", [])}
+        # the timed stops in route order, as the engine ran them (first and last always)
+        route = [s for s in service.route if s in stops or s in (service.route[0], service.route[-1])]
+        clock = service.departure
+        for station, run_s in zip(route[1:], times, strict=True):
+            arrival = clock + math.ceil(run_s / 60.0 - 1e-9) * 60.0
+            stop = stops[station]
+            dwell = 0.0
+            old = next(s for s in service.stops if s.station == station)
+            if old.arrival is not None and old.departure is not None:
+                dwell = old.departure - old.arrival
+            elif old.dwell_s is not None:
+                dwell = old.dwell_s
+            if old.arrival != arrival:
+                print(f"{service.id} {station}: arrival {_clock(old.arrival or 0)} -> {_clock(arrival)}"
+                      f" (ran {run_s:.0f} s)")  # fmt: skip
+                changed += 1
+            stop["arrival"] = _clock(arrival)
+            if "departure" in stop:
+                stop["departure"] = _clock(arrival + dwell)
+            clock = arrival + dwell
+    if write and changed:
+        with target.open("w") as fh:
+            yaml.dump(doc, fh)
+        print(f"wrote {target}")
+    return 0
+
+
+def main() -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("scenario", type=Path)
+    p.add_argument("--write", action="store_true")
+    args = p.parse_args()
+    return retime(args.scenario, write=args.write)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
