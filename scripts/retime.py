@@ -23,8 +23,8 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from netsim.engine.run import RunOptions, run_scenario  # noqa: E402
-from netsim.scenario import format_time, load_scenario  # noqa: E402
+from netsim.engine.run import RunOptions, run_scenario
+from netsim.scenario import format_time, load_scenario
 
 
 def _clock(seconds: float) -> str:
@@ -81,7 +81,8 @@ def retime(path: Path, *, write: bool) -> int:
         node = services[service.id]
         stops = {s["station"]: s for s in node.get("stops", [])}
         # the timed stops in route order, as the engine ran them (first and last always)
-        route = [s for s in service.route if s in stops or s in (service.route[0], service.route[-1])]
+        ends = (service.route[0], service.route[-1])
+        route = [s for s in service.route if s in stops or s in ends]
         clock = service.departure
         for station, run_s in zip(route[1:], times, strict=True):
             arrival = clock + math.ceil(run_s / 60.0 - 1e-9) * 60.0
@@ -93,8 +94,8 @@ def retime(path: Path, *, write: bool) -> int:
             elif old.dwell_s is not None:
                 dwell = old.dwell_s
             if old.arrival != arrival:
-                print(f"{service.id} {station}: arrival {_clock(old.arrival or 0)} -> {_clock(arrival)}"
-                      f" (ran {run_s:.0f} s)")  # fmt: skip
+                was = _clock(old.arrival or 0.0)
+                print(f"{service.id} {station}: arrival {was} -> {_clock(arrival)} ({run_s:.0f} s)")
                 changed += 1
             stop["arrival"] = _clock(arrival)
             if "departure" in stop:

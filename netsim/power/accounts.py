@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+
 from netsim.power.ledger_kernel import N_TRAIN_ROWS, TRAIN_ROWS
 from netsim.power.tables import FloatArray
 

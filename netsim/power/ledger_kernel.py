@@ -53,7 +53,7 @@ _MIN_V = TRAIN_ROWS.index("min_voltage_v")
 
 
 @njit(cache=True)
-def ledger_step(  # noqa: PLR0912, PLR0915
+def ledger_step(  # noqa: PLR0917 (a kernel takes its arrays positionally)
     p: FloatArray,
     requested: FloatArray,
     curtailed: FloatArray,
@@ -113,12 +113,9 @@ def ledger_step(  # noqa: PLR0912, PLR0915
     for j in range(n_sub):
         i = src_current[j]
         pw = src_power[j]
-        if i > sub_acc[0, j]:
-            sub_acc[0, j] = i
-        if -i > sub_acc[1, j]:
-            sub_acc[1, j] = -i
-        if pw > sub_acc[2, j]:
-            sub_acc[2, j] = pw
+        sub_acc[0, j] = max(sub_acc[0, j], i)
+        sub_acc[1, j] = max(sub_acc[1, j], -i)
+        sub_acc[2, j] = max(sub_acc[2, j], pw)
         sub_acc[3, j] += i * i * dt
     # per section: trains first, then storage, then grid, the rest to losses
     to_t = np.zeros(n_comp + 1)
