@@ -24,6 +24,8 @@ from enum import IntEnum
 import numpy as np
 from numpy.typing import NDArray
 
+from netsim.traffic import driver_kernel
+from netsim.traffic.driver_kernel import STOP_TOLERANCE_M
 from netsim.traffic.efforts import StepContext
 from netsim.traffic.envelope import SpeedEnvelopes
 from netsim.traffic.fleet import Fleet
@@ -46,8 +48,6 @@ __all__ = [
 
 FloatArray = NDArray[np.float64]
 
-#: a train this close to a stop target (speed 0) has arrived and holds its brakes
-STOP_TOLERANCE_M = 0.3
 #: target slots per train: the envelope's next binding lower limit (refreshed by the
 #: driver every step), the next stop, and what SUMO reports (e.g. a red signal)
 ENVELOPE_SLOT = 0
@@ -55,20 +55,11 @@ STOP_SLOT = 1
 SIGNAL_SLOT = 2
 TARGET_SLOTS = 3
 
-_EPS = 1e-9
-_TRACTION_BRAKE_SIGN = np.array([1.0, -1.0])
-#: bound on wanted accelerations, m/s² (keeps forces finite; far above any brake)
-_MAX_ACC = 100.0
-
 
 class DriverMode(IntEnum):
     FULL = 0  # maximum traction up to the limit
-    CRUISE = 1  # hold a cruising speed / a fraction of the limit
-    COAST = 2  # coast from a computed point before targets, then brake
-
-
-_CRUISE = int(DriverMode.CRUISE)
-_COAST = int(DriverMode.COAST)
+    CRUISE = driver_kernel.MODE_CRUISE  # hold a cruising speed / a fraction of the limit
+    COAST = driver_kernel.MODE_COAST  # coast from a computed point before targets, then brake
 
 
 class DriverAction(IntEnum):
@@ -149,50 +140,6 @@ def set_target(
     driver.active_slots = SIGNAL_SLOT + 1 if signals else SIGNAL_SLOT
 
 
-def _target_acceleration(
-    fleet: Fleet,
-    state: TrainState,
-    ctx: StepContext,
-    driver: DriverState,
-    dt_s: float,
-    *,
-    coast: bool,
-    braking: NDArray[np.bool_],
-) -> tuple[FloatArray, FloatArray]:
-    """(acceleration the targets impose, distance left before the coasting point).
-
-    Inactive targets (NaN position) give +inf / NaN and drop out of the minimum.
-    """
-    k = driver.active_slots
-    v = ctx.speed_m_per_s
-    v2 = v * v
-    dist = state.direction * (driver.target_position_m[:k] - state.position_m)
-    vt2 = driver.target_v2[:k]
-    b2 = fleet.planning_deceleration_2_m_per_s2
-    lift = fleet.gravity_share_2g * (driver.target_elevation_m[:k] - ctx.mean_elevation_m)
-    # look one step ahead, two while already braking (hysteresis: once braking for a
-    # target the train keeps braking at the exact rate instead of alternating)
-    ahead = dist - v * np.where(braking, 2.0 * dt_s, dt_s)
-    # v² above the braking curve at the position reached in one step: brake to the target
-    binding = vt2 + b2 * ahead + lift < v2
-    need = (vt2 - v2) / (2.0 * np.maximum(dist, _EPS))
-    acc = np.where(binding, need, np.inf)
-    acc[(dist < STOP_TOLERANCE_M) & (vt2 <= 0.0)] = -_MAX_ACC  # arrived: hold
-    acc_min = np.minimum(acc[0], acc[1])
-    if k > 2:
-        acc_min = np.minimum(acc_min, acc[2])
-    if not coast:
-        return acc_min, np.full_like(v, np.inf)
-    # coasting point: coast down to v_b = (1 − drop)·v, then brake at b
-    natural = ctx.passive_n / fleet.inertial_mass_kg
-    vb2 = np.maximum(((1.0 - driver.coast_speed_drop) * v) ** 2, vt2)
-    coast_dist = (v2 - vb2) / (2.0 * np.maximum(natural, 1e-3))
-    margin = ahead - coast_dist - (vb2 - vt2 - lift) / b2
-    margin[v2 <= vt2] = np.inf
-    margin_min = np.fmin(margin[0], margin[1])
-    return acc_min, np.fmin(margin_min, margin[2]) if k > 2 else margin_min
-
-
 def drive(
     fleet: Fleet,
     state: TrainState,
@@ -204,50 +151,26 @@ def drive(
     out: Commands,
 ) -> Commands:
     """Fill ``out`` with this step's requests (reuse the same ``out`` every step: its
-    previous content tells which trains were braking, for the braking hysteresis)."""
-    v = ctx.speed_m_per_s
-    # static limit here (a lower limit ahead is the envelope target below, so reading the
-    # limit where the train is suffices and is conservative where limits rise)
-    node = envelopes.node_index(driver.envelope_row, state.position_m)
-    v_env = envelopes.aim_m_per_s[node]
-    np.take(
-        envelopes.next_position_m, node, out=driver.target_position_m[ENVELOPE_SLOT], mode="clip"
-    )
-    np.take(envelopes.next_aim_v2, node, out=driver.target_v2[ENVELOPE_SLOT], mode="clip")
-    np.take(
-        envelopes.next_elevation_m, node, out=driver.target_elevation_m[ENVELOPE_SLOT], mode="clip"
-    )
-    cruise = driver.mode == _CRUISE
-    if cruise.any():
-        v_cruise = np.minimum(v_env * driver.cruise_fraction, driver.cruise_speed_m_per_s)
-        v_set = np.where(cruise, v_cruise, v_env)
-    else:
-        v_set = v_env
-    coast_mode = driver.mode == _COAST
-    any_coast = bool(coast_mode.any())
-    acc_target, coast_margin = _target_acceleration(
-        fleet, state, ctx, driver, dt_s, coast=any_coast, braking=out.brake_fraction > 0.0
-    )
-    acc = np.minimum((v_set - v) * fleet.approach_rate(dt_s), acc_target)
-    m = fleet.inertial_mass_kg
-    passive = ctx.passive_n
-    need = m * acc + passive  # mean traction − brake the step needs, N
-    if any_coast:
-        # coasting: no traction (exactly 0, not −passive/m·m + passive ≈ ±ε)
-        coasting = coast_mode & (coast_margin <= 0.0)
-        need = np.where(coasting, np.minimum(need, 0.0), need)
+    previous content tells which trains were braking, for the braking hysteresis).
 
-    # invert the lag: the request whose step mean is the wanted effort, within limits
-    # (a stopped train that needs ≤ 0 gets −_MAX_ACC from its target: it holds)
-    _alpha, phi, gain = fleet.lag_coefficients(dt_s)
-    np.less(need, -ctx.brake_max_service_n, out=out.emergency)
-    maxima = ctx.effort_max_for(out.emergency)
-    req = np.multiply.outer(_TRACTION_BRAKE_SIGN, need)  # (2, n): mean traction, mean brake
-    req -= state.efforts_n * phi
-    req *= gain
-    np.minimum(np.maximum(req, 0.0, out=req), maxima, out=req)
-    np.divide(req, np.maximum(maxima, _EPS), out=out.fractions)
-    out.in_range = True
+    The static limit is read where the train is (a lower limit ahead is the envelope
+    target, so this suffices and is conservative where limits rise). Targets: once v² is
+    above the braking curve to a target (planning deceleration and gradient) at the
+    position reached in one step — two while already braking — the train applies the
+    constant deceleration that meets it. The wanted acceleration becomes the mean net
+    force m(1+γ)·a + R + grade + curve; the lag is inverted for the request that gives
+    that mean, clipped to the limits; a braking need above the service maximum is an
+    emergency request. See ``driver_kernel.drive``.
+    """
+    driver_kernel.drive(
+        out.fractions, out.emergency, ctx.values, state.position_m, state.direction,
+        state.efforts_n, driver.mode, driver.cruise_speed_m_per_s, driver.cruise_fraction,
+        driver.coast_speed_drop, driver.envelope_row, driver.target_position_m,
+        driver.target_v2, driver.target_elevation_m, driver.active_slots,
+        envelopes.aim_m_per_s, envelopes.next_position_m, envelopes.next_aim_v2,
+        envelopes.next_elevation_m, 1.0 / envelopes.step_m, envelopes.index_shift,
+        envelopes.n_nodes, fleet.per_train, fleet.lag_coefficients(dt_s), float(dt_s),
+    )  # fmt: skip
     return out
 
 

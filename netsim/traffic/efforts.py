@@ -4,67 +4,74 @@
 step (limits at the current speed, resistance, gradient); the driver reads it, then
 ``prepare_efforts`` turns requests into applied efforts through the first-order lag,
 blends the braking effort and computes what each train asks of the line.
+
+Both are thin wrappers around the compiled ``kernel`` (the implementation): a
+``StepContext`` and an ``EffortPlan`` are each one (rows, n) block of values, and their
+named quantities are row views of it (writes go through).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-from netsim.traffic.fleet import Fleet, SpeedColumn
-from netsim.traffic.forces import davis_resistance_n, grid_lookup
+from netsim.traffic import kernel
+from netsim.traffic.fleet import Fleet
 from netsim.traffic.line_profile import LineProfile
 from netsim.traffic.state import Commands, TrainState
 
-__all__ = [
-    "EffortPlan",
-    "ElectricalSplit",
-    "StepContext",
-    "blend_brake",
-    "electrical_split",
-    "observe",
-    "prepare_efforts",
-]
+__all__ = ["EffortPlan", "ElectricalSplit", "StepContext", "observe", "prepare_efforts"]
 
 FloatArray = NDArray[np.float64]
-_EMERGENCY = int(SpeedColumn.BRAKE_MAX_EMERGENCY_N)
-_ELECTRIC = int(SpeedColumn.ELECTRIC_BRAKE_MAX_N)
-_MECHANICAL = int(SpeedColumn.MECHANICAL_EFFICIENCY)
 
 
-@dataclass(slots=True)
+class _Row:
+    """One row of the owner's ``values`` block, by name in a kernel layout (a view)."""
+
+    __slots__ = ("index",)
+
+    def __init__(self, layout: tuple[str, ...], name: str) -> None:
+        self.index = layout.index(name)
+
+    def __get__(self, obj: Any, owner: Any = None) -> FloatArray:
+        out: FloatArray = obj.values[self.index]
+        return out
+
+
+def _ctx(name: str) -> _Row:
+    return _Row(kernel.CTX_ROWS, name)
+
+
+def _plan(name: str) -> _Row:
+    return _Row(kernel.PLAN_ROWS, name)
+
+
+@dataclass(frozen=True, slots=True)
 class StepContext:
-    """Start-of-step quantities shared by the driver and the physics (all N or W per train)."""
+    """Start-of-step quantities shared by the driver and the physics (all N or W per train),
+    rows ``kernel.CTX_ROWS`` of ``values``."""
 
-    speed_m_per_s: FloatArray
-    effort_max_n: FloatArray  # shape (2, n): traction maximum, service braking maximum
-    brake_max_emergency_n: FloatArray
-    electric_brake_max_n: FloatArray
-    mechanical_efficiency: FloatArray
-    resistance_n: FloatArray  # Davis at the start speed
-    grade_force_n: FloatArray  # m·g·i_mean, > 0 uphill
-    curve_force_n: FloatArray  # m·g·c_mean, ≥ 0
-    passive_n: FloatArray  # resistance + grade + curve: what decelerates a coasting train
-    mean_elevation_m: FloatArray
+    values: FloatArray
+
+    traction_max_n = _ctx("traction_max_n")
+    brake_max_service_n = _ctx("brake_max_service_n")
+    brake_max_emergency_n = _ctx("brake_max_emergency_n")
+    electric_brake_max_n = _ctx("electric_brake_max_n")
+    mechanical_efficiency = _ctx("mechanical_efficiency")
+    speed_m_per_s = _ctx("speed_m_per_s")
+    resistance_n = _ctx("resistance_n")  # Davis at the start speed
+    grade_force_n = _ctx("grade_force_n")  # m·g·i_mean, > 0 uphill
+    curve_force_n = _ctx("curve_force_n")  # m·g·c_mean, ≥ 0
+    passive_n = _ctx("passive_n")  # resistance + grade + curve: decelerates a coasting train
+    mean_elevation_m = _ctx("mean_elevation_m")
 
     @property
-    def traction_max_n(self) -> FloatArray:
-        out: FloatArray = self.effort_max_n[0]
-        return out
-
-    @property
-    def brake_max_service_n(self) -> FloatArray:
-        out: FloatArray = self.effort_max_n[1]
-        return out
-
-    def effort_max_for(self, emergency: NDArray[np.bool_]) -> FloatArray:
-        """(2, n) maxima with the emergency braking maximum where ``emergency``."""
-        if not emergency.any():
-            return self.effort_max_n
-        out = self.effort_max_n.copy()
-        out[1] = np.where(emergency, self.brake_max_emergency_n, out[1])
+    def effort_max_n(self) -> FloatArray:
+        """Shape (2, n): traction maximum, service braking maximum."""
+        out: FloatArray = self.values[:2]
         return out
 
 
@@ -76,208 +83,101 @@ def observe(
     makes the gradient work second-order accurate across gradient changes; ``dt_s = 0``
     reads them where the train is. Speed-dependent limits (P/v, adhesion) are read at the
     mid-step speed extrapolated with the last step's acceleration, for the same reason."""
-    v = state.speed_m_per_s
-    v_mid = v + state.acceleration_m_per_s2 * (0.5 * dt_s)
-    tab = grid_lookup(
-        fleet.speed_tables, fleet.speed_row_offset, fleet.n_speed, fleet.speed_step_m_per_s, v_mid
-    )
-    # rows 0, 1 (traction, service brake) as a (2, n) view: see SpeedColumn
-    maxima = tab[:2]
-    head = state.position_m + state.direction * v * (0.5 * dt_s)
-    tail = head - state.direction * fleet.length_m
-    grade_n, curve_n, mean_h = profile.train_forces(head, tail, fleet.weight_per_length_n_per_m)
-    resistance = davis_resistance_n(
-        v, fleet.davis_a_n, fleet.davis_b_n_per_m_per_s, fleet.davis_c_n_per_m_per_s2
-    )
-    return StepContext(
-        speed_m_per_s=v,
-        effort_max_n=maxima,
-        brake_max_emergency_n=tab[_EMERGENCY],
-        electric_brake_max_n=tab[_ELECTRIC],
-        mechanical_efficiency=tab[_MECHANICAL],
-        resistance_n=resistance,
-        grade_force_n=grade_n,
-        curve_force_n=curve_n,
-        passive_n=resistance + grade_n + curve_n,
-        mean_elevation_m=mean_h,
-    )
+    ctx = StepContext(np.empty((len(kernel.CTX_ROWS), fleet.n)))
+    kernel.observe(
+        ctx.values, state.speed_m_per_s, state.acceleration_m_per_s2, state.position_m,
+        state.direction, float(dt_s), fleet.per_train, fleet.speed_tables, fleet.row_offsets,
+        fleet.n_speed, 1.0 / fleet.speed_step_m_per_s, profile.elevation_knots_m,
+        profile.elevation_m, profile.curve_knots_m, profile.curve_integral_m,
+        profile.has_curves,
+    )  # fmt: skip
+    return ctx
 
 
-def blend_brake(
-    fleet: Fleet, brake_n: FloatArray, electric_max_n: FloatArray, pneumatic_max_n: FloatArray
-) -> FloatArray:
-    """Electric share of a total braking effort.
-
-    electric_first: all electric up to its effort/power limit, the rest pneumatic;
-    proportional: both brakes at the same fraction of their own maximum;
-    pneumatic_only: compiled with a zero electric limit, so zero regeneration.
-    """
-    first = np.minimum(brake_n, electric_max_n)
-    if not fleet.any_proportional:
-        return first
-    total = electric_max_n + pneumatic_max_n
-    share = np.divide(electric_max_n, total, out=np.zeros_like(total), where=total > 0)
-    out: FloatArray = np.where(
-        fleet.proportional_blending, np.minimum(brake_n * share, electric_max_n), first
-    )
-    return out
-
-
-@dataclass(slots=True)
+@dataclass(frozen=True, slots=True)
 class ElectricalSplit:
-    """Electrical powers of one step, W (all ≥ 0 except ``storage_w``: > 0 discharging)."""
+    """Electrical powers of one step, W (all ≥ 0 except ``storage_w``: > 0 discharging);
+    rows of the plan's ``values``."""
 
-    motor_w: FloatArray  # drawn by the traction converters
-    generated_w: FloatArray  # returned by the converters while braking electrically
-    storage_w: FloatArray
-    line_draw_w: FloatArray
-    regen_offered_w: FloatArray
-    electrical_efficiency_traction: FloatArray
-    electrical_efficiency_brake: FloatArray
-    traction_chain: FloatArray  # 1/(η_m·η_e): pantograph per wheel energy in traction
-    brake_chain: FloatArray  # η_m·η_e: pantograph per wheel energy in electric braking
+    values: FloatArray
 
-
-def _electrical_efficiency(fleet: Fleet, current_a: FloatArray) -> FloatArray:
-    return grid_lookup(
-        fleet.electrical_efficiency,
-        fleet.current_row_offset,
-        fleet.n_current,
-        fleet.current_step_a,
-        current_a,
-    )
-
-
-def electrical_split(
-    fleet: Fleet,
-    state: TrainState,
-    *,
-    wheel_traction_w: FloatArray,
-    wheel_electric_brake_w: FloatArray,
-    mechanical_efficiency: FloatArray,
-    dt_s: float,
-) -> ElectricalSplit:
-    """Seed 000 eq. 6, W_e = W_aux + W_storage + W_line, with the efficiency chain
-    P_motor = P_wheel/(η_m·η_e) in traction and P_gen = P_wheel·η_m·η_e in braking.
-
-    η_e is read at the converter current estimated from the last pantograph voltage
-    (P_wheel/η_m/V), one evaluation, not iterated.
-    """
-    eta_m = mechanical_efficiency
-    if fleet.electrical_efficiency_constant is not None:
-        eta_t = eta_b = fleet.electrical_efficiency_constant
-    else:
-        voltage = np.maximum(state.pantograph_voltage_v, 1.0)
-        eta_t = _electrical_efficiency(fleet, wheel_traction_w / (eta_m * voltage))
-        eta_b = _electrical_efficiency(fleet, wheel_electric_brake_w * eta_m / voltage)
-    traction_chain = 1.0 / (eta_m * eta_t)
-    brake_chain = eta_m * eta_b
-    motor = wheel_traction_w * traction_chain
-    generated = wheel_electric_brake_w * brake_chain
-    net = motor - generated + fleet.auxiliary_power_w
-    if fleet.has_storage:
-        storage = _storage_power(fleet, state, net, dt_s)
-        net = net - storage
-    else:
-        storage = np.zeros_like(net)
-    return ElectricalSplit(
-        motor_w=motor,
-        generated_w=generated,
-        storage_w=storage,
-        line_draw_w=np.maximum(net, 0.0),
-        regen_offered_w=np.maximum(-net, 0.0),
-        electrical_efficiency_traction=eta_t,
-        electrical_efficiency_brake=eta_b,
-        traction_chain=traction_chain,
-        brake_chain=brake_chain,
-    )
-
-
-def _storage_power(fleet: Fleet, state: TrainState, net_w: FloatArray, dt_s: float) -> FloatArray:
-    """On-board storage first: it covers demand (discharge) and takes surplus (charge)
-    within its power and state-of-charge limits; > 0 discharging."""
-    cap = fleet.storage_capacity_j
-    eff = fleet.storage_efficiency
-    available_w = np.maximum(state.storage_soc - fleet.storage_soc_min, 0.0) * cap * eff / dt_s
-    room_w = np.maximum(fleet.storage_soc_max - state.storage_soc, 0.0) * cap / eff / dt_s
-    limit = fleet.storage_max_power_w
-    discharge = np.minimum(np.minimum(np.maximum(net_w, 0.0), limit), available_w)
-    charge = np.minimum(np.minimum(np.maximum(-net_w, 0.0), limit), room_w)
-    out: FloatArray = discharge - charge
-    return out
+    motor_w = _plan("motor_w")  # drawn by the traction converters
+    generated_w = _plan("generated_w")  # returned by the converters while braking
+    storage_w = _plan("storage_w")
+    line_draw_w = _plan("line_draw_w")
+    regen_offered_w = _plan("regen_offered_w")
+    electrical_efficiency_traction = _plan("electrical_efficiency_traction")
+    electrical_efficiency_brake = _plan("electrical_efficiency_brake")
+    traction_chain = _plan("traction_chain")  # 1/(η_m·η_e): pantograph per wheel, traction
+    brake_chain = _plan("brake_chain")  # η_m·η_e: pantograph per wheel, electric braking
 
 
 @dataclass(slots=True)
 class EffortPlan:
     """Efforts of one step (means over the step and end values after the lag), and the
-    electrical demand; ``apply_line_response`` may reduce traction and electric braking."""
+    electrical demand (rows ``kernel.PLAN_ROWS`` of ``values``); ``apply_line_response``
+    may reduce traction and electric braking."""
 
     dt_s: float
-    efforts_mean_n: FloatArray  # shape (2, n): traction, total brake — means over the step
-    efforts_end_n: FloatArray  # shape (2, n): the same at the end of the step
-    electric_brake_mean_n: FloatArray
-    pneumatic_brake_mean_n: FloatArray
-    pneumatic_max_n: FloatArray
+    values: FloatArray
     electrical: ElectricalSplit
-    accepted_regen_w: FloatArray  # what the line takes at most (inf: ideal line)
     line_limited: bool = False  # set by apply_line_response
 
+    traction_mean_n = _plan("traction_mean_n")
+    brake_mean_n = _plan("brake_mean_n")
+    electric_brake_mean_n = _plan("electric_brake_mean_n")
+    pneumatic_brake_mean_n = _plan("pneumatic_brake_mean_n")
+    pneumatic_max_n = _plan("pneumatic_max_n")
+    accepted_regen_w = _plan("accepted_regen_w")  # what the line takes at most (inf: ideal)
+
     @property
-    def traction_mean_n(self) -> FloatArray:
-        out: FloatArray = self.efforts_mean_n[0]
+    def efforts_mean_n(self) -> FloatArray:
+        """Shape (2, n): traction, total brake — means over the step."""
+        out: FloatArray = self.values[0:2]
         return out
 
     @property
-    def brake_mean_n(self) -> FloatArray:
-        out: FloatArray = self.efforts_mean_n[1]
+    def efforts_end_n(self) -> FloatArray:
+        """Shape (2, n): the same at the end of the step."""
+        out: FloatArray = self.values[2:4]
         return out
+
+
+def electrical_args(fleet: Fleet) -> tuple[Any, ...]:
+    """The kernel arguments of the power chain (efficiency tables, storage, step)."""
+    const = fleet.electrical_efficiency_constant
+    return (
+        fleet.electrical_efficiency,
+        fleet.n_current,
+        1.0 / fleet.current_step_a,
+        fleet.per_train[0] if const is None else const,
+        const is not None,
+        fleet.has_storage,
+    )
 
 
 def prepare_efforts(
     fleet: Fleet, state: TrainState, ctx: StepContext, commands: Commands, *, dt_s: float
 ) -> EffortPlan:
-    """Requested fractions → effort targets → lagged efforts → blending → electrical demand.
+    """Requested fractions (clipped to 0..1) → effort targets → lagged efforts → blending
+    → electrical demand.
 
     Traction and braking efforts follow their targets with the first-order lag of
-    time constant τ (seed 000), integrated exactly over the step.
+    time constant τ (seed 000), integrated exactly over the step; the applied effort
+    never exceeds the limit at this speed (adhesion, P/v, table). Blending, after the
+    lag: electric_first (all electric up to its effort/power limit, the rest pneumatic),
+    proportional (both brakes at the same fraction of their own maximum), pneumatic_only
+    (compiled with a zero electric limit). The power chain: seed 000 eq. 6,
+    W_e = W_aux + W_storage + W_line, P_motor = P_wheel/(η_m·η_e) in traction and
+    P_gen = P_wheel·η_m·η_e in braking, η_e at the current estimated from the last
+    pantograph voltage; on-board storage first, within its power and charge limits.
     """
-    alpha, phi, _gain = fleet.lag_coefficients(dt_s)
-    emergency = commands.emergency
-    any_emergency = bool(emergency.any())
-    maxima = ctx.effort_max_for(emergency) if any_emergency else ctx.effort_max_n
-    if commands.in_range:
-        target = commands.fractions * maxima
-    else:
-        target = np.minimum(np.maximum(commands.fractions, 0.0), 1.0)
-        target *= maxima
-    # first-order lag, traction and brake together: mean and end value over the step;
-    # the applied effort never exceeds the limit at this speed (adhesion, P/v, table)
-    diff = state.efforts_n - target
-    mean = np.minimum(target + diff * phi, maxima)
-    end = np.minimum(target + diff * alpha, maxima)
-    if any_emergency:
-        pn_max = np.where(emergency, fleet.pneumatic_emergency_n, fleet.pneumatic_service_n)
-    else:
-        pn_max = fleet.pneumatic_service_n
-    b_mean = mean[1]
-    electric = blend_brake(fleet, b_mean, ctx.electric_brake_max_n, pn_max)
-    v = ctx.speed_m_per_s
-    split = electrical_split(
-        fleet,
-        state,
-        wheel_traction_w=mean[0] * v,
-        wheel_electric_brake_w=electric * v,
-        mechanical_efficiency=ctx.mechanical_efficiency,
-        dt_s=dt_s,
-    )
-    n = fleet.n
-    return EffortPlan(
-        dt_s=dt_s,
-        efforts_mean_n=mean,
-        efforts_end_n=end,
-        electric_brake_mean_n=electric,
-        pneumatic_brake_mean_n=b_mean - electric,
-        pneumatic_max_n=pn_max,
-        electrical=split,
-        accepted_regen_w=np.full(n, np.inf),
-    )
+    values = np.empty((len(kernel.PLAN_ROWS), fleet.n))
+    table, n_current, inv_step, const, has_const, has_storage = electrical_args(fleet)
+    kernel.prepare(
+        values, ctx.values, commands.fractions, commands.emergency, state.efforts_n,
+        state.storage_soc, state.pantograph_voltage_v, fleet.per_train,
+        fleet.lag_coefficients(dt_s), fleet.proportional_blending, table, fleet.row_offsets,
+        n_current, inv_step, const, has_const, has_storage, float(dt_s),
+    )  # fmt: skip
+    return EffortPlan(dt_s=dt_s, values=values, electrical=ElectricalSplit(values))

@@ -22,6 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from netsim.traffic import driver_kernel
 from netsim.traffic.forces import G_M_PER_S2
 from netsim.traffic.line_profile import LineProfile, SpeedLimit
 
@@ -60,7 +61,8 @@ class SpeedEnvelopes:
     next_aim_v2: FloatArray  # (next lower limit − aim margin)², the target for braking
 
     @property
-    def _index_shift(self) -> float:
+    def index_shift(self) -> float:
+        """x/step + this = position of x on the node grid (+0.5: nearest node)."""
         return 0.5 - self.start_m / self.step_m
 
     def row_offset(self, envelope_index: NDArray[np.intp]) -> NDArray[np.intp]:
@@ -71,13 +73,14 @@ class SpeedEnvelopes:
     def node_index(self, row_offset: NDArray[np.intp], position_m: FloatArray) -> NDArray[np.intp]:
         """Nearest node of each train (nodes hold the lowest limit within one step, so
         the nearest node never exceeds a limit)."""
-        pos = np.minimum(
-            np.maximum(position_m * (1.0 / self.step_m) + self._index_shift, 0.0),
-            self.n_nodes - 1,
+        out: NDArray[np.intp] = driver_kernel.envelope_nodes(
+            np.asarray(position_m, dtype=np.float64),
+            1.0 / self.step_m,
+            self.index_shift,
+            self.n_nodes,
+            np.broadcast_to(np.asarray(row_offset, dtype=np.intp), np.shape(position_m)).copy(),
         )
-        idx = pos.astype(np.intp)
-        idx += row_offset
-        return idx
+        return out
 
     def lookup_v2(self, row_offset: NDArray[np.intp], position_m: FloatArray) -> FloatArray:
         out: FloatArray = self.permitted_v2[self.node_index(row_offset, position_m)]

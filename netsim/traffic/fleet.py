@@ -26,6 +26,7 @@ from netsim.scenario.rolling_stock import (
 )
 from netsim.scenario.tables import CurrentLimitTable, EfficiencyByCurrent, EfficiencyBySpeed
 from netsim.traffic.forces import G_M_PER_S2, curtius_kniffler_mu, muller_mu
+from netsim.traffic.kernel import FLEET_ROWS, LAG_ROWS, ROW_OFFSETS, SpeedColumn
 
 __all__ = ["Blending", "Fleet", "SpeedColumn", "compile_fleet"]
 
@@ -41,20 +42,14 @@ class Blending(IntEnum):
     PNEUMATIC_ONLY = 2
 
 
-class SpeedColumn(IntEnum):
-    """Rows of ``Fleet.speed_tables`` (use ``int(...)`` in hot code: an IntEnum index
-    costs a microsecond)."""
-
-    TRACTION_MAX_N = 0  # min(table, P/v, k_m·m·g·μ)
-    BRAKE_MAX_SERVICE_N = 1  # min(m·g·μ, electric max + pneumatic service)
-    BRAKE_MAX_EMERGENCY_N = 2  # min(m·g·μ, electric max + pneumatic emergency)
-    ELECTRIC_BRAKE_MAX_N = 3  # min(table, P/v)
-    MECHANICAL_EFFICIENCY = 4
-
-
 @dataclass(frozen=True, slots=True, eq=False)
 class Fleet:
-    """Per-train constants (arrays of length ``n``) and resampled tables."""
+    """Per-train constants (arrays of length ``n``) and resampled tables.
+
+    The per-train float constants are rows of one block ``per_train`` (``kernel.FLEET_ROWS``)
+    and the three row offsets rows of ``row_offsets``, so that the compiled step takes
+    each as one argument; the named fields are views of them (writes go through).
+    """
 
     names: tuple[str, ...]
     mass_kg: FloatArray
@@ -97,8 +92,9 @@ class Fleet:
     any_storage: bool
     any_proportional_blending: bool
     planning_deceleration_2_m_per_s2: FloatArray  # 2·b, for braking curves
-    _lag_cache: dict[float, tuple[FloatArray, FloatArray, FloatArray]] = field(default_factory=dict)
-    _approach_cache: dict[float, FloatArray] = field(default_factory=dict)
+    per_train: FloatArray  # shape (len(FLEET_ROWS), n): the float fields above, as rows
+    row_offsets: NDArray[np.intp]  # shape (3, n): speed, current, voltage row offsets
+    _lag_cache: dict[float, FloatArray] = field(default_factory=dict)
 
     @property
     def n(self) -> int:
@@ -112,13 +108,14 @@ class Fleet:
     def any_proportional(self) -> bool:
         return self.any_proportional_blending
 
-    def lag_coefficients(self, dt_s: float) -> tuple[FloatArray, FloatArray, FloatArray]:
-        """(α, φ, 1/(1−φ)) of the first-order effort lag over a step of ``dt_s``, each of
-        shape (2, n) (traction, brake).
+    def lag_coefficients(self, dt_s: float) -> FloatArray:
+        """Per-train coefficients of the first-order effort lag over a step of ``dt_s``,
+        shape (4, n), rows ``kernel.LAG_ROWS``: α, φ, 1/(1−φ) and 1/(dt + τ).
 
         With target F* and start value F0: end value F* + (F0−F*)·α, step mean
         F* + (F0−F*)·φ, α = exp(−dt/τ), φ = τ/dt·(1−α); τ = 0 gives α = φ = 0. The
-        driver inverts the mean with the gain 1/(1−φ).
+        driver inverts the mean with the gain 1/(1−φ), and closes a speed gap at the rate
+        1/(dt + τ) so that the lagged effort does not overshoot a set speed.
         """
         cached = self._lag_cache.get(dt_s)
         if cached is None:
@@ -126,19 +123,14 @@ class Fleet:
             with np.errstate(divide="ignore"):
                 alpha = np.where(tau > 0, np.exp(-dt_s / np.where(tau > 0, tau, 1.0)), 0.0)
             phi = np.where(tau > 0, tau / dt_s * (1.0 - alpha), 0.0)
-            # stacked (2, n) like the efforts they apply to (no broadcasting per step)
-            gain = 1.0 / (1.0 - phi)
-            cached = (np.vstack([alpha, alpha]), np.vstack([phi, phi]), np.vstack([gain, gain]))
+            rows = {
+                "alpha": alpha,
+                "phi": phi,
+                "gain": 1.0 / (1.0 - phi),
+                "approach_rate": 1.0 / (dt_s + tau),
+            }
+            cached = np.vstack([np.zeros((0, self.n))] + [rows[name] for name in LAG_ROWS])
             self._lag_cache[dt_s] = cached
-        return cached
-
-    def approach_rate(self, dt_s: float) -> FloatArray:
-        """1/(dt + τ): the driver closes a speed gap at this rate (per second), so the
-        lagged effort does not overshoot a set speed."""
-        cached = self._approach_cache.get(dt_s)
-        if cached is None:
-            cached = 1.0 / (dt_s + self.effort_time_constant_s)
-            self._approach_cache[dt_s] = cached
         return cached
 
 
@@ -351,4 +343,9 @@ def compile_fleet(
         voltage_step_v=voltage_step_v,
         default_current_limitation=default_current_limitation,
     )
-    return Fleet(names=train_names, **_per_train(rs_list), **tables)
+    per_train = _per_train(rs_list)
+    block = np.vstack([np.zeros((0, len(rs_list)))] + [per_train[k] for k in FLEET_ROWS])
+    per_train.update({k: block[i] for i, k in enumerate(FLEET_ROWS)}, per_train=block)
+    offsets = np.vstack([np.zeros((0, len(rs_list)), np.intp)] + [tables[k] for k in ROW_OFFSETS])
+    tables.update({k: offsets[i] for i, k in enumerate(ROW_OFFSETS)}, row_offsets=offsets)
+    return Fleet(names=train_names, **per_train, **tables)

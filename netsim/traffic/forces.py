@@ -1,13 +1,15 @@
 """Small pure force laws and the grid lookup the whole step relies on.
 
-Every function works on arrays (one value per train) and allocates nothing when
-``out`` is given.
+Every function works on arrays (one value per train); the array rules are those of the
+compiled step (``kernel``), so they give what the step uses.
 """
 
 from __future__ import annotations
 
 import numpy as np
 from numpy.typing import NDArray
+
+from netsim.traffic import kernel
 
 __all__ = [
     "CURVE_PERMILLE_METRES",
@@ -43,11 +45,10 @@ def davis_resistance_n(
     c_n_per_m_per_s2: FloatArray,
     out: FloatArray | None = None,
 ) -> FloatArray:
-    """Davis running resistance R = A + B·v + C·v² (N, v ≥ 0 in m/s)."""
-    res = np.multiply(c_n_per_m_per_s2, speed_m_per_s, out=out)
-    res += b_n_per_m_per_s
-    res *= speed_m_per_s
-    res += a_n
+    """Davis running resistance R = A + B·v + C·v² (N, v ≥ 0 in m/s), per train."""
+    v = np.asarray(speed_m_per_s, dtype=np.float64)
+    res = np.empty_like(v) if out is None else out
+    kernel.davis_all(res, v, a_n, b_n_per_m_per_s, c_n_per_m_per_s2)
     return res
 
 
@@ -63,12 +64,12 @@ def grid_lookup(
     ``table`` holds the rows ``row_offset[i] .. row_offset[i] + n_points - 1`` of train
     ``i`` along its last axis (1-D for one quantity; 2-D, quantity-major, for several:
     the result then has one contiguous row per quantity). Below 0 the first and
-    beyond the grid the last value holds. One index computation and one gather; the
-    grid is fine enough (see ``compile_fleet``) that the nearest node is as good as
-    interpolating.
+    beyond the grid the last value holds. The grid is fine enough (see
+    ``compile_fleet``) that the nearest node is as good as interpolating.
     """
-    pos = np.minimum(np.maximum(x * (1.0 / step) + 0.5, 0.0), n_points - 1)
-    idx = pos.astype(np.intp)
-    idx += row_offset
-    out: FloatArray = np.take(table, idx, axis=-1)
-    return out
+    x = np.asarray(x, dtype=np.float64)
+    tab = np.asarray(table, dtype=np.float64)
+    out: FloatArray = kernel.grid_lookup_all(
+        tab.reshape(-1, tab.shape[-1]), row_offset, n_points, 1.0 / step, x
+    )
+    return out.reshape(tab.shape[:-1] + x.shape)

@@ -10,7 +10,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from netsim.traffic.efforts import EffortPlan, StepContext, electrical_split
+from netsim.traffic import kernel
+from netsim.traffic.efforts import EffortPlan, StepContext, electrical_args
 from netsim.traffic.fleet import Fleet
 from netsim.traffic.forces import grid_lookup
 from netsim.traffic.state import TrainState
@@ -45,52 +46,28 @@ def apply_line_response(
 
     - Traction: scaled by the current-limitation share at ``pantograph_voltage_v`` and,
       if given, so that the pantograph draw falls to ``delivered_power_w`` (the power the
-      line delivered), the shortfall taken from the traction motors alone.
+      line delivered), the shortfall taken from the traction motors alone (auxiliaries
+      and on-board storage keep their share of the pantograph power).
     - Regeneration the line refused (offered − accepted) is burned in the on-board
       rheostat up to its rating; beyond that the electric brake is cut and the pneumatic
       brake tops up by the same effort, so the train still brakes as requested (as far
       as the pneumatic brake's maximum allows).
+    - The electrical demand is recomputed for the reduced efforts (``plan.electrical``
+      is updated in place).
     The voltage is kept in ``state`` for next step's electrical-efficiency estimate.
     """
-    np.copyto(state.pantograph_voltage_v, pantograph_voltage_v)
-    elec = plan.electrical
-    share = traction_power_fraction(fleet, pantograph_voltage_v)
-    if delivered_power_w is not None:
-        # the shortfall is taken from traction alone (auxiliaries and on-board storage keep
-        # their share of the pantograph power): share of the motor power still delivered
-        shortfall = np.maximum(elec.line_draw_w - delivered_power_w, 0.0)
-        ratio = np.divide(
-            elec.motor_w - shortfall,
-            elec.motor_w,
-            out=np.ones_like(share),
-            where=elec.motor_w > 0,
-        )
-        share = np.minimum(share, np.clip(ratio, 0.0, 1.0))
-    plan.efforts_mean_n[0] *= share
-    plan.efforts_end_n[0] *= share
-
-    offered = elec.regen_offered_w
-    accepted = np.clip(accepted_regen_w, 0.0, offered)
-    refused = offered - accepted
-    burned = np.minimum(refused, fleet.rheostat_max_power_w)
-    cut_w = refused - burned
-    per_newton_w = ctx.speed_m_per_s * ctx.mechanical_efficiency * elec.electrical_efficiency_brake
-    cut_n = np.divide(cut_w, per_newton_w, out=np.zeros_like(cut_w), where=per_newton_w > 0)
-    cut_n = np.minimum(cut_n, plan.electric_brake_mean_n)
-    room_n = np.maximum(plan.pneumatic_max_n - plan.pneumatic_brake_mean_n, 0.0)
-    plan.electric_brake_mean_n -= cut_n
-    plan.pneumatic_brake_mean_n += np.minimum(cut_n, room_n)
-    np.add(plan.electric_brake_mean_n, plan.pneumatic_brake_mean_n, out=plan.efforts_mean_n[1])
-
-    v = ctx.speed_m_per_s
-    plan.electrical = electrical_split(
-        fleet,
-        state,
-        wheel_traction_w=plan.traction_mean_n * v,
-        wheel_electric_brake_w=plan.electric_brake_mean_n * v,
-        mechanical_efficiency=ctx.mechanical_efficiency,
-        dt_s=plan.dt_s,
-    )
-    plan.accepted_regen_w = accepted
+    voltage = np.asarray(pantograph_voltage_v, dtype=np.float64)
+    accepted = np.asarray(accepted_regen_w, dtype=np.float64)
+    has_delivered = delivered_power_w is not None
+    delivered = np.asarray(delivered_power_w, dtype=np.float64) if has_delivered else voltage
+    burned = np.empty(fleet.n)
+    table, n_current, inv_step, const, has_const, has_storage = electrical_args(fleet)
+    kernel.line_response(
+        burned, plan.values, ctx.values, state.pantograph_voltage_v, voltage, accepted,
+        delivered, has_delivered, state.storage_soc, fleet.per_train,
+        fleet.traction_power_fraction, fleet.row_offsets, fleet.n_voltage,
+        1.0 / fleet.voltage_step_v, table, n_current, inv_step, const, has_const, has_storage,
+        float(plan.dt_s),
+    )  # fmt: skip
     plan.line_limited = True
     return burned

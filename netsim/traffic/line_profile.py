@@ -15,21 +15,19 @@ Trains running down therefore see every gradient with the opposite sign.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
 
+from netsim.traffic import kernel
 from netsim.traffic.forces import CURVE_PERMILLE_METRES
 
 if TYPE_CHECKING:
     from netsim.scenario.line import Line
 
 __all__ = ["LineProfile", "SpeedLimit", "profile_from_line"]
-
-#: positions up to this far outside a profile read its end values (level, straight)
-_PAD_M = 50_000.0
 
 FloatArray = NDArray[np.float64]
 
@@ -70,37 +68,10 @@ class LineProfile:
     curve_knots_m: FloatArray
     curve_integral_m: FloatArray  # ∫ 0.8/R dx, metres of equivalent rise
     speed_limits: tuple[SpeedLimit, ...]
-    _joined: tuple[FloatArray, FloatArray, float] = field(init=False, repr=False, compare=False)
 
     @property
     def has_curves(self) -> bool:
         return bool(self.curve_integral_m[-1] > 0)
-
-    def __post_init__(self) -> None:
-        # elevation knots, then the curve-integral knots shifted far beyond them, each
-        # part padded by flat ends _PAD long, so that one np.interp reads both
-        pad = _PAD_M
-        shift = 2.0 * (self.end_m - self.start_m) + 4.0 * pad
-        knots = np.concatenate(
-            [
-                [self.start_m - pad],
-                self.elevation_knots_m,
-                [self.end_m + pad, self.start_m - pad + shift],
-                self.curve_knots_m + shift,
-                [self.end_m + pad + shift],
-            ]
-        )
-        values = np.concatenate(
-            [
-                self.elevation_m[:1],
-                self.elevation_m,
-                self.elevation_m[-1:],
-                self.curve_integral_m[:1],
-                self.curve_integral_m,
-                self.curve_integral_m[-1:],
-            ]
-        )
-        object.__setattr__(self, "_joined", (knots, values, shift))
 
     @classmethod
     def from_ranges(
@@ -158,22 +129,15 @@ class LineProfile:
     ) -> tuple[FloatArray, FloatArray, FloatArray]:
         """``train_slopes`` with the gradients multiplied by ``weight_per_length · L``:
         given m·g/L it returns the forces m·g·i_mean and m·g·c_mean (N) directly."""
-        n = len(head_m)
-        if self.has_curves:
-            # one interpolation for both integrals (see __post_init__)
-            knots, values, shift = self._joined
-            both = np.concatenate([head_m, tail_m, head_m + shift, tail_m + shift])
-            hk = np.interp(both, knots, values)
-            h = hk[: 2 * n]
-            curve = np.abs(hk[2 * n : 3 * n] - hk[3 * n :]) * weight_per_length
-        else:
-            h = np.interp(
-                np.concatenate([head_m, tail_m]), self.elevation_knots_m, self.elevation_m
-            )
-            curve = np.zeros(n)
-        grade = (h[:n] - h[n:]) * weight_per_length
-        mean_h = 0.5 * (h[:n] + h[n:])
-        return grade, curve, mean_h
+        head = np.asarray(head_m, dtype=np.float64)
+        out = np.empty((3, head.shape[0]))
+        kernel.train_forces_all(
+            out, head, np.asarray(tail_m, dtype=np.float64),
+            np.full(head.shape, weight_per_length, dtype=np.float64),
+            self.elevation_knots_m, self.elevation_m, self.curve_knots_m,
+            self.curve_integral_m, self.has_curves,
+        )  # fmt: skip
+        return out[0], out[1], out[2]
 
 
 def profile_from_line(line: Line, *, track: str) -> LineProfile:

@@ -7,6 +7,7 @@ from dataclasses import dataclass, fields
 import numpy as np
 from numpy.typing import NDArray
 
+from netsim.traffic import kernel
 from netsim.traffic.fleet import Fleet
 
 __all__ = ["Commands", "EnergyLedger", "TrainState", "new_state", "sync_from_sumo"]
@@ -41,13 +42,12 @@ class EnergyLedger:
     storage_charge_j: FloatArray  # into on-board storage (electrical side)
     storage_discharge_j: FloatArray  # out of on-board storage (electrical side)
 
-    values: FloatArray  # shape (n_accounts, n); every field above is a row view of it
+    values: FloatArray  # shape (n_accounts, n), rows kernel.LEDGER_ROWS; every field a view
 
     @classmethod
     def zeros(cls, n: int) -> EnergyLedger:
-        names = [f.name for f in fields(cls) if f.name != "values"]
-        values = np.zeros((len(names), n))
-        rows: dict[str, FloatArray] = {name: values[i] for i, name in enumerate(names)}
+        values = np.zeros((len(kernel.LEDGER_ROWS), n))
+        rows: dict[str, FloatArray] = {name: values[i] for i, name in enumerate(kernel.LEDGER_ROWS)}
         return cls(**rows, values=values)
 
     def as_dict(self) -> dict[str, FloatArray]:
@@ -96,9 +96,6 @@ class Commands:
 
     fractions: FloatArray  # shape (2, n): traction, brake
     emergency: NDArray[np.bool_]
-    #: set by ``drive``: fractions are already within 0..1, so ``prepare_efforts`` skips
-    #: clipping them; set it back to False if you write the fractions yourself
-    in_range: bool = False
 
     @property
     def traction_fraction(self) -> FloatArray:
@@ -153,7 +150,11 @@ def sync_from_sumo(
     Gradient work for the position jump is not re-booked (positions agree to centimetres
     while SUMO follows netsim's speed).
     """
-    before = state.kinetic_energy_j(fleet)
-    np.copyto(state.speed_m_per_s, speed_m_per_s)
-    np.copyto(state.position_m, position_m)
-    state.energy.correction_j += state.kinetic_energy_j(fleet) - before
+    kernel.sync(
+        state.energy.values,
+        state.speed_m_per_s,
+        state.position_m,
+        np.asarray(speed_m_per_s, dtype=np.float64),
+        np.asarray(position_m, dtype=np.float64),
+        fleet.per_train,
+    )

@@ -1,0 +1,162 @@
+"""Compiled (numba) driver: this step's traction and braking requests, one loop over trains.
+
+The implementation of the rules ``driver.drive`` documents (``driver`` is its wrapper),
+and of the envelope's nearest-node lookup (``SpeedEnvelopes.node_index``). Every
+``@njit`` function it calls is in this file (numba's cache only notices changes to the
+file of the compiled function); the rows of the start-of-step context and the fleet
+constants it needs are passed as arrays for the same reason.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+from numba import njit
+
+from netsim.traffic import kernel
+
+__all__ = ["MODE_COAST", "MODE_CRUISE", "STOP_TOLERANCE_M", "drive", "envelope_nodes"]
+
+#: a train this close to a stop target (speed 0) has arrived and holds its brakes
+STOP_TOLERANCE_M = 0.3
+#: ``DriverMode`` values the kernel reads (FULL is 0)
+MODE_CRUISE, MODE_COAST = 1, 2
+_EPS = 1e-9
+#: bound on wanted accelerations, m/s² (keeps forces finite; far above any brake)
+_MAX_ACC = 100.0
+# rows of the packed blocks of ``kernel`` as literals (numba caches them with this file),
+# checked against kernel's layouts on import
+_T_MAX, _S_MAX, _EM_MAX, _V, _PASSIVE, _MEAN_H = 0, 1, 2, 5, 9, 10
+_MASS_I, _B2, _G2 = 1, 12, 13
+_PHI, _GAIN, _APPROACH = 1, 2, 3
+_USED = {
+    ("CTX_ROWS", "traction_max_n"): _T_MAX,
+    ("CTX_ROWS", "brake_max_service_n"): _S_MAX,
+    ("CTX_ROWS", "brake_max_emergency_n"): _EM_MAX,
+    ("CTX_ROWS", "speed_m_per_s"): _V,
+    ("CTX_ROWS", "passive_n"): _PASSIVE,
+    ("CTX_ROWS", "mean_elevation_m"): _MEAN_H,
+    ("FLEET_ROWS", "inertial_mass_kg"): _MASS_I,
+    ("FLEET_ROWS", "planning_deceleration_2_m_per_s2"): _B2,
+    ("FLEET_ROWS", "gravity_share_2g"): _G2,
+    ("LAG_ROWS", "phi"): _PHI,
+    ("LAG_ROWS", "gain"): _GAIN,
+    ("LAG_ROWS", "approach_rate"): _APPROACH,
+}
+for (_layout, _name), _row in _USED.items():
+    if getattr(kernel, _layout)[_row] != _name:
+        raise ImportError(f"driver_kernel: {_layout}[{_row}] is no longer {_name!r}")
+
+
+@njit(cache=True)
+def _envelope_node(x: float, inv_step: float, shift: float, n_nodes: int, row: int) -> int:
+    """Nearest node of an envelope row (nodes hold the lowest limit within one step)."""
+    pos = min(max(x * inv_step + shift, 0.0), float(n_nodes - 1))
+    return int(pos) + row
+
+
+@njit(cache=True)
+def envelope_nodes(x: Any, inv_step: float, shift: float, n_nodes: int, row: Any) -> Any:
+    out = np.empty(x.shape[0], dtype=np.intp)
+    for i in range(x.shape[0]):
+        out[i] = _envelope_node(x[i], inv_step, shift, n_nodes, row[i])
+    return out
+
+
+@njit(cache=True)
+def _fmin(a: float, b: float) -> float:
+    """``np.fmin``: the smaller, ignoring NaN."""
+    if math.isnan(a):
+        return b
+    if math.isnan(b):
+        return a
+    return min(a, b)
+
+
+@njit(cache=True)
+def _targets(  # noqa: PLR0917 (numba: positional)
+    i: int, v: float, position: float, direction: float, mean_h: float, natural: float,
+    target_position: Any, target_v2: Any, target_elevation: Any, slots: int, b2: float,
+    g2: float, look_s: float, coast: bool, drop: float,
+) -> tuple[float, float]:  # fmt: skip
+    """(acceleration the targets impose, distance left before the coasting point).
+
+    Once v² is above the braking curve to a target at the position reached within
+    ``look_s``, the constant deceleration that meets it, (v_t² − v²)/(2d); a train within
+    ``STOP_TOLERANCE_M`` of a stop holds. Coasting point: coast down to (1 − drop)·v at the
+    natural deceleration, then brake at b. Inactive targets (NaN position) drop out.
+    """
+    v2 = v * v
+    acc_min = np.inf
+    margin_min = np.nan
+    for s in range(slots):
+        dist = direction * (target_position[s, i] - position)
+        vt2 = target_v2[s, i]
+        lift = g2 * (target_elevation[s, i] - mean_h)
+        ahead = dist - v * look_s
+        acc = np.inf
+        if vt2 + b2 * ahead + lift < v2:
+            acc = (vt2 - v2) / (2.0 * max(dist, _EPS))
+        if dist < STOP_TOLERANCE_M and vt2 <= 0.0:
+            acc = -_MAX_ACC
+        acc_min = min(acc_min, acc)
+        if coast:
+            x = (1.0 - drop) * v
+            vb2 = max(x * x, vt2)
+            coast_dist = (v2 - vb2) / (2.0 * max(natural, 1e-3))
+            margin = ahead - coast_dist - (vb2 - vt2 - lift) / b2
+            if v2 <= vt2:
+                margin = np.inf
+            margin_min = _fmin(margin_min, margin)
+    return acc_min, margin_min
+
+
+@njit(cache=True)
+def _request(mean: float, start: float, phi: float, gain: float, limit: float) -> float:
+    """The lag inverted: the request (a fraction of ``limit``) whose step mean is ``mean``."""
+    req = min(max((mean - start * phi) * gain, 0.0), limit)
+    return req / max(limit, _EPS)
+
+
+@njit(cache=True)
+def drive(  # noqa: PLR0917 (numba: positional)
+    fractions: Any, emergency: Any, ctx: Any, position: Any, direction: Any, efforts: Any,
+    mode: Any, cruise_speed: Any, cruise_fraction: Any, coast_drop: Any, envelope_row: Any,
+    target_position: Any, target_v2: Any, target_elevation: Any, slots: int, aim: Any,
+    next_position: Any, next_v2: Any, next_elevation: Any, inv_step: float, shift: float,
+    n_nodes: int, fleet: Any, lag: Any, dt: float,
+) -> None:  # fmt: skip
+    """Fill ``fractions`` (traction, brake) and ``emergency``; their previous content
+    (braking or not) is the braking hysteresis; the envelope target slot is refreshed."""
+    for i in range(ctx.shape[1]):
+        v = ctx[_V, i]
+        node = _envelope_node(position[i], inv_step, shift, n_nodes, envelope_row[i])
+        # slot 0 (driver.ENVELOPE_SLOT): the envelope's next binding lower limit
+        target_position[0, i] = next_position[node]
+        target_v2[0, i] = next_v2[node]
+        target_elevation[0, i] = next_elevation[node]
+        v_set = aim[node]
+        if mode[i] == MODE_CRUISE:
+            v_set = min(v_set * cruise_fraction[i], cruise_speed[i])
+        coast = mode[i] == MODE_COAST
+        m = fleet[_MASS_I, i]
+        # look one step ahead, two while already braking (hysteresis: once braking for a
+        # target the train keeps braking at the exact rate instead of alternating)
+        look_s = 2.0 * dt if fractions[1, i] > 0.0 else dt
+        acc_target, margin = _targets(
+            i, v, position[i], direction[i], ctx[_MEAN_H, i], ctx[_PASSIVE, i] / m,
+            target_position, target_v2, target_elevation, slots, fleet[_B2, i],
+            fleet[_G2, i], look_s, coast, coast_drop[i],
+        )  # fmt: skip
+        acc = min((v_set - v) * lag[_APPROACH, i], acc_target)
+        need = m * acc + ctx[_PASSIVE, i]  # mean traction − brake the step needs, N
+        if coast and margin <= 0.0:
+            need = min(need, 0.0)  # coasting: no traction (exactly 0)
+        em = need < -ctx[_S_MAX, i]
+        emergency[i] = em
+        phi, gain = lag[_PHI, i], lag[_GAIN, i]
+        fractions[0, i] = _request(need, efforts[0, i], phi, gain, ctx[_T_MAX, i])
+        b_max = ctx[_EM_MAX, i] if em else ctx[_S_MAX, i]
+        fractions[1, i] = _request(-need, efforts[1, i], phi, gain, b_max)
