@@ -30,7 +30,7 @@ from netsim.traffic.efforts import StepContext
 from netsim.traffic.envelope import SpeedEnvelopes
 from netsim.traffic.fleet import Fleet
 from netsim.traffic.line_profile import LineProfile
-from netsim.traffic.state import Commands, TrainState
+from netsim.traffic.state import Commands, Rows, TrainState
 
 __all__ = [
     "SIGNAL_SLOT",
@@ -53,7 +53,7 @@ FloatArray = NDArray[np.float64]
 ENVELOPE_SLOT = 0
 STOP_SLOT = 1
 SIGNAL_SLOT = 2
-TARGET_SLOTS = 3
+TARGET_SLOTS = driver_kernel.TARGET_SLOTS
 
 
 class DriverMode(IntEnum):
@@ -75,18 +75,30 @@ _ACT_COAST = int(DriverAction.COAST)
 _ACT_BRAKE = int(DriverAction.BRAKE)
 
 
+def _driver(name: str, slots: int = 0) -> Rows:
+    """A setting's row, or (``slots``) the rows of a target quantity, one per slot."""
+    if slots:
+        return Rows(driver_kernel.DRIVER_ROWS, f"{name}_0", slots)
+    return Rows(driver_kernel.DRIVER_ROWS, name)
+
+
 @dataclass(slots=True)
 class DriverState:
+    """Per-train driver settings and targets; the float quantities are rows of one block
+    ``values`` (``driver_kernel.DRIVER_ROWS``; assigning copies into the rows)."""
+
     mode: NDArray[np.int8]
-    cruise_speed_m_per_s: FloatArray  # inf: none
-    cruise_fraction: FloatArray  # of the envelope speed
-    coast_speed_drop: FloatArray  # COAST: share of speed lost coasting before braking
     envelope_row: NDArray[np.intp]  # from SpeedEnvelopes.row_offset
-    target_position_m: FloatArray  # shape (TARGET_SLOTS, n); NaN: none
-    target_speed_m_per_s: FloatArray
-    target_v2: FloatArray  # the same, squared (slot 2: from the envelope, with its margin)
-    target_elevation_m: FloatArray  # train's mean elevation with its head at the target
+    values: FloatArray
     active_slots: int = 2  # 3 once a SIGNAL_SLOT target is set (fewer operations before)
+
+    cruise_speed_m_per_s = _driver("cruise_speed_m_per_s")  # inf: none
+    cruise_fraction = _driver("cruise_fraction")  # of the envelope speed
+    coast_speed_drop = _driver("coast_speed_drop")  # COAST: share of speed lost coasting
+    target_position_m = _driver("target_position_m", TARGET_SLOTS)  # (slots, n); NaN: none
+    target_speed_m_per_s = _driver("target_speed_m_per_s", TARGET_SLOTS)
+    target_v2 = _driver("target_v2", TARGET_SLOTS)  # squared (slot 0: envelope, with margin)
+    target_elevation_m = _driver("target_elevation_m", TARGET_SLOTS)  # mean, head at target
 
 
 def new_driver(
@@ -99,18 +111,16 @@ def new_driver(
     coast_speed_drop: float = 0.2,
 ) -> DriverState:
     n = fleet.n
-    nan = np.full((TARGET_SLOTS, n), np.nan)
-    return DriverState(
+    driver = DriverState(
         mode=np.full(n, int(mode), dtype=np.int8),
-        cruise_speed_m_per_s=np.full(n, cruise_speed_m_per_s),
-        cruise_fraction=np.full(n, cruise_fraction),
-        coast_speed_drop=np.full(n, coast_speed_drop),
         envelope_row=np.asarray(envelope_row, dtype=np.intp),
-        target_position_m=nan,
-        target_speed_m_per_s=np.zeros((TARGET_SLOTS, n)),
-        target_v2=np.zeros((TARGET_SLOTS, n)),
-        target_elevation_m=np.zeros((TARGET_SLOTS, n)),
+        values=np.zeros((len(driver_kernel.DRIVER_ROWS), n)),
     )
+    driver.cruise_speed_m_per_s = cruise_speed_m_per_s
+    driver.cruise_fraction = cruise_fraction
+    driver.coast_speed_drop = coast_speed_drop
+    driver.target_position_m = np.nan
+    return driver
 
 
 def set_target(
@@ -163,13 +173,10 @@ def drive(
     emergency request. See ``driver_kernel.drive``.
     """
     driver_kernel.drive(
-        out.fractions, out.emergency, ctx.values, state.position_m, state.direction,
-        state.efforts_n, driver.mode, driver.cruise_speed_m_per_s, driver.cruise_fraction,
-        driver.coast_speed_drop, driver.envelope_row, driver.target_position_m,
-        driver.target_v2, driver.target_elevation_m, driver.active_slots,
-        envelopes.aim_m_per_s, envelopes.next_position_m, envelopes.next_aim_v2,
-        envelopes.next_elevation_m, 1.0 / envelopes.step_m, envelopes.index_shift,
-        envelopes.n_nodes, fleet.per_train, fleet.lag_coefficients(dt_s), float(dt_s),
+        out.fractions, out.emergency, ctx.values, state.values, driver.mode,
+        driver.envelope_row, driver.values, driver.active_slots, envelopes.node_values,
+        1.0 / envelopes.step_m, envelopes.index_shift, envelopes.n_nodes, fleet.per_train,
+        fleet.lag_coefficients(dt_s), float(dt_s),
     )  # fmt: skip
     return out
 

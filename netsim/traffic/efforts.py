@@ -21,32 +21,19 @@ from numpy.typing import NDArray
 from netsim.traffic import kernel
 from netsim.traffic.fleet import Fleet
 from netsim.traffic.line_profile import LineProfile
-from netsim.traffic.state import Commands, TrainState
+from netsim.traffic.state import Commands, Rows, TrainState
 
 __all__ = ["EffortPlan", "ElectricalSplit", "StepContext", "observe", "prepare_efforts"]
 
 FloatArray = NDArray[np.float64]
 
 
-class _Row:
-    """One row of the owner's ``values`` block, by name in a kernel layout (a view)."""
-
-    __slots__ = ("index",)
-
-    def __init__(self, layout: tuple[str, ...], name: str) -> None:
-        self.index = layout.index(name)
-
-    def __get__(self, obj: Any, owner: Any = None) -> FloatArray:
-        out: FloatArray = obj.values[self.index]
-        return out
+def _ctx(name: str, count: int = 1) -> Rows:
+    return Rows(kernel.CTX_ROWS, name, count)
 
 
-def _ctx(name: str) -> _Row:
-    return _Row(kernel.CTX_ROWS, name)
-
-
-def _plan(name: str) -> _Row:
-    return _Row(kernel.PLAN_ROWS, name)
+def _plan(name: str, count: int = 1) -> Rows:
+    return Rows(kernel.PLAN_ROWS, name, count)
 
 
 @dataclass(frozen=True, slots=True)
@@ -68,11 +55,7 @@ class StepContext:
     passive_n = _ctx("passive_n")  # resistance + grade + curve: decelerates a coasting train
     mean_elevation_m = _ctx("mean_elevation_m")
 
-    @property
-    def effort_max_n(self) -> FloatArray:
-        """Shape (2, n): traction maximum, service braking maximum."""
-        out: FloatArray = self.values[:2]
-        return out
+    effort_max_n = _ctx("traction_max_n", 2)  # (2, n): traction, service braking maximum
 
 
 def observe(
@@ -85,11 +68,9 @@ def observe(
     mid-step speed extrapolated with the last step's acceleration, for the same reason."""
     ctx = StepContext(np.empty((len(kernel.CTX_ROWS), fleet.n)))
     kernel.observe(
-        ctx.values, state.speed_m_per_s, state.acceleration_m_per_s2, state.position_m,
-        state.direction, float(dt_s), fleet.per_train, fleet.speed_tables, fleet.row_offsets,
-        fleet.n_speed, 1.0 / fleet.speed_step_m_per_s, profile.elevation_knots_m,
-        profile.elevation_m, profile.curve_knots_m, profile.curve_integral_m,
-        profile.has_curves,
+        ctx.values, state.values, float(dt_s), fleet.per_train, fleet.speed_tables,
+        fleet.row_offsets, fleet.n_speed, 1.0 / fleet.speed_step_m_per_s,
+        profile.elevation_table, profile.curve_table, profile.has_curves,
     )  # fmt: skip
     return ctx
 
@@ -130,29 +111,18 @@ class EffortPlan:
     pneumatic_max_n = _plan("pneumatic_max_n")
     accepted_regen_w = _plan("accepted_regen_w")  # what the line takes at most (inf: ideal)
 
-    @property
-    def efforts_mean_n(self) -> FloatArray:
-        """Shape (2, n): traction, total brake — means over the step."""
-        out: FloatArray = self.values[0:2]
-        return out
-
-    @property
-    def efforts_end_n(self) -> FloatArray:
-        """Shape (2, n): the same at the end of the step."""
-        out: FloatArray = self.values[2:4]
-        return out
+    efforts_mean_n = _plan("traction_mean_n", 2)  # (2, n): traction, total brake; step means
+    efforts_end_n = _plan("traction_end_n", 2)  # (2, n): the same at the end of the step
 
 
 def electrical_args(fleet: Fleet) -> tuple[Any, ...]:
-    """The kernel arguments of the power chain (efficiency tables, storage, step)."""
-    const = fleet.electrical_efficiency_constant
+    """The kernel arguments of the power chain (efficiency tables, storage)."""
     return (
         fleet.electrical_efficiency,
         fleet.n_current,
         1.0 / fleet.current_step_a,
-        fleet.per_train[0] if const is None else const,
-        const is not None,
-        fleet.has_storage,
+        fleet.electrical_efficiency_constant is not None,
+        fleet.any_storage,
     )
 
 
@@ -173,11 +143,10 @@ def prepare_efforts(
     pantograph voltage; on-board storage first, within its power and charge limits.
     """
     values = np.empty((len(kernel.PLAN_ROWS), fleet.n))
-    table, n_current, inv_step, const, has_const, has_storage = electrical_args(fleet)
+    table, n_current, inv_step, has_const, has_storage = electrical_args(fleet)
     kernel.prepare(
-        values, ctx.values, commands.fractions, commands.emergency, state.efforts_n,
-        state.storage_soc, state.pantograph_voltage_v, fleet.per_train,
-        fleet.lag_coefficients(dt_s), fleet.proportional_blending, table, fleet.row_offsets,
-        n_current, inv_step, const, has_const, has_storage, float(dt_s),
+        values, ctx.values, commands.fractions, commands.emergency, state.values,
+        fleet.per_train, fleet.lag_coefficients(dt_s), table, fleet.row_offsets, n_current,
+        inv_step, has_const, has_storage, float(dt_s),
     )  # fmt: skip
     return EffortPlan(dt_s=dt_s, values=values, electrical=ElectricalSplit(values))

@@ -59,6 +59,8 @@ class SpeedEnvelopes:
     next_elevation_m: FloatArray
     aim_m_per_s: FloatArray  # limit − aim margin: the speed the driver aims at
     next_aim_v2: FloatArray  # (next lower limit − aim margin)², the target for braking
+    #: rows driver_kernel.ENVELOPE_ROWS (the fields above named there are views of it)
+    node_values: FloatArray
 
     @property
     def index_shift(self) -> float:
@@ -158,15 +160,21 @@ def build_envelopes(
     def cat(k: int) -> FloatArray:
         return np.concatenate([np.zeros(0), *(p[k] for p in parts)])
 
+    rows = {
+        "aim_m_per_s": np.maximum(cat(1) - aim_margin_m_per_s, 0.0),
+        "next_position_m": cat(2),
+        "next_aim_v2": np.maximum(cat(3) - aim_margin_m_per_s, 0.0) ** 2,
+        "next_elevation_m": cat(4),
+    }
+    block = np.vstack([rows[name] for name in driver_kernel.ENVELOPE_ROWS])
+    views = {name: block[i] for i, name in enumerate(driver_kernel.ENVELOPE_ROWS)}
     return SpeedEnvelopes(
         start_m=profile.start_m,
         step_m=step_m,
         n_nodes=n_nodes,
         permitted_v2=cat(0),
         limit_m_per_s=cat(1),
-        next_position_m=cat(2),
         next_speed_m_per_s=cat(3),
-        next_elevation_m=cat(4),
-        aim_m_per_s=np.maximum(cat(1) - aim_margin_m_per_s, 0.0),
-        next_aim_v2=np.maximum(cat(3) - aim_margin_m_per_s, 0.0) ** 2,
+        node_values=block,
+        **views,
     )

@@ -67,7 +67,7 @@ class Fleet:
     gravity_share_2g: FloatArray  # 2·g/(1+γ): v² gained per metre of rise (braking curves)
     weight_n: FloatArray  # m·g
     weight_per_length_n_per_m: FloatArray  # m·g/L: gradient force per metre of rise under the train
-    proportional_blending: NDArray[np.bool_]
+    proportional_blending: FloatArray  # 1.0 where proportional, 0.0 where not
     rheostat_max_power_w: FloatArray  # 0 = no on-board resistor
     max_regen_voltage_v: FloatArray  # NaN = the power supply's rule
     storage_capacity_j: FloatArray  # 0 = no on-board storage
@@ -85,7 +85,8 @@ class Fleet:
     voltage_step_v: float
     n_voltage: int
     traction_power_fraction: FloatArray  # shape (n·n_voltage,), current limitation
-    electrical_efficiency_constant: FloatArray | None  # set when no train has a table
+    electrical_efficiency_constant: FloatArray | None  # set when no train has a table (a row
+    # of per_train; the row is NaN otherwise)
     speed_row_offset: NDArray[np.intp]
     current_row_offset: NDArray[np.intp]
     voltage_row_offset: NDArray[np.intp]
@@ -243,7 +244,7 @@ def _per_train(rs_list: Sequence[RollingStock]) -> dict[str, Any]:
         "gravity_share_2g": 2.0 * G_M_PER_S2 / factor,
         "weight_n": mass * G_M_PER_S2,
         "weight_per_length_n_per_m": mass * G_M_PER_S2 / _arr([rs.length_m for rs in rs_list]),
-        "proportional_blending": np.array(proportional, dtype=bool),
+        "proportional_blending": np.array(proportional, dtype=np.float64),
         "any_proportional_blending": any(proportional),
         "rheostat_max_power_w": _arr(
             [
@@ -344,8 +345,13 @@ def compile_fleet(
         default_current_limitation=default_current_limitation,
     )
     per_train = _per_train(rs_list)
+    const = per_train["electrical_efficiency_constant"]
+    if const is None:
+        per_train["electrical_efficiency_constant"] = np.full(len(rs_list), np.nan)
     block = np.vstack([np.zeros((0, len(rs_list)))] + [per_train[k] for k in FLEET_ROWS])
     per_train.update({k: block[i] for i, k in enumerate(FLEET_ROWS)}, per_train=block)
+    if const is None:
+        per_train["electrical_efficiency_constant"] = None
     offsets = np.vstack([np.zeros((0, len(rs_list)), np.intp)] + [tables[k] for k in ROW_OFFSETS])
     tables.update({k: offsets[i] for i, k in enumerate(ROW_OFFSETS)}, row_offsets=offsets)
     return Fleet(names=train_names, **per_train, **tables)

@@ -19,7 +19,6 @@ with it to the last bits; the tests check it against closed forms and energy clo
 
 from __future__ import annotations
 
-import math
 from enum import IntEnum
 from typing import Any
 
@@ -33,6 +32,7 @@ __all__ = [
     "LEDGER_ROWS",
     "PLAN_ROWS",
     "ROW_OFFSETS",
+    "STATE_ROWS",
     "SpeedColumn",
     "advance",
     "davis_all",
@@ -61,7 +61,8 @@ FLEET_ROWS = tuple(
     "pneumatic_emergency_n planning_deceleration_m_per_s2 planning_deceleration_2_m_per_s2 "
     "gravity_share_2g weight_n weight_per_length_n_per_m rheostat_max_power_w "
     "max_regen_voltage_v storage_capacity_j storage_max_power_w storage_efficiency "
-    "storage_soc_min storage_soc_max storage_soc_initial".split()
+    "storage_soc_min storage_soc_max storage_soc_initial proportional_blending "
+    "electrical_efficiency_constant".split()
 )
 ROW_OFFSETS = ("speed_row_offset", "current_row_offset", "voltage_row_offset")
 #: ``Fleet.lag_coefficients``: α = e^(−dt/τ), φ = τ/dt·(1 − α), 1/(1 − φ), 1/(dt + τ)
@@ -80,6 +81,10 @@ PLAN_ROWS = tuple(
     "pneumatic_brake_mean_n pneumatic_max_n accepted_regen_w motor_w generated_w storage_w "
     "line_draw_w regen_offered_w electrical_efficiency_traction electrical_efficiency_brake "
     "traction_chain brake_chain".split()
+)
+STATE_ROWS = tuple(
+    "position_m direction speed_m_per_s acceleration_m_per_s2 traction_n brake_n "  # noqa: SIM905
+    "electric_brake_n pneumatic_brake_n storage_soc pantograph_voltage_v kinetic_initial_j".split()
 )
 LEDGER_ROWS = tuple(
     "traction_wheel_j electric_brake_wheel_j pneumatic_heat_j resistance_j gradient_j "  # noqa: SIM905
@@ -102,6 +107,17 @@ _CAP, _S_POWER, _S_EFF = (
     _F["storage_efficiency"],
 )
 _SOC_MIN, _SOC_MAX = _F["storage_soc_min"], _F["storage_soc_max"]
+_PROPORTIONAL, _ETA_CONST = _F["proportional_blending"], _F["electrical_efficiency_constant"]
+_S = {name: i for i, name in enumerate(STATE_ROWS)}
+_X, _DIR, _SPEED, _ACC = (
+    _S["position_m"],
+    _S["direction"],
+    _S["speed_m_per_s"],
+    _S["acceleration_m_per_s2"],
+)
+_TRACTION, _BRAKE = _S["traction_n"], _S["brake_n"]
+_ELECTRIC, _PNEUMATIC = _S["electric_brake_n"], _S["pneumatic_brake_n"]
+_SOC, _VOLTAGE = _S["storage_soc"], _S["pantograph_voltage_v"]
 _SPEED_OFF, _CURRENT_OFF, _VOLTAGE_OFF = 0, 1, 2
 _N_COLUMNS = len(SpeedColumn)
 _C = {name: i for i, name in enumerate(CTX_ROWS)}
@@ -143,60 +159,72 @@ _ALPHA, _PHI = LAG_ROWS.index("alpha"), LAG_ROWS.index("phi")
 
 
 # ---- the rules, per train --------------------------------------------------------------
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _node(x: float, inv_step: float, shift: float, n_points: int, offset: int) -> int:
     """Nearest node of a uniform grid (clamped to its ends), plus the row offset."""
     pos = min(max(x * inv_step + shift, 0.0), float(n_points - 1))
     return int(pos) + offset
 
 
-@njit(cache=True, inline="always")
-def _interp(x: float, xp: Any, fp: Any) -> float:
-    """``np.interp`` for one value (same arithmetic, so the same result)."""
-    n = xp.shape[0]
-    if math.isnan(x):
-        return x
-    if x < xp[0]:
-        return float(fp[0])
-    if x >= xp[n - 1]:
-        return float(fp[n - 1])
-    lo, hi = 0, n - 1
+@njit(cache=True, error_model="numpy")
+def _segment(x: float, table: Any) -> int:
+    """Segment j of a (knots, values, slopes) table with knots[j] ≤ x < knots[j+1]."""
+    lo, hi = 0, table.shape[1] - 1
     while hi - lo > 1:
         mid = (lo + hi) >> 1
-        if xp[mid] <= x:
+        if table[0, mid] <= x:
             lo = mid
         else:
             hi = mid
-    slope = (fp[lo + 1] - fp[lo]) / (xp[lo + 1] - xp[lo])
-    return float(slope * (x - xp[lo]) + fp[lo])
+    return lo
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
+def _interp(x: float, table: Any, j: int) -> tuple[float, int]:
+    """``np.interp`` for one value (the same arithmetic, with numpy's own slopes), from a
+    guess ``j`` of its segment (walked from there); (value, segment)."""
+    last = table.shape[1] - 1
+    while j > 0 and x < table[0, j]:
+        j -= 1
+    while j < last - 1 and x >= table[0, j + 1]:
+        j += 1
+    if x < table[0, 0]:
+        return table[1, 0], j
+    if x >= table[0, last]:
+        return table[1, last], j
+    return table[2, j] * (x - table[0, j]) + table[1, j], j
+
+
+@njit(cache=True, error_model="numpy")
 def _davis(v: float, a: float, b: float, c: float) -> float:
     """Davis running resistance A + B·v + C·v² (N)."""
     return (c * v + b) * v + a
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy")
 def _train_forces(  # noqa: PLR0917 (numba: positional)
-    head: float, tail: float, wpl: float, ek: Any, ev: Any, ck: Any, cv: Any, curves: bool
+    head: float, tail: float, wpl: float, elevation: Any, curve: Any, curves: bool
 ) -> tuple[float, float, float]:
     """(m·g·i_mean, m·g·c_mean, mean elevation) from the cumulative elevation and curve
-    integrals at head and tail (see ``line_profile``)."""
-    h_head = _interp(head, ek, ev)
-    h_tail = _interp(tail, ek, ev)
-    curve = abs(_interp(head, ck, cv) - _interp(tail, ck, cv)) * wpl if curves else 0.0
-    return (h_head - h_tail) * wpl, curve, 0.5 * (h_head + h_tail)
+    integrals at head and tail (tables of ``LineProfile.kernel_tables``)."""
+    h_head, j = _interp(head, elevation, _segment(head, elevation))
+    h_tail, _ = _interp(tail, elevation, j)
+    c_mean = 0.0
+    if curves:
+        k_head, j = _interp(head, curve, _segment(head, curve))
+        k_tail, _ = _interp(tail, curve, j)
+        c_mean = abs(k_head - k_tail) * wpl
+    return (h_head - h_tail) * wpl, c_mean, 0.5 * (h_head + h_tail)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _lagged(target: float, start: float, limit: float, alpha: float, phi: float) -> Any:
     """First-order lag over the step: (mean, end value), neither above the limit."""
     diff = start - target
     return min(target + diff * phi, limit), min(target + diff * alpha, limit)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _blend(brake: float, electric_max: float, pneumatic_max: float, proportional: bool) -> float:
     """Electric share of a braking effort: electric first up to its limit, or (proportional)
     both brakes at the same fraction of their maximum; pneumatic_only has electric_max 0."""
@@ -207,7 +235,7 @@ def _blend(brake: float, electric_max: float, pneumatic_max: float, proportional
     return min(brake * share, electric_max)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy")
 def _storage_room(soc: float, fleet: Any, i: int) -> tuple[float, float]:
     """(energy the storage can give, energy it can take), J on the electrical side."""
     cap, eff = fleet[_CAP, i], fleet[_S_EFF, i]
@@ -216,7 +244,7 @@ def _storage_room(soc: float, fleet: Any, i: int) -> tuple[float, float]:
     return available, room
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _exchange(net: float, limit: float, available: float, room: float) -> tuple[float, float]:
     """Storage first: (discharge, charge) covering demand / taking surplus within limits."""
     discharge = min(max(net, 0.0), limit, available)
@@ -224,17 +252,17 @@ def _exchange(net: float, limit: float, available: float, room: float) -> tuple[
     return discharge, charge
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy")
 def _electrical(  # noqa: PLR0917 (numba: positional)
     plan: Any, i: int, wheel_t: float, wheel_b: float, eta_m: float, voltage: float, soc: float,
     fleet: Any, eff_table: Any, offset: int, n_current: int, inv_current_step: float,
-    eta_const: Any, has_const: bool, has_storage: bool, dt: float,
+    has_const: bool, has_storage: bool, dt: float,
 ) -> None:  # fmt: skip
     """Seed 000 eq. 6, W_e = W_aux + W_storage + W_line, with P_motor = P_wheel/(η_m·η_e)
     in traction and P_gen = P_wheel·η_m·η_e in braking; η_e at the converter current
     estimated from the last pantograph voltage (P_wheel/η_m/V), not iterated."""
     if has_const:
-        eta_t = eta_b = eta_const[i]
+        eta_t = eta_b = fleet[_ETA_CONST, i]
     else:
         u = max(voltage, 1.0)
         eta_t = eff_table[_node(wheel_t / (eta_m * u), inv_current_step, 0.5, n_current, offset)]
@@ -262,37 +290,37 @@ def _electrical(  # noqa: PLR0917 (numba: positional)
 
 
 # ---- the stages ------------------------------------------------------------------------
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def observe(  # noqa: PLR0917 (numba: positional)
-    ctx: Any, speed: Any, acceleration: Any, position: Any, direction: Any, dt: float,
-    fleet: Any, tables: Any, offsets: Any, n_speed: int, inv_speed_step: float, ek: Any,
-    ev: Any, ck: Any, cv: Any, curves: bool,
+    ctx: Any, st: Any, dt: float, fleet: Any, tables: Any, offsets: Any, n_speed: int,
+    inv_speed_step: float, elevation: Any, curve: Any, curves: bool,
 ) -> None:  # fmt: skip
     """Start-of-step context: limits at the mid-step speed, forces at the mid-step position."""
     half = 0.5 * dt
-    for i in range(speed.shape[0]):
-        v = speed[i]
-        v_mid = v + acceleration[i] * half
+    for i in range(st.shape[1]):
+        v = st[_SPEED, i]
+        v_mid = v + st[_ACC, i] * half
         k = _node(v_mid, inv_speed_step, 0.5, n_speed, offsets[_SPEED_OFF, i])
         for r in range(_N_COLUMNS):
             ctx[r, i] = tables[r, k]
-        head = position[i] + direction[i] * v * half
-        tail = head - direction[i] * fleet[_LENGTH, i]
-        grade, curve, mean_h = _train_forces(head, tail, fleet[_WPL, i], ek, ev, ck, cv, curves)
+        d = st[_DIR, i]
+        head = st[_X, i] + d * v * half
+        tail = head - d * fleet[_LENGTH, i]
+        grade, c_mean, mean_h = _train_forces(head, tail, fleet[_WPL, i], elevation, curve, curves)
         resistance = _davis(v, fleet[_DAVIS_A, i], fleet[_DAVIS_B, i], fleet[_DAVIS_C, i])
         ctx[_V, i] = v
         ctx[_RES, i] = resistance
         ctx[_GRADE, i] = grade
-        ctx[_CURVE, i] = curve
-        ctx[_PASSIVE, i] = resistance + grade + curve
+        ctx[_CURVE, i] = c_mean
+        ctx[_PASSIVE, i] = resistance + grade + c_mean
         ctx[_MEAN_H, i] = mean_h
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def prepare(  # noqa: PLR0917 (numba: positional)
-    plan: Any, ctx: Any, fractions: Any, emergency: Any, efforts: Any, soc: Any, voltage: Any,
-    fleet: Any, lag: Any, proportional: Any, eff_table: Any, offsets: Any, n_current: int,
-    inv_current_step: float, eta_const: Any, has_const: bool, has_storage: bool, dt: float,
+    plan: Any, ctx: Any, fractions: Any, emergency: Any, st: Any, fleet: Any, lag: Any,
+    eff_table: Any, offsets: Any, n_current: int, inv_current_step: float, has_const: bool,
+    has_storage: bool, dt: float,
 ) -> None:  # fmt: skip
     """Requests (clipped to 0..1) → targets → lagged efforts → blending → electrical demand."""
     for i in range(ctx.shape[1]):
@@ -302,10 +330,10 @@ def prepare(  # noqa: PLR0917 (numba: positional)
         alpha, phi = lag[_ALPHA, i], lag[_PHI, i]
         t_target = min(max(fractions[0, i], 0.0), 1.0) * t_max
         b_target = min(max(fractions[1, i], 0.0), 1.0) * b_max
-        t_mean, t_end = _lagged(t_target, efforts[0, i], t_max, alpha, phi)
-        b_mean, b_end = _lagged(b_target, efforts[1, i], b_max, alpha, phi)
+        t_mean, t_end = _lagged(t_target, st[_TRACTION, i], t_max, alpha, phi)
+        b_mean, b_end = _lagged(b_target, st[_BRAKE, i], b_max, alpha, phi)
         pn_max = fleet[_PN_EMERGENCY, i] if em else fleet[_PN_SERVICE, i]
-        electric = _blend(b_mean, ctx[_EL_MAX, i], pn_max, proportional[i])
+        electric = _blend(b_mean, ctx[_EL_MAX, i], pn_max, fleet[_PROPORTIONAL, i] > 0.0)
         plan[_T_MEAN, i] = t_mean
         plan[_B_MEAN, i] = b_mean
         plan[_T_END, i] = t_end
@@ -316,18 +344,18 @@ def prepare(  # noqa: PLR0917 (numba: positional)
         plan[_ACCEPTED, i] = np.inf
         v = ctx[_V, i]
         _electrical(
-            plan, i, t_mean * v, electric * v, ctx[_ETA_M, i], voltage[i], soc[i], fleet,
-            eff_table, offsets[_CURRENT_OFF, i], n_current, inv_current_step, eta_const,
-            has_const, has_storage, dt,
+            plan, i, t_mean * v, electric * v, ctx[_ETA_M, i], st[_VOLTAGE, i], st[_SOC, i],
+            fleet, eff_table, offsets[_CURRENT_OFF, i], n_current, inv_current_step, has_const,
+            has_storage, dt,
         )  # fmt: skip
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def line_response(  # noqa: PLR0917 (numba: positional)
-    burned_w: Any, plan: Any, ctx: Any, state_voltage: Any, voltage: Any, accepted_w: Any,
-    delivered_w: Any, has_delivered: bool, soc: Any, fleet: Any, share_table: Any, offsets: Any,
+    burned_w: Any, plan: Any, ctx: Any, st: Any, voltage: Any, accepted_w: Any,
+    delivered_w: Any, has_delivered: bool, fleet: Any, share_table: Any, offsets: Any,
     n_voltage: int, inv_voltage_step: float, eff_table: Any, n_current: int,
-    inv_current_step: float, eta_const: Any, has_const: bool, has_storage: bool, dt: float,
+    inv_current_step: float, has_const: bool, has_storage: bool, dt: float,
 ) -> None:  # fmt: skip
     """Traction cut to the current-limitation share and to what was delivered (the
     shortfall from the motors alone); refused regeneration burned up to the rheostat's
@@ -335,7 +363,7 @@ def line_response(  # noqa: PLR0917 (numba: positional)
     for i in range(ctx.shape[1]):
         u, accepted_in = voltage[i], accepted_w[i]  # read before writing: inputs may alias
         delivered = delivered_w[i] if has_delivered else 0.0
-        state_voltage[i] = u
+        st[_VOLTAGE, i] = u
         share = share_table[_node(u, inv_voltage_step, 0.5, n_voltage, offsets[_VOLTAGE_OFF, i])]
         if has_delivered:
             motor = plan[_MOTOR, i]
@@ -361,17 +389,16 @@ def line_response(  # noqa: PLR0917 (numba: positional)
         plan[_ACCEPTED, i] = accepted
         burned_w[i] = burned
         _electrical(
-            plan, i, plan[_T_MEAN, i] * v, electric * v, eta_m, u, soc[i], fleet, eff_table,
-            offsets[_CURRENT_OFF, i], n_current, inv_current_step, eta_const, has_const,
+            plan, i, plan[_T_MEAN, i] * v, electric * v, eta_m, u, st[_SOC, i], fleet,
+            eff_table, offsets[_CURRENT_OFF, i], n_current, inv_current_step, has_const,
             has_storage, dt,
         )  # fmt: skip
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def advance(  # noqa: PLR0917 (numba: positional)
-    ds_m: Any, energy: Any, position: Any, direction: Any, speed: Any, acceleration: Any,
-    efforts: Any, electric_n: Any, pneumatic_n: Any, soc: Any, plan: Any, ctx: Any, fleet: Any,
-    line_limited: bool, has_storage: bool, dt: float,
+    ds_m: Any, energy: Any, st: Any, plan: Any, ctx: Any, fleet: Any, line_limited: bool,
+    has_storage: bool, dt: float,
 ) -> None:  # fmt: skip
     """Heun for the Davis resistance, the other forces at their step means; a train that
     would reverse stops inside the step; every work booked as its force × the distance."""
@@ -396,21 +423,21 @@ def advance(  # noqa: PLR0917 (numba: positional)
         energy[_J_RESISTANCE, i] += (r_mean + curve) * ds
         energy[_J_GRADIENT, i] += grade * ds
         _book_electrical(
-            energy, i, traction * ds, electric * ds, plan, fleet, soc, line_limited, has_storage, dt
+            energy, i, traction * ds, electric * ds, plan, fleet, st, line_limited, has_storage, dt
         )
-        position[i] += direction[i] * ds
-        acceleration[i] = (v1 - v0) * inv_dt
-        speed[i] = v1
-        efforts[0, i] = plan[_T_END, i]
-        efforts[1, i] = plan[_B_END, i]
-        electric_n[i] = electric
-        pneumatic_n[i] = pneumatic
+        st[_X, i] += st[_DIR, i] * ds
+        st[_ACC, i] = (v1 - v0) * inv_dt
+        st[_SPEED, i] = v1
+        st[_TRACTION, i] = plan[_T_END, i]
+        st[_BRAKE, i] = plan[_B_END, i]
+        st[_ELECTRIC, i] = electric
+        st[_PNEUMATIC, i] = pneumatic
         ds_m[i] = ds
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy")
 def _book_electrical(  # noqa: PLR0917 (numba: positional)
-    energy: Any, i: int, wheel_t: float, wheel_b: float, plan: Any, fleet: Any, soc: Any,
+    energy: Any, i: int, wheel_t: float, wheel_b: float, plan: Any, fleet: Any, st: Any,
     line_limited: bool, has_storage: bool, dt: float,
 ) -> None:  # fmt: skip
     """Electrical side from the mechanical work done in the step (not from the start-of-step
@@ -420,10 +447,11 @@ def _book_electrical(  # noqa: PLR0917 (numba: positional)
     aux = fleet[_AUX, i] * dt
     net = motor - generated + aux
     if has_storage:
-        available, room = _storage_room(soc[i], fleet, i)
+        soc = st[_SOC, i]
+        available, room = _storage_room(soc, fleet, i)
         discharge, charge = _exchange(net, fleet[_S_POWER, i] * dt, available, room)
         cap, eff = fleet[_CAP, i], fleet[_S_EFF, i]
-        soc[i] = soc[i] + ((charge * eff - discharge / eff) / cap if cap > 0.0 else 0.0)
+        st[_SOC, i] = soc + ((charge * eff - discharge / eff) / cap if cap > 0.0 else 0.0)
         storage = discharge - charge
         net = net - storage
         energy[_J_STORAGE_DISCHARGE, i] += max(storage, 0.0)
@@ -441,21 +469,19 @@ def _book_electrical(  # noqa: PLR0917 (numba: positional)
     energy[_J_CONVERSION_LOSS, i] += (motor - wheel_t) + (wheel_b - generated)
 
 
-@njit(cache=True)
-def sync(  # noqa: PLR0917 (numba: positional)
-    energy: Any, speed: Any, position: Any, new_speed: Any, new_position: Any, fleet: Any
-) -> None:
+@njit(cache=True, error_model="numpy")
+def sync(energy: Any, st: Any, new_speed: Any, new_position: Any, fleet: Any) -> None:
     """Speed and position from SUMO; the kinetic-energy difference into the correction."""
-    for i in range(speed.shape[0]):
+    for i in range(st.shape[1]):
         half_m = 0.5 * fleet[_MASS_I, i]
-        v_old, v_new = speed[i], new_speed[i]
-        position[i] = new_position[i]
-        speed[i] = v_new
+        v_old, v_new = st[_SPEED, i], new_speed[i]
+        st[_X, i] = new_position[i]
+        st[_SPEED, i] = v_new
         energy[_J_CORRECTION, i] += half_m * (v_new * v_new) - half_m * (v_old * v_old)
 
 
 # ---- the same rules over arrays, for callers outside the step --------------------------
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def grid_lookup_all(table: Any, offset: Any, n_points: int, inv_step: float, x: Any) -> Any:
     """``table`` (k, m) read at each train's nearest node: (k, n)."""
     out = np.empty((table.shape[0], x.shape[0]))
@@ -466,17 +492,17 @@ def grid_lookup_all(table: Any, offset: Any, n_points: int, inv_step: float, x: 
     return out
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def davis_all(out: Any, v: Any, a: Any, b: Any, c: Any) -> None:
     for i in range(v.shape[0]):
         out[i] = _davis(v[i], a[i], b[i], c[i])
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def train_forces_all(  # noqa: PLR0917 (numba: positional)
-    out: Any, head: Any, tail: Any, wpl: Any, ek: Any, ev: Any, ck: Any, cv: Any, curves: bool
+    out: Any, head: Any, tail: Any, wpl: Any, elevation: Any, curve: Any
 ) -> None:
     for i in range(head.shape[0]):
         out[0, i], out[1, i], out[2, i] = _train_forces(
-            head[i], tail[i], wpl[i], ek, ev, ck, cv, curves
+            head[i], tail[i], wpl[i], elevation, curve, True
         )

@@ -61,13 +61,12 @@ def apply_line_response(
     has_delivered = delivered_power_w is not None
     delivered = np.asarray(delivered_power_w, dtype=np.float64) if has_delivered else voltage
     burned = np.empty(fleet.n)
-    table, n_current, inv_step, const, has_const, has_storage = electrical_args(fleet)
+    table, n_current, inv_step, has_const, has_storage = electrical_args(fleet)
     kernel.line_response(
-        burned, plan.values, ctx.values, state.pantograph_voltage_v, voltage, accepted,
-        delivered, has_delivered, state.storage_soc, fleet.per_train,
-        fleet.traction_power_fraction, fleet.row_offsets, fleet.n_voltage,
-        1.0 / fleet.voltage_step_v, table, n_current, inv_step, const, has_const, has_storage,
-        float(plan.dt_s),
+        burned, plan.values, ctx.values, state.values, voltage, accepted, delivered,
+        has_delivered, fleet.per_train, fleet.traction_power_fraction, fleet.row_offsets,
+        fleet.n_voltage, 1.0 / fleet.voltage_step_v, table, n_current, inv_step, has_const,
+        has_storage, float(plan.dt_s),
     )  # fmt: skip
     plan.line_limited = True
     return burned

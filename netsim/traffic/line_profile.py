@@ -15,7 +15,7 @@ Trains running down therefore see every gradient with the opposite sign.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -68,10 +68,19 @@ class LineProfile:
     curve_knots_m: FloatArray
     curve_integral_m: FloatArray  # ∫ 0.8/R dx, metres of equivalent rise
     speed_limits: tuple[SpeedLimit, ...]
+    #: (knots, values, slopes) of h(x) and K(x) for the compiled step; slopes as np.interp's
+    elevation_table: FloatArray = field(init=False, repr=False, compare=False)
+    curve_table: FloatArray = field(init=False, repr=False, compare=False)
+    has_curves: bool = field(init=False, repr=False, compare=False)
 
-    @property
-    def has_curves(self) -> bool:
-        return bool(self.curve_integral_m[-1] > 0)
+    def __post_init__(self) -> None:
+        for name, knots, values in (
+            ("elevation_table", self.elevation_knots_m, self.elevation_m),
+            ("curve_table", self.curve_knots_m, self.curve_integral_m),
+        ):
+            slopes = np.append(np.diff(values) / np.diff(knots), 0.0)
+            object.__setattr__(self, name, np.vstack([knots, values, slopes]))
+        object.__setattr__(self, "has_curves", bool(self.curve_integral_m[-1] > 0))
 
     @classmethod
     def from_ranges(
@@ -133,9 +142,8 @@ class LineProfile:
         out = np.empty((3, head.shape[0]))
         kernel.train_forces_all(
             out, head, np.asarray(tail_m, dtype=np.float64),
-            np.full(head.shape, weight_per_length, dtype=np.float64),
-            self.elevation_knots_m, self.elevation_m, self.curve_knots_m,
-            self.curve_integral_m, self.has_curves,
+            np.full(head.shape, weight_per_length, dtype=np.float64), self.elevation_table,
+            self.curve_table,
         )  # fmt: skip
         return out[0], out[1], out[2]
 

@@ -41,10 +41,8 @@ def advance(fleet: Fleet, state: TrainState, plan: EffortPlan, ctx: StepContext)
     dt = float(plan.dt_s)
     ds = np.empty(fleet.n)
     kernel.advance(
-        ds, state.energy.values, state.position_m, state.direction, state.speed_m_per_s,
-        state.acceleration_m_per_s2, state.efforts_n, state.electric_brake_n,
-        state.pneumatic_brake_n, state.storage_soc, plan.values, ctx.values, fleet.per_train,
-        plan.line_limited, fleet.has_storage, dt,
+        ds, state.energy.values, state.values, plan.values, ctx.values, fleet.per_train,
+        plan.line_limited, fleet.any_storage, dt,
     )  # fmt: skip
     state.time_s += dt
     return ds

@@ -3,14 +3,15 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, fields
+from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from netsim.traffic import kernel
 from netsim.traffic.fleet import Fleet
 
-__all__ = ["Commands", "EnergyLedger", "TrainState", "new_state", "sync_from_sumo"]
+__all__ = ["Commands", "EnergyLedger", "Rows", "TrainState", "new_state", "sync_from_sumo"]
 
 FloatArray = NDArray[np.float64]
 
@@ -57,32 +58,52 @@ class EnergyLedger:
         return {name: float(v.sum()) / 3.6e6 for name, v in self.as_dict().items()}
 
 
+class Rows:
+    """Rows ``start .. stop`` of the owner's ``values`` block, by name in a kernel layout:
+    reading gives a view (writes through it go to the block), assigning copies into it."""
+
+    __slots__ = ("index",)
+
+    def __init__(self, layout: tuple[str, ...], name: str, count: int = 1) -> None:
+        start = layout.index(name)
+        self.index: int | slice = start if count == 1 else slice(start, start + count)
+
+    def __get__(self, obj: Any, owner: Any = None) -> FloatArray:
+        out: FloatArray = obj.values[self.index]
+        return out
+
+    def __set__(self, obj: Any, value: ArrayLike) -> None:
+        obj.values[self.index] = value
+
+
+def _state(name: str, count: int = 1) -> Rows:
+    return Rows(kernel.STATE_ROWS, name, count)
+
+
 @dataclass(slots=True)
 class TrainState:
-    """What changes from step to step. Position is the chainage of the train's head."""
+    """What changes from step to step. Position is the chainage of the train's head.
+
+    The per-train quantities are rows of one block ``values`` (``kernel.STATE_ROWS``), so
+    that the compiled step takes the state as one argument; assigning a quantity copies
+    into its row."""
 
     time_s: float
-    position_m: FloatArray
-    direction: FloatArray  # +1 up (chainage increasing), −1 down
-    speed_m_per_s: FloatArray
-    acceleration_m_per_s2: FloatArray  # mean over the last step
-    efforts_n: FloatArray  # shape (2, n): applied traction, applied total brake (after lag)
-    electric_brake_n: FloatArray  # last step's mean electric share
-    pneumatic_brake_n: FloatArray
-    storage_soc: FloatArray
-    pantograph_voltage_v: FloatArray  # last voltage the line reported
-    kinetic_initial_j: FloatArray
+    values: FloatArray
     energy: EnergyLedger
 
-    @property
-    def traction_n(self) -> FloatArray:
-        out: FloatArray = self.efforts_n[0]
-        return out
-
-    @property
-    def brake_n(self) -> FloatArray:
-        out: FloatArray = self.efforts_n[1]
-        return out
+    position_m = _state("position_m")
+    direction = _state("direction")  # +1 up (chainage increasing), −1 down
+    speed_m_per_s = _state("speed_m_per_s")
+    acceleration_m_per_s2 = _state("acceleration_m_per_s2")  # mean over the last step
+    efforts_n = _state("traction_n", 2)  # (2, n): applied traction, total brake (after lag)
+    traction_n = _state("traction_n")
+    brake_n = _state("brake_n")
+    electric_brake_n = _state("electric_brake_n")  # last step's mean electric share
+    pneumatic_brake_n = _state("pneumatic_brake_n")
+    storage_soc = _state("storage_soc")
+    pantograph_voltage_v = _state("pantograph_voltage_v")  # last voltage the line reported
+    kinetic_initial_j = _state("kinetic_initial_j")
 
     def kinetic_energy_j(self, fleet: Fleet) -> FloatArray:
         out: FloatArray = 0.5 * fleet.inertial_mass_kg * self.speed_m_per_s**2
@@ -121,21 +142,15 @@ def new_state(
     pantograph_voltage_v: float = 3000.0,
 ) -> TrainState:
     n = fleet.n
-    speed = np.zeros(n) if speed_m_per_s is None else np.asarray(speed_m_per_s, float).copy()
     state = TrainState(
-        time_s=0.0,
-        position_m=np.asarray(position_m, dtype=np.float64).copy(),
-        direction=np.ones(n) if direction is None else np.asarray(direction, float).copy(),
-        speed_m_per_s=speed,
-        acceleration_m_per_s2=np.zeros(n),
-        efforts_n=np.zeros((2, n)),
-        electric_brake_n=np.zeros(n),
-        pneumatic_brake_n=np.zeros(n),
-        storage_soc=fleet.storage_soc_initial.copy(),
-        pantograph_voltage_v=np.full(n, pantograph_voltage_v),
-        kinetic_initial_j=np.zeros(n),
-        energy=EnergyLedger.zeros(n),
+        time_s=0.0, values=np.zeros((len(kernel.STATE_ROWS), n)), energy=EnergyLedger.zeros(n)
     )
+    state.position_m = np.asarray(position_m, dtype=np.float64)
+    state.direction = 1.0 if direction is None else np.asarray(direction, float)
+    if speed_m_per_s is not None:
+        state.speed_m_per_s = np.asarray(speed_m_per_s, float)
+    state.storage_soc = fleet.storage_soc_initial
+    state.pantograph_voltage_v = pantograph_voltage_v
     state.kinetic_initial_j = state.kinetic_energy_j(fleet)
     return state
 
@@ -152,8 +167,7 @@ def sync_from_sumo(
     """
     kernel.sync(
         state.energy.values,
-        state.speed_m_per_s,
-        state.position_m,
+        state.values,
         np.asarray(speed_m_per_s, dtype=np.float64),
         np.asarray(position_m, dtype=np.float64),
         fleet.per_train,
