@@ -3,8 +3,10 @@
     python benchmarks/bench_dynamics.py [--trains 10 100 500] [--steps 300] [--repeats 20]
 
 Prints µs per step (observe + drive + prepare_efforts [+ apply_line_response] + advance)
-for an ideal line and with ``apply_line_response`` (a line that accepts half of the
-regeneration): the best block (least disturbed by other processes) and the median.
+for an ideal line and, as the coupled engine runs it, with ``apply_line_response`` (a
+line that accepts half of the regeneration and delivers the power asked for) and
+``sync_from_sumo``: the best block (least disturbed by other processes) and the median.
+The compiled kernels are warmed up (compiled or loaded from numba's cache) before timing.
 """
 
 from __future__ import annotations
@@ -30,7 +32,7 @@ from netsim.traffic.line_coupling import apply_line_response
 from netsim.traffic.line_profile import LineProfile
 from netsim.traffic.motion import advance
 from netsim.traffic.simulate import step
-from netsim.traffic.state import Commands, new_state
+from netsim.traffic.state import Commands, new_state, sync_from_sumo
 
 STOCK = {
     "tare_mass_t": 454.0,
@@ -89,10 +91,16 @@ def _block(n: int, steps: int, *, with_line: bool) -> np.ndarray:
     braking: a fresh start each block so every block sees the same mix)."""
     fleet, profile, envelopes, state, driver = _setup(n)
     cmd = Commands.zeros(n)
-    stages = np.zeros(5)
+    stages = np.zeros(6)
     half = np.full(n, 0.5)
     voltage = np.full(n, 3000.0)
+    speed, position = np.empty(n), np.empty(n)
     for _ in range(steps):
+        np.copyto(speed, state.speed_m_per_s)  # what SUMO would report
+        np.copyto(position, state.position_m)
+        t_sync = time.perf_counter()
+        if with_line:
+            sync_from_sumo(fleet, state, speed_m_per_s=speed, position_m=position)
         t0 = time.perf_counter()
         ctx = observe(fleet, state, profile, dt_s=1.0)
         t1 = time.perf_counter()
@@ -108,11 +116,12 @@ def _block(n: int, steps: int, *, with_line: bool) -> np.ndarray:
                 ctx,
                 pantograph_voltage_v=voltage,
                 accepted_regen_w=plan.electrical.regen_offered_w * half,
+                delivered_power_w=plan.electrical.line_draw_w,
             )
         t4 = time.perf_counter()
         advance(fleet, state, plan, ctx)
         t5 = time.perf_counter()
-        stages += np.diff([t0, t1, t2, t3, t4, t5])
+        stages += np.diff([t_sync, t0, t1, t2, t3, t4, t5])
     return stages / steps * 1e6
 
 
@@ -133,6 +142,10 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=300)
     parser.add_argument("--repeats", type=int, default=20)
     args = parser.parse_args()
+    t0 = time.perf_counter()
+    _block(2, 2, with_line=True)  # compile (or load from numba's cache) every kernel
+    _block_step(2, 2)
+    print(f"warm-up (kernels compiled or loaded from cache): {time.perf_counter() - t0:.2f} s")
     print(f"best and median of {args.repeats} blocks of {args.steps} steps (dt = 1 s)")
     for n in args.trains:
         whole = np.array([_block_step(n, args.steps) for _ in range(args.repeats)])
@@ -150,12 +163,12 @@ def main() -> None:
             )
             totals = blocks.sum(axis=1)
             best = blocks[np.argmin(totals)]
-            label = "with apply_line_response" if with_line else "ideal line"
+            label = "with line response + sync" if with_line else "ideal line"
             print(
                 f"{n:4d} trains, {label:25s} total best {totals.min():7.1f} µs/step, "
-                f"median {np.median(totals):7.1f}  (best: observe {best[0]:.1f}, "
-                f"drive {best[1]:.1f}, prepare {best[2]:.1f}, line {best[3]:.1f}, "
-                f"advance {best[4]:.1f})"
+                f"median {np.median(totals):7.1f}  (best: sync {best[0]:.1f}, "
+                f"observe {best[1]:.1f}, drive {best[2]:.1f}, prepare {best[3]:.1f}, "
+                f"line {best[4]:.1f}, advance {best[5]:.1f})"
             )
 
 

@@ -1,4 +1,4 @@
-"""Traffic: train longitudinal dynamics and driving, vectorised over all trains.
+"""Traffic: train longitudinal dynamics and driving, compiled loops over all trains.
 
 See docs/dynamics.md. The step, in the order the engine calls it::
 

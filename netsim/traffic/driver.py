@@ -1,4 +1,4 @@
-"""The driver: follow the most restrictive speed profile, vectorised over trains.
+"""The driver: follow the most restrictive speed profile, for every train at once.
 
 Per step each train aims at the lowest of
 - the static limit where it is (line limits and the train's maximum, less a small aim
