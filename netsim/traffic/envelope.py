@@ -22,6 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from netsim.traffic import driver_kernel
 from netsim.traffic.forces import G_M_PER_S2
 from netsim.traffic.line_profile import LineProfile, SpeedLimit
 
@@ -58,9 +59,12 @@ class SpeedEnvelopes:
     next_elevation_m: FloatArray
     aim_m_per_s: FloatArray  # limit − aim margin: the speed the driver aims at
     next_aim_v2: FloatArray  # (next lower limit − aim margin)², the target for braking
+    #: rows driver_kernel.ENVELOPE_ROWS (the fields above named there are views of it)
+    node_values: FloatArray
 
     @property
-    def _index_shift(self) -> float:
+    def index_shift(self) -> float:
+        """x/step + this = position of x on the node grid (+0.5: nearest node)."""
         return 0.5 - self.start_m / self.step_m
 
     def row_offset(self, envelope_index: NDArray[np.intp]) -> NDArray[np.intp]:
@@ -71,13 +75,14 @@ class SpeedEnvelopes:
     def node_index(self, row_offset: NDArray[np.intp], position_m: FloatArray) -> NDArray[np.intp]:
         """Nearest node of each train (nodes hold the lowest limit within one step, so
         the nearest node never exceeds a limit)."""
-        pos = np.minimum(
-            np.maximum(position_m * (1.0 / self.step_m) + self._index_shift, 0.0),
-            self.n_nodes - 1,
+        out: NDArray[np.intp] = driver_kernel.envelope_nodes(
+            np.asarray(position_m, dtype=np.float64),
+            1.0 / self.step_m,
+            self.index_shift,
+            self.n_nodes,
+            np.broadcast_to(np.asarray(row_offset, dtype=np.intp), np.shape(position_m)).copy(),
         )
-        idx = pos.astype(np.intp)
-        idx += row_offset
-        return idx
+        return out
 
     def lookup_v2(self, row_offset: NDArray[np.intp], position_m: FloatArray) -> FloatArray:
         out: FloatArray = self.permitted_v2[self.node_index(row_offset, position_m)]
@@ -155,15 +160,21 @@ def build_envelopes(
     def cat(k: int) -> FloatArray:
         return np.concatenate([np.zeros(0), *(p[k] for p in parts)])
 
+    rows = {
+        "aim_m_per_s": np.maximum(cat(1) - aim_margin_m_per_s, 0.0),
+        "next_position_m": cat(2),
+        "next_aim_v2": np.maximum(cat(3) - aim_margin_m_per_s, 0.0) ** 2,
+        "next_elevation_m": cat(4),
+    }
+    block = np.vstack([rows[name] for name in driver_kernel.ENVELOPE_ROWS])
+    views = {name: block[i] for i, name in enumerate(driver_kernel.ENVELOPE_ROWS)}
     return SpeedEnvelopes(
         start_m=profile.start_m,
         step_m=step_m,
         n_nodes=n_nodes,
         permitted_v2=cat(0),
         limit_m_per_s=cat(1),
-        next_position_m=cat(2),
         next_speed_m_per_s=cat(3),
-        next_elevation_m=cat(4),
-        aim_m_per_s=np.maximum(cat(1) - aim_margin_m_per_s, 0.0),
-        next_aim_v2=np.maximum(cat(3) - aim_margin_m_per_s, 0.0) ** 2,
+        node_values=block,
+        **views,
     )
