@@ -4,9 +4,10 @@ Energy owners: the power ledger (``netsim.power.ledger``) owns everything on the
 side — substations, storage, line losses, the pantograph energy as solved (power × dt)
 and where accepted regeneration went; the trains' ledger (``netsim.traffic.state``) owns
 the wheel side — work of each force, on-board resistors, auxiliaries, conversion losses.
-They meet at the pantograph: the trains book the energy of the work actually done over
-the step (mean effort × distance), the solver the start-of-step power held for dt. The
-difference is reported as ``traffic_vs_power_pantograph_kwh`` (it shrinks with the step).
+They meet at the pantograph: the trains book the work actually done over the step (mean
+effort × distance), the solver the demand held for dt, reckoned at the step's mean speed;
+the difference (``traffic_vs_power_pantograph_kwh``) is left by steps whose efforts the
+line's answer changed after the solve.
 """
 
 from __future__ import annotations

@@ -68,6 +68,7 @@ class PowerSolver:
         e = np.concatenate((sub.no_load_voltage_v, net.tables.storage.open_circuit_voltage_v))
         self.v_scale = float(np.max(e, initial=1.0))
         self._lim_key: tuple[float, ...] = ()
+        self._lim_arr: FloatArray | None = None  # the per-train limits array of self._lim
         self._lim = TrainLimits(np.zeros(0), Limitation.none(0))
         self._zero = np.zeros(0)
         self._src_comp = net.node_cat_island[net.src_p]
@@ -264,6 +265,15 @@ class PowerSolver:
             key: tuple[Any, ...] = (n, max_v, min_v, zero_v, id(table))
             if key == self._lim_key and (table is None or table is self._lim.limitation):
                 return self._lim
+        if type(max_v) is np.ndarray and table is not None:
+            # the engine's case: per-train limits and tables, the same objects while the same
+            # trains run (an array of limits is taken as unchanged while the same object is
+            # passed: pass a new array to change them)
+            if self._lim_arr is max_v and table is self._lim.limitation and n == table.size:
+                return self._lim
+            self._lim = _train_limits(n, max_v, min_v, zero_v, table)
+            self._lim_arr, self._lim_key = max_v, ()
+            return self._lim
         values = (max_v, min_v, zero_v)
         if all(isinstance(v, float | int) for v in values) or all(np.ndim(v) == 0 for v in values):
             key = (n, *(float(v) for v in values), id(table))

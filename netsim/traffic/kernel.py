@@ -80,7 +80,7 @@ PLAN_ROWS = tuple(
     "traction_mean_n brake_mean_n traction_end_n brake_end_n electric_brake_mean_n "  # noqa: SIM905
     "pneumatic_brake_mean_n pneumatic_max_n accepted_regen_w motor_w generated_w storage_w "
     "line_draw_w regen_offered_w electrical_efficiency_traction electrical_efficiency_brake "
-    "traction_chain brake_chain".split()
+    "traction_chain brake_chain step_speed_m_per_s".split()
 )
 STATE_ROWS = tuple(
     "position_m direction speed_m_per_s acceleration_m_per_s2 traction_n brake_n "  # noqa: SIM905
@@ -140,6 +140,7 @@ _ACCEPTED, _MOTOR, _GENERATED = _P["accepted_regen_w"], _P["motor_w"], _P["gener
 _STORAGE, _DRAW, _OFFERED = _P["storage_w"], _P["line_draw_w"], _P["regen_offered_w"]
 _ETA_T, _ETA_B = _P["electrical_efficiency_traction"], _P["electrical_efficiency_brake"]
 _CHAIN_T, _CHAIN_B = _P["traction_chain"], _P["brake_chain"]
+_V_STEP = _P["step_speed_m_per_s"]
 _L = {name: i for i, name in enumerate(LEDGER_ROWS)}
 _J_TRACTION_WHEEL = _L["traction_wheel_j"]
 _J_ELECTRIC_BRAKE_WHEEL = _L["electric_brake_wheel_j"]
@@ -317,6 +318,37 @@ def observe(  # noqa: PLR0917 (numba: positional)
 
 
 @njit(cache=True, error_model="numpy")
+def _integrate(  # noqa: PLR0917 (numba: positional)
+    v0: float, fixed: float, r0: float, m: float, da: float, db: float, dc: float, dt: float
+) -> tuple[float, float, float, float]:
+    """One step of the motion (Heun for the Davis resistance, ``fixed`` = the step means of
+    the other forces): (v1, r_mean, a_mean, distance). A train that would reverse stops
+    inside the step, at v0/(−a_mean)."""
+    v_pred = max(v0 + (fixed - r0) / m * dt, 0.0)
+    r_mean = 0.5 * (r0 + _davis(v_pred, da, db, dc))
+    a_mean = (fixed - r_mean) / m
+    v1 = v0 + a_mean * dt
+    t_move = v0 / max(-a_mean, 1e-12) if v1 < 0.0 else dt
+    v1 = max(v1, 0.0)
+    return v1, r_mean, a_mean, 0.5 * (v0 + v1) * t_move
+
+
+@njit(cache=True, error_model="numpy")
+def _step_speed(plan: Any, ctx: Any, fleet: Any, i: int, dt: float) -> float:
+    """The mean speed over the step the plan's efforts give (distance / dt): the speed at
+    which the wheel powers, and so the demand at the pantograph, are reckoned, so that the
+    power the line is asked for is the work the train then does over the step."""
+    fixed = plan[_T_MEAN, i] - plan[_B_MEAN, i] - ctx[_GRADE, i] - ctx[_CURVE, i]
+    ds = _integrate(
+        ctx[_V, i], fixed, ctx[_RES, i], fleet[_MASS_I, i], fleet[_DAVIS_A, i],
+        fleet[_DAVIS_B, i], fleet[_DAVIS_C, i], dt,
+    )[3]  # fmt: skip
+    v = ds / dt
+    plan[_V_STEP, i] = v
+    return v
+
+
+@njit(cache=True, error_model="numpy")
 def prepare(  # noqa: PLR0917 (numba: positional)
     plan: Any, ctx: Any, fractions: Any, emergency: Any, st: Any, fleet: Any, lag: Any,
     eff_table: Any, offsets: Any, n_current: int, inv_current_step: float, has_const: bool,
@@ -342,7 +374,7 @@ def prepare(  # noqa: PLR0917 (numba: positional)
         plan[_PN_MEAN, i] = b_mean - electric
         plan[_PN_MAX, i] = pn_max
         plan[_ACCEPTED, i] = np.inf
-        v = ctx[_V, i]
+        v = _step_speed(plan, ctx, fleet, i, dt)
         _electrical(
             plan, i, t_mean * v, electric * v, ctx[_ETA_M, i], st[_VOLTAGE, i], st[_SOC, i],
             fleet, eff_table, offsets[_CURRENT_OFF, i], n_current, inv_current_step, has_const,
@@ -377,7 +409,7 @@ def line_response(  # noqa: PLR0917 (numba: positional)
         refused = offered - accepted
         burned = min(refused, fleet[_RHEOSTAT, i])
         cut_w = refused - burned
-        v, eta_m = ctx[_V, i], ctx[_ETA_M, i]
+        v, eta_m = plan[_V_STEP, i], ctx[_ETA_M, i]
         per_newton_w = v * eta_m * plan[_ETA_B, i]
         cut_n = min(cut_w / per_newton_w if per_newton_w > 0.0 else 0.0, plan[_EL_MEAN, i])
         room_n = max(plan[_PN_MAX, i] - plan[_PN_MEAN, i], 0.0)
@@ -388,6 +420,7 @@ def line_response(  # noqa: PLR0917 (numba: positional)
         plan[_B_MEAN, i] = electric + pneumatic
         plan[_ACCEPTED, i] = accepted
         burned_w[i] = burned
+        v = _step_speed(plan, ctx, fleet, i, dt)
         _electrical(
             plan, i, plan[_T_MEAN, i] * v, electric * v, eta_m, u, st[_SOC, i], fleet,
             eff_table, offsets[_CURRENT_OFF, i], n_current, inv_current_step, has_const,
@@ -408,15 +441,9 @@ def advance(  # noqa: PLR0917 (numba: positional)
         traction, electric, pneumatic = plan[_T_MEAN, i], plan[_EL_MEAN, i], plan[_PN_MEAN, i]
         grade, curve, r0 = ctx[_GRADE, i], ctx[_CURVE, i], ctx[_RES, i]
         fixed = traction - plan[_B_MEAN, i] - grade - curve
-        v_pred = max(v0 + (fixed - r0) / m * dt, 0.0)
-        r_mean = 0.5 * (
-            r0 + _davis(v_pred, fleet[_DAVIS_A, i], fleet[_DAVIS_B, i], fleet[_DAVIS_C, i])
+        v1, r_mean, _a, ds = _integrate(
+            v0, fixed, r0, m, fleet[_DAVIS_A, i], fleet[_DAVIS_B, i], fleet[_DAVIS_C, i], dt
         )
-        a_mean = (fixed - r_mean) / m
-        v1 = v0 + a_mean * dt
-        t_move = v0 / max(-a_mean, 1e-12) if v1 < 0.0 else dt
-        v1 = max(v1, 0.0)
-        ds = 0.5 * (v0 + v1) * t_move
         energy[_J_TRACTION_WHEEL, i] += traction * ds
         energy[_J_ELECTRIC_BRAKE_WHEEL, i] += electric * ds
         energy[_J_PNEUMATIC_HEAT, i] += pneumatic * ds

@@ -31,9 +31,9 @@ def test_tiny_runs_both_trains_to_their_last_stop(run_fake: Runner) -> None:
     sub_in = e["substations_delivered_kwh"] - e["substations_returned_kwh"]
     net_trains = e["traction_at_pantographs_kwh"] - e["regeneration_at_pantographs_kwh"]
     assert math.isclose(sub_in, net_trains + e["line_losses_kwh"], rel_tol=1e-9)
-    # trains' and power ledgers meet at the pantographs (start-of-step power × dt against
-    # the work done over the step): within 2 % here
-    assert abs(e["traffic_vs_power_pantograph_kwh"]) < 0.02 * e["traction_at_pantographs_kwh"]
+    # trains' and power ledgers meet at the pantographs: the demand is reckoned at the
+    # step's mean speed, so the power solved × dt is the work the train then does
+    assert abs(e["traffic_vs_power_pantograph_kwh"]) < 1e-4 * e["traction_at_pantographs_kwh"]
     v = s["voltage"]
     assert 2000.0 < v["min_pantograph_voltage_v"] < 3600.0
     assert v["max_pantograph_voltage_v"] <= 3900.0 + 1e-6
