@@ -1,5 +1,5 @@
 """Re-time a scenario's timetable with the engine: every leg's running time becomes what
-the coupled run gives, rounded up to the whole minute, so that an undisturbed day keeps
+the coupled run gives, rounded up to the half minute, so that an undisturbed day keeps
 time (every arrival within a minute of the timetable, none late by more than noise).
 
     python scripts/retime.py timetables/tiny.yaml            # print the changes
@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import re
 import sys
 from collections import defaultdict
 from pathlib import Path
@@ -25,6 +26,10 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from netsim.engine.run import RunOptions, run_scenario
 from netsim.scenario import format_time, load_scenario
+
+
+#: scheduled times are rounded up to this: every arrival 0–29 s early in an undisturbed run
+GRAIN_S = 30.0
 
 
 def _clock(seconds: float) -> str:
@@ -61,16 +66,30 @@ def _timetable_file(path: Path) -> Path:
     raise SystemExit(f"{path}: no timetable section found")
 
 
+_TIME = re.compile(r"""(["']?)\d{1,2}:\d{2}(?::\d{2}(?:\.\d+)?)?\1""")
+
+
+def _replace_at(lines: list[str], pos: tuple[int, int], value: str) -> None:
+    """Put the time ``value`` in place of the time scalar at (line, column), keeping its
+    quotes and everything else on the line."""
+    row, col = pos
+    text = lines[row]
+    m = _TIME.match(text, col)
+    if m is None:
+        raise SystemExit(f"line {row + 1}: no time at column {col + 1}: {text.strip()}")
+    quote = m.group(1)
+    lines[row] = text[:col] + f"{quote}{value}{quote}" + text[m.end() :]
+
+
 def retime(path: Path, *, write: bool) -> int:
     from ruamel.yaml import YAML
 
     legs = leg_times(path)
     sc = load_scenario(path)
     target = _timetable_file(path)
-    yaml = YAML()
-    yaml.preserve_quotes = True
-    yaml.width = 100
-    doc: Any = yaml.load(target.read_text())
+    source = target.read_text()
+    doc: Any = YAML().load(source)  # round-trip nodes carry the line and column of values
+    lines = source.splitlines(keepends=True)
     services = {s["id"]: s for s in doc["timetable"]["services"]}
     changed = 0
     for service in sc.timetable.services:
@@ -85,10 +104,10 @@ def retime(path: Path, *, write: bool) -> int:
         route = [s for s in service.route if s in stops or s in ends]
         clock = service.departure
         for station, run_s in zip(route[1:], times, strict=True):
-            arrival = clock + math.ceil(run_s / 60.0 - 1e-9) * 60.0
+            arrival = clock + math.ceil(run_s / GRAIN_S - 1e-9) * GRAIN_S
             stop = stops[station]
-            dwell = 0.0
             old = next(s for s in service.stops if s.station == station)
+            dwell = 0.0
             if old.arrival is not None and old.departure is not None:
                 dwell = old.departure - old.arrival
             elif old.dwell_s is not None:
@@ -97,13 +116,15 @@ def retime(path: Path, *, write: bool) -> int:
                 was = _clock(old.arrival or 0.0)
                 print(f"{service.id} {station}: arrival {was} -> {_clock(arrival)} ({run_s:.0f} s)")
                 changed += 1
-            stop["arrival"] = _clock(arrival)
-            if "departure" in stop:
-                stop["departure"] = _clock(arrival + dwell)
+                if "arrival" not in stop:
+                    raise SystemExit(f"{service.id} {station}: the stop has no arrival to change")
+                _replace_at(lines, stop.lc.value("arrival"), _clock(arrival))
+                if "departure" in stop:
+                    _replace_at(lines, stop.lc.value("departure"), _clock(arrival + dwell))
             clock = arrival + dwell
     if write and changed:
-        with target.open("w") as fh:
-            yaml.dump(doc, fh)
+        target.write_text("".join(lines))
+        load_scenario(path)  # the result must still be a valid scenario
         print(f"wrote {target}")
     return 0
 

@@ -88,11 +88,11 @@ timetable:
       departure: "08:01"
       stops:
         - {station: ALPHA, departure: "08:01"}
-        - {station: BETA, arrival: "08:08:30"}
+        - {station: BETA, arrival: "08:06:30"}
     - id: T202
       rolling_stock: emu
       route: [BETA, ALPHA]
       departure: "08:02"
       stops:
         - {station: BETA, departure: "08:02"}
-        - {station: ALPHA, arrival: "08:09:30"}
+        - {station: ALPHA, arrival: "08:07:30"}

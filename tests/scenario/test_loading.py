@@ -125,7 +125,8 @@ def test_repeat_expansion_numbers_and_times(tmp_path: Path) -> None:
     # 08:01 + k·15 min up to 09:00: 08:01, 08:16, 08:31, 08:46
     assert [t.id for t in trips] == ["R2100", "R2102", "R2104", "R2106"]
     assert [t.departure_s for t in trips] == [parse_time("08:01") + k * 900 for k in range(4)]
-    assert trips[2].stops[-1].arrival_s == parse_time("08:08:30") + 1800
+    arrival = parse_time(service["stops"][-1]["arrival"])
+    assert trips[2].stops[-1].arrival_s == arrival + 1800
     assert all(t.direction == "up" for t in trips)
 
 

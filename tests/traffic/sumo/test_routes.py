@@ -23,7 +23,8 @@ def test_tiny_routes(tiny: Scenario, tiny_network: SumoNetwork, tmp_path: Path) 
     assert (up.track, up.direction, down.track, down.direction) == (0, 1, 1, -1)
     assert [(s.station, s.chainage_m) for s in up.stops] == [("ALPHA", 400.0), ("BETA", 9800.0)]
     assert up.stops[0].departure_s == 8 * 3600 + 60 and up.stops[0].arrival_s is None
-    assert up.stops[-1].arrival_s == 8 * 3600 + 8 * 60 + 30 and up.stops[-1].departure_s is None
+    assert up.stops[-1].arrival_s == tiny.timetable.services[0].stops[-1].arrival
+    assert up.stops[-1].departure_s is None
     root = ET.parse(path).getroot()
     (vtype,) = root.iter("vType")
     assert vtype.get("length") == "105" and vtype.get("mass") == "200000"
