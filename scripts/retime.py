@@ -27,7 +27,6 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from netsim.engine.run import RunOptions, run_scenario
 from netsim.scenario import format_time, load_scenario
 
-
 #: scheduled times are rounded up to this: every arrival 0–29 s early in an undisturbed run
 GRAIN_S = 30.0
 
