@@ -7,8 +7,8 @@ ideal — the power supply into the solver's tables with a track → conductor m
 per-vehicle regeneration limits and low-voltage limitation tables.
 
 One owner per rule in the coupled run: the power solver applies the low-voltage
-limitation (the trains' tables are handed to it and stripped from the fleet, so the
-traffic side never scales traction by voltage a second time); on-board storage belongs
+limitation (the trains' tables are handed to it; the train physics has none of its own and
+takes what the line delivered); on-board storage belongs
 to the train physics (the solver is told there is none); the regeneration limit belongs
 to the solver (``max_voltage_v`` per vehicle).
 """
@@ -97,9 +97,7 @@ def _stock(scenario: Scenario, trips: list[Trip]) -> list[RollingStock]:
                 f"timetable.services.{trip.service}.units",
                 "the engine runs single units only for now (units: 1)",
             )
-        rs = scenario.rolling_stock[trip.rolling_stock]
-        # the power solver owns the low-voltage limitation in a coupled run
-        stocks.append(rs.model_copy(update={"traction_current_limitation": None}))
+        stocks.append(scenario.rolling_stock[trip.rolling_stock])
     return stocks
 
 

@@ -3,9 +3,11 @@
 Every speed-dependent characteristic (traction limit, electric-brake limit, adhesion
 limit, mechanical efficiency) is resampled once onto a common speed grid so that a
 per-step lookup for all trains is one index computation and one gather; likewise the
-electrical efficiency on a current grid and the traction current limitation on a
-voltage grid. The maximum efforts already include the power limit (P/v) and the
-adhesion limit (seed 000 eq. 1–3): traction ≤ k_m·m·g·μ(v), total braking ≤ m·g·μ(v).
+electrical efficiency on a current grid. (The low-voltage traction limitation belongs to
+the power solver: ``netsim.power.from_scenario.train_limitation`` compiles a rolling
+stock's ``traction_current_limitation``.) The maximum efforts already include the power
+limit (P/v) and the adhesion limit (seed 000 eq. 1–3): traction ≤ k_m·m·g·μ(v), total
+braking ≤ m·g·μ(v).
 """
 
 from __future__ import annotations
@@ -24,7 +26,7 @@ from netsim.scenario.rolling_stock import (
     RollingStock,
     TableAdhesion,
 )
-from netsim.scenario.tables import CurrentLimitTable, EfficiencyByCurrent, EfficiencyBySpeed
+from netsim.scenario.tables import EfficiencyByCurrent, EfficiencyBySpeed
 from netsim.traffic.forces import G_M_PER_S2, curtius_kniffler_mu, muller_mu
 from netsim.traffic.kernel import FLEET_ROWS, LAG_ROWS, ROW_OFFSETS, SpeedColumn
 
@@ -47,7 +49,7 @@ class Fleet:
     """Per-train constants (arrays of length ``n``) and resampled tables.
 
     The per-train float constants are rows of one block ``per_train`` (``kernel.FLEET_ROWS``)
-    and the three row offsets rows of ``row_offsets``, so that the compiled step takes
+    and the two row offsets rows of ``row_offsets``, so that the compiled step takes
     each as one argument; the named fields are views of them (writes go through).
     """
 
@@ -82,19 +84,15 @@ class Fleet:
     current_step_a: float
     n_current: int
     electrical_efficiency: FloatArray  # shape (n·n_current,)
-    voltage_step_v: float
-    n_voltage: int
-    traction_power_fraction: FloatArray  # shape (n·n_voltage,), current limitation
     electrical_efficiency_constant: FloatArray | None  # set when no train has a table (a row
     # of per_train; the row is NaN otherwise)
     speed_row_offset: NDArray[np.intp]
     current_row_offset: NDArray[np.intp]
-    voltage_row_offset: NDArray[np.intp]
     any_storage: bool
     any_proportional_blending: bool
     planning_deceleration_2_m_per_s2: FloatArray  # 2·b, for braking curves
     per_train: FloatArray  # shape (len(FLEET_ROWS), n): the float fields above, as rows
-    row_offsets: NDArray[np.intp]  # shape (3, n): speed, current, voltage row offsets
+    row_offsets: NDArray[np.intp]  # shape (2, n): speed, current row offsets
     _lag_cache: dict[float, FloatArray] = field(default_factory=dict)
 
     @property
@@ -191,12 +189,6 @@ def _electrical_row(rs: RollingStock, current_a: FloatArray) -> FloatArray:
     return np.full_like(current_a, elec)
 
 
-def _limitation_row(table: CurrentLimitTable | None, voltage_v: FloatArray) -> FloatArray:
-    if table is None:
-        return np.ones_like(voltage_v)
-    return np.interp(voltage_v, table.voltage_v, table.power_fraction)
-
-
 def _constant_electrical(rs_list: Sequence[RollingStock]) -> FloatArray | None:
     values = [rs.efficiency.electrical for rs in rs_list]
     if any(isinstance(v, EfficiencyByCurrent) for v in values):
@@ -272,10 +264,8 @@ def _tables(
     *,
     speed_step_kmh: float,
     current_step_a: float,
-    voltage_step_v: float,
-    default_current_limitation: CurrentLimitTable | None,
 ) -> dict[str, Any]:
-    """Speed, current and voltage tables, one block of rows per distinct rolling stock."""
+    """Speed and current tables, one block of rows per distinct rolling stock."""
     speed_kmh = _grid(max((rs.max_speed_kmh for rs in types), default=1.0), speed_step_kmh)
     currents = [
         rs.efficiency.electrical.current_a[-1]
@@ -283,9 +273,6 @@ def _tables(
         if isinstance(rs.efficiency.electrical, EfficiencyByCurrent)
     ]
     current = _grid(max([3000.0, *currents]), current_step_a)
-    limitations = [rs.traction_current_limitation or default_current_limitation for rs in types]
-    top_voltage = max([1.0] + [t.voltage_v[-1] for t in limitations if t is not None])
-    voltage = _grid(top_voltage, voltage_step_v)
     return {
         "speed_step_m_per_s": speed_step_kmh * KMH,
         "n_speed": len(speed_kmh),
@@ -298,14 +285,8 @@ def _tables(
         "electrical_efficiency": np.concatenate(
             [np.zeros(0)] + [_electrical_row(rs, current) for rs in types]
         ),
-        "voltage_step_v": voltage_step_v,
-        "n_voltage": len(voltage),
-        "traction_power_fraction": np.concatenate(
-            [np.zeros(0)] + [_limitation_row(t, voltage) for t in limitations]
-        ),
         "speed_row_offset": type_of * len(speed_kmh),
         "current_row_offset": type_of * len(current),
-        "voltage_row_offset": type_of * len(voltage),
     }
 
 
@@ -315,17 +296,12 @@ def compile_fleet(
     names: Sequence[str] | None = None,
     speed_step_kmh: float = 0.05,
     current_step_a: float = 1.0,
-    voltage_step_v: float = 1.0,
-    default_current_limitation: CurrentLimitTable | None = None,
 ) -> Fleet:
     """One ``Fleet`` entry per element of ``rolling_stocks`` (one per train, types may repeat).
 
     Tables are read at the nearest grid node: with 0.05 km/h steps an effort in the
     constant-power zone (P/v) is off by at most 0.025 % at 100 km/h (0.25 % at 10 km/h,
-    where tables are usually flat); 1 A and 1 V steps for efficiency and current limit.
-
-    ``default_current_limitation`` applies to trains whose rolling stock has none
-    (the power supply's rule); with neither, traction is never limited by voltage.
+    where tables are usually flat); 1 A steps for the electrical efficiency.
     """
     rs_list = list(rolling_stocks)
     train_names = tuple(names) if names is not None else tuple(str(i) for i in range(len(rs_list)))
@@ -341,8 +317,6 @@ def compile_fleet(
         type_of,
         speed_step_kmh=speed_step_kmh,
         current_step_a=current_step_a,
-        voltage_step_v=voltage_step_v,
-        default_current_limitation=default_current_limitation,
     )
     per_train = _per_train(rs_list)
     const = per_train["electrical_efficiency_constant"]

@@ -64,7 +64,7 @@ FLEET_ROWS = tuple(
     "storage_soc_min storage_soc_max storage_soc_initial proportional_blending "
     "electrical_efficiency_constant".split()
 )
-ROW_OFFSETS = ("speed_row_offset", "current_row_offset", "voltage_row_offset")
+ROW_OFFSETS = ("speed_row_offset", "current_row_offset")
 #: ``Fleet.lag_coefficients``: α = e^(−dt/τ), φ = τ/dt·(1 − α), 1/(1 − φ), 1/(dt + τ)
 LAG_ROWS = ("alpha", "phi", "gain", "approach_rate")
 CTX_ROWS = (
@@ -118,7 +118,7 @@ _X, _DIR, _SPEED, _ACC = (
 _TRACTION, _BRAKE = _S["traction_n"], _S["brake_n"]
 _ELECTRIC, _PNEUMATIC = _S["electric_brake_n"], _S["pneumatic_brake_n"]
 _SOC, _VOLTAGE = _S["storage_soc"], _S["pantograph_voltage_v"]
-_SPEED_OFF, _CURRENT_OFF, _VOLTAGE_OFF = 0, 1, 2
+_SPEED_OFF, _CURRENT_OFF = 0, 1
 _N_COLUMNS = len(SpeedColumn)
 _C = {name: i for i, name in enumerate(CTX_ROWS)}
 _T_MAX, _S_MAX, _EM_MAX = (
@@ -385,23 +385,23 @@ def prepare(  # noqa: PLR0917 (numba: positional)
 @njit(cache=True, error_model="numpy")
 def line_response(  # noqa: PLR0917 (numba: positional)
     burned_w: Any, plan: Any, ctx: Any, st: Any, voltage: Any, accepted_w: Any,
-    delivered_w: Any, has_delivered: bool, fleet: Any, share_table: Any, offsets: Any,
-    n_voltage: int, inv_voltage_step: float, eff_table: Any, n_current: int,
-    inv_current_step: float, has_const: bool, has_storage: bool, dt: float,
+    delivered_w: Any, has_delivered: bool, fleet: Any, offsets: Any, eff_table: Any,
+    n_current: int, inv_current_step: float, has_const: bool, has_storage: bool, dt: float,
 ) -> None:  # fmt: skip
-    """Traction cut to the current-limitation share and to what was delivered (the
-    shortfall from the motors alone); refused regeneration burned up to the rheostat's
-    rating, beyond it the electric brake cut and the pneumatic brake topping up."""
+    """Traction cut to what was delivered (the shortfall from the motors alone; the
+    low-voltage limitation is the power solver's, already in what it delivered); refused
+    regeneration burned up to the rheostat's rating, beyond it the electric brake cut and
+    the pneumatic brake topping up."""
     for i in range(ctx.shape[1]):
         u, accepted_in = voltage[i], accepted_w[i]  # read before writing: inputs may alias
         delivered = delivered_w[i] if has_delivered else 0.0
         st[_VOLTAGE, i] = u
-        share = share_table[_node(u, inv_voltage_step, 0.5, n_voltage, offsets[_VOLTAGE_OFF, i])]
+        share = 1.0
         if has_delivered:
             motor = plan[_MOTOR, i]
             shortfall = max(plan[_DRAW, i] - delivered, 0.0)
             ratio = (motor - shortfall) / motor if motor > 0.0 else 1.0
-            share = min(share, max(ratio, 0.0), 1.0)
+            share = min(max(ratio, 0.0), 1.0)
         plan[_T_MEAN, i] *= share
         plan[_T_END, i] *= share
         offered = plan[_OFFERED, i]

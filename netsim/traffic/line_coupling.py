@@ -13,23 +13,11 @@ from numpy.typing import NDArray
 from netsim.traffic import kernel
 from netsim.traffic.efforts import EffortPlan, StepContext, electrical_args
 from netsim.traffic.fleet import Fleet
-from netsim.traffic.forces import grid_lookup
 from netsim.traffic.state import TrainState
 
-__all__ = ["apply_line_response", "traction_power_fraction"]
+__all__ = ["apply_line_response"]
 
 FloatArray = NDArray[np.float64]
-
-
-def traction_power_fraction(fleet: Fleet, pantograph_voltage_v: FloatArray) -> FloatArray:
-    """Share of the requested traction power allowed at this voltage (current limitation)."""
-    return grid_lookup(
-        fleet.traction_power_fraction,
-        fleet.voltage_row_offset,
-        fleet.n_voltage,
-        fleet.voltage_step_v,
-        pantograph_voltage_v,
-    )
 
 
 def apply_line_response(
@@ -44,10 +32,11 @@ def apply_line_response(
 ) -> FloatArray:
     """Reduce ``plan`` in place to what the line allows; return the power burned on board, W.
 
-    - Traction: scaled by the current-limitation share at ``pantograph_voltage_v`` and,
-      if given, so that the pantograph draw falls to ``delivered_power_w`` (the power the
-      line delivered), the shortfall taken from the traction motors alone (auxiliaries
-      and on-board storage keep their share of the pantograph power).
+    - Traction: if ``delivered_power_w`` is given, cut so that the pantograph draw falls to
+      it (the power the line delivered), the shortfall taken from the traction motors
+      alone (auxiliaries and on-board storage keep their share of the pantograph power).
+      The low-voltage limitation is the power solver's (``netsim.power.limitation``): what
+      it delivers already holds it; the trains do not apply it a second time.
     - Regeneration the line refused (offered − accepted) is burned in the on-board
       rheostat up to its rating; beyond that the electric brake is cut and the pneumatic
       brake tops up by the same effort, so the train still brakes as requested (as far
@@ -64,9 +53,8 @@ def apply_line_response(
     table, n_current, inv_step, has_const, has_storage = electrical_args(fleet)
     kernel.line_response(
         burned, plan.values, ctx.values, state.values, voltage, accepted, delivered,
-        has_delivered, fleet.per_train, fleet.traction_power_fraction, fleet.row_offsets,
-        fleet.n_voltage, 1.0 / fleet.voltage_step_v, table, n_current, inv_step, has_const,
-        has_storage, float(plan.dt_s),
+        has_delivered, fleet.per_train, fleet.row_offsets, table, n_current, inv_step,
+        has_const, has_storage, float(plan.dt_s),
     )  # fmt: skip
     plan.line_limited = True
     return burned

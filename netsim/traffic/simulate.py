@@ -3,7 +3,7 @@
     ctx  = observe(fleet, state, profile)                       start-of-step quantities
     drive(fleet, state, ctx, driver, envelopes, dt_s, out=cmd)  requests (skip: own commands)
     plan = prepare_efforts(fleet, state, ctx, cmd, dt_s)        efforts + line demand
-    line(plan) -> (voltage, accepted regen)                     power solver (optional)
+    line(plan) -> (voltage, accepted regen[, delivered])        power solver (optional)
     apply_line_response(fleet, state, plan, ctx, ...)           what the line allows
     advance(fleet, state, plan, ctx)                            motion + energy ledger
 
@@ -31,7 +31,8 @@ __all__ = ["LineResponse", "StepResult", "step"]
 
 FloatArray = NDArray[np.float64]
 #: the power solver seen from the trains: plan → (pantograph voltage V, accepted regen W)
-LineResponse = Callable[[EffortPlan, TrainState], tuple[FloatArray, FloatArray]]
+#: or (voltage, accepted regen, delivered power W)
+LineResponse = Callable[[EffortPlan, TrainState], tuple[FloatArray, ...]]
 
 
 @dataclass(slots=True)
@@ -61,9 +62,15 @@ def step(
         drive(fleet, state, ctx, driver, envelopes, dt_s=dt_s, out=commands)
     plan = prepare_efforts(fleet, state, ctx, commands, dt_s=dt_s)
     if line is not None:
-        voltage, accepted = line(plan, state)
+        answer = line(plan, state)
         apply_line_response(
-            fleet, state, plan, ctx, pantograph_voltage_v=voltage, accepted_regen_w=accepted
+            fleet,
+            state,
+            plan,
+            ctx,
+            pantograph_voltage_v=answer[0],
+            accepted_regen_w=answer[1],
+            delivered_power_w=answer[2] if len(answer) > 2 else None,
         )
     distance = advance(fleet, state, plan, ctx)
     return StepResult(ctx, plan, distance)

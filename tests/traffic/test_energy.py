@@ -161,16 +161,24 @@ def test_without_rheostat_the_pneumatic_brake_takes_over() -> None:
     np.testing.assert_array_less(np.abs(refused.state.position_m - [20_000.0, 25_000.0]), 1.0)
 
 
-def test_current_limitation_reduces_traction_at_low_voltage() -> None:
-    def weak_line(plan: EffortPlan, state: TrainState) -> tuple[np.ndarray, np.ndarray]:
-        return np.full(len(state.speed_m_per_s), 2200.0), plan.electrical.regen_offered_w
+def test_delivered_power_below_demand_cuts_traction() -> None:
+    """The line delivers what the power solver's limitation table allows at 2200 V (2/7 of
+    the demand on a 2000→2700 V ramp): traction is cut to that, the trip takes longer and
+    the mechanical ledger still closes. The table is the power solver's (its one owner)."""
+    from netsim.power.limitation import Limitation
 
-    limited = _stock(
-        traction_current_limitation={"voltage_v": [2000.0, 2700.0], "power_fraction": [0.0, 1.0]}
-    )
-    strong = _hilly_run(limited)
-    weak = _hilly_run(limited, line=weak_line)
-    # at 2200 V only 2/7 of the traction: the same trip takes much longer
+    table = Limitation.from_tables([((2000.0, 2700.0), (0.0, 1.0))])
+
+    def weak_line(plan: EffortPlan, state: TrainState) -> tuple[np.ndarray, np.ndarray]:
+        n = len(state.speed_m_per_s)
+        voltage = np.full(n, 2200.0)
+        share = table.take(np.zeros(n, np.int64)).at(voltage)
+        return voltage, plan.electrical.regen_offered_w, plan.electrical.line_draw_w * share
+
+    stock = _stock()
+    strong = _hilly_run(stock)
+    weak = _hilly_run(stock, line=weak_line)
+    # at 2200 V only 2/7 of the power: the same trip takes much longer
     assert weak.time_s[-1] > 1.2 * strong.time_s[-1]
     np.testing.assert_array_less(
         np.abs(_mechanical_residual(weak)), 1e-9 * strong.state.energy.traction_wheel_j
