@@ -91,6 +91,7 @@ def retime(path: Path, *, write: bool) -> int:
     lines = source.splitlines(keepends=True)
     services = {s["id"]: s for s in doc["timetable"]["services"]}
     changed = 0
+    edits: list[tuple[int, int, str]] = []  # (line, column, new time) in the original text
     for service in sc.timetable.services:
         times = legs.get(service.id)
         if times is None or any(math.isnan(t) for t in times):
@@ -117,10 +118,13 @@ def retime(path: Path, *, write: bool) -> int:
                 changed += 1
                 if "arrival" not in stop:
                     raise SystemExit(f"{service.id} {station}: the stop has no arrival to change")
-                _replace_at(lines, stop.lc.value("arrival"), _clock(arrival))
+                edits.append((*stop.lc.value("arrival"), _clock(arrival)))
                 if "departure" in stop:
-                    _replace_at(lines, stop.lc.value("departure"), _clock(arrival + dwell))
+                    edits.append((*stop.lc.value("departure"), _clock(arrival + dwell)))
             clock = arrival + dwell
+    # right to left within a line, so that earlier columns stay where the parser saw them
+    for row, col, value in sorted(edits, key=lambda e: (e[0], -e[1])):
+        _replace_at(lines, (row, col), value)
     if write and changed:
         target.write_text("".join(lines))
         load_scenario(path)  # the result must still be a valid scenario

@@ -34,9 +34,11 @@ from netsim.engine.slots import TrainSlots
 from netsim.engine.stops import StopPlan
 from netsim.engine.tally import Tally
 from netsim.engine.traffic import Traffic
+from netsim.errors import NetsimError
 from netsim.power.ledger import EnergyLedger
 from netsim.power.limitation import Limitation
 from netsim.power.solver import PowerSolver, compile_network
+from netsim.scenario import format_time
 from netsim.traffic.driver import STOP_SLOT, drive, new_driver, set_target
 from netsim.traffic.efforts import EffortPlan, StepContext, observe, prepare_efforts
 from netsim.traffic.line_coupling import apply_line_response
@@ -316,6 +318,11 @@ class Engine:
             self.still_s = 0.0
 
     # ---- the run -----------------------------------------------------------------------
+    def where(self) -> str:
+        """The running trains and their chainages, for a report."""
+        ids, pos = self.model.vehicle_ids, self.state.position_m
+        return ", ".join(f"{ids[k]} at {pos[k]:.0f} m" for k in self.slots.active) or "no train"
+
     def run(self, *, progress: object = None) -> RunOutcome:
         """Step until the end of the window (or every vehicle has left); sinks get every
         step; Ctrl-C, a deadlock or a solver failure end the run with the results so far."""
@@ -328,24 +335,23 @@ class Engine:
                 if progress is not None:
                     progress(self)  # type: ignore[operator]
                 if self.still_s >= DEADLOCK_S:
-                    where = ", ".join(
-                        f"{self.model.vehicle_ids[k]} at {self.state.position_m[k]:.0f} m"
-                        for k in self.slots.active
-                    )
                     outcome = RunOutcome(
                         "deadlock",
-                        f"no running train moved for {self.still_s:.0f} s: {where}",
+                        f"at {format_time(self.time_s)} no running train had moved for "
+                        f"{self.still_s:.0f} s: {self.where()}",
                         self.time_s,
                     )
                     break
                 if self.slots.finished.all():
                     break
-            else:
-                pass
             if outcome.status == "finished":
                 outcome = RunOutcome("finished", "", self.time_s)
         except KeyboardInterrupt:
             outcome = RunOutcome("interrupted", "stopped by the user (Ctrl-C)", self.time_s)
+        except NetsimError as exc:
+            # e.g. a network the solver cannot solve at all: say where and when, keep results
+            message = f"at {format_time(self.time_s)} ({self.where()}): {exc}"
+            outcome = RunOutcome("failed", message, self.time_s)
         finally:
             self.traffic.close()
             for sink in self.sinks:

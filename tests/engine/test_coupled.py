@@ -246,3 +246,41 @@ def test_followers_wait_at_signals_behind_a_delayed_train(run_sumo: Runner, tmp_
     assert waited_at_signal  # T103 stood before the 4 km signal while T101 dwelt at GAMMA
     arr = {(a["train"], a["station"]): a["delay_s"] for a in s["punctuality"]["arrivals"]}
     assert arr[("T103", "BETA")] > 60.0  # the follower was delayed by the held train
+
+
+def test_ctrl_c_writes_the_results_so_far(tmp_path: Path) -> None:
+    """SIGINT during a long run: exit 130, summary and Parquet files of the steps so far."""
+    import json
+    import os
+    import select
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    repo = Path(__file__).resolve().parents[2]
+    out = tmp_path / "out"
+    env = dict(os.environ, PYTHONPATH=str(repo))
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "netsim", "run", "timetables/direttissima.yaml",
+         "--from", "06:00", "--until", "10:00", "--out", str(out)],
+        cwd=repo, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+    )  # fmt: skip
+    assert proc.stderr is not None
+    # the progress bar (on stderr) shows the real-time factor once stepping: interrupt then
+    seen = b""
+    deadline = time.monotonic() + 180.0
+    while b"real time" not in seen and time.monotonic() < deadline and proc.poll() is None:
+        ready, _, _ = select.select([proc.stderr], [], [], 1.0)
+        if ready:
+            seen += os.read(proc.stderr.fileno(), 4096)
+    assert b"real time" in seen, seen.decode(errors="replace")
+    time.sleep(2.0)
+    proc.send_signal(signal.SIGINT)
+    _stdout, rest = proc.communicate(timeout=120)
+    stderr = (seen + rest).decode(errors="replace")
+    assert proc.returncode == 130, stderr
+    assert "Traceback" not in stderr
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["outcome"]["status"] == "interrupted"
+    assert summary["steps"] > 0
