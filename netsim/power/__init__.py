@@ -15,20 +15,53 @@ Snapshot API: :func:`netsim.power.snapshot.load_snapshot`,
 :func:`netsim.power.snapshot.solve_snapshot_data`. See docs/power.md.
 """
 
-from netsim.power.checks import CheckReport, check_result
-from netsim.power.ledger import EnergyLedger
-from netsim.power.result import PowerResult
-from netsim.power.solver import PowerSolver, compile_network
-from netsim.power.storage import StorageStep
-from netsim.power.tables import (
-    ConductorTable,
-    FeedTable,
-    GapTable,
-    NetworkTables,
-    StorageTable,
-    TieTable,
-)
-from netsim.power.topology import CompiledNetwork
+from importlib import import_module
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from netsim.power.checks import CheckReport, check_result
+    from netsim.power.ledger import EnergyLedger
+    from netsim.power.result import PowerResult
+    from netsim.power.solver import PowerSolver, compile_network
+    from netsim.power.storage import StorageStep
+    from netsim.power.tables import (
+        ConductorTable,
+        FeedTable,
+        GapTable,
+        NetworkTables,
+        StorageTable,
+        TieTable,
+    )
+    from netsim.power.topology import CompiledNetwork
+
+#: where each public name lives: ``import netsim.power`` loads none of them (the compiled
+#: kernels import numba, ~1 s); the first use of a name imports its module
+_HOME = {
+    "CheckReport": "checks",
+    "check_result": "checks",
+    "EnergyLedger": "ledger",
+    "PowerResult": "result",
+    "PowerSolver": "solver",
+    "compile_network": "solver",
+    "StorageStep": "storage",
+    "ConductorTable": "tables",
+    "FeedTable": "tables",
+    "GapTable": "tables",
+    "NetworkTables": "tables",
+    "StorageTable": "tables",
+    "TieTable": "tables",
+    "CompiledNetwork": "topology",
+}
+
+
+def __getattr__(name: str) -> Any:
+    home = _HOME.get(name)
+    if home is None:
+        raise AttributeError(f"module 'netsim.power' has no attribute {name!r}")
+    value = getattr(import_module(f"netsim.power.{home}"), name)
+    globals()[name] = value
+    return value
+
 
 __all__ = [
     "CheckReport",

@@ -12,7 +12,7 @@ costs a few microseconds instead of ~100 numpy calls.
 It reports failure (status != 0) exactly where the lean numpy loop hands over to the damped
 iteration; the caller then runs the numpy reference path, so results never depend on
 whether the kernel ran. ``STATS`` counts kernel passes (tests check the steady case uses
-it); ``ENABLED`` switches it off (reference path only).
+it); ``PowerSolver(..., use_kernel=False)`` switches it off (reference path only).
 """
 
 from __future__ import annotations
@@ -27,10 +27,9 @@ from netsim.power.laws import Laws
 from netsim.power.tables import BoolArray, FloatArray, IntArray
 from netsim.power.topology import CompiledNetwork, Location
 
-__all__ = ["ENABLED", "STATS", "Geometry", "KernelOut", "geometry", "mode_pass", "run_pass"]
+__all__ = ["STATS", "Geometry", "KernelOut", "geometry", "mode_pass", "run_pass"]
 
 #: set False to run the numpy reference path only (tests compare the two)
-ENABLED = True
 #: kernel passes that converged / handed over to the reference path
 STATS = {"kernel": 0, "fallback": 0, "steady": 0, "steady_fallback": 0, "steady_resumed": 0}
 
@@ -356,10 +355,11 @@ def run_pass(
     tol: float,
     net: CompiledNetwork,
     warm: FloatArray | None,
+    enabled: bool = True,
 ) -> tuple[int, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray] | None:
     """:func:`mode_pass` for one mode set of the trains ``g``: ``(iterations, tr_u, tr_i, vf,
     src_u, cat_v, rail_v)``, or None when the numpy reference path must solve the pass."""
-    if not ENABLED:
+    if not enabled:
         return None
     status, iters, u_t, i_t, vf, src_u, cat_v, rail_v = mode_pass(
         zf,

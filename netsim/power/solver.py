@@ -19,7 +19,6 @@ from typing import Any
 
 import numpy as np
 
-from netsim.power import kernel
 from netsim.power import laws as L
 from netsim.power.activeset import ActiveSet, TrainLimits
 from netsim.power.colocated import merge_colocated, split_colocated
@@ -48,7 +47,11 @@ def compile_network(tables: NetworkTables) -> CompiledNetwork:
 class PowerSolver:
     """Solves one compiled network instant by instant; keeps the warm-start state."""
 
-    def __init__(self, net: CompiledNetwork, *, method: str = "auto") -> None:
+    def __init__(
+        self, net: CompiledNetwork, *, method: str = "auto", use_kernel: bool = True
+    ) -> None:
+        """``method``: auto, fast, sparse or dense; ``use_kernel``: the compiled steady step
+        and passes where their preconditions hold (False: the numpy reference path only)."""
         if method not in ("auto", "fast", "sparse", "dense"):
             raise ValueError(f"method must be auto, fast, sparse or dense, not {method!r}")
         self.net = net
@@ -60,7 +63,9 @@ class PowerSolver:
         self._r = np.concatenate(
             (sub.internal_resistance_ohm, net.tables.storage.series_resistance_ohm)
         )
-        self._fast = FastCore(net, self._r) if self.method == "fast" else None
+        self.use_kernel = use_kernel
+        fast = self.method == "fast"
+        self._fast = FastCore(net, self._r, use_kernel=use_kernel) if fast else None
         self._src_mode = self.storage.source_params(net.tables.substations).initial_modes()
         self._tr_mode: IntArray | None = None
         self._tr_u: FloatArray | None = None
@@ -118,7 +123,7 @@ class PowerSolver:
         else:
             onboard = np.minimum(np.maximum(-power_w, 0.0), np.broadcast_to(onboard_max_w, (n,)))
             line_p = power_w + onboard
-        if warm and self._fast is not None and kernel.ENABLED:
+        if warm and self._fast is not None and self.use_kernel:
             res = steady_solve(
                 self, conductor, position_m, power_w, line_p=line_p, onboard=onboard, lim=lim
             )

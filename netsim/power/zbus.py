@@ -34,7 +34,10 @@ __all__ = ["FastCore", "FastSolution"]
 class FastCore:
     """Impedance matrix of the base network, reused for every step of a topology."""
 
-    def __init__(self, net: CompiledNetwork, source_r_ohm: FloatArray) -> None:
+    def __init__(
+        self, net: CompiledNetwork, source_r_ohm: FloatArray, *, use_kernel: bool = True
+    ) -> None:
+        self.use_kernel = use_kernel
         self.net = net
         fed = net.component_fed[net.node_component]
         ref = np.zeros(net.n_nodes, bool)
@@ -349,7 +352,9 @@ class FastCore:
             if warm_src_u is not None and warm_src_u.size == sp.e_v.size:
                 start = np.where(warm_src_u[pw] > 0.0, warm_src_u[pw], start)
             warm = np.concatenate((warm_u, start))
-        res = kernel.run_pass(zf, v0, g, laws, tol=1e-12 * v_scale, net=net, warm=warm)
+        res = kernel.run_pass(
+            zf, v0, g, laws, tol=1e-12 * v_scale, net=net, warm=warm, enabled=self.use_kernel
+        )
         if res is None:  # the numpy reference of the same formulation
             out, (u_t, i_t, vf, src_u, cat_v, rail_v) = _terminal_pass(
                 zf, v0, g, laws, net=net, v_scale=v_scale, warm=warm
@@ -374,8 +379,9 @@ class FastCore:
     ) -> FastSolution | None:
         """The compiled steady-step kernel (:mod:`netsim.power.kernel`); None: use numpy."""
         res = kernel.run_pass(
-            zf, v0, lazy.geometry(), tr_laws, tol=1e-12 * v_scale, net=self.net, warm=warm_u
-        )
+            zf, v0, lazy.geometry(), tr_laws, tol=1e-12 * v_scale, net=self.net, warm=warm_u,
+            enabled=self.use_kernel,
+        )  # fmt: skip
         if res is None:
             return None
         iters, u_t, i_t, vf, src_u, cat_v, rail_v = res

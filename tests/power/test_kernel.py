@@ -36,13 +36,8 @@ def _steps(n_trains: int, steps: int, seed: int) -> Iterator[tuple[np.ndarray, .
 
 def _run(enabled: bool, seed: int) -> list[PowerResult]:
     net = compile_network(multi_track_line(length_m=LENGTH, n_substations=4, n_posts=4))
-    solver = PowerSolver(net, method="fast")
-    old = kernel.ENABLED
-    kernel.ENABLED = enabled
-    try:
-        return [solver.solve(c, x, p, **LIMITS) for c, x, p in _steps(12, 160, seed)]
-    finally:
-        kernel.ENABLED = old
+    solver = PowerSolver(net, method="fast", use_kernel=enabled)
+    return [solver.solve(c, x, p, **LIMITS) for c, x, p in _steps(12, 160, seed)]
 
 
 def _scale(r: PowerResult, name: str) -> float:
@@ -116,19 +111,15 @@ def test_kernels_match_the_reference_with_storage_and_soc_integration(control: s
 
     runs = []
     for enabled in (True, False):
-        solver = PowerSolver(network_with_storage(control), method="fast")
-        old, kernel.ENABLED = kernel.ENABLED, enabled
-        try:
-            out = []
-            for cond, pos, power in drive(solver, 120, 2.0):
-                vmax = np.full(4, 3900.0) - 50.0 * np.arange(4)
-                res = solver.solve(
-                    cond, pos, power, **{**LIMITS, "max_voltage_v": vmax}, onboard_max_w=2e5
-                )
-                solver.advance(res, 2.0)
-                out.append(res)
-        finally:
-            kernel.ENABLED = old
+        solver = PowerSolver(network_with_storage(control), method="fast", use_kernel=enabled)
+        out = []
+        for cond, pos, power in drive(solver, 120, 2.0):
+            vmax = np.full(4, 3900.0) - 50.0 * np.arange(4)
+            res = solver.solve(
+                cond, pos, power, **{**LIMITS, "max_voltage_v": vmax}, onboard_max_w=2e5
+            )
+            solver.advance(res, 2.0)
+            out.append(res)
         runs.append(out)
     for a, b in zip(*runs, strict=True):
         _same(a, b)

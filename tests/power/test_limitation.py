@@ -113,19 +113,15 @@ def test_table_floor_above_zero_can_collapse(method: str) -> None:
 
 def _table_run(enabled: bool) -> list[Any]:
     net = compile_network(multi_track_line(length_m=60e3, n_substations=3, n_posts=3))
-    solver = PowerSolver(net, method="fast")
+    solver = PowerSolver(net, method="fast", use_kernel=enabled)
     lim = Limitation.from_tables([(ETR_V, ETR_F), ([500.0, 2500.0], [0.2, 1.0])] * 4)
-    old, kernel.ENABLED = kernel.ENABLED, enabled
     out = []
-    try:
-        pos = np.linspace(3e3, 57e3, 8)
-        cond = np.arange(8) % 2
-        for k in range(80):
-            power = 9e6 * (0.6 + 0.5 * np.sin(0.1 * k + np.arange(8)))
-            out.append(solver.solve(cond, pos + 100.0 * k % 3e3, power, max_voltage_v=3900.0,
-                                    limitation=lim))  # fmt: skip
-    finally:
-        kernel.ENABLED = old
+    pos = np.linspace(3e3, 57e3, 8)
+    cond = np.arange(8) % 2
+    for k in range(80):
+        power = 9e6 * (0.6 + 0.5 * np.sin(0.1 * k + np.arange(8)))
+        out.append(solver.solve(cond, pos + 100.0 * k % 3e3, power, max_voltage_v=3900.0,
+                                limitation=lim))  # fmt: skip
     return out
 
 
