@@ -21,18 +21,20 @@ from __future__ import annotations
 
 import hashlib
 import importlib.metadata
+import json
 import os
 import shutil
 import subprocess
 import tempfile
 import xml.etree.ElementTree as ET
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
 
 from netsim.scenario.line import Line
+from netsim.traffic.sumo import geometry
 from netsim.traffic.sumo.geometry import (
     EdgeSpan,
     StopPlace,
@@ -208,8 +210,55 @@ def _run_netconvert(folder: Path) -> None:
         raise RuntimeError(f"netconvert could not be started ({cmd[0]}): {exc}") from exc
 
 
+def _line_key(line: Line) -> str:
+    """The cache key of a line before any geometry is computed: its data, this builder's
+    code and the SUMO version (a changed builder or SUMO rebuilds every network)."""
+    digest = hashlib.sha256(line.model_dump_json().encode())
+    for module in (__file__, geometry.__file__):
+        digest.update(Path(module).read_bytes())
+    digest.update(" ".join((sumo_version(), *_NETCONVERT_OPTIONS)).encode())
+    return digest.hexdigest()
+
+
+def _from_index(line: Line, index: Path, cache_dir: Path) -> SumoNetwork | None:
+    """The network recorded in ``index`` by an earlier build, if its files are still there."""
+    try:
+        data = json.loads(index.read_text())
+        folder = Path(cache_dir) / data["folder"]
+        spans = [EdgeSpan(**e) for e in data["edges"]]
+        stops = [StopPlace(**x) for x in data["stops"]]
+    except (OSError, ValueError, KeyError, TypeError):
+        return None
+    if not (folder / _NET).is_file():
+        return None
+    return _network(line, folder, spans, stops)
+
+
+def _network(
+    line: Line, folder: Path, spans: list[EdgeSpan], stops: list[StopPlace]
+) -> SumoNetwork:
+    routes: dict[tuple[int, int], list[str]] = {}
+    for e in spans:
+        routes.setdefault((e.track, e.direction), []).append(e.id)
+    return SumoNetwork(
+        net_file=folder / _NET,
+        additional_file=folder / _STOPS,
+        tracks=tuple(t.id for t in line.tracks),
+        edges={e.id: e for e in spans},
+        stops={(s.station, s.track, s.direction): s for s in stops},
+        routes={key: tuple(ids) for key, ids in routes.items()},
+    )
+
+
 def build_network(line: Line, *, cache_dir: Path) -> SumoNetwork:
-    """The SUMO network of ``line``, built once per distinct input and SUMO version."""
+    """The SUMO network of ``line``, built once per distinct input and SUMO version.
+
+    A second call with the same line reads the network's edges and stops from a small index
+    file (``cache_dir/index/<key>.json``) without recomputing the geometry."""
+    index = Path(cache_dir) / "index" / f"{_line_key(line)}.json"
+    found = _from_index(line, index, cache_dir)
+    if found is not None:
+        return found
     spans = edge_spans(line)
     stops = stop_places(line, spans)
     texts = {_NODES: _nodes_xml(line), _EDGES: _edges_xml(line, spans), _STOPS: _stops_xml(stops)}
@@ -232,14 +281,13 @@ def build_network(line: Line, *, cache_dir: Path) -> SumoNetwork:
                     raise
         finally:
             shutil.rmtree(scratch, ignore_errors=True)
-    routes: dict[tuple[int, int], list[str]] = {}
-    for e in spans:
-        routes.setdefault((e.track, e.direction), []).append(e.id)
-    return SumoNetwork(
-        net_file=folder / _NET,
-        additional_file=folder / _STOPS,
-        tracks=tuple(t.id for t in line.tracks),
-        edges={e.id: e for e in spans},
-        stops={(s.station, s.track, s.direction): s for s in stops},
-        routes={key: tuple(ids) for key, ids in routes.items()},
-    )
+    index.parent.mkdir(parents=True, exist_ok=True)
+    record = {
+        "folder": folder.name,
+        "edges": [asdict(e) for e in spans],
+        "stops": [asdict(x) for x in stops],
+    }
+    scratch_index = index.with_suffix(f".{os.getpid()}.tmp")
+    scratch_index.write_text(json.dumps(record))
+    os.replace(scratch_index, index)
+    return _network(line, folder, spans, stops)
