@@ -36,6 +36,7 @@ from pathlib import Path
 from typing import Any
 
 from netsim.scenario import Scenario
+from netsim.traffic.sumo.adapter import sumo_args  # SUMO's one command line, as netsim runs it
 from netsim.traffic.sumo.network import SumoNetwork
 
 __all__ = ["OverheadWire", "run_sumo_alone", "sumo_args", "write_overhead_wire"]
@@ -156,38 +157,6 @@ def write_overhead_wire(
     routes = folder / "routes-elechybrid.rou.xml"
     tree.write(routes, encoding="utf-8", xml_declaration=True)
     return OverheadWire(add, routes, sections, sources)
-
-
-def sumo_args(
-    network: SumoNetwork,
-    routes_file: Path,
-    *,
-    begin_s: float,
-    end_s: float,
-    step_s: float,
-    seed: int = 42,
-    additional: tuple[Path, ...] = (),
-    net_file: Path | None = None,
-) -> list[str]:
-    files = ",".join(str(p) for p in (network.additional_file, *additional))
-    return [
-        "sumo",
-        "--net-file", str(net_file or network.net_file),
-        "--additional-files", files,
-        "--route-files", str(routes_file),
-        "--begin", f"{begin_s:g}",
-        "--end", f"{end_s:g}",
-        "--step-length", f"{step_s:g}",
-        "--step-method.ballistic", "true",
-        "--time-to-teleport", "-1",
-        "--collision.action", "warn",
-        "--collision.check-junctions", "true",
-        "--collision.mingap-factor", "0",
-        "--seed", str(seed),
-        "--no-step-log", "true",
-        "--no-warnings", "true",
-        "--duration-log.disable", "true",
-    ]  # fmt: skip
 
 
 def ohw_options(folder: Path) -> list[str]:

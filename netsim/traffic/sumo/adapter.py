@@ -41,7 +41,7 @@ from numpy.typing import NDArray
 
 from netsim.traffic.sumo.network import SumoNetwork
 
-__all__ = ["SafetyCounters", "StepEvents", "SumoTraffic", "Traffic"]
+__all__ = ["SafetyCounters", "StepEvents", "SumoTraffic", "Traffic", "sumo_args"]
 
 IntArray = NDArray[np.int64]
 FloatArray = NDArray[np.float64]
@@ -87,6 +87,41 @@ class Traffic(Protocol):
 _active: list[SumoTraffic] = []  # libsumo holds one simulation per process
 
 
+def sumo_args(
+    network: SumoNetwork,
+    routes_file: Path,
+    *,
+    begin_s: float,
+    end_s: float,
+    step_s: float,
+    seed: int = 42,
+    additional: Sequence[Path] = (),
+    net_file: Path | None = None,
+) -> list[str]:
+    """SUMO's command line for netsim's runs: ballistic steps (positions advance by the mean
+    of the old and new speed, as netsim integrates), no teleporting (a train waiting at red
+    waits), rail collisions checked and counted."""
+    files = ",".join(str(p) for p in (network.additional_file, *additional))
+    return [
+        "sumo",
+        "--net-file", str(net_file or network.net_file),
+        "--additional-files", files,
+        "--route-files", str(routes_file),
+        "--begin", f"{begin_s:g}",
+        "--end", f"{end_s:g}",
+        "--step-length", f"{step_s:g}",
+        "--step-method.ballistic", "true",
+        "--time-to-teleport", "-1",
+        "--collision.action", "warn",
+        "--collision.check-junctions", "true",
+        "--collision.mingap-factor", "0",
+        "--seed", str(seed),
+        "--no-step-log", "true",
+        "--no-warnings", "true",
+        "--duration-log.disable", "true",
+    ]  # fmt: skip
+
+
 class SumoTraffic:
     """A libsumo simulation of ``network`` with the vehicles of ``routes_file``.
 
@@ -110,25 +145,9 @@ class SumoTraffic:
 
         if _active:
             raise RuntimeError("a SumoTraffic is already running in this process: close it first")
-        args = [
-            "sumo",
-            "--net-file", str(network.net_file),
-            "--additional-files", str(network.additional_file),
-            "--route-files", str(routes_file),
-            "--begin", f"{begin_s:g}",
-            "--end", f"{end_s:g}",
-            "--step-length", f"{step_s:g}",
-            "--step-method.ballistic", "true",
-            "--time-to-teleport", "-1",
-            "--collision.action", "warn",
-            "--collision.check-junctions", "true",
-            "--collision.mingap-factor", "0",
-            "--seed", str(seed),
-            "--no-step-log", "true",
-            "--no-warnings", "true",
-            "--duration-log.disable", "true",
-            *extra_args,
-        ]  # fmt: skip
+        args = sumo_args(
+            network, routes_file, begin_s=begin_s, end_s=end_s, step_s=step_s, seed=seed
+        ) + list(extra_args)
         try:
             libsumo.start(args)
         except libsumo.TraCIException as exc:
