@@ -37,6 +37,7 @@ from netsim.engine.traffic import Traffic
 from netsim.errors import NetsimError
 from netsim.power.ledger import EnergyLedger
 from netsim.power.limitation import Limitation
+from netsim.power.result import PowerResult
 from netsim.power.solver import PowerSolver, compile_network
 from netsim.scenario import format_time
 from netsim.traffic.driver import STOP_SLOT, drive, new_driver, set_target
@@ -53,6 +54,7 @@ IntArray = NDArray[np.intp]
 #: every running train standing still outside a stop this long: a deadlock
 DEADLOCK_S = 900.0
 _HOLD_BRAKE = 1.0
+_EMPTY = np.zeros(0)
 #: the deadlock watch looks every this many steps
 _WATCH_EVERY = 10
 
@@ -116,6 +118,11 @@ class Engine:
             self.solver = PowerSolver(net, method=solver_method)
             self.ledger = EnergyLedger.for_network(net, n_trains=n)
             self.profile = VoltageProfile(net, model, spacing_m=profile_spacing_m)
+        # buffers of the line's answer for every slot, reused each step
+        self._v_buf = np.zeros(n)
+        self._delivered_buf = np.zeros(n)
+        self._accepted_buf = np.zeros(n)
+        self.n_substations = self.solver.n_substations if self.solver is not None else 0
         self._lim_version = -1
         self._lim: Limitation | None = None
         self._vmax = np.zeros(0)
@@ -226,13 +233,12 @@ class Engine:
     def _power(
         self, plan: EffortPlan, ctx: StepContext, act: IntArray, track: IntArray, chain: FloatArray
     ) -> StepRecord:
-        """Solve the network for the running trains and hand the answer back to them."""
+        """Solve the network for the running trains and hand the answer back to them; the
+        record holds the efforts as applied (after the line's answer)."""
         elec = plan.electrical
         demand = (elec.line_draw_w - elec.regen_offered_w)[act]
-        rec = self._record(plan, act, track, chain, demand)
         if self.power is None or self.solver is None or self.ledger is None:
-            rec.status = "ideal"
-            return rec
+            return self._record(plan, act, track, chain, demand, res=None)
         lim, vmax = self._limits(act)
         cond = self.power.conductor_of_track[track]
         res = self.solver.solve(cond, chain, demand, max_voltage_v=vmax, limitation=lim, keys=act)
@@ -240,11 +246,13 @@ class Engine:
             self.collapse_steps += 1
         elif not res.converged:
             self.nonconverged_steps += 1
-        v_full = np.full(self.n, self.model.nominal_voltage_v)
-        delivered = elec.line_draw_w.copy()
-        accepted = elec.regen_offered_w.copy()
+        # slots not running keep their own demand as delivered (they are held, and draw 0)
+        voltage, delivered, accepted = self._v_buf, self._delivered_buf, self._accepted_buf
+        voltage.fill(self.model.nominal_voltage_v)
+        np.copyto(delivered, elec.line_draw_w)
+        np.copyto(accepted, elec.regen_offered_w)
         p = res.train_power_w
-        v_full[act] = res.train_voltage_v
+        voltage[act] = res.train_voltage_v
         delivered[act] = np.maximum(p, 0.0)
         accepted[act] = np.maximum(-p, 0.0)
         apply_line_response(
@@ -252,24 +260,13 @@ class Engine:
             self.state,
             plan,
             ctx,
-            pantograph_voltage_v=v_full,
+            pantograph_voltage_v=voltage,
             accepted_regen_w=accepted,
             delivered_power_w=delivered,
         )
         storage = self.solver.advance(res, self.dt)
         self.ledger.add(res, self.dt, storage, train_index=act)
-        n_sub = self.solver.n_substations
-        rec.pantograph_power_w = p
-        rec.pantograph_voltage_v = res.train_voltage_v
-        rec.current_a = res.train_current_a
-        rec.curtailed_power_w = res.train_curtailed_w
-        rec.substation_voltage_v = res.source_voltage_v[:n_sub]
-        rec.substation_current_a = res.source_current_a[:n_sub]
-        rec.substation_power_w = res.source_power_w[:n_sub]
-        rec.storage_power_w = res.source_power_w[n_sub:]
-        rec.storage_soc = self.solver.storage.soc
-        rec.status = res.status
-        rec.load_factor = res.max_load_factor
+        rec = self._record(plan, act, track, chain, demand, res=res)
         if self.profile is not None and self.profile_every and self.steps % self.profile_every == 0:
             rec.profile_chainage_m = self.profile.chainage_m
             rec.profile_voltage_v = self.profile.evaluate(res, cond, chain)
@@ -282,10 +279,23 @@ class Engine:
         track: IntArray,
         chain: FloatArray,
         demand: FloatArray,
+        *,
+        res: PowerResult | None,
     ) -> StepRecord:
-        """The step's record as with an ideal supply (the power solve overwrites it)."""
-        empty = np.zeros(0)
-        v = np.full(act.size, self.model.nominal_voltage_v)
+        """The step's record: the solve's answer, or the ideal supply's (``res`` None)."""
+        if res is None:
+            v = np.full(act.size, self.model.nominal_voltage_v)
+            p, current, curtailed = demand, demand / v, np.zeros(act.size)
+            sub_v = sub_i = sub_p = sto_p = sto_soc = _EMPTY
+            status, factor = "ideal", 1.0
+        else:
+            ns = self.n_substations
+            v, p, current = res.train_voltage_v, res.train_power_w, res.train_current_a
+            curtailed = res.train_curtailed_w
+            sub_v, sub_i = res.source_voltage_v[:ns], res.source_current_a[:ns]
+            sub_p, sto_p = res.source_power_w[:ns], res.source_power_w[ns:]
+            sto_soc = self.solver.storage.soc if self.solver is not None else _EMPTY
+            status, factor = res.status, res.max_load_factor
         return StepRecord(
             time_s=self.time_s,
             step_s=self.dt,
@@ -293,22 +303,22 @@ class Engine:
             track=track,
             chainage_m=chain,
             speed_m_per_s=self.state.speed_m_per_s[act],
-            acceleration_m_per_s2=empty,
+            acceleration_m_per_s2=_EMPTY,
             traction_n=plan.traction_mean_n[act],
             electric_brake_n=plan.electric_brake_mean_n[act],
             pneumatic_brake_n=plan.pneumatic_brake_mean_n[act],
             requested_power_w=demand,
-            pantograph_power_w=demand,
+            pantograph_power_w=p,
             pantograph_voltage_v=v,
-            current_a=demand / v,
-            curtailed_power_w=np.zeros(act.size),
-            substation_voltage_v=empty,
-            substation_current_a=empty,
-            substation_power_w=empty,
-            storage_power_w=empty,
-            storage_soc=empty,
-            status="ok",
-            load_factor=1.0,
+            current_a=current,
+            curtailed_power_w=curtailed,
+            substation_voltage_v=sub_v,
+            substation_current_a=sub_i,
+            substation_power_w=sub_p,
+            storage_power_w=sto_p,
+            storage_soc=sto_soc,
+            status=status,
+            load_factor=factor,
         )
 
     def _watch_deadlock(self, speed: FloatArray, stopped: NDArray[np.bool_]) -> None:

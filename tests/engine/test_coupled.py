@@ -68,9 +68,21 @@ def _weak(data: dict[str, Any]) -> dict[str, Any]:
 
 def test_weak_supply_slows_the_trains(run_sumo: Runner, tmp_path: Path) -> None:
     """T202 starts at BETA, 10 km from the only substation left in service."""
+    from netsim.engine.sinks import ListSink
+
     data = _only(tiny_data(), "T202")
     strong = run_sumo(scenario_from(data, tmp_path, "strong")).summary
-    weak = run_sumo(scenario_from(_weak(data), tmp_path, "weak")).summary
+    sink = ListSink()
+    weak = run_sumo(scenario_from(_weak(data), tmp_path, "weak"), sinks=[sink]).summary
+    # the records hold the efforts as applied after the line's answer: their work over the
+    # steps is the trains' ledger's traction work (the cut traction, not the requested)
+    work = sum(
+        float(r.traction_n[0]) * (float(r.speed_m_per_s[0]) + 0.5 * float(
+            r.acceleration_m_per_s2[0]) * r.step_s) * r.step_s
+        for r in sink.records
+    )  # fmt: skip
+    ledger = weak["per_train"]["T202"]["traction_at_wheel_kwh"] * 3.6e6
+    assert abs(work - ledger) < 0.01 * ledger
     assert weak["out_of_service"] == ["SSE_B"]
     assert weak["voltage"]["min_pantograph_voltage_v"] < 2000.0  # in the limitation ramp
     assert strong["voltage"]["min_pantograph_voltage_v"] > 3000.0
