@@ -4,7 +4,7 @@ Used by ``bench_engine.py`` (cases ``sumo`` and ``sumo-ohw``) to put netsim's co
 beside SUMO's own: the same network (``build_network``, from the cache) and the same
 routes (``write_routes``), but the vehicles are driven by SUMO itself (no ``setSpeed``).
 
-SUMO's overhead-wire model (``/work/shared/notes/sumo-rail.md``), built from the
+SUMO's overhead-wire model (``../shared/notes/sumo-rail.md``), built from the
 scenario's power supply:
 
 * one ``tractionSubstation`` per in-service substation: ``voltage`` = its no-load voltage,

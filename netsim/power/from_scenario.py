@@ -8,7 +8,7 @@ and listed in ``ScenarioNetwork.out_of_service``.
 
 ``train_limitation`` is the one owner of the low-voltage traction limitation: each
 train's own table (rolling stock, or a snapshot train) or else the supply's rule.
-Voltage defaults follow EN 50163 by nominal voltage (/work/shared/notes/dc-traction-power.md).
+Voltage defaults follow EN 50163 by nominal voltage (../shared/notes/dc-traction-power.md).
 """
 
 from __future__ import annotations

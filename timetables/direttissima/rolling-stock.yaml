@@ -1,7 +1,7 @@
 # Direttissima: rolling stock (part of ../direttissima.yaml).
 #
 # ETR1000 / Frecciarossa 1000 (Hitachi Rail–Bombardier "Zefiro V300"), one 8-car unit,
-# running on 3 kV DC. Sources: /work/shared/notes/train-dynamics.md (published data),
+# running on 3 kV DC. Sources: ../shared/notes/train-dynamics.md (published data),
 # seed 000 (Pugi et al., ETR1000 on the Firenze–Roma Direttissima) and the OSRD
 # high-speed resistance set quoted in the notes. "estimate" = not published.
 rolling_stock:
