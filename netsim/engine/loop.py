@@ -204,10 +204,15 @@ class Engine:
 
         ctx = observe(fleet, st, model.profile, dt_s=self.dt)
         drive(fleet, st, ctx, self.driver, model.envelopes, dt_s=self.dt, out=self.cmd)
-        hold = ~self.slots.mask
-        hold[act[stopped]] = True
-        self.cmd.fractions[0, hold] = 0.0
-        self.cmd.fractions[1, hold] = _HOLD_BRAKE
+        # held with the brakes: slots not running, and trains SUMO holds (at a stop)
+        hold = self.slots.idle
+        fractions = self.cmd.fractions
+        fractions[0, hold] = 0.0
+        fractions[1, hold] = _HOLD_BRAKE
+        if stopped.any():
+            held = act[stopped]
+            fractions[0, held] = 0.0
+            fractions[1, held] = _HOLD_BRAKE
         plan = prepare_efforts(fleet, st, ctx, self.cmd, dt_s=self.dt)
         rec = self._power(plan, ctx, act, track, chain)
         advance(fleet, st, plan, ctx)

@@ -20,7 +20,8 @@ IntArray = NDArray[np.intp]
 
 
 class TrainSlots:
-    """id ↔ slot map and which slots are running now (``active``, in slot order)."""
+    """id ↔ slot map and which slots are running now (``active``, in slot order; ``idle``
+    the others)."""
 
     def __init__(self, ids: Sequence[str]) -> None:
         self.ids: tuple[str, ...] = tuple(ids)
@@ -29,6 +30,7 @@ class TrainSlots:
             raise ValueError("train ids must be unique")
         self.mask = np.zeros(len(self.ids), dtype=bool)
         self.active: IntArray = np.zeros(0, dtype=np.intp)
+        self.idle: IntArray = np.arange(len(self.ids), dtype=np.intp)  # slots not running
         self.active_ids: list[str] = []
         self.finished = np.zeros(len(self.ids), dtype=bool)
         self.version = 0  # bumped on every change of the active set
@@ -63,5 +65,6 @@ class TrainSlots:
 
     def _refresh(self) -> None:
         self.active = np.flatnonzero(self.mask).astype(np.intp)
+        self.idle = np.flatnonzero(~self.mask).astype(np.intp)
         self.active_ids = [self.ids[k] for k in self.active]
         self.version += 1

@@ -134,7 +134,7 @@ def _voltage(engine: Engine) -> dict[str, Any]:
         "umax2_v": engine.model.umax2_v,
         "min_pantograph_voltage_v": _f(np.min(acc.min_voltage_v[ran], initial=np.inf)),
         "min_pantograph_voltage_train": ids[worst] if worst >= 0 else None,
-        "max_pantograph_voltage_v": _f(np.max(tally.max_voltage_v[ran], initial=-np.inf)),
+        "max_pantograph_voltage_v": _f(tally.max_voltage_v),
         "mean_useful_voltage_line_v": _f(line_muv),
         "below_umin1_s": _f(tally.below_s.sum()),
         "below_umin1_count": int(tally.below_count.sum()),

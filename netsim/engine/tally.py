@@ -32,8 +32,10 @@ class Tally:
         self.above_count = np.zeros(n, np.int64)
         self._below = np.zeros(n, bool)
         self._above = np.zeros(n, bool)
-        self.max_voltage_v = np.full(n, -np.inf)
-        self.min_voltage_v = np.full(n, np.inf)
+        self._n_below = self._n_above = 0  # slots now below Umin1 / above Umax2
+        # the line's highest pantograph voltage (the lowest, per train, is the power
+        # ledger's: ``EnergyLedger.trains.min_voltage_v``)
+        self.max_voltage_v = -np.inf
         self.steps = 0
         self.train_steps = 0
         self.stops: StopPlan | None = None
@@ -67,16 +69,20 @@ class Tally:
 
     def step(self, rec: StepRecord, dt_s: float) -> None:
         act, v = rec.slot, rec.pantograph_voltage_v
-        below, above = v < self.umin1, v > self.umax2
-        if below.any() or self._below[act].any():
+        lo, hi = float(v.min()), float(v.max())
+        self.max_voltage_v = max(self.max_voltage_v, hi)
+        # excursions are rare: the per-train bookkeeping only while one runs or ends
+        if lo < self.umin1 or self._n_below:
+            below = v < self.umin1
             self.below_s[act] += below * dt_s
             self.below_count[act] += below & ~self._below[act]
             self._below[act] = below
-        if above.any() or self._above[act].any():
+            self._n_below = int(self._below.sum())
+        if hi > self.umax2 or self._n_above:
+            above = v > self.umax2
             self.above_s[act] += above * dt_s
             self.above_count[act] += above & ~self._above[act]
             self._above[act] = above
-        self.max_voltage_v[act] = np.maximum(self.max_voltage_v[act], v)
-        self.min_voltage_v[act] = np.minimum(self.min_voltage_v[act], v)
+            self._n_above = int(self._above.sum())
         self.steps += 1
         self.train_steps += act.size
