@@ -51,16 +51,25 @@ def run(args: argparse.Namespace) -> int:
     if args.step is not None and not 0.0 < args.step <= 10.0:
         raise InputError.single(args.scenario, "--step", f"must be in (0, 10] s, not {args.step}")
     out = args.out if args.out is not None else Path("out") / scenario.name
+    start = _time(args.start, "--from", args.scenario)
+    end = _time(args.end, "--until", args.scenario)
+    t0 = scenario.simulation.start if start is None else start
+    t1 = scenario.simulation.end if end is None else end
+    if not t1 > t0:
+        flag = "--until" if end is not None else "--from"
+        raise InputError.single(
+            args.scenario, flag, f"the run must end after it starts ({args.start}..{args.end})"
+        )
     options = RunOptions(
-        start_s=_time(args.start, "--from", args.scenario),
-        end_s=_time(args.end, "--until", args.scenario),
+        start_s=start,
+        end_s=end,
         step_s=args.step,
         power=not args.no_power,
         out_dir=out,
     )
     bar = None if args.quiet else progress_bar(scenario, options)
     try:
-        result = run_scenario(scenario, options, progress=bar)
+        result = run_scenario(scenario, options, progress=bar, source=args.scenario)
     finally:
         if bar is not None:
             bar.close()

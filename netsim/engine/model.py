@@ -22,7 +22,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from netsim.errors import InputError
-from netsim.scenario import Scenario, Trip, expand_trips
+from netsim.scenario import Scenario, Trip, expand_trips, format_time
 from netsim.scenario.rolling_stock import RollingStock
 from netsim.traffic.envelope import EnvelopeSpec, SpeedEnvelopes, build_envelopes
 from netsim.traffic.fleet import Fleet, compile_fleet
@@ -85,17 +85,18 @@ class RunModel:
     power: PowerModel | None  # None: ideal supply at nominal voltage (--no-power)
 
 
-def _problem(field: str, message: str) -> InputError:
-    return InputError.single(None, field, message)
+def _problem(field: str, message: str, source: str | None = None) -> InputError:
+    return InputError.single(source, field, message)
 
 
-def _stock(scenario: Scenario, trips: list[Trip]) -> list[RollingStock]:
+def _stock(scenario: Scenario, trips: list[Trip], source: str | None) -> list[RollingStock]:
     stocks = []
     for trip in trips:
         if trip.units != 1:
             raise _problem(
                 f"timetable.services.{trip.service}.units",
                 "the engine runs single units only for now (units: 1)",
+                source,
             )
         stocks.append(scenario.rolling_stock[trip.rolling_stock])
     return stocks
@@ -108,28 +109,38 @@ def compile_run(
     end_s: float | None = None,
     step_s: float | None = None,
     power: bool = True,
+    source: str | None = None,
 ) -> RunModel:
-    """Compile ``scenario`` for a run over [start, end) with steps of ``step_s``."""
+    """Compile ``scenario`` for a run over [start, end) with steps of ``step_s``;
+    ``source`` (the scenario's file) is named in the errors."""
     sim = scenario.simulation
     t0 = sim.start if start_s is None else start_s
     t1 = sim.end if end_s is None else end_s
     dt = sim.step_s if step_s is None else step_s
     if not t1 > t0:
-        raise _problem("simulation.end", f"the run must end after it starts ({t0:g}..{t1:g} s)")
+        raise _problem(
+            "simulation.end",
+            f"the run must end after it starts ({format_time(t0)}..{format_time(t1)})",
+            source,
+        )
     if not 0.0 < dt <= 10.0:
-        raise _problem("simulation.step_s", f"step must be in (0, 10] s ({dt:g} given)")
+        raise _problem("simulation.step_s", f"step must be in (0, 10] s ({dt:g} given)", source)
     line = scenario.line
     trips = [t for t in expand_trips(scenario.timetable, line) if t0 <= t.departure_s < t1]
     if not trips:
-        raise _problem("timetable", "no trip departs inside the simulated window")
-    stocks = _stock(scenario, trips)
+        raise _problem(
+            "timetable",
+            f"no trip departs inside the simulated window {format_time(t0)}..{format_time(t1)}",
+            source,
+        )
+    stocks = _stock(scenario, trips, source)
     ids = tuple(t.id for t in trips)
     fleet = compile_fleet(stocks, names=ids)
     track_ids = tuple(line.track_ids())
     try:
         track_of = np.array([trip_track(t, line) for t in trips], dtype=np.intp)
     except ValueError as exc:
-        raise _problem("timetable.services", str(exc)) from None
+        raise _problem("timetable.services", str(exc), source) from None
     track_name = [track_ids[k] for k in track_of]
     direction = np.array([1.0 if t.direction == "up" else -1.0 for t in trips])
     profile = profile_from_line(line, track=track_ids[0])
@@ -155,7 +166,7 @@ def compile_run(
     envelopes = build_envelopes(profile, specs)
     nominal = line.electrification.nominal_voltage_v
     umin1, umax2 = en50163_limits(nominal)
-    power_model = _power_model(scenario, trips, track_ids) if power else None
+    power_model = _power_model(scenario, trips, track_ids, source) if power else None
     return RunModel(
         scenario=scenario,
         start_s=t0,
@@ -177,7 +188,9 @@ def compile_run(
     )
 
 
-def _power_model(scenario: Scenario, trips: list[Trip], track_ids: tuple[str, ...]) -> PowerModel:
+def _power_model(
+    scenario: Scenario, trips: list[Trip], track_ids: tuple[str, ...], source: str | None
+) -> PowerModel:
     from netsim.power.from_scenario import network_tables, train_limitation, train_max_voltage
 
     net = network_tables(scenario.line, scenario.power_supply)
@@ -187,6 +200,7 @@ def _power_model(scenario: Scenario, trips: list[Trip], track_ids: tuple[str, ..
             "power_supply.conductors",
             f"track(s) {', '.join(missing)} have no conductor: every track of the line needs "
             "one (the engine runs electric trains only)",
+            source,
         )
     cond = np.array([net.conductor_of_track[t] for t in track_ids], dtype=np.intp)
     stocks = [scenario.rolling_stock[t.rolling_stock] for t in trips]

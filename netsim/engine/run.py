@@ -132,13 +132,17 @@ def run_scenario(
     sinks: Sequence[Sink] = (),
     progress: Callable[[Engine], None] | None = None,
     traffic_factory: TrafficFactory | None = None,
+    source: str | None = None,
 ) -> RunResult:
-    """Run a scenario with real SUMO (or ``traffic_factory``'s traffic)."""
+    """Run a scenario with real SUMO (or ``traffic_factory``'s traffic); ``source`` names
+    the scenario's file in errors (default: the path given)."""
     t0 = time.perf_counter()
     sc = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
+    if source is None and not isinstance(scenario, Scenario):
+        source = str(scenario)
     model = compile_run(
         sc, start_s=options.start_s, end_s=options.end_s, step_s=options.step_s,
-        power=options.power,
+        power=options.power, source=source,
     )  # fmt: skip
     with tempfile.TemporaryDirectory(prefix="netsim-run-") as tmp:
         work = Path(tmp)

@@ -23,8 +23,8 @@ def test_run_bad_file_exits_2(run_cli: CliRunner) -> None:
         (["--until", "soon"], "--until"),
         (["--step", "0"], "--step"),
         (["--step", "60"], "--step"),
-        (["--from", "08:30", "--until", "08:10"], "simulation.end"),
-        (["--from", "09:00", "--until", "09:30"], "no trip departs"),
+        (["--from", "08:30", "--until", "08:10"], "tiny.yaml: --until: the run must end after"),
+        (["--from", "09:00", "--until", "09:30"], "tiny.yaml: timetable: no trip departs"),
     ],
 )
 def test_run_bad_options_exit_2(run_cli: CliRunner, args: list[str], expected: str) -> None:
