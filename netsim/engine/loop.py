@@ -93,8 +93,9 @@ class Engine:
         )
         self.driver = new_driver(fleet, model.envelope_row)
         self.cmd = Commands.zeros(n)
-        # auxiliaries draw only while a train runs: the fleet's column follows the slots
-        self._aux = fleet.auxiliary_power_w.copy()
+        # auxiliaries draw only while a train runs: the fleet's column follows the slots (the
+        # model keeps the compiled values, so a second engine of the same model starts right)
+        self._aux = model.auxiliary_power_w
         fleet.auxiliary_power_w[:] = 0.0
         self.track = model.track_of.copy()
         # read buffers (the first m entries are the running trains)

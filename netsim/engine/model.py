@@ -79,6 +79,7 @@ class RunModel:
     track_ids: tuple[str, ...]
     track_of: IntArray  # per slot: the trip's track index
     direction: FloatArray  # per slot: +1 up, −1 down
+    auxiliary_power_w: FloatArray  # per slot, as compiled (the engine masks the fleet's copy)
     nominal_voltage_v: float
     umin1_v: float
     umax2_v: float
@@ -181,6 +182,7 @@ def compile_run(
         track_ids=track_ids,
         track_of=track_of,
         direction=direction,
+        auxiliary_power_w=fleet.auxiliary_power_w.copy(),
         nominal_voltage_v=nominal,
         umin1_v=umin1,
         umax2_v=umax2,

@@ -83,3 +83,17 @@ def test_records_follow_trains_by_id(cache_dir: Path) -> None:
     assert np.all(np.diff(seen["T101"]) >= -1e-9)
     assert np.all(np.diff(seen["T202"]) <= 1e-9)
     assert seen["T101"][-1] > 9000 and seen["T202"][-1] < 1000
+
+
+def test_a_model_runs_twice_the_same(cache_dir: Path, tmp_path: Path) -> None:
+    """Two engines of one compiled model give the same energy (the first one's masking of
+    the fleet's auxiliaries does not leak into the second)."""
+    model = compile_run(load_scenario(TINY))
+    totals = []
+    for _ in range(2):
+        traffic, vehicles = fake_traffic(model, cache_dir=cache_dir, work_dir=tmp_path, seed=1)
+        engine = Engine(model, traffic, vehicles)
+        engine.run()
+        totals.append(engine.state.energy.auxiliaries_j.sum())
+    assert totals[0] > 0.0
+    assert totals[1] == totals[0]
