@@ -231,6 +231,7 @@ def _dense_with_delay() -> dict[str, Any]:
     return data
 
 
+@pytest.mark.slow
 def test_followers_wait_at_signals_behind_a_delayed_train(run_sumo: Runner, tmp_path: Path) -> None:
     from netsim.engine.sinks import ListSink
 
@@ -260,6 +261,7 @@ def test_followers_wait_at_signals_behind_a_delayed_train(run_sumo: Runner, tmp_
     assert arr[("T103", "BETA")] > 60.0  # the follower was delayed by the held train
 
 
+@pytest.mark.slow
 def test_ctrl_c_writes_the_results_so_far(tmp_path: Path) -> None:
     """SIGINT during a long run: exit 130, summary and Parquet files of the steps so far."""
     import json

@@ -6,6 +6,7 @@ import math
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from netsim.engine.loop import Engine
 from netsim.engine.model import compile_run
@@ -15,6 +16,8 @@ from netsim.scenario import load_scenario
 from tests.engine.conftest import REPO, Runner, fake_traffic
 
 TINY = REPO / "timetables" / "tiny.yaml"
+# the twin replaces libsumo, but the routes come from a real network built by netconvert
+pytestmark = pytest.mark.sumo
 
 
 def test_tiny_runs_both_trains_to_their_last_stop(run_fake: Runner) -> None:
