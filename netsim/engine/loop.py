@@ -33,7 +33,6 @@ from netsim.engine.sinks import RunOutcome, Sink
 from netsim.engine.slots import TrainSlots
 from netsim.engine.stops import StopPlan
 from netsim.engine.tally import Tally
-from netsim.engine.traffic import Traffic
 from netsim.errors import NetsimError
 from netsim.power.ledger import EnergyLedger
 from netsim.power.limitation import Limitation
@@ -45,6 +44,7 @@ from netsim.traffic.efforts import EffortPlan, StepContext, observe, prepare_eff
 from netsim.traffic.line_coupling import apply_line_response
 from netsim.traffic.motion import advance
 from netsim.traffic.state import Commands, new_state, sync_from_sumo
+from netsim.traffic.sumo.adapter import Traffic
 from netsim.traffic.sumo.routes import VehicleInfo
 
 __all__ = ["DEADLOCK_S", "Engine"]
@@ -97,7 +97,6 @@ class Engine:
         # model keeps the compiled values, so a second engine of the same model starts right)
         self._aux = model.auxiliary_power_w
         fleet.auxiliary_power_w[:] = 0.0
-        self.track = model.track_of.copy()
         # read buffers (the first m entries are the running trains)
         self._track = np.zeros(n, np.intp)
         self._chain = np.zeros(n)
@@ -106,7 +105,7 @@ class Engine:
         self._pos_full = np.zeros(n)
         self._v_full = np.zeros(n)
         self.was_stopped = np.zeros(n, bool)
-        self.tally = Tally(model)
+        self.tally = Tally(model, self.stops)
         self.time_s = model.start_s
         self.still_s = 0.0
         self.power = model.power
@@ -146,7 +145,7 @@ class Engine:
     def _leave(self, ids: list[str]) -> None:
         slots = self.slots.leave(ids)
         self.model.fleet.auxiliary_power_w[slots] = 0.0
-        self.tally.left(slots, self.time_s, self.state)
+        self.tally.left(slots, self.time_s)
         self.driver.target_position_m[STOP_SLOT, slots] = np.nan
 
     def _retarget(self, slots: FloatArray | NDArray[np.intp]) -> None:
@@ -188,7 +187,6 @@ class Engine:
         self._pos_full[act] = chain
         self._v_full[act] = speed
         sync_from_sumo(fleet, st, speed_m_per_s=self._v_full, position_m=self._pos_full)
-        self.track[act] = track
         # stops: a new train, or one whose SUMO stop just ended, aims at its next stop
         ended = self.was_stopped[act] & ~stopped
         if new or ended.any():
@@ -200,7 +198,7 @@ class Engine:
             self._retarget(todo)
         began = ~self.was_stopped[act] & stopped
         if began.any():
-            self.tally.arrivals(act[began], st.position_m, self.stops, self.time_s)
+            self.tally.arrivals(act[began], st.position_m, self.time_s)
         self.was_stopped[act] = stopped
 
         ctx = observe(fleet, st, model.profile, dt_s=self.dt)

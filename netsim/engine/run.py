@@ -9,7 +9,7 @@ import os
 import tempfile
 import time
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -17,8 +17,8 @@ from netsim.engine.loop import Engine
 from netsim.engine.model import RunModel, compile_run
 from netsim.engine.sinks import ParquetSink, RunOutcome, Sink
 from netsim.engine.summary import build_summary
-from netsim.engine.traffic import Traffic
 from netsim.scenario import Scenario, load_scenario
+from netsim.traffic.sumo.adapter import Traffic
 from netsim.traffic.sumo.routes import VehicleInfo
 
 #: (model, cache_dir=, work_dir=, seed=) -> (traffic, vehicles by id): SUMO or a twin
@@ -64,7 +64,6 @@ class RunResult:
     summary: dict[str, Any]
     wall_time_s: float
     setup_s: float
-    extra: dict[str, Any] = field(default_factory=dict)
 
 
 def sumo_traffic(

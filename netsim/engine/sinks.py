@@ -55,18 +55,19 @@ class ListSink:
         self.outcome = outcome
 
 
+#: trains.parquet's value columns: the StepRecord fields of the same names
 _TRAIN_COLUMNS = (
-    ("chainage_m", "chainage_m"),
-    ("speed_m_per_s", "speed_m_per_s"),
-    ("acceleration_m_per_s2", "acceleration_m_per_s2"),
-    ("traction_n", "traction_n"),
-    ("electric_brake_n", "electric_brake_n"),
-    ("pneumatic_brake_n", "pneumatic_brake_n"),
-    ("requested_power_w", "requested_power_w"),
-    ("pantograph_power_w", "pantograph_power_w"),
-    ("pantograph_voltage_v", "pantograph_voltage_v"),
-    ("current_a", "current_a"),
-    ("curtailed_power_w", "curtailed_power_w"),
+    "chainage_m",
+    "speed_m_per_s",
+    "acceleration_m_per_s2",
+    "traction_n",
+    "electric_brake_n",
+    "pneumatic_brake_n",
+    "requested_power_w",
+    "pantograph_power_w",
+    "pantograph_voltage_v",
+    "current_a",
+    "curtailed_power_w",
 )
 
 
@@ -141,8 +142,8 @@ class ParquetSink:
             "train_id": list(self.ids[r.slot]),
             "track": list(self.tracks[r.track]),
         }
-        for out, name in _TRAIN_COLUMNS:
-            cols[out] = getattr(r, name).copy()
+        for name in _TRAIN_COLUMNS:
+            cols[name] = getattr(r, name).copy()
         self.trains.add(cols, n)
         ns = self.sub_ids.size
         if ns:

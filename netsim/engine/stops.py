@@ -32,7 +32,8 @@ def _times(values: list[float | None]) -> FloatArray:
 
 
 class StopPlan:
-    """Per slot: stop chainages, scheduled arrival and departure (NaN: none)."""
+    """Per slot: stop chainages and scheduled arrivals (NaN: none); when each train arrived
+    at and left each stop; the stop each driver aims at."""
 
     def __init__(self, ids: tuple[str, ...], vehicles: Mapping[str, VehicleInfo]) -> None:
         n = len(ids)
@@ -42,11 +43,9 @@ class StopPlan:
         infos = [vehicles[v] for v in ids]
         self.chainage = [np.array([s.chainage_m for s in i.stops]) for i in infos]
         self.arrival_s = [_times([s.arrival_s for s in i.stops]) for i in infos]
-        self.departure_s = [_times([s.departure_s for s in i.stops]) for i in infos]
         self.station = [tuple(s.station for s in i.stops) for i in infos]
         self.origin_m = np.array([x[0] for x in self.chainage])
         self.direction = np.array([float(i.direction) for i in infos])
-        self.track = np.array([i.track for i in infos], dtype=np.intp)
         self.target = np.full(n, -1, np.intp)  # index of the stop aimed at, −1: none
         self.arrived_s = [np.full(x.size, np.nan) for x in self.chainage]
         self.left_s = [np.full(x.size, np.nan) for x in self.chainage]

@@ -8,7 +8,6 @@ from numpy.typing import NDArray
 from netsim.engine.model import RunModel
 from netsim.engine.record import StepRecord
 from netsim.engine.stops import StopPlan
-from netsim.traffic.state import TrainState
 
 __all__ = ["AT_STOP_M", "Tally"]
 
@@ -20,7 +19,7 @@ IntArray = NDArray[np.intp]
 
 
 class Tally:
-    def __init__(self, model: RunModel) -> None:
+    def __init__(self, model: RunModel, stops: StopPlan) -> None:
         n = len(model.vehicle_ids)
         # a voltage held at a limit equal to Umax2 is not above it: one part in 1e9 of slack
         self.umin1, self.umax2 = model.umin1_v, model.umax2_v * (1.0 + 1e-9)
@@ -36,18 +35,14 @@ class Tally:
         # the line's highest pantograph voltage (the lowest, per train, is the power
         # ledger's: ``EnergyLedger.trains.min_voltage_v``)
         self.max_voltage_v = -np.inf
-        self.steps = 0
-        self.train_steps = 0
-        self.stops: StopPlan | None = None
+        self.stops = stops
 
     def entered(self, slots: IntArray, time_s: float) -> None:
         self.entered_s[slots] = time_s
 
-    def left(self, slots: IntArray, time_s: float, state: TrainState) -> None:
+    def left(self, slots: IntArray, time_s: float) -> None:
         self.left_s[slots] = time_s
         plan = self.stops
-        if plan is None:
-            return
         for k in slots:
             i = int(plan.target[k])
             last = plan.chainage[k].size - 1
@@ -55,12 +50,10 @@ class Tally:
             if i == last and np.isnan(plan.arrived_s[k][i]):
                 plan.arrived_s[k][i] = time_s
 
-    def arrivals(
-        self, began: IntArray, position_m: FloatArray, plan: StopPlan, time_s: float
-    ) -> None:
+    def arrivals(self, began: IntArray, position_m: FloatArray, time_s: float) -> None:
         """Trains whose SUMO stop began this step, at the stop they aimed at, arrived there
         (a stop that begins elsewhere, e.g. at the origin before departure, is not one)."""
-        self.stops = plan
+        plan = self.stops
         for k in began:
             i = int(plan.target[k])
             near = i >= 0 and abs(position_m[k] - plan.chainage[k][i]) <= AT_STOP_M
@@ -84,5 +77,3 @@ class Tally:
             self.above_count[act] += above & ~self._above[act]
             self._above[act] = above
             self._n_above = int(self._above.sum())
-        self.steps += 1
-        self.train_steps += act.size
