@@ -25,6 +25,12 @@ MAX_PASSES = 60
 #: low starts of a state with a source at its limit, relative to the largest source voltage,
 #: tried in turn (the highest first: of several valid low roots the highest is kept)
 LOW_STARTS = (0.85, 0.75, 0.65, 0.55, 0.45, 0.35)
+#: the largest feasible load factor is bracketed to this width
+FACTOR_TOL = 1e-7
+#: probes of the load-factor search (bisection alone needs 24 for FACTOR_TOL)
+MAX_PROBES = 60
+#: a probe goes this fraction of the way from the last feasible point to the fold estimate
+FOLD_REACH = 0.9
 
 
 Solved = tuple[PassResult, IntArray, IntArray, int]  # answer, source and train modes, iterations
@@ -263,22 +269,42 @@ class ActiveSet:
         return new if woke else None
 
     def max_feasible(self) -> tuple[float, tuple[PassResult, IntArray, IntArray, int]]:
-        """Bisection on the factor scaling every consuming train's demand."""
+        """The largest factor scaling every consuming train's demand that still solves, to
+        ``FACTOR_TOL``: a bracket [feasible, infeasible] narrowed by bisection, with probes
+        placed towards the fold where the answers show one (:func:`_fold_estimate`); the
+        search ends when the bracket is that narrow, or when the last feasible point lies
+        within it of a fold estimate that two successive estimates agree on."""
         lo_out = self.active_set(self.sp.initial_modes(), self.free_modes(), None, 0.0)
         if lo_out is None:
             raise_solver(self.failure)
         lo, hi = 0.0, 1.0
         assert lo_out is not None
         best = lo_out
-        for _ in range(40):
-            mid = 0.5 * (lo + hi)
-            out = self.active_set(best[1].copy(), best[2].copy(), best[0].tr_u, mid)
-            if out is not None and out[0].outcome.converged:
-                lo, best = mid, out
-            else:
-                hi = mid
-            if hi - lo < 1e-7:
+        # converged points of the current mode set: (factor, sum of the train voltages)
+        points: list[tuple[float, float]] = [(0.0, float(np.sum(best[0].tr_u)))]
+        last_top: float | None = None
+        for _ in range(MAX_PROBES):
+            if hi - lo < FACTOR_TOL:
                 break
+            top = _fold_estimate(points)
+            if top is not None and not lo < top + 0.5 * FACTOR_TOL <= hi:
+                top = None  # no fold in the bracket (or a kink: a mode change)
+            agreed = top is not None and last_top is not None and abs(top - last_top) < FACTOR_TOL
+            if agreed and top is not None and top - lo <= 0.5 * FACTOR_TOL:
+                break  # at the fold: the estimates agree and the last point is on it
+            probe = _probe(lo, hi, top, last_top, points)
+            last_top = top
+            out = self.active_set(best[1].copy(), best[2].copy(), best[0].tr_u, probe)
+            if out is not None and out[0].outcome.converged:
+                same = np.array_equal(out[1], best[1]) and np.array_equal(out[2], best[2])
+                point = (probe, float(np.sum(out[0].tr_u)))
+                points = [*points[-2:], point] if same else [point]
+                if probe > lo:
+                    lo, best = probe, out
+            elif probe > lo:
+                hi = probe
+            else:
+                points = points[-1:]  # no third point below: bisection from here
         return lo, best
 
     def continued(
@@ -292,16 +318,30 @@ class ActiveSet:
             start = (0.0, self.active_set(self.sp.initial_modes(), self.free_modes(), None, 0.0))
         s, out = start
         step = 0.25
+        failed = -1.0  # the last factor that failed from the current point
         while out is not None and s < 1.0:
             t = min(1.0, s + step)
-            nxt = self.active_set(out[1].copy(), out[2].copy(), out[0].tr_u, t, low_starts=False)
+            if t == failed:  # the same probe from the same point: the same answer
+                nxt = None
+            else:
+                nxt = self.active_set(
+                    out[1].copy(), out[2].copy(), out[0].tr_u, t, low_starts=False
+                )
             if nxt is not None and nxt[0].outcome.converged:
-                s, out, step = t, nxt, min(2.0 * step, 0.5)
+                s, out, step, failed = t, nxt, min(2.0 * step, 0.5), -1.0
             elif step > 1.0 / 64.0:
                 step *= 0.5
+                failed = t
             else:
                 break
         return s, out
+
+    @property
+    def single_branch(self) -> bool:
+        """Diode sources without limits and trains without limitation tables: the solved
+        branch is the only one, so a collapse needs neither the continuation of the load
+        factor nor the search over source pieces (:mod:`netsim.power.mode_search`)."""
+        return self.sp.simple and bool(np.all(self.lim.limitation.fraction == 1.0))
 
     def free_modes(self) -> IntArray:
         mode = np.full(self.p.size, L.T_UNFED, np.int64)
@@ -337,3 +377,49 @@ def _one_change(
     d = np.flatnonzero(new_src != src)
     out_src[d[0]] = new_src[d[0]]
     return out_src, out_tr
+
+
+def _probe(
+    lo: float,
+    hi: float,
+    top: float | None,
+    last_top: float | None,
+    points: list[tuple[float, float]],
+) -> float:
+    """The next factor to try: towards the fold estimate ``top`` if there is one in the
+    bracket [lo, hi), else a third point for the estimate, else the bracket's middle."""
+    if top is None:
+        if len(points) == 2 and abs(points[1][0] - points[0][0]) > FACTOR_TOL:
+            return 0.5 * (points[0][0] + points[1][0])  # between two feasible points
+        return 0.5 * (lo + hi)
+    gap = top - lo
+    if gap <= 0.5 * FACTOR_TOL:
+        probe = lo + 0.75 * FACTOR_TOL  # just above the fold: close the bracket
+    else:
+        # far from the fold the parabola overshoots it: half way until two estimates agree
+        # to a tenth of the gap, then most of the way
+        close = last_top is not None and abs(top - last_top) < 0.1 * gap
+        probe = lo + (FOLD_REACH if close else 0.5) * gap
+    return probe if lo < probe < hi else 0.5 * (lo + hi)
+
+
+def _fold_estimate(points: list[tuple[float, float]]) -> float | None:
+    """Where the factor peaks along the solved branch: near a fold (the nose of the P-V
+    curve, a saddle-node) the factor is quadratic in any voltage, so the parabola through the
+    last three converged points (factor against the sum of the train voltages) peaks there.
+    Exact for one constant-power load behind a Thevenin source. None if the points do not
+    curve towards a maximum."""
+    if len(points) < 3:
+        return None
+    (l0, s0), (l1, s1), (l2, s2) = points[-3:]
+    if len({s0, s1, s2}) < 3:
+        return None
+    # divided differences of factor(s)
+    d01, d12 = (l1 - l0) / (s1 - s0), (l2 - l1) / (s2 - s1)
+    c = (d12 - d01) / (s2 - s0)
+    if not c < 0.0:
+        return None
+    b = d01 - c * (s0 + s1)
+    s_top = -b / (2.0 * c)
+    top = l0 + (s_top - s0) * (d01 + c * (s_top - s1))
+    return float(top) if np.isfinite(top) else None

@@ -19,6 +19,7 @@ from typing import Any
 
 import numpy as np
 
+from netsim.errors import SolverError
 from netsim.power import laws as L
 from netsim.power.activeset import ActiveSet, TrainLimits
 from netsim.power.colocated import merge_colocated, split_colocated
@@ -169,20 +170,27 @@ class PowerSolver:
             tr_comp=tr_island,
         )
         out = state.active_set(src_mode, tr_mode, warm_u)
+        searched: tuple[float, Outcome] | None = None
         if self._fast is not None and not _verified(self.net, loc, state, out):
-            # the fast path's formulations can be singular where the full nodal system is not
-            # (e.g. a floating catenary island held by trains at their limit): retry sparse
-            state = ActiveSet(
-                SparsePass(self.net, loc, fed),
-                sp,
-                line_p,
-                lim,
-                fed=fed,
-                v_scale=self.v_scale,
-                src_comp=self._src_comp,
-                tr_comp=tr_island,
-            )
-            out = state.active_set(sp.initial_modes(), tr_mode, None)
+            if out is None and state.failure in _NO_ROOT:
+                # Newton found no root at the full demand: a collapse candidate. Its load-factor
+                # search runs on the fast path (the same equations, a fraction of the cost);
+                # an answer the full netlist does not confirm goes to the sparse path
+                searched = _fast_search(self.net, loc, state)
+            if searched is None:
+                # the fast path's formulations can be singular where the full nodal system is
+                # not (e.g. a floating catenary island held by trains at their limit): retry
+                state = ActiveSet(
+                    SparsePass(self.net, loc, fed),
+                    sp,
+                    line_p,
+                    lim,
+                    fed=fed,
+                    v_scale=self.v_scale,
+                    src_comp=self._src_comp,
+                    tr_comp=tr_island,
+                )
+                out = state.active_set(sp.initial_modes(), tr_mode, None)
         if (
             out is not None
             and (_on_delivery_limit(out) or _on_table_floor(state, out))
@@ -192,16 +200,19 @@ class PowerSolver:
         factor, status, message = 1.0, "ok", ""
         if out is None or not out[0].outcome.converged:
             reason = state.failure or "not converged"
-            factor, out = state.max_feasible()
+            factor, out = searched if searched is not None else state.max_feasible()
             # the bisection's failures depend on its warm starts: continue from the best
             # feasible state towards the full demand (a cold Newton can stall or cycle where a
             # warm one converges, e.g. onto a current-limited source's low-voltage root)
-            reached, full = state.continued((factor, out))
+            reached, full = (
+                (factor, None) if state.single_branch else state.continued((factor, out))
+            )
             if full is not None and reached > factor:
                 factor, out = reached, full
                 reason = "" if reached >= 1.0 and _verified(self.net, loc, state, out) else reason
-            if reason:
-                # before reporting a collapse: try the sources' pieces directly
+            if reason and not state.single_branch:
+                # before reporting a collapse: try the sources' pieces directly (diodes alone
+                # have none the active set has not tried: conducting, or off)
                 found = search_modes(
                     state,
                     out[1],
@@ -313,6 +324,22 @@ def _train_limits(
         raise ValueError(f"train limits: {exc}") from None
     vmax = np.array(np.broadcast_to(np.asarray(max_v, np.float64), (n,)))
     return TrainLimits(vmax, lim)
+
+
+#: the fast path's failures that mean "no root from here" (not a singular formulation)
+_NO_ROOT = ("Newton failed: max_iterations", "Newton failed: stalled", "Newton failed: collapse")
+
+
+def _fast_search(
+    net: CompiledNetwork, loc: Location, state: ActiveSet
+) -> tuple[float, Outcome] | None:
+    """The largest feasible load factor on the fast path, if the full netlist confirms its
+    answer (else None: the caller searches on the sparse path)."""
+    try:
+        factor, out = state.max_feasible()
+    except SolverError:
+        return None
+    return (factor, out) if _verified(net, loc, state, out) else None
 
 
 def _verified(

@@ -1,0 +1,73 @@
+"""The largest feasible load factor of a collapsing instant: the fold estimate and the search.
+
+A collapse (the demand beyond the nose of the network's P-V curve) is answered with the
+largest factor scaling the traction demand that still solves. The search narrows a bracket
+by probes placed towards the fold; these tests check the estimate against the closed form
+of one constant-power load behind a Thevenin source, and that the search reaches the
+closed-form factor with far fewer solves than bisection alone (24 for its tolerance).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from netsim.power import activeset as A
+from netsim.power.activeset import FACTOR_TOL, _fold_estimate
+from tests.power.builders import line, solve_checked, sub, train
+
+RHO = (0.034 + 0.011) / 1000.0  # catenary + rail, ohm per metre (builders' defaults)
+
+
+def _thevenin_point(e: float, r: float, p: float, factor: float) -> tuple[float, float]:
+    """(factor, train voltage) on the operated branch: u = (e + sqrt(e² - 4 r λ p)) / 2."""
+    return factor, 0.5 * (e + math.sqrt(e * e - 4.0 * r * factor * p))
+
+
+def test_fold_estimate_is_exact_for_one_load_behind_a_thevenin_source() -> None:
+    # λ p = u (e - u) / r is a parabola in u: three points on it give its peak exactly
+    e, r, p = 3600.0, 1.5, 3.0e6
+    exact = e * e / (4.0 * r * p)
+    points = [_thevenin_point(e, r, p, f) for f in (0.0, 0.4, 0.55)]
+    top = _fold_estimate(points)
+    assert top is not None
+    assert top == pytest.approx(exact, rel=1e-12)
+
+
+def test_fold_estimate_needs_a_curve_towards_a_maximum() -> None:
+    assert _fold_estimate([(0.0, 10.0), (0.5, 9.0)]) is None  # too few points
+    assert _fold_estimate([(0.0, 10.0), (0.5, 9.0), (1.0, 8.0)]) is None  # a straight line
+    # curving the other way (a minimum of the factor): no fold ahead
+    assert _fold_estimate([(0.0, 10.0), (0.1, 9.0), (0.4, 8.0)]) is None
+    assert _fold_estimate([(0.0, 10.0), (0.5, 10.0), (0.7, 9.0)]) is None  # repeated voltage
+
+
+@pytest.mark.parametrize("method", ["sparse", "fast"])
+@pytest.mark.parametrize("excess", [1.5, 1.02, 4.0])
+def test_collapse_search_reaches_the_closed_form_in_few_solves(
+    method: str, excess: float, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    x, e = 30000.0, 3600.0
+    r = 0.08 + RHO * x
+    p_max = e * e / (4.0 * r)
+    probes: list[float] = []
+    original = A.ActiveSet.active_set
+
+    def counted(self: A.ActiveSet, *args: object, **kwargs: object) -> object:
+        scale = args[3] if len(args) > 3 else kwargs.get("scale", 1.0)
+        probes.append(float(scale))  # type: ignore[arg-type]
+        return original(self, *args, **kwargs)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(A.ActiveSet, "active_set", counted)
+    _, res, _ = solve_checked(
+        line(subs=[sub("S", 0.0)], trains=[train("A", x, excess * p_max)]), method
+    )
+    assert res.status == "voltage_collapse"
+    assert res.max_load_factor == pytest.approx(1.0 / excess, abs=FACTOR_TOL)
+    assert res.max_load_factor <= 1.0 / excess * (1.0 + 1e-12)  # a feasible point, never beyond
+    assert np.all(np.isfinite(res.train_voltage_v))
+    # the probes of the search (factors < 1): bisection alone takes 24 for this tolerance
+    search = [f for f in probes if f < 1.0]
+    assert len(search) <= 12, search
