@@ -36,9 +36,10 @@ M = TypeVar("M", bound=BaseModel)
 
 
 class StrictModel(BaseModel):
-    """Base of every input model: unknown fields are errors, no silent type coercion."""
+    """Base of every input model: unknown fields are errors, no silent type coercion, no
+    NaN or infinity in any float field (ranges: :mod:`netsim.quantities`)."""
 
-    model_config = ConfigDict(extra="forbid", strict=True, frozen=True)
+    model_config = ConfigDict(extra="forbid", strict=True, frozen=True, allow_inf_nan=False)
 
     _all_field_names: ClassVar[set[str]] = set()
 
@@ -142,6 +143,7 @@ _FRIENDLY: dict[str, str] = {
     "model_attributes_type": "expected a mapping",
     "list_type": "expected a list",
     "float_type": "expected a number",
+    "finite_number": "expected a finite number",
     "int_type": "expected an integer",
     "string_type": "expected a string",
     "bool_type": "expected true or false",
@@ -219,13 +221,22 @@ def _message(err: ErrorDetails) -> str:
     if bound is not None:
         ctx = err.get("ctx") or {}
         limit = next(iter(ctx.values()), "?")
-        return f"must be {bound} {limit}, got {_describe(err.get('input'))}"
+        return f"must be {bound} {_number(limit)}, got {_number(err.get('input'))}"
     msg = err["msg"]
     if msg.startswith("Value error, "):
         msg = msg[len("Value error, ") :]
     if msg.startswith("Assertion failed, "):
         msg = msg[len("Assertion failed, ") :]
     return msg
+
+
+def _number(value: Any) -> str:
+    """A bound or an input as a person writes it: 5000000, not 5000000.0; 1e+12 short."""
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        return _describe(value)
+    if float(value).is_integer() and abs(value) < 1e9:
+        return str(int(value))
+    return f"{value:g}"
 
 
 def _describe(value: Any) -> str:

@@ -15,30 +15,33 @@ from typing import Self
 from pydantic import Field, model_validator
 
 from netsim.loading import StrictModel
+from netsim.quantities import Chainage, Length, PowerOrZero, SignedPower, Voltage
 from netsim.scenario.line import Id, Line
 from netsim.scenario.power_supply import PowerSupply
-from netsim.scenario.tables import CurrentLimitTable, NonNegative, Positive
+from netsim.scenario.tables import CurrentLimitTable
 
 __all__ = ["Snapshot", "SnapshotTrack", "SnapshotTrain"]
 
 
 class SnapshotTrack(StrictModel):
     id: Id
-    length_m: Positive = Field(description="the track's length from chainage 0, m")
+    length_m: Length = Field(description="the track's length from chainage 0, m")
 
 
 class SnapshotTrain(StrictModel):
     id: Id
     track: Id
-    chainage_m: NonNegative
-    power_w: float = Field(description="at the pantograph, W; > 0 consuming, < 0 regenerating")
-    max_voltage_v: Positive | None = Field(
+    chainage_m: Chainage
+    power_w: SignedPower = Field(
+        description="at the pantograph, W; > 0 consuming, < 0 regenerating"
+    )
+    max_voltage_v: Voltage | None = Field(
         default=None, description="regeneration limit, V; default: power_supply's"
     )
     traction_current_limitation: CurrentLimitTable | None = Field(
         default=None, description="its own limitation table; default: power_supply's rule"
     )
-    onboard_storage_max_w: NonNegative = Field(
+    onboard_storage_max_w: PowerOrZero = Field(
         default=0.0, description="regeneration absorbed on board before the line, W"
     )
 
@@ -48,7 +51,7 @@ class Snapshot(StrictModel):
 
     description: str | None = None
     include: list[str] = Field(default_factory=list, description="relative paths of parts")
-    nominal_voltage_v: Positive | None = Field(
+    nominal_voltage_v: Voltage | None = Field(
         default=None, description="with tracks: the line's nominal voltage, V"
     )
     tracks: list[SnapshotTrack] | None = Field(default=None, min_length=1)

@@ -12,9 +12,10 @@ from typing import Annotated, Literal, Self
 from pydantic import Field, model_validator
 
 from netsim.loading import StrictModel
-from netsim.scenario.tables import NonNegative, Positive
+from netsim.quantities import Chainage, Length, Speed, TrainLength, Voltage
 
 __all__ = [
+    "DEFAULT_PLATFORM_LENGTH_M",
     "Crossover",
     "Curve",
     "Electrification",
@@ -28,11 +29,13 @@ __all__ = [
 ]
 
 Id = Annotated[str, Field(min_length=1, pattern=r"^[A-Za-z0-9_.:+-]+$")]
+#: a platform whose length is not given (and a station without platforms) is this long, m
+DEFAULT_PLATFORM_LENGTH_M = 400.0
 
 
 class Electrification(StrictModel):
     system: Literal["dc"] = Field(default="dc", description="only DC is modelled")
-    nominal_voltage_v: Positive = Field(description="e.g. 3000, 1500 or 750")
+    nominal_voltage_v: Voltage = Field(description="e.g. 3000, 1500 or 750")
 
 
 class Track(StrictModel):
@@ -45,14 +48,14 @@ class Track(StrictModel):
 
 class Platform(StrictModel):
     track: Id
-    stop_position_m: float = Field(description="chainage where the train's head stops, m")
-    length_m: Positive = 400.0
+    stop_position_m: Chainage = Field(description="chainage where the train's head stops, m")
+    length_m: TrainLength = DEFAULT_PLATFORM_LENGTH_M
 
 
 class Station(StrictModel):
     id: Id
     name: str
-    chainage_m: NonNegative
+    chainage_m: Chainage
     platforms: list[Platform] = Field(
         default_factory=list,
         description="stop positions by track; default: the station chainage on every track",
@@ -61,8 +64,8 @@ class Station(StrictModel):
 
 
 class _Range(StrictModel):
-    from_m: NonNegative
-    to_m: NonNegative
+    from_m: Chainage
+    to_m: Chainage
 
     @model_validator(mode="after")
     def _order(self) -> Self:
@@ -78,22 +81,24 @@ class Gradient(_Range):
 
 
 class Curve(_Range):
-    radius_m: Annotated[float, Field(ge=50)]
+    radius_m: Annotated[float, Field(ge=50, le=1e5)] = Field(
+        description="m; at least 50 m, above 100 km a curve is straight"
+    )
 
 
 class SpeedLimit(_Range):
     """A permitted speed over a chainage range. Limits may overlap: where several cover
     a point of a track, the lowest applies (list the line speed, then lower limits)."""
 
-    speed_kmh: Positive
+    speed_kmh: Speed
     tracks: list[Id] | None = Field(default=None, description="default: every track")
 
 
 class Signals(StrictModel):
     """Block signals: a regular block length, or explicit positions per track."""
 
-    block_length_m: Positive | None = None
-    positions_m: dict[Id, list[NonNegative]] | None = None
+    block_length_m: Length | None = None
+    positions_m: dict[Id, list[Chainage]] | None = None
 
     @model_validator(mode="after")
     def _one(self) -> Self:
@@ -104,10 +109,10 @@ class Signals(StrictModel):
 
 class Crossover(StrictModel):
     id: Id
-    chainage_m: NonNegative
+    chainage_m: Chainage
     from_track: Id
     to_track: Id
-    speed_kmh: Positive = 60.0
+    speed_kmh: Speed = 60.0
 
     @model_validator(mode="after")
     def _distinct(self) -> Self:
@@ -119,7 +124,7 @@ class Crossover(StrictModel):
 class Line(StrictModel):
     id: Id
     name: str | None = None
-    length_m: Positive
+    length_m: Length
     electrification: Electrification
     tracks: list[Track] = Field(min_length=1)
     stations: list[Station] = Field(min_length=2)

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Self
+from typing import Annotated, Self
 
 from pydantic import Field, model_validator
 
@@ -10,7 +10,6 @@ from netsim.loading import StrictModel
 from netsim.scenario.line import Id, Line
 from netsim.scenario.power_supply import PowerSupply
 from netsim.scenario.rolling_stock import RollingStock
-from netsim.scenario.tables import Positive
 from netsim.scenario.timetable import TimeOfDay, Timetable
 
 __all__ = ["Scenario", "Simulation"]
@@ -19,14 +18,12 @@ __all__ = ["Scenario", "Simulation"]
 class Simulation(StrictModel):
     start: TimeOfDay = Field(description="simulated time window start")
     end: TimeOfDay = Field(description="simulated time window end")
-    step_s: Positive = Field(default=1.0, description="time step, s")
+    step_s: Annotated[float, Field(ge=0.01, le=10)] = Field(default=1.0, description="time step, s")
 
     @model_validator(mode="after")
     def _order(self) -> Self:
         if self.end <= self.start:
             raise ValueError("end must be after start")
-        if self.step_s > 10:
-            raise ValueError(f"step_s must be at most 10 s ({self.step_s:g} given)")
         return self
 
 

@@ -12,17 +12,28 @@ out of the compiled network (an outage is data).
 
 from __future__ import annotations
 
-from typing import Annotated, Literal, Self
+from typing import Literal, Self
 
 from pydantic import Field, model_validator
 
 from netsim.loading import StrictModel
+from netsim.quantities import (
+    Chainage,
+    Current,
+    Efficiency,
+    Energy,
+    Fraction,
+    Power,
+    Resistance,
+    ResistanceOrZero,
+    ResistancePerKm,
+    ResistancePerKmOrZero,
+    Voltage,
+    VoltageOrZero,
+)
 from netsim.scenario.line import Id
 from netsim.scenario.tables import (
     CurrentLimitTable,
-    Fraction,
-    NonNegative,
-    Positive,
     check_columns,
     check_increasing,
     check_inverter,
@@ -42,10 +53,10 @@ __all__ = [
 
 class Conductor(StrictModel):
     track: Id
-    catenary_resistance_ohm_per_km: Positive = Field(
+    catenary_resistance_ohm_per_km: ResistancePerKm = Field(
         description="contact wire + messenger + feeders in parallel, Ω/km"
     )
-    rail_resistance_ohm_per_km: NonNegative = Field(
+    rail_resistance_ohm_per_km: ResistancePerKmOrZero = Field(
         description="running rails of this track as return, Ω/km (0 = ideal return)"
     )
 
@@ -53,21 +64,21 @@ class Conductor(StrictModel):
 class Substation(StrictModel):
     id: Id
     name: str | None = None
-    chainage_m: NonNegative
+    chainage_m: Chainage
     tracks: list[Id] = Field(min_length=1)
-    no_load_voltage_v: Positive
-    internal_resistance_ohm: Positive = Field(description="Thevenin resistance, Ω")
+    no_load_voltage_v: Voltage
+    internal_resistance_ohm: Resistance = Field(description="Thevenin resistance, Ω")
     type: Literal["diode", "reversible"] = Field(
         default="diode", description="diode rectifier (no return to grid) or reversible"
     )
-    current_limit_a: Positive | None = Field(
+    current_limit_a: Current | None = Field(
         default=None, description="output (delivering) current limit, A; none: no limit"
     )
-    return_current_limit_a: Positive | None = Field(
+    return_current_limit_a: Current | None = Field(
         default=None, description="reversible only: limit of the current returned, A"
     )
-    power_rating_w: Positive | None = Field(default=None, description="rated output, W")
-    inverter_voltage_v: Positive | None = Field(
+    power_rating_w: Power | None = Field(default=None, description="rated output, W")
+    inverter_voltage_v: Voltage | None = Field(
         default=None,
         description="reversible only: returns power above this line voltage (idle between "
         "no_load_voltage_v and it); default: returns above no_load_voltage_v",
@@ -87,12 +98,12 @@ class Substation(StrictModel):
 
 class ParallelingPost(StrictModel):
     id: Id
-    chainage_m: NonNegative
+    chainage_m: Chainage
     tracks: list[Id] = Field(min_length=2)
-    resistance_ohm: NonNegative = Field(
+    resistance_ohm: ResistanceOrZero = Field(
         default=0.0, description="catenary tie, per track to the post's busbar, Ω; 0 = solid"
     )
-    rail_resistance_ohm: NonNegative = Field(
+    rail_resistance_ohm: ResistanceOrZero = Field(
         default=0.0, description="rail tie, per track to the post's busbar, Ω; 0 = solid"
     )
     bond_rails: bool = Field(default=True, description="false: the rails are not tied")
@@ -101,7 +112,7 @@ class ParallelingPost(StrictModel):
 
 class SectionGap(StrictModel):
     id: Id
-    chainage_m: NonNegative
+    chainage_m: Chainage
     track: Id
 
 
@@ -115,8 +126,8 @@ class ConverterControl(StrictModel):
     """Converter-controlled storage: charge above one voltage, discharge below another."""
 
     mode: Literal["converter"]
-    charge_above_v: Positive
-    discharge_below_v: Positive
+    charge_above_v: Voltage
+    discharge_below_v: Voltage
 
     @model_validator(mode="after")
     def _order(self) -> Self:
@@ -132,7 +143,7 @@ class OcvTable(StrictModel):
     """Battery open-circuit voltage as a function of state of charge."""
 
     soc: list[Fraction]
-    voltage_v: list[Positive]
+    voltage_v: list[Voltage]
 
     @model_validator(mode="after")
     def _check(self) -> Self:
@@ -150,30 +161,30 @@ class Storage(StrictModel):
     """
 
     id: Id
-    chainage_m: NonNegative
+    chainage_m: Chainage
     tracks: list[Id] = Field(min_length=1)
     technology: Literal["battery", "supercapacitor", "thevenin"]
-    capacity_kwh: Positive | None = Field(
+    capacity_kwh: Energy | None = Field(
         default=None, description="stored energy at SOC 1, kWh; battery, supercapacitor"
     )
     open_circuit_voltage: OcvTable | None = Field(default=None, description="battery only: E(SOC)")
-    open_circuit_voltage_v: Positive | None = Field(
+    open_circuit_voltage_v: Voltage | None = Field(
         default=None, description="thevenin only: the constant E, V"
     )
-    rated_voltage_v: Positive | None = Field(
+    rated_voltage_v: Voltage | None = Field(
         default=None, description="supercapacitor only: E at full charge; E = rated·√SOC"
     )
-    series_resistance_ohm: Positive
-    parallel_resistance_ohm: Positive | None = Field(
+    series_resistance_ohm: Resistance
+    parallel_resistance_ohm: Resistance | None = Field(
         default=None, description="self-discharge across the ideal source; absent = none"
     )
-    max_power_w: Positive | None = Field(default=None, description="both directions, W")
-    max_charge_power_w: Positive | None = Field(default=None, description="W; max_power_w")
-    max_discharge_power_w: Positive | None = Field(default=None, description="W; max_power_w")
-    max_current_a: Positive | None = Field(default=None, description="both directions, A")
-    max_charge_current_a: Positive | None = Field(default=None, description="A; max_current_a")
-    max_discharge_current_a: Positive | None = Field(default=None, description="A; max_current_a")
-    efficiency: Annotated[float, Field(gt=0, le=1)] = Field(
+    max_power_w: Power | None = Field(default=None, description="both directions, W")
+    max_charge_power_w: Power | None = Field(default=None, description="W; max_power_w")
+    max_discharge_power_w: Power | None = Field(default=None, description="W; max_power_w")
+    max_current_a: Current | None = Field(default=None, description="both directions, A")
+    max_charge_current_a: Current | None = Field(default=None, description="A; max_current_a")
+    max_discharge_current_a: Current | None = Field(default=None, description="A; max_current_a")
+    efficiency: Efficiency = Field(
         default=0.95, description="η of seed 000 eq. 9, applied to charging energy"
     )
     soc_initial: Fraction = Field(
@@ -209,16 +220,16 @@ class PowerSupply(StrictModel):
     Defaults of the limits follow EN 50163 by the line's nominal voltage (resolved in
     :func:`netsim.power.from_scenario.voltage_limits`)."""
 
-    max_voltage_v: Positive | None = Field(
+    max_voltage_v: Voltage | None = Field(
         default=None,
         description="regeneration limit for trains without their own; "
         "default EN 50163 Umax2 (3900 V at 3 kV)",
     )
-    min_voltage_v: Positive | None = Field(
+    min_voltage_v: Voltage | None = Field(
         default=None,
         description="full traction power at and above; default EN 50163 Umin1 (2000 V at 3 kV)",
     )
-    zero_power_voltage_v: NonNegative | None = Field(
+    zero_power_voltage_v: VoltageOrZero | None = Field(
         default=None,
         description="no traction power at and below; default nominal / 3 (1000 V at 3 kV)",
     )

@@ -13,14 +13,27 @@ from typing import Annotated, Literal, Self
 from pydantic import Field, model_validator
 
 from netsim.loading import StrictModel
+from netsim.quantities import (
+    Deceleration,
+    Duration,
+    Energy,
+    ForceN,
+    Fraction,
+    Mass,
+    MassOrZero,
+    Power,
+    PowerOrZero,
+    Speed,
+    SpeedOrZero,
+    TrainLength,
+    Voltage,
+)
+from netsim.quantities import Efficiency as EfficiencyValue
 from netsim.scenario.tables import (
     CurrentLimitTable,
     EfficiencyByCurrent,
     EfficiencyBySpeed,
     EffortTable,
-    Fraction,
-    NonNegative,
-    Positive,
     check_columns,
     check_increasing,
 )
@@ -38,9 +51,9 @@ __all__ = [
 class DavisResistance(StrictModel):
     """Running resistance of the whole train R(v) = A + B·v + C·v², v in m/s, R in N."""
 
-    a_n: NonNegative = Field(description="constant term A, N")
-    b_n_per_m_per_s: NonNegative = Field(description="linear term B, N per m/s")
-    c_n_per_m_per_s2: NonNegative = Field(description="quadratic term C, N per (m/s)^2")
+    a_n: ForceN = Field(description="constant term A, N")
+    b_n_per_m_per_s: ForceN = Field(description="linear term B, N per m/s")
+    c_n_per_m_per_s2: ForceN = Field(description="quadratic term C, N per (m/s)^2")
 
 
 class MullerAdhesion(StrictModel):
@@ -66,7 +79,7 @@ class TableAdhesion(StrictModel):
     """Tabulated μ(v), e.g. TSI limits."""
 
     model: Literal["table"]
-    speed_kmh: list[float]
+    speed_kmh: list[SpeedOrZero]
     mu: list[Annotated[float, Field(gt=0, le=1)]]
 
     @model_validator(mode="after")
@@ -85,7 +98,7 @@ class Traction(StrictModel):
     """Traction: maximum effort at the wheel F(v), capped by power and adhesion."""
 
     effort: EffortTable
-    max_power_w: Positive = Field(description="maximum traction power at the wheel, W")
+    max_power_w: Power = Field(description="maximum traction power at the wheel, W")
     motored_weight_share: Fraction = Field(
         description="k_m: share of the train's weight on motored axles (seed 000 eq. 1)"
     )
@@ -93,8 +106,8 @@ class Traction(StrictModel):
 
 class ElectricBrake(StrictModel):
     effort: EffortTable
-    max_power_w: Positive = Field(description="maximum electric braking power at the wheel, W")
-    rheostat_max_power_w: NonNegative | None = Field(
+    max_power_w: Power = Field(description="maximum electric braking power at the wheel, W")
+    rheostat_max_power_w: PowerOrZero | None = Field(
         default=None,
         description="on-board braking resistor rating (electrical side), W; absent: no resistor, "
         "so regeneration the line refuses cuts the electric brake and the pneumatic brake "
@@ -105,8 +118,8 @@ class ElectricBrake(StrictModel):
 class PneumaticBrake(StrictModel):
     """Friction brake, given as the deceleration it alone gives the loaded train on the level."""
 
-    service_deceleration_m_per_s2: Positive
-    emergency_deceleration_m_per_s2: Positive
+    service_deceleration_m_per_s2: Deceleration
+    emergency_deceleration_m_per_s2: Deceleration
 
     @model_validator(mode="after")
     def _check(self) -> Self:
@@ -125,24 +138,24 @@ class Braking(StrictModel):
         description="how a braking request is shared; electric_first maximises regeneration "
         "(seed 000's choice)",
     )
-    service_deceleration_m_per_s2: Positive = Field(
+    service_deceleration_m_per_s2: Deceleration = Field(
         default=0.6, description="deceleration the driver plans stops with (≤ what the brakes give)"
     )
 
 
 class Efficiency(StrictModel):
-    mechanical: EfficiencyBySpeed | Annotated[float, Field(gt=0, le=1)] = Field(
+    mechanical: EfficiencyBySpeed | EfficiencyValue = Field(
         default=0.97, description="gear efficiency: a constant or a table by speed"
     )
-    electrical: EfficiencyByCurrent | Annotated[float, Field(gt=0, le=1)] = Field(
+    electrical: EfficiencyByCurrent | EfficiencyValue = Field(
         default=0.90, description="converter + motor efficiency: a constant or a table by current"
     )
 
 
 class OnboardStorage(StrictModel):
-    capacity_kwh: Positive
-    max_power_w: Positive
-    efficiency: Annotated[float, Field(gt=0, le=1)] = 0.95
+    capacity_kwh: Energy
+    max_power_w: Power
+    efficiency: EfficiencyValue = 0.95
     soc_min: Fraction = 0.1
     soc_max: Fraction = 0.9
     soc_initial: Fraction = 0.5
@@ -161,23 +174,23 @@ class RollingStock(StrictModel):
 
     name: str | None = None
     source: str | None = Field(default=None, description="where the numbers come from")
-    tare_mass_t: Positive = Field(description="empty mass, t")
-    load_mass_t: NonNegative = Field(default=0.0, description="payload in service, t")
-    length_m: Positive
+    tare_mass_t: Mass = Field(description="empty mass, t")
+    load_mass_t: MassOrZero = Field(default=0.0, description="payload in service, t")
+    length_m: TrainLength
     rotating_mass_factor: Annotated[float, Field(ge=1, le=2)] = Field(
         description="1 + γ: inertia of rotating parts as a share of the mass (seed 001 eq. 1)"
     )
-    max_speed_kmh: Positive
+    max_speed_kmh: Speed
     davis: DavisResistance
     traction: Traction
     braking: Braking
     adhesion: Adhesion
-    effort_time_constant_s: NonNegative = Field(
+    effort_time_constant_s: Duration = Field(
         default=1.0, description="first-order lag on applied efforts, s (0 = instantaneous)"
     )
     efficiency: Efficiency = Field(default_factory=Efficiency)
-    auxiliary_power_w: NonNegative = Field(default=0.0, description="auxiliaries, W, always drawn")
-    max_regen_voltage_v: Positive | None = Field(
+    auxiliary_power_w: PowerOrZero = Field(default=0.0, description="auxiliaries, W, always drawn")
+    max_regen_voltage_v: Voltage | None = Field(
         default=None,
         description="regeneration stops raising the line above this, V; "
         "default: the power supply's",

@@ -8,27 +8,27 @@ interpolates linearly and beyond the last point it holds the last value.
 from __future__ import annotations
 
 import itertools
-from typing import Annotated, Self
+from typing import Self
 
 from pydantic import Field, model_validator
 
 from netsim.loading import StrictModel
+from netsim.quantities import (
+    CurrentOrZero,
+    Efficiency,
+    ForceKn,
+    Fraction,
+    SpeedOrZero,
+    VoltageOrZero,
+)
 
 __all__ = [
     "CurrentLimitTable",
     "EfficiencyByCurrent",
     "EfficiencyBySpeed",
     "EffortTable",
-    "Fraction",
-    "NonNegative",
-    "Positive",
     "check_increasing",
 ]
-
-Positive = Annotated[float, Field(gt=0)]
-NonNegative = Annotated[float, Field(ge=0)]
-Fraction = Annotated[float, Field(ge=0, le=1)]
-Efficiency = Annotated[float, Field(gt=0, le=1)]
 
 
 def check_increasing(values: list[float], what: str, unit: str) -> None:
@@ -66,26 +66,22 @@ def check_inverter(
 class EffortTable(StrictModel):
     """Maximum effort at the wheel as a function of speed (traction or electric braking)."""
 
-    speed_kmh: list[float] = Field(
+    speed_kmh: list[SpeedOrZero] = Field(
         description="speeds of the table points, strictly increasing, km/h"
     )
-    force_kn: list[float] = Field(description="maximum effort at each speed, kN, >= 0")
+    force_kn: list[ForceKn] = Field(description="maximum effort at each speed, kN, >= 0")
 
     @model_validator(mode="after")
     def _check(self) -> Self:
         check_columns(self.speed_kmh, self.force_kn, ("speed_kmh", "force_kn"))
         check_increasing(self.speed_kmh, "speeds", "km/h")
-        if self.speed_kmh[0] < 0:
-            raise ValueError(f"speeds must be >= 0 km/h ({self.speed_kmh[0]:g} given)")
-        if any(f < 0 for f in self.force_kn):
-            raise ValueError("efforts must be >= 0 kN")
         return self
 
 
 class EfficiencyBySpeed(StrictModel):
     """Mechanical (gear) efficiency as a function of speed."""
 
-    speed_kmh: list[float]
+    speed_kmh: list[SpeedOrZero]
     efficiency: list[Efficiency]
 
     @model_validator(mode="after")
@@ -98,15 +94,13 @@ class EfficiencyBySpeed(StrictModel):
 class EfficiencyByCurrent(StrictModel):
     """Electrical (converter + motor) efficiency as a function of line current."""
 
-    current_a: list[float]
+    current_a: list[CurrentOrZero]
     efficiency: list[Efficiency]
 
     @model_validator(mode="after")
     def _check(self) -> Self:
         check_columns(self.current_a, self.efficiency, ("current_a", "efficiency"))
         check_increasing(self.current_a, "currents", "A")
-        if self.current_a[0] < 0:
-            raise ValueError("currents must be >= 0 A")
         return self
 
 
@@ -119,13 +113,13 @@ class CurrentLimitTable(StrictModel):
     values hold (typically 0 below the lowest voltage, 1 above the highest).
     """
 
-    voltage_v: list[float] = Field(description="pantograph voltages, strictly increasing, V")
+    voltage_v: list[VoltageOrZero] = Field(
+        description="pantograph voltages, strictly increasing, V"
+    )
     power_fraction: list[Fraction] = Field(description="share of full traction power, 0..1")
 
     @model_validator(mode="after")
     def _check(self) -> Self:
         check_columns(self.voltage_v, self.power_fraction, ("voltage_v", "power_fraction"))
         check_increasing(self.voltage_v, "voltages", "V")
-        if self.voltage_v[0] < 0:
-            raise ValueError("voltages must be >= 0 V")
         return self

@@ -12,8 +12,8 @@ from typing import Annotated, Any, Self
 from pydantic import BeforeValidator, Field, WithJsonSchema, model_validator
 
 from netsim.loading import StrictModel
+from netsim.quantities import Duration, Minutes
 from netsim.scenario.line import Id
-from netsim.scenario.tables import NonNegative, Positive
 
 __all__ = [
     "Circulation",
@@ -60,7 +60,7 @@ TimeOfDay = Annotated[
         {
             "anyOf": [
                 {"type": "string", "pattern": _TIME.pattern},
-                {"type": "number", "minimum": 0},
+                {"type": "number", "minimum": 0, "exclusiveMaximum": MAX_TIME_S},
             ],
             "description": "'HH:MM[:SS]' or seconds since midnight",
         }
@@ -76,7 +76,7 @@ class Stop(StrictModel):
     station: Id
     arrival: TimeOfDay | None = None
     departure: TimeOfDay | None = None
-    dwell_s: NonNegative | None = None
+    dwell_s: Duration | None = None
 
     @model_validator(mode="after")
     def _times(self) -> Self:
@@ -93,10 +93,10 @@ class Stop(StrictModel):
 class Repeat(StrictModel):
     """Repeat a service every ``every_min`` minutes, shifting all its times, until ``until``."""
 
-    every_min: Positive
+    every_min: Minutes = Field(description="period, min (0.5 min to a day)")
     until: TimeOfDay = Field(description="last departure no later than this")
     number_step: int = Field(
-        default=1, ge=1, description="added to a trailing number in the id for each copy"
+        default=1, ge=1, le=10_000, description="added to a trailing number in the id for each copy"
     )
 
 
@@ -130,7 +130,7 @@ class Circulation(StrictModel):
 
     id: Id
     services: list[Id] = Field(min_length=2)
-    min_turnaround_s: NonNegative = 300.0
+    min_turnaround_s: Duration = 300.0
 
 
 class Timetable(StrictModel):

@@ -18,6 +18,7 @@ from pydantic import Field, ValidationInfo, field_validator, model_validator
 
 from netsim.errors import InputError, Problem
 from netsim.loading import Document, StrictModel, read_document, validate
+from netsim.quantities import MAX_SPEED_KMH, Duration, ForceN, Mass, Speed, SpeedOrZero
 from netsim.traffic.braking.curves import Curve
 from netsim.traffic.braking.friction import friction_curve
 from netsim.traffic.braking.preparation import preparation_time_s
@@ -39,8 +40,11 @@ __all__ = [
     "specific_force_n_per_kn",
 ]
 
-Positive = Annotated[float, Field(gt=0)]
 Table = list[list[float]]
+#: a specific force (N/kN): 1000 N/kN is the train's weight (1 g)
+MAX_SPECIFIC_FORCE_N_PER_KN = 1000.0
+#: the width of a speed interval, km/h: from 0.1 km/h (at most 6000 intervals from 600 km/h)
+SpeedStep = Annotated[float, Field(ge=0.1, le=MAX_SPEED_KMH)]
 
 
 def _check_rows(
@@ -61,10 +65,13 @@ def _check_rows(
             )
     if rows[0][0] < 0:
         raise ValueError(f"speeds must be ≥ 0 km/h, got {rows[0][0]:g}")
+    if rows[-1][0] > MAX_SPEED_KMH:
+        raise ValueError(f"speeds must be ≤ {MAX_SPEED_KMH:g} km/h, got {rows[-1][0]:g}")
     for k, (v, value) in enumerate(rows):
         lower_ok = value >= low if low_inclusive else value > low
         if not (lower_ok and (high is None or value < high)):
-            bound = f"in ({low:g}, {high:g})" if high is not None else f"≥ {low:g}"
+            opening = "[" if low_inclusive else "("
+            bound = f"in {opening}{low:g}, {high:g})" if high is not None else f"≥ {low:g}"
             raise ValueError(f"{what} must be {bound}, got {value:g} at {v:g} km/h (row {k})")
     return rows
 
@@ -99,9 +106,9 @@ class FrictionSpec(StrictModel):
 class DavisSpec(StrictModel):
     """Whole-train running resistance R(v) = A + B·v + C·v², R in N, v in m/s."""
 
-    a_n: Annotated[float, Field(ge=0)]
-    b_n_per_m_per_s: Annotated[float, Field(ge=0)]
-    c_n_per_m_per_s2: Annotated[float, Field(ge=0)]
+    a_n: ForceN
+    b_n_per_m_per_s: ForceN
+    c_n_per_m_per_s2: ForceN
 
 
 class ResistanceSpec(StrictModel):
@@ -109,7 +116,7 @@ class ResistanceSpec(StrictModel):
     or ``davis`` coefficients of the whole train (converted with ``mass_t``)."""
 
     formula: Literal["seed001"] | None = None
-    car_mass_t: Positive | None = None
+    car_mass_t: Mass | None = None
     table: Table | None = None
     davis: DavisSpec | None = None
 
@@ -121,7 +128,13 @@ class ResistanceSpec(StrictModel):
         return (
             None
             if rows is None
-            else _check_rows(rows, what="w_n_per_kn", low=0.0, high=None, low_inclusive=True)
+            else _check_rows(
+                rows,
+                what="w_n_per_kn",
+                low=0.0,
+                high=MAX_SPECIFIC_FORCE_N_PER_KN,
+                low_inclusive=True,
+            )
         )
 
     @model_validator(mode="after")
@@ -140,7 +153,7 @@ class ResistanceSpec(StrictModel):
 class SimulationSpec(StrictModel):
     """Options of ``method: simulation``."""
 
-    time_step_s: Annotated[float, Field(gt=0, le=1.0)] = 0.01
+    time_step_s: Annotated[float, Field(ge=1e-3, le=1.0)] = 0.01
     #: linear rise of the brake force after t_h (0: all at once, as seed 001 assumes)
     brake_build_up_s: Annotated[float, Field(ge=0, le=60.0)] = 0.0
 
@@ -151,8 +164,8 @@ class PlotSpec(StrictModel):
     rotating_mass_factors: list[Annotated[float, Field(ge=1.0, le=3.0)]] = Field(
         default_factory=list
     )
-    min_kmh: Positive = 20.0
-    step_kmh: Positive = 10.0
+    min_kmh: Speed = 20.0
+    step_kmh: SpeedStep = 10.0
 
 
 class RollingStockRef(StrictModel):
@@ -168,19 +181,19 @@ class BrakingCase(StrictModel):
     name: str | None = None
     method: Literal["interval", "simulation"] = "interval"
     rolling_stock: RollingStockRef | None = None
-    mass_t: Positive
+    mass_t: Mass
     rotating_mass_factor: Annotated[float, Field(ge=1.0, le=3.0)]
-    xi: Positive | None = None
+    xi: Annotated[float, Field(gt=0, le=1000.0)] | None = None
     braking_ratio: Annotated[float, Field(gt=0, le=3.0)]
     gradient_permille: Annotated[float, Field(ge=-100.0, le=100.0)]
     from_kmh: Annotated[float, Field(gt=0, le=600.0)]
-    to_kmh: Annotated[float, Field(ge=0)] = 0.0
-    step_kmh: Positive = 10.0
+    to_kmh: SpeedOrZero = 0.0
+    step_kmh: SpeedStep = 10.0
     evaluate_at: Literal["upper", "mean", "lower"] = "upper"
     brake_type: Literal["electropneumatic", "pneumatic", "freight_pneumatic"]
-    axles: Annotated[int, Field(gt=0)] | None = Field(default=None, validate_default=True)
+    axles: Annotated[int, Field(gt=0, le=5000)] | None = Field(default=None, validate_default=True)
     auto_stop: bool = False
-    preparation_time_s: Annotated[float, Field(ge=0)] | None = None
+    preparation_time_s: Duration | None = None
     include_preparation: bool = True
     friction: FrictionSpec
     resistance: ResistanceSpec

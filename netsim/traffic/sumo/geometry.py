@@ -26,7 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from netsim.scenario.line import Line
+from netsim.scenario.line import DEFAULT_PLATFORM_LENGTH_M, Line
 
 __all__ = [
     "CROSSOVER_LENGTH_M",
@@ -183,7 +183,7 @@ def stop_places(line: Line, spans: list[EdgeSpan]) -> list[StopPlace]:
         for k, track in enumerate(line.tracks):
             platform = given.get(track.id)
             at_m = station.chainage_m if platform is None else platform.stop_position_m
-            length_m = 400.0 if platform is None else platform.length_m
+            length_m = DEFAULT_PLATFORM_LENGTH_M if platform is None else platform.length_m
             both = track.direction == "both"
             for d in directions_of(line, k):
                 edge = _edge_at(spans, k, d, at_m)

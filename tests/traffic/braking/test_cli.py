@@ -2,16 +2,27 @@
 
 from __future__ import annotations
 
+import io
 import json
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 import pytest
+from ruamel.yaml import YAML
 
 from tests.conftest import CliRunner
 
 from .conftest import TABLE2_DIR, base_case
+
+NAN, INF = float("nan"), float("inf")
+
+
+def _yaml(data: dict[str, Any]) -> str:
+    """YAML text of a case (JSON cannot hold NaN or infinity: YAML writes .nan and .inf)."""
+    buf = io.StringIO()
+    YAML(typ="safe").dump(data, buf)
+    return buf.getvalue()
 
 
 def _without(key: str) -> dict[str, Any]:
@@ -29,7 +40,17 @@ MALFORMED: list[tuple[str, dict[str, Any] | str, list[str]]] = [
     ),
     ("from not above to", base_case(from_kmh=50, to_kmh=80), ["to_kmh", "from_kmh"]),
     ("from equals to", base_case(from_kmh=50, to_kmh=50), ["to_kmh", "from_kmh"]),
-    ("zero step", base_case(step_kmh=0), ["step_kmh", "must be > 0", "got 0"]),
+    ("zero step", base_case(step_kmh=0), ["step_kmh", "must be >= 0.1", "got 0"]),
+    # absurd and non-finite numbers: the range of netsim.quantities, not a 300-digit figure
+    ("absurd mass", base_case(mass_t=1e300), ["mass_t", "must be <= 50000", "got 1e+300"]),
+    ("NaN mass", _yaml(base_case(mass_t=NAN)), ["mass_t", "expected a finite number, got nan"]),
+    ("infinite start speed", _yaml(base_case(from_kmh=INF)), ["from_kmh", "finite"]),
+    ("NaN in a table", _yaml(base_case(friction=[[0, 0.3], [160, NAN]])), ["friction", "finite"]),
+    (
+        "tiny time step",
+        base_case(method="simulation", simulation={"time_step_s": 1e-9}),
+        ["simulation.time_step_s", "must be >= 0.001"],
+    ),
     ("unknown brake type", base_case(brake_type="magnetic"), ["brake_type", "electropneumatic"]),
     (
         "friction speeds not increasing",
@@ -76,7 +97,7 @@ MALFORMED: list[tuple[str, dict[str, Any] | str, list[str]]] = [
     (
         "negative resistance",
         base_case(resistance={"table": [[0, -1.0], [160, 11.0]]}),
-        ["resistance.table", "w_n_per_kn must be ≥ 0", "-1"],
+        ["resistance.table", "w_n_per_kn must be in [0, 1000)", "-1"],
     ),
     (
         "negative preparation time on a steep climb",
