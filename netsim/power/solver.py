@@ -19,6 +19,7 @@ from typing import Any
 
 import numpy as np
 
+from netsim.errors import SolverError
 from netsim.power import laws as L
 from netsim.power.activeset import ActiveSet, TrainLimits
 from netsim.power.colocated import merge_colocated, split_colocated
@@ -115,6 +116,7 @@ class PowerSolver:
         if keys is not None:
             self._follow_keys(np.asarray(keys, np.int64))
         power_w = np.asarray(power_w, np.float64).reshape(n)
+        _check_demand(power_w, position_m)
         lim = self._limits(n, max_voltage_v, min_voltage_v, zero_power_voltage_v, limitation)
         if (isinstance(onboard_max_w, float | int) or np.ndim(onboard_max_w) == 0) and float(
             onboard_max_w
@@ -128,7 +130,7 @@ class PowerSolver:
                 self, conductor, position_m, power_w, line_p=line_p, onboard=onboard, lim=lim
             )
             if res is not None:
-                return res
+                return _finite(res)
         loc = locate(self.net, conductor, np.asarray(position_m, np.float64).reshape(n))
         merged = merge_colocated(self.net, loc, line_p, lim.max_voltage_v)
         if merged is not None:
@@ -232,7 +234,7 @@ class PowerSolver:
             onboard=onboard,
             loc=loc,
         )
-        return res if merged is None else split_colocated(res, line_p_orig, merged[1])
+        return _finite(res if merged is None else split_colocated(res, line_p_orig, merged[1]))
 
     def _follow_keys(self, keys: IntArray) -> None:
         """Re-order the trains' warm start to ``keys``; new trains get none of another's."""
@@ -296,6 +298,35 @@ class PowerSolver:
     def advance(self, result: PowerResult, dt_s: float) -> StorageStep:
         """Integrate the storage state over ``dt_s`` with this result's currents (SOC, eq. 9)."""
         return self.storage.advance(result, dt_s, n_substations=self.net.n_substations)
+
+
+def _check_demand(power_w: FloatArray, position_m: FloatArray) -> None:
+    """NaN or infinite demands and positions have no load flow: say which train, before the
+    linear algebra fails on them (two reductions per solve)."""
+    for name, values in (("power_w", power_w), ("position_m", np.asarray(position_m))):
+        if not np.isfinite(values).all():
+            k = int(np.flatnonzero(~np.isfinite(values.reshape(-1)))[0])
+            raise SolverError(
+                f"train {k}: {name} is {float(values.reshape(-1)[k])}; "
+                "the solver needs finite demands and positions"
+            )
+
+
+def _finite(res: PowerResult) -> PowerResult:
+    """A result with a NaN or an infinity is a solver bug, never an answer: raise instead of
+    returning it (one check per solve, on what callers read)."""
+    if (
+        np.isfinite(res.train_voltage_v).all()
+        and np.isfinite(res.train_current_a).all()
+        and np.isfinite(res.source_voltage_v).all()
+        and np.isfinite(res.source_current_a).all()
+        and np.isfinite(res.losses_catenary_w + res.losses_rail_w)
+    ):
+        return res
+    raise SolverError(
+        f"the solver produced a non-finite result (status {res.status!r}, "
+        f"{res.iterations} iterations): a netsim bug, please report it with the input"
+    )
 
 
 def _train_limits(
