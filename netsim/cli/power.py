@@ -39,7 +39,7 @@ def run(args: argparse.Namespace) -> int:
     solver, res = solve_snapshot(snap, method=args.method)
     out = result_dict(snap, solver, res)
     if args.json:
-        print(json.dumps(out, indent=2))
+        print(json.dumps(out, indent=2, allow_nan=False))  # a NaN here is a bug: fail loudly
     else:
         print(format_table(out))
     return 0 if out["converged"] else 1

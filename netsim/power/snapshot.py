@@ -161,12 +161,12 @@ def result_dict(snap: Snapshot, solver: PowerSolver, res: PowerResult) -> dict[s
         trains.append(
             {
                 "id": t.id,
-                "voltage_v": float(res.train_voltage_v[k]),
-                "current_a": float(res.train_current_a[k]),
-                "power_w": float(res.train_power_w[k]),
-                "requested_w": float(res.train_requested_w[k]),
-                "curtailed_w": float(res.train_curtailed_w[k]),
-                "onboard_storage_w": float(res.train_onboard_w[k]),
+                "voltage_v": _num(res.train_voltage_v[k]),
+                "current_a": _num(res.train_current_a[k]),
+                "power_w": _num(res.train_power_w[k]),
+                "requested_w": _num(res.train_requested_w[k]),
+                "curtailed_w": _num(res.train_curtailed_w[k]),
+                "onboard_storage_w": _num(res.train_onboard_w[k]),
                 "limited": bool(res.train_limited[k]),
                 "unfed": mode == L.T_UNFED,
                 "binding": binding,
@@ -182,9 +182,9 @@ def result_dict(snap: Snapshot, solver: PowerSolver, res: PowerResult) -> dict[s
         subs.append(
             {
                 "id": sid,
-                "voltage_v": float(res.source_voltage_v[k]),
-                "current_a": float(res.source_current_a[k]),
-                "power_w": float(res.source_power_w[k]),
+                "voltage_v": _num(res.source_voltage_v[k]),
+                "current_a": _num(res.source_current_a[k]),
+                "power_w": _num(res.source_power_w[k]),
                 "conducting": mode != L.S_OFF,
                 "binding": _sub_binding(mode),
             }
@@ -195,10 +195,10 @@ def result_dict(snap: Snapshot, solver: PowerSolver, res: PowerResult) -> dict[s
         storage.append(
             {
                 "id": st_id,
-                "voltage_v": float(res.source_voltage_v[j]),
-                "current_a": float(res.source_current_a[j]),
-                "power_w": float(res.source_power_w[j]),
-                "soc": float(solver.storage.soc[k]),
+                "voltage_v": _num(res.source_voltage_v[j]),
+                "current_a": _num(res.source_current_a[j]),
+                "power_w": _num(res.source_power_w[j]),
+                "soc": _num(solver.storage.soc[k]),
                 "binding": L.SOURCE_MODE_NAMES[int(res.source_mode[j])],
             }
         )
@@ -207,15 +207,20 @@ def result_dict(snap: Snapshot, solver: PowerSolver, res: PowerResult) -> dict[s
         "status": res.status,
         "message": res.message,
         "iterations": res.iterations,
-        "max_load_factor": res.max_load_factor,
+        "max_load_factor": _num(res.max_load_factor),
         "trains": trains,
         "substations": subs,
         "storage": storage,
-        "losses_w": res.losses_w,
-        "losses_catenary_w": res.losses_catenary_w,
-        "losses_rail_w": res.losses_rail_w,
-        "balance_error_w": balance_error(solver, snap, res),
+        "losses_w": _num(res.losses_w),
+        "losses_catenary_w": _num(res.losses_catenary_w),
+        "losses_rail_w": _num(res.losses_rail_w),
+        "balance_error_w": _num(balance_error(solver, snap, res)),
     }
+
+
+def _num(value: float) -> float:
+    """A result number for JSON: a Python float, and 0.0 rather than -0.0."""
+    return float(value) + 0.0
 
 
 #: pseudo-mode of the result: a dead-band substation's inverter piece

@@ -185,3 +185,87 @@ def test_minimal_keys_keep_their_meaning() -> None:
     assert out["converged"] and out["trains"][0]["limited"] is False
     assert out["substations"][0]["conducting"] is True
     assert out["trains"][0]["power_w"] == pytest.approx(4.0e6, rel=1e-12)
+
+
+def _strict_json(text: str) -> Any:
+    """Parse JSON as the standard has it: NaN and Infinity are not JSON."""
+
+    def refuse(name: str) -> None:
+        raise ValueError(f"non-standard JSON constant {name}")
+
+    return json.loads(text, parse_constant=refuse)
+
+
+@pytest.mark.parametrize(
+    ("value", "expected"),
+    [
+        (".nan", "trains[0].power_w: expected a finite number, got nan"),
+        (".inf", "trains[0].power_w: expected a finite number, got inf"),
+        ("-.inf", "trains[0].power_w: expected a finite number, got -inf"),
+        ("1.0e+300", "trains[0].power_w: must be <= 100000000, got 1e+300"),
+    ],
+)
+def test_non_finite_and_absurd_power_exits_2(
+    run_cli: CliRunner, tmp_path: Path, value: str, expected: str
+) -> None:
+    path = tmp_path / "bad.yaml"
+    path.write_text(EXAMPLE.read_text().replace("power_w: 4.0e6", f"power_w: {value}"))
+    res = run_cli("power", "solve", str(path), "--json")
+    assert res.code == 2, res.out + res.err
+    assert "Traceback" not in res.err and res.out == ""
+    assert f"{path}:" in res.err and expected in res.err, res.err
+
+
+def test_json_output_is_standard_json(run_cli: CliRunner) -> None:
+    for example in (EXAMPLE, EXAMPLE.with_name("metro_750v_storage.yaml")):
+        res = run_cli("power", "solve", str(example), "--json")
+        assert res.code == 0, res.err
+        out = _strict_json(res.out)
+        # blocked substations carry no current: zero, never a negative zero
+        assert "-0.0" not in res.out
+        assert out["converged"] is True
+
+
+def test_table_explains_signs_and_states(run_cli: CliRunner) -> None:
+    res = run_cli("power", "solve", str(EXAMPLE.with_name("metro_750v_storage.yaml")))
+    assert res.code == 0, res.err
+    assert "-0.0" not in res.out  # the example has blocked substations and an idle storage
+    assert "> 0: discharging into the line; < 0: charging" in res.out
+    assert "> 0: delivered to the line; < 0: returned to the grid" in res.out
+    assert "> 0: drawn from the line; < 0: regenerated into it" in res.out
+    assert "binding" not in res.out
+    assert "blocked" in res.out and "feeding" in res.out
+
+
+@pytest.mark.parametrize(
+    ("value", "decimals", "text"),
+    [
+        (-0.0, 1, "0.0"),
+        (-0.04, 1, "0.0"),
+        (-0.06, 1, "-0.1"),
+        (0.04, 1, "0.0"),
+        (-1e-9, 3, "0.000"),
+    ],
+)
+def test_fixed_never_prints_a_negative_zero(value: float, decimals: int, text: str) -> None:
+    from netsim.power.report import fixed
+
+    assert fixed(value, decimals) == text
+
+
+@pytest.mark.parametrize(
+    ("binding", "current_a", "words"),
+    [
+        ("conducting", 80.0, "discharging"),
+        ("conducting", -80.0, "charging"),
+        ("conducting", -0.0, "idle"),
+        ("current_limit_in", -500.0, "at charge current limit"),
+        ("power_limit", 500.0, "at discharge power limit"),
+    ],
+)
+def test_storage_state_follows_the_sign_convention(
+    binding: str, current_a: float, words: str
+) -> None:
+    from netsim.power.report import state_words
+
+    assert state_words("storage", {"binding": binding, "current_a": current_a}) == words

@@ -64,7 +64,7 @@ def format_table(case: BrakingCase, result: BrakingResult) -> str:
 
 def format_json(case: BrakingCase, result: BrakingResult) -> str:
     data = {"case": case.name, **result.to_json()}
-    return json.dumps(data, indent=2, ensure_ascii=False)
+    return json.dumps(data, indent=2, ensure_ascii=False, allow_nan=False)
 
 
 _COMPARED = (
@@ -95,4 +95,4 @@ def format_comparison_json(
     case: BrakingCase, interval: BrakingResult, simulated: BrakingResult
 ) -> str:
     data = {"case": case.name, "interval": interval.to_json(), "simulation": simulated.to_json()}
-    return json.dumps(data, indent=2, ensure_ascii=False)
+    return json.dumps(data, indent=2, ensure_ascii=False, allow_nan=False)
