@@ -1,8 +1,9 @@
 """``netsim brake CASE [--json] [--plot FILE.png]``: braking distance and time of a train.
 
-CASE is a YAML braking case (docs/braking.md). Prints a table like seed 001's Table 2,
-or JSON with ``--json``; ``--plot`` draws braking distance and time against initial
-speed for the case's rotating-mass factor and any extra ones. Bad cases exit 2.
+CASE is a YAML braking case (docs/braking.md). Prints a table like Table 2 of Abdullaev,
+Huseynov, Elyazov & Abdullaev (2024), or JSON with ``--json``; ``--plot`` draws braking
+distance and time against initial speed for the case's rotating-mass factor and any extra
+ones. Bad cases exit 2.
 """
 
 from __future__ import annotations
@@ -23,12 +24,14 @@ __all__ = ["register", "run"]
 def register(sub: Any) -> None:
     p: argparse.ArgumentParser = sub.add_parser(
         "brake",
-        help="braking distance and time of a train (seed 001 interval method or simulation)",
+        help="braking distance and time of a train (interval method of Abdullaev et al. 2024, "
+        "or a simulation)",
         description=(
             "Braking distance and time of a train from a YAML case (docs/braking.md): "
-            "seed 001's interval method or a time-stepped simulation. Prints a table like "
-            "seed 001's Table 2, or JSON with --json; --plot draws braking distance and time "
-            "against initial speed. Bad cases exit with status 2."
+            "the interval method of Abdullaev, Huseynov, Elyazov & Abdullaev (2024, EUREKA: "
+            "Physics and Engineering) or a time-stepped simulation. Prints a table laid out "
+            "like the paper's Table 2, or JSON with --json; --plot draws braking distance and "
+            "time against initial speed. Bad cases exit with status 2."
         ),
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )

@@ -2,7 +2,7 @@
 # resistance eq. (10) with 14.7 t cars, preparation time eq. (8) for electropneumatic
 # brakes, xi = 127/(1+gamma). Not what Table 2 prints (its w column is not eq. 10):
 # see docs/validation.md. --plot draws both transmissions.
-name: Stadler KISS 236 t, seed 001 formulas, 160 -> 0 km/h on -10 permille
+name: Stadler KISS 236 t, Abdullaev et al. (2024) formulas, 160 -> 0 km/h on -10 permille
 method: interval
 mass_t: 236
 rotating_mass_factor: 1.084

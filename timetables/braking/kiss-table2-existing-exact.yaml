@@ -5,7 +5,7 @@
 #  - resistance: the printed w column at the upper speed (it is not eq. 10);
 #  - xi = 117 (km/h)/h per N/kN: Table 1's rounded value, not 127/1.084.
 # Reproduces every printed interval distance to 0.001 m and the total 670.779 m.
-name: Seed 001 Table 2, existing transmission, as computed in the paper (xi = 117)
+name: Abdullaev et al. (2024) Table 2, existing transmission, as computed in the paper (xi = 117)
 method: interval
 mass_t: 236
 rotating_mass_factor: 1.084

@@ -5,7 +5,7 @@
 #  - resistance: the printed w column at the upper speed (it is not eq. 10);
 #  - xi = 122 (km/h)/h per N/kN: Table 1's rounded value, not 127/1.041.
 # Reproduces every printed interval distance to 0.001 m and the total 643.286 m.
-name: Seed 001 Table 2, innovative transmission, as computed in the paper (xi = 122)
+name: Abdullaev et al. (2024) Table 2, innovative transmission, as computed in the paper (xi = 122)
 method: interval
 mass_t: 236
 rotating_mass_factor: 1.041

@@ -3,7 +3,7 @@
 # emergency braking 160 -> 0 km/h in 10 km/h intervals. Friction and resistance are
 # Table 2's own printed columns (phi_kh, w_os), evaluated at each interval's upper speed.
 # Printed actual braking distance: 643.29 m (preparation not included in the paper).
-name: Seed 001 Table 2, innovative transmission (1+gamma = 1.041)
+name: Abdullaev et al. (2024) Table 2, innovative transmission (1+gamma = 1.041)
 method: interval
 mass_t: 236
 rotating_mass_factor: 1.041

@@ -1,4 +1,5 @@
-"""Braking distance calculator: seed 001's interval method and a time-stepped simulation.
+"""Braking distance calculator: the interval method of Abdullaev et al. (2024, the project's
+seed 001) and a time-stepped simulation.
 
 Public API::
 

@@ -1,4 +1,8 @@
-"""Text table (laid out like seed 001's Table 2) and JSON of a braking result."""
+"""Text table (laid out like Table 2 of Abdullaev et al. 2024) and JSON of a braking result.
+
+Output names the interval method by its paper (:data:`INTERVAL_METHOD`), never by the
+project's internal number for it ("seed 001").
+"""
 
 from __future__ import annotations
 
@@ -7,7 +11,17 @@ import json
 from netsim.traffic.braking.case import BrakingCase
 from netsim.traffic.braking.result import BrakingResult
 
-__all__ = ["format_comparison", "format_comparison_json", "format_json", "format_table"]
+__all__ = [
+    "INTERVAL_METHOD",
+    "format_comparison",
+    "format_comparison_json",
+    "format_json",
+    "format_table",
+]
+
+#: the paper of the interval method, its friction and resistance formulas and Table 2
+INTERVAL_METHOD = "Abdullaev, Huseynov, Elyazov & Abdullaev (2024), EUREKA: Physics and Engineering"
+_INTERVAL_SHORT = "Abdullaev et al. (2024)"
 
 _EVALUATED = {
     "upper": "φ, w at the upper speed of each interval",
@@ -21,7 +35,7 @@ def _method_line(case: BrakingCase, result: BrakingResult) -> str:
         dt = case.simulation.time_step_s
         how = f"time-stepped RK4, dt = {dt:g} s; φ, w distance-weighted means"
     else:
-        how = _EVALUATED[case.evaluate_at]
+        how = f"{_INTERVAL_SHORT}; {_EVALUATED[case.evaluate_at]}"
     return (
         f"method: {result.method} ({how}); 1+γ = {result.rotating_mass_factor:g}, "
         f"ξ = {result.xi:.2f} (km/h)/h per N/kN, ϑ = {case.braking_ratio:g}, "

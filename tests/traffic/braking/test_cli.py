@@ -215,3 +215,15 @@ def test_compare_runs_both_methods(run_cli: CliRunner) -> None:
     text = run_cli("brake", path, "--compare")
     assert text.code == 0, text.err
     assert "actual braking distance" in text.out and "simulation" in text.out
+
+
+def test_output_names_the_method_by_its_paper(run_cli: CliRunner) -> None:
+    """The interval method is Abdullaev et al. (2024), in the table and in --help; the
+    project's internal number for the paper ("seed 001") is not a name for users."""
+    res = run_cli("brake", str(TABLE2_DIR / "kiss-table2-existing.yaml"))
+    assert res.code == 0, res.err
+    assert "method: interval (Abdullaev et al. (2024);" in res.out
+    helped = run_cli("brake", "--help")
+    assert "Abdullaev" in helped.out
+    for text in (res.out, helped.out):
+        assert "seed" not in text.lower()
