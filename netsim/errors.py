@@ -3,12 +3,18 @@
 Every loader in netsim reports bad input as an :class:`InputError` that carries
 one :class:`Problem` per defect found, so that a user sees all of them at once.
 The CLI prints them and exits with status 2; no traceback reaches the user.
+
+A :class:`Problem` may also be a *warning*: input that can be run but is probably not
+what was meant (a service outside the simulated window, a train longer than a
+platform). Loaders hand warnings back beside their result; the CLI prints them as
+``file:line: warning: field: message`` and carries on (see docs/scenario.md).
 """
 
 from __future__ import annotations
 
 from collections.abc import Iterable
 from dataclasses import dataclass
+from typing import Literal
 
 __all__ = ["InputError", "NetsimError", "Problem", "SolverError"]
 
@@ -25,11 +31,18 @@ class Problem:
     path: str
     message: str
     line: int | None = None
+    severity: Literal["error", "warning"] = "error"
+
+    @property
+    def is_warning(self) -> bool:
+        return self.severity == "warning"
 
     def __str__(self) -> str:
         where = self.file or "<input>"
         if self.line is not None:
             where = f"{where}:{self.line}"
+        if self.is_warning:
+            where = f"{where}: warning"
         return f"{where}: {self.path}: {self.message}" if self.path else f"{where}: {self.message}"
 
 

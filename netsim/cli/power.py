@@ -4,7 +4,10 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 from typing import Any
+
+from netsim.errors import Problem
 
 
 def register(sub: Any) -> None:
@@ -35,7 +38,10 @@ def run(args: argparse.Namespace) -> int:
     from netsim.power.report import format_table
     from netsim.power.snapshot import load_snapshot, result_dict, solve_snapshot
 
-    snap = load_snapshot(args.snapshot)
+    warnings: list[Problem] = []
+    snap = load_snapshot(args.snapshot, warnings=warnings)
+    for warning in warnings:
+        print(warning, file=sys.stderr)
     solver, res = solve_snapshot(snap, method=args.method)
     out = result_dict(snap, solver, res)
     if args.json:

@@ -8,7 +8,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from netsim.errors import InputError
+from netsim.errors import InputError, Problem
 
 
 def register(sub: Any) -> None:
@@ -47,7 +47,10 @@ def run(args: argparse.Namespace) -> int:
     from netsim.engine.run import RunOptions, run_scenario
     from netsim.scenario import load_scenario
 
-    scenario = load_scenario(args.scenario)
+    warnings: list[Problem] = []
+    scenario = load_scenario(args.scenario, warnings=warnings)
+    for warning in warnings:
+        print(warning, file=sys.stderr)
     if args.step is not None and not 0.0 < args.step <= 10.0:
         raise InputError.single(args.scenario, "--step", f"must be in (0, 10] s, not {args.step}")
     out = args.out if args.out is not None else Path("out") / scenario.name

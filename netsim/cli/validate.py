@@ -6,12 +6,14 @@ import argparse
 import sys
 from typing import Any
 
-from netsim.errors import InputError
+from netsim.errors import InputError, Problem
 
 
 def register(sub: Any) -> None:
     p: argparse.ArgumentParser = sub.add_parser(
-        "validate", help="check scenario files and report every problem (exit 2 if any)"
+        "validate",
+        help="check scenario files and report every problem (exit 2 if any error; warnings "
+        "are printed and leave the exit status 0)",
     )
     p.add_argument("files", nargs="+", metavar="FILE", help="scenario YAML files")
     p.add_argument("-q", "--quiet", action="store_true", help="print only problems")
@@ -23,13 +25,17 @@ def run(args: argparse.Namespace) -> int:
 
     failed = False
     for name in args.files:
+        warnings: list[Problem] = []
         try:
-            scenario = load_scenario(name)
+            scenario = load_scenario(name, warnings=warnings)
         except InputError as exc:
             failed = True
             for problem in exc.problems:
                 print(problem, file=sys.stderr)
             continue
+        for warning in warnings:  # the scenario runs: warnings do not change the exit status
+            print(warning, file=sys.stderr)
         if not args.quiet:
-            print(f"{name}: valid ({summary(scenario)})")
+            more = f"; {len(warnings)} warning(s)" if warnings else ""
+            print(f"{name}: valid ({summary(scenario)}{more})")
     return 2 if failed else 0

@@ -33,20 +33,11 @@ if TYPE_CHECKING:
     from netsim.power.limitation import Limitation
     from netsim.power.tables import NetworkTables
 
-__all__ = ["PowerModel", "RunModel", "compile_run", "en50163_limits"]
+__all__ = ["PowerModel", "RunModel", "compile_run"]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.intp]
 KMH = 1.0 / 3.6
-
-
-def en50163_limits(nominal_voltage_v: float) -> tuple[float, float]:
-    """(Umin1, Umax2) of EN 50163 for a DC nominal voltage (the table beside the compile)."""
-    from netsim.power.from_scenario import EN50163_UMIN1_UMAX2_V
-
-    return EN50163_UMIN1_UMAX2_V.get(
-        float(nominal_voltage_v), (nominal_voltage_v * 2.0 / 3.0, nominal_voltage_v * 1.3)
-    )
 
 
 @dataclass(frozen=True)
@@ -166,6 +157,8 @@ def compile_run(
         rows[k] = keys[key]
     envelopes = build_envelopes(profile, specs)
     nominal = line.electrification.nominal_voltage_v
+    from netsim.power.from_scenario import en50163_limits
+
     umin1, umax2 = en50163_limits(nominal)
     power_model = _power_model(scenario, trips, track_ids, source) if power else None
     return RunModel(

@@ -40,6 +40,7 @@ __all__ = [
     "EN50163_UMIN1_UMAX2_V",
     "ScenarioNetwork",
     "VoltageLimits",
+    "en50163_limits",
     "network_tables",
     "supply_network",
     "train_limitation",
@@ -57,6 +58,13 @@ EN50163_UMIN1_UMAX2_V: dict[float, tuple[float, float]] = {
 }
 
 Table = tuple[tuple[float, ...], tuple[float, ...]]
+
+
+def en50163_limits(nominal_voltage_v: float) -> tuple[float, float]:
+    """(Umin1, Umax2) of EN 50163 for a DC nominal voltage; other voltages scale 3 kV's."""
+    return EN50163_UMIN1_UMAX2_V.get(
+        float(nominal_voltage_v), (nominal_voltage_v * 2.0 / 3.0, nominal_voltage_v * 1.3)
+    )
 
 
 @dataclass(frozen=True)
@@ -86,9 +94,7 @@ class VoltageLimits:
 
 def voltage_limits(supply: PowerSupply, nominal_voltage_v: float) -> VoltageLimits:
     """The supply's limits with EN 50163 defaults (Umax2, Umin1, nominal / 3)."""
-    umin1, umax2 = EN50163_UMIN1_UMAX2_V.get(
-        float(nominal_voltage_v), (nominal_voltage_v * 2.0 / 3.0, nominal_voltage_v * 1.3)
-    )
+    umin1, umax2 = en50163_limits(nominal_voltage_v)
     tab = supply.traction_current_limitation
     return VoltageLimits(
         nominal_voltage_v=nominal_voltage_v,

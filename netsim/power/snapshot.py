@@ -35,7 +35,7 @@ from netsim.scenario.power_checks import (
     check_on_track,
     check_power_supply,
     check_track,
-    check_train_table,
+    check_train_limits,
 )
 
 __all__ = [
@@ -52,24 +52,30 @@ __all__ = [
 ]
 
 
-def load_snapshot(path: str | Path) -> Snapshot:
-    """Read and validate a snapshot file; every problem is reported at once."""
-    return _checked(read_document(path))
+def load_snapshot(path: str | Path, *, warnings: list[Problem] | None = None) -> Snapshot:
+    """Read and validate a snapshot file; every error is reported at once, warnings are
+    appended to ``warnings`` when it is given."""
+    return _checked(read_document(path), warnings)
 
 
 def parse_snapshot(data: dict[str, Any], *, file: str = "<snapshot>") -> Snapshot:
     """Validate a snapshot given as plain data (includes relative to ``file``)."""
-    return _checked(Document(file, data, {}))
+    return _checked(Document(file, data, {}), None)
 
 
-def _checked(doc: Document) -> Snapshot:
+def _checked(doc: Document, warnings: list[Problem] | None) -> Snapshot:
     merged, locate = assemble(doc)
     snap = validate(Snapshot, merged, locate=locate)
     problems: list[Problem] = []
+    found: list[Problem] = []
 
     def add(path: PathKey, msg: str) -> None:
         src = locate(path)
         problems.append(Problem(src.file, format_path(path), msg, src.line_of(path)))
+
+    def warn(path: PathKey, msg: str) -> None:
+        src = locate(path)
+        found.append(Problem(src.file, format_path(path), msg, src.line_of(path), "warning"))
 
     lengths = snap.track_lengths()
     if snap.tracks is not None:
@@ -77,7 +83,7 @@ def _checked(doc: Document) -> Snapshot:
         for k, tr in enumerate(snap.tracks):
             if counts[tr.id] > 1:
                 add(("tracks", k, "id"), f"duplicate track id '{tr.id}'")
-    check_power_supply(add, snap.power_supply, lengths, snap.nominal_v)
+    check_power_supply(add, snap.power_supply, lengths, snap.nominal_v, warn=warn)
     seen: dict[str, int] = {}
     for k, t in enumerate(snap.trains):
         if t.id in seen:
@@ -85,12 +91,15 @@ def _checked(doc: Document) -> Snapshot:
         seen.setdefault(t.id, k)
         if check_track(add, ("trains", k, "track"), t.track, lengths):
             check_on_track(add, ("trains", k, "chainage_m"), t.chainage_m, [t.track], lengths)
-        check_train_table(
-            add, ("trains", k, "traction_current_limitation"),
-            t.traction_current_limitation, snap.power_supply,
+        check_train_limits(
+            add, warn, ("trains", k),
+            max_field="max_voltage_v", max_v=t.max_voltage_v,
+            table=t.traction_current_limitation, ps=snap.power_supply, nominal=snap.nominal_v,
         )  # fmt: skip
     if problems:
         raise InputError(problems)
+    if warnings is not None:
+        warnings.extend(found)
     return snap
 
 

@@ -16,7 +16,8 @@ from netsim.errors import Problem
 from netsim.loading import Document, PathKey, format_path
 from netsim.scenario.line import Line
 from netsim.scenario.model import Scenario
-from netsim.scenario.power_checks import check_power_supply, check_train_table
+from netsim.scenario.plausibility import check_platforms, check_rolling_stock, check_window
+from netsim.scenario.power_checks import check_power_supply, check_train_limits
 from netsim.scenario.schedule import Trip, expand_trips
 from netsim.scenario.timetable import Stop, format_time
 
@@ -31,6 +32,16 @@ class _Collector:
     def add(self, path: PathKey, message: str) -> None:
         doc = self.locate(path)
         self.problems.append(Problem(doc.file, format_path(path), message, doc.line_of(path)))
+
+    def warn(self, path: PathKey, message: str) -> None:
+        doc = self.locate(path)
+        self.problems.append(
+            Problem(doc.file, format_path(path), message, doc.line_of(path), "warning")
+        )
+
+    @property
+    def errors(self) -> list[Problem]:
+        return [p for p in self.problems if not p.is_warning]
 
 
 def _duplicates(ids: Iterable[str]) -> set[str]:
@@ -151,19 +162,18 @@ def _check_speed_limits(c: _Collector, line: Line, tracks: set[str]) -> None:
 def _check_power(c: _Collector, sc: Scenario) -> None:
     lengths = dict.fromkeys(sc.line.track_ids(), sc.line.length_m)
     nominal = sc.line.electrification.nominal_voltage_v
-    check_power_supply(c.add, sc.power_supply, lengths, nominal)
+    check_power_supply(c.add, sc.power_supply, lengths, nominal, warn=c.warn)
 
 
 def _check_rolling_stock(c: _Collector, sc: Scenario) -> None:
     nominal = sc.line.electrification.nominal_voltage_v
     for rs_id, rs in sc.rolling_stock.items():
-        if rs.max_regen_voltage_v is not None and rs.max_regen_voltage_v <= nominal:
-            c.add(
-                ("rolling_stock", rs_id, "max_regen_voltage_v"),
-                f"{rs.max_regen_voltage_v:g} V must be above the line's nominal {nominal:g} V",
-            )
-        path = ("rolling_stock", rs_id, "traction_current_limitation")
-        check_train_table(c.add, path, rs.traction_current_limitation, sc.power_supply)
+        check_train_limits(
+            c.add, c.warn, ("rolling_stock", rs_id),
+            max_field="max_regen_voltage_v", max_v=rs.max_regen_voltage_v,
+            table=rs.traction_current_limitation, ps=sc.power_supply, nominal=nominal,
+        )  # fmt: skip
+        check_rolling_stock(c.warn, ("rolling_stock", rs_id), rs)
 
 
 def _check_services(c: _Collector, sc: Scenario) -> None:
@@ -220,6 +230,12 @@ def _check_stops(
         if station not in position:
             c.add((*base, "stops", j, "station"), f"station '{station}' is not on the route")
             continue
+        if station == route[0] and stop.departure is not None and stop.departure != departure:
+            c.add(
+                (*base, "stops", j, "departure"),
+                f"the first station's departure ({format_time(stop.departure)}) differs from "
+                f"the service's departure ({format_time(departure)})",
+            )
         if position[station] <= last_index:
             c.add((*base, "stops", j, "station"), "stops must follow the order of the route")
         last_index = position[station]
@@ -274,13 +290,14 @@ def _check_circulations(c: _Collector, sc: Scenario, trips: Sequence[Trip]) -> N
 
 
 def check_scenario(sc: Scenario, locate: Callable[[PathKey], Document]) -> list[Problem]:
-    """Every cross-field problem of a scenario whose fields are individually valid."""
+    """Every cross-field problem of a scenario whose fields are individually valid: errors,
+    then (once the references hold) warnings (``Problem.is_warning``)."""
     c = _Collector(locate)
     _check_line(c, sc.line)
     _check_power(c, sc)
     _check_rolling_stock(c, sc)
     _check_services(c, sc)
-    if not c.problems:
+    if not c.errors:
         trips = expand_trips(sc.timetable, sc.line)
         dup = _duplicates(t.id for t in trips)
         for d in sorted(dup):
@@ -288,4 +305,6 @@ def check_scenario(sc: Scenario, locate: Callable[[PathKey], Document]) -> list[
                 ("timetable", "services"), f"service id '{d}' occurs twice after expanding repeats"
             )
         _check_circulations(c, sc, trips)
+        check_window(c.warn, sc, trips)
+        check_platforms(c.warn, sc)
     return c.problems

@@ -135,11 +135,15 @@ def assemble(main: Document) -> tuple[Document, Callable[[PathKey], Document]]:
     return Document(main.file, asm.data, main.lines), asm.locate
 
 
-def load_scenario(path: str | Path) -> Scenario:
-    """Load, validate and cross-check a scenario; raise :class:`InputError` with every problem."""
+def load_scenario(path: str | Path, *, warnings: list[Problem] | None = None) -> Scenario:
+    """Load, validate and cross-check a scenario; raise :class:`InputError` with every error.
+    Warnings (docs/scenario.md) are appended to ``warnings`` when it is given."""
     merged, locate = assemble(read_document(path))
     scenario = validate(Scenario, merged, locate=locate)
     problems = check_scenario(scenario, locate)
-    if problems:
-        raise InputError(problems)
+    errors = [p for p in problems if not p.is_warning]
+    if errors:
+        raise InputError(errors)
+    if warnings is not None:
+        warnings.extend(p for p in problems if p.is_warning)
     return scenario

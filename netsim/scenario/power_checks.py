@@ -1,8 +1,10 @@
 """Cross-field checks of a power supply: the one implementation for scenarios and snapshots.
 
 A scenario's tracks all span its line; a snapshot gives each track its own length. Both
-pass ``track_lengths`` (m by track id) and report through ``add(path, message)`` with
-paths from the top of the file (``("power_supply", "substations", 0, "tracks", 1)``).
+pass ``track_lengths`` (m by track id) and report errors through ``add(path, message)``
+and warnings through ``warn(path, message)``, with paths from the top of the file
+(``("power_supply", "substations", 0, "tracks", 1)``). Which rules are errors and which
+warnings is listed in docs/scenario.md ("Checks across fields").
 """
 
 from __future__ import annotations
@@ -10,6 +12,8 @@ from __future__ import annotations
 from collections import Counter
 from collections.abc import Callable, Mapping, Sequence
 from typing import Protocol
+
+import numpy as np
 
 from netsim.loading import PathKey
 from netsim.scenario.power_supply import PowerSupply
@@ -21,10 +25,15 @@ __all__ = [
     "check_power_supply",
     "check_ramp",
     "check_track",
+    "check_train_limits",
     "check_train_table",
 ]
 
 Add = Callable[[PathKey, str], None]
+
+
+def _ignore(path: PathKey, message: str) -> None:
+    """The ``warn`` of a caller that does not collect warnings."""
 
 
 class _Sited(Protocol):
@@ -64,7 +73,12 @@ def check_ramp(add: Add, path: PathKey, zero_v: float, full_v: float) -> None:
 
 
 def check_power_supply(
-    add: Add, ps: PowerSupply, track_lengths: Mapping[str, float], nominal_voltage_v: float
+    add: Add,
+    ps: PowerSupply,
+    track_lengths: Mapping[str, float],
+    nominal_voltage_v: float,
+    *,
+    warn: Add = _ignore,
 ) -> None:
     """Every cross-field problem of a field-valid power supply (see docs/scenario.md)."""
     base: PathKey = ("power_supply",)
@@ -103,11 +117,16 @@ def check_power_supply(
             add((*at, "id"), f"duplicate power-supply element id '{g.id}'")
         if check_track(add, (*at, "track"), g.track, track_lengths):
             check_on_track(add, (*at, "chainage_m"), g.chainage_m, [g.track], track_lengths)
-    _check_voltages(add, ps, nominal_voltage_v)
+    _check_voltages(add, warn, ps, nominal_voltage_v)
 
 
-def _check_voltages(add: Add, ps: PowerSupply, nominal: float) -> None:
-    from netsim.power.from_scenario import voltage_limits
+def _feeding_voltage(ps: PowerSupply) -> float:
+    """The highest no-load voltage of the substations in service (0 V if none)."""
+    return max((s.no_load_voltage_v for s in ps.substations if s.in_service), default=0.0)
+
+
+def _check_voltages(add: Add, warn: Add, ps: PowerSupply, nominal: float) -> None:
+    from netsim.power.from_scenario import en50163_limits, voltage_limits
 
     base: PathKey = ("power_supply",)
     for i, s in enumerate(ps.substations):
@@ -125,6 +144,109 @@ def _check_voltages(add: Add, ps: PowerSupply, nominal: float) -> None:
     if limits.low_voltage_limitation and ps.traction_current_limitation is None:
         field = "zero_power_voltage_v" if ps.zero_power_voltage_v is not None else "min_voltage_v"
         check_ramp(add, (*base, field), limits.zero_power_voltage_v, limits.min_voltage_v)
+    umin1, umax2 = en50163_limits(nominal)
+    standard = f"EN 50163 for a {nominal:g} V line"
+    if ps.max_voltage_v is not None and ps.max_voltage_v > umax2:
+        warn(
+            (*base, "max_voltage_v"),
+            f"{ps.max_voltage_v:g} V is above Umax2 ({umax2:g} V, {standard}): regeneration "
+            "may hold the line above the standard's highest non-permanent voltage",
+        )
+    if ps.min_voltage_v is not None and ps.min_voltage_v < umin1:
+        warn(
+            (*base, "min_voltage_v"),
+            f"trains keep full traction power down to {ps.min_voltage_v:g} V, below Umin1 "
+            f"({umin1:g} V, {standard})",
+        )
+    vmax = limits.max_voltage_v
+    where = "max_voltage_v" if ps.max_voltage_v is not None else "EN 50163 Umax2 by default"
+    for i, s in enumerate(ps.substations):
+        at = (*base, "substations", i)
+        plausible = nominal <= s.no_load_voltage_v <= 1.5 * nominal
+        if s.in_service and plausible and s.no_load_voltage_v >= vmax:
+            add(
+                (*at, "no_load_voltage_v"),
+                f"{s.no_load_voltage_v:g} V is not below the regeneration limit ({vmax:g} V, "
+                f"{where}): trains on the supply's limit could never regenerate",
+            )
+        if s.inverter_voltage_v is not None and s.inverter_voltage_v >= vmax:
+            warn(
+                (*at, "inverter_voltage_v"),
+                f"{s.inverter_voltage_v:g} V is not below the regeneration limit ({vmax:g} V, "
+                f"{where}): trains stop regenerating before the inverter returns any power",
+            )
+    feeding = _feeding_voltage(ps)
+    for i, st in enumerate(ps.storage):
+        if st.control.mode != "converter":
+            continue
+        at = (*base, "storage", i, "control", "charge_above_v")
+        charge = st.control.charge_above_v
+        if charge >= vmax:
+            warn(
+                at,
+                f"{charge:g} V is not below the regeneration limit ({vmax:g} V, {where}): "
+                "the storage never charges from regenerating trains",
+            )
+        elif charge < feeding:
+            warn(
+                at,
+                f"{charge:g} V is below the substations' no-load voltage ({feeding:g} V): "
+                "the storage charges from the substations, not only from regeneration",
+            )
+    if limits.low_voltage_limitation and ps.traction_current_limitation is not None:
+        _check_table(
+            warn, (*base, "traction_current_limitation"), ps.traction_current_limitation, nominal
+        )
+
+
+def _check_table(warn: Add, path: PathKey, table: CurrentLimitTable, nominal: float) -> None:
+    """A limitation table that cuts traction at the nominal voltage limits normal running."""
+    share = float(np.interp(nominal, table.voltage_v, table.power_fraction))
+    if share < 1.0:
+        warn(
+            path,
+            f"allows {100 * share:.0f} % of traction power at the nominal {nominal:g} V: "
+            "trains are limited in normal running, not only when the voltage falls",
+        )
+
+
+def check_train_limits(
+    add: Add,
+    warn: Add,
+    base: PathKey,
+    *,
+    max_field: str,
+    max_v: float | None,
+    table: CurrentLimitTable | None,
+    ps: PowerSupply,
+    nominal: float,
+) -> None:
+    """A train's own regeneration limit (``base + (max_field,)``) and limitation table
+    (``base + ("traction_current_limitation",)``) against the line: the one rule for a
+    scenario's rolling stock and a snapshot's trains."""
+    from netsim.power.from_scenario import en50163_limits
+
+    if max_v is not None:
+        at = (*base, max_field)
+        _, umax2 = en50163_limits(nominal)
+        feeding = _feeding_voltage(ps)
+        if max_v <= nominal:
+            add(at, f"{max_v:g} V must be above the line's nominal {nominal:g} V")
+        elif max_v <= feeding:
+            add(
+                at,
+                f"{max_v:g} V is not above the substations' no-load voltage ({feeding:g} V): "
+                "the train could never regenerate",
+            )
+        elif max_v > umax2:
+            warn(
+                at,
+                f"{max_v:g} V is above Umax2 ({umax2:g} V, EN 50163 for a {nominal:g} V line)",
+            )
+    path = (*base, "traction_current_limitation")
+    check_train_table(add, path, table, ps)
+    if table is not None and ps.low_voltage_limitation:
+        _check_table(warn, path, table, nominal)
 
 
 def check_train_table(

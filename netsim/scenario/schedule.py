@@ -8,7 +8,7 @@ from dataclasses import dataclass
 from netsim.scenario.line import Line
 from netsim.scenario.timetable import Service, Timetable
 
-__all__ = ["Trip", "TripStop", "expand_trips", "service_direction"]
+__all__ = ["Trip", "TripStop", "expand_trips", "running_track", "service_direction"]
 
 _TRAILING_NUMBER = re.compile(r"^(.*?)(\d+)$")
 
@@ -46,6 +46,19 @@ def service_direction(service: Service, line: Line) -> str:
     if first is None or last is None:
         return "up"
     return "up" if last.chainage_m > first.chainage_m else "down"
+
+
+def running_track(line: Line, track: str | None, direction: str) -> int | None:
+    """Index of the track a service runs on: its own ``track``, else the first track of its
+    direction, else the first two-way track; None if there is none (or ``track`` is unknown)."""
+    ids = line.track_ids()
+    if track is not None:
+        return ids.index(track) if track in ids else None
+    for wanted in (direction, "both"):
+        for k, t in enumerate(line.tracks):
+            if t.direction == wanted:
+                return k
+    return None
 
 
 def _copy_id(base: str, k: int, step: int) -> str:

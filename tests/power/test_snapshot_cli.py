@@ -148,6 +148,22 @@ def test_table_output(run_cli: CliRunner) -> None:
             "tracks[1].id: duplicate track id 'track1'",
         ),
         (lambda d: d.pop("tracks"), ": give either tracks (with nominal_voltage_v) or a line"),
+        (
+            lambda d: d["power_supply"].update(min_voltage_v=3950, max_voltage_v=3900),
+            "power_supply.min_voltage_v: must be below the nominal 3000 V",
+        ),
+        (
+            lambda d: d["trains"][0].update(max_voltage_v=2500),
+            "trains[0].max_voltage_v: 2500 V must be above the line's nominal 3000 V",
+        ),
+        (
+            lambda d: d["trains"][0].update(max_voltage_v=3500),
+            "trains[0].max_voltage_v: 3500 V is not above the substations' no-load voltage",
+        ),
+        (
+            lambda d: d["trains"][0].update(chainage_m=float("inf")),
+            "trains[0].chainage_m: expected a finite number, got inf",
+        ),
     ],
 )
 def test_bad_snapshots_name_the_field(edit: Any, expected: str) -> None:
@@ -269,3 +285,14 @@ def test_storage_state_follows_the_sign_convention(
     from netsim.power.report import state_words
 
     assert state_words("storage", {"binding": binding, "current_a": current_a}) == words
+
+
+def test_warnings_are_printed_and_the_snapshot_still_solves(
+    run_cli: CliRunner, tmp_path: Path
+) -> None:
+    path = tmp_path / "high.yaml"
+    path.write_text(EXAMPLE.read_text().replace("max_voltage_v: 3900", "max_voltage_v: 4200"))
+    res = run_cli("power", "solve", str(path), "--json")
+    assert res.code == 0, res.err
+    assert f"{path}:9: warning: power_supply.max_voltage_v: 4200 V is above Umax2" in res.err
+    assert _strict_json(res.out)["converged"] is True

@@ -47,6 +47,18 @@ def _set(path: str, value: Any) -> Callable[[Data], None]:
     return apply
 
 
+def _merge(path: str, values: Data) -> Callable[[Data], None]:
+    """Mutation that adds ``values`` to the mapping at a dotted path."""
+
+    def apply(data: Data) -> None:
+        node: Any = data
+        for part in path.split("."):
+            node = node[part]
+        node.update(values)
+
+    return apply
+
+
 def _delete(path: str) -> Callable[[Data], None]:
     def apply(data: Data) -> None:
         node: Any = data
@@ -59,6 +71,7 @@ def _delete(path: str) -> Callable[[Data], None]:
 
 
 EMU = "rolling_stock.emu"
+NAN, INF = float("nan"), float("inf")
 
 # (case id, mutation, text that the message must contain: the field path)
 CASES: list[tuple[str, Callable[[Data], None], str]] = [
@@ -211,6 +224,59 @@ CASES: list[tuple[str, Callable[[Data], None], str]] = [
     ("simulation-end-before-start", _set("simulation.end", "07:00"), "simulation"),
     ("missing-power-supply", _delete("power_supply"), "power_supply"),
     ("wrong-type-list-for-mapping", _set("line.electrification", [3000]), "line.electrification"),
+    # non-finite and absurd numbers (netsim.quantities): exit 2 naming the field
+    ("line-length-infinite", _set("line.length_m", INF), "line.length_m: expected a finite number"),
+    ("line-length-absurd", _set("line.length_m", 1e12), "line.length_m: must be <= 5000000"),
+    (
+        "speed-limit-to-infinity",
+        _set("line.speed_limits[0].to_m", INF),
+        "line.speed_limits[0].to_m: expected a finite number, got inf",
+    ),
+    ("mass-nan", _set(f"{EMU}.tare_mass_t", NAN), f"{EMU}.tare_mass_t: expected a finite number"),
+    ("mass-absurd", _set(f"{EMU}.tare_mass_t", 1e300), f"{EMU}.tare_mass_t: must be <= 50000"),
+    (
+        "effort-table-nan",
+        _set(f"{EMU}.traction.effort.force_kn", [200, NAN, 144, 90]),
+        f"{EMU}.traction.effort.force_kn[1]: expected a finite number",
+    ),
+    (
+        "platform-stop-nan",
+        _set("line.stations[0].platforms[0].stop_position_m", NAN),
+        "line.stations[0].platforms[0].stop_position_m: expected a finite number",
+    ),
+    (
+        "nominal-voltage-absurd",
+        _set("line.electrification.nominal_voltage_v", 3e6),
+        "line.electrification.nominal_voltage_v: must be <= 50000",
+    ),
+    (
+        "headway-too-short",
+        _set("timetable.services[0].repeat", {"every_min": 1e-6, "until": "09:00"}),
+        "timetable.services[0].repeat.every_min: must be >= 0.5",
+    ),
+    ("step-too-small", _set("simulation.step_s", 1e-9), "simulation.step_s: must be >= 0.01"),
+    ("step-too-large", _set("simulation.step_s", 11), "simulation.step_s: must be <= 10"),
+    # contradictory limits (checks across fields)
+    (
+        "min-voltage-above-max",
+        _merge("power_supply", {"min_voltage_v": 3950, "max_voltage_v": 3900}),
+        "power_supply.min_voltage_v: must be below the nominal 3000 V",
+    ),
+    (
+        "no-load-above-regeneration-limit",
+        _merge("power_supply", {"max_voltage_v": 3500}),
+        "power_supply.substations[0].no_load_voltage_v: 3600 V is not below the regeneration",
+    ),
+    (
+        "train-regen-limit-below-no-load",
+        _set(f"{EMU}.max_regen_voltage_v", 3500),
+        f"{EMU}.max_regen_voltage_v: 3500 V is not above the substations' no-load voltage",
+    ),
+    (
+        "first-stop-departure-differs",
+        _set("timetable.services[0].stops[0].departure", "08:03"),
+        "timetable.services[0].stops[0].departure: the first station's departure (08:03:00)",
+    ),
 ]
 
 
@@ -259,3 +325,85 @@ def test_missing_file(run_cli: CliRunner, tmp_path: Path) -> None:
     res = run_cli("validate", str(tmp_path / "absent.yaml"))
     assert res.code == 2
     assert "file not found" in res.err
+
+
+# (case id, mutation, texts the warning must contain): the scenario still runs (exit 0)
+WARNINGS: list[tuple[str, Callable[[Data], None], list[str]]] = [
+    (
+        "services-outside-the-window",
+        _merge("simulation", {"start": "10:00", "end": "11:00"}),
+        [
+            "timetable.services[0]: service 'T101' never runs: it departs at 08:01:00, "
+            "outside the simulated window 10:00:00–11:00:00",
+            "service 'T202' never runs",
+        ],
+    ),
+    (
+        "repeated-service-outside-the-window",
+        _set("timetable.services[1].repeat", {"every_min": 10, "until": "08:40"}),
+        [],  # 08:02, 08:12 run: no warning (the check is on the whole service)
+    ),
+    (
+        "train-longer-than-the-platforms",
+        _set(f"{EMU}.length_m", 300),
+        [
+            "service 'T101': its 300 m train is longer than the platform on track '1' at "
+            "ALPHA (250 m), BETA (250 m)",
+            "service 'T202'",
+        ],
+    ),
+    (
+        "regeneration-limit-above-en50163",
+        _merge("power_supply", {"max_voltage_v": 4200}),
+        ["power_supply.max_voltage_v: 4200 V is above Umax2 (3900 V, EN 50163"],
+    ),
+    (
+        "full-power-below-en50163",
+        _merge("power_supply", {"min_voltage_v": 1800, "zero_power_voltage_v": 1000}),
+        ["power_supply.min_voltage_v: trains keep full traction power down to 1800 V"],
+    ),
+    (
+        "table-limits-at-nominal",
+        _set(
+            f"{EMU}.traction_current_limitation",
+            {"voltage_v": [2000, 3200], "power_fraction": [0, 1]},
+        ),
+        [f"{EMU}.traction_current_limitation: allows 83 % of traction power at the nominal"],
+    ),
+    (
+        "planned-braking-beyond-the-pneumatic-brake",
+        lambda d: d["rolling_stock"]["emu"]["braking"].update(
+            electric=None, service_deceleration_m_per_s2=1.0
+        ),
+        [f"{EMU}.braking.service_deceleration_m_per_s2: the driver plans stops at 1 m/s²"],
+    ),
+]
+
+
+@pytest.mark.parametrize(("case", "mutate", "texts"), WARNINGS, ids=[w[0] for w in WARNINGS])
+def test_plausibility_warnings_leave_the_scenario_valid(
+    case: str, mutate: Callable[[Data], None], texts: list[str], tmp_path: Path, run_cli: CliRunner
+) -> None:
+    data = copy.deepcopy(_tiny())
+    mutate(data)
+    path = tmp_path / f"{case}.yaml"
+    path.write_text(_dump(data))
+    res = run_cli("validate", str(path))
+    assert res.code == 0, res.err
+    assert "Traceback" not in res.err and "valid" in res.out
+    warnings = [line for line in res.err.splitlines() if line]
+    assert len(warnings) == len(texts) or (not texts and warnings == []), res.err
+    for text in texts:
+        assert any(f"{path}:" in w and ": warning: " in w and text in w for w in warnings), res.err
+
+
+def test_schema_states_the_ranges() -> None:
+    """netsim schema shows each quantity's range (netsim.quantities), for editors."""
+    from netsim.quantities import MAX_LENGTH_M, MAX_MASS_T
+    from netsim.scenario import scenario_json_schema
+
+    defs = scenario_json_schema()["$defs"]
+    length = defs["Line"]["properties"]["length_m"]
+    assert (length["exclusiveMinimum"], length["maximum"]) == (0, MAX_LENGTH_M)
+    assert defs["RollingStock"]["properties"]["tare_mass_t"]["maximum"] == MAX_MASS_T
+    assert defs["Repeat"]["properties"]["every_min"]["minimum"] == 0.5

@@ -13,8 +13,11 @@ import numpy as np
 import pytest
 from pydantic import BaseModel
 
+from netsim.errors import Problem
+from netsim.power.snapshot import load_snapshot
 from netsim.scenario import Scenario, Trip, expand_trips, load_scenario, parse_time
 from netsim.scenario.rolling_stock import RollingStock
+from netsim.traffic.braking import load_case
 from tests.conftest import REPO, CliRunner
 
 TIMETABLES = REPO / "timetables"
@@ -82,6 +85,25 @@ def test_validates_through_the_cli(run_cli: CliRunner, name: str) -> None:
     res = run_cli("validate", f"timetables/{name}")
     assert res.code == 0, res.err
     assert "valid" in res.out
+    # the shipped scenarios say what they mean: no cross-field warning either
+    assert res.err == "", res.err
+
+
+@pytest.mark.parametrize(
+    "path",
+    sorted((REPO / "timetables" / "braking").glob("*.yaml"))
+    + sorted((REPO / "examples" / "power").glob("*.yaml")),
+    ids=lambda p: p.name,
+)
+def test_shipped_cases_and_snapshots_pass_the_ranges_and_checks(path: Path) -> None:
+    """Every number of the shipped braking cases and snapshots is inside the ranges of
+    netsim.quantities and they pass the checks across fields, with no warning."""
+    warnings: list[Problem] = []
+    if path.parent.name == "braking":
+        load_case(path)
+    else:
+        load_snapshot(path, warnings=warnings)
+    assert warnings == []
 
 
 @pytest.mark.parametrize("name", SHIPPED)

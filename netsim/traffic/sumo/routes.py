@@ -37,7 +37,7 @@ from pathlib import Path
 
 from netsim.scenario.line import Line
 from netsim.scenario.rolling_stock import RollingStock
-from netsim.scenario.schedule import Trip
+from netsim.scenario.schedule import Trip, running_track
 from netsim.traffic.sumo.network import SumoNetwork
 
 __all__ = ["VehicleInfo", "VehicleStop", "trip_track", "write_routes"]
@@ -72,14 +72,10 @@ class VehicleInfo:
 
 def trip_track(trip: Trip, line: Line) -> int:
     """``Trip.track``, else the first track of the trip's direction, else a two-way one."""
-    ids = [t.id for t in line.tracks]
-    if trip.track is not None:
-        return ids.index(trip.track)
-    for wanted in (trip.direction, "both"):
-        for k, t in enumerate(line.tracks):
-            if t.direction == wanted:
-                return k
-    raise ValueError(f"trip {trip.id}: no track runs {trip.direction} or both ways")
+    k = running_track(line, trip.track, trip.direction)
+    if k is None:
+        raise ValueError(f"trip {trip.id}: no track runs {trip.direction} or both ways")
+    return k
 
 
 def _vehicle_stops(trip: Trip, network: SumoNetwork, track: int, d: int) -> list[VehicleStop]:
