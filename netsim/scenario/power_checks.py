@@ -164,7 +164,8 @@ def _check_voltages(add: Add, warn: Add, ps: PowerSupply, nominal: float) -> Non
         at = (*base, "substations", i)
         plausible = nominal <= s.no_load_voltage_v <= 1.5 * nominal
         if s.in_service and plausible and s.no_load_voltage_v >= vmax:
-            add(
+            # a warning: the regime is solvable (every regeneration curtailed) and studied
+            warn(
                 (*at, "no_load_voltage_v"),
                 f"{s.no_load_voltage_v:g} V is not below the regeneration limit ({vmax:g} V, "
                 f"{where}): trains on the supply's limit could never regenerate",
@@ -233,7 +234,7 @@ def check_train_limits(
         if max_v <= nominal:
             add(at, f"{max_v:g} V must be above the line's nominal {nominal:g} V")
         elif max_v <= feeding:
-            add(
+            warn(  # solvable (its regeneration always curtailed), like the supply's own case
                 at,
                 f"{max_v:g} V is not above the substations' no-load voltage ({feeding:g} V): "
                 "the train could never regenerate",

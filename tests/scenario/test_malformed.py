@@ -263,16 +263,6 @@ CASES: list[tuple[str, Callable[[Data], None], str]] = [
         "power_supply.min_voltage_v: must be below the nominal 3000 V",
     ),
     (
-        "no-load-above-regeneration-limit",
-        _merge("power_supply", {"max_voltage_v": 3500}),
-        "power_supply.substations[0].no_load_voltage_v: 3600 V is not below the regeneration",
-    ),
-    (
-        "train-regen-limit-below-no-load",
-        _set(f"{EMU}.max_regen_voltage_v", 3500),
-        f"{EMU}.max_regen_voltage_v: 3500 V is not above the substations' no-load voltage",
-    ),
-    (
         "first-stop-departure-differs",
         _set("timetable.services[0].stops[0].departure", "08:03"),
         "timetable.services[0].stops[0].departure: the first station's departure (08:03:00)",
@@ -369,6 +359,19 @@ WARNINGS: list[tuple[str, Callable[[Data], None], list[str]]] = [
             {"voltage_v": [2000, 3200], "power_fraction": [0, 1]},
         ),
         [f"{EMU}.traction_current_limitation: allows 83 % of traction power at the nominal"],
+    ),
+    (
+        "no-load-above-regeneration-limit",
+        _merge("power_supply", {"max_voltage_v": 3500}),
+        [
+            "power_supply.substations[0].no_load_voltage_v: 3600 V is not below the regeneration",
+            "power_supply.substations[1].no_load_voltage_v: 3600 V is not below the regeneration",
+        ],
+    ),
+    (
+        "train-regen-limit-below-no-load",
+        _set(f"{EMU}.max_regen_voltage_v", 3500),
+        [f"{EMU}.max_regen_voltage_v: 3500 V is not above the substations' no-load voltage"],
     ),
     (
         "planned-braking-beyond-the-pneumatic-brake",
