@@ -2,7 +2,8 @@
 
 Every loader in netsim reports bad input as an :class:`InputError` that carries
 one :class:`Problem` per defect found, so that a user sees all of them at once.
-The CLI prints them and exits with status 2; no traceback reaches the user.
+The CLI prints them (at most :data:`MAX_REPORTED`, then how many more) and exits
+with status 2; no traceback reaches the user.
 """
 
 from __future__ import annotations
@@ -10,7 +11,10 @@ from __future__ import annotations
 from collections.abc import Iterable
 from dataclasses import dataclass
 
-__all__ = ["InputError", "NetsimError", "Problem", "SolverError"]
+__all__ = ["MAX_REPORTED", "InputError", "NetsimError", "Problem", "SolverError"]
+
+#: most problems of one input printed (and located in detail); the rest are counted
+MAX_REPORTED = 50
 
 
 class NetsimError(Exception):
@@ -34,11 +38,32 @@ class Problem:
 
 
 class InputError(NetsimError):
-    """Bad input: a scenario, snapshot, query or case that cannot be used as given."""
+    """Bad input: a scenario, snapshot, query or case that cannot be used as given.
 
-    def __init__(self, problems: Iterable[Problem]) -> None:
+    ``omitted`` counts further problems that were found but not itemized (a loader may
+    stop locating them after :data:`MAX_REPORTED`).
+    """
+
+    def __init__(self, problems: Iterable[Problem], *, omitted: int = 0) -> None:
         self.problems: tuple[Problem, ...] = tuple(problems)
-        super().__init__("\n".join(str(p) for p in self.problems))
+        self.omitted = omitted
+        super().__init__(len(self.problems) + omitted)
+
+    @property
+    def count(self) -> int:
+        """All problems found, itemized or not."""
+        return len(self.problems) + self.omitted
+
+    def report(self, limit: int = MAX_REPORTED) -> list[str]:
+        """The lines to show a user: the first ``limit`` problems, then how many more."""
+        lines = [str(p) for p in self.problems[:limit]]
+        more = self.count - len(lines)
+        if more > 0:
+            lines.append(f"… and {more:,} more")
+        return lines
+
+    def __str__(self) -> str:
+        return "\n".join(self.report())
 
     @classmethod
     def single(

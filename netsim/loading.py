@@ -2,14 +2,17 @@
 
 ``read_document`` parses a file (JSON is read as YAML 1.2, of which it is a subset)
 into plain Python values and remembers the line of every mapping key and sequence
-item. ``validate`` runs a pydantic model over the data and turns every validation
-error into a :class:`~netsim.errors.Problem` naming file, field path and line.
+item; files above :data:`MAX_FILE_BYTES` are refused, and the parse itself is
+bounded (:mod:`netsim.safe_yaml`). ``validate`` runs a pydantic model over the data
+and turns every validation error into a :class:`~netsim.errors.Problem` naming file,
+field path and line.
 """
 
 from __future__ import annotations
 
-import contextlib
 import difflib
+import json
+import stat
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -17,21 +20,23 @@ from typing import Any, ClassVar, TypeVar
 
 from pydantic import BaseModel, ConfigDict, ValidationError
 from pydantic_core import ErrorDetails
-from ruamel.yaml import YAML
-from ruamel.yaml.comments import CommentedMap, CommentedSeq
-from ruamel.yaml.error import MarkedYAMLError, YAMLError
 
-from netsim.errors import InputError, Problem
+from netsim.errors import MAX_REPORTED, InputError, Problem
+from netsim.safe_yaml import PathKey, YamlRefused, parse_yaml
 
 __all__ = [
+    "MAX_FILE_BYTES",
     "Document",
+    "PathKey",
     "StrictModel",
     "format_path",
     "read_document",
     "validate",
 ]
 
-PathKey = tuple[str | int, ...]
+#: largest input file read, bytes (docs/scenario.md, "Limits")
+MAX_FILE_BYTES = 10_000_000
+
 M = TypeVar("M", bound=BaseModel)
 
 
@@ -75,40 +80,23 @@ def format_path(path: PathKey) -> str:
     return out
 
 
-def _plain(node: Any, path: PathKey, lines: dict[PathKey, int]) -> Any:
-    """Convert ruamel's round-trip nodes to plain Python values, recording lines (1-based)."""
-    if isinstance(node, CommentedMap):
-        out: dict[Any, Any] = {}
-        for key, value in node.items():
-            child = (*path, key if isinstance(key, str | int) else str(key))
-            with contextlib.suppress(KeyError, TypeError, AttributeError):
-                lines[child] = node.lc.key(key)[0] + 1
-            out[key] = _plain(value, child, lines)
-        return out
-    if isinstance(node, CommentedSeq):
-        items = []
-        for i, value in enumerate(node):
-            child = (*path, i)
-            with contextlib.suppress(KeyError, TypeError, AttributeError, IndexError):
-                lines[child] = node.lc.item(i)[0] + 1
-            items.append(_plain(value, child, lines))
-        return items
-    if isinstance(node, bool):
-        return bool(node)
-    if isinstance(node, int):
-        return int(node)
-    if isinstance(node, float):
-        return float(node)
-    if isinstance(node, str):
-        return str(node)
-    return node
-
-
 def read_document(path: str | Path, *, display: str | None = None) -> Document:
-    """Parse a YAML or JSON file; unreadable or malformed files raise :class:`InputError`."""
+    """Parse a YAML or JSON file; unreadable, oversized or malformed files raise
+    :class:`InputError`."""
     name = display if display is not None else str(path)
     try:
-        text = Path(path).read_text(encoding="utf-8")
+        info = Path(path).stat()
+        if stat.S_ISDIR(info.st_mode):
+            raise IsADirectoryError(name)
+        if not stat.S_ISREG(info.st_mode):
+            raise InputError.single(name, "", "is not a regular file, expected a YAML or JSON file")
+        if info.st_size > MAX_FILE_BYTES:
+            raise InputError.single(name, "", _too_big(info.st_size))
+        with Path(path).open("rb") as f:
+            raw = f.read(MAX_FILE_BYTES + 1)
+        if len(raw) > MAX_FILE_BYTES:  # it grew since stat
+            raise InputError.single(name, "", _too_big(len(raw)))
+        text = raw.decode("utf-8")
     except FileNotFoundError:
         raise InputError.single(name, "", "file not found") from None
     except IsADirectoryError:
@@ -118,21 +106,34 @@ def read_document(path: str | Path, *, display: str | None = None) -> Document:
     return parse_document(text, name)
 
 
+def _too_big(size: int) -> str:
+    return (
+        f"file is {size / 1e6:.1f} MB, larger than the {MAX_FILE_BYTES / 1e6:.0f} MB "
+        "accepted for one input file (split it with include:)"
+    )
+
+
 def parse_document(text: str, name: str) -> Document:
-    """Parse YAML/JSON text; syntax errors raise :class:`InputError` with the line."""
-    yaml = YAML(typ="rt")
-    yaml.allow_duplicate_keys = False
+    """Parse YAML/JSON text; syntax errors and documents beyond the limits of
+    :mod:`netsim.safe_yaml` raise :class:`InputError` with the line.
+
+    A ``.json`` file must be strict JSON (checked by Python's JSON parser first, for
+    its messages); the values and lines then come from the same reader as YAML's.
+    """
+    language = "JSON" if name.lower().endswith(".json") else "YAML"
+    if language == "JSON":
+        try:
+            json.loads(text)
+        except json.JSONDecodeError as err:
+            raise InputError.single(name, "", f"not valid JSON: {err.msg}", err.lineno) from None
+        except RecursionError:
+            pass  # nested too deep: the reader below says so
     try:
-        raw = yaml.load(text)
-    except MarkedYAMLError as exc:
-        mark = exc.problem_mark or exc.context_mark
-        line = mark.line + 1 if mark is not None else None
-        what = exc.problem or exc.context or "malformed YAML"
-        raise InputError.single(name, "", f"not valid YAML: {what}", line) from None
-    except YAMLError as exc:
-        raise InputError.single(name, "", f"not valid YAML: {exc}") from None
-    lines: dict[PathKey, int] = {}
-    return Document(name, _plain(raw, (), lines), lines)
+        data, lines = parse_yaml(text)
+    except YamlRefused as exc:
+        message = f"not valid {language}: {exc.message}" if exc.syntax else exc.message
+        raise InputError.single(name, "", message, exc.line) from None
+    return Document(name, data, lines)
 
 
 _FRIENDLY: dict[str, str] = {
@@ -161,14 +162,14 @@ def _data_path(data: Any, loc: tuple[str | int, ...]) -> PathKey:
     out: list[str | int] = []
     node = data
     for i, part in enumerate(loc):
-        if isinstance(node, Mapping) and part in node:
+        if isinstance(node, dict) and part in node:
             out.append(part)
             node = node[part]
         elif isinstance(node, list) and isinstance(part, int) and 0 <= part < len(node):
             out.append(part)
             node = node[part]
         elif (
-            isinstance(node, Mapping)
+            isinstance(node, dict)
             and isinstance(part, str)
             and not _is_tag(part)
             and part not in node.values()
@@ -254,12 +255,19 @@ def _relevant(errors: list[ErrorDetails], data: Any) -> list[tuple[PathKey, Erro
     ]
 
 
-def problems_from(exc: ValidationError, doc: Document) -> list[Problem]:
-    """Translate a pydantic error into problems located in ``doc``."""
-    return [
-        Problem(doc.file, format_path(path), _message(err), doc.line_of(path))
-        for path, err in _relevant(exc.errors(), doc.data)
-    ]
+def input_error_from(
+    exc: ValidationError, doc: Document, locate: Callable[[PathKey], Document] | None = None
+) -> InputError:
+    """Translate a pydantic error into problems located in ``doc`` (or in the document
+    ``locate`` gives for a path); only the first :data:`MAX_REPORTED` are located, the
+    rest are counted."""
+    where = locate or (lambda _: doc)
+    located = _relevant(exc.errors(include_url=False), doc.data)
+    problems = []
+    for path, err in located[:MAX_REPORTED]:
+        src = where(path)
+        problems.append(Problem(src.file, format_path(path), _message(err), src.line_of(path)))
+    return InputError(problems, omitted=len(located) - len(problems))
 
 
 def validate(
@@ -280,10 +288,4 @@ def validate(
     try:
         return model.model_validate(doc.data)
     except ValidationError as exc:
-        if locate is None:
-            raise InputError(problems_from(exc, doc)) from None
-        problems = []
-        for path, err in _relevant(exc.errors(), doc.data):
-            src = locate(path)
-            problems.append(Problem(src.file, format_path(path), _message(err), src.line_of(path)))
-        raise InputError(problems) from None
+        raise input_error_from(exc, doc, locate) from None

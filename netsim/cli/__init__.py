@@ -53,8 +53,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         code: int = args.func(args)
     except InputError as exc:
-        for problem in exc.problems:
-            print(problem, file=sys.stderr)
+        print(exc, file=sys.stderr)
         return EXIT_BAD_INPUT
     except NetsimError as exc:
         print(f"netsim: {exc}", file=sys.stderr)

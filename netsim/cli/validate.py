@@ -27,8 +27,7 @@ def run(args: argparse.Namespace) -> int:
             scenario = load_scenario(name)
         except InputError as exc:
             failed = True
-            for problem in exc.problems:
-                print(problem, file=sys.stderr)
+            print(exc, file=sys.stderr)
             continue
         if not args.quiet:
             print(f"{name}: valid ({summary(scenario)})")

@@ -259,3 +259,52 @@ def test_missing_file(run_cli: CliRunner, tmp_path: Path) -> None:
     res = run_cli("validate", str(tmp_path / "absent.yaml"))
     assert res.code == 2
     assert "file not found" in res.err
+
+
+def _bomb() -> str:
+    lines = ["a0: &a0 [" + ", ".join(['"lol"'] * 9) + "]"]
+    lines += [f"a{i}: &a{i} [" + ", ".join([f"*a{i - 1}"] * 9) + "]" for i in range(1, 10)]
+    return "\n".join(lines) + "\n"
+
+
+@pytest.mark.parametrize(
+    ("name", "text", "expected"),
+    [
+        ("bomb.yaml", _bomb(), "aliases expand to more than"),
+        ("deep-flow.yaml", "name: " + "[" * 1000 + "]" * 1000 + "\n", "nested deeper than"),
+        (
+            "deep-block.yaml",
+            "".join("  " * i + f"k{i}:\n" for i in range(1000)) + "  " * 1000 + "x\n",
+            "nested deeper than",
+        ),
+        ("broken.json", '{"name": "x",\n "line": [1, 2\n}\n', "broken.json:3: not valid JSON"),
+    ],
+)
+def test_hostile_yaml_is_a_clean_refusal(
+    name: str, text: str, expected: str, tmp_path: Path, run_cli: CliRunner
+) -> None:
+    path = tmp_path / name
+    path.write_text(text)
+    res = run_cli("validate", str(path), timeout=30)
+    assert res.code == 2
+    assert "Traceback" not in res.err
+    assert expected in res.err, res.err
+    assert len(res.err.splitlines()) == 1
+
+
+def test_error_list_is_capped(tmp_path: Path, run_cli: CliRunner) -> None:
+    from netsim.errors import MAX_REPORTED
+
+    data = copy.deepcopy(_tiny())
+    bad = {"departure": "08:61", "stops": [{"station": "ALPHA", "departure": "08:61"}]}
+    services = data["timetable"]["services"]
+    services += [{**services[0], **bad, "id": f"B{k}"} for k in range(300)]
+    path = tmp_path / "many.yaml"
+    path.write_text(_dump(data))
+    res = run_cli("validate", str(path))
+    assert res.code == 2
+    lines = res.err.splitlines()
+    # two bad times in each of the 300 copies: MAX_REPORTED printed, the rest counted
+    assert len(lines) == MAX_REPORTED + 1
+    assert all("08:61" in line for line in lines[:-1])
+    assert lines[-1] == f"… and {600 - MAX_REPORTED:,} more"
