@@ -6,6 +6,8 @@ import argparse
 import json
 from typing import Any
 
+from netsim.cli.options import add_include_option
+
 
 def register(sub: Any) -> None:
     p: argparse.ArgumentParser = sub.add_parser("power", help="DC traction power tools")
@@ -22,6 +24,7 @@ def register(sub: Any) -> None:
         help="numeric path: auto (default: impedance-matrix fast path up to 3000 nodes, with "
         "the sparse path as fallback), sparse (full nodal system only) or fast",
     )
+    add_include_option(s)
     s.set_defaults(func=run)
 
     def usage(_: argparse.Namespace) -> int:
@@ -35,7 +38,7 @@ def run(args: argparse.Namespace) -> int:
     from netsim.power.report import format_table
     from netsim.power.snapshot import load_snapshot, result_dict, solve_snapshot
 
-    snap = load_snapshot(args.snapshot)
+    snap = load_snapshot(args.snapshot, allow_outside=args.allow_outside)
     solver, res = solve_snapshot(snap, method=args.method)
     out = result_dict(snap, solver, res)
     if args.json:

@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from netsim.cli.options import add_include_option
 from netsim.errors import InputError
 
 
@@ -28,6 +29,7 @@ def register(sub: Any) -> None:
         help="ideal supply at nominal voltage (the baseline to compare against)",
     )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_include_option(p)
     p.set_defaults(func=run)
 
 
@@ -47,7 +49,7 @@ def run(args: argparse.Namespace) -> int:
     from netsim.engine.run import RunOptions, run_scenario
     from netsim.scenario import load_scenario
 
-    scenario = load_scenario(args.scenario)
+    scenario = load_scenario(args.scenario, allow_outside=args.allow_outside)
     if args.step is not None and not 0.0 < args.step <= 10.0:
         raise InputError.single(args.scenario, "--step", f"must be in (0, 10] s, not {args.step}")
     out = args.out if args.out is not None else Path("out") / scenario.name

@@ -6,6 +6,7 @@ import argparse
 import sys
 from typing import Any
 
+from netsim.cli.options import add_include_option
 from netsim.errors import InputError
 
 
@@ -15,6 +16,7 @@ def register(sub: Any) -> None:
     )
     p.add_argument("files", nargs="+", metavar="FILE", help="scenario YAML files")
     p.add_argument("-q", "--quiet", action="store_true", help="print only problems")
+    add_include_option(p)
     p.set_defaults(func=run)
 
 
@@ -24,7 +26,7 @@ def run(args: argparse.Namespace) -> int:
     failed = False
     for name in args.files:
         try:
-            scenario = load_scenario(name)
+            scenario = load_scenario(name, allow_outside=args.allow_outside)
         except InputError as exc:
             failed = True
             print(exc, file=sys.stderr)

@@ -52,9 +52,10 @@ __all__ = [
 ]
 
 
-def load_snapshot(path: str | Path) -> Snapshot:
-    """Read and validate a snapshot file; every problem is reported at once."""
-    return _checked(read_document(path))
+def load_snapshot(path: str | Path, *, allow_outside: bool = False) -> Snapshot:
+    """Read and validate a snapshot file; every problem is reported at once. Includes
+    follow the scenario's policy (``allow_outside`` as in ``load_scenario``)."""
+    return _checked(read_document(path), allow_outside=allow_outside)
 
 
 def parse_snapshot(data: dict[str, Any], *, file: str = "<snapshot>") -> Snapshot:
@@ -62,8 +63,8 @@ def parse_snapshot(data: dict[str, Any], *, file: str = "<snapshot>") -> Snapsho
     return _checked(Document(file, data, {}))
 
 
-def _checked(doc: Document) -> Snapshot:
-    merged, locate = assemble(doc)
+def _checked(doc: Document, *, allow_outside: bool = False) -> Snapshot:
+    merged, locate = assemble(doc, allow_outside=allow_outside)
     snap = validate(Snapshot, merged, locate=locate)
     problems: list[Problem] = []
 

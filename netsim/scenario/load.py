@@ -1,4 +1,10 @@
-"""Loading a scenario: the main file, its includes, validation and cross-checks."""
+"""Loading a scenario: the main file, its includes, validation and cross-checks.
+
+The include policy (docs/scenario.md, "Includes"): a path is relative to the file that
+names it, never absolute, and must stay inside the main file's folder tree (after
+resolving symlinks) unless ``allow_outside`` is given; a missing file, a directory and
+a file included twice are each reported as what they are, at the ``include`` entry.
+"""
 
 from __future__ import annotations
 
@@ -11,21 +17,27 @@ from netsim.loading import Document, PathKey, read_document, validate
 from netsim.scenario.checks import check_scenario
 from netsim.scenario.model import Scenario
 
-__all__ = ["assemble", "load_scenario"]
+__all__ = ["ALLOW_OUTSIDE_FLAG", "assemble", "load_scenario"]
 
 #: sections whose entries (by id) may come from several files
 _MERGED_BY_ID = ("rolling_stock",)
 _MAX_DEPTH = 8
+#: the command-line option that sets ``allow_outside`` (named in the refusal)
+ALLOW_OUTSIDE_FLAG = "--allow-include-outside"
 
 
 class _Assembly:
     """Merges a main document and its includes, remembering which file gave which part."""
 
-    def __init__(self, main: Document) -> None:
+    def __init__(self, main: Document, *, allow_outside: bool) -> None:
         self.main = main
+        self.root = Path(main.file).resolve().parent
+        self.allow_outside = allow_outside
         self.data: dict[str, Any] = {}
         self.origins: dict[PathKey, Document] = {}
         self.problems: list[Problem] = []
+        #: resolved path of every file read so far -> the entry that included it
+        self.seen: dict[Path, str] = {Path(main.file).resolve(): main.file}
 
     def locate(self, path: PathKey) -> Document:
         for n in range(len(path), 0, -1):
@@ -92,52 +104,61 @@ class _Assembly:
             return
         here = Path(doc.file).parent
         for i, rel in enumerate(value):
-            target = here / rel
-            where = ("include", i)
-            if target.resolve() in stack:
-                self.problems.append(
-                    Problem(
-                        doc.file,
-                        f"include[{i}]",
-                        f"'{rel}' includes itself (cycle)",
-                        doc.line_of(where),
-                    )
-                )
-                continue
-            if len(stack) >= _MAX_DEPTH:
-                self.problems.append(Problem(doc.file, f"include[{i}]", "includes nest too deep"))
-                continue
-            if not target.is_file():
-                self.problems.append(
-                    Problem(
-                        doc.file,
-                        f"include[{i}]",
-                        f"included file '{rel}' not found (looked for {target})",
-                        doc.line_of(where),
-                    )
-                )
+            target = self._target(here, rel, stack)
+            if isinstance(target, str):
+                line = doc.line_of(("include", i))
+                self.problems.append(Problem(doc.file, f"include[{i}]", target, line))
                 continue
             try:
-                child = read_document(target, display=str(target))
+                child = read_document(target, display=str(here / rel))
             except InputError as exc:
                 self.problems.extend(exc.problems)
                 continue
-            self.add(child, (*stack, target.resolve()))
+            self.seen[target] = f"{doc.file}: include[{i}]"
+            self.add(child, (*stack, target))
+
+    def _target(self, here: Path, rel: str, stack: tuple[Path, ...]) -> Path | str:
+        """The resolved file an include entry names, or why it is not read."""
+        if Path(rel).is_absolute():
+            return f"'{rel}' is an absolute path; includes are relative to the including file"
+        target = (here / rel).resolve()
+        if target in stack:
+            return f"'{rel}' includes itself (cycle)"
+        if len(stack) >= _MAX_DEPTH:
+            return f"includes nest more than {_MAX_DEPTH} levels deep"
+        if not self.allow_outside and not target.is_relative_to(self.root):
+            return (
+                f"'{rel}' is outside the main file's folder ({self.root}); includes must "
+                f"stay inside it unless {ALLOW_OUTSIDE_FLAG} is given"
+            )
+        if target.is_dir():
+            return f"included '{rel}' is a directory, expected a YAML file"
+        if not target.exists():
+            return f"included file '{rel}' not found (looked for {here / rel})"
+        if target in self.seen:
+            return f"'{rel}' is already included (by {self.seen[target]})"
+        return target
 
 
-def assemble(main: Document) -> tuple[Document, Callable[[PathKey], Document]]:
-    """A document merged with its includes (paths relative to ``main.file``), and the
-    function that gives the document each field path came from."""
-    asm = _Assembly(main)
+def assemble(
+    main: Document, *, allow_outside: bool = False
+) -> tuple[Document, Callable[[PathKey], Document]]:
+    """A document merged with its includes (paths relative to the including file, inside
+    ``main.file``'s folder unless ``allow_outside``), and the function that gives the
+    document each field path came from."""
+    asm = _Assembly(main, allow_outside=allow_outside)
     asm.add(main, (Path(main.file).resolve(),))
     if asm.problems:
         raise InputError(asm.problems)
     return Document(main.file, asm.data, main.lines), asm.locate
 
 
-def load_scenario(path: str | Path) -> Scenario:
-    """Load, validate and cross-check a scenario; raise :class:`InputError` with every problem."""
-    merged, locate = assemble(read_document(path))
+def load_scenario(path: str | Path, *, allow_outside: bool = False) -> Scenario:
+    """Load, validate and cross-check a scenario; raise :class:`InputError` with every problem.
+
+    ``allow_outside`` lets includes reach files outside the scenario's folder tree.
+    """
+    merged, locate = assemble(read_document(path), allow_outside=allow_outside)
     scenario = validate(Scenario, merged, locate=locate)
     problems = check_scenario(scenario, locate)
     if problems:

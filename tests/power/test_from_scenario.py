@@ -137,7 +137,8 @@ def assert_same_tables(a: object, b: object) -> None:
 
 def test_snapshot_and_scenario_give_identical_tables(scenarios: dict[str, Scenario]) -> None:
     sc = scenarios["direttissima"]
-    snap = load_snapshot(REPO / "examples" / "power" / "direttissima_instant.yaml")
+    path = REPO / "examples" / "power" / "direttissima_instant.yaml"
+    snap = load_snapshot(path, allow_outside=True)  # its parts are the scenario's, elsewhere
     from_snapshot, from_scenario = snapshot_network(snap), network_tables(sc.line, sc.power_supply)
     assert_same_tables(from_snapshot.tables, from_scenario.tables)
     assert from_snapshot.conductor_of_track == from_scenario.conductor_of_track

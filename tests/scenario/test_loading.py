@@ -148,3 +148,127 @@ def test_parse_time(text: str | int, seconds: float) -> None:
 def test_parse_time_rejects(bad: object) -> None:
     with pytest.raises(ValueError):
         parse_time(bad)
+
+
+# The include policy (docs/scenario.md, "Includes")
+
+
+def _with_includes(tmp_path: Path, *includes: str) -> Path:
+    """tiny.yaml in tmp_path/scenario/ with its fleet moved to whatever ``includes`` name."""
+    folder = tmp_path / "scenario"
+    folder.mkdir(exist_ok=True)
+    data = _tiny()
+    data["include"] = list(includes)
+    return _write(folder / "main.yaml", data)
+
+
+def _fleet(path: Path) -> Path:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    return _write(path, {"rolling_stock": _tiny()["rolling_stock"]})
+
+
+def _problem(main: Path, **options: bool) -> str:
+    with pytest.raises(InputError) as info:
+        load_scenario(main, **options)
+    (problem,) = info.value.problems
+    assert problem.file == str(main) and problem.path == "include[0]"
+    assert problem.line is not None
+    return problem.message
+
+
+def _without_fleet(main: Path) -> None:
+    data = YAML(typ="safe").load(main.read_text())
+    del data["rolling_stock"]
+    _write(main, data)
+
+
+def test_include_outside_the_tree_needs_the_option(tmp_path: Path) -> None:
+    _fleet(tmp_path / "shared" / "fleet.yaml")
+    main = _with_includes(tmp_path, "../shared/fleet.yaml")
+    _without_fleet(main)
+    assert "outside the main file's folder" in _problem(main)
+    assert "--allow-include-outside" in _problem(main)
+    assert set(load_scenario(main, allow_outside=True).rolling_stock) == {"emu"}
+
+
+def test_include_in_a_subfolder_is_inside(tmp_path: Path) -> None:
+    _fleet(tmp_path / "scenario" / "parts" / "deep" / "fleet.yaml")
+    main = _with_includes(tmp_path, "parts/deep/fleet.yaml")
+    _without_fleet(main)
+    assert set(load_scenario(main).rolling_stock) == {"emu"}
+
+
+def test_dotdot_that_comes_back_inside_is_inside(tmp_path: Path) -> None:
+    _fleet(tmp_path / "scenario" / "parts" / "fleet.yaml")
+    main = _with_includes(tmp_path, "../scenario/parts/fleet.yaml")
+    _without_fleet(main)
+    assert set(load_scenario(main).rolling_stock) == {"emu"}
+
+
+def test_symlink_escaping_the_tree_is_outside(tmp_path: Path) -> None:
+    target = _fleet(tmp_path / "elsewhere" / "fleet.yaml")
+    main = _with_includes(tmp_path, "fleet.yaml")
+    (main.parent / "fleet.yaml").symlink_to(target)
+    _without_fleet(main)
+    assert "outside the main file's folder" in _problem(main)
+    assert set(load_scenario(main, allow_outside=True).rolling_stock) == {"emu"}
+
+
+def test_absolute_include_is_refused_even_with_the_option(tmp_path: Path) -> None:
+    fleet = _fleet(tmp_path / "scenario" / "fleet.yaml")
+    main = _with_includes(tmp_path, str(fleet))
+    _without_fleet(main)
+    for options in ({}, {"allow_outside": True}):
+        assert "is an absolute path" in _problem(main, **options)
+
+
+def test_include_of_a_directory_says_directory(tmp_path: Path) -> None:
+    (tmp_path / "scenario" / "parts").mkdir(parents=True)
+    main = _with_includes(tmp_path, "parts")
+    message = _problem(main)
+    assert "is a directory" in message and "not found" not in message
+
+
+def test_missing_include_says_not_found(tmp_path: Path) -> None:
+    main = _with_includes(tmp_path, "parts/nothere.yaml")
+    assert "not found" in _problem(main)
+
+
+def test_same_include_twice(tmp_path: Path) -> None:
+    _fleet(tmp_path / "scenario" / "fleet.yaml")
+    main = _with_includes(tmp_path, "fleet.yaml", "./fleet.yaml")
+    _without_fleet(main)
+    with pytest.raises(InputError) as info:
+        load_scenario(main)
+    (problem,) = info.value.problems
+    assert problem.path == "include[1]" and "already included" in problem.message
+
+
+def test_cli_option_allows_outside(tmp_path: Path, run_cli: CliRunner) -> None:
+    _fleet(tmp_path / "shared" / "fleet.yaml")
+    main = _with_includes(tmp_path, "../shared/fleet.yaml")
+    _without_fleet(main)
+    refused = run_cli("validate", str(main))
+    assert refused.code == 2 and "outside the main file's folder" in refused.err
+    allowed = run_cli("validate", "--allow-include-outside", str(main))
+    assert allowed.code == 0, allowed.err
+
+
+def test_snapshot_includes_follow_the_same_policy(tmp_path: Path) -> None:
+    from netsim.power.snapshot import load_snapshot
+
+    tiny = _tiny()
+    (tmp_path / "shared").mkdir()
+    _write(tmp_path / "shared" / "infra.yaml", {"line": tiny["line"]})
+    _write(tmp_path / "shared" / "power.yaml", {"power_supply": tiny["power_supply"]})
+    (tmp_path / "snap").mkdir()
+    snap = _write(
+        tmp_path / "snap" / "s.yaml",
+        {
+            "include": ["../shared/infra.yaml", "../shared/power.yaml"],
+            "trains": [{"id": "T1", "track": "1", "chainage_m": 5000, "power_w": 1.0e6}],
+        },
+    )
+    with pytest.raises(InputError, match="outside the main file's folder"):
+        load_snapshot(snap)
+    assert load_snapshot(snap, allow_outside=True).trains[0].id == "T1"

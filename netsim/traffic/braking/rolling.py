@@ -12,14 +12,35 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from netsim.errors import InputError, Problem
 from netsim.loading import Document
+
+if TYPE_CHECKING:
+    from netsim.scenario.model import Scenario
 
 __all__ = ["FILLED_KEYS", "resolve_rolling_stock"]
 
 #: case keys a rolling stock provides (a case must not give them as well)
 FILLED_KEYS = ("mass_t", "rotating_mass_factor", "resistance")
+
+
+def _load(doc: Document, target: Path, scenario: str) -> Scenario:
+    """The referenced scenario; its problems are reported at the case's reference."""
+    from netsim.scenario import load_scenario
+
+    field, line = "rolling_stock.scenario", doc.line_of(("rolling_stock", "scenario"))
+    try:
+        return load_scenario(target)
+    except InputError as exc:
+        first = exc.problems[0] if exc.problems else None
+        if exc.count == 1 and first is not None and not first.path and first.line is None:
+            # the file itself: missing, a directory, unreadable
+            message = f"scenario '{scenario}': {first.message} (looked for {target})"
+            raise InputError.single(doc.file, field, message, line) from None
+        head = Problem(doc.file, field, f"scenario '{scenario}' has {exc.count} problem(s):", line)
+        raise InputError([head, *exc.problems], omitted=exc.omitted) from None
 
 
 def resolve_rolling_stock(doc: Document, *, base_dir: Path) -> Document:
@@ -34,9 +55,7 @@ def resolve_rolling_stock(doc: Document, *, base_dir: Path) -> Document:
     scenario, rs_id = ref.get("scenario"), ref.get("id")
     if not isinstance(scenario, str) or not isinstance(rs_id, str):
         return doc
-    from netsim.scenario import load_scenario
-
-    loaded = load_scenario(base_dir / scenario)
+    loaded = _load(doc, base_dir / scenario, scenario)
     stock = loaded.rolling_stock.get(rs_id)
     if stock is None:
         known = ", ".join(sorted(loaded.rolling_stock)) or "none"

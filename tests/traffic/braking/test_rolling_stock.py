@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from netsim.errors import InputError
 from netsim.scenario import load_scenario
 from netsim.traffic.braking import load_case, solve
 from netsim.traffic.braking.case import case_resistance
@@ -63,7 +64,12 @@ def test_same_as_giving_the_numbers_in_the_case(write_case: Callable[..., Path])
             {"mass_t": 236},
             ["mass_t", "comes from rolling stock"],
         ),
-        ({"scenario": "missing.yaml", "id": "kiss"}, {}, ["missing.yaml", "file not found"]),
+        (
+            {"scenario": "missing.yaml", "id": "kiss"},
+            {},
+            ["rolling_stock.scenario: scenario 'missing.yaml': file not found"],
+        ),
+        ({"scenario": ".", "id": "kiss"}, {}, ["rolling_stock.scenario", "is a directory"]),
         ({"scenario": "KISS3KV"}, {}, ["rolling_stock.id", "required field is missing"]),
     ],
 )
@@ -86,6 +92,36 @@ def test_bad_references_exit_2(
     assert "Traceback" not in res.err
     for needle in needles:
         assert needle in res.err
+
+
+def test_missing_scenario_names_field_and_line(write_case: Callable[..., Path]) -> None:
+    data = base_case()
+    for key in ("mass_t", "rotating_mass_factor", "resistance"):
+        del data[key]
+    data["rolling_stock"] = {"scenario": "../nosuch.yaml", "id": "kiss"}
+    path = write_case(data)
+    with pytest.raises(InputError) as info:
+        load_case(path)
+    (problem,) = info.value.problems
+    assert (problem.file, problem.path) == (str(path), "rolling_stock.scenario")
+    assert problem.line is not None
+    assert '"scenario": "../nosuch.yaml"' in path.read_text().splitlines()[problem.line - 1]
+
+
+def test_broken_scenario_is_reported_at_the_reference(
+    write_case: Callable[..., Path], tmp_path: Path
+) -> None:
+    (tmp_path / "sc.yaml").write_text("name: x\n")
+    data = base_case()
+    for key in ("mass_t", "rotating_mass_factor", "resistance"):
+        del data[key]
+    data["rolling_stock"] = {"scenario": "sc.yaml", "id": "kiss"}
+    with pytest.raises(InputError) as info:
+        load_case(write_case(data))
+    head, *rest = info.value.problems
+    assert head.path == "rolling_stock.scenario" and head.line is not None
+    assert f"has {len(rest)} problem(s)" in head.message
+    assert rest and all(p.file == str(tmp_path / "sc.yaml") for p in rest)
 
 
 def test_cli_on_shipped_rolling_stock_case(run_cli: CliRunner) -> None:
