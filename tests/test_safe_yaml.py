@@ -15,6 +15,7 @@ from netsim import loading, safe_yaml
 from netsim.errors import MAX_REPORTED, InputError, Problem
 from netsim.loading import parse_document, read_document
 from netsim.safe_yaml import MAX_ALIAS_NODES, MAX_DEPTH, YamlRefused, parse_yaml
+from netsim.scenario.schedule import MAX_TRIPS
 
 
 def _value(text: str) -> Any:
@@ -230,5 +231,6 @@ def test_module_constants_are_documented() -> None:
         ("MAX_DEPTH", str(safe_yaml.MAX_DEPTH)),
         ("MAX_ALIAS_NODES", f"{safe_yaml.MAX_ALIAS_NODES:,}"),
         ("MAX_REPORTED", str(MAX_REPORTED)),
+        ("MAX_TRIPS", f"{MAX_TRIPS:,}"),
     ]:
         assert f"`{name}` = {value}" in doc, name

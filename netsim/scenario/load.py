@@ -13,9 +13,10 @@ from pathlib import Path
 from typing import Any
 
 from netsim.errors import InputError, Problem
-from netsim.loading import Document, PathKey, read_document, validate
+from netsim.loading import Document, PathKey, format_path, read_document, validate
 from netsim.scenario.checks import check_scenario
 from netsim.scenario.model import Scenario
+from netsim.scenario.schedule import MAX_TRIPS, copies
 
 __all__ = ["ALLOW_OUTSIDE_FLAG", "assemble", "load_scenario"]
 
@@ -153,6 +154,26 @@ def assemble(
     return Document(main.file, asm.data, main.lines), asm.locate
 
 
+def _check_expansion(scenario: Scenario, locate: Callable[[PathKey], Document]) -> None:
+    """Refuse, before expanding them, repeats that would make more than ``MAX_TRIPS``."""
+    counts = [copies(service) for service in scenario.timetable.services]
+    if sum(counts) <= MAX_TRIPS:
+        return
+    k = max(range(len(counts)), key=counts.__getitem__)
+    path: PathKey = ("timetable", "services", k, "repeat", "every_min")
+    src = locate(path)
+    service = scenario.timetable.services[k].id
+    message = (
+        f"repeats expand to {_count(sum(counts))} trips ('{service}' alone {_count(counts[k])}), "
+        f"more than the {MAX_TRIPS:,} a scenario may have"
+    )
+    raise InputError([Problem(src.file, format_path(path), message, src.line_of(path))])
+
+
+def _count(n: int) -> str:
+    return f"{n:,}" if n < 10**9 else f"{float(n):.1e}"
+
+
 def load_scenario(path: str | Path, *, allow_outside: bool = False) -> Scenario:
     """Load, validate and cross-check a scenario; raise :class:`InputError` with every problem.
 
@@ -160,6 +181,7 @@ def load_scenario(path: str | Path, *, allow_outside: bool = False) -> Scenario:
     """
     merged, locate = assemble(read_document(path), allow_outside=allow_outside)
     scenario = validate(Scenario, merged, locate=locate)
+    _check_expansion(scenario, locate)
     problems = check_scenario(scenario, locate)
     if problems:
         raise InputError(problems)

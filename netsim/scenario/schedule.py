@@ -8,7 +8,10 @@ from dataclasses import dataclass
 from netsim.scenario.line import Line
 from netsim.scenario.timetable import Service, Timetable
 
-__all__ = ["Trip", "TripStop", "expand_trips", "service_direction"]
+__all__ = ["MAX_TRIPS", "Trip", "TripStop", "copies", "expand_trips", "service_direction"]
+
+#: most trips the repeats of one timetable may expand to (docs/scenario.md, "Limits")
+MAX_TRIPS = 100_000
 
 _TRAILING_NUMBER = re.compile(r"^(.*?)(\d+)$")
 
@@ -70,16 +73,27 @@ def _stops(service: Service, shift: float) -> tuple[TripStop, ...]:
     return tuple(out)
 
 
+def copies(service: Service) -> int:
+    """How many trips a service expands to (1 without ``repeat``), by arithmetic alone."""
+    if service.repeat is None:
+        return 1
+    period = service.repeat.every_min * 60.0
+    return int((service.repeat.until - service.departure) // period) + 1
+
+
 def expand_trips(timetable: Timetable, line: Line) -> list[Trip]:
-    """Every trip of the timetable in departure order (repeats expanded)."""
+    """Every trip of the timetable in departure order (repeats expanded).
+
+    Raises ``ValueError`` beyond :data:`MAX_TRIPS` (``load_scenario`` reports that as a
+    problem at the service before any caller gets here).
+    """
+    total = sum(copies(service) for service in timetable.services)
+    if total > MAX_TRIPS:
+        raise ValueError(f"repeats expand to {total:,} trips, more than {MAX_TRIPS:,}")
     trips = []
     for service in timetable.services:
-        copies = 1
-        if service.repeat is not None:
-            period = service.repeat.every_min * 60.0
-            copies = int((service.repeat.until - service.departure) // period) + 1
         direction = service_direction(service, line)
-        for k in range(copies):
+        for k in range(copies(service)):
             shift = 0.0 if service.repeat is None else k * service.repeat.every_min * 60.0
             step = 1 if service.repeat is None else service.repeat.number_step
             trips.append(

@@ -272,3 +272,22 @@ def test_snapshot_includes_follow_the_same_policy(tmp_path: Path) -> None:
     with pytest.raises(InputError, match="outside the main file's folder"):
         load_snapshot(snap)
     assert load_snapshot(snap, allow_outside=True).trains[0].id == "T1"
+
+
+def test_repeats_beyond_the_trip_limit_are_refused_before_expanding(tmp_path: Path) -> None:
+    import time
+
+    from netsim.scenario.schedule import MAX_TRIPS
+
+    data = _tiny()
+    # 08:01 to 47:00 every 1e-6 min: about 2.3e9 copies, which expanding would never finish
+    data["timetable"]["services"][0]["repeat"] = {"every_min": 1e-6, "until": "47:00"}
+    path = _write(tmp_path / "r.yaml", data)
+    start = time.perf_counter()
+    with pytest.raises(InputError) as info:
+        load_scenario(path)
+    assert time.perf_counter() - start < 5.0
+    (problem,) = info.value.problems
+    assert problem.path == "timetable.services[0].repeat.every_min"
+    assert f"more than the {MAX_TRIPS:,}" in problem.message and "'T101'" in problem.message
+    assert problem.line is not None
