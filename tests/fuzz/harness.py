@@ -123,7 +123,7 @@ def mutated_data(draw: st.DrawFn, data: Any) -> Any:
     """``data`` with one to three random changes (types, values, deletions, duplicates,
     deep nesting, swapped sections, renamed keys)."""
     data = copy.deepcopy(data)
-    for _ in range(draw(st.integers(1, 3))):
+    for _ in range(draw(st.sampled_from([1, 1, 1, 2, 3]))):  # mostly one: is it caught?
         nodes = _nodes(data)
         if not nodes:
             return draw(values)
