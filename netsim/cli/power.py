@@ -7,6 +7,7 @@ import json
 import sys
 from typing import Any
 
+from netsim.cli.options import add_include_option
 from netsim.errors import Problem
 
 
@@ -25,6 +26,7 @@ def register(sub: Any) -> None:
         help="numeric path: auto (default: impedance-matrix fast path up to 3000 nodes, with "
         "the sparse path as fallback), sparse (full nodal system only) or fast",
     )
+    add_include_option(s)
     s.set_defaults(func=run)
 
     def usage(_: argparse.Namespace) -> int:
@@ -39,7 +41,7 @@ def run(args: argparse.Namespace) -> int:
     from netsim.power.snapshot import load_snapshot, result_dict, solve_snapshot
 
     warnings: list[Problem] = []
-    snap = load_snapshot(args.snapshot, warnings=warnings)
+    snap = load_snapshot(args.snapshot, warnings=warnings, allow_outside=args.allow_outside)
     for warning in warnings:
         print(warning, file=sys.stderr)
     solver, res = solve_snapshot(snap, method=args.method)

@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from netsim.cli.options import add_include_option
 from netsim.errors import InputError, Problem
 
 
@@ -28,6 +29,7 @@ def register(sub: Any) -> None:
         help="ideal supply at nominal voltage (the baseline to compare against)",
     )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_include_option(p)
     p.set_defaults(func=run)
 
 
@@ -48,7 +50,7 @@ def run(args: argparse.Namespace) -> int:
     from netsim.scenario import load_scenario
 
     warnings: list[Problem] = []
-    scenario = load_scenario(args.scenario, warnings=warnings)
+    scenario = load_scenario(args.scenario, warnings=warnings, allow_outside=args.allow_outside)
     for warning in warnings:
         print(warning, file=sys.stderr)
     if args.step is not None and not 0.0 < args.step <= 10.0:

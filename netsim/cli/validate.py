@@ -6,6 +6,7 @@ import argparse
 import sys
 from typing import Any
 
+from netsim.cli.options import add_include_option
 from netsim.errors import InputError, Problem
 
 
@@ -17,6 +18,7 @@ def register(sub: Any) -> None:
     )
     p.add_argument("files", nargs="+", metavar="FILE", help="scenario YAML files")
     p.add_argument("-q", "--quiet", action="store_true", help="print only problems")
+    add_include_option(p)
     p.set_defaults(func=run)
 
 
@@ -27,11 +29,10 @@ def run(args: argparse.Namespace) -> int:
     for name in args.files:
         warnings: list[Problem] = []
         try:
-            scenario = load_scenario(name, warnings=warnings)
+            scenario = load_scenario(name, warnings=warnings, allow_outside=args.allow_outside)
         except InputError as exc:
             failed = True
-            for problem in exc.problems:
-                print(problem, file=sys.stderr)
+            print(exc, file=sys.stderr)
             continue
         for warning in warnings:  # the scenario runs: warnings do not change the exit status
             print(warning, file=sys.stderr)

@@ -52,10 +52,13 @@ __all__ = [
 ]
 
 
-def load_snapshot(path: str | Path, *, warnings: list[Problem] | None = None) -> Snapshot:
+def load_snapshot(
+    path: str | Path, *, warnings: list[Problem] | None = None, allow_outside: bool = False
+) -> Snapshot:
     """Read and validate a snapshot file; every error is reported at once, warnings are
-    appended to ``warnings`` when it is given."""
-    return _checked(read_document(path), warnings)
+    appended to ``warnings`` when it is given. Includes follow the scenario's policy
+    (``allow_outside`` as in ``load_scenario``)."""
+    return _checked(read_document(path), warnings, allow_outside=allow_outside)
 
 
 def parse_snapshot(data: dict[str, Any], *, file: str = "<snapshot>") -> Snapshot:
@@ -63,8 +66,10 @@ def parse_snapshot(data: dict[str, Any], *, file: str = "<snapshot>") -> Snapsho
     return _checked(Document(file, data, {}), None)
 
 
-def _checked(doc: Document, warnings: list[Problem] | None) -> Snapshot:
-    merged, locate = assemble(doc)
+def _checked(
+    doc: Document, warnings: list[Problem] | None, *, allow_outside: bool = False
+) -> Snapshot:
+    merged, locate = assemble(doc, allow_outside=allow_outside)
     snap = validate(Snapshot, merged, locate=locate)
     problems: list[Problem] = []
     found: list[Problem] = []
