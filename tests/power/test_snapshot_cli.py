@@ -157,10 +157,6 @@ def test_table_output(run_cli: CliRunner) -> None:
             "trains[0].max_voltage_v: 2500 V must be above the line's nominal 3000 V",
         ),
         (
-            lambda d: d["trains"][0].update(max_voltage_v=3500),
-            "trains[0].max_voltage_v: 3500 V is not above the substations' no-load voltage",
-        ),
-        (
             lambda d: d["trains"][0].update(chainage_m=float("inf")),
             "trains[0].chainage_m: expected a finite number, got inf",
         ),
@@ -295,4 +291,21 @@ def test_warnings_are_printed_and_the_snapshot_still_solves(
     res = run_cli("power", "solve", str(path), "--json")
     assert res.code == 0, res.err
     assert f"{path}:9: warning: power_supply.max_voltage_v: 4200 V is above Umax2" in res.err
+    assert _strict_json(res.out)["converged"] is True
+
+
+def test_a_train_limit_below_the_no_load_voltage_is_a_warning(
+    run_cli: CliRunner, tmp_path: Path
+) -> None:
+    """Solvable (that train's regeneration is always curtailed), so a warning, not an error."""
+    data = base()
+    data["trains"][0]["max_voltage_v"] = 3500
+    path = tmp_path / "low.json"
+    path.write_text(json.dumps(data))
+    res = run_cli("power", "solve", str(path), "--json")
+    assert res.code == 0, res.err
+    assert (
+        "warning: trains[0].max_voltage_v: 3500 V is not above the substations' no-load voltage"
+        in res.err
+    )
     assert _strict_json(res.out)["converged"] is True

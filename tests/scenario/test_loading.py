@@ -280,14 +280,20 @@ def test_repeats_beyond_the_trip_limit_are_refused_before_expanding(tmp_path: Pa
     from netsim.scenario.schedule import MAX_TRIPS
 
     data = _tiny()
-    # 08:01 to 47:00 every 1e-6 min: about 2.3e9 copies, which expanding would never finish
-    data["timetable"]["services"][0]["repeat"] = {"every_min": 1e-6, "until": "47:00"}
+    # every period is at least 0.5 min (netsim.quantities), but many services at the
+    # shortest period over two days still expand past the limit: 08:01 to 47:00 every
+    # 0.5 min is 4,679 copies; T101 and 24 copies of it, with T202, make 25 x 4,679 + 1 =
+    # 116,976 trips
+    first = data["timetable"]["services"][0]
+    first["repeat"] = {"every_min": 0.5, "until": "47:00"}
+    copies = [dict(first, id=f"X{k:02d}-1") for k in range(24)]
+    data["timetable"]["services"].extend(copies)
     path = _write(tmp_path / "r.yaml", data)
     start = time.perf_counter()
     with pytest.raises(InputError) as info:
         load_scenario(path)
     assert time.perf_counter() - start < 5.0
     (problem,) = info.value.problems
-    assert problem.path == "timetable.services[0].repeat.every_min"
-    assert f"more than the {MAX_TRIPS:,}" in problem.message and "'T101'" in problem.message
+    assert problem.path.endswith("repeat.every_min")
+    assert f"more than the {MAX_TRIPS:,}" in problem.message and "116,976 trips" in problem.message
     assert problem.line is not None

@@ -102,7 +102,8 @@ def test_shipped_cases_and_snapshots_pass_the_ranges_and_checks(path: Path) -> N
     if path.parent.name == "braking":
         load_case(path)
     else:
-        load_snapshot(path, warnings=warnings)
+        # direttissima_instant.yaml includes the scenario's own parts, outside its folder
+        load_snapshot(path, warnings=warnings, allow_outside=True)
     assert warnings == []
 
 
