@@ -183,7 +183,18 @@ class BrakingCase(StrictModel):
     rolling_stock: RollingStockRef | None = None
     mass_t: Mass
     rotating_mass_factor: Annotated[float, Field(ge=1.0, le=3.0)]
-    xi: Annotated[float, Field(gt=0, le=1000.0)] | None = None
+    xi: (
+        Annotated[
+            float,
+            Field(
+                ge=10.0,
+                le=300.0,
+                description="the method's ξ, km/h² per unit deceleration force (default "
+                "127/(1+γ), 42–127 for γ in its range)",
+            ),
+        ]
+        | None
+    ) = None
     braking_ratio: Annotated[float, Field(gt=0, le=3.0)]
     gradient_permille: Annotated[float, Field(ge=-100.0, le=100.0)]
     from_kmh: Annotated[float, Field(gt=0, le=600.0)]
