@@ -32,12 +32,13 @@ from netsim.engine.record import StepRecord
 from netsim.engine.sinks import RunOutcome, Sink
 from netsim.engine.slots import TrainSlots
 from netsim.engine.stops import StopPlan
+from netsim.engine.supply import LiveSupply, PowerState
 from netsim.engine.tally import Tally
 from netsim.errors import NetsimError
 from netsim.power.ledger import EnergyLedger
 from netsim.power.limitation import Limitation
 from netsim.power.result import PowerResult
-from netsim.power.solver import PowerSolver, compile_network
+from netsim.power.solver import PowerSolver
 from netsim.scenario import format_time
 from netsim.traffic.driver import STOP_SLOT, drive, new_driver, set_target
 from netsim.traffic.efforts import EffortPlan, StepContext, observe, prepare_efforts
@@ -109,26 +110,98 @@ class Engine:
         self.time_s = model.start_s
         self.still_s = 0.0
         self.power = model.power
-        self.solver: PowerSolver | None = None
-        self.ledger: EnergyLedger | None = None
-        self.profile: VoltageProfile | None = None
         self.profile_every = max(1, round(profile_every_s / self.dt)) if profile_every_s else 0
+        self._spacing_m = profile_spacing_m
+        # the supply now (changed by live control at the start of a step, supply.py)
+        self.supply: PowerState | None = None
+        self.live: LiveSupply | None = None
+        self._accounts: dict[str, FloatArray] = {}  # by element id, of networks before this
+        self._soc: dict[str, float] = {}
         if self.power is not None:
-            net = compile_network(self.power.tables)
-            self.solver = PowerSolver(net, method=solver_method)
-            self.ledger = EnergyLedger.for_network(net, n_trains=n)
-            self.profile = VoltageProfile(net, model, spacing_m=profile_spacing_m)
+            self.supply = PowerState.first(
+                model, method=solver_method, spacing_m=profile_spacing_m, n_trains=n
+            )
+            self.live = LiveSupply(model)
         # buffers of the line's answer for every slot, reused each step
         self._v_buf = np.zeros(n)
         self._delivered_buf = np.zeros(n)
         self._accepted_buf = np.zeros(n)
         self.n_substations = self.solver.n_substations if self.solver is not None else 0
+        self.supply_changes = 0
+        #: the last step's solve (result, conductor and chainage of its trains)
+        self.last_solve: tuple[PowerResult, IntArray, FloatArray] | None = None
         self._lim_version = -1
         self._lim: Limitation | None = None
         self._vmax = np.zeros(0)
         self.steps = 0
         self.collapse_steps = 0
         self.nonconverged_steps = 0
+
+    @property
+    def solver(self) -> PowerSolver | None:
+        return self.supply.solver if self.supply is not None else None
+
+    @property
+    def ledger(self) -> EnergyLedger | None:
+        return self.supply.ledger if self.supply is not None else None
+
+    @property
+    def profile(self) -> VoltageProfile | None:
+        return self.supply.profile if self.supply is not None else None
+
+    # ---- live changes of the supply (applied at the start of the next step) ------------
+    def _live(self) -> LiveSupply:
+        if self.live is None:
+            raise ValueError("the run has an ideal supply (no power network to change)")
+        return self.live
+
+    def set_in_service(self, element_id: str, in_service: bool) -> None:
+        """Take a substation or storage unit of the run out of service or back from the
+        next step on (``ValueError``: unknown element, last substation; nothing changed)."""
+        self._live().set_in_service(element_id, in_service)
+
+    def set_storage_control(self, storage_id: str, set_points: dict[str, object]) -> None:
+        """Change a converter storage unit's set points (``supply.SET_POINTS``) from the
+        next step on (``ValueError`` when not valid; nothing changed)."""
+        self._live().set_storage_control(storage_id, set_points)
+
+    def source_accounts(self) -> dict[str, FloatArray]:
+        """Every substation's and storage unit's energy accounts so far, by id."""
+        if self.supply is None:
+            return {}
+        return {**self._accounts, **self.supply.accounts()}
+
+    def storage_soc(self) -> FloatArray:
+        """State of charge of the run's storage units (``model.power.storage_ids`` order;
+        one out of service holds its last value)."""
+        if self.supply is None or self.power is None:
+            return _EMPTY
+        ids = self.power.storage_ids
+        soc = np.array([self._soc.get(s, np.nan) for s in ids])
+        soc[self.supply.storage_pos] = self.supply.solver.storage.soc
+        return soc
+
+    def _apply_supply(self) -> None:
+        assert self.live is not None and self.supply is not None
+        ps = self.supply
+        self._accounts.update(ps.accounts())
+        self._soc.update(zip(ps.tables.storage.ids, ps.solver.storage.soc.tolist(), strict=True))
+        self.supply = ps.carried(
+            self.model,
+            self.live.tables(),
+            accounts=self._accounts,
+            soc=self._soc,
+            spacing_m=self._spacing_m,
+        )
+        self.n_substations = self.supply.solver.n_substations
+        self.supply_changes += 1
+
+    def voltage_points(self) -> list[tuple[FloatArray, FloatArray]] | None:
+        """Per track, the last solve's node and train chainages and voltages (the line is
+        linear between them, ``VoltageProfile.points``); None before the first solve."""
+        if self.last_solve is None or self.profile is None:
+            return None
+        return self.profile.points(*self.last_solve)
 
     # ---- trains entering and leaving -------------------------------------------------
     def _enter(self, ids: list[str]) -> None:
@@ -165,6 +238,8 @@ class Engine:
 
     # ---- one step ----------------------------------------------------------------------
     def step(self) -> StepRecord | None:
+        if self.live is not None and self.live.pending:
+            self._apply_supply()
         ev = self.traffic.step()
         self.time_s = ev.time_s
         if ev.arrived:
@@ -268,6 +343,7 @@ class Engine:
             accepted_regen_w=accepted,
             delivered_power_w=delivered,
         )
+        self.last_solve = (res, cond, chain.copy())
         storage = self.solver.advance(res, self.dt)
         self.ledger.add(res, self.dt, storage, train_index=act)
         rec = self._record(plan, act, track, chain, demand, res=res)
@@ -299,6 +375,8 @@ class Engine:
             sub_v, sub_i = res.source_voltage_v[:ns], res.source_current_a[:ns]
             sub_p, sto_p = res.source_power_w[:ns], res.source_power_w[ns:]
             sto_soc = self.solver.storage.soc if self.solver is not None else _EMPTY
+            if self.supply is not None and not self.supply.complete:
+                sub_v, sub_i, sub_p, sto_p, sto_soc = self._scatter(sub_v, sub_i, sub_p, sto_p)
             status, factor = res.status, res.max_load_factor
         return StepRecord(
             time_s=self.time_s,
@@ -324,6 +402,18 @@ class Engine:
             status=status,
             load_factor=factor,
         )
+
+    def _scatter(
+        self, sub_v: FloatArray, sub_i: FloatArray, sub_p: FloatArray, sto_p: FloatArray
+    ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]:
+        """The sources' values over the run's elements while some are out of service
+        (voltage NaN, current and power 0 for those)."""
+        assert self.supply is not None and self.power is not None
+        sp, kp = self.supply.substation_pos, self.supply.storage_pos
+        ns, nk = len(self.power.substation_ids), len(self.power.storage_ids)
+        v, i, p, q = np.full(ns, np.nan), np.zeros(ns), np.zeros(ns), np.zeros(nk)
+        v[sp], i[sp], p[sp], q[kp] = sub_v, sub_i, sub_p, sto_p
+        return v, i, p, q, self.storage_soc()
 
     def _watch_deadlock(self, speed: FloatArray, stopped: NDArray[np.bool_]) -> None:
         if float(speed.max()) <= 0.0 and not bool(stopped.any()):

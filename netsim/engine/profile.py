@@ -35,10 +35,22 @@ class VoltageProfile:
         self, res: PowerResult, conductor: NDArray[np.intp], chainage_m: FloatArray
     ) -> FloatArray:
         """Shape (n_tracks, n_points): line voltage, V (0 in an unfed section)."""
-        net, vf = self.net, res.node_voltage_v
         out = np.zeros((self.track_conductor.size, self.chainage_m.size))
-        for t, c in enumerate(self.track_conductor):
+        for t, (xs, vs) in enumerate(self.points(res, conductor, chainage_m)):
+            if xs.size:
+                out[t] = np.interp(self.chainage_m, xs, vs)
+        return out
+
+    def points(
+        self, res: PowerResult, conductor: NDArray[np.intp], chainage_m: FloatArray
+    ) -> list[tuple[FloatArray, FloatArray]]:
+        """Per track: the chainages (sorted) and voltages of the solved nodes and trains on
+        it, between which the voltage is linear (empty for a track without conductor)."""
+        net, vf = self.net, res.node_voltage_v
+        out: list[tuple[FloatArray, FloatArray]] = []
+        for c in self.track_conductor:
             if c < 0:
+                out.append((np.zeros(0), np.zeros(0)))
                 continue
             seg = self.segments[c]
             xs = np.concatenate((net.seg_x0[seg], net.seg_x1[seg[-1:]]))
@@ -50,5 +62,5 @@ class VoltageProfile:
                 xs = np.concatenate((xs, chainage_m[on]))
                 vs = np.concatenate((vs, res.train_voltage_v[on]))
             order = np.argsort(xs, kind="stable")
-            out[t] = np.interp(self.chainage_m, xs[order], vs[order])
+            out.append((xs[order], vs[order]))
         return out

@@ -182,29 +182,31 @@ def _punctuality(engine: Engine) -> dict[str, Any]:
 
 
 def _sources(engine: Engine) -> tuple[dict[str, Any], dict[str, Any]]:
+    """Per substation and storage unit, by id (accounts survive live recompiles)."""
     led, power = engine.ledger, engine.model.power
     if led is None or power is None:
         return {}, {}
-    subs = {
-        sid: {
-            "delivered_kwh": _f(led.substation_delivered_j[i] / KWH),
-            "returned_kwh": _f(led.substation_returned_j[i] / KWH),
-            "peak_current_a": _f(led.substations.peak_current_a[i]),
-            "peak_power_w": _f(led.substations.peak_power_w[i]),
-            "rms_current_a": _f(led.substations.rms_current_a[i]),
+    acc, duration = engine.source_accounts(), led.substations.duration_s
+    subs = {}
+    for sid in power.substation_ids:
+        delivered, returned, peak_i, _, peak_p, i2 = acc[sid]
+        subs[sid] = {
+            "delivered_kwh": _f(delivered / KWH),
+            "returned_kwh": _f(returned / KWH),
+            "peak_current_a": _f(peak_i),
+            "peak_power_w": _f(peak_p),
+            "rms_current_a": _f(math.sqrt(i2 / duration) if duration > 0 else 0.0),
         }
-        for i, sid in enumerate(power.substation_ids)
-    }
-    soc = engine.solver.storage.soc if engine.solver is not None else np.zeros(0)
-    sto = {
-        sid: {
-            "discharged_kwh": _f(led.storage_discharged_j[i] / KWH),
-            "charged_kwh": _f(led.storage_charged_j[i] / KWH),
-            "losses_kwh": _f(led.storage_losses_j[i] / KWH),
-            "final_soc": _f(soc[i]),
+    soc = engine.storage_soc()
+    sto = {}
+    for k, sid in enumerate(power.storage_ids):
+        discharged, charged, losses, _ = acc[sid]
+        sto[sid] = {
+            "discharged_kwh": _f(discharged / KWH),
+            "charged_kwh": _f(charged / KWH),
+            "losses_kwh": _f(losses / KWH),
+            "final_soc": _f(soc[k]),
         }
-        for i, sid in enumerate(power.storage_ids)
-    }
     return subs, sto
 
 

@@ -147,6 +147,56 @@ class EnergyLedger:
         self.duration_s += dt_s
         self.steps += 1
 
+    # ---- carrying the accounts over a recompile (live control) ----------------------
+    def source_accounts(
+        self, substation_ids: tuple[str, ...], storage_ids: tuple[str, ...]
+    ) -> dict[str, FloatArray]:
+        """Every per-source account by element id (``ids`` in the order of this ledger's
+        network): a substation's row is (delivered, returned, then the four rows of
+        ``SubstationAccounts.values``), a storage unit's (discharged, charged, losses,
+        stored change)."""
+        ns, src = self.n_substations, self._sources
+        out: dict[str, FloatArray] = {}
+        for i, sid in enumerate(substation_ids):
+            out[sid] = np.concatenate((src[:, i], self.substations.values[:, i]))
+        for j, sid in enumerate(storage_ids):
+            out[sid] = np.array(
+                [src[0, ns + j], src[1, ns + j], self.storage_losses_j[j],
+                 self.storage_stored_change_j[j]]
+            )  # fmt: skip
+        return out
+
+    def carried_to(
+        self,
+        net: CompiledNetwork,
+        substation_ids: tuple[str, ...],
+        storage_ids: tuple[str, ...],
+        accounts: dict[str, FloatArray],
+    ) -> EnergyLedger:
+        """A ledger for the recompiled ``net`` that continues this one: the line's totals
+        and the trains' accounts as they are, each source's accounts taken from
+        ``accounts`` by its id (``source_accounts`` of every ledger so far; a source
+        without one starts at zero). Never by array position: the sources' order changes
+        when one leaves the network."""
+        new = EnergyLedger.for_network(net, n_trains=0)
+        for f in fields(self):
+            if f.name.endswith("_j") and isinstance(getattr(self, f.name), float):
+                setattr(new, f.name, getattr(self, f.name))
+        new.duration_s, new.steps, new.trains = self.duration_s, self.steps, self.trains
+        new.substations.duration_s = self.substations.duration_s
+        ns = new.n_substations
+        for i, sid in enumerate(substation_ids):
+            if sid in accounts:
+                row = accounts[sid]
+                new._sources[:, i] = row[:2]
+                new.substations.values[:, i] = row[2:]
+        for j, sid in enumerate(storage_ids):
+            if sid in accounts:
+                row = accounts[sid]
+                new._sources[:, ns + j] = row[:2]
+                new.storage_losses_j[j], new.storage_stored_change_j[j] = row[2], row[3]
+        return new
+
     @property
     def substation_delivered_j(self) -> FloatArray:
         out: FloatArray = self._sources[0, : self.n_substations]
