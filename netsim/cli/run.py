@@ -6,15 +6,25 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from netsim.errors import InputError
+
+if TYPE_CHECKING:
+    from netsim.engine.run import RunOptions
+    from netsim.scenario import Scenario
 
 
 def register(sub: Any) -> None:
     p: argparse.ArgumentParser = sub.add_parser(
         "run", help="run a scenario: SUMO traffic + train physics + DC power network"
     )
+    add_run_arguments(p)
+    p.set_defaults(func=run)
+
+
+def add_run_arguments(p: argparse.ArgumentParser) -> None:
+    """The scenario and the options ``netsim run`` and ``netsim serve`` share."""
     p.add_argument("scenario", metavar="SCENARIO", help="scenario YAML file")
     p.add_argument("--from", dest="start", metavar="HH:MM", help="start (default: scenario)")
     p.add_argument("--until", dest="end", metavar="HH:MM", help="end (default: scenario)")
@@ -28,7 +38,6 @@ def register(sub: Any) -> None:
         help="ideal supply at nominal voltage (the baseline to compare against)",
     )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
-    p.set_defaults(func=run)
 
 
 def _time(value: str | None, flag: str, file: str) -> float | None:
@@ -42,12 +51,10 @@ def _time(value: str | None, flag: str, file: str) -> float | None:
         raise InputError.single(file, flag, str(exc)) from None
 
 
-def run(args: argparse.Namespace) -> int:
-    from netsim.engine.report import format_summary, progress_bar
-    from netsim.engine.run import RunOptions, run_scenario
-    from netsim.scenario import load_scenario
+def run_options(args: argparse.Namespace, scenario: Scenario) -> RunOptions:
+    """``RunOptions`` from the shared arguments (``InputError`` naming a bad option)."""
+    from netsim.engine.run import RunOptions
 
-    scenario = load_scenario(args.scenario)
     if args.step is not None and not 0.0 < args.step <= 10.0:
         raise InputError.single(args.scenario, "--step", f"must be in (0, 10] s, not {args.step}")
     out = args.out if args.out is not None else Path("out") / scenario.name
@@ -60,13 +67,18 @@ def run(args: argparse.Namespace) -> int:
         raise InputError.single(
             args.scenario, flag, f"the run must end after it starts ({args.start}..{args.end})"
         )
-    options = RunOptions(
-        start_s=start,
-        end_s=end,
-        step_s=args.step,
-        power=not args.no_power,
-        out_dir=out,
-    )
+    return RunOptions(start_s=start, end_s=end, step_s=args.step, power=not args.no_power,
+                      out_dir=out)  # fmt: skip
+
+
+def run(args: argparse.Namespace) -> int:
+    from netsim.engine.report import format_summary, progress_bar
+    from netsim.engine.run import run_scenario
+    from netsim.scenario import load_scenario
+
+    scenario = load_scenario(args.scenario)
+    options = run_options(args, scenario)
+    out = options.out_dir
     bar = None if args.quiet else progress_bar(scenario, options)
     try:
         result = run_scenario(scenario, options, progress=bar, source=args.scenario)

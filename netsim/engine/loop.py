@@ -21,7 +21,7 @@ slots as warm-start keys.
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 
 import numpy as np
 from numpy.typing import NDArray
@@ -48,7 +48,7 @@ from netsim.traffic.state import Commands, new_state, sync_from_sumo
 from netsim.traffic.sumo.adapter import Traffic
 from netsim.traffic.sumo.routes import VehicleInfo
 
-__all__ = ["DEADLOCK_S", "Engine"]
+__all__ = ["DEADLOCK_S", "Control", "Engine"]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.intp]
@@ -58,6 +58,10 @@ _HOLD_BRAKE = 1.0
 _EMPTY = np.zeros(0)
 #: the deadlock watch looks every this many steps
 _WATCH_EVERY = 10
+
+
+#: between two steps: ``False`` stops the run
+Control = Callable[["Engine"], bool]
 
 
 class Engine:
@@ -115,8 +119,7 @@ class Engine:
         # the supply now (changed by live control at the start of a step, supply.py)
         self.supply: PowerState | None = None
         self.live: LiveSupply | None = None
-        self._accounts: dict[str, FloatArray] = {}  # by element id, of networks before this
-        self._soc: dict[str, float] = {}
+        self._soc: dict[str, float] = {}  # by storage id: the last state of charge
         if self.power is not None:
             self.supply = PowerState.first(
                 model, method=solver_method, spacing_m=profile_spacing_m, n_trains=n
@@ -169,7 +172,7 @@ class Engine:
         """Every substation's and storage unit's energy accounts so far, by id."""
         if self.supply is None:
             return {}
-        return {**self._accounts, **self.supply.accounts()}
+        return self.supply.accounts()
 
     def storage_soc(self) -> FloatArray:
         """State of charge of the run's storage units (``model.power.storage_ids`` order;
@@ -184,12 +187,10 @@ class Engine:
     def _apply_supply(self) -> None:
         assert self.live is not None and self.supply is not None
         ps = self.supply
-        self._accounts.update(ps.accounts())
         self._soc.update(zip(ps.tables.storage.ids, ps.solver.storage.soc.tolist(), strict=True))
         self.supply = ps.carried(
             self.model,
             self.live.tables(),
-            accounts=self._accounts,
             soc=self._soc,
             spacing_m=self._spacing_m,
         )
@@ -427,9 +428,11 @@ class Engine:
         ids, pos = self.model.vehicle_ids, self.state.position_m
         return ", ".join(f"{ids[k]} at {pos[k]:.0f} m" for k in self.slots.active) or "no train"
 
-    def run(self, *, progress: object = None) -> RunOutcome:
+    def run(self, *, progress: object = None, control: Control | None = None) -> RunOutcome:
         """Step until the end of the window (or every vehicle has left); sinks get every
-        step; Ctrl-C, a deadlock or a solver failure end the run with the results so far."""
+        step; Ctrl-C, a deadlock or a solver failure end the run with the results so far.
+        ``control(engine)`` runs between steps (pause, pacing, live changes: the service);
+        its ``False`` stops the run (outcome "stopped")."""
         for sink in self.sinks:
             sink.start(self.model)
         outcome = RunOutcome("finished", "", self.time_s)
@@ -447,6 +450,9 @@ class Engine:
                     )
                     break
                 if self.slots.finished.all():
+                    break
+                if control is not None and not control(self):
+                    outcome = RunOutcome("stopped", "stopped by a control message", self.time_s)
                     break
             if outcome.status == "finished":
                 outcome = RunOutcome("finished", "", self.time_s)

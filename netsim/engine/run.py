@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from netsim.engine.loop import Engine
+from netsim.engine.loop import Control, Engine
 from netsim.engine.model import RunModel, compile_run
 from netsim.engine.sinks import ParquetSink, RunOutcome, Sink
 from netsim.engine.summary import build_summary
@@ -23,8 +23,11 @@ from netsim.traffic.sumo.routes import VehicleInfo
 
 #: (model, cache_dir=, work_dir=, seed=) -> (traffic, vehicles by id): SUMO or a twin
 TrafficFactory = Callable[..., tuple[Traffic, dict[str, VehicleInfo]]]
+#: the compiled model -> (more sinks, the between-steps control or None)
+Attach = Callable[[RunModel], tuple[Sequence[Sink], Control | None]]
 
 __all__ = [
+    "Attach",
     "RunOptions",
     "RunResult",
     "TrafficFactory",
@@ -99,6 +102,7 @@ def run_model(
     sinks: Sequence[Sink] = (),
     progress: Callable[[Engine], None] | None = None,
     setup_s: float = 0.0,
+    control: Control | None = None,
 ) -> RunResult:
     all_sinks = list(sinks)
     if options.out_dir is not None:
@@ -113,7 +117,7 @@ def run_model(
         solver_method=options.solver_method,
     )
     t0 = time.perf_counter()
-    outcome = engine.run(progress=progress)
+    outcome = engine.run(progress=progress, control=control)
     wall = time.perf_counter() - t0
     summary = build_summary(engine, outcome, wall_time_s=wall + setup_s)
     summary["setup_s"] = round(setup_s, 3)
@@ -132,9 +136,11 @@ def run_scenario(
     progress: Callable[[Engine], None] | None = None,
     traffic_factory: TrafficFactory | None = None,
     source: str | None = None,
+    attach: Attach | None = None,
 ) -> RunResult:
     """Run a scenario with real SUMO (or ``traffic_factory``'s traffic); ``source`` names
-    the scenario's file in errors (default: the path given)."""
+    the scenario's file in errors (default: the path given); ``attach(model)`` gives more
+    sinks and the between-steps control once the model is compiled (the service)."""
     t0 = time.perf_counter()
     sc = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
     if source is None and not isinstance(scenario, Scenario):
@@ -148,7 +154,12 @@ def run_scenario(
         cache = options.cache_dir or default_cache_dir()
         factory = traffic_factory or sumo_traffic
         traffic, vehicles = factory(model, cache_dir=cache, work_dir=work, seed=options.seed)
+        control = None
+        if attach is not None:
+            more, control = attach(model)
+            sinks = [*sinks, *more]
         setup = time.perf_counter() - t0
         return run_model(
-            model, traffic, vehicles, options, sinks=sinks, progress=progress, setup_s=setup
-        )
+            model, traffic, vehicles, options, sinks=sinks, progress=progress, setup_s=setup,
+            control=control,
+        )  # fmt: skip

@@ -18,12 +18,12 @@ from netsim.engine.record import StepRecord
 if TYPE_CHECKING:
     from netsim.engine.model import RunModel
 
-__all__ = ["ListSink", "ParquetSink", "RunOutcome", "Sink"]
+__all__ = ["TRAIN_COLUMNS", "ListSink", "ParquetSink", "RunOutcome", "Sink"]
 
 
 @dataclass(frozen=True)
 class RunOutcome:
-    status: str  # "finished", "interrupted", "deadlock", "failed"
+    status: str  # "finished", "interrupted", "stopped" (control), "deadlock", "failed"
     message: str
     end_time_s: float
 
@@ -56,7 +56,7 @@ class ListSink:
 
 
 #: trains.parquet's value columns: the StepRecord fields of the same names
-_TRAIN_COLUMNS = (
+TRAIN_COLUMNS = (
     "chainage_m",
     "speed_m_per_s",
     "acceleration_m_per_s2",
@@ -142,7 +142,7 @@ class ParquetSink:
             "train_id": list(self.ids[r.slot]),
             "track": list(self.tracks[r.track]),
         }
-        for name in _TRAIN_COLUMNS:
+        for name in TRAIN_COLUMNS:
             cols[name] = getattr(r, name).copy()
         self.trains.add(cols, n)
         ns = self.sub_ids.size

@@ -81,27 +81,24 @@ class PowerState:
         return cls(tables, solver, ledger, profile, sp, kp, complete)
 
     def accounts(self) -> dict[str, FloatArray]:
-        """This network's per-source accounts by id (``EnergyLedger.source_accounts``)."""
-        t = self.tables
-        return self.ledger.source_accounts(t.substations.ids, t.storage.ids)
+        """Every source's accounts so far by id, those out of the network included
+        (``EnergyLedger.source_accounts`` rows)."""
+        t, led = self.tables, self.ledger
+        now = led.source_accounts(t.substations.ids, t.storage.ids)
+        return {**led.away_substations, **led.away_storage, **now}
 
     def carried(
-        self,
-        model: RunModel,
-        tables: NetworkTables,
-        *,
-        accounts: dict[str, FloatArray],
-        soc: dict[str, float],
-        spacing_m: float,
+        self, model: RunModel, tables: NetworkTables, *, soc: dict[str, float], spacing_m: float
     ) -> PowerState:
-        """The state for the recompiled ``tables``: ``accounts`` and ``soc`` by id (every
-        account and state of charge so far, this network's included)."""
+        """The state for the recompiled ``tables``: the ledger carried over by id, and each
+        storage unit's state of charge from ``soc`` (by id, every unit's last)."""
         st = tables.storage
         initial = np.array([soc.get(s, st.initial_soc[j]) for j, s in enumerate(st.ids)])
         tables = dataclasses.replace(tables, storage=dataclasses.replace(st, initial_soc=initial))
         net = compile_network(tables)
         solver = PowerSolver(net, method=self.solver.method)
-        ledger = self.ledger.carried_to(net, tables.substations.ids, st.ids, accounts)
+        old = (self.tables.substations.ids, self.tables.storage.ids)
+        ledger = self.ledger.carried_to(net, old, (tables.substations.ids, st.ids))
         return PowerState._build(model, tables, solver, ledger, spacing_m)
 
 

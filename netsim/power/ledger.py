@@ -67,6 +67,9 @@ class EnergyLedger:
     substations: SubstationAccounts = field(default_factory=lambda: SubstationAccounts.zeros(0))
     _totals: FloatArray = field(default_factory=lambda: np.zeros(N_TOTALS), repr=False)
     _no_index: IntArray = field(default_factory=lambda: np.zeros(0, np.int64), repr=False)
+    #: accounts of sources out of the network now, by id (``source_accounts`` rows)
+    away_substations: dict[str, FloatArray] = field(default_factory=dict)
+    away_storage: dict[str, FloatArray] = field(default_factory=dict)
 
     @classmethod
     def for_network(cls, net: CompiledNetwork, *, n_trains: int = 0) -> EnergyLedger:
@@ -169,33 +172,40 @@ class EnergyLedger:
     def carried_to(
         self,
         net: CompiledNetwork,
-        substation_ids: tuple[str, ...],
-        storage_ids: tuple[str, ...],
-        accounts: dict[str, FloatArray],
+        ids: tuple[tuple[str, ...], tuple[str, ...]],
+        new_ids: tuple[tuple[str, ...], tuple[str, ...]],
     ) -> EnergyLedger:
         """A ledger for the recompiled ``net`` that continues this one: the line's totals
-        and the trains' accounts as they are, each source's accounts taken from
-        ``accounts`` by its id (``source_accounts`` of every ledger so far; a source
-        without one starts at zero). Never by array position: the sources' order changes
-        when one leaves the network."""
+        and the trains' accounts as they are, each source's accounts by its id — never by
+        array position, the sources' order changes when one leaves the network. ``ids``:
+        (substation, storage) ids of this ledger's network, ``new_ids``: of ``net``. A
+        source that left keeps its accounts in ``away`` (they stay in the totals and the
+        closure) until it comes back; a new one starts at zero."""
         new = EnergyLedger.for_network(net, n_trains=0)
         for f in fields(self):
             if f.name.endswith("_j") and isinstance(getattr(self, f.name), float):
                 setattr(new, f.name, getattr(self, f.name))
         new.duration_s, new.steps, new.trains = self.duration_s, self.steps, self.trains
         new.substations.duration_s = self.substations.duration_s
+        subs = {**self.away_substations, **self.source_accounts(ids[0], ())}
+        sto = {**self.away_storage, **self.source_accounts((), ids[1])}
         ns = new.n_substations
-        for i, sid in enumerate(substation_ids):
-            if sid in accounts:
-                row = accounts[sid]
+        for i, sid in enumerate(new_ids[0]):
+            if sid in subs:
+                row = subs.pop(sid)
                 new._sources[:, i] = row[:2]
                 new.substations.values[:, i] = row[2:]
-        for j, sid in enumerate(storage_ids):
-            if sid in accounts:
-                row = accounts[sid]
+        for j, sid in enumerate(new_ids[1]):
+            if sid in sto:
+                row = sto.pop(sid)
                 new._sources[:, ns + j] = row[:2]
                 new.storage_losses_j[j], new.storage_stored_change_j[j] = row[2], row[3]
+        new.away_substations, new.away_storage = subs, sto
         return new
+
+    def _away(self, storage: bool, row: int) -> float:
+        away = self.away_storage if storage else self.away_substations
+        return float(sum(a[row] for a in away.values()))
 
     @property
     def substation_delivered_j(self) -> FloatArray:
@@ -224,6 +234,8 @@ class EnergyLedger:
     def inputs_j(self) -> float:
         return (
             float(self.substation_delivered_j.sum() + self.storage_discharged_j.sum())
+            + self._away(False, 0)
+            + self._away(True, 0)
             + self.regen_line_j
         )
 
@@ -231,6 +243,8 @@ class EnergyLedger:
         return (
             self.traction_j
             + float(self.substation_returned_j.sum() + self.storage_charged_j.sum())
+            + self._away(False, 1)
+            + self._away(True, 1)
             + self.losses_j
         )
 
@@ -251,8 +265,17 @@ class EnergyLedger:
             "storage_discharged_j",
             "storage_charged_j",
         ]
+        away = {
+            "substation_delivered_j": self._away(False, 0),
+            "substation_returned_j": self._away(False, 1),
+            "storage_discharged_j": self._away(True, 0),
+            "storage_charged_j": self._away(True, 1),
+            "storage_losses_j": self._away(True, 2),
+            "storage_stored_change_j": self._away(True, 3),
+        }
         for name in names:
-            out[name[:-2] + "_kwh"] = float(np.sum(getattr(self, name))) / KWH
+            total = float(np.sum(getattr(self, name))) + away.get(name, 0.0)
+            out[name[:-2] + "_kwh"] = total / KWH
         out["losses_kwh"] = self.losses_j / KWH
         out["closure_error_kwh"] = self.closure_error_j() / KWH
         return out

@@ -57,6 +57,9 @@ def test_a_substation_out_raises_the_others_load_and_returns(
     out = live.source_accounts()["SSE_A"]
     # while out it delivered nothing more; its account survived the recompile by id
     assert out[0] == at_switch[0] > 0.0
+    # ... and stays in the line's balance while the element is out
+    assert live.ledger is not None and live.ledger.closure_relative() < 1e-9
+    assert "SSE_A" in live.ledger.away_substations
     live.set_in_service("SSE_A", True)
     _run(live, BACK_S + 60)
     assert live.supply_changes == 2

@@ -1,0 +1,59 @@
+"""The engine sink that publishes each step (or every N-th) and keeps the line state.
+
+Every step updates ``LineState`` (the latest snapshot, the trains' history) so queries
+see the line now; every ``every``-th step is published on ``trains``, ``substations``
+and ``storage`` (JSON), and a step with a voltage profile on ``line/voltage_profile``
+(Arrow IPC). Status and energy are the service's (:mod:`netsim.service.service`), which
+sees the engine.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from netsim.engine.model import RunModel
+from netsim.engine.record import StepRecord
+from netsim.engine.sinks import RunOutcome
+from netsim.service.bus import ARROW, JSON, Bus, Publisher
+from netsim.service.payload import arrow_profile, dumps, key
+from netsim.service.state import LineState
+
+__all__ = ["LinePublisher"]
+
+
+class LinePublisher:
+    def __init__(self, bus: Bus, state: LineState, *, every: int = 1) -> None:
+        if every < 1:
+            raise ValueError(f"every must be >= 1, not {every}")
+        self.bus, self.state, self.every = bus, state, every
+        self.pubs: dict[str, Publisher] = {}
+        self.published = 0
+
+    def start(self, run: RunModel) -> None:
+        run_id = self.state.run_id
+        for name in ("trains", "substations", "storage"):
+            self.pubs[name] = self.bus.publisher(key(run_id, name), JSON)
+        self.pubs["profile"] = self.bus.publisher(key(run_id, "line", "voltage_profile"), ARROW)
+
+    def due(self) -> bool:
+        """Whether the step just recorded is one to publish."""
+        return (self.state.steps - 1) % self.every == 0
+
+    def step(self, r: StepRecord) -> None:
+        snap = self.state.record(r)
+        if r.profile_voltage_v is not None and r.profile_chainage_m is not None:
+            body = arrow_profile(r.time_s, self.state.model.track_ids,
+                                 r.profile_chainage_m, r.profile_voltage_v)  # fmt: skip
+            self.pubs["profile"].put(body)
+        if not self.due():
+            return
+        head: dict[str, Any] = {"run": self.state.run_id, "step": snap.step, "time_s": snap.time_s}
+        self.pubs["trains"].put(dumps({**head, **snap.trains}))
+        if snap.substations["substation_id"]:
+            self.pubs["substations"].put(dumps({**head, **snap.substations}))
+        if snap.storage["storage_id"]:
+            self.pubs["storage"].put(dumps({**head, **snap.storage}))
+        self.published += 1
+
+    def finish(self, outcome: RunOutcome) -> None:
+        pass  # the service publishes the final status (it also knows the summary)
