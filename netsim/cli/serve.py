@@ -61,6 +61,11 @@ def register(sub: Any) -> None:
     )
     p.add_argument("--run-id", metavar="ID", help="the run's key chunk (default: scenario name)")
     p.add_argument(
+        "--paused",
+        action="store_true",
+        help="start paused: the run begins on a resume control message",
+    )
+    p.add_argument(
         "--linger",
         type=float,
         default=0.0,
@@ -108,7 +113,13 @@ def serve(args: argparse.Namespace) -> int:
     previous = signal.signal(signal.SIGTERM, _on_sigterm)
     service = Service(
         ZenohBus.open(session),
-        ServeOptions(run_id, every=args.every, realtime=args.realtime, out_dir=options.out_dir),
+        ServeOptions(
+            run_id,
+            every=args.every,
+            realtime=args.realtime,
+            paused=args.paused,
+            out_dir=options.out_dir,
+        ),
     )
     bar = None if args.quiet else progress_bar(scenario, options)
     try:

@@ -431,13 +431,17 @@ class Engine:
     def run(self, *, progress: object = None, control: Control | None = None) -> RunOutcome:
         """Step until the end of the window (or every vehicle has left); sinks get every
         step; Ctrl-C, a deadlock or a solver failure end the run with the results so far.
-        ``control(engine)`` runs between steps (pause, pacing, live changes: the service);
-        its ``False`` stops the run (outcome "stopped")."""
+        ``control(engine)`` runs before the first step and between steps (pause, pacing,
+        live changes: the service); its ``False`` stops the run (outcome "stopped")."""
         for sink in self.sinks:
             sink.start(self.model)
         outcome = RunOutcome("finished", "", self.time_s)
+        stopped = RunOutcome("stopped", "stopped by a control message", self.time_s)
         try:
-            while self.time_s + 0.5 * self.dt < self.model.end_s:
+            go = control is None or control(self)
+            if not go:
+                outcome = stopped
+            while go and self.time_s + 0.5 * self.dt < self.model.end_s:
                 self.step()
                 if progress is not None:
                     progress(self)  # type: ignore[operator]
@@ -452,7 +456,7 @@ class Engine:
                 if self.slots.finished.all():
                     break
                 if control is not None and not control(self):
-                    outcome = RunOutcome("stopped", "stopped by a control message", self.time_s)
+                    outcome = RunOutcome(stopped.status, stopped.message, self.time_s)
                     break
             if outcome.status == "finished":
                 outcome = RunOutcome("finished", "", self.time_s)

@@ -46,6 +46,7 @@ class ServeOptions:
     run_id: str
     every: int = 1
     realtime: float = 0.0  # 0: as fast as it can
+    paused: bool = False  # wait for a resume before the first step
     history_steps: int = 7200
     out_dir: Path | None = None
 
@@ -81,7 +82,7 @@ class Service:
         self._end_lock = threading.Lock()  # a control is queued before the end, or refused
         self.log: list[dict[str, Any]] = []
         self.factor = options.realtime
-        self.paused = self.stopping = self.ended = False
+        self.paused, self.stopping, self.ended = options.paused, False, False
         self._anchor: tuple[float, float] | None = None  # (wall, simulated) of pacing
         self._wall0 = time.perf_counter()
         self._sim0 = 0.0
@@ -123,6 +124,13 @@ class Service:
     def between_steps(self, engine: Engine) -> bool:
         assert self.state is not None and self.publisher is not None
         st = self.state
+        if st.steps == 0:  # before the first step (or steps without trains): pause, control
+            self._drain(engine)
+            if self.paused:
+                self._status(engine, "paused")
+            while self.paused and not self.stopping:
+                self._wait(engine, _TICK_S)
+            return not self.stopping
         st.voltage_points = engine.voltage_points()
         st.voltage_time_s = engine.time_s
         due = self.publisher.due()

@@ -1,0 +1,122 @@
+"""Real Zenoh sessions across processes on loopback: a ``netsim serve`` process, client
+sessions in the test process and subscriber processes (``subscriber.py``)."""
+
+from __future__ import annotations
+
+import json
+import os
+import socket
+import subprocess
+import sys
+import time
+from collections.abc import Iterator
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import pytest
+import zenoh
+
+from netsim.service.zenoh_bus import client_config
+
+REPO = Path(__file__).resolve().parents[2]
+TINY = REPO / "timetables" / "tiny.yaml"
+HERE = Path(__file__).resolve().parent
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port: int = s.getsockname()[1]
+        return port
+
+
+def env() -> dict[str, str]:
+    e = dict(os.environ)
+    e["PYTHONPATH"] = str(REPO) + os.pathsep + e.get("PYTHONPATH", "")
+    return e
+
+
+@dataclass
+class Server:
+    proc: subprocess.Popen[str]
+    endpoint: str
+    run: str
+    out: Path
+
+    def wait(self, timeout: float = 90.0) -> int:
+        return self.proc.wait(timeout=timeout)
+
+
+def start_server(tmp: Path, run: str, *args: str, cache: Path) -> Server:
+    endpoint = f"tcp/127.0.0.1:{free_port()}"
+    out = tmp / run
+    cmd = [sys.executable, "-m", "netsim", "serve", str(TINY), "--quiet", "--out", str(out),
+           "--listen", endpoint, "--run-id", run, *args]  # fmt: skip
+    out.mkdir(parents=True, exist_ok=True)
+    with (tmp / f"{run}.log").open("w") as log:
+        proc = subprocess.Popen(
+            cmd, env={**env(), "NETSIM_CACHE": str(cache)}, stdout=log, stderr=log, text=True
+        )
+    return Server(proc, endpoint, run, out)
+
+
+@pytest.fixture(scope="session")
+def cache() -> Path:
+    """The SUMO network cache of the developer's runs (netconvert once, not per test)."""
+    base = os.environ.get("NETSIM_CACHE") or str(Path.home() / ".cache" / "netsim")
+    return Path(base)
+
+
+@pytest.fixture
+def servers() -> Iterator[list[Server]]:
+    """Started servers, killed at the end if a test left one running."""
+    started: list[Server] = []
+    yield started
+    for s in started:
+        if s.proc.poll() is None:
+            s.proc.kill()
+            s.proc.wait()
+
+
+def client(endpoint: str) -> zenoh.Session:
+    return zenoh.open(client_config(endpoint, timeout_ms=20000))
+
+
+def get(session: zenoh.Session, selector: str, payload: Any = None) -> tuple[bool, Any]:
+    """One query: (ok, decoded JSON body)."""
+    body = None if payload is None else (
+        payload if isinstance(payload, bytes) else json.dumps(payload).encode()
+    )  # fmt: skip
+    replies = list(session.get(selector, payload=body, timeout=5.0))
+    assert len(replies) == 1, f"{selector}: {len(replies)} replies"
+    r = replies[0]
+    if r.ok is not None:
+        return True, json.loads(r.ok.payload.to_bytes())
+    return False, json.loads(r.err.payload.to_bytes())
+
+
+def wait_state(session: zenoh.Session, run: str, timeout: float = 60.0) -> None:
+    """Until the service answers (it has opened its session and compiled the run)."""
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if list(session.get(f"netsim/{run}/state", timeout=1.0)):
+            return
+        time.sleep(0.1)
+    raise AssertionError("the service did not come up")
+
+
+def start_subscriber(endpoint: str, run: str, out: Path, *flags: str) -> subprocess.Popen[str]:
+    proc = subprocess.Popen(
+        [sys.executable, str(HERE / "subscriber.py"), endpoint, run, str(out), *flags],
+        env=env(), stdout=subprocess.PIPE, text=True,
+    )  # fmt: skip
+    assert proc.stdout is not None
+    line = proc.stdout.readline().strip()
+    proc.stdout.close()
+    assert line == "ready"
+    return proc
+
+
+def read_messages(path: Path) -> list[dict[str, Any]]:
+    return [json.loads(line) for line in path.read_text().splitlines() if line]
