@@ -24,6 +24,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "netsim.cli.schema",
     "netsim.cli.run",
     "netsim.cli.serve",
+    "netsim.cli.watch",
     "netsim.cli.power",
     "netsim.cli.brake",
 )

@@ -1,0 +1,81 @@
+"""The service's own logic without a network: control messages' form, the CLI's option
+checks, the watch view, and queries through the in-memory bus twin."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from netsim.cli import main
+from netsim.cli.watch import render
+from netsim.service.bus import MemoryBus, QueryError
+from netsim.service.control import parse_control
+
+TINY = Path(__file__).resolve().parents[2] / "timetables" / "tiny.yaml"
+
+
+@pytest.mark.parametrize(
+    ("payload", "words"),
+    [
+        (b"", "empty"),
+        (b"[1]", "JSON object"),
+        (b'{"command": "realtime"}', "give factor"),
+        (b'{"command": "realtime", "factor": true}', "finite number"),
+        (b'{"command": "realtime", "factor": 2e6}', "expected 0.."),
+        (b'{"command": "set_in_service", "element": 3, "in_service": false}', "element id"),
+        (b'{"command": "set_storage_control", "element": "S"}', "give charge_above_v"),
+        (b'{"command": "set_storage_control", "element": "S", "charge_above_v": 0}', "positive"),
+    ],
+)
+def test_malformed_control_is_refused_with_the_field(payload: bytes, words: str) -> None:
+    with pytest.raises(QueryError, match=words):
+        parse_control(payload)
+
+
+def test_control_messages_parse() -> None:
+    c = parse_control(b'{"command": "set_storage_control", "element": "S", "charge_above_v": 3700}')
+    assert c.as_dict() == {"command": "set_storage_control", "element": "S",
+                           "charge_above_v": 3700.0}  # fmt: skip
+    assert parse_control(b'{"command": "realtime", "factor": 0}').factor == 0.0
+
+
+def test_memory_bus_turns_handler_errors_into_error_replies() -> None:
+    bus = MemoryBus()
+
+    def handler(req: object) -> None:
+        raise QueryError("bad x")
+
+    bus.queryable("netsim/r/trains/*/history", handler)
+    (reply,) = bus.get("netsim/r/trains/T1/history?from=1")
+    assert not reply.ok and reply.json() == {"error": "bad x"}
+    assert bus.get("netsim/r/other") == []
+
+
+@pytest.mark.parametrize(
+    ("args", "flag"),
+    [(["--every", "0"], "--every"), (["--realtime", "-1"], "--realtime"),
+     (["--run-id", "a/b"], "--run-id"), (["--config", "/no/such.json5"], "--config")],
+)  # fmt: skip
+def test_serve_bad_options_exit_2(
+    args: list[str], flag: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert main(["serve", str(TINY), "--quiet", *args]) == 2
+    assert flag in capsys.readouterr().err
+
+
+def test_watch_view_shows_trains_and_an_element_out() -> None:
+    view = render(
+        {
+            "status": {"run": "r", "time": "08:03:00", "state": "running",
+                       "measured_realtime_factor": 12.0},
+            "trains": {"train_id": ["T1"], "track": ["1"], "chainage_m": [5000.0],
+                       "speed_m_per_s": [10.0], "pantograph_power_w": [2.0e6],
+                       "pantograph_voltage_v": [3400.0]},
+            "substations": {"substation_id": ["A", "B"], "voltage_v": [None, 3500.0],
+                            "power_w": [0.0, 2.1e6]},
+        }
+    )  # fmt: skip
+    assert "T1" in view and "36.0" in view and "out" in view and "08:03:00" in view
+    json.dumps(view)
