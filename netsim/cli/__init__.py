@@ -23,6 +23,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "netsim.cli.validate",
     "netsim.cli.schema",
     "netsim.cli.run",
+    "netsim.cli.view",
     "netsim.cli.power",
     "netsim.cli.brake",
 )

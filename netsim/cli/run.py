@@ -27,6 +27,9 @@ def register(sub: Any) -> None:
         action="store_true",
         help="ideal supply at nominal voltage (the baseline to compare against)",
     )
+    p.add_argument(
+        "--rrd", type=Path, metavar="FILE", help="also record the run for the Rerun viewer"
+    )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
 
@@ -40,6 +43,23 @@ def _time(value: str | None, flag: str, file: str) -> float | None:
         return parse_time(value)
     except ValueError as exc:
         raise InputError.single(file, flag, str(exc)) from None
+
+
+def _rrd(path: Path | None, file: str) -> Path | None:
+    """The recording's path, its folder made; an error before the run if it cannot be."""
+    if path is None:
+        return None
+    if path.suffix != ".rrd":
+        raise InputError.single(file, "--rrd", f"a recording is a .rrd file, not '{path}'")
+    if path.is_dir():
+        raise InputError.single(file, "--rrd", f"'{path}' is a folder")
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError.single(
+            file, "--rrd", f"cannot make the folder '{path.parent}': {exc.strerror}"
+        ) from None
+    return path
 
 
 def run(args: argparse.Namespace) -> int:
@@ -69,6 +89,7 @@ def run(args: argparse.Namespace) -> int:
         step_s=args.step,
         power=not args.no_power,
         out_dir=out,
+        rrd=_rrd(args.rrd, args.scenario),
     )
     bar = None if args.quiet else progress_bar(scenario, options)
     try:
@@ -78,6 +99,8 @@ def run(args: argparse.Namespace) -> int:
             bar.close()
     print(format_summary(result.summary))
     print(f"results: {out}/summary.json, {out}/trains.parquet, ...")
+    if options.rrd is not None:
+        print(f"recording: {options.rrd} (netsim view {options.rrd})")
     status = result.outcome.status
     if status == "interrupted":
         print(f"netsim run: {result.outcome.message}; results up to then written", file=sys.stderr)

@@ -271,6 +271,7 @@ class Engine:
         storage = self.solver.advance(res, self.dt)
         self.ledger.add(res, self.dt, storage, train_index=act)
         rec = self._record(plan, act, track, chain, demand, res=res)
+        rec.ledger = self.ledger
         if self.profile is not None and self.profile_every and self.steps % self.profile_every == 0:
             rec.profile_chainage_m = self.profile.chainage_m
             rec.profile_voltage_v = self.profile.evaluate(res, cond, chain)

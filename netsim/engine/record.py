@@ -13,9 +13,13 @@ The arrays are views into buffers the loop reuses: a sink that keeps them must c
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
+
+if TYPE_CHECKING:
+    from netsim.power.ledger import EnergyLedger
 
 __all__ = ["StepRecord"]
 
@@ -53,3 +57,6 @@ class StepRecord:
     # voltage profile along each track, only on profile steps (else None)
     profile_chainage_m: FloatArray | None = None
     profile_voltage_v: FloatArray | None = None  # shape (n_tracks, n_points)
+    # the run's power ledger up to and including this step (a live object: read it in
+    # ``Sink.step``, do not keep it); None with an ideal supply
+    ledger: EnergyLedger | None = None

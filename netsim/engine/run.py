@@ -17,6 +17,7 @@ from netsim.engine.loop import Engine
 from netsim.engine.model import RunModel, compile_run
 from netsim.engine.sinks import ParquetSink, RunOutcome, Sink
 from netsim.engine.summary import build_summary
+from netsim.errors import InputError
 from netsim.scenario import Scenario, load_scenario
 from netsim.traffic.sumo.adapter import Traffic
 from netsim.traffic.sumo.routes import VehicleInfo
@@ -29,6 +30,7 @@ __all__ = [
     "RunResult",
     "TrafficFactory",
     "default_cache_dir",
+    "recording_sink",
     "run_model",
     "run_scenario",
 ]
@@ -55,6 +57,7 @@ class RunOptions:
     profile_spacing_m: float = 500.0
     solver_method: str = "auto"
     seed: int = 42
+    rrd: Path | None = None  # a Rerun recording of the run (netsim.service.recording)
 
 
 @dataclass
@@ -90,6 +93,17 @@ def sumo_traffic(
     return traffic, vehicles
 
 
+def recording_sink(path: Path) -> Sink:
+    """The Rerun recorder sink writing ``path`` (imports Rerun: only when asked for)."""
+    from netsim.service.recording import RecordingSink
+    from netsim.service.rerun_recorder import RerunRecorder
+
+    try:
+        return RecordingSink(RerunRecorder(path))
+    except OSError as exc:
+        raise InputError.single(None, "--rrd", f"cannot write {path}: {exc.strerror}") from None
+
+
 def run_model(
     model: RunModel,
     traffic: Traffic,
@@ -103,6 +117,8 @@ def run_model(
     all_sinks = list(sinks)
     if options.out_dir is not None:
         all_sinks.insert(0, ParquetSink(options.out_dir))
+    if options.rrd is not None:
+        all_sinks.append(recording_sink(options.rrd))
     engine = Engine(
         model,
         traffic,
