@@ -10,6 +10,7 @@ so that one view selects a quantity of every train; docs/recording.md lists them
 
 from __future__ import annotations
 
+import time
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
@@ -59,7 +60,9 @@ STORAGE_SERIES: tuple[tuple[str, str, float], ...] = (
     ("soc", "storage_soc", 1.0),
 )
 #: the train-side record fields a batch keeps (the series and what the map needs)
-_TRAIN_FIELDS = tuple(dict.fromkeys(["track", "chainage_m", *(f for _, f, _ in TRAIN_SERIES)]))
+_ROW_FIELDS = tuple(
+    dict.fromkeys(["slot", "track", "chainage_m", *(f for _, f, _ in TRAIN_SERIES)])
+)
 _SOURCE_FIELDS = tuple(f for _, f, _ in SUBSTATION_SERIES + STORAGE_SERIES)
 #: below these a force or a power counts as none (state colours)
 _EFFORT_N = 1.0
@@ -99,17 +102,25 @@ def train_state(
 
 class RecordingSink:
     """An engine sink that records the run into ``recorder`` in batches of
-    ``batch_steps`` steps. The energy ledger's running totals are sampled every
-    ``energy_every_s`` of simulated time and at the end (reading all its accounts costs
-    ≈ 0.5 ms, more than the rest of a step's recording)."""
+    ``batch_steps`` steps, or of what came in ``batch_wall_s`` seconds of wall time
+    (what a crash can lose). A call into Rerun costs ≈ 1–2 ms plus ≈ 0.5 µs per value,
+    so batches are long: an hour of a 1 s run by default. The energy ledger's running
+    totals are sampled every ``energy_every_s`` of simulated time and at the end (reading
+    all its accounts costs ≈ 0.5 ms, more than the rest of a step's recording)."""
 
     def __init__(
-        self, recorder: Recorder, *, batch_steps: int = 600, energy_every_s: float = 30.0
+        self,
+        recorder: Recorder,
+        *,
+        batch_steps: int = 3600,
+        batch_wall_s: float = 30.0,
+        energy_every_s: float = 60.0,
     ) -> None:
         if batch_steps < 1:
             raise ValueError(f"batch_steps must be at least 1, not {batch_steps}")
         self.recorder = recorder
         self.batch_steps = batch_steps
+        self.batch_wall_s = batch_wall_s
         self.energy_every_s = energy_every_s
         self.batches = 0
         self._closed = False
@@ -139,57 +150,74 @@ class RecordingSink:
         self._ledger: tuple[float, EnergyLedger] | None = None
         self._next_energy_s = -np.inf
         self._last_energy_s = -np.inf
+        # the batch: preallocated columns (a train row per running train and step)
+        self._times = np.zeros(self.batch_steps)
+        self._counts = np.zeros(self.batch_steps, dtype=np.intp)
+        self._train = np.zeros((len(_ROW_FIELDS), 16 * self.batch_steps))
+        widths = [self.n_sub] * len(SUBSTATION_SERIES) + [self.n_sto] * len(STORAGE_SERIES)
+        edges = np.cumsum([0, *widths])
+        self._src_cols = [
+            (f, slice(int(a), int(b)))
+            for f, a, b in zip(_SOURCE_FIELDS, edges[:-1], edges[1:], strict=True)
+            if b > a
+        ]
+        scales = [k for _, _, k in SUBSTATION_SERIES + STORAGE_SERIES]
+        self._src_scale = np.repeat(scales, widths)
+        self._src = np.zeros((self.batch_steps, int(edges[-1])))
         self._reset()
 
     def _reset(self) -> None:
-        self.times: list[float] = []
-        self.counts: list[int] = []
-        self.trains: dict[str, list[NDArray[np.generic]]] = {
-            f: [] for f in ("slot", *_TRAIN_FIELDS)
-        }
-        self.sources: dict[str, list[FloatArray]] = {f: [] for f in _SOURCE_FIELDS}
+        self._n = 0  # steps in the batch
+        self._rows = 0  # train rows in the batch
         self.energy: list[FloatArray] = []
         self.energy_times: list[float] = []
         self.profile_times: list[float] = []
         self.profiles: list[FloatArray] = []
         self.profile_trains: list[tuple[FloatArray, FloatArray, IntArray, IntArray]] = []
+        self._flushed_at = time.monotonic()
 
     # ---- step: copies into the batch -------------------------------------------------
     def step(self, record: StepRecord) -> None:
         t = record.time_s - self.t0_s
-        self.times.append(t)
-        self.counts.append(record.slot.size)
-        for name, parts in self.trains.items():
-            parts.append(getattr(record, name).copy())
-        if self.n_sub or self.n_sto:
-            for name, src in self.sources.items():
-                src.append(getattr(record, name).copy())
+        i, n = self._n, record.slot.size
+        self._times[i] = t
+        self._counts[i] = n
+        a, b = self._rows, self._rows + n
+        if b > self._train.shape[1]:
+            grown = np.zeros((self._train.shape[0], 2 * b))
+            grown[:, :a] = self._train[:, :a]
+            self._train = grown
+        buf = self._train
+        for k, name in enumerate(_ROW_FIELDS):
+            buf[k, a:b] = getattr(record, name)
+        self._rows = b
+        for name, cols in self._src_cols:
+            self._src[i, cols] = getattr(record, name)
+        self._n = i + 1
         if record.ledger is not None:
             self._ledger = (t, record.ledger)
             if t >= self._next_energy_s:
                 self._snapshot_energy()
         if record.profile_voltage_v is not None and record.profile_chainage_m is not None:
-            self.profile_times.append(t)
-            self.profiles.append(record.profile_voltage_v.copy())
-            if not hasattr(self, "profile_chainage_m"):
-                self.profile_chainage_m = record.profile_chainage_m.copy()
-            state = train_state(
-                record.speed_m_per_s,
-                record.traction_n,
-                record.electric_brake_n,
-                record.pneumatic_brake_n,
-                record.curtailed_power_w,
-            )
-            self.profile_trains.append(
-                (
-                    record.chainage_m.copy(),
-                    record.pantograph_voltage_v.copy(),
-                    state,
-                    record.slot.copy(),
-                )
-            )
-        if len(self.times) >= self.batch_steps:
+            self._keep_profile(t, record)
+        if self._n >= self.batch_steps or (time.monotonic() - self._flushed_at > self.batch_wall_s):
             self.flush()
+
+    def _keep_profile(self, t: float, record: StepRecord) -> None:
+        assert record.profile_voltage_v is not None and record.profile_chainage_m is not None
+        self.profile_times.append(t)
+        self.profiles.append(record.profile_voltage_v.copy())
+        if not hasattr(self, "profile_chainage_m"):
+            self.profile_chainage_m = record.profile_chainage_m.copy()
+        state = train_state(
+            record.speed_m_per_s,
+            record.traction_n,
+            record.electric_brake_n,
+            record.pneumatic_brake_n,
+            record.curtailed_power_w,
+        )
+        chain, volt = record.chainage_m.copy(), record.pantograph_voltage_v.copy()
+        self.profile_trains.append((chain, volt, state, record.slot.copy()))
 
     def _snapshot_energy(self) -> None:
         """The ledger's running totals (kWh, ``EnergyLedger.summary_kwh``) now."""
@@ -207,11 +235,13 @@ class RecordingSink:
     # ---- flush: columns to the recorder ----------------------------------------------
     def flush(self) -> None:
         """Hand the batch to the recorder (a no-op when it is empty)."""
-        if not self.times:
+        if not self._n:
             return
-        times = np.array(self.times)
+        times = self._times[: self._n].copy()
         self._flush_trains(times)
-        self._flush_sources(times)
+        if self._src_cols:
+            values = self._src[: self._n].T * self._src_scale[:, None]
+            self.recorder.scalars(self.source_paths, times, values)
         if self.energy and self.energy_paths is not None:
             at = np.array(self.energy_times)
             self.recorder.scalars(self.energy_paths, at, np.array(self.energy).T)
@@ -220,8 +250,8 @@ class RecordingSink:
         self._reset()
 
     def _flush_trains(self, times: FloatArray) -> None:
-        counts = np.array(self.counts, dtype=np.intp)
-        cols = {name: np.concatenate(parts) for name, parts in self.trains.items()}
+        counts = self._counts[: self._n]
+        cols = dict(zip(_ROW_FIELDS, self._train[:, : self._rows], strict=True))
         slot = cols["slot"].astype(np.intp)
         state = train_state(
             cols["speed_m_per_s"],
@@ -251,14 +281,6 @@ class RecordingSink:
         ends = np.r_[starts[1:], slot_sorted.size]
         for a, b in zip(starts, ends, strict=True):
             rec.scalars(self.train_paths[slot_sorted[a]], t_sorted[a:b], values[:, a:b])
-
-    def _flush_sources(self, times: FloatArray) -> None:
-        if not (self.n_sub or self.n_sto):
-            return
-        blocks = [
-            np.stack(self.sources[f], axis=1) * k for _, f, k in SUBSTATION_SERIES + STORAGE_SERIES
-        ]
-        self.recorder.scalars(self.source_paths, times, np.concatenate(blocks, axis=0))
 
     def _flush_profiles(self) -> None:
         if not self.profiles:
