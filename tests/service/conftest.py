@@ -76,7 +76,7 @@ def record(
         pantograph_voltage_v=3000.0 + f,
         current_a=1e6 * (f + 1) / (3000.0 + f),
         curtailed_power_w=zeros,
-        substation_voltage_v=3500.0 + np.arange(ns),
+        substation_voltage_v=3500.0 + np.arange(ns, dtype=np.float64),
         substation_current_a=np.full(ns, 100.0),
         substation_power_w=np.full(ns, 0.35e6),
         storage_power_w=np.full(nk, -2e5),

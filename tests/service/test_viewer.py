@@ -1,0 +1,85 @@
+"""The Rerun viewer draws a recording with its default layout and reports no error for
+any view (a real headless viewer on a real recording); ``netsim view`` refuses bad input."""
+
+from __future__ import annotations
+
+import glob
+from pathlib import Path
+
+import pytest
+
+from netsim.engine.run import RunOptions, run_scenario
+from tests.conftest import CliRunner
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+def _vulkan() -> str | None:
+    """Why a headless viewer cannot run here (None: it can)."""
+    icds = glob.glob("/usr/share/vulkan/icd.d/*.json") + glob.glob("/etc/vulkan/icd.d/*.json")
+    if not icds:
+        return "no Vulkan driver (apt-get install mesa-vulkan-drivers)"
+    return None
+
+
+@pytest.mark.service
+@pytest.mark.sumo
+def test_headless_viewer_draws_every_view_without_error(tmp_path: Path) -> None:
+    reason = _vulkan()
+    if reason:
+        pytest.skip(reason)
+    from netsim.service.viewer import render
+
+    rrd = tmp_path / "tiny.rrd"
+    res = run_scenario(
+        REPO / "timetables" / "tiny.yaml", RunOptions(rrd=rrd, cache_dir=tmp_path / "cache")
+    )
+    assert res.outcome.status == "finished"
+    png = tmp_path / "tiny.png"
+    views = render(rrd, png, at_s=300.0)
+    names = {v.name for v in views}
+    assert any("line map" in n for n in names)
+    assert any("line voltage" in n for n in names)
+    assert any("speed" in n for n in names) and any("energy" in n for n in names)
+    assert all(v.visible for v in views)
+    problems = [(v.name, r) for v in views for r in v.reports]
+    assert not problems, problems
+    data = png.read_bytes()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 50_000
+
+
+def test_view_refuses_a_missing_file(run_cli: CliRunner, tmp_path: Path) -> None:
+    res = run_cli("view", str(tmp_path / "nothing.rrd"))
+    assert res.code == 2
+    assert "nothing.rrd: file not found" in res.err
+    assert "Traceback" not in res.err
+
+
+def test_view_refuses_a_file_that_is_not_a_recording(run_cli: CliRunner) -> None:
+    res = run_cli("view", "timetables/tiny.yaml")
+    assert res.code == 2
+    assert "not a Rerun recording" in res.err
+    assert "Traceback" not in res.err
+
+
+@pytest.mark.parametrize(
+    ("rrd", "expected"),
+    [
+        ("out.txt", "a recording is a .rrd file"),
+        ("timetables/tiny.yaml/x.rrd", "cannot make the folder"),
+    ],
+)
+def test_run_refuses_a_bad_rrd_path(run_cli: CliRunner, rrd: str, expected: str) -> None:
+    res = run_cli("run", "timetables/tiny.yaml", "--quiet", "--rrd", rrd)
+    assert res.code == 2, res.err
+    assert f"tiny.yaml: --rrd: {expected}" in res.err
+    assert "Traceback" not in res.err
+
+
+def test_run_refuses_a_folder_as_rrd(run_cli: CliRunner, tmp_path: Path) -> None:
+    folder = tmp_path / "a.rrd"
+    folder.mkdir()
+    res = run_cli("run", "timetables/tiny.yaml", "--quiet", "--rrd", str(folder))
+    assert res.code == 2, res.err
+    assert "tiny.yaml: --rrd: " in res.err and "is a folder" in res.err
+    assert "Traceback" not in res.err
