@@ -144,10 +144,10 @@ class RerunRecorder:
             PROPERTY,
             rr.AnyValues(
                 scenario=run.scenario.name,
-                scenario_start_s=run.scenario.simulation.start,
-                start_s=run.start_s,
-                end_s=run.end_s,
-                step_s=run.step_s,
+                scenario_start_s=float(run.scenario.simulation.start),  # one type per field:
+                start_s=float(run.start_s),  # rerun warns when a later recording of the
+                end_s=float(run.end_s),  # process logs an int where a float was
+                step_s=float(run.step_s),
             ),
         )
         self.stream = rec

@@ -4,6 +4,12 @@ any view (a real headless viewer on a real recording); ``netsim view`` refuses b
 from __future__ import annotations
 
 import glob
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -83,3 +89,54 @@ def test_run_refuses_a_folder_as_rrd(run_cli: CliRunner, tmp_path: Path) -> None
     assert res.code == 2, res.err
     assert "tiny.yaml: --rrd: " in res.err and "is a folder" in res.err
     assert "Traceback" not in res.err
+
+
+def test_recording_modules_do_not_import_rerun() -> None:
+    """rerun costs ~0.3 s and 90 MB to import: only a run that records may pay it."""
+    code = (
+        "import sys, netsim.cli, netsim.cli.run, netsim.cli.view, netsim.engine.run, "
+        "netsim.service.recording; print('rerun' in sys.modules)"
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=REPO
+    )
+    assert out.stdout.strip() == "False"
+
+
+def _listening(pid: int) -> set[tuple[str, int]]:
+    import psutil  # type: ignore[import-untyped]
+
+    found: set[tuple[str, int]] = set()
+    procs = [psutil.Process(pid), *psutil.Process(pid).children(recursive=True)]
+    for p in procs:
+        for c in p.net_connections(kind="inet"):
+            if c.status == psutil.CONN_LISTEN:
+                found.add((c.laddr.ip, c.laddr.port))
+    return found
+
+
+@pytest.mark.service
+@pytest.mark.sumo
+def test_view_web_listens_on_loopback_only(tmp_path: Path) -> None:
+    rrd = tmp_path / "tiny.rrd"
+    opts = RunOptions(rrd=rrd, cache_dir=tmp_path / "cache", end_s=8 * 3600 + 120)
+    run_scenario(REPO / "timetables" / "tiny.yaml", opts)
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    env = dict(os.environ, PYTHONPATH=str(REPO))
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "netsim", "view", str(rrd), "--web", "--port", str(port)],
+        env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+    )  # fmt: skip
+    try:
+        deadline = time.monotonic() + 60
+        found: set[tuple[str, int]] = set()
+        while time.monotonic() < deadline and not any(p == port for _, p in found):
+            time.sleep(0.5)
+            found = _listening(proc.pid)
+        assert any(p == port for _, p in found), found
+        assert {ip for ip, _ in found} == {"127.0.0.1"}, found
+    finally:
+        proc.send_signal(signal.SIGINT)  # netsim view stops its viewer on Ctrl-C
+        assert proc.wait(timeout=30) == 130
