@@ -25,6 +25,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "netsim.cli.run",
     "netsim.cli.serve",
     "netsim.cli.watch",
+    "netsim.cli.view",
     "netsim.cli.power",
     "netsim.cli.brake",
 )

@@ -38,6 +38,9 @@ def add_run_arguments(p: argparse.ArgumentParser) -> None:
         action="store_true",
         help="ideal supply at nominal voltage (the baseline to compare against)",
     )
+    p.add_argument(
+        "--rrd", type=Path, metavar="FILE", help="also record the run for the Rerun viewer"
+    )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     add_include_option(p)
 
@@ -51,6 +54,23 @@ def _time(value: str | None, flag: str, file: str) -> float | None:
         return parse_time(value)
     except ValueError as exc:
         raise InputError.single(file, flag, str(exc)) from None
+
+
+def _rrd(path: Path | None, file: str) -> Path | None:
+    """The recording's path, its folder made; an error before the run if it cannot be."""
+    if path is None:
+        return None
+    if path.suffix != ".rrd":
+        raise InputError.single(file, "--rrd", f"a recording is a .rrd file, not '{path}'")
+    if path.is_dir():
+        raise InputError.single(file, "--rrd", f"'{path}' is a folder")
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError.single(
+            file, "--rrd", f"cannot make the folder '{path.parent}': {exc.strerror}"
+        ) from None
+    return path
 
 
 def load_run_scenario(args: argparse.Namespace) -> Scenario:
@@ -80,8 +100,14 @@ def run_options(args: argparse.Namespace, scenario: Scenario) -> RunOptions:
         raise InputError.single(
             args.scenario, flag, f"the run must end after it starts ({args.start}..{args.end})"
         )
-    return RunOptions(start_s=start, end_s=end, step_s=args.step, power=not args.no_power,
-                      out_dir=out)  # fmt: skip
+    return RunOptions(
+        start_s=start,
+        end_s=end,
+        step_s=args.step,
+        power=not args.no_power,
+        out_dir=out,
+        rrd=_rrd(args.rrd, args.scenario),
+    )
 
 
 def run(args: argparse.Namespace) -> int:
@@ -99,6 +125,8 @@ def run(args: argparse.Namespace) -> int:
             bar.close()
     print(format_summary(result.summary))
     print(f"results: {out}/summary.json, {out}/trains.parquet, ...")
+    if options.rrd is not None:
+        print(f"recording: {options.rrd} (netsim view {options.rrd})")
     status = result.outcome.status
     if status == "interrupted":
         print(f"netsim run: {result.outcome.message}; results up to then written", file=sys.stderr)
