@@ -10,6 +10,8 @@ from __future__ import annotations
 
 from typing import Any
 
+from netsim.text import fixed
+
 __all__ = ["fixed", "format_table", "state_words"]
 
 KW = 1e-3
@@ -39,14 +41,6 @@ _STORAGE_STATE = {
 }
 #: below this current (A) a storage unit on its regulating law is shown as idle
 _IDLE_A = 0.05
-
-
-def fixed(value: float, decimals: int = 1) -> str:
-    """``value`` with ``decimals`` decimals; a value that rounds to zero has no sign."""
-    text = f"{value:.{decimals}f}"
-    if text.startswith("-") and float(text) == 0.0:
-        return text[1:]
-    return text
 
 
 def state_words(kind: str, row: dict[str, Any]) -> str:

@@ -250,22 +250,6 @@ def test_table_explains_signs_and_states(run_cli: CliRunner) -> None:
 
 
 @pytest.mark.parametrize(
-    ("value", "decimals", "text"),
-    [
-        (-0.0, 1, "0.0"),
-        (-0.04, 1, "0.0"),
-        (-0.06, 1, "-0.1"),
-        (0.04, 1, "0.0"),
-        (-1e-9, 3, "0.000"),
-    ],
-)
-def test_fixed_never_prints_a_negative_zero(value: float, decimals: int, text: str) -> None:
-    from netsim.power.report import fixed
-
-    assert fixed(value, decimals) == text
-
-
-@pytest.mark.parametrize(
     ("binding", "current_a", "words"),
     [
         ("conducting", 80.0, "discharging"),

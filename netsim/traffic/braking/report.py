@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 
+from netsim.text import fixed
 from netsim.traffic.braking.case import BrakingCase
 from netsim.traffic.braking.result import BrakingResult
 
@@ -100,8 +101,9 @@ def format_comparison(case: BrakingCase, interval: BrakingResult, simulated: Bra
     second = simulated.to_json()
     for key, label, unit in _COMPARED:
         a, b = float(first[key]), float(second[key])
-        rel = f"{100 * (b - a) / a:+7.2f} %" if a else ""
-        lines.append(f"{label:32} {a:11.3f} {b:11.3f} {b - a:+11.3f} {unit:5} {rel}")
+        rel = f"{fixed(100 * (b - a) / a, 2, sign=True):>7} %" if a else ""
+        diff = fixed(b - a, 3, sign=True)
+        lines.append(f"{label:32} {a:11.3f} {b:11.3f} {diff:>11} {unit:5} {rel}")
     return "\n".join(lines)
 
 

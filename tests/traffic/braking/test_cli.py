@@ -215,6 +215,7 @@ def test_compare_runs_both_methods(run_cli: CliRunner) -> None:
     text = run_cli("brake", path, "--compare")
     assert text.code == 0, text.err
     assert "actual braking distance" in text.out and "simulation" in text.out
+    assert "-0.000" not in text.out and "+0.000" not in text.out  # netsim.text.fixed
 
 
 def test_output_names_the_method_by_its_paper(run_cli: CliRunner) -> None:
