@@ -6,6 +6,7 @@ midnight) or seconds since midnight; inside netsim they are seconds.
 
 from __future__ import annotations
 
+import functools
 import re
 from typing import Annotated, Any, Self
 
@@ -30,8 +31,10 @@ _TIME = re.compile(r"^(\d{1,2}):([0-5]\d)(?::([0-5]\d(?:\.\d+)?))?$")
 MAX_TIME_S = 48 * 3600.0
 
 
+@functools.lru_cache(maxsize=4096)
 def parse_time(value: Any) -> float:
-    """``"06:30"`` / ``"06:30:15"`` / seconds -> seconds since midnight."""
+    """``"06:30"`` / ``"06:30:15"`` / seconds -> seconds since midnight (cached: a large
+    timetable repeats the same few thousand times many times over)."""
     if isinstance(value, bool):
         raise ValueError(f"expected a time as 'HH:MM[:SS]' or seconds, got {value!r}")
     if isinstance(value, int | float):
