@@ -31,21 +31,27 @@ _TIME = re.compile(r"^(\d{1,2}):([0-5]\d)(?::([0-5]\d(?:\.\d+)?))?$")
 MAX_TIME_S = 48 * 3600.0
 
 
-@functools.lru_cache(maxsize=4096)
 def parse_time(value: Any) -> float:
-    """``"06:30"`` / ``"06:30:15"`` / seconds -> seconds since midnight (cached: a large
-    timetable repeats the same few thousand times many times over)."""
+    """``"06:30"`` / ``"06:30:15"`` / seconds -> seconds since midnight."""
+    if isinstance(value, str):
+        return _parse_text(value)
     if isinstance(value, bool):
         raise ValueError(f"expected a time as 'HH:MM[:SS]' or seconds, got {value!r}")
     if isinstance(value, int | float):
-        seconds = float(value)
-    elif isinstance(value, str):
-        m = _TIME.match(value.strip())
-        if m is None:
-            raise ValueError(f"expected a time as 'HH:MM' or 'HH:MM:SS', got {value!r}")
-        seconds = int(m.group(1)) * 3600 + int(m.group(2)) * 60 + float(m.group(3) or 0)
-    else:
-        raise ValueError(f"expected a time as 'HH:MM[:SS]' or seconds, got {type(value).__name__}")
+        return _in_range(float(value), value)
+    raise ValueError(f"expected a time as 'HH:MM[:SS]' or seconds, got {type(value).__name__}")
+
+
+@functools.lru_cache(maxsize=4096)
+def _parse_text(value: str) -> float:
+    """Cached: a large timetable repeats the same few thousand times many times over."""
+    m = _TIME.match(value.strip())
+    if m is None:
+        raise ValueError(f"expected a time as 'HH:MM' or 'HH:MM:SS', got {value!r}")
+    return _in_range(int(m.group(1)) * 3600 + int(m.group(2)) * 60 + float(m.group(3) or 0), value)
+
+
+def _in_range(seconds: float, value: Any) -> float:
     if not 0 <= seconds < MAX_TIME_S:
         raise ValueError(f"time must be between 00:00 and 47:59:59 ({value!r} given)")
     return seconds
