@@ -22,6 +22,7 @@ from typing import Any
 
 import numpy as np
 
+from netsim.quantities import MAX_POWER_W
 from netsim.scenario.rolling_stock import RollingStock
 from netsim.traffic.efforts import observe, prepare_efforts
 from netsim.traffic.fleet import compile_fleet
@@ -66,7 +67,9 @@ def test_stock(
         "davis": {"a_n": a_n, "b_n_per_m_per_s": 0.0, "c_n_per_m_per_s2": c_n},
         "traction": {
             "effort": {"speed_kmh": [0.0, 400.0], "force_kn": [force_kn, force_kn]},
-            "max_power_w": 1e12,
+            # the largest power a scenario may give (netsim.quantities): at 400 km/h it
+            # allows 900 kN, above every effort these checks use, so it never binds
+            "max_power_w": MAX_POWER_W,
             "motored_weight_share": 1.0,
         },
         "braking": {

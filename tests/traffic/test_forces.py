@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from netsim.quantities import MAX_POWER_W
 from netsim.traffic.efforts import observe
 from netsim.traffic.fleet import compile_fleet
 from netsim.traffic.forces import davis_resistance_n
@@ -42,13 +43,13 @@ def test_adhesion_caps_traction_and_braking(make_stock: StockFactory, adhesion, 
         adhesion=adhesion,
         traction={
             "effort": {"speed_kmh": [0.0, 200.0], "force_kn": [3000.0, 3000.0]},
-            "max_power_w": 1e12,
+            "max_power_w": MAX_POWER_W,
             "motored_weight_share": 0.4,
         },
         braking={
             "electric": {
                 "effort": {"speed_kmh": [0.0, 200.0], "force_kn": [3000.0, 3000.0]},
-                "max_power_w": 1e12,
+                "max_power_w": MAX_POWER_W,
             },
             "pneumatic": {
                 "service_deceleration_m_per_s2": 5.0,
