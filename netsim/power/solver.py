@@ -160,16 +160,14 @@ class PowerSolver:
         src_mode = self._src_mode.copy() if warm else sp.initial_modes()
         warm_u = self._tr_u[fed] if warm_ok and self._tr_u is not None else None
         tr_island = self.net.node_cat_island[self.net.seg_cat_a[loc.segment[fed]]]
-        state = ActiveSet(
-            run,
-            sp,
-            line_p,
-            lim,
-            fed=fed,
-            v_scale=self.v_scale,
-            src_comp=self._src_comp,
-            tr_comp=tr_island,
-        )
+
+        def active_set(on: FastPass | SparsePass) -> ActiveSet:
+            return ActiveSet(
+                on, sp, line_p, lim, fed=fed, v_scale=self.v_scale, src_comp=self._src_comp,
+                tr_comp=tr_island,
+            )  # fmt: skip
+
+        state = active_set(run)
         out = state.active_set(src_mode, tr_mode, warm_u)
         searched: tuple[float, Outcome] | None = None
         if self._fast is not None and not _verified(self.net, loc, state, out):
@@ -181,16 +179,7 @@ class PowerSolver:
             if searched is None:
                 # the fast path's formulations can be singular where the full nodal system is
                 # not (e.g. a floating catenary island held by trains at their limit): retry
-                state = ActiveSet(
-                    SparsePass(self.net, loc, fed),
-                    sp,
-                    line_p,
-                    lim,
-                    fed=fed,
-                    v_scale=self.v_scale,
-                    src_comp=self._src_comp,
-                    tr_comp=tr_island,
-                )
+                state = active_set(SparsePass(self.net, loc, fed))
                 out = state.active_set(sp.initial_modes(), tr_mode, None)
         if (
             out is not None
