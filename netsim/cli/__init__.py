@@ -28,6 +28,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "netsim.cli.view",
     "netsim.cli.power",
     "netsim.cli.brake",
+    "netsim.cli.sweep",
 )
 
 EXIT_OK = 0

@@ -18,7 +18,7 @@ from netsim.scenario.checks import check_scenario
 from netsim.scenario.model import Scenario
 from netsim.scenario.schedule import MAX_TRIPS, copies
 
-__all__ = ["ALLOW_OUTSIDE_FLAG", "assemble", "load_scenario"]
+__all__ = ["ALLOW_OUTSIDE_FLAG", "assemble", "load_scenario", "scenario_from_document"]
 
 #: sections whose entries (by id) may come from several files
 _MERGED_BY_ID = ("rolling_stock",)
@@ -182,6 +182,17 @@ def load_scenario(
     ``allow_outside`` lets includes reach files outside the scenario's folder tree.
     """
     merged, locate = assemble(read_document(path), allow_outside=allow_outside)
+    return scenario_from_document(merged, locate, warnings=warnings)
+
+
+def scenario_from_document(
+    merged: Document,
+    locate: Callable[[PathKey], Document],
+    *,
+    warnings: list[Problem] | None = None,
+) -> Scenario:
+    """Validate and cross-check an assembled scenario document (``assemble``'s answer, or a
+    copy of its data with fields changed: the sweeps' variants)."""
     scenario = validate(Scenario, merged, locate=locate)
     _check_expansion(scenario, locate)
     problems = check_scenario(scenario, locate)

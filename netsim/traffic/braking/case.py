@@ -34,6 +34,7 @@ __all__ = [
     "RollingStockRef",
     "SimulationSpec",
     "case_friction",
+    "case_from_document",
     "case_resistance",
     "check_case",
     "load_case",
@@ -324,6 +325,12 @@ def load_case(path: str | Path, *, display: str | None = None) -> BrakingCase:
     """Read and validate a braking case file; raise :class:`InputError` on any problem."""
     doc: Document = read_document(path, display=display)
     doc = resolve_rolling_stock(doc, base_dir=Path(path).parent)
+    return case_from_document(doc)
+
+
+def case_from_document(doc: Document) -> BrakingCase:
+    """Validate and check a braking case document whose rolling stock is resolved (a file's,
+    or a copy with fields changed: the sweeps' variants)."""
     case = validate(BrakingCase, doc)
     problems = check_case(case)
     if problems:
