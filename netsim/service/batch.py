@@ -14,6 +14,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import logging
+import sys
 import time
 import uuid
 from collections.abc import Callable, Iterator
@@ -148,7 +149,8 @@ def run_sweep(
                     row = _lost(task, exc)
                 if row["status"] != "ok":
                     failed.append(task.run_id)
-                    tqdm.write(f"run {task.run_id} {task.params} failed: {row['error']}")
+                    message = f"run {task.run_id} {task.params} failed: {row['error']}"
+                    tqdm.write(message, sys.stderr)
                 path = runs_dir / task.run_id / "row.json"
                 path.parent.mkdir(parents=True, exist_ok=True)
                 path.write_text(json.dumps(row, indent=1) + "\n")
