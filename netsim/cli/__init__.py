@@ -29,6 +29,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "netsim.cli.power",
     "netsim.cli.brake",
     "netsim.cli.sweep",
+    "netsim.cli.plot",
 )
 
 EXIT_OK = 0

@@ -68,6 +68,9 @@ def cluster_client(scheduler: str | None, workers: int | None) -> Iterator[Any]:
         scheduler_port=0,
         dashboard_address=None,
         worker_dashboard_address=None,
+        # without a dashboard the scheduler still serves health checks over HTTP, by default
+        # on port 8787: a free port on loopback instead (no clash with another sweep)
+        scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},
         silence_logs=logging.ERROR,
         memory_limit=0,
     )

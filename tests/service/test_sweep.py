@@ -78,10 +78,11 @@ def dask_cluster(tmp_path: Path) -> Iterator[str]:
     logs = [tmp_path / "scheduler.log", tmp_path / "worker-0.log", tmp_path / "worker-1.log"]
     port = address.rsplit(":", 1)[1]
     commands = [
-        [dask, "scheduler", "--host", "127.0.0.1", "--port", port, "--no-dashboard"],
+        [dask, "scheduler", "--host", "127.0.0.1", "--port", port, "--no-dashboard",
+         "--dashboard-address", "127.0.0.1:0"],
         *[
             [dask, "worker", address, "--host", "127.0.0.1", "--nthreads", "1", "--nworkers",
-             "1", "--no-dashboard", "--memory-limit", "0"]
+             "1", "--no-dashboard", "--memory-limit", "0", "--no-nanny"]
             for _ in range(2)
         ],
     ]  # fmt: skip
