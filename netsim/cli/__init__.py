@@ -28,6 +28,8 @@ COMMAND_MODULES: tuple[str, ...] = (
     "netsim.cli.view",
     "netsim.cli.power",
     "netsim.cli.brake",
+    "netsim.cli.sweep",
+    "netsim.cli.plot",
 )
 
 EXIT_OK = 0
