@@ -78,13 +78,25 @@ def _braking_curve(task: RunTask) -> dict[str, Any]:
     return braking_row(solve(task.case))
 
 
+def _braking_manoeuvre(task: RunTask) -> dict[str, Any]:
+    from netsim.service.manoeuvre import POSITION, REQUEST, Manoeuvre, run_manoeuvre
+
+    assert task.scenario is not None
+    spec = dict(task.extra["manoeuvre"])
+    request, position = float(spec.pop(REQUEST)), float(spec.pop(POSITION))
+    return run_manoeuvre(task.scenario, Manoeuvre(**spec), request=request, position=position)
+
+
+_STUDY = {"braking-curve": _braking_curve, "braking-manoeuvre": _braking_manoeuvre}
+
+
 def execute(task: RunTask) -> dict[str, Any]:
     """Run ``task`` (in the worker's process) and return its row of ``runs.parquet``."""
     t0 = time.perf_counter()
     head: dict[str, Any] = {"run_id": task.run_id, "study": task.study}
     head.update({f"param.{k}": v for k, v in task.params.items()})
     try:
-        body = _braking_curve(task) if task.study == "braking-curve" else _timetable(task)
+        body = _STUDY.get(task.study, _timetable)(task)
         body.setdefault("status", "ok")
         body.setdefault("error", None)
     except NetsimError as exc:

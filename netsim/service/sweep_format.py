@@ -1,7 +1,7 @@
 """The sweep file (``netsim sweep SWEEP``): a base document and the parameters to vary.
 
     name: tiny-braking-power
-    study: timetable            # timetable | n-1 | braking-curve
+    study: timetable            # timetable | n-1 | braking-curve | braking-manoeuvre
     scenario: ../tiny.yaml      # the base (braking-curve: case: a braking case file)
     window: {from: "08:00", until: "08:15"}
     parameters:                 # the runs are the cartesian product of these axes
@@ -13,6 +13,9 @@
           - {path: ..., values: [...]}
           - {path: ..., values: [...]}
 
+``braking-manoeuvre`` (seed 000) adds ``manoeuvre:`` (rolling stock, track, span between
+two substations, start chainage) and takes two parameters that are not fields of the
+scenario, ``braking_request`` (0 < r <= 1) and ``braking_position`` (0..1 of the span).
 ``n-1`` adds one axis in front: the base, then each substation in service in the base
 out of service in turn. The models here only say what the file may contain; the plan
 (:mod:`netsim.service.sweep_plan`) applies every run's values to the base and validates
@@ -29,7 +32,7 @@ from pydantic import Field, model_validator
 from netsim.loading import StrictModel
 from netsim.scenario.timetable import TimeOfDay
 
-__all__ = ["MAX_RUNS", "Axis", "Parameter", "Range", "Sweep", "Window"]
+__all__ = ["MAX_RUNS", "Axis", "ManoeuvreSpec", "Parameter", "Range", "Span", "Sweep", "Window"]
 
 #: most runs one sweep may expand to (docs/sweeps.md)
 MAX_RUNS = 10_000
@@ -133,19 +136,46 @@ class Window(StrictModel):
         return self
 
 
+class Span(StrictModel):
+    """The span between two substations (by id), in the direction of travel."""
+
+    start: str = Field(alias="from", min_length=1, max_length=100, description="substation id")
+    to: str = Field(min_length=1, max_length=100, description="substation id")
+
+
+class ManoeuvreSpec(StrictModel):
+    """The braking-manoeuvre study (seed 000): one train, full traction to a speed, coast,
+    brake from ``braking_position`` of the span with ``braking_request`` (both parameters
+    of the sweep, by those names) until standstill (:mod:`netsim.service.manoeuvre`)."""
+
+    rolling_stock: str = Field(min_length=1, max_length=100, description="rolling stock id")
+    track: str = Field(min_length=1, max_length=100, description="track id")
+    span: Span
+    start_m: Annotated[float, Field(ge=0, le=1e7)] = Field(description="start chainage, m")
+    target_speed_m_per_s: Annotated[float, Field(gt=0, le=150)] = 70.0
+    max_duration_s: Annotated[float, Field(gt=0, le=86_400)] = 3600.0
+    reversible_substations: bool = Field(
+        default=True,
+        description="true: every substation takes regeneration back (seed 000's 'real "
+        "voltage generators'); false: the scenario's own types",
+    )
+
+
 class Sweep(StrictModel):
     name: str = Field(min_length=1, max_length=200)
     description: str | None = None
-    study: Literal["timetable", "n-1", "braking-curve"] = Field(
+    study: Literal["timetable", "n-1", "braking-curve", "braking-manoeuvre"] = Field(
         default="timetable",
         description="timetable: coupled runs of the scenario; n-1: the same, the base and "
-        "each substation out in turn; braking-curve: the braking calculator on a case",
+        "each substation out in turn; braking-curve: the braking calculator on a case; "
+        "braking-manoeuvre: one train braking in a span (seed 000), no SUMO",
     )
     scenario: str | None = Field(default=None, description="base scenario, relative path")
     case: str | None = Field(default=None, description="base braking case (braking-curve)")
     window: Window | None = None
     step_s: Annotated[float, Field(ge=0.01, le=10)] | None = None
     power: bool = Field(default=True, description="false: ideal supply (the baseline)")
+    manoeuvre: ManoeuvreSpec | None = Field(default=None, description="braking-manoeuvre")
     parameters: list[Axis] = Field(default_factory=list, max_length=50)
 
     @model_validator(mode="after")
@@ -155,6 +185,10 @@ class Sweep(StrictModel):
                 raise ValueError("a braking-curve study names a 'case:' (and no scenario)")
         elif self.scenario is None or self.case is not None:
             raise ValueError(f"a {self.study} study names a 'scenario:' (and no case)")
+        if (self.study == "braking-manoeuvre") != (self.manoeuvre is not None):
+            raise ValueError("'manoeuvre:' goes with study: braking-manoeuvre (and only there)")
+        if self.study == "braking-manoeuvre" and not self.power:
+            raise ValueError("a braking-manoeuvre study needs the power network (power: true)")
         if self.study == "n-1" and not self.power:
             raise ValueError("an n-1 study needs the power network (power: true)")
         return self

@@ -10,6 +10,7 @@ rolling_stock.emu.… = 'fast': expected a number`` — and nothing runs.
 from __future__ import annotations
 
 import copy
+import dataclasses
 import hashlib
 import itertools
 from collections.abc import Callable
@@ -19,6 +20,7 @@ from typing import Any
 
 from netsim.errors import MAX_REPORTED, InputError, Problem
 from netsim.loading import Document, PathKey, format_path, read_document, validate
+from netsim.service.manoeuvre import POSITION, REQUEST, Manoeuvre
 from netsim.service.run_task import RunTask, Scalar, run_id
 from netsim.service.sweep_format import MAX_RUNS, Sweep
 from netsim.service.sweep_paths import PathNotFound, set_path
@@ -89,6 +91,7 @@ class _Base:
     """The base document and the loader that validates a variant of it."""
 
     def __init__(self, sweep: Sweep, doc: Document, allow_outside: bool) -> None:
+        self.manoeuvre = sweep.study == "braking-manoeuvre"
         path = Path(doc.file).parent / sweep.base
         field = "case" if sweep.study == "braking-curve" else "scenario"
         if not path.is_file():
@@ -117,6 +120,16 @@ class _Base:
         keys: dict[str, PathKey] = {}
         for param, value in point:
             path, written = param.path, value
+            if self.manoeuvre and param.path in (REQUEST, POSITION):
+                ok = isinstance(value, int | float) and not isinstance(value, bool)
+                low_ok = ok and (float(value) > 0 if param.path == REQUEST else float(value) >= 0)
+                if not (low_ok and float(value) <= 1):
+                    bounds = "(0, 1]" if param.path == REQUEST else "[0, 1]"
+                    raise InputError.single(
+                        self.sweep_file, f"{param.field}.values",
+                        f"{param.path} = {value!r}: expected a number in {bounds}", param.line,
+                    )  # fmt: skip
+                continue  # not a field of the scenario: the manoeuvre's own
             if param.path == OUTAGE:
                 if value == "none":
                     continue
@@ -163,6 +176,38 @@ def _variant_error(
     return out
 
 
+def _manoeuvre(
+    sweep: Sweep, scenario: Any, params: dict[str, Scalar], *, step_s: float | None
+) -> dict[str, Any]:
+    """The run's manoeuvre (as a dict of :class:`Manoeuvre` fields and its two parameters):
+    the span's chainages from the variant's substations; ``ValueError`` if they are wrong."""
+    spec = sweep.manoeuvre
+    assert spec is not None
+    for name in (REQUEST, POSITION):
+        if name not in params:
+            raise ValueError(f"a braking-manoeuvre study varies '{name}' (a parameter)")
+    where = {s.id: s.chainage_m for s in scenario.power_supply.substations}
+    for sid in (spec.span.start, spec.span.to):
+        if sid not in where:
+            raise ValueError(f"span: no substation {sid!r}; known: {', '.join(where)}")
+    if spec.rolling_stock not in scenario.rolling_stock:
+        raise ValueError(f"no rolling stock {spec.rolling_stock!r} in the scenario")
+    if spec.track not in scenario.line.track_ids():
+        raise ValueError(f"no track {spec.track!r} in the scenario")
+    m = Manoeuvre(
+        rolling_stock=spec.rolling_stock,
+        track=spec.track,
+        span_from_m=float(where[spec.span.start]),
+        span_to_m=float(where[spec.span.to]),
+        start_m=spec.start_m,
+        target_speed_m_per_s=spec.target_speed_m_per_s,
+        step_s=0.5 if step_s is None else step_s,
+        max_duration_s=spec.max_duration_s,
+        reversible_substations=spec.reversible_substations,
+    )
+    return {**dataclasses.asdict(m), REQUEST: params[REQUEST], POSITION: params[POSITION]}
+
+
 def load_sweep(path: str | Path, *, allow_outside: bool = False) -> SweepPlan:
     """Read a sweep file and expand it into validated runs; ``InputError`` (naming the
     sweep file's field and line) on any problem, before anything runs."""
@@ -200,7 +245,17 @@ def load_sweep(path: str | Path, *, allow_outside: bool = False) -> SweepPlan:
                 break
             continue
         params = {p.path: v for p, v in point}
-        sha = hashlib.sha256(built.model_dump_json().encode()).hexdigest()
+        extra: dict[str, Any] = {}
+        text = built.model_dump_json()
+        if sweep.manoeuvre is not None:
+            try:
+                extra["manoeuvre"] = _manoeuvre(sweep, built, params, step_s=sweep.step_s)
+            except ValueError as exc:
+                raise InputError.single(
+                    doc.file, "manoeuvre", str(exc), doc.line_of(("manoeuvre",))
+                ) from None
+            text += repr(sorted(extra["manoeuvre"].items()))
+        sha = hashlib.sha256(text.encode()).hexdigest()
         is_case = sweep.study == "braking-curve"
         tasks.append(
             RunTask(
@@ -214,6 +269,7 @@ def load_sweep(path: str | Path, *, allow_outside: bool = False) -> SweepPlan:
                 end_s=settings["until_s"],
                 step_s=sweep.step_s,
                 power=sweep.power,
+                extra=extra,
             )
         )
     if problems:
