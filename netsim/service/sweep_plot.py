@@ -6,6 +6,9 @@ What is drawn follows from what the sweep holds:
   useful voltage and lost time per outage, against the base;
 - a braking-curve study: braking distance and time against initial speed, one line per
   rotating-mass factor (seed 001, Fig. 3–4);
+- a braking-manoeuvre study (seed 000): the braking energy shares and the braking
+  distance and time against the braking request, and the map of the pantograph voltage
+  peak against braking position and request, one panel per regeneration limit;
 - a timetable sweep: the energy ledger and the voltages against each varied parameter.
 """
 
@@ -104,6 +107,87 @@ def _braking_curve(rows: list[dict[str, Any]], out: Path) -> list[Path]:
     return [path]
 
 
+#: the braking-manoeuvre energy shares (netsim.service.manoeuvre), drawn against the request
+SHARES = (
+    ("regen_to_line_share", "regenerated to the line"),
+    ("pneumatic_share", "pneumatic brake"),
+    ("onboard_resistors_share", "on-board resistors"),
+    ("resistance_share", "running resistance + gradient"),
+    ("conversion_loss_share", "conversion losses"),
+    ("auxiliaries_share", "auxiliaries"),
+)
+
+
+def _limit_label(v: float) -> str:
+    return "no limit (6000 V)" if v >= 6000 else f"limit {v:g} V"
+
+
+def _manoeuvre(rows: list[dict[str, Any]], out: Path) -> list[Path]:
+    plt = _pyplot()
+    limits = sorted({r["regen_voltage_limit_v"] for r in rows}, reverse=True)
+    positions = sorted({r["braking_position"] for r in rows})
+    mid = min(positions, key=lambda p: abs(p - 0.5))
+    paths = []
+
+    def at_mid(limit: float) -> list[dict[str, Any]]:
+        pts = [
+            r for r in rows if r["regen_voltage_limit_v"] == limit and r["braking_position"] == mid
+        ]
+        return sorted(pts, key=lambda r: r["braking_request"])
+
+    fig, axes = plt.subplots(1, len(limits), figsize=(5.2 * len(limits), 4.3), sharey=True,
+                             squeeze=False)  # fmt: skip
+    for ax, limit in zip(axes[0], limits, strict=True):
+        pts = at_mid(limit)
+        x = [100 * r["braking_request"] for r in pts]
+        for key, label in SHARES:
+            ax.plot(x, [100 * r[key] for r in pts], "o-", ms=3, label=label)
+        ax.set(xlabel="braking request, % of maximum", title=_limit_label(limit))
+        ax.grid(alpha=0.3)
+    axes[0][0].set_ylabel("share of the kinetic energy at the onset, %")
+    axes[0][-1].legend(fontsize=7)
+    fig.suptitle(f"braking energy split (braking at {100 * mid:g} % of the span)", fontsize=10)
+    fig.tight_layout()
+    paths.append(out / "braking-energy-vs-request.png")
+    fig.savefig(paths[-1], dpi=110)
+    plt.close(fig)
+
+    fig, (ax_d, ax_t) = plt.subplots(1, 2, figsize=(11, 4.3))
+    pts = at_mid(limits[0])
+    x = [100 * r["braking_request"] for r in pts]
+    ax_d.plot(x, [r["braking_distance_m"] for r in pts], "o-", ms=3)
+    ax_t.plot(x, [r["braking_time_s"] for r in pts], "o-", ms=3)
+    ax_d.set(xlabel="braking request, %", ylabel="braking distance, m")
+    ax_t.set(xlabel="braking request, %", ylabel="braking time, s")
+    for ax in (ax_d, ax_t):
+        ax.grid(alpha=0.3)
+    fig.tight_layout()
+    paths.append(out / "braking-distance-time-vs-request.png")
+    fig.savefig(paths[-1], dpi=110)
+    plt.close(fig)
+
+    if len(positions) > 1:
+        requests = sorted({r["braking_request"] for r in rows})
+        fig, axes = plt.subplots(1, len(limits), figsize=(5.2 * len(limits), 4.3),
+                                 squeeze=False)  # fmt: skip
+        peaks = [r["max_pantograph_voltage_v"] for r in rows]
+        for ax, limit in zip(axes[0], limits, strict=True):
+            by = {(r["braking_position"], r["braking_request"]): r["max_pantograph_voltage_v"]
+                  for r in rows if r["regen_voltage_limit_v"] == limit}  # fmt: skip
+            grid = [[by.get((p, q), float("nan")) for p in positions] for q in requests]
+            xs, ys = [100 * p for p in positions], [100 * q for q in requests]
+            lo, hi = min(peaks), max(peaks)
+            mesh = ax.pcolormesh(xs, ys, grid, shading="nearest", vmin=lo, vmax=hi)
+            ax.set(xlabel="braking position, % of the span", title=_limit_label(limit))
+            fig.colorbar(mesh, ax=ax, label="voltage peak, V")
+        axes[0][0].set_ylabel("braking request, %")
+        fig.tight_layout()
+        paths.append(out / "voltage-peak-map.png")
+        fig.savefig(paths[-1], dpi=110)
+        plt.close(fig)
+    return paths
+
+
 def _numeric_params(rows: list[dict[str, Any]]) -> list[str]:
     names = [k for k in rows[0] if k.startswith(PARAM)]
     return [
@@ -158,4 +242,6 @@ def plot_sweep(rows: Sequence[dict[str, Any]], out: Path) -> list[Path]:
         return _n1(ok, out)
     if study == "braking-curve":
         return _braking_curve(ok, out)
+    if study == "braking-manoeuvre":
+        return _manoeuvre(ok, out)
     return _timetable(ok, out)
