@@ -118,3 +118,14 @@ def test_a_request_out_of_range_is_refused_before_any_run(
 ) -> None:
     with pytest.raises(InputError, match=message.replace("(", r"\(").replace("]", r"\]")):
         load_sweep(_sweep(tmp_path, requests, "[3900]"))
+
+
+def test_the_shipped_seed_000_sweeps_plan() -> None:
+    sweeps = REPO / "timetables" / "sweeps"
+    request = load_sweep(sweeps / "pugi-braking-request.yaml")
+    position = load_sweep(sweeps / "pugi-braking-position.yaml")
+    assert (len(request.tasks), len(position.tasks)) == (30, 135)
+    spans = {(t.extra["manoeuvre"]["span_from_m"], t.extra["manoeuvre"]["span_to_m"])
+             for t in request.tasks + position.tasks}  # fmt: skip
+    assert spans == {(67_500.0, 85_000.0)}  # SSE05 -> SSE06 from the scenario
+    assert len({t.run_id for t in position.tasks}) == 135

@@ -1,9 +1,8 @@
 # Seed 000 (Pugi et al.), Fig. 11 and 13: the braking manoeuvre of pugi-braking-request.yaml
 # with the braking position across the span SSE05-SSE06 (0 = at SSE05, 1 = at SSE06) x the
 # braking request, without (6000 V, never reached) and with the 3900 V regeneration limit:
-# the map of the pantograph voltage peak. A coarse grid (9 positions x 5 requests x 2
-# limits = 90 runs, ~0.3 s each) to stay near a minute on two workers; refine the ranges
-# for a smoother map.
+# the map of the pantograph voltage peak. A coarse grid (9 positions x 5 requests x 3
+# limits = 135 runs, ~65 s on 2 workers); refine the ranges for a smoother map.
 name: pugi-braking-position
 study: braking-manoeuvre
 scenario: ../direttissima.yaml
@@ -17,7 +16,10 @@ manoeuvre:
 parameters:
   - path: rolling_stock.etr1000.braking.electric.rheostat_max_power_w
     values: [5.0e6]
-  - zip:   # the supply's limit and the train's own (the train's wins: both set)
+  # the supply's limit and the train's own (the train's wins: both set): 6000 V = no
+  # limit (never reached), 3900 V = seed 000's, 3750 V = a sensitivity value, not the
+  # seed's: our peak stays below 3790 V, so only 3750 V binds (docs/validation.md)
+  - zip:
       - {path: power_supply.max_voltage_v, values: [6000, 3900, 3750]}
       - {path: rolling_stock.etr1000.max_regen_voltage_v, values: [6000, 3900, 3750]}
   - path: braking_position

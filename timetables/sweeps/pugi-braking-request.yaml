@@ -6,7 +6,8 @@
 # As in seed 000: ~5 MW maximum electric braking power (the scenario's ETR1000), blending
 # that maximises the electric share, substations as real voltage generators (reversible:
 # they take regeneration back; `reversible_substations`), on-board resistors for what the
-# line refuses (5 MW, estimate: the seed gives no rating). 2 x 10 runs.
+# line refuses (5 MW, estimate: the seed gives no rating). 3 limits x 10 requests = 30
+# runs, ~20 s on 2 workers.
 name: pugi-braking-request
 study: braking-manoeuvre
 scenario: ../direttissima.yaml
@@ -20,7 +21,10 @@ manoeuvre:
 parameters:
   - path: rolling_stock.etr1000.braking.electric.rheostat_max_power_w
     values: [5.0e6]
-  - zip:   # the supply's limit and the train's own (the train's wins: both set)
+  # the supply's limit and the train's own (the train's wins: both set): 6000 V = no
+  # limit (never reached), 3900 V = seed 000's, 3750 V = a sensitivity value, not the
+  # seed's: our peak stays below 3790 V, so only 3750 V binds (docs/validation.md)
+  - zip:
       - {path: power_supply.max_voltage_v, values: [6000, 3900, 3750]}
       - {path: rolling_stock.etr1000.max_regen_voltage_v, values: [6000, 3900, 3750]}
   - path: braking_position
