@@ -139,3 +139,16 @@ def test_bad_sweep_files_exit_2_before_any_run(
     assert expected in err.replace(str(tmp_path) + "/", "")
     assert "Traceback" not in err
     assert not out.exists()  # nothing ran
+
+
+@pytest.mark.parametrize(
+    "name", sorted(p.name for p in (TINY.parent / "sweeps").glob("*.yaml")), ids=str
+)
+def test_every_shipped_sweep_plans(name: str) -> None:
+    """Each shipped sweep file is valid and expands to runs before anything runs; the
+    Direttissima N-1 studies are the base and one run per substation (16 in service)."""
+    sweep = load_sweep(TINY.parent / "sweeps" / name)
+    assert sweep.tasks
+    if name.startswith("direttissima-n-1"):
+        assert len(sweep.tasks) == 1 + 16
+        assert len({t.run_id for t in sweep.tasks}) == 17
