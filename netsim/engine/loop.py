@@ -26,6 +26,7 @@ from collections.abc import Callable, Mapping, Sequence
 import numpy as np
 from numpy.typing import NDArray
 
+from netsim.engine.interrupts import Deferred
 from netsim.engine.model import RunModel
 from netsim.engine.profile import VoltageProfile
 from netsim.engine.record import StepRecord
@@ -62,6 +63,7 @@ _WATCH_EVERY = 10
 
 #: between two steps: ``False`` stops the run
 Control = Callable[["Engine"], bool]
+_STOPPED = "stopped by a control message"
 
 
 class Engine:
@@ -437,32 +439,13 @@ class Engine:
         for sink in self.sinks:
             sink.start(self.model)
         outcome = RunOutcome("finished", "", self.time_s)
-        stopped = RunOutcome("stopped", "stopped by a control message", self.time_s)
+        signals = Deferred()
         try:
-            go = control is None or control(self)
-            if not go:
-                outcome = stopped
-            while go and self.time_s + 0.5 * self.dt < self.model.end_s:
-                self.step()
-                if progress is not None:
-                    progress(self)  # type: ignore[operator]
-                if self.still_s >= DEADLOCK_S:
-                    outcome = RunOutcome(
-                        "deadlock",
-                        f"at {format_time(self.time_s)} no running train had moved for "
-                        f"{self.still_s:.0f} s: {self.where()}",
-                        self.time_s,
-                    )
-                    break
-                if self.slots.finished.all():
-                    break
-                if control is not None and not control(self):
-                    outcome = RunOutcome(stopped.status, stopped.message, self.time_s)
-                    break
-            if outcome.status == "finished":
-                outcome = RunOutcome("finished", "", self.time_s)
+            with signals.handling():
+                outcome = self._steps(progress, control, signals)
         except KeyboardInterrupt:
-            outcome = RunOutcome("interrupted", "stopped by the user (Ctrl-C)", self.time_s)
+            by = "the user (Ctrl-C)" if signals.signal_name in ("", "SIGINT") else "SIGTERM"
+            outcome = RunOutcome("interrupted", f"stopped by {by}", self.time_s)
         except NetsimError as exc:
             # e.g. a network the solver cannot solve at all: say where and when, keep results
             message = f"at {format_time(self.time_s)} ({self.where()}): {exc}"
@@ -472,3 +455,25 @@ class Engine:
             for sink in self.sinks:
                 sink.finish(outcome)
         return outcome
+
+    def _steps(self, progress: object, control: Control | None, signals: Deferred) -> RunOutcome:
+        """The stepping of :meth:`run`; a signal during a step is raised after it."""
+        if control is not None and not control(self):
+            return RunOutcome("stopped", _STOPPED, self.time_s)
+        while self.time_s + 0.5 * self.dt < self.model.end_s:
+            with signals.step():
+                self.step()
+            if progress is not None:
+                progress(self)  # type: ignore[operator]
+            if self.still_s >= DEADLOCK_S:
+                return RunOutcome(
+                    "deadlock",
+                    f"at {format_time(self.time_s)} no running train had moved for "
+                    f"{self.still_s:.0f} s: {self.where()}",
+                    self.time_s,
+                )
+            if self.slots.finished.all():
+                break
+            if control is not None and not control(self):
+                return RunOutcome("stopped", _STOPPED, self.time_s)
+        return RunOutcome("finished", "", self.time_s)
