@@ -7,6 +7,12 @@ import pytest
 from netsim.text import fixed
 
 
+def test_grouped_thousands_and_no_signed_zero() -> None:
+    assert fixed(40221.94, 1, grouping=True) == "40,221.9"
+    assert fixed(-0.04, 1, grouping=True) == "0.0"  # the run's "balance error -0.0"
+    assert fixed(-12345.67, 1, grouping=True) == "-12,345.7"
+
+
 @pytest.mark.parametrize(
     ("value", "decimals", "sign", "text"),
     [

@@ -6,6 +6,7 @@ import time
 from typing import TYPE_CHECKING, Any
 
 from netsim.scenario import format_time
+from netsim.text import fixed
 
 if TYPE_CHECKING:
     from netsim.engine.loop import Engine
@@ -57,7 +58,7 @@ def _row(label: str, value: Any, unit: str = "") -> str:
     if value is None:
         text = "-"
     elif isinstance(value, float):
-        text = f"{value:,.1f}"
+        text = fixed(value, 1, grouping=True)
     else:
         text = str(value)
     return f"  {label:<44} {text:>14} {unit}"
