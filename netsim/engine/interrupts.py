@@ -30,6 +30,7 @@ class Deferred:
         self.pending: int | None = None  # the signal held during the step
         self._in_step = False
         self.signal_name = ""  # the last signal that ended the run (for its message)
+        self._step = _Step(self)
 
     def _handler(self, signum: int, frame: FrameType | None) -> None:
         self.signal_name = signal.Signals(signum).name
@@ -51,14 +52,24 @@ class Deferred:
             for s, handler in previous.items():
                 signal.signal(s, handler)
 
-    @contextmanager
-    def step(self) -> Iterator[None]:
-        """A step: a signal arriving now is raised when it ends."""
-        self._in_step = True
-        try:
-            yield
-        finally:
-            self._in_step = False
-        if self.pending is not None:
-            self.pending = None
+    def step(self) -> _Step:
+        """A step: a signal arriving now is raised when it ends (a plain context manager:
+        it is entered tens of thousands of times a run)."""
+        return self._step
+
+
+class _Step:
+    __slots__ = ("_d",)
+
+    def __init__(self, deferred: Deferred) -> None:
+        self._d = deferred
+
+    def __enter__(self) -> None:
+        self._d._in_step = True
+
+    def __exit__(self, kind: object, value: object, tb: object) -> None:
+        d = self._d
+        d._in_step = False
+        if kind is None and d.pending is not None:
+            d.pending = None
             raise KeyboardInterrupt

@@ -67,6 +67,9 @@ class EnergyLedger:
     substations: SubstationAccounts = field(default_factory=lambda: SubstationAccounts.zeros(0))
     _totals: FloatArray = field(default_factory=lambda: np.zeros(N_TOTALS), repr=False)
     _no_index: IntArray = field(default_factory=lambda: np.zeros(0, np.int64), repr=False)
+    #: the last ``train_index`` checked (the engine passes the same array while the same
+    #: trains run: it is checked once, not every step)
+    _checked_index: IntArray | None = field(default=None, repr=False)
     #: accounts of sources out of the network now, by id (``source_accounts`` rows)
     away_substations: dict[str, FloatArray] = field(default_factory=dict)
     away_storage: dict[str, FloatArray] = field(default_factory=dict)
@@ -101,13 +104,15 @@ class EnergyLedger:
         accounts = self.trains.values
         if accounts.shape[1]:
             idx = np.arange(p.size) if train_index is None else np.asarray(train_index, np.int64)
-            if idx.size != p.size or (
-                idx.size and not 0 <= idx.min() <= idx.max() < accounts.shape[1]
-            ):
-                raise ValueError(
-                    f"train_index must give a fleet index below {accounts.shape[1]}"
-                    f" for each of the {p.size} trains"
-                )
+            if idx is not self._checked_index or idx.size != p.size:
+                if idx.size != p.size or (
+                    idx.size and not 0 <= idx.min() <= idx.max() < accounts.shape[1]
+                ):
+                    raise ValueError(
+                        f"train_index must give a fleet index below {accounts.shape[1]}"
+                        f" for each of the {p.size} trains"
+                    )
+                self._checked_index = idx if train_index is not None else None
         else:
             idx = self._no_index
         src = self._sources

@@ -116,7 +116,6 @@ class PowerSolver:
         if keys is not None:
             self._follow_keys(np.asarray(keys, np.int64))
         power_w = np.asarray(power_w, np.float64).reshape(n)
-        _check_demand(power_w, position_m)
         lim = self._limits(n, max_voltage_v, min_voltage_v, zero_power_voltage_v, limitation)
         if (isinstance(onboard_max_w, float | int) or np.ndim(onboard_max_w) == 0) and float(
             onboard_max_w
@@ -130,7 +129,8 @@ class PowerSolver:
                 self, conductor, position_m, power_w, line_p=line_p, onboard=onboard, lim=lim
             )
             if res is not None:
-                return _finite(res)
+                return res  # finite: the kernel checked demand and answer (steady.py)
+        _check_demand(power_w, position_m)
         loc = locate(self.net, conductor, np.asarray(position_m, np.float64).reshape(n))
         merged = merge_colocated(self.net, loc, line_p, lim.max_voltage_v)
         if merged is not None:
@@ -238,7 +238,7 @@ class PowerSolver:
     def _follow_keys(self, keys: IntArray) -> None:
         """Re-order the trains' warm start to ``keys``; new trains get none of another's."""
         old = self._tr_keys
-        if old is not None and old.size == keys.size and np.array_equal(old, keys):
+        if old is not None and old.size == keys.size and old.tobytes() == keys.tobytes():
             return
         self._tr_keys = keys.copy()
         if old is None or old.size == 0 or keys.size == 0:

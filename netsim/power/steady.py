@@ -12,7 +12,10 @@ trains and run the lean Newton (:mod:`netsim.power.kernel`), re-check the train 
 Whenever any of these finds something the general path would act on (a mode change, an unfed
 or co-located train, a Newton hand-over, a non-finite value), it returns None and the caller
 runs the general path from the same state, whose first pass is this same computation: so the
-result never depends on whether the steady kernel ran.
+result never depends on whether the steady kernel ran. A non-finite demand or position, or a
+non-finite value among the train and source voltages, currents and losses, sends the step to
+the general path too, which reports it (``solver._check_demand``, ``solver._finite``): a
+result of this kernel is finite and needs no second check.
 """
 
 from __future__ import annotations
@@ -102,6 +105,9 @@ def _step(  # noqa: PLR0917 (numba: positional)
     e = np.zeros(0)
     ie = np.zeros(0, np.int64)
     fail = (e, e, np.zeros(0, np.bool_), e, e, 0.0, 0.0)
+    if not (np.isfinite(np.sum(line_p)) and np.isfinite(np.sum(pos))):
+        # a NaN or an infinity in the demand: the general path says which train
+        return 8, 0, np.zeros(0, np.int64), ie, ie, e, e, e, e, e, e, e, fail
     status, comp, idx, wt, rail_share, y_t, z, local, u0 = _insert(
         net, cond, pos, line_p, src_mode, zf, v0
     )
@@ -145,6 +151,11 @@ def _step(  # noqa: PLR0917 (numba: positional)
             return 6, iters, comp, mode, new, u, i, vf, src_u, src_i, cat_v, rail_v, fail
         if np.array_equal(new, mode):
             res = _result_arrays(line_p, u, i, vf, src_u, src_i, cat_v, rail_v, src_p, src_n)
+            if not (
+                np.isfinite(np.sum(i)) and np.isfinite(np.sum(src_u) + np.sum(src_i))
+                and np.isfinite(res[5] + res[6])
+            ):  # fmt: skip
+                return 4, 0, comp, ie, ie, e, e, e, e, e, e, e, fail
             return 0, iters, comp, mode, new, u, i, vf, src_u, src_i, cat_v, rail_v, res
         if not _record(seen, src_mode, new):
             return 7, 0, comp, ie, ie, e, e, e, e, e, e, e, fail

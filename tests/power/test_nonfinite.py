@@ -10,6 +10,7 @@ import pytest
 
 from netsim.errors import SolverError
 from netsim.power import solver as solver_module
+from netsim.power import steady
 from netsim.power.result import PowerResult
 from netsim.power.snapshot import parse_snapshot, snapshot_network, snapshot_trains
 from netsim.power.solver import PowerSolver, compile_network
@@ -47,15 +48,67 @@ def _poisoned(real: Any) -> Any:
     return wrapped
 
 
-@pytest.mark.parametrize(("path", "warm"), [("_result", False), ("steady_solve", True)])
-def test_a_non_finite_result_is_never_returned(
-    monkeypatch: pytest.MonkeyPatch, path: str, warm: bool
+def test_a_non_finite_result_of_the_general_path_is_never_returned(
+    monkeypatch: pytest.MonkeyPatch,
 ) -> None:
-    """Both ways out of ``solve`` (the general active set and the compiled steady step) are
-    checked: a NaN that reaches the result becomes an error, not ``converged``."""
+    """The general active set's way out is checked: a NaN that reaches the result becomes
+    an error, not ``converged``."""
     solver, cond, pos = _setup()
     p = np.array([2e6])
-    solver.solve(cond, pos, p, max_voltage_v=3900.0)  # a warm start for the steady step
-    monkeypatch.setattr(solver_module, path, _poisoned(getattr(solver_module, path)))
+    solver.solve(cond, pos, p, max_voltage_v=3900.0)
+    monkeypatch.setattr(solver_module, "_result", _poisoned(solver_module._result))
     with pytest.raises(SolverError, match="non-finite result"):
-        solver.solve(cond, pos, p, max_voltage_v=3900.0, warm=warm)
+        solver.solve(cond, pos, p, max_voltage_v=3900.0, warm=False)
+
+
+@pytest.mark.parametrize("bad", [np.nan, np.inf])
+def test_a_warm_step_with_a_non_finite_demand_names_the_train(bad: float) -> None:
+    """The compiled steady step hands a bad demand to the general path, which names it."""
+    solver, cond, pos = _setup()
+    solver.solve(cond, pos, np.array([2e6]), max_voltage_v=3900.0)
+    solver.solve(cond, pos, np.array([2.1e6]), max_voltage_v=3900.0)  # steady from here
+    with pytest.raises(SolverError, match=r"train 0: power_w is"):
+        solver.solve(cond, pos, np.array([bad]), max_voltage_v=3900.0)
+
+
+def _steady_args(monkeypatch: pytest.MonkeyPatch) -> tuple[Any, ...]:
+    """The arguments of one real call of the steady kernel (a warm step of ``_setup``)."""
+    seen: list[tuple[Any, ...]] = []
+    real = steady._step
+
+    def spy(*args: Any) -> Any:
+        seen.append(args)
+        return real(*args)
+
+    solver, cond, pos = _setup()
+    solver.solve(cond, pos, np.array([2e6]), max_voltage_v=3900.0)
+    monkeypatch.setattr(steady, "_step", spy)
+    res = solver.solve(cond, pos, np.array([2.1e6]), max_voltage_v=3900.0)
+    assert seen and res.converged
+    monkeypatch.setattr(steady, "_step", real)
+    return seen[-1]
+
+
+def _fresh(args: tuple[Any, ...]) -> list[Any]:
+    out = list(args)
+    out[14] = np.zeros_like(args[14])  # the kernel's record of mode sets tried
+    return out
+
+
+def test_the_steady_kernel_never_answers_with_a_non_finite_value(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """Its answer is checked inside the kernel (a non-finite value hands the step to the
+    general path, which reports it): a source law with a NaN gives finite train voltages
+    but non-finite source currents, and the kernel must refuse it."""
+    args = _steady_args(monkeypatch)
+    assert steady._step(*_fresh(args))[0] == 0  # the captured call itself is solved
+    poisoned = _fresh(args)
+    e_v, r_ohm, allow_in = args[1]
+    poisoned[1] = (np.full_like(e_v, np.nan), r_ohm, allow_in)
+    out = steady._step(*poisoned)
+    assert out[0] != 0
+    for name, k in (("demand", 4), ("position", 3)):
+        bad = _fresh(args)
+        bad[k] = np.full_like(args[k], np.nan)
+        assert steady._step(*bad)[0] != 0, name
