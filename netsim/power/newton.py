@@ -54,6 +54,17 @@ def damped_newton(
         )
 
 
+#: after a kick the line search failed again with the residual above this fraction of
+#: where the kick left from: the iteration is back on the same floor (stalled)
+STALL_FACTOR = 0.99
+
+#: damped steps shorter than CREEP_STEP lowering the residual by less than 1 − CREEP,
+#: CREEP_ITERATIONS times in a row, count as a failed line search (the iteration is
+#: sliding along a positive floor of the residual, the signature of a voltage collapse)
+CREEP_STEP = 1e-2
+CREEP = 1.0 - 1e-3
+CREEP_ITERATIONS = 3
+
 #: a Newton step beyond this many times the network's voltage scale comes from a
 #: numerically singular Jacobian (a pivot of rounding size, not an exact zero)
 SINGULAR_STEP = 1e6
@@ -88,6 +99,8 @@ def _iterate(
     f, solve, u = evaluate(x)
     norm = float(np.max(np.abs(f), initial=0.0))
     kicks = 3  # full steps allowed past a failed line search (kinks of piecewise laws)
+    kicked_at = np.inf  # the residual the last kick left from
+    creeping = 0  # iterations in a row of tiny steps that barely lowered the residual
     last: tuple[FloatArray, FloatArray, float] | None = None  # point, step, length taken
     it = 0
     while it < max_iterations:
@@ -125,7 +138,10 @@ def _iterate(
             if norm <= 10.0 * tol:  # at the rounding floor of this system: done
                 return NewtonOutcome(x, True, it, "ok")
             alpha *= 0.5
-        if alpha < 1e-6 and norm_new >= norm:
+        creeping = creeping + 1 if alpha < CREEP_STEP and norm_new > CREEP * norm else 0
+        if (alpha < 1e-6 and norm_new >= norm) or creeping >= CREEP_ITERATIONS:
+            # the line search failed, or has crept along a floor of the residual
+            creeping = 0
             if norm <= tol * 10.0:
                 return NewtonOutcome(x, True, it, "ok")
             alpha = float(
@@ -135,8 +151,12 @@ def _iterate(
                     np.min(2.0 * np.abs(u[grow]) / du[grow], initial=1.0),
                 )
             )
-            if kicks > 0:
+            if kicks > 0 and norm < STALL_FACTOR * kicked_at:
+                # past a kink the iteration goes on below where it was; a kick that brought
+                # it back to the same floor found a positive minimum of the residual (no
+                # root: a collapse), and another would only come back to it again
                 kicks -= 1
+                kicked_at = norm
                 x_new = x + alpha * dx
                 f_new, solve_new, u_new = evaluate(x_new)
                 norm_new = float(np.max(np.abs(f_new), initial=0.0))
