@@ -266,18 +266,21 @@ class Engine:
         self._v_full[act] = speed
         sync_from_sumo(fleet, st, speed_m_per_s=self._v_full, position_m=self._pos_full)
         # stops: a new train, or one whose SUMO stop just ended, aims at its next stop
-        ended = self.was_stopped[act] & ~stopped
-        if new or ended.any():
+        was = self.was_stopped[act]
+        changed = bool((was != stopped).any())
+        if new or changed:
+            ended = was & ~stopped
             fresh = self.slots.slot_of
             todo = act[ended]
             self.stops.departed(todo, self.time_s)
             if new:
                 todo = np.union1d(todo, [fresh[i] for i in new]).astype(np.intp)
             self._retarget(todo)
-        began = ~self.was_stopped[act] & stopped
-        if began.any():
-            self.tally.arrivals(act[began], st.position_m, self.time_s)
-        self.was_stopped[act] = stopped
+        if changed:
+            began = ~was & stopped
+            if began.any():
+                self.tally.arrivals(act[began], st.position_m, self.time_s)
+            self.was_stopped[act] = stopped
 
         ctx = observe(fleet, st, model.profile, dt_s=self.dt)
         drive(fleet, st, ctx, self.driver, model.envelopes, dt_s=self.dt, out=self.cmd)
