@@ -48,17 +48,59 @@ class Server:
         return self.proc.wait(timeout=timeout)
 
 
-def start_server(tmp: Path, run: str, *args: str, cache: Path) -> Server:
-    endpoint = f"tcp/127.0.0.1:{free_port()}"
+def start_server(
+    tmp: Path,
+    run: str,
+    *args: str,
+    cache: Path,
+    connect: str | None = None,
+    cwd: Path | None = None,
+) -> Server:
+    """``netsim serve`` on tiny.yaml: listening on a free loopback port, or with
+    ``connect`` joining that router instead and listening on nothing (``endpoint`` is
+    then the router's: clients can reach the service only through it)."""
+    endpoint = connect or f"tcp/127.0.0.1:{free_port()}"
     out = tmp / run
+    where = ["--connect", connect] if connect else ["--listen", endpoint]
     cmd = [sys.executable, "-m", "netsim", "serve", str(TINY), "--quiet", "--out", str(out),
-           "--listen", endpoint, "--run-id", run, *args]  # fmt: skip
+           *where, "--run-id", run, *args]  # fmt: skip
     out.mkdir(parents=True, exist_ok=True)
     with (tmp / f"{run}.log").open("w") as log:
         proc = subprocess.Popen(
-            cmd, env={**env(), "NETSIM_CACHE": str(cache)}, stdout=log, stderr=log, text=True
-        )
+            cmd, env={**env(), "NETSIM_CACHE": str(cache)}, stdout=log, stderr=log, text=True,
+            cwd=cwd,
+        )  # fmt: skip
     return Server(proc, endpoint, run, out)
+
+
+@dataclass
+class Router:
+    proc: subprocess.Popen[str]
+    endpoint: str
+    zid: str
+
+
+@pytest.fixture
+def router() -> Iterator[Router]:
+    """A Zenoh router in its own process (``router.py``) on a free loopback port."""
+    endpoint = f"tcp/127.0.0.1:{free_port()}"
+    proc = subprocess.Popen(
+        [sys.executable, str(HERE / "router.py"), endpoint],
+        env=env(), stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True,
+    )  # fmt: skip
+    assert proc.stdout is not None
+    zid = proc.stdout.readline().strip()  # printed once it listens
+    try:
+        assert zid, "the router did not start"
+        yield Router(proc, endpoint, zid)
+    finally:
+        proc.stdin.close()  # type: ignore[union-attr]  # the router's cue to end
+        try:
+            proc.wait(timeout=5)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait(timeout=10)
+        proc.stdout.close()
 
 
 @pytest.fixture(scope="session")
@@ -79,8 +121,20 @@ def servers() -> Iterator[list[Server]]:
             s.proc.wait()
 
 
-def client(endpoint: str) -> zenoh.Session:
-    return zenoh.open(client_config(endpoint, timeout_ms=20000))
+def client(
+    endpoint: str, *, user: str | None = None, password: str = "", timeout_ms: int = 20000
+) -> zenoh.Session:
+    """A client session; ``user``: logged in with Zenoh's user/password authentication."""
+    conf = client_config(endpoint, timeout_ms=timeout_ms)
+    if user is not None:
+        conf.insert_json5("transport/auth/usrpwd", json.dumps({"user": user, "password": password}))
+    return zenoh.open(conf)
+
+
+def replies(session: zenoh.Session, selector: str, payload: Any = None) -> list[Any]:
+    """Every reply to one query (a query that access control drops gets none)."""
+    body = None if payload is None else json.dumps(payload).encode()
+    return list(session.get(selector, payload=body, timeout=5.0))
 
 
 def get(session: zenoh.Session, selector: str, payload: Any = None) -> tuple[bool, Any]:
