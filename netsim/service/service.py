@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import json
 import queue
+import sys
 import threading
 import time
 from dataclasses import dataclass
@@ -40,6 +41,16 @@ __all__ = ["ServeOptions", "Service"]
 #: are handled within it
 _TICK_S = 0.05
 
+#: CPython's GIL switch interval while serving (restored on close). Zenoh answers a
+#: query in its own threads, which take the GIL from the engine's twice per query (the
+#: callback, then again after the reply is sent); a thread waiting for the GIL asks for it
+#: only after the switch interval, so while the engine's thread runs Python, CPython's
+#: default 5 ms made each query wait ~5 ms per hand-over. On the metro benchmark the
+#: engine gives the GIL up often enough that 5, 2, 1 and 0.5 ms measured the same p99
+#: (docs/performance.md, "Live service"); 1 ms keeps a Python-bound loop from costing
+#: queries 10-20 ms without measurable cost to the run.
+SWITCH_INTERVAL_S = 0.001
+
 
 @dataclass(frozen=True)
 class ServeOptions:
@@ -49,6 +60,7 @@ class ServeOptions:
     paused: bool = False  # wait for a resume before the first step
     history_steps: int = 7200
     out_dir: Path | None = None
+    switch_interval_s: float | None = SWITCH_INTERVAL_S  # None: CPython's, unchanged
 
 
 def energy_now(engine: Engine) -> dict[str, Any] | None:
@@ -89,10 +101,14 @@ class Service:
         self.state: LineState | None = None
         self.publisher: LinePublisher | None = None
         self._pubs: dict[str, Publisher] = {}
+        self._switch0: float | None = None  # the interval to restore on close
 
     # ---- setting up ----------------------------------------------------------------
     def attach(self, model: RunModel) -> tuple[list[Sink], Control]:
         run = self.run_id
+        if self.options.switch_interval_s is not None and self._switch0 is None:
+            self._switch0 = sys.getswitchinterval()
+            sys.setswitchinterval(self.options.switch_interval_s)
         self.state = LineState(run, model, history_steps=self.options.history_steps)
         self.publisher = LinePublisher(self.bus, self.state, every=self.options.every)
         self._sim0 = model.start_s
@@ -248,3 +264,6 @@ class Service:
 
     def close(self) -> None:
         self.bus.close()
+        if self._switch0 is not None:
+            sys.setswitchinterval(self._switch0)
+            self._switch0 = None

@@ -79,3 +79,23 @@ def test_watch_view_shows_trains_and_an_element_out() -> None:
     )  # fmt: skip
     assert "T1" in view and "36.0" in view and "out" in view and "08:03:00" in view
     json.dumps(view)
+
+
+def test_service_sets_the_gil_switch_interval_while_serving_and_restores_it() -> None:
+    import sys
+
+    from netsim.engine.model import compile_run
+    from netsim.scenario import load_scenario
+    from netsim.service.service import SWITCH_INTERVAL_S, ServeOptions, Service
+
+    before = sys.getswitchinterval()
+    assert before != SWITCH_INTERVAL_S
+    service = Service(MemoryBus(), ServeOptions("r"))
+    service.attach(compile_run(load_scenario(TINY)))
+    assert sys.getswitchinterval() == pytest.approx(SWITCH_INTERVAL_S)
+    service.close()
+    assert sys.getswitchinterval() == before
+    kept = Service(MemoryBus(), ServeOptions("k", switch_interval_s=None))
+    kept.attach(compile_run(load_scenario(TINY)))
+    assert sys.getswitchinterval() == before
+    kept.close()
