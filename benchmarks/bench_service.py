@@ -5,12 +5,18 @@
 
 Side by side, in alternating processes (libsumo holds one simulation per process):
 
-* ``plain``   ``netsim run``'s path: the run with its Parquet results, no service
-* ``served``  the same run with the service attached, publishing every step (BLOCK) on a
-              loopback peer, a separate client process subscribed to the trains
-* ``queried`` as ``served``, and the client also queries ``state`` and ``voltage`` back
-              to back while the run goes at full speed: the query round-trip times are
-              that client's (its load is on the same 2 cores as the run)
+* ``plain``     ``netsim run``'s path: the run with its Parquet results, no service
+* ``published`` the same run with the service attached, publishing every step (BLOCK) on
+                a loopback peer, a separate client process subscribed to the trains
+* ``queried``   as ``published``, and the client also queries ``state`` and ``voltage``
+                back to back while the run goes at full speed: the query round-trip times
+                are that client's (its load is on the same 2 cores as the run)
+* ``paced``     as ``queried`` at a dashboard's rate (``--rate``, 50 queries/s): the
+                latency a client sees without loading the machine itself
+
+Every served case runs once per GIL switch interval of ``--switches``: by default
+CPython's 5 ms (what ``netsim serve`` ran with before) and the service's 1 ms
+(``netsim.service.service.SWITCH_INTERVAL_S``).
 
 The stepping time is the engine's run (setup excluded); the ratio served / plain is
 per round, both measured under the same load.
@@ -20,6 +26,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import socket
 import statistics
 import subprocess
@@ -41,26 +48,40 @@ def _port() -> int:
         return port
 
 
-def run_case(case: str, start: str, until: str) -> dict[str, Any]:
+#: served cases: (name, client's query rate: None none, 0 back to back, else per second)
+CASES = {"published": None, "queried": 0.0, "paced": -1.0}
+#: the GIL switch intervals compared by default (s): CPython's 5 ms (what ``netsim serve``
+#: ran with before it set its own) and the service's (``SWITCH_INTERVAL_S``); e.g.
+#: ``--switches 0.005,0.002,0.001,0.0005`` for a sweep
+SWITCHES = "0.005,0.001"
+
+
+def run_case(case: str, start: str, until: str, *, switch: str, rate: float) -> dict[str, Any]:
     from netsim.engine.run import RunOptions, run_scenario
     from netsim.scenario import parse_time
 
+    load = os.getloadavg()[0]
     with tempfile.TemporaryDirectory() as tmp:
         opts = RunOptions(start_s=parse_time(start), end_s=parse_time(until), out_dir=Path(tmp))
         if case == "plain":
             res = run_scenario(METRO, opts)
-            return {"case": case, "run_s": res.wall_time_s, "steps": res.engine.steps}
-        from netsim.service.service import ServeOptions, Service
+            return {"case": case, "run_s": res.wall_time_s, "steps": res.engine.steps,
+                    "load": load}  # fmt: skip
+        from netsim.service.service import SWITCH_INTERVAL_S, ServeOptions, Service
         from netsim.service.zenoh_bus import SessionOptions, ZenohBus
 
+        interval = SWITCH_INTERVAL_S if switch == "service" else float(switch)
         endpoint = f"tcp/127.0.0.1:{_port()}"
         bus = ZenohBus.open(SessionOptions(listen=(endpoint,)))
-        service = Service(bus, ServeOptions("bench", every=1))
+        service = Service(bus, ServeOptions("bench", every=1, switch_interval_s=interval))
         out = Path(tmp) / "client.json"
+        q_rate = CASES[case]
         cmd = [sys.executable, __file__, "--case", "client", "--endpoint", endpoint,
                "--result", str(out)]  # fmt: skip
-        if case == "served":
+        if q_rate is None:
             cmd.append("--no-queries")
+        else:
+            cmd += ["--rate", str(rate if q_rate < 0 else q_rate)]
         client = subprocess.Popen(cmd, stdout=subprocess.PIPE, text=True)
         assert client.stdout is not None
         assert client.stdout.readline().strip() == "ready"
@@ -73,12 +94,13 @@ def run_case(case: str, start: str, until: str) -> dict[str, Any]:
             service.close()
         got = json.loads(out.read_text())
         pub = service.publisher.published if service.publisher else 0
-        return {"case": case, "run_s": res.wall_time_s, "steps": res.engine.steps,
-                "published": pub, **got}  # fmt: skip
+        return {"case": case, "switch_s": interval, "run_s": res.wall_time_s,
+                "steps": res.engine.steps, "published": pub, "load": load, **got}  # fmt: skip
 
 
-def client(endpoint: str, result: Path, *, queries: bool) -> None:
-    """Subscribe to the trains, query state and voltage in a loop until the run ends."""
+def client(endpoint: str, result: Path, *, queries: bool, rate: float) -> None:
+    """Subscribe to the trains, query state and voltage in a loop until the run ends:
+    back to back (``rate`` 0) or ``rate`` queries a second."""
     import threading
 
     import zenoh
@@ -97,6 +119,7 @@ def client(endpoint: str, result: Path, *, queries: bool) -> None:
 
     lat: list[float] = []
     errors = 0
+    period = 1.0 / rate if rate > 0 else 0.0
     with zenoh.open(client_config(endpoint)) as s:
         subs = [s.declare_subscriber("netsim/bench/trains", on_trains),
                 s.declare_subscriber("netsim/bench/status", on_status)]  # fmt: skip
@@ -105,7 +128,11 @@ def client(endpoint: str, result: Path, *, queries: bool) -> None:
         i = 0
         while not queries and not ended.wait(0.1):
             pass
+        next_t = time.perf_counter()
         while not ended.is_set():
+            if period:  # on a fixed schedule: a slow reply does not shift the next ones
+                next_t += period
+                ended.wait(max(next_t - time.perf_counter(), 0.0))
             t0 = time.perf_counter()
             replies = list(s.get(selectors[i % 2], timeout=5.0))
             dt = time.perf_counter() - t0
@@ -125,48 +152,88 @@ def client(endpoint: str, result: Path, *, queries: bool) -> None:
         "p50_ms": 1e3 * q[len(q) // 2] if q else None,
         "p99_ms": 1e3 * q[min(len(q) - 1, int(0.99 * len(q)))] if q else None,
         "max_ms": 1e3 * q[-1] if q else None,
+        "latencies_ms": [round(1e3 * x, 4) for x in lat],
     }))  # fmt: skip
+
+
+def _name(case: str, switch: str) -> str:
+    return case if case == "plain" else f"{case}/{1e3 * float(switch):g}ms"
+
+
+def _run_round(r: int, a: argparse.Namespace) -> list[dict[str, Any]]:
+    rows = []
+    order = [("plain", "0.005")] + [(c, w) for c in CASES for w in a.switches.split(",")]
+    for case, switch in order:
+        cmd = [sys.executable, __file__, "--case", case, "--from", a.start, "--until", a.until,
+               "--switch", switch, "--rate", str(a.rate)]  # fmt: skip
+        line = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
+        row = json.loads(line.strip().splitlines()[-1])
+        row["round"], row["name"] = r, _name(case, switch)
+        lats = row.pop("latencies_ms", None)
+        print(json.dumps(row), flush=True)
+        row["latencies_ms"] = lats
+        rows.append(row)
+    return rows
+
+
+def _pct(xs: list[float], p: float) -> float:
+    q = sorted(xs)
+    return q[min(len(q) - 1, int(p * len(q)))]
+
+
+def report(rows: list[dict[str, Any]], rounds: int, switches: str) -> None:
+    plain = {x["round"]: x["run_s"] for x in rows if x["case"] == "plain"}
+    print(f"\n{'case':<16}{'run s (min/med)':>18}{'/plain (min/med)':>19}{'queries':>9}"
+          f"{'p50 ms (min/med)':>18}{'p99 ms (min/med)':>18}{'pooled p99':>11}")  # fmt: skip
+    names = ["plain"] + [_name(c, w) for c in CASES for w in switches.split(",")]
+    for name in names:
+        sel = [x for x in rows if x["name"] == name]
+        runs = [x["run_s"] for x in sel]
+        ratio = [x["run_s"] / plain[x["round"]] for x in sel]
+        line = (f"{name:<16}{min(runs):>8.2f} / {statistics.median(runs):>6.2f}"
+                f"{min(ratio):>10.3f} / {statistics.median(ratio):.3f}")  # fmt: skip
+        if sel[0].get("queries"):
+            p50 = [x["p50_ms"] for x in sel]
+            p99 = [x["p99_ms"] for x in sel]
+            pooled = [v for x in sel for v in x["latencies_ms"]]
+            line += (f"{statistics.median([x['queries'] for x in sel]):>9.0f}"
+                     f"{min(p50):>9.2f} / {statistics.median(p50):<6.2f}"
+                     f"{min(p99):>9.2f} / {statistics.median(p99):<6.2f}"
+                     f"{_pct(pooled, 0.99):>9.2f}")  # fmt: skip
+        print(line)
+    lost = [x for x in rows if "received" in x and x["received"] != x["published"]]
+    print("every message received" if not lost else f"messages lost in {len(lost)} runs")
+    loads = [x["load"] for x in rows]
+    print(f"load average (1 min) at the cases' starts: {min(loads):.1f}-{max(loads):.1f}, "
+          f"{rounds} rounds")  # fmt: skip
 
 
 def main() -> None:
     ap = argparse.ArgumentParser()
-    ap.add_argument("--case", choices=("plain", "served", "queried", "client"))
+    ap.add_argument("--case", choices=("plain", *CASES, "client"))
     ap.add_argument("--no-queries", action="store_true")
     ap.add_argument("--rounds", type=int, default=2)
     ap.add_argument("--from", dest="start", default="08:00")
     ap.add_argument("--until", default="08:10")
+    ap.add_argument("--rate", type=float, default=50.0, help="paced queries a second")
+    ap.add_argument("--switch", default="service", help="GIL switch interval, s (one case)")
+    ap.add_argument("--switches", default=SWITCHES, help="the intervals compared, s")
     ap.add_argument("--endpoint")
     ap.add_argument("--result", type=Path)
+    ap.add_argument("--json", type=Path, help="also write every row here")
     a = ap.parse_args()
     if a.case == "client":
-        client(a.endpoint, a.result, queries=not a.no_queries)
+        client(a.endpoint, a.result, queries=not a.no_queries, rate=a.rate)
         return
     if a.case:
-        print(json.dumps(run_case(a.case, a.start, a.until)))
+        print(json.dumps(run_case(a.case, a.start, a.until, switch=a.switch, rate=a.rate)))
         return
-    rows: list[dict[str, Any]] = []
-    for r in range(a.rounds):
-        for case in ("plain", "served", "queried"):
-            cmd = [sys.executable, __file__, "--case", case, "--from", a.start, "--until", a.until]
-            line = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
-            row = json.loads(line.strip().splitlines()[-1])
-            row["round"] = r
-            rows.append(row)
-            print(json.dumps(row), flush=True)
-    print(f"\nmetro-750v {a.start}-{a.until}, publishing every step, a client querying:")
-    ratios, rq = [], []
-    for r in range(a.rounds):
-        p, s, q = (x for x in rows if x["round"] == r)
-        ratios.append(s["run_s"] / p["run_s"])
-        rq.append(q["run_s"] / p["run_s"])
-        print(
-            f"  round {r}: plain {p['run_s']:.2f} s, published {s['run_s']:.2f} s "
-            f"({s['received']} of {s['published']} messages received): ratio {ratios[-1]:.3f};"
-            f" queried {q['run_s']:.2f} s (ratio {rq[-1]:.3f}), {q['queries']} queries "
-            f"p50 {q['p50_ms']:.2f} ms p99 {q['p99_ms']:.2f} ms max {q['max_ms']:.1f} ms"
-        )
-    print(f"  median ratio published/plain {statistics.median(ratios):.3f}, "
-          f"queried/plain {statistics.median(rq):.3f}")  # fmt: skip
+    rows = [row for r in range(a.rounds) for row in _run_round(r, a)]
+    if a.json:
+        a.json.write_text(json.dumps(rows))
+    print(f"\nmetro-750v {a.start}-{a.until}, publishing every step; query rate of paced: "
+          f"{a.rate:g}/s")  # fmt: skip
+    report(rows, a.rounds, a.switches)
 
 
 if __name__ == "__main__":
