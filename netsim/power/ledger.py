@@ -24,6 +24,7 @@ reports the difference, relative to the throughput.
 from __future__ import annotations
 
 from dataclasses import dataclass, field, fields
+from functools import cache
 
 import numpy as np
 
@@ -164,14 +165,14 @@ class EnergyLedger:
         ``SubstationAccounts.values``), a storage unit's (discharged, charged, losses,
         stored change)."""
         ns, src = self.n_substations, self._sources
-        out: dict[str, FloatArray] = {}
-        for i, sid in enumerate(substation_ids):
-            out[sid] = np.concatenate((src[:, i], self.substations.values[:, i]))
-        for j, sid in enumerate(storage_ids):
-            out[sid] = np.array(
-                [src[0, ns + j], src[1, ns + j], self.storage_losses_j[j],
-                 self.storage_stored_change_j[j]]
-            )  # fmt: skip
+        # two new blocks, one column per source (the live service asks every step)
+        subs = np.concatenate((src[:, :ns], self.substations.values)).T.copy()
+        store = np.stack(
+            (src[0, ns:], src[1, ns:], self.storage_losses_j, self.storage_stored_change_j), axis=1
+        )
+        # (ids may be the first of this network's sources only: ``carried_to`` asks so)
+        out: dict[str, FloatArray] = dict(zip(substation_ids, subs, strict=False))
+        out.update(zip(storage_ids, store, strict=False))
         return out
 
     def carried_to(
@@ -264,12 +265,7 @@ class EnergyLedger:
     def summary_kwh(self) -> dict[str, float]:
         """Every total in kWh (per-source arrays summed), plus the closure."""
         out: dict[str, float] = {}
-        names = [f.name for f in fields(self) if f.name.endswith("_j")] + [
-            "substation_delivered_j",
-            "substation_returned_j",
-            "storage_discharged_j",
-            "storage_charged_j",
-        ]
+        names = _summary_names()
         away = {
             "substation_delivered_j": self._away(False, 0),
             "substation_returned_j": self._away(False, 1),
@@ -279,8 +275,17 @@ class EnergyLedger:
             "storage_stored_change_j": self._away(True, 3),
         }
         for name in names:
-            total = float(np.sum(getattr(self, name))) + away.get(name, 0.0)
+            value = getattr(self, name)
+            total = (value if type(value) is float else float(np.sum(value))) + away.get(name, 0.0)
             out[name[:-2] + "_kwh"] = total / KWH
         out["losses_kwh"] = self.losses_j / KWH
         out["closure_error_kwh"] = self.closure_error_j() / KWH
         return out
+
+
+@cache
+def _summary_names() -> tuple[str, ...]:
+    """The totals ``summary_kwh`` reports: every ``*_j`` field, the per-source sums."""
+    own = tuple(f.name for f in fields(EnergyLedger) if f.name.endswith("_j"))
+    extra = ("substation_delivered_j", "substation_returned_j")
+    return (*own, *extra, "storage_discharged_j", "storage_charged_j")
