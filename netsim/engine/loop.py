@@ -22,6 +22,7 @@ slots as warm-start keys.
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
+from functools import partial
 
 import numpy as np
 from numpy.typing import NDArray
@@ -202,9 +203,15 @@ class Engine:
     def voltage_points(self) -> list[tuple[FloatArray, FloatArray]] | None:
         """Per track, the last solve's node and train chainages and voltages (the line is
         linear between them, ``VoltageProfile.points``); None before the first solve."""
+        later = self.voltage_points_later()
+        return None if later is None else later()
+
+    def voltage_points_later(self) -> Callable[[], list[tuple[FloatArray, FloatArray]]] | None:
+        """:meth:`voltage_points` of this step, to compute later (e.g. in another thread,
+        when a query asks: a solve's arrays are not changed by the steps after it)."""
         if self.last_solve is None or self.profile is None:
             return None
-        return self.profile.points(*self.last_solve)
+        return partial(self.profile.points, *self.last_solve)
 
     # ---- trains entering and leaving -------------------------------------------------
     def _enter(self, ids: list[str]) -> None:

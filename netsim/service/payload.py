@@ -22,12 +22,12 @@ signs); a value that does not exist (the voltage of a substation out of service)
 
 from __future__ import annotations
 
-import json
 import math
 import re
 from typing import Any
 
 import numpy as np
+import orjson
 from numpy.typing import NDArray
 
 from netsim.engine.sinks import TRAIN_COLUMNS
@@ -51,15 +51,18 @@ def key(run_id: str, *parts: str) -> str:
 
 
 def values(a: NDArray[Any]) -> list[Any]:
-    """A column for JSON: floats exactly (repr round-trips), NaN as null."""
-    if a.dtype.kind == "f" and np.isnan(a).any():
-        return [None if math.isnan(x) else x for x in a.tolist()]
+    """A column as a Python list: floats exactly, NaN as None."""
     out: list[Any] = a.tolist()
+    if a.dtype.kind == "f" and np.isnan(a).any():
+        return [None if math.isnan(x) else x for x in out]
     return out
 
 
 def dumps(obj: Any) -> bytes:
-    return json.dumps(obj, allow_nan=False, separators=(",", ":")).encode()
+    """JSON, compact; numpy arrays as lists; floats exactly (shortest round-trip form),
+    NaN and infinities as ``null``. orjson: Python's own encoder cost ~2 us per float on
+    the project's machine, ~0.9 ms for one step of the metro's trains."""
+    return orjson.dumps(obj, option=orjson.OPT_SERIALIZE_NUMPY)
 
 
 def arrow_profile(

@@ -104,10 +104,10 @@ class Queries:
         if not 0.0 <= x <= self.length_m:
             raise QueryError(f"chainage_m={x:g}: expected 0..{self.length_m:g} m (the line)")
         k = self.tracks.index(p["track"])
-        v = self.state.voltage_at(k, x)
-        if v is None and self.state.voltage_points is None:
+        time_s, v, solved = self.state.voltage_at(k, x)
+        if not solved:
             raise QueryError("no power solve yet (or an ideal supply): no line voltage")
-        body = {"time_s": self.state.voltage_time_s, "track": p["track"], "chainage_m": x}
+        body = {"time_s": time_s, "track": p["track"], "chainage_m": x}
         body["voltage_v"] = v
         req.reply(dumps(body))
 

@@ -51,6 +51,13 @@ _TICK_S = 0.05
 #: queries 10-20 ms without measurable cost to the run.
 SWITCH_INTERVAL_S = 0.001
 
+#: ``status`` and ``energy`` go out with a published step at most this often (wall time),
+#: and on every change of state (pause, resume, the end): they summarise the run for a
+#: dashboard, and building them each step cost more than the run's own step records
+#: (docs/performance.md, "Live service"); the trains, substations and storage keys carry
+#: every published step
+SUMMARY_PERIOD_S = 0.1
+
 
 @dataclass(frozen=True)
 class ServeOptions:
@@ -97,6 +104,7 @@ class Service:
         self.paused, self.stopping, self.ended = options.paused, False, False
         self._anchor: tuple[float, float] | None = None  # (wall, simulated) of pacing
         self._wall0 = time.perf_counter()
+        self._next_summary = 0.0  # wall time of the next status and energy (perf_counter)
         self._sim0 = 0.0
         self.state: LineState | None = None
         self.publisher: LinePublisher | None = None
@@ -147,19 +155,22 @@ class Service:
             while self.paused and not self.stopping:
                 self._wait(engine, _TICK_S)
             return not self.stopping
-        st.voltage_points = engine.voltage_points()
-        st.voltage_time_s = engine.time_s
-        due = self.publisher.due()
-        if due or st.energy is None:
+        st.set_voltage(engine.time_s, engine.voltage_points_later())
+        now = time.perf_counter()
+        summary = self.publisher.due() and now >= self._next_summary
+        if summary or st.energy is None:
             st.energy = energy_now(engine)
         self._drain(engine)
+        if self.paused and not summary:
+            st.energy = energy_now(engine)  # what queries read while paused: this step's
         while self.paused and not self.stopping:
             self._wait(engine, _TICK_S)
         if not self.stopping and self.factor > 0:
             self._pace(engine)
-        if due and st.energy is not None:
-            self._pubs["energy"].put(dumps(st.energy))
-        if due:
+        if summary:
+            self._next_summary = now + SUMMARY_PERIOD_S
+            if st.energy is not None:
+                self._pubs["energy"].put(dumps(st.energy))
             self._status(engine, "paused" if self.paused else "running")
         return not self.stopping
 
@@ -260,6 +271,10 @@ class Service:
             except queue.Empty:
                 break
             req.error("the run has ended: nothing left to control")
+        energy = energy_now(engine)
+        if energy is not None:
+            self.state.energy = energy
+            self._pubs["energy"].put(dumps(energy))
         self._status(engine, outcome.status)
 
     def close(self) -> None:

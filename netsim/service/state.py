@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import threading
 from collections import deque
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -24,11 +25,12 @@ from netsim.service.payload import values
 __all__ = ["LineState", "Snapshot"]
 
 FloatArray = NDArray[np.float64]
+VoltagePoints = Callable[[], list[tuple[FloatArray, FloatArray]]]
 
 
 @dataclass(frozen=True)
 class Snapshot:
-    """One step of the line, JSON-ready (columns as lists)."""
+    """One step of the line, JSON-ready for ``payload.dumps`` (columns as arrays)."""
 
     step: int
     time_s: float
@@ -55,9 +57,10 @@ class LineState:
         self._history: deque[tuple[float, NDArray[np.intp], FloatArray]] = deque(
             maxlen=history_steps
         )
-        # set by the service between steps
-        self.voltage_points: list[tuple[FloatArray, FloatArray]] | None = None
-        self.voltage_time_s = float("nan")
+        # set by the service between steps: the last solve's voltage points, computed only
+        # when a query asks for them (most steps no one does), once per step
+        self._voltage: tuple[float, VoltagePoints | None] = (float("nan"), None)
+        self._voltage_done: tuple[VoltagePoints, list[tuple[FloatArray, FloatArray]]] | None = None
         self.energy: dict[str, Any] | None = None
         self.status: dict[str, Any] = {"run": run_id, "state": "starting"}
         self.summary: dict[str, Any] | None = None
@@ -68,26 +71,27 @@ class LineState:
             "train_id": self._ids[r.slot].tolist(),
             "track": self._tracks[r.track].tolist(),
         }
-        for name in TRAIN_COLUMNS:
-            trains[name] = values(getattr(r, name))
+        # columns as arrays (``payload.dumps`` writes them): rows of one new block, which
+        # the history keeps too; the record's arrays may be the engine's buffers
+        rows = np.stack([getattr(r, name) for name in TRAIN_COLUMNS])
+        trains.update(zip(TRAIN_COLUMNS, rows, strict=True))
         snap = Snapshot(
             step=self.steps,
             time_s=r.time_s,
             trains=trains,
             substations={
                 "substation_id": self.substation_ids,
-                "voltage_v": values(r.substation_voltage_v),
-                "current_a": values(r.substation_current_a),
-                "power_w": values(r.substation_power_w),
+                "voltage_v": r.substation_voltage_v.copy(),
+                "current_a": r.substation_current_a.copy(),
+                "power_w": r.substation_power_w.copy(),
             },
             storage={
                 "storage_id": self.storage_ids,
-                "power_w": values(r.storage_power_w),
-                "soc": values(r.storage_soc),
+                "power_w": r.storage_power_w.copy(),
+                "soc": r.storage_soc.copy(),
             },
             solve={"status": r.status, "load_factor": r.load_factor},
         )
-        rows = np.stack([getattr(r, name) for name in TRAIN_COLUMNS])
         with self._lock:
             self._history.append((r.time_s, r.slot.copy(), rows))
         self.latest = snap
@@ -113,13 +117,31 @@ class LineState:
             out[name] = values(table[j])
         return out
 
-    def voltage_at(self, track: int, chainage_m: float) -> float | None:
-        """The line voltage now at a point (linear between the solved nodes and trains),
-        None before the first solve or on a track without conductor."""
-        pts = self.voltage_points
+    def set_voltage(self, time_s: float, points: VoltagePoints | None) -> None:
+        """The step's voltage points, to compute when asked (``Engine.voltage_points_later``)."""
+        self._voltage = (time_s, points)
+
+    def voltage_points(self) -> tuple[float, list[tuple[FloatArray, FloatArray]] | None]:
+        """The time of the last solve and its voltage points per track (None before the
+        first solve or with an ideal supply)."""
+        time_s, points = self._voltage
+        if points is None:
+            return time_s, None
+        done = self._voltage_done
+        if done is not None and done[0] is points:
+            return time_s, done[1]
+        pts = points()
+        self._voltage_done = (points, pts)
+        return time_s, pts
+
+    def voltage_at(self, track: int, chainage_m: float) -> tuple[float, float | None, bool]:
+        """The time of the last solve, the line voltage then at a point (linear between the
+        solved nodes and trains; None on a track without conductor) and whether there was
+        a solve at all."""
+        time_s, pts = self.voltage_points()
         if pts is None:
-            return None
+            return time_s, None, False
         xs, vs = pts[track]
         if xs.size == 0:
-            return None
-        return float(np.interp(chainage_m, xs, vs))
+            return time_s, None, True
+        return time_s, float(np.interp(chainage_m, xs, vs)), True
