@@ -1,5 +1,6 @@
-"""``netsim watch [--connect ENDPOINT] [RUN]``: a live terminal view of a served run
-(client mode): its status, the trains, the substations and the energy so far."""
+"""``netsim watch [--connect ENDPOINT] [--config ZENOH.json5] [RUN]``: a live terminal
+view of a served run (client mode): its status, the trains, the substations and the
+energy so far."""
 
 from __future__ import annotations
 
@@ -8,6 +9,7 @@ import json
 import sys
 import threading
 import time
+from pathlib import Path
 from typing import Any
 
 _DEFAULT = "tcp/127.0.0.1:7447"
@@ -24,6 +26,13 @@ def register(sub: Any) -> None:
         default=_DEFAULT,
         metavar="ENDPOINT",
         help=f"the service or a router (default {_DEFAULT})",
+    )
+    p.add_argument(
+        "--config",
+        type=Path,
+        metavar="ZENOH.json5",
+        help="a Zenoh configuration to start from (e.g. a login for a service with access "
+        "control, TLS); mode, endpoint and scouting are set over it",
     )
     p.add_argument("--interval", type=float, default=0.5, metavar="S", help="redraw every S s")
     p.add_argument("--once", action="store_true", help="print one view and exit")
@@ -71,8 +80,9 @@ def watch(args: argparse.Namespace) -> int:
         with lock:
             latest[name] = json.loads(sample.payload.to_bytes())
 
+    conf = client_config(args.connect, timeout_ms=-1, config_file=args.config)  # or exit 2
     try:
-        session = zenoh.open(client_config(args.connect, timeout_ms=-1))
+        session = zenoh.open(conf)
     except zenoh.ZError as exc:
         print(f"netsim watch: cannot connect to {args.connect}: {exc}", file=sys.stderr)
         return 2

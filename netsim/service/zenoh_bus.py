@@ -55,10 +55,20 @@ def session_config(opts: SessionOptions) -> zenoh.Config:
     return conf
 
 
-def client_config(connect: str = DEFAULT_ENDPOINT, *, timeout_ms: int = 5000) -> zenoh.Config:
+def client_config(
+    connect: str = DEFAULT_ENDPOINT, *, timeout_ms: int = 5000, config_file: Path | None = None
+) -> zenoh.Config:
     """A client session to the service (or a router): no listener, no scouting; waits up
-    to ``timeout_ms`` for the service to appear (-1: for ever)."""
-    conf = zenoh.Config()
+    to ``timeout_ms`` for the service to appear (-1: for ever). ``config_file``: a Zenoh
+    configuration to start from (a login, TLS: ``InputError`` naming ``--config`` if it
+    does not load); mode, endpoint and scouting are set over it."""
+    if config_file is None:
+        conf = zenoh.Config()
+    else:
+        try:
+            conf = zenoh.Config.from_file(str(config_file))
+        except Exception as exc:  # zenoh raises its own ZError with the parser's message
+            raise InputError.single(str(config_file), "--config", str(exc)) from None
     conf.insert_json5("mode", '"client"')
     conf.insert_json5("connect/endpoints", json.dumps([connect]))
     conf.insert_json5("connect/timeout_ms", str(timeout_ms))

@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import json
 import math
+import subprocess
+import sys
 import threading
 import time
 from pathlib import Path
@@ -115,12 +117,31 @@ def test_viewer_control_is_dropped_and_operator_control_applies(
         time.sleep(0.5)  # at 100x real time: 50 simulated seconds, not paused, not stopped
         ok, body = get(viewer, f"netsim/{run}/state")
         assert ok and body["step"] >= step0 + 20, (step0, body["step"])
+        # netsim watch logs in as the viewer with a client configuration file and shows
+        # the line (the operator holds the run meanwhile)
+        ok, body = get(op, ctl, {"command": "pause"})
+        assert ok and body["accepted"], body
+        login = tmp_path / "viewer.json5"
+        login.write_text(json.dumps(
+            {"transport": {"auth": {"usrpwd": {"user": "viewer", "password": USERS["viewer"]}}}}
+        ))  # fmt: skip
+        seen = subprocess.run(
+            [sys.executable, "-m", "netsim", "watch", "--once", "--interval", "0.3",
+             "--config", str(login), "--connect", srv.endpoint, run],
+            capture_output=True, text=True, timeout=60, check=False,
+        )  # fmt: skip
+        assert seen.returncode == 0, seen.stderr
+        assert f"run {run}" in seen.stdout and "paused" in seen.stdout, seen.stdout
+        assert "SSE_A" in seen.stdout and "energy:" in seen.stdout, seen.stdout
+        ok, body = get(op, ctl, {"command": "resume"})
+        assert ok and body["accepted"], body
         assert srv.wait() == 0
         sub.undeclare()
     with lock:
         assert len(trains) >= 20  # the viewer may subscribe
     log = [json.loads(x) for x in (srv.out / "control.jsonl").read_text().splitlines()]
-    assert [e["command"] for e in log] == ["resume"]  # the operator's, nothing of the viewer's
+    # the operator's, nothing of the viewer's
+    assert [e["command"] for e in log] == ["resume", "pause", "resume"]
     summary = json.loads((srv.out / "summary.json").read_text())
     assert summary["outcome"]["status"] == "finished" and summary["control"] == log
     subs = pq.read_table(srv.out / "substations.parquet").to_pylist()

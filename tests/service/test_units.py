@@ -65,6 +65,15 @@ def test_serve_bad_options_exit_2(
     assert flag in capsys.readouterr().err
 
 
+def test_watch_bad_config_exits_2(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    bad = tmp_path / "client.json5"
+    bad.write_text("{mode: ")
+    for path in (bad, tmp_path / "missing.json5"):
+        assert main(["watch", "--once", "--config", str(path)]) == 2
+        err = capsys.readouterr().err
+        assert str(path) in err and "--config" in err
+
+
 def test_watch_view_shows_trains_and_an_element_out() -> None:
     view = render(
         {
