@@ -22,6 +22,12 @@ def register(sub: Any) -> None:
     p.add_argument("--web", action="store_true", help="serve the web viewer on 127.0.0.1")
     p.add_argument("--port", type=int, metavar="N", help="the viewer's port (default 9876)")
     p.add_argument(
+        "--web-port",
+        type=int,
+        metavar="N",
+        help="with --web: the port of the web viewer's HTTP page (default 9090; 0: any free)",
+    )
+    p.add_argument(
         "--screenshot", type=Path, metavar="PNG", help="render headless into PNG and quit"
     )
     p.add_argument(
@@ -68,7 +74,9 @@ def run(args: argparse.Namespace) -> int:
     if args.screenshot is None:
         if args.at is not None:
             raise InputError.single(str(path), "--at", "needs --screenshot")
-        return open_viewer(path, web=args.web, port=args.port)
+        if args.web_port is not None and not args.web:
+            raise InputError.single(str(path), "--web-port", "needs --web")
+        return open_viewer(path, web=args.web, port=args.port, web_port=args.web_port)
     reports = render(path, args.screenshot, at_s=_at(path, args.at))
     bad = 0
     for view in reports:

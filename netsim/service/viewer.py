@@ -50,20 +50,29 @@ def is_recording(path: Path) -> bool:
         return f.read(4) in RRD_MAGIC
 
 
-def open_viewer(path: Path, *, web: bool = False, port: int | None = None) -> int:
+def open_viewer(
+    path: Path, *, web: bool = False, port: int | None = None, web_port: int | None = None
+) -> int:
     """Show ``path`` in the viewer (``web``: serve the web viewer on 127.0.0.1 instead
-    of opening a window); returns when the viewer is closed, with its exit status."""
+    of opening a window, its page on ``web_port``, rerun's default 9090 if None); returns
+    when the viewer is closed, with its exit status."""
     args = [str(viewer_binary()), "--bind", "127.0.0.1"]
     if port is not None:
         args += ["--port", str(port)]
     if web:
         args.append("--serve-web")
+        if web_port is not None:
+            args += ["--web-viewer-port", str(web_port)]
     proc = subprocess.Popen([*args, str(path)])
     try:
         return proc.wait()
     except KeyboardInterrupt:
         proc.terminate()
-        proc.wait(timeout=10)
+        try:
+            proc.wait(timeout=10)
+        except subprocess.TimeoutExpired:  # a viewer that does not stop on SIGTERM
+            proc.kill()
+            proc.wait()
         return 130
 
 

@@ -115,18 +115,25 @@ def _listening(pid: int) -> set[tuple[str, int]]:
     return found
 
 
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port: int = s.getsockname()[1]
+    return port
+
+
 @pytest.mark.service
 @pytest.mark.sumo
 def test_view_web_listens_on_loopback_only(tmp_path: Path) -> None:
     rrd = tmp_path / "tiny.rrd"
     opts = RunOptions(rrd=rrd, cache_dir=tmp_path / "cache", end_s=8 * 3600 + 120)
     run_scenario(REPO / "timetables" / "tiny.yaml", opts)
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        port = s.getsockname()[1]
+    port, web_port = _free_port(), _free_port()  # (rerun's default page port 9090 may be
+    # taken on a shared machine: then its web server fails and the viewer spins)
     env = dict(os.environ, PYTHONPATH=str(REPO))
     proc = subprocess.Popen(
-        [sys.executable, "-m", "netsim", "view", str(rrd), "--web", "--port", str(port)],
+        [sys.executable, "-m", "netsim", "view", str(rrd), "--web", "--port", str(port),
+         "--web-port", str(web_port)],
         env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
     )  # fmt: skip
     try:
@@ -136,6 +143,11 @@ def test_view_web_listens_on_loopback_only(tmp_path: Path) -> None:
             time.sleep(0.5)
             found = _listening(proc.pid)
         assert any(p == port for _, p in found), found
+        deadline = time.monotonic() + 30
+        while time.monotonic() < deadline and not any(p == web_port for _, p in found):
+            time.sleep(0.5)
+            found = _listening(proc.pid)
+        assert any(p == web_port for _, p in found), found  # the page, on loopback too
         assert {ip for ip, _ in found} == {"127.0.0.1"}, found
     finally:
         proc.send_signal(signal.SIGINT)  # netsim view stops its viewer on Ctrl-C
