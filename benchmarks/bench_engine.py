@@ -14,8 +14,6 @@ Cases (``--case NAME`` runs one and prints its JSON):
 * ``sumo``      SUMO alone: same network and routes, vehicles driven by SUMO itself
 * ``sumo-ohw``  SUMO with device elecHybrid on every train, its substations and
                 overhead wire built from the scenario (``sumo_overhead.py``), solver on
-* ``sumo-ohw-unlimited``  the same with the substations' current limits off (its trains
-                are not starved of power, so about as many run as in ``coupled``)
 * ``one-trip``  one ETR1000 Firenze -> Roma (FR9301, non-stop), coupled
 * ``metro``     the densest hour of metro-750v.yaml (most trips running), coupled
 * ``collapse``  tiny.yaml on a weak supply (one substation out, 0.25 ohm/km catenary,
@@ -344,7 +342,7 @@ def case_sumo(args: argparse.Namespace) -> dict[str, Any]:
     return res
 
 
-def case_sumo_ohw(args: argparse.Namespace, *, current_limits: bool = True) -> dict[str, Any]:
+def case_sumo_ohw(args: argparse.Namespace) -> dict[str, Any]:
     from sumo_overhead import (
         check_outputs,
         net_with_internal_lanes,
@@ -369,7 +367,7 @@ def case_sumo_ohw(args: argparse.Namespace, *, current_limits: bool = True) -> d
             step_s=model.step_s,
             additional=(ow.additional_file,),
             net_file=net,
-        ) + ohw_options(folder, current_limits=current_limits)
+        ) + ohw_options(folder)
         res = run_sumo_alone(argv, end_s=end, sample_every=300)
         res.update(check_outputs(folder))
     res["netconvert_internal_lanes_s"] = netconvert_s
@@ -385,7 +383,6 @@ CASES: dict[str, Callable[[argparse.Namespace], dict[str, Any]]] = {
     "coupled": case_coupled,
     "sumo": case_sumo,
     "sumo-ohw": case_sumo_ohw,
-    "sumo-ohw-unlimited": lambda a: case_sumo_ohw(a, current_limits=False),
     "one-trip": case_one_trip,
     "metro": case_metro,
     "collapse": case_collapse,

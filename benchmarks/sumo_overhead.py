@@ -159,14 +159,12 @@ def write_overhead_wire(
     return OverheadWire(add, routes, sections, sources)
 
 
-def ohw_options(folder: Path, *, current_limits: bool = True) -> list[str]:
-    """SUMO's overhead-wire options; ``current_limits=False``: its solver on, the
-    substations' current limits off (the trains are then not starved of power)."""
+def ohw_options(folder: Path) -> list[str]:
     return [
         "--device.elechybrid.probability", "1",
         "--overhead-wire.solver", "true",
         "--overhead-wire.recuperation", "true",
-        "--overhead-wire.substation-current-limits", "true" if current_limits else "false",
+        "--overhead-wire.substation-current-limits", "true",
         "--substations-output", str(folder / "substations.out.xml"),
         "--tripinfo-output", str(folder / "tripinfo.out.xml"),
     ]  # fmt: skip
