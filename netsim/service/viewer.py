@@ -10,8 +10,10 @@ Vulkan driver; mesa's software one will do: ``apt-get install mesa-vulkan-driver
 from __future__ import annotations
 
 import importlib.util
+import signal
 import socket
 import subprocess
+import threading
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -63,6 +65,11 @@ def open_viewer(
         args.append("--serve-web")
         if web_port is not None:
             args += ["--web-viewer-port", str(web_port)]
+    # Ctrl-C (SIGINT) closes the viewer, also where the process was started with SIGINT
+    # ignored (a background job of a non-interactive shell: Python then installs no
+    # handler of its own, and the viewer could not be stopped but by SIGKILL)
+    main = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler) if main else None
     proc = subprocess.Popen([*args, str(path)])
     try:
         return proc.wait()
@@ -74,6 +81,9 @@ def open_viewer(
             proc.kill()
             proc.wait()
         return 130
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGINT, previous)
 
 
 def recording_info(path: Path) -> dict[str, Any]:

@@ -3,6 +3,7 @@ any view (a real headless viewer on a real recording); ``netsim view`` refuses b
 
 from __future__ import annotations
 
+import contextlib
 import glob
 import os
 import signal
@@ -135,6 +136,7 @@ def test_view_web_listens_on_loopback_only(tmp_path: Path) -> None:
         [sys.executable, "-m", "netsim", "view", str(rrd), "--web", "--port", str(port),
          "--web-port", str(web_port)],
         env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+        start_new_session=True,  # its own group: teardown can end the viewer with it
     )  # fmt: skip
     try:
         deadline = time.monotonic() + 60
@@ -151,4 +153,10 @@ def test_view_web_listens_on_loopback_only(tmp_path: Path) -> None:
         assert {ip for ip, _ in found} == {"127.0.0.1"}, found
     finally:
         proc.send_signal(signal.SIGINT)  # netsim view stops its viewer on Ctrl-C
-        assert proc.wait(timeout=30) == 130
+        try:
+            code = proc.wait(timeout=30)
+        finally:
+            with contextlib.suppress(ProcessLookupError):
+                os.killpg(proc.pid, signal.SIGKILL)  # a viewer left behind (none if it worked)
+            proc.wait()
+    assert code == 130
