@@ -60,8 +60,8 @@ def values(a: NDArray[Any]) -> list[Any]:
 
 def dumps(obj: Any) -> bytes:
     """JSON, compact; numpy arrays as lists; floats exactly (shortest round-trip form),
-    NaN and infinities as ``null``. orjson: Python's own encoder cost ~2 us per float on
-    the project's machine, ~0.9 ms for one step of the metro's trains."""
+    NaN and infinities as ``null``. orjson: Python's own encoder cost 1-2 us per float on
+    the project's machine, up to ~0.9 ms for one step of the metro's trains."""
     return orjson.dumps(obj, option=orjson.OPT_SERIALIZE_NUMPY)
 
 

@@ -1,0 +1,178 @@
+"""Where a coupled step goes, and what SUMO's own step costs around it (docs/performance.md).
+
+    python benchmarks/bench_step_parts.py parts           # the parts of netsim's step
+    python benchmarks/bench_step_parts.py sumo-cache      # SUMO alone, with setSpeed, with
+                                                          # memory work between its steps
+    python benchmarks/bench_step_parts.py service         # the live service's own work
+    python benchmarks/bench_step_parts.py encode          # JSON: Python's encoder, orjson
+
+``parts``: direttissima 07:00-09:00 coupled (as ``bench_engine.py --case coupled --quick``),
+every call of the step wrapped with a timer; µs per step for each. ``sumo-cache``: SUMO
+alone on the same routes, (a) stepping only, (b) with ``setSpeed`` on every train every
+step, (c) the same with a 1.6 MB numpy sort between steps (work that evicts SUMO's data
+from the caches, as netsim's step does). ``service``: metro-750v 08:00-08:05 with the
+service attached to its in-memory bus; µs per step in the service's hook between steps
+and in its publishing sink. Each runs in this process; run each a few times (the machine
+is noisy).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import tempfile
+import time
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+QUICK = (7 * 3600.0, 9 * 3600.0)
+
+
+def _timed(obj: Any, name: str, label: str, total: dict[str, float]) -> None:
+    fn: Callable[..., Any] = getattr(obj, name)
+    total[label] = 0.0
+    perf = time.perf_counter
+
+    def wrapped(*a: Any, **k: Any) -> Any:
+        t = perf()
+        try:
+            return fn(*a, **k)
+        finally:
+            total[label] += perf() - t
+
+    setattr(obj, name, wrapped)
+
+
+def parts() -> None:
+    from netsim.engine import loop
+    from netsim.engine.model import compile_run
+    from netsim.engine.run import default_cache_dir
+    from netsim.scenario import load_scenario
+    from netsim.traffic.sumo.adapter import SumoTraffic
+    from netsim.traffic.sumo.network import build_network
+    from netsim.traffic.sumo.routes import write_routes
+
+    sc = load_scenario(ROOT / "timetables" / "direttissima.yaml")
+    model = compile_run(sc, start_s=QUICK[0], end_s=QUICK[1])
+    network = build_network(sc.line, cache_dir=default_cache_dir())
+    with tempfile.TemporaryDirectory(prefix="bench-parts-") as tmp:
+        routes = Path(tmp) / "routes.rou.xml"
+        vehicles = write_routes(model.trips, network, sc.line, sc.rolling_stock, routes)
+        traffic = SumoTraffic(
+            network, routes, begin_s=model.start_s, end_s=model.end_s, step_s=model.step_s
+        )
+        engine = loop.Engine(model, traffic, vehicles)
+        for _ in range(50):  # the compiled kernels loaded, the first trains running
+            engine.step()
+        total: dict[str, float] = {}
+        for fn in ("sync_from_sumo", "observe", "drive", "prepare_efforts",
+                   "apply_line_response", "advance"):  # fmt: skip
+            _timed(loop, fn, fn, total)
+        for name in ("step", "read", "set_speed"):
+            _timed(traffic, name, f"traffic.{name}", total)
+        assert engine.solver is not None and engine.ledger is not None
+        _timed(engine.solver, "solve", "solver.solve", total)
+        _timed(engine.ledger, "add", "ledger.add", total)
+        _timed(engine.tally, "step", "tally.step", total)
+        _timed(engine, "_record", "step record", total)
+        n0, t = engine.steps, time.perf_counter()
+        engine.run()
+        wall, n = time.perf_counter() - t, engine.steps - n0
+    print(f"direttissima 07:00-09:00: {n} steps, {wall / n * 1e6:.0f} us per step")
+    for label, s in total.items():
+        print(f"  {label:22s} {s / n * 1e6:7.1f} us")
+    print(f"  {'the rest (the loop)':22s} {(wall - sum(total.values())) / n * 1e6:7.1f} us")
+
+
+def sumo_cache() -> None:
+    import libsumo
+    import numpy as np
+    from bench_engine import _sumo_setup
+
+    from netsim.traffic.sumo.adapter import sumo_args
+
+    results = {}
+    for mode in ("alone", "setSpeed", "setSpeed + sort between steps"):
+        with tempfile.TemporaryDirectory(prefix="bench-sumo-cache-") as tmp:
+            _, model, network, routes, end = _sumo_setup(argparse.Namespace(quick=True), Path(tmp))
+            libsumo.start(sumo_args(network, routes, begin_s=model.start_s, end_s=end, step_s=1.0))
+            v, spent, n = libsumo.vehicle, 0.0, 0
+            while libsumo.simulation.getTime() < end - 0.5:
+                t = time.perf_counter()
+                libsumo.simulationStep()
+                spent += time.perf_counter() - t
+                n += 1
+                if mode == "alone":
+                    continue
+                for vid in libsumo.simulation.getDepartedIDList():
+                    v.setSpeedMode(vid, 31)
+                if mode.endswith("between steps"):
+                    np.sort(np.random.default_rng(n).random(200_000))
+                for vid in v.getIDList():
+                    v.setSpeed(vid, min(v.getSpeed(vid) + 0.5, 70.0))
+            libsumo.close()
+        results[mode] = spent / n * 1e6
+    print("SUMO's simulationStep, direttissima 07:00-09:00 routes (us per step):")
+    for mode, us in results.items():
+        print(f"  {mode:32s} {us:7.1f}")
+
+
+def service() -> None:
+    import netsim.service.service as svc
+    from netsim.engine.run import RunOptions, run_scenario
+    from netsim.scenario import load_scenario
+    from netsim.service import publisher
+    from netsim.service.bus import MemoryBus
+
+    sc = load_scenario(ROOT / "timetables" / "metro-750v.yaml")
+    total: dict[str, float] = {}
+    _timed(svc.Service, "between_steps", "between steps (service)", total)
+    _timed(publisher.LinePublisher, "step", "publisher sink", total)
+    with tempfile.TemporaryDirectory(prefix="bench-service-parts-") as tmp:
+        out = Path(tmp)
+        service = svc.Service(MemoryBus(), svc.ServeOptions("bench", out_dir=out))
+        opts = RunOptions(start_s=8 * 3600.0, end_s=8 * 3600.0 + 300, out_dir=out)
+        res = run_scenario(sc, opts, attach=service.attach)
+        service.close()
+    n = res.engine.steps
+    print(f"metro-750v 08:00-08:05 on the in-memory bus: {n} steps (us per step)")
+    for label, s in total.items():
+        print(f"  {label:24s} {s / n * 1e6:7.1f}")
+
+
+def encode() -> None:
+    import json
+    import timeit
+
+    import numpy as np
+
+    from netsim.service.payload import dumps
+
+    block = np.random.default_rng(1).random((13, 26)) * 1e4  # a metro step's train columns
+    as_lists = {"x": block.tolist()}
+    as_arrays = {"x": list(block)}
+    x = float(block[0, 0])
+    for label, fn in (
+        ("repr of one float", lambda: repr(x)),
+        ("json.dumps, 13 x 26 floats", lambda: json.dumps(as_lists, allow_nan=False)),
+        ("payload.dumps (orjson), the same", lambda: dumps(as_arrays)),
+    ):
+        n = 200 if "json" in label else 20000
+        best = min(timeit.repeat(fn, number=n, repeat=5)) / n
+        print(f"  {label:34s} {best * 1e6:8.2f} us")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("what", choices=("parts", "sumo-cache", "service", "encode"))
+    args = ap.parse_args()
+    {"parts": parts, "sumo-cache": sumo_cache, "service": service, "encode": encode}[args.what]()
+
+
+if __name__ == "__main__":
+    main()
