@@ -22,30 +22,15 @@ import argparse
 import sys
 import tempfile
 import time
-from collections.abc import Callable
 from pathlib import Path
-from typing import Any
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
+from bench_engine import Clock  # noqa: E402
+
 QUICK = (7 * 3600.0, 9 * 3600.0)
-
-
-def _timed(obj: Any, name: str, label: str, total: dict[str, float]) -> None:
-    fn: Callable[..., Any] = getattr(obj, name)
-    total[label] = 0.0
-    perf = time.perf_counter
-
-    def wrapped(*a: Any, **k: Any) -> Any:
-        t = perf()
-        try:
-            return fn(*a, **k)
-        finally:
-            total[label] += perf() - t
-
-    setattr(obj, name, wrapped)
 
 
 def parts() -> None:
@@ -69,24 +54,24 @@ def parts() -> None:
         engine = loop.Engine(model, traffic, vehicles)
         for _ in range(50):  # the compiled kernels loaded, the first trains running
             engine.step()
-        total: dict[str, float] = {}
+        clock = Clock()
         for fn in ("sync_from_sumo", "observe", "drive", "prepare_efforts",
                    "apply_line_response", "advance"):  # fmt: skip
-            _timed(loop, fn, fn, total)
+            clock.wrap(loop, fn, fn)
         for name in ("step", "read", "set_speed"):
-            _timed(traffic, name, f"traffic.{name}", total)
+            clock.wrap(traffic, name, f"traffic.{name}")
         assert engine.solver is not None and engine.ledger is not None
-        _timed(engine.solver, "solve", "solver.solve", total)
-        _timed(engine.ledger, "add", "ledger.add", total)
-        _timed(engine.tally, "step", "tally.step", total)
-        _timed(engine, "_record", "step record", total)
+        clock.wrap(engine.solver, "solve", "solver.solve")
+        clock.wrap(engine.ledger, "add", "ledger.add")
+        clock.wrap(engine.tally, "step", "tally.step")
+        clock.wrap(engine, "_record", "step record")
         n0, t = engine.steps, time.perf_counter()
         engine.run()
         wall, n = time.perf_counter() - t, engine.steps - n0
     print(f"direttissima 07:00-09:00: {n} steps, {wall / n * 1e6:.0f} us per step")
-    for label, s in total.items():
+    for label, s in clock.total.items():
         print(f"  {label:22s} {s / n * 1e6:7.1f} us")
-    print(f"  {'the rest (the loop)':22s} {(wall - sum(total.values())) / n * 1e6:7.1f} us")
+    print(f"  {'the rest (the loop)':22s} {(wall - sum(clock.total.values())) / n * 1e6:7.1f} us")
 
 
 def sumo_cache() -> None:
@@ -130,9 +115,9 @@ def service() -> None:
     from netsim.service.bus import MemoryBus
 
     sc = load_scenario(ROOT / "timetables" / "metro-750v.yaml")
-    total: dict[str, float] = {}
-    _timed(svc.Service, "between_steps", "between steps (service)", total)
-    _timed(publisher.LinePublisher, "step", "publisher sink", total)
+    clock = Clock()
+    clock.wrap(svc.Service, "between_steps", "between steps (service)")
+    clock.wrap(publisher.LinePublisher, "step", "publisher sink")
     with tempfile.TemporaryDirectory(prefix="bench-service-parts-") as tmp:
         out = Path(tmp)
         service = svc.Service(MemoryBus(), svc.ServeOptions("bench", out_dir=out))
@@ -141,7 +126,7 @@ def service() -> None:
         service.close()
     n = res.engine.steps
     print(f"metro-750v 08:00-08:05 on the in-memory bus: {n} steps (us per step)")
-    for label, s in total.items():
+    for label, s in clock.total.items():
         print(f"  {label:24s} {s / n * 1e6:7.1f}")
 
 

@@ -200,15 +200,11 @@ class Engine:
         self.n_substations = self.supply.solver.n_substations
         self.supply_changes += 1
 
-    def voltage_points(self) -> list[tuple[FloatArray, FloatArray]] | None:
-        """Per track, the last solve's node and train chainages and voltages (the line is
-        linear between them, ``VoltageProfile.points``); None before the first solve."""
-        later = self.voltage_points_later()
-        return None if later is None else later()
-
     def voltage_points_later(self) -> Callable[[], list[tuple[FloatArray, FloatArray]]] | None:
-        """:meth:`voltage_points` of this step, to compute later (e.g. in another thread,
-        when a query asks: a solve's arrays are not changed by the steps after it)."""
+        """Per track, the last solve's node and train chainages and voltages (the line is
+        linear between them, ``VoltageProfile.points``), to compute when called (e.g. in
+        another thread, when a query asks: a solve's arrays are not changed by the steps
+        after it); None before the first solve."""
         if self.last_solve is None or self.profile is None:
             return None
         return partial(self.profile.points, *self.last_solve)
