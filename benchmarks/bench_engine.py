@@ -120,11 +120,18 @@ def coupled_run(
         setup["network_from_cache"] = time.perf_counter() - t
         t = time.perf_counter()
         routes = Path(tmp) / "routes.rou.xml"
-        vehicles = write_routes(model.trips, network, scenario.line, scenario.rolling_stock, routes)
+        vehicles = write_routes(
+            model.trips, network, scenario.line, scenario.rolling_stock, routes, turns=model.turns
+        )
         setup["routes"] = time.perf_counter() - t
         t = time.perf_counter()
         traffic = SumoTraffic(
-            network, routes, begin_s=model.start_s, end_s=model.end_s, step_s=model.step_s
+            network,
+            routes,
+            begin_s=model.start_s,
+            end_s=model.end_s,
+            step_s=model.step_s,
+            vehicles=vehicles,
         )
         setup["sumo_start"] = time.perf_counter() - t
         t = time.perf_counter()
@@ -325,6 +332,8 @@ def _sumo_setup(args: argparse.Namespace, folder: Path) -> tuple[Any, Any, Any, 
     model = compile_run(sc, start_s=start, end_s=end, power=False)
     network = build_network(sc.line, cache_dir=default_cache_dir())
     routes = folder / "routes.rou.xml"
+    # each trip its own timed vehicle: SUMO alone has no adapter to insert a turned trip
+    # when its unit has left (the coupled case runs the circulations' turns)
     write_routes(model.trips, network, sc.line, sc.rolling_stock, routes)
     return sc, model, network, routes, model.end_s
 

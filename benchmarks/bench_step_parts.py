@@ -47,9 +47,16 @@ def parts() -> None:
     network = build_network(sc.line, cache_dir=default_cache_dir())
     with tempfile.TemporaryDirectory(prefix="bench-parts-") as tmp:
         routes = Path(tmp) / "routes.rou.xml"
-        vehicles = write_routes(model.trips, network, sc.line, sc.rolling_stock, routes)
+        vehicles = write_routes(
+            model.trips, network, sc.line, sc.rolling_stock, routes, turns=model.turns
+        )
         traffic = SumoTraffic(
-            network, routes, begin_s=model.start_s, end_s=model.end_s, step_s=model.step_s
+            network,
+            routes,
+            begin_s=model.start_s,
+            end_s=model.end_s,
+            step_s=model.step_s,
+            vehicles=vehicles,
         )
         engine = loop.Engine(model, traffic, vehicles)
         for _ in range(50):  # the compiled kernels loaded, the first trains running

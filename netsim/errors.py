@@ -17,7 +17,7 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 from typing import Literal
 
-__all__ = ["MAX_REPORTED", "InputError", "NetsimError", "Problem", "SolverError"]
+__all__ = ["MAX_REPORTED", "InputError", "NetsimError", "Problem", "SolverError", "TrafficError"]
 
 #: most problems of one input printed (and located in detail); the rest are counted
 MAX_REPORTED = 50
@@ -87,3 +87,7 @@ class InputError(NetsimError):
 
 class SolverError(NetsimError):
     """A numerical solver could not produce a trustworthy answer; the message says why."""
+
+
+class TrafficError(NetsimError):
+    """The traffic simulator refused what netsim asked of it; the message says what."""

@@ -62,6 +62,10 @@ _EMPTY = np.zeros(0)
 _WATCH_EVERY = 10
 
 
+def _follows(info: VehicleInfo, slot_of: Mapping[str, int]) -> int:
+    return -1 if info.deferred is None else slot_of.get(info.deferred.follows, -1)
+
+
 #: between two steps: ``False`` stops the run
 Control = Callable[["Engine"], bool]
 _STOPPED = "stopped by a control message"
@@ -93,6 +97,13 @@ class Engine:
         self.stops = StopPlan(model.vehicle_ids, vehicles)
         if not np.array_equal(self.stops.direction, model.direction):
             raise ValueError("the vehicles' routes and the run model disagree on directions")
+        # circulations: the unit of each trip, and the slot of the trip a turned trip follows
+        # (its unit's on-board storage carries over; −1: a trip that starts on its own)
+        self.unit_of = {v: vehicles[v].unit for v in model.vehicle_ids}
+        slot_of = self.slots.slot_of
+        self._follows = np.array(
+            [_follows(vehicles[v], slot_of) for v in model.vehicle_ids], dtype=np.intp
+        )
         self.state = new_state(
             fleet,
             position_m=self.stops.origin_m.copy(),
@@ -218,6 +229,10 @@ class Engine:
         st.acceleration_m_per_s2[slots] = 0.0
         st.efforts_n[:, slots] = 0.0
         st.pantograph_voltage_v[slots] = self.model.nominal_voltage_v
+        before = self._follows[slots]
+        turned = before >= 0
+        if turned.any():  # the unit's on-board storage is as its last trip left it
+            st.storage_soc[slots[turned]] = st.storage_soc[before[turned]]
         self.was_stopped[slots] = False
         self.tally.entered(slots, self.time_s)
 
@@ -275,7 +290,7 @@ class Engine:
             ended = was & ~stopped
             fresh = self.slots.slot_of
             todo = act[ended]
-            self.stops.departed(todo, self.time_s)
+            self.stops.departed(todo, self.time_s, st.position_m)
             if new:
                 todo = np.union1d(todo, [fresh[i] for i in new]).astype(np.intp)
             self._retarget(todo)

@@ -1,6 +1,7 @@
 """One compile step: a validated scenario → everything the step loop needs.
 
-``compile_run(scenario)`` expands the timetable into vehicles (one per trip), compiles
+``compile_run(scenario)`` expands the timetable into vehicles (one per trip; a
+circulation's unit turning at a terminus links two of them, ``turns``), compiles
 their rolling stock into one fleet (a slot per vehicle), the line into a physics profile
 and braking envelopes per (track, direction, rolling stock), and — unless the supply is
 ideal — the power supply into the solver's tables with a track → conductor map and the
@@ -24,6 +25,7 @@ from numpy.typing import NDArray
 from netsim.errors import InputError
 from netsim.scenario import Scenario, Trip, expand_trips, format_time
 from netsim.scenario.rolling_stock import RollingStock
+from netsim.scenario.schedule import Turn, circulation_turns
 from netsim.traffic.envelope import EnvelopeSpec, SpeedEnvelopes, build_envelopes
 from netsim.traffic.fleet import Fleet, compile_fleet
 from netsim.traffic.line_profile import LineProfile, profile_from_line
@@ -62,6 +64,7 @@ class RunModel:
     end_s: float
     step_s: float
     trips: tuple[Trip, ...]
+    turns: tuple[Turn, ...]  # the circulations' units turning between two of the trips
     vehicle_ids: tuple[str, ...]
     fleet: Fleet
     profile: LineProfile
@@ -167,6 +170,7 @@ def compile_run(
         end_s=t1,
         step_s=dt,
         trips=tuple(trips),
+        turns=tuple(circulation_turns(scenario.timetable, trips)),
         vehicle_ids=ids,
         fleet=fleet,
         profile=profile,

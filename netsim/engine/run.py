@@ -84,7 +84,9 @@ def sumo_traffic(
     sc = model.scenario
     network = build_network(sc.line, cache_dir=cache_dir)
     routes = work_dir / "routes.rou.xml"
-    vehicles = write_routes(model.trips, network, sc.line, sc.rolling_stock, routes)
+    vehicles = write_routes(
+        model.trips, network, sc.line, sc.rolling_stock, routes, turns=model.turns
+    )
     traffic = SumoTraffic(
         network,
         routes,
@@ -92,6 +94,7 @@ def sumo_traffic(
         end_s=model.end_s,
         step_s=model.step_s,
         seed=seed,
+        vehicles=vehicles,
     )
     return traffic, vehicles
 

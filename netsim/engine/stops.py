@@ -17,7 +17,7 @@ from numpy.typing import NDArray
 
 from netsim.traffic.sumo.routes import VehicleInfo
 
-__all__ = ["AHEAD_M", "AIM_BEYOND_M", "StopPlan"]
+__all__ = ["AHEAD_M", "AIM_BEYOND_M", "AT_STOP_M", "StopPlan"]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.intp]
@@ -25,6 +25,8 @@ IntArray = NDArray[np.intp]
 AIM_BEYOND_M = 0.2
 #: a stop less than this far ahead is behind the train (it is standing at it or passed it)
 AHEAD_M = 1.0
+#: a stop that begins or ends this close to a scheduled stop point is one at that stop
+AT_STOP_M = 5.0
 
 
 def _times(values: list[float | None]) -> FloatArray:
@@ -50,11 +52,13 @@ class StopPlan:
         self.arrived_s = [np.full(x.size, np.nan) for x in self.chainage]
         self.left_s = [np.full(x.size, np.nan) for x in self.chainage]
 
-    def departed(self, slots: IntArray, time_s: float) -> None:
-        """Trains whose SUMO stop ended: they leave the stop they were aiming at."""
+    def departed(self, slots: IntArray, time_s: float, position_m: FloatArray) -> None:
+        """Trains whose SUMO stop ended: they leave the stop they stand at (also a turned
+        trip's first stop, where its unit stood through the turn)."""
         for k in slots:
-            i = int(self.target[k])
-            if i >= 0 and np.isnan(self.left_s[k][i]):
+            gap = np.abs(self.chainage[k] - position_m[k])
+            i = int(np.argmin(gap))
+            if gap[i] <= AT_STOP_M and np.isnan(self.left_s[k][i]):
                 self.left_s[k][i] = time_s
 
     def next_target(self, slots: IntArray, position_m: FloatArray) -> FloatArray:

@@ -115,8 +115,43 @@ def _per_train(engine: Engine) -> dict[str, Any]:
             row["min_pantograph_voltage_v"] = _f(acc.min_voltage_v[k])
             row["mean_useful_voltage_v"] = _f(acc.mean_useful_voltage_v[k])
             row["regeneration_to_other_trains_kwh"] = _f(acc.regen_to_trains_j[k] / KWH)
+        if engine.unit_of.get(tid) is not None:
+            row["unit"] = engine.unit_of[tid]
         out[tid] = row
     return out
+
+
+_UNIT_SUMS = (
+    "traction_at_wheel_kwh",
+    "pantograph_drawn_kwh",
+    "regeneration_accepted_kwh",
+    "onboard_resistors_kwh",
+    "pneumatic_brake_heat_kwh",
+)
+
+
+def _per_unit(engine: Engine, per_train: dict[str, Any]) -> dict[str, Any]:
+    """Per circulation: its trips that ran, in order, their energy summed, and how late
+    each turned trip left its first stop, where its unit stood through the turn, against
+    its timetable (a late arrival and the minimum turnaround can delay it; the engine sees
+    a stop end at the end of the step in which it ends, hence the step subtracted)."""
+    m = engine.model
+    slot_of = engine.slots.slot_of
+    departure = {t.id: t.departure_s for t in m.trips}
+    out: dict[str, Any] = {}
+    for turn in m.turns:
+        unit = out.setdefault(turn.unit, {"trips": [], "turn_departure_delay_s": {}})
+        for tid in (turn.arriving, turn.departing):
+            if tid in per_train and tid not in unit["trips"]:
+                unit["trips"].append(tid)
+        left = engine.stops.left_s[slot_of[turn.departing]][0]
+        if not math.isnan(left):
+            late = left - m.step_s - departure[turn.departing]
+            unit["turn_departure_delay_s"][turn.departing] = _f(late)
+    for unit in out.values():
+        for key in _UNIT_SUMS:
+            unit[key] = _f(sum(per_train[t][key] or 0.0 for t in unit["trips"]))
+    return {k: v for k, v in out.items() if v["trips"]}
 
 
 def _voltage(engine: Engine) -> dict[str, Any]:
@@ -214,6 +249,7 @@ def build_summary(engine: Engine, outcome: RunOutcome, *, wall_time_s: float) ->
     m = engine.model
     simulated = max(engine.time_s - m.start_s, 0.0)
     subs, sto = _sources(engine)
+    per_train = _per_train(engine)
     safety = engine.traffic.safety()
     return {
         "scenario": {"name": m.scenario.name, "sha256": resolved_sha256(engine)},
@@ -234,7 +270,8 @@ def build_summary(engine: Engine, outcome: RunOutcome, *, wall_time_s: float) ->
             "emergency_braking": safety.emergency_braking,
             "teleports": safety.teleports,
         },
-        "per_train": _per_train(engine),
+        "per_train": per_train,
+        "per_unit": _per_unit(engine, per_train),
         "per_substation": subs,
         "per_storage": sto,
     }

@@ -7,12 +7,9 @@ from numpy.typing import NDArray
 
 from netsim.engine.model import RunModel
 from netsim.engine.record import StepRecord
-from netsim.engine.stops import StopPlan
+from netsim.engine.stops import AT_STOP_M, StopPlan
 
-__all__ = ["AT_STOP_M", "Tally"]
-
-#: a stop that begins this close to a scheduled stop point is the arrival there
-AT_STOP_M = 5.0
+__all__ = ["Tally"]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.intp]

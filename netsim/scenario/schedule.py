@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import re
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 from netsim.scenario.line import Line
@@ -12,6 +13,8 @@ __all__ = [
     "MAX_TRIPS",
     "Trip",
     "TripStop",
+    "Turn",
+    "circulation_turns",
     "copies",
     "expand_trips",
     "running_track",
@@ -132,3 +135,29 @@ def expand_trips(timetable: Timetable, line: Line) -> list[Trip]:
             )
     trips.sort(key=lambda t: (t.departure_s, t.id))
     return trips
+
+
+@dataclass(frozen=True, slots=True)
+class Turn:
+    """A unit of a circulation turning at a terminus: it arrives with trip ``arriving``,
+    stands at that platform at least ``min_turnaround_s`` and runs trip ``departing`` next
+    (which cannot leave before the unit has turned, however late ``arriving`` was)."""
+
+    unit: str  # the circulation's id
+    arriving: str
+    departing: str
+    departure_s: float  # the departing trip's scheduled departure
+    min_turnaround_s: float
+
+
+def circulation_turns(timetable: Timetable, trips: Sequence[Trip]) -> list[Turn]:
+    """The turns of ``timetable``'s circulations between two of ``trips`` (a pair with one
+    trip outside ``trips``, e.g. outside a run's window, is no turn: each then runs alone).
+    The scenario's checks have made sure that each pair connects in time and place."""
+    by_id = {t.id: t for t in trips}
+    out = []
+    for circ in timetable.circulations:
+        for a, b in zip(circ.services, circ.services[1:], strict=False):
+            if a in by_id and b in by_id:
+                out.append(Turn(circ.id, a, b, by_id[b].departure_s, circ.min_turnaround_s))
+    return out

@@ -28,7 +28,12 @@ def fake_traffic(
     sc = model.scenario
     network = build_network(sc.line, cache_dir=cache_dir)
     vehicles = write_routes(
-        model.trips, network, sc.line, sc.rolling_stock, work_dir / "routes.rou.xml"
+        model.trips,
+        network,
+        sc.line,
+        sc.rolling_stock,
+        work_dir / "routes.rou.xml",
+        turns=model.turns,
     )
     return FakeTraffic(vehicles, begin_s=model.start_s, step_s=model.step_s), vehicles
 

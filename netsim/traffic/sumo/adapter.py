@@ -25,13 +25,20 @@ the command, so trains stop at red signals and behind leaders):
 * ``step()`` returns the time at the end of the step (``simulation.getTime``); a
   vehicle departs in the step that begins at its ``depart`` and so first appears in
   ``departed`` with ``time_s = departure + step_s``, at rest at its first stop point.
+* A circulation's turned trip (``VehicleInfo.deferred``) is reported departed in the
+  step in which the trip it follows leaves SUMO: the unit turns, off SUMO's tracks
+  (terminus sidings and platforms beyond one per track are not in the network), and
+  ``read`` gives it at rest and stopped at its departure platform. When its departure
+  comes, or the turnaround after it got there if that is later, the adapter inserts it
+  (``vehicle.add``, ``setBusStop`` for its stops) and SUMO places it at that platform in
+  the next step, as it does a timed vehicle (later, if the platform is occupied).
 * ``--step-method.ballistic``: a step advances the position by the mean of the old and
   the new speed, as netsim's own integration does.
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Protocol
@@ -39,7 +46,9 @@ from typing import Any, Protocol
 import numpy as np
 from numpy.typing import NDArray
 
+from netsim.errors import TrafficError
 from netsim.traffic.sumo.network import SumoNetwork
+from netsim.traffic.sumo.routes import VehicleInfo, stop_times
 
 __all__ = ["SafetyCounters", "StepEvents", "SumoTraffic", "Traffic", "sumo_args"]
 
@@ -84,6 +93,27 @@ class Traffic(Protocol):
     def close(self) -> None: ...
 
 
+@dataclass(slots=True)
+class _Parked:
+    """A circulation's unit turning: off SUMO's tracks, at rest at the departure platform
+    of its next trip, until ``release_s`` (its departure, or the turnaround after it got
+    there) and SUMO has inserted it there."""
+
+    info: VehicleInfo
+    place: tuple[int, float, float, bool]  # track, chainage, speed, stopped as read
+    release_s: float
+    inserted: bool = False
+
+    @classmethod
+    def of(cls, info: VehicleInfo, time_s: float) -> _Parked:
+        first = info.stops[0]  # departure and dwell: the trip's departure and turnaround
+        departure = time_s if first.departure_s is None else first.departure_s
+        release = max(departure, time_s + first.dwell_s)
+        return cls(info, (info.track, first.chainage_m, 0.0, True), release)
+
+
+#: libsumo's "no until" (``INVALID_DOUBLE_VALUE``)
+_NO_UNTIL = -1073741824.0
 _active: list[SumoTraffic] = []  # libsumo holds one simulation per process
 
 
@@ -140,6 +170,7 @@ class SumoTraffic:
         step_s: float,
         seed: int = 42,
         extra_args: Sequence[str] = (),
+        vehicles: Mapping[str, VehicleInfo] | None = None,
     ) -> None:
         import libsumo
 
@@ -173,22 +204,67 @@ class SumoTraffic:
         self._edge_track = {e.id: e.track for e in network.edges.values()}
         self._last_track: dict[str, int] = {}
         self._counts = [0, 0, 0]
+        # trips that depart when their unit has turned, by the trip they follow
+        self._turns = {
+            v.deferred.follows: v for v in (vehicles or {}).values() if v.deferred is not None
+        }
+        self._parked: dict[str, _Parked] = {}  # units turning (off SUMO's tracks), by trip
         self._open = True
 
     def step(self) -> StepEvents:
         sim = self._sumo.simulation
         self._sumo.simulationStep()
-        departed = list(sim.getDepartedIDList())
-        for vid in departed:
+        time_s = sim.getTime()
+        parked = self._parked
+        departed = []
+        for vid in sim.getDepartedIDList():
             self._vehicle.setSpeedMode(vid, 31)
+            if parked.pop(vid, None) is None:  # a turned unit is running already for netsim
+                departed.append(vid)
         arrived = list(sim.getArrivedIDList())
         for vid in arrived:
             self._last_track.pop(vid, None)
+            turn = self._turns.pop(vid, None)
+            if turn is not None:  # the unit turns: it is the next trip from now on
+                parked[turn.id] = _Parked.of(turn, time_s)
+                departed.append(turn.id)
+        for p in parked.values():
+            if not p.inserted and time_s >= p.release_s - 1e-9:
+                self._insert(p.info)
+                p.inserted = True
         counts = self._counts
         counts[0] += sim.getCollidingVehiclesNumber()
         counts[1] += sim.getEmergencyStoppingVehiclesNumber()
         counts[2] += sim.getStartingTeleportNumber()
-        return StepEvents(sim.getTime(), departed, arrived)
+        return StepEvents(time_s, departed, arrived)
+
+    def _insert(self, info: VehicleInfo) -> None:
+        """A turned unit whose time has come: SUMO inserts it in the next step at its
+        departure platform, at rest, as it inserts a timed vehicle (later if the platform
+        is occupied); its stops after the first have an absolute ``until``."""
+        d = info.deferred
+        assert d is not None
+        v = self._vehicle
+        try:
+            v.add(
+                info.id,
+                d.route_id,
+                typeID=d.type_id,
+                depart="now",
+                departPos=f"{d.depart_pos_m:.3f}",
+                departSpeed="0",
+                arrivalPos=f"{d.arrival_pos_m:.3f}",
+            )
+            stops = info.stops[1:]
+            for i, stop in enumerate(stops):
+                duration, until = stop_times(stop, last=i == len(stops) - 1)
+                until_s = _NO_UNTIL if until is None else until
+                v.setBusStop(info.id, stop.stop_id, duration=duration, until=until_s)
+        except self._sumo.TraCIException as exc:
+            raise TrafficError(
+                f"SUMO did not take {info.id}, the next trip of unit {info.unit} after "
+                f"{d.follows}: {exc}"
+            ) from None
 
     def read(
         self,
@@ -202,6 +278,9 @@ class SumoTraffic:
         edge_track, last = self._edge_track, self._last_track
         road_of, distance_of, speed_of, state_of = self._getters
         n = len(ids)
+        if self._parked:
+            self._read_with_parked(ids, track, chainage_m, speed_m_per_s, stopped)
+            return
         # one comprehension per quantity and one bulk store: cheaper than n numpy stores
         chainage_m[:n] = [distance_of(vid) for vid in ids]
         speed_m_per_s[:n] = [speed_of(vid) for vid in ids]
@@ -214,10 +293,39 @@ class SumoTraffic:
                 last[ids[i]] = k
         track[:n] = tracks
 
+    def _read_with_parked(
+        self,
+        ids: Sequence[str],
+        track: IntArray,
+        chainage_m: FloatArray,
+        speed_m_per_s: FloatArray,
+        stopped: BoolArray,
+    ) -> None:
+        """``read`` while units turn: those are at rest and stopped at their departure
+        platform (not in SUMO); the others as SUMO has them."""
+        parked, last, edge_track = self._parked, self._last_track, self._edge_track
+        road_of, distance_of, speed_of, state_of = self._getters
+        for i, vid in enumerate(ids):
+            p = parked.get(vid)
+            if p is not None:
+                track[i], chainage_m[i], speed_m_per_s[i], stopped[i] = p.place
+                continue
+            chainage_m[i] = distance_of(vid)
+            speed_m_per_s[i] = speed_of(vid)
+            stopped[i] = state_of(vid) & 1
+            k = edge_track.get(road_of(vid), -1)
+            if k < 0:
+                k = last.get(vid, -1)
+            else:
+                last[vid] = k
+            track[i] = k
+
     def set_speed(self, ids: Sequence[str], speed_m_per_s: FloatArray) -> None:
         set_one = self._set_speed
+        parked = self._parked
         for vid, s in zip(ids, speed_m_per_s.tolist(), strict=True):
-            set_one(vid, s if s > 0.0 else 0.0)
+            if not parked or vid not in parked:
+                set_one(vid, s if s > 0.0 else 0.0)
 
     def safety(self) -> SafetyCounters:
         return SafetyCounters(*self._counts)

@@ -10,7 +10,10 @@ For unit tests of the engine's own logic. No signalling, no other trains: each v
   (as SUMO's own stop speed does), and so does coming to rest less than
   :data:`REACH_TOLERANCE_M` short of it; it then reports ``stopped`` and holds until
   the step after ``max(departure, reached + dwell)``;
-* at its last stop it rests ``max(dwell, 1 s)`` and then arrives and disappears.
+* at its last stop it rests ``max(dwell, 1 s)`` and then arrives and disappears;
+* a circulation's turned trip (``VehicleInfo.deferred``) departs in the step in which the
+  trip it follows arrived, standing at its first stop until ``max(departure, that time +
+  turnaround)``, as the SUMO adapter has it.
 """
 
 from __future__ import annotations
@@ -51,20 +54,32 @@ class FakeTraffic:
     ) -> None:
         self._time_s = begin_s
         self._step_s = step_s
-        self._pending = sorted(vehicles.values(), key=lambda v: (v.departure_s, v.id))
+        timed = [v for v in vehicles.values() if v.deferred is None]
+        self._pending = sorted(timed, key=lambda v: (v.departure_s, v.id))
+        self._turns: dict[str, VehicleInfo] = {
+            v.deferred.follows: v for v in vehicles.values() if v.deferred is not None
+        }
         self._trains: dict[str, _Train] = {}
 
     def step(self) -> StepEvents:
         t0, dt = self._time_s, self._step_s
         t1 = t0 + dt
         arrived = [vid for vid, train in self._trains.items() if self._advance(train, t0, t1)]
-        for vid in arrived:
-            del self._trains[vid]
         departed = []
         while self._pending and self._pending[0].departure_s <= t0 + 1e-9:
             info = self._pending.pop(0)
             self._trains[info.id] = _Train(info, info.stops[0].chainage_m)
             departed.append(info.id)
+        for vid in arrived:
+            del self._trains[vid]
+            turned = self._turns.pop(vid, None)
+            if turned is not None:  # the unit turns, standing at its departure platform
+                first = turned.stops[0]
+                train = _Train(turned, first.chainage_m, next_stop=0, stopped=True)
+                departure = t1 if first.departure_s is None else first.departure_s
+                train.release_s = max(departure, t1 + first.dwell_s)
+                self._trains[turned.id] = train
+                departed.append(turned.id)
         self._time_s = t1
         return StepEvents(t1, departed, arrived)
 
@@ -88,7 +103,7 @@ class FakeTraffic:
             train.chainage_m, train.speed_m_per_s, train.stopped = stop.chainage_m, 0.0, True
             last = train.next_stop == len(stops) - 1
             dwell = max(stop.dwell_s, MIN_LAST_DWELL_S) if last else stop.dwell_s
-            until = -1e300 if stop.departure_s is None or last else stop.departure_s
+            until = -1e300 if stop.departure_s is None else stop.departure_s
             train.release_s = max(until, t1 + dwell)
         else:
             train.chainage_m, train.speed_m_per_s = x_new, v_new

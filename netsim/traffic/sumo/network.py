@@ -13,8 +13,9 @@ at the edge start (negated on edges running down), so that
 ``rail_signal`` nodes. Crossovers are short edges from ``from_track`` at their chainage
 to ``to_track`` 50 m further in ``from_track``'s running direction; no route uses them.
 
-Not supported yet: reversal at a terminus (``turnback: true`` gets no two-way platform
-edge and no turn-around), so a train runs one trip on one track and disappears.
+Not built: the reversal move at a terminus (``turnback: true`` gets no two-way platform
+edge and no turn-around): a vehicle runs one trip on one track, and a circulation's unit
+turns off these tracks between its trips (:mod:`netsim.traffic.sumo.routes`).
 """
 
 from __future__ import annotations

@@ -83,7 +83,7 @@ def drive(
             trace.arrived[vid] = time_s
         for vid in events.departed:
             active.append(vid)
-            next_stop[vid] = 1
+            next_stop[vid] = 0 if vehicles[vid].deferred else 1  # a turned trip stands first
             trace.departed[vid] = time_s
         n = len(active)
         track = np.zeros(n, dtype=np.int64)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -10,12 +11,13 @@ import pytest
 
 from netsim.scenario.line import Station
 from netsim.scenario.model import Scenario
-from netsim.scenario.schedule import Trip, TripStop, expand_trips
+from netsim.scenario.schedule import Trip, TripStop, Turn, expand_trips
 from netsim.traffic.sumo import (
     FakeTraffic,
     SafetyCounters,
     SumoNetwork,
     SumoTraffic,
+    Traffic,
     VehicleInfo,
     build_network,
     write_routes,
@@ -172,3 +174,115 @@ def test_cost_per_step_is_small(tiny: Scenario, tiny_network: SumoNetwork, tmp_p
             traffic.set_speed(ids, np.full(n, 20.0))
         per_train_s = (time.perf_counter() - start) / 200 / n
     assert per_train_s < 50e-6
+
+
+def _turning_pair(tiny: Scenario, layover_s: float) -> tuple[list[Trip], list[Turn]]:
+    """T101 up to BETA, and its unit back as T202 leaving BETA ``layover_s`` after T101's
+    scheduled arrival there, calling at GAMMA (km 5) for a minute (a circulation with a
+    120 s minimum turnaround)."""
+    up, down = expand_trips(tiny.timetable, tiny.line)
+    assert up.arrival_s is not None
+    t = up.arrival_s + layover_s
+    stops = (
+        TripStop("BETA", None, t, 0.0),
+        TripStop("GAMMA", t + 200.0, t + 260.0, 30.0),
+        TripStop("ALPHA", t + 500.0, None, 0.0),
+    )
+    back = replace(down, route=("BETA", "GAMMA", "ALPHA"), departure_s=t, stops=stops)
+    return [up, back], [Turn("U1", up.id, back.id, back.departure_s, 120.0)]
+
+
+def _stood_s(trace: Trace, vid: str, chainage_m: float) -> np.ndarray:
+    """The times ``vid`` was reported stopped at ``chainage_m``."""
+    x, stood = trace.column(vid, 1), trace.column(vid, 3).astype(bool)
+    t: np.ndarray = trace.column(vid, 0)[stood & (np.abs(x - chainage_m) < 1.0)]
+    return t
+
+
+@pytest.mark.sumo
+@pytest.mark.parametrize("twin", [False, True], ids=["sumo", "twin"])
+def test_a_turning_unit_stands_at_its_departure_platform_through_its_turnaround(
+    tiny: Scenario, sumo_cache: Path, tmp_path: Path, twin: bool
+) -> None:
+    """T101 ends at BETA as any trip does (it leaves a second after coming to rest) and in
+    that step its unit is T202, at rest and stopped at BETA's down platform. On time, it
+    leaves at T202's departure. Late (driven at 8 m/s, some 14 min behind), it waits out
+    the 120 s turnaround, not its timetable."""
+    network, scenario = _gamma(tiny, sumo_cache)
+    trips, turns = _turning_pair(scenario, layover_s=330.0)
+    path = tmp_path / "turn.rou.xml"
+    vehicles = write_routes(trips, network, scenario.line, tiny.rolling_stock, path, turns=turns)
+    back = trips[1]
+    assert vehicles["T202"].deferred is not None and vehicles["T202"].unit == "U1"
+    assert vehicles["T101"].stops[-1].departure_s is None
+    first = vehicles["T202"].stops[0]
+    assert (first.departure_s, first.dwell_s) == (back.departure_s, 120.0)
+    end = back.departure_s + 1500.0
+    for slow, late in ((None, False), ({"T101": 8.0}, True)):
+        if twin:
+            traffic: Traffic = FakeTraffic(vehicles, begin_s=tiny.simulation.start, step_s=DT)
+        else:
+            traffic = SumoTraffic(
+                network, path, begin_s=tiny.simulation.start, end_s=end, step_s=DT,
+                vehicles=vehicles,
+            )  # fmt: skip
+        try:
+            trace = drive(traffic, vehicles, until_s=end, dt=DT, top_speed=slow)
+            assert traffic.safety() == SafetyCounters(0, 0, 0)
+        finally:
+            traffic.close()
+        rest = _stood_s(trace, "T101", 9800.0)[0]
+        assert trace.arrived["T101"] == rest + DT
+        appeared = trace.departed["T202"]
+        assert appeared == trace.arrived["T101"]
+        at_beta = _stood_s(trace, "T202", first.chainage_m)
+        assert at_beta[0] == appeared  # stopped from its first step, never moving before
+        assert np.array_equal(at_beta, np.arange(appeared, at_beta[-1] + DT / 2, DT))
+        if late:
+            assert appeared > back.departure_s
+            assert at_beta[-1] == appeared + 120.0
+        else:
+            assert appeared + 120.0 < back.departure_s
+            assert at_beta[-1] == back.departure_s
+        # it calls at GAMMA and leaves there at its departure (an until SUMO counted from the
+        # vehicle's departure would hold it there for hours), or as soon as it has dwelt
+        at_gamma = _stood_s(trace, "T202", 5000.0)
+        assert at_gamma.size >= 30
+        assert at_gamma[-1] <= max(back.stops[1].departure_s or 0.0, at_gamma[0] + 30.0) + DT
+        assert "T202" in trace.arrived
+
+
+@pytest.mark.sumo
+def test_a_turned_trips_route_is_loaded_when_its_unit_is_due(
+    tiny: Scenario, sumo_cache: Path, tmp_path: Path
+) -> None:
+    """SUMO reads a route file as time goes on (200 s ahead): a turned trip's route must be
+    loaded when its unit is due, although the file lists vehicles departing later (T303,
+    400 s after T202)."""
+    network, scenario = _gamma(tiny, sumo_cache)
+    trips, turns = _turning_pair(scenario, layover_s=330.0)
+    up, back = trips
+    shift = back.departure_s + 400.0 - up.departure_s
+    t303 = replace(
+        up,
+        id="T303",
+        service="T303",
+        departure_s=up.departure_s + shift,
+        stops=tuple(
+            replace(s, arrival_s=s.arrival_s and s.arrival_s + shift,
+                    departure_s=s.departure_s and s.departure_s + shift)
+            for s in up.stops
+        ),
+    )  # fmt: skip
+    path = tmp_path / "late-route.rou.xml"
+    vehicles = write_routes(
+        [*trips, t303], network, scenario.line, tiny.rolling_stock, path, turns=turns
+    )
+    end = t303.departure_s + 600.0
+    with SumoTraffic(
+        network, path, begin_s=tiny.simulation.start, end_s=end, step_s=DT, vehicles=vehicles
+    ) as traffic:
+        trace = drive(traffic, vehicles, until_s=end, dt=DT)
+        assert traffic.safety() == SafetyCounters(0, 0, 0)
+    assert trace.departed["T202"] == trace.arrived["T101"]
+    assert {"T101", "T202", "T303"} <= set(trace.arrived)
