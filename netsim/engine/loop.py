@@ -6,6 +6,8 @@ One step of length dt (docs/architecture.md has the picture)::
                                by its signalling; departures and arrivals by id
     read + sync_from_sumo      positions, speeds, tracks of the running trains: the truth
     stops                      a train whose SUMO stop ended aims at its next stop
+    signals                    each driver sees the first red signal ahead (block
+                               occupancy, netsim.traffic.signals)
     observe + drive            driver requests (held where SUMO holds the train)
     prepare_efforts            efforts after the lag, the demand at the pantograph
     power solve                voltages, delivered power, accepted regeneration
@@ -42,10 +44,11 @@ from netsim.power.limitation import Limitation
 from netsim.power.result import PowerResult
 from netsim.power.solver import PowerSolver
 from netsim.scenario import format_time
-from netsim.traffic.driver import STOP_SLOT, drive, new_driver, set_target
+from netsim.traffic.driver import SIGNAL_SLOT, STOP_SLOT, drive, new_driver, set_target
 from netsim.traffic.efforts import EffortPlan, StepContext, observe, prepare_efforts
 from netsim.traffic.line_coupling import apply_line_response
 from netsim.traffic.motion import advance
+from netsim.traffic.signals import red_signal_ahead
 from netsim.traffic.state import Commands, new_state, sync_from_sumo
 from netsim.traffic.sumo.adapter import Traffic
 from netsim.traffic.sumo.routes import VehicleInfo
@@ -104,6 +107,12 @@ class Engine:
         self._follows = np.array(
             [_follows(vehicles[v], slot_of) for v in model.vehicle_ids], dtype=np.intp
         )
+        # the driver's view of the signals: the red signal each train stops for (NaN: none);
+        # a unit turning between two trips occupies no block
+        self._red = np.full(n, np.nan)
+        self._turning = np.zeros(n, bool)
+        self._sig_version = -1
+        self._sig_static: tuple[FloatArray, FloatArray] = (_EMPTY, _EMPTY)
         self.state = new_state(
             fleet,
             position_m=self.stops.origin_m.copy(),
@@ -233,6 +242,7 @@ class Engine:
         turned = before >= 0
         if turned.any():  # the unit's on-board storage is as its last trip left it
             st.storage_soc[slots[turned]] = st.storage_soc[before[turned]]
+        self._turning[slots] = turned
         self.was_stopped[slots] = False
         self.tally.entered(slots, self.time_s)
 
@@ -241,6 +251,42 @@ class Engine:
         self.model.fleet.auxiliary_power_w[slots] = 0.0
         self.tally.left(slots, self.time_s)
         self.driver.target_position_m[STOP_SLOT, slots] = np.nan
+        red = slots[~np.isnan(self._red[slots])]
+        if red.size:
+            self._set_red(red, np.full(red.size, np.nan))
+
+    def _set_red(self, slots: IntArray, position_m: FloatArray) -> None:
+        self._red[slots] = position_m
+        model = self.model
+        set_target(
+            self.driver,
+            model.fleet,
+            self.state,
+            model.profile,
+            slot=SIGNAL_SLOT,
+            trains=slots,
+            position_m=position_m,
+            speed_m_per_s=np.zeros(slots.size),
+        )
+
+    def _signals(self, act: IntArray, track: IntArray, chain: FloatArray) -> None:
+        """Each running train's driver sees the first red signal ahead (on change only)."""
+        if self._sig_version != self.slots.version:
+            self._sig_static = (self.state.direction[act], self.model.fleet.length_m[act])
+            self._sig_version = self.slots.version
+        direction, length = self._sig_static
+        red = red_signal_ahead(
+            self.model.signals,
+            track=track,
+            head_m=chain,
+            direction=direction,
+            length_m=length,
+            on_track=~self._turning[act],
+        )
+        old = self._red[act]
+        changed = (red != old) & ~(np.isnan(red) & np.isnan(old))
+        if changed.any():
+            self._set_red(act[changed], red[changed])
 
     def _retarget(self, slots: FloatArray | NDArray[np.intp]) -> None:
         """Aim ``slots`` at their next scheduled stop ahead (or none)."""
@@ -291,6 +337,7 @@ class Engine:
             fresh = self.slots.slot_of
             todo = act[ended]
             self.stops.departed(todo, self.time_s, st.position_m)
+            self._turning[todo] = False
             if new:
                 todo = np.union1d(todo, [fresh[i] for i in new]).astype(np.intp)
             self._retarget(todo)
@@ -299,6 +346,7 @@ class Engine:
             if began.any():
                 self.tally.arrivals(act[began], st.position_m, self.time_s)
             self.was_stopped[act] = stopped
+        self._signals(act, track, chain)
 
         ctx = observe(fleet, st, model.profile, dt_s=self.dt)
         drive(fleet, st, ctx, self.driver, model.envelopes, dt_s=self.dt, out=self.cmd)

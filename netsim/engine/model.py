@@ -29,6 +29,8 @@ from netsim.scenario.schedule import Turn, circulation_turns
 from netsim.traffic.envelope import EnvelopeSpec, SpeedEnvelopes, build_envelopes
 from netsim.traffic.fleet import Fleet, compile_fleet
 from netsim.traffic.line_profile import LineProfile, profile_from_line
+from netsim.traffic.signals import SignalTable
+from netsim.traffic.sumo.geometry import signal_points_m
 from netsim.traffic.sumo.routes import trip_track
 
 if TYPE_CHECKING:
@@ -70,6 +72,7 @@ class RunModel:
     profile: LineProfile
     envelopes: SpeedEnvelopes
     envelope_row: IntArray  # per slot: row offset of its (track, direction, stock) envelope
+    signals: SignalTable  # every block signal of the line (what the driver sees)
     track_ids: tuple[str, ...]
     track_of: IntArray  # per slot: the trip's track index
     direction: FloatArray  # per slot: +1 up, −1 down
@@ -176,6 +179,7 @@ def compile_run(
         profile=profile,
         envelopes=envelopes,
         envelope_row=envelopes.row_offset(rows),
+        signals=SignalTable.of([signal_points_m(line, k) for k in range(len(track_ids))]),
         track_ids=track_ids,
         track_of=track_of,
         direction=direction,

@@ -64,6 +64,19 @@ def _row(label: str, value: Any, unit: str = "") -> str:
     return f"  {label:<44} {text:>14} {unit}"
 
 
+def _turns(units: dict[str, Any]) -> list[str]:
+    """Circulations: how many turned trips left late against their timetable."""
+    delays = [d for u in units.values() for d in u["turn_departure_delay_s"].values()]
+    if not delays:
+        return []
+    late = sum(1 for d in delays if d is not None and d > 60.0)
+    worst = max((d for d in delays if d is not None), default=None)
+    return [
+        _row(f"turns of {len(units)} units, leaving > 60 s late", f"{late} of {len(delays)}"),
+        _row("most late turn", worst, "s"),
+    ]
+
+
 def format_summary(s: dict[str, Any]) -> str:
     e, v, p, safety = s["energy_kwh"], s["voltage"], s["punctuality"], s["safety"]
     lines = [
@@ -110,6 +123,7 @@ def format_summary(s: dict[str, Any]) -> str:
         _row("max delay", p["max_delay_s"], "s"),
         _row("arrivals within 60 s", p["within_60_s"]),
         _row("stops not reached", p["not_reached"]),
+        *_turns(s.get("per_unit", {})),
         "safety (SUMO)",
         _row("collisions / emergency braking / teleports",
              f"{safety['collisions']} / {safety['emergency_braking']} / {safety['teleports']}"),

@@ -259,6 +259,12 @@ def test_followers_wait_at_signals_behind_a_delayed_train(run_sumo: Runner, tmp_
     assert waited_at_signal  # T103 stood before the 4 km signal while T101 dwelt at GAMMA
     arr = {(a["train"], a["station"]): a["delay_s"] for a in s["punctuality"]["arrivals"]}
     assert arr[("T103", "BETA")] > 60.0  # the follower was delayed by the held train
+    # the drivers see the red signals and brake for them themselves: what SUMO still takes
+    # away (its stop approach, car following) is a small part of the braking (with drivers
+    # blind to signals SUMO braked them and took 216 kWh, more than all the braking booked)
+    e = s["energy_kwh"]
+    braking = e["pneumatic_brake_heat_kwh"] + e["regeneration_at_pantographs_kwh"]
+    assert -e["sumo_speed_correction_kwh"] < 0.1 * braking
 
 
 @pytest.mark.slow
