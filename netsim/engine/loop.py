@@ -48,7 +48,7 @@ from netsim.traffic.driver import SIGNAL_SLOT, STOP_SLOT, drive, new_driver, set
 from netsim.traffic.efforts import EffortPlan, StepContext, observe, prepare_efforts
 from netsim.traffic.line_coupling import apply_line_response
 from netsim.traffic.motion import advance
-from netsim.traffic.signals import red_signal_ahead
+from netsim.traffic.signals import update_red_signals
 from netsim.traffic.state import Commands, new_state, sync_from_sumo
 from netsim.traffic.sumo.adapter import Traffic
 from netsim.traffic.sumo.routes import VehicleInfo
@@ -111,8 +111,7 @@ class Engine:
         # a unit turning between two trips occupies no block
         self._red = np.full(n, np.nan)
         self._turning = np.zeros(n, bool)
-        self._sig_version = -1
-        self._sig_static: tuple[FloatArray, FloatArray] = (_EMPTY, _EMPTY)
+        self._red_changed = np.zeros(n, np.intp)
         self.state = new_state(
             fleet,
             position_m=self.stops.origin_m.copy(),
@@ -271,22 +270,21 @@ class Engine:
 
     def _signals(self, act: IntArray, track: IntArray, chain: FloatArray) -> None:
         """Each running train's driver sees the first red signal ahead (on change only)."""
-        if self._sig_version != self.slots.version:
-            self._sig_static = (self.state.direction[act], self.model.fleet.length_m[act])
-            self._sig_version = self.slots.version
-        direction, length = self._sig_static
-        red = red_signal_ahead(
-            self.model.signals,
-            track=track,
-            head_m=chain,
-            direction=direction,
-            length_m=length,
-            on_track=~self._turning[act],
+        changed = self._red_changed
+        count = update_red_signals(
+            self.model.signals.keys,
+            act,
+            track,
+            chain,
+            self.state.direction,
+            self.model.fleet.length_m,
+            self._turning,
+            self._red,
+            changed,
         )
-        old = self._red[act]
-        changed = (red != old) & ~(np.isnan(red) & np.isnan(old))
-        if changed.any():
-            self._set_red(act[changed], red[changed])
+        if count:
+            slots = act[changed[:count]]
+            self._set_red(slots, self._red[slots])
 
     def _retarget(self, slots: FloatArray | NDArray[np.intp]) -> None:
         """Aim ``slots`` at their next scheduled stop ahead (or none)."""

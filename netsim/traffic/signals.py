@@ -9,21 +9,27 @@ with its own gradient-aware braking curve instead, and starts again when it clea
 
 So for every running train: the nearest point of another train ahead on its track (its
 rear, or any part of a train coming the other way on a two-way track), and the last
-signal before that point. When the train has no signal between its head and that
-point (the other train is in its own block) there is no signal target: SUMO's car
-following keeps the distance. Arrays over trains, no loop: two ``searchsorted`` over
-keys ``track × SPAN + chainage``.
+signal before that point. When the train has no signal between its head and that point
+(the other train is in its own block) there is no signal target: SUMO's car following
+keeps the distance.
+
+One compiled kernel per step (``update_red_signals``; a numpy version cost ~200 µs a
+step in the loop, this one a few): O(m²) over the m running trains, a binary search in
+the line's signals, and it writes only the targets that changed.
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
+from numba import njit
 from numpy.typing import NDArray
 
-__all__ = ["AIM_SHORT_M", "SignalTable", "red_signal_ahead"]
+__all__ = ["AIM_SHORT_M", "SignalTable", "red_signal_ahead", "update_red_signals"]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.intp]
@@ -51,17 +57,68 @@ class SignalTable:
         return cls(np.sort(flat))
 
 
-def _nearest_ahead(
-    key: FloatArray, obstacle_lo: FloatArray, obstacle_hi: FloatArray, direction: FloatArray
-) -> FloatArray:
-    """Per train key: the nearest obstacle key ahead in its direction (±inf: none)."""
-    lo, hi = np.sort(obstacle_lo), np.sort(obstacle_hi)
-    up = np.searchsorted(lo, key, side="right")  # first rear beyond the head
-    down = np.searchsorted(hi, key, side="left") - 1  # last front short of the head
-    ahead_up = np.append(lo, np.inf)[up]
-    ahead_down = np.concatenate(([-np.inf], hi))[down + 1]
-    out: FloatArray = np.where(direction > 0, ahead_up, ahead_down)
-    return out
+@njit(cache=True, error_model="numpy")
+def _red_ahead(  # noqa: PLR0917 (numba: positional)
+    sig: Any, i: int, act: Any, track: Any, head: Any, direction: Any, length: Any, off: Any
+) -> float:
+    """The stopping point before the first red signal ahead of running train ``i``."""
+    k = track[i]
+    if k < 0:
+        return math.nan
+    d = direction[act[i]]
+    x = head[i]
+    best = math.inf
+    for j in range(act.size):
+        if j == i or track[j] != k or off[act[j]]:
+            continue
+        tail = head[j] - direction[act[j]] * length[act[j]]
+        lo, hi = min(head[j], tail), max(head[j], tail)
+        gap = lo - x if d > 0 else x - hi
+        if 0.0 < gap < best:
+            best = gap
+    if best == math.inf:
+        return math.nan
+    base = k * SPAN
+    at = base + x + d * best
+    if d > 0:
+        n = np.searchsorted(sig, at, side="right") - 1  # the last signal at or before
+        if n < 0:
+            return math.nan
+    else:
+        n = np.searchsorted(sig, at, side="left")  # the first signal at or after
+        if n >= sig.size:
+            return math.nan
+    s = float(sig[n] - base)
+    if abs(s) >= SPAN / 2 or d * (s - x) <= -AT_SIGNAL_M:  # another track, or behind
+        return math.nan
+    return float(s - d * AIM_SHORT_M)
+
+
+@njit(cache=True, error_model="numpy")
+def update_red_signals(  # noqa: PLR0917 (numba: positional)
+    sig: Any,
+    act: Any,
+    track: Any,
+    head: Any,
+    direction: Any,
+    length: Any,
+    off: Any,
+    red: Any,
+    changed: Any,
+) -> int:
+    """For the running trains (``act``: their slots; ``track``, ``head``: theirs, in that
+    order; ``direction``, ``length``, ``off`` (occupies no block), ``red`` (the current
+    targets, NaN: none): by slot), update ``red`` in place; the positions in ``act`` of
+    the trains whose target changed go to ``changed``; returns how many."""
+    count = 0
+    for i in range(act.size):
+        new = _red_ahead(sig, i, act, track, head, direction, length, off)
+        old = red[act[i]]
+        if new != old and not (math.isnan(new) and math.isnan(old)):
+            red[act[i]] = new
+            changed[count] = i
+            count += 1
+    return count
 
 
 def red_signal_ahead(
@@ -74,24 +131,21 @@ def red_signal_ahead(
     on_track: BoolArray,
 ) -> FloatArray:
     """Per train, the chainage where its driver stops for the first red signal ahead
-    (``AIM_SHORT_M`` before it; NaN: none). ``on_track``: the trains that occupy blocks
-    (a circulation's unit turning off SUMO's tracks does not)."""
-    base = track.astype(np.float64) * SPAN
-    key = base + head_m
-    tail = head_m - direction * length_m
-    occupied = on_track & (track >= 0)
-    lo = (base + np.minimum(head_m, tail))[occupied]
-    hi = (base + np.maximum(head_m, tail))[occupied]
-    obstacle = _nearest_ahead(key, lo, hi, direction)
-    same_track = np.abs(obstacle - base) < SPAN / 2  # also False where ±inf
-    sig = table.keys
-    # up: the last signal at or before the obstacle; down: the first at or after it
-    i_up = np.searchsorted(sig, np.where(same_track, obstacle, 0.0), side="right") - 1
-    i_down = np.searchsorted(sig, np.where(same_track, obstacle, 0.0), side="left")
-    padded = np.concatenate(([-np.inf], sig, [np.inf]))
-    signal = np.where(direction > 0, padded[i_up + 1], padded[i_down + 1])
-    # it must lie ahead of the head (or the head stand at it), on the train's own track
-    beyond = direction * (signal - key)
-    valid = same_track & (beyond > -AT_SIGNAL_M) & (np.abs(signal - base) < SPAN / 2)
-    out: FloatArray = np.where(valid, signal - base - direction * AIM_SHORT_M, np.nan)
-    return out
+    (``AIM_SHORT_M`` before it; NaN: none): ``update_red_signals`` for trains that are
+    their own slots. ``on_track``: the trains that occupy blocks (a circulation's unit
+    turning off SUMO's tracks does not)."""
+    m = head_m.size
+    red = np.full(m, np.nan)
+    act = np.arange(m, dtype=np.intp)
+    update_red_signals(
+        table.keys,
+        act,
+        np.asarray(track, dtype=np.intp),
+        np.asarray(head_m, dtype=np.float64),
+        np.asarray(direction, dtype=np.float64),
+        np.asarray(length_m, dtype=np.float64),
+        ~np.asarray(on_track, dtype=bool),
+        red,
+        np.zeros(m, dtype=np.intp),
+    )
+    return red

@@ -100,7 +100,8 @@ class _Parked:
     there) and SUMO has inserted it there."""
 
     info: VehicleInfo
-    place: tuple[int, float, float, bool]  # track, chainage, speed, stopped as read
+    track: int
+    chainage_m: float
     release_s: float
     inserted: bool = False
 
@@ -109,7 +110,7 @@ class _Parked:
         first = info.stops[0]  # departure and dwell: the trip's departure and turnaround
         departure = time_s if first.departure_s is None else first.departure_s
         release = max(departure, time_s + first.dwell_s)
-        return cls(info, (info.track, first.chainage_m, 0.0, True), release)
+        return cls(info, info.track, first.chainage_m, release)
 
 
 #: libsumo's "no until" (``INVALID_DOUBLE_VALUE``)
@@ -278,47 +279,24 @@ class SumoTraffic:
         edge_track, last = self._edge_track, self._last_track
         road_of, distance_of, speed_of, state_of = self._getters
         n = len(ids)
-        if self._parked:
-            self._read_with_parked(ids, track, chainage_m, speed_m_per_s, stopped)
-            return
+        p = self._parked
         # one comprehension per quantity and one bulk store: cheaper than n numpy stores
-        chainage_m[:n] = [distance_of(vid) for vid in ids]
-        speed_m_per_s[:n] = [speed_of(vid) for vid in ids]
-        stopped[:n] = [state_of(vid) & 1 for vid in ids]  # bit 0 of the stop state
-        tracks = [edge_track.get(road_of(vid), -1) for vid in ids]
+        if not p:
+            chainage_m[:n] = [distance_of(vid) for vid in ids]
+            speed_m_per_s[:n] = [speed_of(vid) for vid in ids]
+            stopped[:n] = [state_of(vid) & 1 for vid in ids]  # bit 0 of the stop state
+            tracks = [edge_track.get(road_of(vid), -1) for vid in ids]
+        else:  # turning units: at rest and stopped at their departure platform
+            chainage_m[:n] = [p[v].chainage_m if v in p else distance_of(v) for v in ids]
+            speed_m_per_s[:n] = [0.0 if v in p else speed_of(v) for v in ids]
+            stopped[:n] = [True if v in p else state_of(v) & 1 for v in ids]
+            tracks = [p[v].track if v in p else edge_track.get(road_of(v), -1) for v in ids]
         for i, k in enumerate(tracks):
             if k < 0:  # off the track edges (a crossover): keep the last known track
                 tracks[i] = last.get(ids[i], -1)
             else:
                 last[ids[i]] = k
         track[:n] = tracks
-
-    def _read_with_parked(
-        self,
-        ids: Sequence[str],
-        track: IntArray,
-        chainage_m: FloatArray,
-        speed_m_per_s: FloatArray,
-        stopped: BoolArray,
-    ) -> None:
-        """``read`` while units turn: those are at rest and stopped at their departure
-        platform (not in SUMO); the others as SUMO has them."""
-        parked, last, edge_track = self._parked, self._last_track, self._edge_track
-        road_of, distance_of, speed_of, state_of = self._getters
-        for i, vid in enumerate(ids):
-            p = parked.get(vid)
-            if p is not None:
-                track[i], chainage_m[i], speed_m_per_s[i], stopped[i] = p.place
-                continue
-            chainage_m[i] = distance_of(vid)
-            speed_m_per_s[i] = speed_of(vid)
-            stopped[i] = state_of(vid) & 1
-            k = edge_track.get(road_of(vid), -1)
-            if k < 0:
-                k = last.get(vid, -1)
-            else:
-                last[vid] = k
-            track[i] = k
 
     def set_speed(self, ids: Sequence[str], speed_m_per_s: FloatArray) -> None:
         set_one = self._set_speed
