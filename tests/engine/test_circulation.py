@@ -17,7 +17,7 @@ import pytest
 
 from netsim.engine.run import RunResult
 from netsim.scenario.timetable import parse_time
-from tests.engine.conftest import Runner, scenario_from, tiny_data
+from tests.engine.conftest import REPO, Runner, scenario_from, tiny_data
 
 AUX_W = 80_000.0  # tiny's emu
 TURN_S = 120.0
@@ -145,3 +145,26 @@ def test_a_late_arrival_delays_the_next_trip_by_the_turnaround(
     assert arr[("T202", "ALPHA")] == pytest.approx(delay, abs=30.0)
     assert s["energy_kwh"]["balance_error_kwh"] == pytest.approx(0.0, abs=1e-3)
     assert np.isfinite(s["voltage"]["min_pantograph_voltage_v"])
+
+
+@pytest.mark.sumo
+@pytest.mark.slow
+def test_kiss_morning_keeps_time_through_its_turns(run_sumo: Runner) -> None:
+    """kiss-3kv.yaml 05:50-08:30 (every trip is in a circulation; units turn at K01, K06
+    and K10 after at least 10 min): undisturbed, every turn leaves on time and every
+    arrival is within a minute of the timetable (the issue's rule for shipped scenarios)."""
+    res = run_sumo(
+        REPO / "timetables" / "kiss-3kv.yaml",
+        start_s=parse_time("05:50"),
+        end_s=parse_time("08:30"),
+    )
+    s = res.summary
+    assert res.outcome.status == "finished"
+    assert s["safety"] == {"collisions": 0, "emergency_braking": 0, "teleports": 0}
+    delays = [d for u in s["per_unit"].values() for d in u["turn_departure_delay_s"].values()]
+    assert len(delays) >= 8  # units turned inside the window
+    assert max(delays) <= res.engine.dt
+    p = s["punctuality"]
+    assert p["not_reached"] == 0
+    assert p["within_60_s"] == len([a for a in p["arrivals"] if a["delay_s"] is not None])
+    assert abs(s["energy_kwh"]["balance_error_kwh"]) < 1e-3
