@@ -72,6 +72,7 @@ def parts() -> None:
         clock.wrap(engine.ledger, "add", "ledger.add")
         clock.wrap(engine.tally, "step", "tally.step")
         clock.wrap(engine, "_record", "step record")
+        clock.wrap(engine, "_signals", "signals (red ahead)")
         n0, t = engine.steps, time.perf_counter()
         engine.run()
         wall, n = time.perf_counter() - t, engine.steps - n0

@@ -279,6 +279,8 @@ class Engine:
             self.state.direction,
             self.model.fleet.length_m,
             self._turning,
+            self.state.speed_m_per_s,
+            self.dt,
             self._red,
             changed,
         )

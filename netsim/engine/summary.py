@@ -101,8 +101,11 @@ def _per_train(engine: Engine) -> dict[str, Any]:
     for k, tid in enumerate(m.vehicle_ids):
         if math.isnan(tally.entered_s[k]):
             continue
+        # a turned trip runs from its unit's arrival, but departs when its first stop ends
+        first_left = engine.stops.left_s[k][0]
+        departed = tally.entered_s[k] if math.isnan(first_left) else first_left
         row: dict[str, Any] = {
-            "departed": format_time(tally.entered_s[k]),
+            "departed": format_time(departed),
             "arrived": None if math.isnan(tally.left_s[k]) else format_time(tally.left_s[k]),
             "traction_at_wheel_kwh": _f(e.traction_wheel_j[k] / KWH),
             "pantograph_drawn_kwh": _f(e.line_traction_j[k] / KWH),

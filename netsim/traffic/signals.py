@@ -41,6 +41,11 @@ SPAN = 1.0e7
 AIM_SHORT_M = 0.5
 #: a train whose head is at most this far beyond a signal still stands at it
 AT_SIGNAL_M = AIM_SHORT_M + 0.5
+#: a red signal is a target once it is within v²/(2·b) + 3·v·dt + 100 m with this b: well
+#: below any service braking on a down-grade, so the driver has it before its braking
+#: curve (and mostly before its coasting point) can reach it; farther ones change often
+#: (every time the train ahead passes a signal) and cost a target update each time
+HORIZON_DECELERATION_M_PER_S2 = 0.1
 
 
 @dataclass(frozen=True, slots=True)
@@ -59,9 +64,18 @@ class SignalTable:
 
 @njit(cache=True, error_model="numpy")
 def _red_ahead(  # noqa: PLR0917 (numba: positional)
-    sig: Any, i: int, act: Any, track: Any, head: Any, direction: Any, length: Any, off: Any
+    sig: Any,
+    i: int,
+    act: Any,
+    track: Any,
+    head: Any,
+    direction: Any,
+    length: Any,
+    off: Any,
+    reach_m: float,
 ) -> float:
-    """The stopping point before the first red signal ahead of running train ``i``."""
+    """The stopping point before the first red signal ahead of running train ``i``,
+    within ``reach_m`` of its head (NaN: none)."""
     k = track[i]
     if k < 0:
         return math.nan
@@ -89,7 +103,8 @@ def _red_ahead(  # noqa: PLR0917 (numba: positional)
         if n >= sig.size:
             return math.nan
     s = float(sig[n] - base)
-    if abs(s) >= SPAN / 2 or d * (s - x) <= -AT_SIGNAL_M:  # another track, or behind
+    ahead = d * (s - x)
+    if abs(s) >= SPAN / 2 or ahead <= -AT_SIGNAL_M or ahead > reach_m:  # other track, behind
         return math.nan
     return float(s - d * AIM_SHORT_M)
 
@@ -103,16 +118,21 @@ def update_red_signals(  # noqa: PLR0917 (numba: positional)
     direction: Any,
     length: Any,
     off: Any,
+    speed: Any,
+    dt_s: float,
     red: Any,
     changed: Any,
 ) -> int:
     """For the running trains (``act``: their slots; ``track``, ``head``: theirs, in that
-    order; ``direction``, ``length``, ``off`` (occupies no block), ``red`` (the current
-    targets, NaN: none): by slot), update ``red`` in place; the positions in ``act`` of
-    the trains whose target changed go to ``changed``; returns how many."""
+    order; ``direction``, ``length``, ``off`` (occupies no block), ``speed``, ``red`` (the
+    current targets, NaN: none): by slot), update ``red`` in place; the positions in
+    ``act`` of the trains whose target changed go to ``changed``; returns how many."""
     count = 0
+    b = HORIZON_DECELERATION_M_PER_S2
     for i in range(act.size):
-        new = _red_ahead(sig, i, act, track, head, direction, length, off)
+        v = speed[act[i]]
+        reach = v * v / (2.0 * b) + 3.0 * v * dt_s + 100.0
+        new = _red_ahead(sig, i, act, track, head, direction, length, off, reach)
         old = red[act[i]]
         if new != old and not (math.isnan(new) and math.isnan(old)):
             red[act[i]] = new
@@ -129,12 +149,15 @@ def red_signal_ahead(
     direction: FloatArray,
     length_m: FloatArray,
     on_track: BoolArray,
+    speed_m_per_s: FloatArray | None = None,
+    dt_s: float = 1.0,
 ) -> FloatArray:
     """Per train, the chainage where its driver stops for the first red signal ahead
     (``AIM_SHORT_M`` before it; NaN: none): ``update_red_signals`` for trains that are
     their own slots. ``on_track``: the trains that occupy blocks (a circulation's unit
-    turning off SUMO's tracks does not)."""
+    turning off SUMO's tracks does not); ``speed_m_per_s`` None: any distance ahead."""
     m = head_m.size
+    speed = np.full(m, np.inf) if speed_m_per_s is None else speed_m_per_s
     red = np.full(m, np.nan)
     act = np.arange(m, dtype=np.intp)
     update_red_signals(
@@ -145,6 +168,8 @@ def red_signal_ahead(
         np.asarray(direction, dtype=np.float64),
         np.asarray(length_m, dtype=np.float64),
         ~np.asarray(on_track, dtype=bool),
+        np.asarray(speed, dtype=np.float64),
+        dt_s,
         red,
         np.zeros(m, dtype=np.intp),
     )

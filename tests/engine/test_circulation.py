@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 from netsim.engine.run import RunResult
-from netsim.scenario.timetable import parse_time
+from netsim.scenario.timetable import format_time, parse_time
 from tests.engine.conftest import REPO, Runner, scenario_from, tiny_data
 
 AUX_W = 80_000.0  # tiny's emu
@@ -108,6 +108,10 @@ def test_the_unit_stands_through_its_turn_and_its_storage_carries_over(
     total = sum(per_train[t]["pantograph_drawn_kwh"] for t in ("T101", "T202"))
     assert unit["pantograph_drawn_kwh"] == pytest.approx(total, rel=1e-9)
     assert alone.summary["per_unit"] == {}
+    # the trip departs when its turn ends, not when its unit arrived (as a timed trip:
+    # at the end of the step that begins at its departure)
+    assert per_train["T202"]["departed"] == alone.summary["per_train"]["T202"]["departed"]
+    assert per_train["T202"]["departed"] == format_time(t_back + dt)
 
 
 def unit_delay(res: RunResult, trip: str) -> float:

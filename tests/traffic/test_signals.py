@@ -77,3 +77,19 @@ def test_an_opposing_train_on_a_two_way_track_is_an_obstacle() -> None:
 def test_no_or_one_train(n: int) -> None:
     out = _red([0] * n, [500.0] * n, [1.0] * n)
     assert out.shape == (n,) and np.isnan(out).all()
+
+
+def test_a_red_signal_is_a_target_only_within_reach() -> None:
+    """Reach v²/(2·0.1) + 3·v·dt + 100 m: at 10 m/s 630 m, at 30 m/s 4690 m; the
+    follower's red signal is 2500 m ahead."""
+    n = 2
+    args = {
+        "track": np.zeros(n, dtype=np.intp),
+        "head_m": np.array([5050.0, 1500.0]),
+        "direction": np.ones(n),
+        "length_m": np.full(n, L),
+        "on_track": np.ones(n, bool),
+    }
+    slow = red_signal_ahead(TABLE, speed_m_per_s=np.array([0.0, 10.0]), **args)
+    fast = red_signal_ahead(TABLE, speed_m_per_s=np.array([0.0, 30.0]), **args)
+    assert np.isnan(slow[1]) and fast[1] == 4000.0 - AIM_SHORT_M
