@@ -36,27 +36,14 @@ QUICK = (7 * 3600.0, 9 * 3600.0)
 def parts() -> None:
     from netsim.engine import loop
     from netsim.engine.model import compile_run
-    from netsim.engine.run import default_cache_dir
+    from netsim.engine.run import default_cache_dir, sumo_traffic
     from netsim.scenario import load_scenario
-    from netsim.traffic.sumo.adapter import SumoTraffic
-    from netsim.traffic.sumo.network import build_network
-    from netsim.traffic.sumo.routes import write_routes
 
     sc = load_scenario(ROOT / "timetables" / "direttissima.yaml")
     model = compile_run(sc, start_s=QUICK[0], end_s=QUICK[1])
-    network = build_network(sc.line, cache_dir=default_cache_dir())
     with tempfile.TemporaryDirectory(prefix="bench-parts-") as tmp:
-        routes = Path(tmp) / "routes.rou.xml"
-        vehicles = write_routes(
-            model.trips, network, sc.line, sc.rolling_stock, routes, turns=model.turns
-        )
-        traffic = SumoTraffic(
-            network,
-            routes,
-            begin_s=model.start_s,
-            end_s=model.end_s,
-            step_s=model.step_s,
-            vehicles=vehicles,
+        traffic, vehicles = sumo_traffic(
+            model, cache_dir=default_cache_dir(), work_dir=Path(tmp), seed=42
         )
         engine = loop.Engine(model, traffic, vehicles)
         for _ in range(50):  # the compiled kernels loaded, the first trains running
