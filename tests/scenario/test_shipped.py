@@ -405,3 +405,30 @@ def test_docs_quote_real_validation_messages(run_cli: CliRunner, tmp_path: Path)
         for line in lines:
             field_and_message = line.split(": ", 1)[1]  # drop "file:line"
             assert field_and_message in doc, line
+
+
+@pytest.mark.parametrize("name", ["direttissima.yaml", "metro-750v.yaml", "kiss-3kv.yaml"])
+def test_circulation_turns_pair_trips_inside_a_window(name: str) -> None:
+    """The whole day: one turn per consecutive pair of each circulation; a window (trips
+    departing before noon): only the pairs with both trips inside, each with the departing
+    trip's own departure."""
+    from netsim.scenario.schedule import circulation_turns
+
+    sc = _load(name)
+    trips = _trips(name)
+    pairs = sum(len(c.services) - 1 for c in sc.timetable.circulations)
+    assert len(circulation_turns(sc.timetable, trips)) == pairs > 0
+    morning = [t for t in trips if t.departure_s < parse_time("12:00")]
+    inside = {t.id: t for t in morning}
+    turns = circulation_turns(sc.timetable, morning)
+    expected = sum(
+        a in inside and b in inside
+        for c in sc.timetable.circulations
+        for a, b in itertools.pairwise(c.services)
+    )
+    assert len(turns) == expected < pairs
+    for turn in turns:
+        assert turn.arriving in inside and turn.departing in inside
+        assert turn.departure_s == inside[turn.departing].departure_s
+        circ = next(c for c in sc.timetable.circulations if c.id == turn.unit)
+        assert turn.min_turnaround_s == circ.min_turnaround_s
