@@ -48,7 +48,7 @@ from numpy.typing import NDArray
 
 from netsim.errors import TrafficError
 from netsim.traffic.sumo.network import SumoNetwork
-from netsim.traffic.sumo.routes import VehicleInfo, stop_times
+from netsim.traffic.sumo.routes import VehicleInfo, stop_times, turn_release_s
 
 __all__ = ["SafetyCounters", "StepEvents", "SumoTraffic", "Traffic", "sumo_args"]
 
@@ -107,10 +107,8 @@ class _Parked:
 
     @classmethod
     def of(cls, info: VehicleInfo, time_s: float) -> _Parked:
-        first = info.stops[0]  # departure and dwell: the trip's departure and turnaround
-        departure = time_s if first.departure_s is None else first.departure_s
-        release = max(departure, time_s + first.dwell_s)
-        return cls(info, info.track, first.chainage_m, release)
+        release = turn_release_s(info, time_s)
+        return cls(info, info.track, info.stops[0].chainage_m, release)
 
 
 #: libsumo's "no until" (``INVALID_DOUBLE_VALUE``)

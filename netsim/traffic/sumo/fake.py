@@ -28,7 +28,7 @@ from netsim.traffic.sumo.adapter import (
     SafetyCounters,
     StepEvents,
 )
-from netsim.traffic.sumo.routes import MIN_LAST_DWELL_S, VehicleInfo
+from netsim.traffic.sumo.routes import MIN_LAST_DWELL_S, VehicleInfo, turn_release_s
 
 __all__ = ["REACH_TOLERANCE_M", "FakeTraffic"]
 
@@ -74,10 +74,8 @@ class FakeTraffic:
             del self._trains[vid]
             turned = self._turns.pop(vid, None)
             if turned is not None:  # the unit turns, standing at its departure platform
-                first = turned.stops[0]
-                train = _Train(turned, first.chainage_m, next_stop=0, stopped=True)
-                departure = t1 if first.departure_s is None else first.departure_s
-                train.release_s = max(departure, t1 + first.dwell_s)
+                train = _Train(turned, turned.stops[0].chainage_m, next_stop=0, stopped=True)
+                train.release_s = turn_release_s(turned, t1)
                 self._trains[turned.id] = train
                 departed.append(turned.id)
         self._time_s = t1

@@ -56,6 +56,7 @@ __all__ = [
     "VehicleStop",
     "stop_times",
     "trip_track",
+    "turn_release_s",
     "write_routes",
 ]
 
@@ -162,6 +163,14 @@ def _stop_element(
     ET.SubElement(vehicle, "stop", attrs)
 
 
+def turn_release_s(info: VehicleInfo, arrived_s: float) -> float:
+    """When a turned trip (``info.deferred``) may leave, its unit having arrived at
+    ``arrived_s``: its departure, and at least the turnaround after (its first stop)."""
+    first = info.stops[0]
+    departure = arrived_s if first.departure_s is None else first.departure_s
+    return max(departure, arrived_s + first.dwell_s)
+
+
 def stop_times(stop: VehicleStop, *, last: bool) -> tuple[float, float | None]:
     """SUMO's ``duration`` and ``until`` (None: none) of a stop (after the first, or the
     first of a trip whose unit has just turned)."""
@@ -223,6 +232,8 @@ def write_routes(
                 arrivalPos=f"{last.start_pos_m:.3f}",
             )
             ET.SubElement(parent, "route", edges=" ".join(edges))
+            for i, stop in enumerate(stops[1:], start=1):
+                _stop_element(parent, stop, last=i == len(stops) - 1, network_stop_id=stop.stop_id)
         else:
             deferred = Deferred(
                 before.arriving, f"turn:{trip.id}", type_id, first.end_pos_m, last.start_pos_m
@@ -233,9 +244,6 @@ def write_routes(
             route = ET.Element("route", id=deferred.route_id, edges=" ".join(edges))
             root.insert(len(kinds) + len(routes_first), route)
             routes_first.append(route)
-        for i, stop in enumerate(stops[1:], start=1):
-            if deferred is None:
-                _stop_element(parent, stop, last=i == len(stops) - 1, network_stop_id=stop.stop_id)
         link = after or before
         unit = None if link is None else link.unit
         out[trip.id] = VehicleInfo(
