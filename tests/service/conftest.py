@@ -160,6 +160,18 @@ def wait_state(session: zenoh.Session, run: str, timeout: float = 60.0) -> None:
     raise AssertionError("the service did not come up")
 
 
+def wait_sim_time(session: zenoh.Session, run: str, time_s: float, timeout: float = 90.0) -> None:
+    """Until the run's latest step is at ``time_s`` or later. A fixed sleep is not enough:
+    on a fresh checkout the first steps wait for numba to compile the kernels."""
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        ok, body = get(session, f"netsim/{run}/state")
+        if ok and body["time_s"] >= time_s:
+            return
+        time.sleep(0.1)
+    raise AssertionError(f"the run {run!r} did not reach {time_s} s simulated in {timeout} s")
+
+
 def start_subscriber(endpoint: str, run: str, out: Path, *flags: str) -> subprocess.Popen[str]:
     proc = subprocess.Popen(
         [sys.executable, str(HERE / "subscriber.py"), endpoint, run, str(out), *flags],

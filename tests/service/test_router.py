@@ -18,6 +18,7 @@ from tests.service.conftest import (
     read_messages,
     start_server,
     start_subscriber,
+    wait_sim_time,
     wait_state,
 )
 
@@ -40,7 +41,7 @@ def test_steps_and_queries_through_a_router(
         sub = start_subscriber(router.endpoint, run, tmp_path / "sub.jsonl")
         ok, body = get(s, f"netsim/{run}/control", {"command": "resume"})
         assert ok and body["accepted"], body
-        time.sleep(1.0)  # 08:02:30 simulated: trains out
+        wait_sim_time(s, run, 8 * 3600 + 150.0)  # 08:02:30: trains out
         ok, st = get(s, f"netsim/{run}/state")
         assert ok and st["trains"]["train_id"], st
         ok, v = get(s, f"netsim/{run}/voltage?track=1;chainage_m=5000")

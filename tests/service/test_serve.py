@@ -17,6 +17,7 @@ import pyarrow.parquet as pq  # type: ignore[import-untyped]
 import pytest
 
 from netsim.engine.sinks import TRAIN_COLUMNS
+from netsim.power.laws import MODE_TOL
 from tests.service.conftest import (
     TINY,
     Server,
@@ -26,12 +27,14 @@ from tests.service.conftest import (
     read_messages,
     start_server,
     start_subscriber,
+    wait_sim_time,
     wait_state,
 )
 
 pytestmark = [pytest.mark.service, pytest.mark.sumo]
 
 UNTIL = "08:08"  # both trains have run their trip (08:01–08:07:30)
+OUT = 8 * 3600 + 150.0  # 08:02:30: both trains out
 
 
 @pytest.fixture(scope="module")
@@ -71,7 +74,7 @@ def test_subscribers_get_every_step_equal_to_netsim_run(
         a = start_subscriber(srv.endpoint, "all", tmp_path / "a.jsonl")
         b = start_subscriber(srv.endpoint, "all", tmp_path / "b.jsonl")
         assert get(s, "netsim/all/control", {"command": "resume"})[0]
-        time.sleep(1.5)  # the trains are running: a late joiner asks for the state first
+        wait_sim_time(s, "all", OUT)  # the trains are running: a late joiner asks the state
         late = start_subscriber(srv.endpoint, "all", tmp_path / "c.jsonl", "--state-first")
         assert srv.wait() == 0
     assert a.wait(timeout=30) == 0 and b.wait(timeout=30) == 0 and late.wait(timeout=30) == 0
@@ -104,7 +107,7 @@ def test_queries_while_running_and_malformed_ones(
         ok, body = get(s, "netsim/q/state")
         assert not ok and "no step" in body["error"]
         assert get(s, "netsim/q/control", {"command": "resume"})[0]
-        time.sleep(1.5)  # 08:02:30 simulated: both trains out
+        wait_sim_time(s, "q", OUT)
         bad = {
             "netsim/q/voltage?track=9;chainage_m=100": "unknown track",
             "netsim/q/voltage?track=1;chainage_m=abc": "expected a number",
@@ -137,7 +140,9 @@ def test_queries_while_running_and_malformed_ones(
         assert hist["time_s"] == sorted(hist["time_s"]) and len(hist["time_s"]) > 10
         assert all(np.diff(hist["chainage_m"]) >= -1e-9)  # T101 runs up the line
         v = answered[-2]["voltage_v"]
-        assert 2000.0 < v <= 3900.0
+        # a regenerating train holds its pantograph at tiny's max_regen_voltage_v (3900 V),
+        # which the mode rules accept to MODE_TOL relative: 3900.000000000001 was seen
+        assert 2000.0 < v <= 3900.0 * (1.0 + MODE_TOL)
         energies = [b["substations_delivered_kwh"] for b in answered[3::4]]
         assert energies == sorted(energies) and energies[-1] > 0
         # the run ends; while the service lingers the summary is there, the state still is
@@ -175,7 +180,7 @@ def test_control_takes_a_substation_out_and_refuses_malformed(
         for msg, words in malformed:
             ok, body = get(s, "netsim/ctl/control", msg)
             assert not ok and words in body["error"], (msg, body)
-        time.sleep(1.5)  # trains running
+        wait_sim_time(s, "ctl", OUT)
         ok, body = get(
             s, "netsim/ctl/control",
             {"command": "set_in_service", "element": "SSE_A", "in_service": False},
