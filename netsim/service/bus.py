@@ -9,6 +9,8 @@ A query handler gets a ``Request``: its key, its parameters (the selector's ``a=
 as a dict), its payload, and ``reply`` / ``error`` to answer it — now or later from
 another thread (the control queue answers between two steps). Every request is answered
 exactly once; a handler that raises gets its exception's message as the error reply.
+Handlers run in the thread that calls ``serve`` (the engine's, between two steps, after
+``serve_in_caller(True)``), or else in the bus's own thread.
 """
 
 from __future__ import annotations
@@ -97,6 +99,8 @@ class Publisher(Protocol):
 class Bus(Protocol):
     def publisher(self, key: str, encoding: str) -> Publisher: ...
     def queryable(self, key: str, handler: Handler) -> None: ...
+    def serve(self) -> int: ...
+    def serve_in_caller(self, caller: bool) -> None: ...
     def token(self, key: str) -> None: ...
     def close(self) -> None: ...
 
@@ -129,12 +133,19 @@ class MemoryBus:
         self.handlers: dict[str, Handler] = {}
         self.tokens: list[str] = []
         self.closed = False
+        self.served_by_caller = False
 
     def publisher(self, key: str, encoding: str) -> Publisher:
         return _MemoryPublisher(self, key, encoding)
 
     def queryable(self, key: str, handler: Handler) -> None:
         self.handlers[key] = handler
+
+    def serve(self) -> int:
+        return 0  # ``get`` answers in the caller's thread: nothing ever waits
+
+    def serve_in_caller(self, caller: bool) -> None:
+        self.served_by_caller = caller
 
     def token(self, key: str) -> None:
         self.tokens.append(key)

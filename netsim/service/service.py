@@ -41,15 +41,14 @@ __all__ = ["ServeOptions", "Service"]
 #: are handled within it
 _TICK_S = 0.05
 
-#: CPython's GIL switch interval while serving (restored on close). Zenoh answers a
-#: query in its own threads, which take the GIL from the engine's twice per query (the
-#: callback, then again after the reply is sent); a thread waiting for the GIL asks for it
-#: only after the switch interval, so while the engine's thread runs Python, CPython's
-#: default 5 ms made each query wait ~5 ms per hand-over. On the metro benchmark the
-#: engine gives the GIL up often enough that 5, 2, 1 and 0.5 ms measured the same p99
-#: (docs/performance.md, "Live service"); 1 ms keeps a Python-bound loop from costing
-#: queries 10-20 ms without measurable cost to the run.
-SWITCH_INTERVAL_S = 0.001
+#: CPython's GIL switch interval while serving (restored on close). While the run goes
+#: flat out the engine's thread answers the queries between two steps, and the bus's pump
+#: thread those that come during a long step; paused or paced, the pump thread answers
+#: them all. A thread waiting for the GIL asks for it only after the switch interval, and
+#: the pump takes it twice per query (to answer, and again after the reply is sent): the
+#: queries it answers during a step waited 1-3 ms per hand-over at 1 ms, a tenth of that
+#: at 0.1 ms, at no measurable cost to the run (docs/performance.md, "Live service").
+SWITCH_INTERVAL_S = 0.0001
 
 #: ``status`` and ``energy`` go out with a published step at most this often (wall time),
 #: and on every change of state (pause, resume, the end): they summarise the run for a
@@ -110,6 +109,7 @@ class Service:
         self.publisher: LinePublisher | None = None
         self._pubs: dict[str, Publisher] = {}
         self._switch0: float | None = None  # the interval to restore on close
+        self._serving = False  # the engine's thread answers the queries (flat out)
 
     # ---- setting up ----------------------------------------------------------------
     def attach(self, model: RunModel) -> tuple[list[Sink], Control]:
@@ -149,7 +149,10 @@ class Service:
         assert self.state is not None and self.publisher is not None
         st = self.state
         if st.steps == 0:  # before the first step (or steps without trains): pause, control
+            if self._serving:
+                self.bus.serve()
             self._drain(engine)
+            self._serve_here(not self.paused and not self.stopping and self.factor == 0)
             if self.paused:
                 self._status(engine, "paused")
             while self.paused and not self.stopping:
@@ -160,7 +163,10 @@ class Service:
         summary = self.publisher.due() and now >= self._next_summary
         if summary or st.energy is None:
             st.energy = energy_now(engine)
+        if self._serving:
+            self.bus.serve()
         self._drain(engine)
+        self._serve_here(not self.paused and not self.stopping and self.factor == 0)
         if self.paused and not summary:
             st.energy = energy_now(engine)  # what queries read while paused: this step's
         while self.paused and not self.stopping:
@@ -173,6 +179,13 @@ class Service:
                 self._pubs["energy"].put(dumps(st.energy))
             self._status(engine, "paused" if self.paused else "running")
         return not self.stopping
+
+    def _serve_here(self, flat_out: bool) -> None:
+        """Flat out, the engine's thread answers the queries between two steps; paused,
+        paced or stopping, the bus's thread does (the engine's waits)."""
+        if flat_out != self._serving:
+            self._serving = flat_out
+            self.bus.serve_in_caller(flat_out)
 
     def _drain(self, engine: Engine) -> None:
         while True:
@@ -263,6 +276,7 @@ class Service:
         assert self.state is not None
         with self._end_lock:
             self.ended = True
+        self._serve_here(False)  # the summary is answered while the service lingers
         summary["control"] = list(self.log)
         self.state.summary = summary
         while True:

@@ -7,12 +7,24 @@ Zenoh configuration file instead (TLS, authentication, access control come from 
 itself); ``--listen`` / ``--connect`` then override its endpoints. State is published
 with congestion control BLOCK: a subscriber sees every step, and a slow one slows the
 simulation down rather than losing messages (docs/service.md).
+
+Queries wait in a channel per queryable, not in a callback: a callback runs in Zenoh's
+thread and takes the GIL from the engine's thread twice per query (entering it, and
+again after the reply is sent), each time after CPython's switch interval; that, not
+Zenoh, was most of a query's 1-2 ms median and its 5-18 ms p99 while the run went flat
+out (docs/performance.md, "Live service"). The caller of ``serve`` answers them: the
+engine's thread between two steps while it runs flat out (``serve_in_caller(True)``),
+and a pump thread looks every ``PUMP_BACKUP_S`` and answers only when the engine has
+not served since its last look (a long step); otherwise the pump thread alone, every
+``PUMP_PERIOD_S`` (setup, pauses, pacing, the linger after the end).
 """
 
 from __future__ import annotations
 
 import contextlib
 import json
+import threading
+import time
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -25,6 +37,16 @@ from netsim.service.bus import Handler, Publisher, Request, answer
 __all__ = ["DEFAULT_ENDPOINT", "SessionOptions", "ZenohBus", "client_config", "session_config"]
 
 DEFAULT_ENDPOINT = "tcp/127.0.0.1:7447"
+#: queries a queryable's channel holds; a full one holds up the session's inbound traffic
+#: until drained (each client waits for its reply, so this is a bound on waiting clients)
+QUERY_CHANNEL = 1024
+#: how often the pump thread looks for queries (s): while the engine's thread does not,
+#: and while it does (for the queries that come during a long step: a metro step takes
+#: 1 ms at the median, more than 4 ms in 9 % of steps: storage, the active-set path).
+#: Answered in the pump thread a query costs 0.5-0.7 ms more than in the engine's (the
+#: GIL goes back and forth while it replies), so the pump leaves the engine its turn.
+PUMP_PERIOD_S = 0.0005
+PUMP_BACKUP_S = 0.001
 
 
 @dataclass(frozen=True)
@@ -91,6 +113,12 @@ class ZenohBus:
     def __init__(self, session: zenoh.Session) -> None:
         self.session = session
         self._declared: list[Any] = []
+        self._queryables: list[tuple[Any, Handler]] = []
+        self._serve_lock = threading.Lock()
+        self._caller = False  # the caller serves between its steps (``serve_in_caller``)
+        self._caller_calls = 0
+        self._pump: threading.Thread | None = None
+        self._closing = False
 
     @classmethod
     def open(cls, opts: SessionOptions) -> ZenohBus:
@@ -110,31 +138,73 @@ class ZenohBus:
         return _Publisher(pub)
 
     def queryable(self, key: str, handler: Handler) -> None:
-        def on_query(q: zenoh.Query) -> None:
-            def ok(body: bytes, encoding: str) -> None:
-                try:
-                    q.reply(q.key_expr, body, encoding=zenoh.Encoding(encoding))
-                finally:
-                    q.drop()  # type: ignore[no-untyped-call]  # sends the final response (Python does not drop it for us)
+        q = self.session.declare_queryable(key, zenoh.handlers.FifoChannel(QUERY_CHANNEL))
+        self._declared.append(q)
+        self._queryables.append((q, handler))
+        if self._pump is None:
+            self._pump = threading.Thread(target=self._run_pump, name="netsim-queries", daemon=True)
+            self._pump.start()
 
-            def err(body: bytes) -> None:
-                try:
-                    q.reply_err(body, encoding=zenoh.Encoding.APPLICATION_JSON)
-                finally:
-                    q.drop()  # type: ignore[no-untyped-call]
+    def serve(self) -> int:
+        """Answer every query waiting now, in the caller's thread; how many."""
+        self._caller_calls += 1
+        return self._serve()
 
-            payload = q.payload.to_bytes() if q.payload is not None else None
-            params = dict(q.parameters)  # type: ignore[call-overload]
-            answer(handler, Request(str(q.key_expr), params, payload, ok, err))
+    def serve_in_caller(self, caller: bool) -> None:
+        """True: the caller calls ``serve`` often (between two steps) and the pump thread
+        only backs it up; False: the pump thread answers."""
+        self._caller = caller
 
-        self._declared.append(self.session.declare_queryable(key, on_query))
+    def _serve(self) -> int:
+        n = 0
+        with self._serve_lock:
+            for q, handler in self._queryables:
+                while (query := q.try_recv()) is not None:
+                    _answer(query, handler)
+                    n += 1
+        return n
+
+    def _run_pump(self) -> None:
+        seen = -1
+        while not self._closing:
+            time.sleep(PUMP_BACKUP_S if self._caller else PUMP_PERIOD_S)
+            if self._closing:
+                return
+            if self._caller and self._caller_calls != seen:
+                seen = self._caller_calls  # the caller served since the last look: its turn
+                continue
+            with contextlib.suppress(zenoh.ZError):  # the session closing under it
+                self._serve()
 
     def token(self, key: str) -> None:
         self._declared.append(self.session.liveliness().declare_token(key))
 
     def close(self) -> None:
+        self._closing = True
+        if self._pump is not None:
+            self._pump.join(timeout=5.0)
+            self._pump = None
+        self._queryables.clear()
         for d in reversed(self._declared):
             with contextlib.suppress(Exception):  # already gone with a closing session
                 d.undeclare()
         self._declared.clear()
         self.session.close()  # type: ignore[no-untyped-call]
+
+
+def _answer(q: zenoh.Query, handler: Handler) -> None:
+    def ok(body: bytes, encoding: str) -> None:
+        try:
+            q.reply(q.key_expr, body, encoding=zenoh.Encoding(encoding))
+        finally:
+            q.drop()  # type: ignore[no-untyped-call]  # sends the final response (Python does not drop it for us)
+
+    def err(body: bytes) -> None:
+        try:
+            q.reply_err(body, encoding=zenoh.Encoding.APPLICATION_JSON)
+        finally:
+            q.drop()  # type: ignore[no-untyped-call]
+
+    payload = q.payload.to_bytes() if q.payload is not None else None
+    params = dict(q.parameters)  # type: ignore[call-overload]
+    answer(handler, Request(str(q.key_expr), params, payload, ok, err))
