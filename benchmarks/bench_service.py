@@ -1,6 +1,6 @@
 """Cost of serving a run live over Zenoh (docs/performance.md, "Live service").
 
-    python benchmarks/bench_service.py                 # metro-750v 08:00-08:10, 2 rounds
+    python benchmarks/bench_service.py                 # metro-750v 08:00-08:20, 2 rounds
     python benchmarks/bench_service.py --rounds 3 --from 07:30 --until 07:45
 
 Side by side, in alternating processes (libsumo holds one simulation per process):
@@ -15,8 +15,12 @@ Side by side, in alternating processes (libsumo holds one simulation per process
                 latency a client sees without loading the machine itself
 
 Every served case runs once per GIL switch interval of ``--switches``: by default
-CPython's 5 ms (what ``netsim serve`` ran with before) and the service's 1 ms
+1 ms (what ``netsim serve`` ran with before) and the service's 0.1 ms
 (``netsim.service.service.SWITCH_INTERVAL_S``).
+
+``python benchmarks/bench_service.py --bare`` measures the floor instead: a bare Zenoh
+queryable (a callback replying 8 kB) in an idle process, asked by a client at ``--rate``
+queries a second, the same client configuration.
 
 The stepping time is the engine's run (setup excluded); the ratio served / plain is
 per round, both measured under the same load.
@@ -50,10 +54,10 @@ def _port() -> int:
 
 #: served cases: (name, client's query rate: None none, 0 back to back, else per second)
 CASES = {"published": None, "queried": 0.0, "paced": -1.0}
-#: the GIL switch intervals compared by default (s): CPython's 5 ms (what ``netsim serve``
-#: ran with before it set its own) and the service's (``SWITCH_INTERVAL_S``); e.g.
-#: ``--switches 0.005,0.002,0.001,0.0005`` for a sweep
-SWITCHES = "0.005,0.001"
+#: the GIL switch intervals compared by default (s): 1 ms (what ``netsim serve`` ran with
+#: before) and the service's (``SWITCH_INTERVAL_S``); e.g.
+#: ``--switches 0.005,0.001,0.0002,0.0001`` for a sweep
+SWITCHES = "0.001,0.0001"
 
 
 def run_case(case: str, start: str, until: str, *, switch: str, rate: float) -> dict[str, Any]:
@@ -156,6 +160,51 @@ def client(endpoint: str, result: Path, *, queries: bool, rate: float) -> None:
     }))  # fmt: skip
 
 
+def bare(rate: float, n: int = 1000) -> None:
+    """The floor: a bare queryable in an idle process, ``n`` queries at ``rate`` a second."""
+    import zenoh
+
+    from netsim.service.zenoh_bus import SessionOptions, ZenohBus
+
+    endpoint = f"tcp/127.0.0.1:{_port()}"
+    bus = ZenohBus.open(SessionOptions(listen=(endpoint,)))  # the service's session config
+    body = b"x" * 8000
+
+    def on_query(q: zenoh.Query) -> None:
+        q.reply(q.key_expr, body)
+        q.drop()  # type: ignore[no-untyped-call]
+
+    qbl = bus.session.declare_queryable("netsim/bare/q", on_query)
+    cmd = [sys.executable, __file__, "--case", "bare-client", "--endpoint", endpoint,
+           "--rate", str(rate), "--queries", str(n)]  # fmt: skip
+    try:
+        out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
+    finally:
+        qbl.undeclare()
+        bus.close()
+    lat = sorted(json.loads(out))
+    print(f"bare Zenoh queryable, {n} queries at {rate:g}/s: p50 {1e3 * _pct(lat, 0.5):.2f} ms, "
+          f"p99 {1e3 * _pct(lat, 0.99):.2f} ms, max {1e3 * lat[-1]:.2f} ms")  # fmt: skip
+
+
+def bare_client(endpoint: str, rate: float, n: int) -> None:
+    import zenoh
+
+    from netsim.service.zenoh_bus import client_config
+
+    with zenoh.open(client_config(endpoint)) as s:
+        while not list(s.get("netsim/bare/q", timeout=1.0)):
+            time.sleep(0.05)
+        lat, nxt = [], time.perf_counter()
+        for _ in range(n):
+            nxt += 1.0 / rate
+            time.sleep(max(nxt - time.perf_counter(), 0.0))
+            t0 = time.perf_counter()
+            list(s.get("netsim/bare/q", timeout=5.0))
+            lat.append(time.perf_counter() - t0)
+    print(json.dumps(lat))
+
+
 def _name(case: str, switch: str) -> str:
     return case if case == "plain" else f"{case}/{1e3 * float(switch):g}ms"
 
@@ -210,18 +259,26 @@ def report(rows: list[dict[str, Any]], rounds: int, switches: str) -> None:
 
 def main() -> None:
     ap = argparse.ArgumentParser()
-    ap.add_argument("--case", choices=("plain", *CASES, "client"))
+    ap.add_argument("--case", choices=("plain", *CASES, "client", "bare-client"))
+    ap.add_argument("--queries", type=int, default=1000, help="--bare: how many")
     ap.add_argument("--no-queries", action="store_true")
     ap.add_argument("--rounds", type=int, default=2)
     ap.add_argument("--from", dest="start", default="08:00")
-    ap.add_argument("--until", default="08:10")
+    ap.add_argument("--until", default="08:20")
     ap.add_argument("--rate", type=float, default=50.0, help="paced queries a second")
     ap.add_argument("--switch", default="service", help="GIL switch interval, s (one case)")
     ap.add_argument("--switches", default=SWITCHES, help="the intervals compared, s")
     ap.add_argument("--endpoint")
     ap.add_argument("--result", type=Path)
     ap.add_argument("--json", type=Path, help="also write every row here")
+    ap.add_argument("--bare", action="store_true", help="the floor: a bare Zenoh queryable")
     a = ap.parse_args()
+    if a.bare:
+        bare(a.rate, a.queries)
+        return
+    if a.case == "bare-client":
+        bare_client(a.endpoint, a.rate, a.queries)
+        return
     if a.case == "client":
         client(a.endpoint, a.result, queries=not a.no_queries, rate=a.rate)
         return
