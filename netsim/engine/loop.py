@@ -129,8 +129,6 @@ class Engine:
         self._chain = np.zeros(n)
         self._speed = np.zeros(n)
         self._stopped = np.zeros(n, bool)
-        self._pos_full = np.zeros(n)
-        self._v_full = np.zeros(n)
         self.was_stopped = np.zeros(n, bool)
         self.tally = Tally(model, self.stops)
         self.time_s = model.start_s
@@ -324,14 +322,10 @@ class Engine:
         speed, stopped = self._speed[:m], self._stopped[:m]
         self.traffic.read(ids, track=track, chainage_m=chain, speed_m_per_s=speed, stopped=stopped)
         st, fleet, model = self.state, self.model.fleet, self.model
-        np.copyto(self._pos_full, st.position_m)
-        np.copyto(self._v_full, st.speed_m_per_s)
-        self._pos_full[act] = chain
-        self._v_full[act] = speed
-        sync_from_sumo(fleet, st, speed_m_per_s=self._v_full, position_m=self._pos_full)
+        sync_from_sumo(fleet, st, speed_m_per_s=speed, position_m=chain, trains=act)
         # stops: a new train, or one whose SUMO stop just ended, aims at its next stop
         was = self.was_stopped[act]
-        changed = bool((was != stopped).any())
+        changed = np.count_nonzero(was != stopped) > 0  # (ndarray.any: a Python wrapper)
         if new or changed:
             ended = was & ~stopped
             fresh = self.slots.slot_of
@@ -355,7 +349,7 @@ class Engine:
         fractions = self.cmd.fractions
         fractions[0, hold] = 0.0
         fractions[1, hold] = _HOLD_BRAKE
-        if stopped.any():
+        if np.count_nonzero(stopped):
             held = act[stopped]
             fractions[0, held] = 0.0
             fractions[1, held] = _HOLD_BRAKE

@@ -59,7 +59,8 @@ class Tally:
 
     def step(self, rec: StepRecord, dt_s: float) -> None:
         act, v = rec.slot, rec.pantograph_voltage_v
-        lo, hi = float(v.min()), float(v.max())
+        vs = v.tolist()  # min and max of a few dozen floats: faster than ndarray.min/max
+        lo, hi = min(vs), max(vs)
         self.max_voltage_v = max(self.max_voltage_v, hi)
         # excursions are rare: the per-train bookkeeping only while one runs or ends
         if lo < self.umin1 or self._n_below:

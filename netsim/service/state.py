@@ -28,7 +28,7 @@ FloatArray = NDArray[np.float64]
 VoltagePoints = Callable[[], list[tuple[FloatArray, FloatArray]]]
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)  # read-only by convention (a frozen one cost 4 us more to build)
 class Snapshot:
     """One step of the line, JSON-ready for ``payload.dumps`` (columns as arrays)."""
 

@@ -497,12 +497,16 @@ def _book_electrical(  # noqa: PLR0917 (numba: positional)
 
 
 @njit(cache=True, error_model="numpy")
-def sync(energy: Any, st: Any, new_speed: Any, new_position: Any, fleet: Any) -> None:
-    """Speed and position from SUMO; the kinetic-energy difference into the correction."""
-    for i in range(st.shape[1]):
+def sync(  # noqa: PLR0917 (numba: positional)
+    energy: Any, st: Any, trains: Any, new_speed: Any, new_position: Any, fleet: Any
+) -> None:
+    """Speed and position of ``trains`` from SUMO (``new_*[k]`` for ``trains[k]``); the
+    kinetic-energy difference into the correction."""
+    for k in range(trains.shape[0]):
+        i = trains[k]
         half_m = 0.5 * fleet[_MASS_I, i]
-        v_old, v_new = st[_SPEED, i], new_speed[i]
-        st[_X, i] = new_position[i]
+        v_old, v_new = st[_SPEED, i], new_speed[k]
+        st[_X, i] = new_position[k]
         st[_SPEED, i] = v_new
         energy[_J_CORRECTION, i] += half_m * (v_new * v_new) - half_m * (v_old * v_old)
 

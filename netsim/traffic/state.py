@@ -156,9 +156,15 @@ def new_state(
 
 
 def sync_from_sumo(
-    fleet: Fleet, state: TrainState, *, speed_m_per_s: FloatArray, position_m: FloatArray
+    fleet: Fleet,
+    state: TrainState,
+    *,
+    speed_m_per_s: FloatArray,
+    position_m: FloatArray,
+    trains: NDArray[np.intp] | None = None,
 ) -> None:
-    """Replace speed and position by what SUMO reports (the truth, e.g. it braked for a signal).
+    """Replace speed and position by what SUMO reports (the truth, e.g. it braked for a signal):
+    of every train, or of ``trains`` only (``speed_m_per_s[k]`` is that of ``trains[k]``).
 
     The kinetic-energy difference is booked in ``energy.correction_j`` (negative when SUMO
     slowed the train: braking netsim did not model), so the mechanical balance still closes.
@@ -168,6 +174,7 @@ def sync_from_sumo(
     kernel.sync(
         state.energy.values,
         state.values,
+        np.arange(fleet.n) if trains is None else np.asarray(trains, dtype=np.int64),
         np.asarray(speed_m_per_s, dtype=np.float64),
         np.asarray(position_m, dtype=np.float64),
         fleet.per_train,

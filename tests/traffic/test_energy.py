@@ -217,3 +217,20 @@ def test_sync_from_sumo_books_the_difference() -> None:
     assert state.energy.correction_j[0] == pytest.approx(
         -0.5 * fleet.inertial_mass_kg[0] * (400 - 324)
     )
+
+
+def test_sync_from_sumo_of_some_trains_leaves_the_others() -> None:
+    run = _hilly_run(_stock())
+    fleet, state = run.fleet, run.state
+    state.speed_m_per_s[:] = [20.0, 30.0]
+    x0 = state.position_m.copy()
+    sync_from_sumo(
+        fleet, state, speed_m_per_s=np.array([25.0]), position_m=np.array([x0[1] + 3.0]),
+        trains=np.array([1]),
+    )  # fmt: skip
+    assert list(state.speed_m_per_s) == [20.0, 25.0]
+    assert list(state.position_m) == [x0[0], x0[1] + 3.0]
+    assert state.energy.correction_j[0] == 0.0
+    assert state.energy.correction_j[1] == pytest.approx(
+        0.5 * fleet.inertial_mass_kg[1] * (625 - 900)
+    )
