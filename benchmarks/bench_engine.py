@@ -109,7 +109,12 @@ def coupled_run(
     from netsim.traffic.sumo.routes import write_routes
 
     clock = Clock()
-    clock.wrap(libsumo, "simulationStep", "libsumo.simulationStep")
+    # SumoTraffic calls the SWIG function itself (libsumo.simulationStep wraps it twice)
+    raw = getattr(getattr(libsumo, "libsumo", None), "_libsumo", None)
+    if raw is not None:
+        clock.wrap(raw, "simulation_step", "libsumo.simulationStep")
+    else:
+        clock.wrap(libsumo, "simulationStep", "libsumo.simulationStep")
     setup: dict[str, float] = {}
     t = time.perf_counter()
     model = compile_run(scenario, start_s=start_s, end_s=end_s)

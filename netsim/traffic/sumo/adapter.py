@@ -202,6 +202,19 @@ class SumoTraffic:
         self._set_speed = v.setSpeed if raw is None else raw.vehicle_setSpeed
         self._edge_track = {e.id: e.track for e in network.edges.values()}
         self._last_track: dict[str, int] = {}
+        sim = libsumo.simulation
+        # the step and its queries, as SWIG functions where there are (no step listeners
+        # are registered: libsumo.simulationStep's own bookkeeping has nothing to do)
+        self._sim_calls = (
+            (libsumo.simulationStep, sim.getTime, sim.getDepartedIDList, sim.getArrivedIDList,
+             sim.getCollidingVehiclesNumber, sim.getEmergencyStoppingVehiclesNumber,
+             sim.getStartingTeleportNumber)
+            if raw is None
+            else (raw.simulation_step, raw.simulation_getTime, raw.simulation_getDepartedIDList,
+                  raw.simulation_getArrivedIDList, raw.simulation_getCollidingVehiclesNumber,
+                  raw.simulation_getEmergencyStoppingVehiclesNumber,
+                  raw.simulation_getStartingTeleportNumber)
+        )  # fmt: skip
         self._counts = [0, 0, 0]
         # trips that depart when their unit has turned, by the trip they follow
         self._turns = {
@@ -211,16 +224,16 @@ class SumoTraffic:
         self._open = True
 
     def step(self) -> StepEvents:
-        sim = self._sumo.simulation
-        self._sumo.simulationStep()
-        time_s = sim.getTime()
+        step, get_time, get_departed, get_arrived, colliding, emergency, teleports = self._sim_calls
+        step(0.0)
+        time_s = get_time()
         parked = self._parked
         departed = []
-        for vid in sim.getDepartedIDList():
+        for vid in get_departed():
             self._vehicle.setSpeedMode(vid, 31)
             if parked.pop(vid, None) is None:  # a turned unit is running already for netsim
                 departed.append(vid)
-        arrived = list(sim.getArrivedIDList())
+        arrived = list(get_arrived())
         for vid in arrived:
             self._last_track.pop(vid, None)
             turn = self._turns.pop(vid, None)
@@ -232,9 +245,9 @@ class SumoTraffic:
                 self._insert(p.info)
                 p.inserted = True
         counts = self._counts
-        counts[0] += sim.getCollidingVehiclesNumber()
-        counts[1] += sim.getEmergencyStoppingVehiclesNumber()
-        counts[2] += sim.getStartingTeleportNumber()
+        counts[0] += colliding()
+        counts[1] += emergency()
+        counts[2] += teleports()
         return StepEvents(time_s, departed, arrived)
 
     def _insert(self, info: VehicleInfo) -> None:
@@ -289,11 +302,14 @@ class SumoTraffic:
             speed_m_per_s[:n] = [0.0 if v in p else speed_of(v) for v in ids]
             stopped[:n] = [True if v in p else state_of(v) & 1 for v in ids]
             tracks = [p[v].track if v in p else edge_track.get(road_of(v), -1) for v in ids]
-        for i, k in enumerate(tracks):
-            if k < 0:  # off the track edges (a crossover): keep the last known track
-                tracks[i] = last.get(ids[i], -1)
-            else:
-                last[ids[i]] = k
+        if -1 in tracks:
+            for i, k in enumerate(tracks):
+                if k < 0:  # off the track edges (a crossover): keep the last known track
+                    tracks[i] = last.get(ids[i], -1)
+                else:
+                    last[ids[i]] = k
+        else:
+            last.update(zip(ids, tracks, strict=True))
         track[:n] = tracks
 
     def set_speed(self, ids: Sequence[str], speed_m_per_s: FloatArray) -> None:
