@@ -188,11 +188,9 @@ class Service:
             self.bus.serve_in_caller(flat_out)
 
     def _drain(self, engine: Engine) -> None:
-        while True:
-            try:
-                cmd, req = self.queue.get_nowait()
-            except queue.Empty:
-                return
+        q = self.queue  # this thread is its only consumer: not empty, then get succeeds
+        while not q.empty():  # (cheaper than get_nowait raising queue.Empty every step)
+            cmd, req = q.get_nowait()
             self._apply(engine, cmd, req)
 
     def _wait(self, engine: Engine, timeout_s: float) -> None:
