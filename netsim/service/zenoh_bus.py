@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import contextlib
 import json
+import sys
 import threading
 import time
 from dataclasses import dataclass
@@ -173,8 +174,13 @@ class ZenohBus:
             if self._caller and self._caller_calls != seen:
                 seen = self._caller_calls  # the caller served since the last look: its turn
                 continue
-            with contextlib.suppress(zenoh.ZError):  # the session closing under it
+            try:
                 self._serve()
+            except zenoh.ZError:
+                continue  # the session closing under it
+            except Exception as exc:  # a bug of ours must not stop every later answer
+                print(f"netsim serve: answering a query failed: {type(exc).__name__}: {exc}",
+                      file=sys.stderr, flush=True)  # fmt: skip
 
     def token(self, key: str) -> None:
         self._declared.append(self.session.liveliness().declare_token(key))

@@ -10,10 +10,12 @@ import time
 from collections.abc import Iterator
 
 import pytest
+import zenoh
 
-from netsim.service.bus import Request
+from netsim.service import zenoh_bus
+from netsim.service.bus import Handler, Request
 from netsim.service.zenoh_bus import PUMP_BACKUP_S, SessionOptions, ZenohBus
-from tests.service.conftest import client, free_port, get
+from tests.service.conftest import client, free_port, get, replies
 
 pytestmark = pytest.mark.service
 
@@ -83,6 +85,29 @@ def test_the_caller_answers_between_its_steps_and_the_pump_during_a_long_one(
     # during the long step each query waited for the pump's look, not for the step's end
     waits = sorted(dt for _, dt in got[20:])
     assert waits[len(waits) // 2] < 0.1 + 10 * PUMP_BACKUP_S, waits
+
+
+def test_the_pump_outlives_a_failed_answer(
+    bus_and_answers: tuple[ZenohBus, str, list[str]],
+    monkeypatch: pytest.MonkeyPatch,
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    _bus, endpoint, _ = bus_and_answers
+    real = zenoh_bus._answer
+    calls: list[int] = []
+
+    def flaky(q: zenoh.Query, handler: Handler) -> None:
+        calls.append(1)
+        if len(calls) == 1:
+            q.drop()  # type: ignore[no-untyped-call]  # the client gets no reply, at once
+            raise RuntimeError("boom")
+        real(q, handler)
+
+    monkeypatch.setattr(zenoh_bus, "_answer", flaky)
+    with client(endpoint) as s:
+        assert replies(s, KEY) == []
+        assert get(s, KEY) == (True, {"ok": True})
+    assert "answering a query failed: RuntimeError: boom" in capsys.readouterr().err
 
 
 def test_close_stops_the_pump(bus_and_answers: tuple[ZenohBus, str, list[str]]) -> None:
