@@ -133,7 +133,8 @@ class MemoryBus:
         self.handlers: dict[str, Handler] = {}
         self.tokens: list[str] = []
         self.closed = False
-        self.served_by_caller = False
+        self.caller_modes: list[bool] = []  # each serve_in_caller, in order
+        self.serves = 0
 
     def publisher(self, key: str, encoding: str) -> Publisher:
         return _MemoryPublisher(self, key, encoding)
@@ -142,10 +143,11 @@ class MemoryBus:
         self.handlers[key] = handler
 
     def serve(self) -> int:
+        self.serves += 1
         return 0  # ``get`` answers in the caller's thread: nothing ever waits
 
     def serve_in_caller(self, caller: bool) -> None:
-        self.served_by_caller = caller
+        self.caller_modes.append(caller)
 
     def token(self, key: str) -> None:
         self.tokens.append(key)

@@ -108,3 +108,29 @@ def test_service_sets_the_gil_switch_interval_while_serving_and_restores_it() ->
     kept.attach(compile_run(load_scenario(TINY)))
     assert sys.getswitchinterval() == before
     kept.close()
+
+
+@pytest.mark.sumo
+@pytest.mark.parametrize(("realtime", "modes"), [(0.0, [True, False]), (1e5, [])])
+def test_the_engine_answers_the_queries_only_while_it_runs_flat_out(
+    tmp_path: Path, realtime: float, modes: list[bool]
+) -> None:
+    from netsim.engine.run import RunOptions, run_scenario
+    from netsim.service.service import ServeOptions, Service
+    from tests.engine.conftest import fake_traffic
+
+    bus = MemoryBus()
+    service = Service(bus, ServeOptions("m", realtime=realtime))
+    opts = RunOptions(cache_dir=tmp_path / "cache", out_dir=tmp_path / "out")
+    res = run_scenario(TINY, opts, attach=service.attach, traffic_factory=fake_traffic)
+    service.finish(res.engine, res.outcome, res.summary)
+    service.close()
+    # flat out: it takes the queries over before the first step, answers them between
+    # every two steps after it (not after the last when every train has left: the loop
+    # ends there), and hands them back to the bus's thread at the end; paced, the bus's
+    # thread answers them all along
+    assert bus.caller_modes == modes
+    if modes:
+        assert res.engine.steps - 1 <= bus.serves <= res.engine.steps
+    else:
+        assert bus.serves == 0
