@@ -11,6 +11,8 @@ from __future__ import annotations
 
 from typing import Any
 
+import numpy as np
+
 from netsim.engine.model import RunModel
 from netsim.engine.record import StepRecord
 from netsim.engine.sinks import RunOutcome
@@ -34,6 +36,10 @@ class LinePublisher:
         for name in ("trains", "substations", "storage"):
             self.pubs[name] = self.bus.publisher(key(run_id, name), JSON)
         self.pubs["profile"] = self.bus.publisher(key(run_id, "line", "voltage_profile"), ARROW)
+        # Arrow's IPC writer sets itself up on its first use (25 ms on the project's machine,
+        # against 0.3 ms a profile after it): here, not in the middle of the run
+        tracks = self.state.model.track_ids
+        arrow_profile(run.start_s, tracks, np.zeros(1), np.zeros((len(tracks), 1)))
 
     def due(self) -> bool:
         """Whether the step just recorded is one to publish."""
