@@ -38,7 +38,7 @@ class LinePublisher:
         self.pubs["profile"] = self.bus.publisher(key(run_id, "line", "voltage_profile"), ARROW)
         # Arrow's IPC writer sets itself up on its first use (25 ms on the project's machine,
         # against 0.3 ms a profile after it): here, not in the middle of the run
-        tracks = self.state.model.track_ids
+        tracks = run.track_ids
         arrow_profile(run.start_s, tracks, np.zeros(1), np.zeros((len(tracks), 1)))
 
     def due(self) -> bool:

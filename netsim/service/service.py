@@ -152,7 +152,7 @@ class Service:
             if self._serving:
                 self.bus.serve()
             self._drain(engine)
-            self._serve_here(not self.paused and not self.stopping and self.factor == 0)
+            self._serve_here(self._flat_out())
             if self.paused:
                 self._status(engine, "paused")
             while self.paused and not self.stopping:
@@ -166,7 +166,7 @@ class Service:
         if self._serving:
             self.bus.serve()
         self._drain(engine)
-        self._serve_here(not self.paused and not self.stopping and self.factor == 0)
+        self._serve_here(self._flat_out())
         if self.paused and not summary:
             st.energy = energy_now(engine)  # what queries read while paused: this step's
         while self.paused and not self.stopping:
@@ -179,6 +179,9 @@ class Service:
                 self._pubs["energy"].put(dumps(st.energy))
             self._status(engine, "paused" if self.paused else "running")
         return not self.stopping
+
+    def _flat_out(self) -> bool:
+        return not self.paused and not self.stopping and self.factor == 0
 
     def _serve_here(self, flat_out: bool) -> None:
         """Flat out, the engine's thread answers the queries between two steps; paused,

@@ -160,6 +160,10 @@ def wait_state(session: zenoh.Session, run: str, timeout: float = 60.0) -> None:
     raise AssertionError("the service did not come up")
 
 
+#: tiny.yaml: both trains are out by 08:02:30 (they depart at 08:01 and 08:02)
+TRAINS_OUT_S = 8 * 3600 + 150.0
+
+
 def wait_sim_time(session: zenoh.Session, run: str, time_s: float, timeout: float = 90.0) -> None:
     """Until the run's latest step is at ``time_s`` or later. A fixed sleep is not enough:
     on a fresh checkout the first steps wait for numba to compile the kernels."""

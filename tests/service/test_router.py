@@ -11,6 +11,7 @@ import pyarrow.parquet as pq  # type: ignore[import-untyped]
 import pytest
 
 from tests.service.conftest import (
+    TRAINS_OUT_S,
     Router,
     Server,
     client,
@@ -41,7 +42,7 @@ def test_steps_and_queries_through_a_router(
         sub = start_subscriber(router.endpoint, run, tmp_path / "sub.jsonl")
         ok, body = get(s, f"netsim/{run}/control", {"command": "resume"})
         assert ok and body["accepted"], body
-        wait_sim_time(s, run, 8 * 3600 + 150.0)  # 08:02:30: trains out
+        wait_sim_time(s, run, TRAINS_OUT_S)
         ok, st = get(s, f"netsim/{run}/state")
         assert ok and st["trains"]["train_id"], st
         ok, v = get(s, f"netsim/{run}/voltage?track=1;chainage_m=5000")

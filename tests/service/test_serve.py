@@ -20,6 +20,7 @@ from netsim.engine.sinks import TRAIN_COLUMNS
 from netsim.power.laws import MODE_TOL
 from tests.service.conftest import (
     TINY,
+    TRAINS_OUT_S,
     Server,
     client,
     env,
@@ -34,7 +35,6 @@ from tests.service.conftest import (
 pytestmark = [pytest.mark.service, pytest.mark.sumo]
 
 UNTIL = "08:08"  # both trains have run their trip (08:01–08:07:30)
-OUT = 8 * 3600 + 150.0  # 08:02:30: both trains out
 
 
 @pytest.fixture(scope="module")
@@ -74,7 +74,7 @@ def test_subscribers_get_every_step_equal_to_netsim_run(
         a = start_subscriber(srv.endpoint, "all", tmp_path / "a.jsonl")
         b = start_subscriber(srv.endpoint, "all", tmp_path / "b.jsonl")
         assert get(s, "netsim/all/control", {"command": "resume"})[0]
-        wait_sim_time(s, "all", OUT)  # the trains are running: a late joiner asks the state
+        wait_sim_time(s, "all", TRAINS_OUT_S)  # trains running: a late joiner asks the state
         late = start_subscriber(srv.endpoint, "all", tmp_path / "c.jsonl", "--state-first")
         assert srv.wait() == 0
     assert a.wait(timeout=30) == 0 and b.wait(timeout=30) == 0 and late.wait(timeout=30) == 0
@@ -107,7 +107,7 @@ def test_queries_while_running_and_malformed_ones(
         ok, body = get(s, "netsim/q/state")
         assert not ok and "no step" in body["error"]
         assert get(s, "netsim/q/control", {"command": "resume"})[0]
-        wait_sim_time(s, "q", OUT)
+        wait_sim_time(s, "q", TRAINS_OUT_S)
         bad = {
             "netsim/q/voltage?track=9;chainage_m=100": "unknown track",
             "netsim/q/voltage?track=1;chainage_m=abc": "expected a number",
@@ -180,7 +180,7 @@ def test_control_takes_a_substation_out_and_refuses_malformed(
         for msg, words in malformed:
             ok, body = get(s, "netsim/ctl/control", msg)
             assert not ok and words in body["error"], (msg, body)
-        wait_sim_time(s, "ctl", OUT)
+        wait_sim_time(s, "ctl", TRAINS_OUT_S)
         ok, body = get(
             s, "netsim/ctl/control",
             {"command": "set_in_service", "element": "SSE_A", "in_service": False},
