@@ -17,8 +17,9 @@ One step of length dt (docs/architecture.md has the picture)::
     sinks                      the step's record
 
 Everything runs on arrays over the slots (one per vehicle of the day, see
-:mod:`netsim.engine.slots`); only running trains go to the power solver, with their
-slots as warm-start keys.
+:mod:`netsim.engine.slots`); the physics kernels work on the running slots only (given
+as ``trains=``: a slot not running keeps its values), and only running trains go to the
+power solver, with their slots as warm-start keys.
 """
 
 from __future__ import annotations
@@ -145,10 +146,6 @@ class Engine:
                 model, method=solver_method, spacing_m=profile_spacing_m, n_trains=n
             )
             self.live = LiveSupply(model)
-        # buffers of the line's answer for every slot, reused each step
-        self._v_buf = np.zeros(n)
-        self._delivered_buf = np.zeros(n)
-        self._accepted_buf = np.zeros(n)
         self.n_substations = self.solver.n_substations if self.solver is not None else 0
         self.supply_changes = 0
         #: the last step's solve (result, conductor and chainage of its trains)
@@ -241,6 +238,9 @@ class Engine:
             st.storage_soc[slots[turned]] = st.storage_soc[before[turned]]
         self._turning[slots] = turned
         self.was_stopped[slots] = False
+        # as if held with the brakes until now (the driver's braking hysteresis reads them)
+        self.cmd.fractions[0, slots] = 0.0
+        self.cmd.fractions[1, slots] = _HOLD_BRAKE
         self.tally.entered(slots, self.time_s)
 
     def _leave(self, ids: list[str]) -> None:
@@ -342,20 +342,17 @@ class Engine:
             self.was_stopped[act] = stopped
         self._signals(act, track, chain)
 
-        ctx = observe(fleet, st, model.profile, dt_s=self.dt)
-        drive(fleet, st, ctx, self.driver, model.envelopes, dt_s=self.dt, out=self.cmd)
-        # held with the brakes: slots not running, and trains SUMO holds (at a stop)
-        hold = self.slots.idle
-        fractions = self.cmd.fractions
-        fractions[0, hold] = 0.0
-        fractions[1, hold] = _HOLD_BRAKE
-        if np.count_nonzero(stopped):
+        # the physics works on the running trains only (slots not running keep their values)
+        ctx = observe(fleet, st, model.profile, dt_s=self.dt, trains=act)
+        drive(fleet, st, ctx, self.driver, model.envelopes, dt_s=self.dt, out=self.cmd, trains=act)
+        if np.count_nonzero(stopped):  # held with the brakes where SUMO holds them (a stop)
             held = act[stopped]
+            fractions = self.cmd.fractions
             fractions[0, held] = 0.0
             fractions[1, held] = _HOLD_BRAKE
-        plan = prepare_efforts(fleet, st, ctx, self.cmd, dt_s=self.dt)
+        plan = prepare_efforts(fleet, st, ctx, self.cmd, dt_s=self.dt, trains=act)
         rec = self._power(plan, ctx, act, track, chain)
-        advance(fleet, st, plan, ctx)
+        advance(fleet, st, plan, ctx, trains=act)
         self.traffic.set_speed(ids, st.speed_m_per_s[act])
         rec.acceleration_m_per_s2 = st.acceleration_m_per_s2[act]
         self.tally.step(rec, self.dt)
@@ -391,23 +388,16 @@ class Engine:
             self.collapse_steps += 1
         elif not res.converged:
             self.nonconverged_steps += 1
-        # slots not running keep their own demand as delivered (they are held, and draw 0)
-        voltage, delivered, accepted = self._v_buf, self._delivered_buf, self._accepted_buf
-        voltage.fill(self.model.nominal_voltage_v)
-        np.copyto(delivered, elec.line_draw_w)
-        np.copyto(accepted, elec.regen_offered_w)
         p = res.train_power_w
-        voltage[act] = res.train_voltage_v
-        delivered[act] = np.maximum(p, 0.0)
-        accepted[act] = np.maximum(-p, 0.0)
         apply_line_response(
             self.model.fleet,
             self.state,
             plan,
             ctx,
-            pantograph_voltage_v=voltage,
-            accepted_regen_w=accepted,
-            delivered_power_w=delivered,
+            pantograph_voltage_v=res.train_voltage_v,
+            accepted_regen_w=np.maximum(-p, 0.0),
+            delivered_power_w=np.maximum(p, 0.0),
+            trains=act,
         )
         self.last_solve = (res, cond, chain.copy())
         storage = self.solver.advance(res, self.dt)

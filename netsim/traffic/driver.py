@@ -161,6 +161,7 @@ def drive(
     *,
     dt_s: float,
     out: Commands,
+    trains: NDArray[np.intp] | None = None,
 ) -> Commands:
     """Fill ``out`` with this step's requests (reuse the same ``out`` every step: its
     previous content tells which trains were braking, for the braking hysteresis).
@@ -172,11 +173,12 @@ def drive(
     constant deceleration that meets it. The wanted acceleration becomes the mean net
     force m(1+γ)·a + R + grade + curve; the lag is inverted for the request that gives
     that mean, clipped to the limits; a braking need above the service maximum is an
-    emergency request. See ``driver_kernel.drive``.
+    emergency request. See ``driver_kernel.drive``. ``trains``: the slots to drive (all if
+    None; the others' requests are left as they are).
     """
     driver_kernel.drive(
-        out.fractions, out.emergency, ctx.values, state.values, driver.mode,
-        driver.envelope_row, driver.values, driver.active_slots, envelopes.node_values,
+        out.fractions, out.emergency, fleet.trains_or_all(trains), ctx.values, state.values,
+        driver.mode, driver.envelope_row, driver.values, driver.active_slots, envelopes.node_values,
         1.0 / envelopes.step_m, envelopes.index_shift, envelopes.n_nodes, fleet.per_train,
         fleet.lag_coefficients(dt_s), float(dt_s),
     )  # fmt: skip

@@ -158,13 +158,15 @@ def _request(mean: float, start: float, phi: float, gain: float, limit: float) -
 
 @njit(cache=True, error_model="numpy")
 def drive(  # noqa: PLR0917 (numba: positional)
-    fractions: Any, emergency: Any, ctx: Any, st: Any, mode: Any, envelope_row: Any, dv: Any,
-    slots: int, env: Any, inv_step: float, shift: float, n_nodes: int, fleet: Any, lag: Any,
-    dt: float,
+    fractions: Any, emergency: Any, trains: Any, ctx: Any, st: Any, mode: Any,
+    envelope_row: Any, dv: Any, slots: int, env: Any, inv_step: float, shift: float,
+    n_nodes: int, fleet: Any, lag: Any, dt: float,
 ) -> None:  # fmt: skip
-    """Fill ``fractions`` (traction, brake) and ``emergency``; their previous content
-    (braking or not) is the braking hysteresis; the envelope target slot is refreshed."""
-    for i in range(ctx.shape[1]):
+    """Fill ``fractions`` (traction, brake) and ``emergency`` of ``trains`` (slots); their
+    previous content (braking or not) is the braking hysteresis; the envelope target slot
+    is refreshed."""
+    for k in range(trains.shape[0]):
+        i = trains[k]
         v = ctx[_V, i]
         x, d = st[_X, i], st[_DIR, i]
         node = _envelope_node(x, inv_step, shift, n_nodes, envelope_row[i])

@@ -59,17 +59,23 @@ class StepContext:
 
 
 def observe(
-    fleet: Fleet, state: TrainState, profile: LineProfile, *, dt_s: float = 0.0
+    fleet: Fleet,
+    state: TrainState,
+    profile: LineProfile,
+    *,
+    dt_s: float = 0.0,
+    trains: NDArray[np.intp] | None = None,
 ) -> StepContext:
     """Start-of-step limits and forces. The gradient and curve terms are read with the
     head at the mid-step position predicted from the current speed (x + d·v·dt/2), which
     makes the gradient work second-order accurate across gradient changes; ``dt_s = 0``
     reads them where the train is. Speed-dependent limits (P/v, adhesion) are read at the
-    mid-step speed extrapolated with the last step's acceleration, for the same reason."""
-    ctx = StepContext(np.empty((len(kernel.CTX_ROWS), fleet.n)))
+    mid-step speed extrapolated with the last step's acceleration, for the same reason.
+    ``trains``: the slots to evaluate (all if None; the others' columns are 0)."""
+    ctx = StepContext(np.zeros((len(kernel.CTX_ROWS), fleet.n)))
     kernel.observe(
-        ctx.values, state.values, float(dt_s), fleet.per_train, fleet.speed_tables,
-        fleet.row_offsets, fleet.n_speed, 1.0 / fleet.speed_step_m_per_s,
+        ctx.values, fleet.trains_or_all(trains), state.values, float(dt_s), fleet.per_train,
+        fleet.speed_tables, fleet.row_offsets, fleet.n_speed, 1.0 / fleet.speed_step_m_per_s,
         profile.elevation_table, profile.curve_table, profile.has_curves,
     )  # fmt: skip
     return ctx
@@ -127,7 +133,13 @@ def electrical_args(fleet: Fleet) -> tuple[Any, ...]:
 
 
 def prepare_efforts(
-    fleet: Fleet, state: TrainState, ctx: StepContext, commands: Commands, *, dt_s: float
+    fleet: Fleet,
+    state: TrainState,
+    ctx: StepContext,
+    commands: Commands,
+    *,
+    dt_s: float,
+    trains: NDArray[np.intp] | None = None,
 ) -> EffortPlan:
     """Requested fractions (clipped to 0..1) → effort targets → lagged efforts → blending
     → electrical demand.
@@ -141,12 +153,13 @@ def prepare_efforts(
     W_e = W_aux + W_storage + W_line, P_motor = P_wheel/(η_m·η_e) in traction and
     P_gen = P_wheel·η_m·η_e in braking, η_e at the current estimated from the last
     pantograph voltage; on-board storage first, within its power and charge limits.
+    ``trains``: the slots to plan (all if None; the others' columns are 0).
     """
-    values = np.empty((len(kernel.PLAN_ROWS), fleet.n))
+    values = np.zeros((len(kernel.PLAN_ROWS), fleet.n))
     table, n_current, inv_step, has_const, has_storage = electrical_args(fleet)
     kernel.prepare(
-        values, ctx.values, commands.fractions, commands.emergency, state.values,
-        fleet.per_train, fleet.lag_coefficients(dt_s), table, fleet.row_offsets, n_current,
-        inv_step, has_const, has_storage, float(dt_s),
+        values, fleet.trains_or_all(trains), ctx.values, commands.fractions,
+        commands.emergency, state.values, fleet.per_train, fleet.lag_coefficients(dt_s), table,
+        fleet.row_offsets, n_current, inv_step, has_const, has_storage, float(dt_s),
     )  # fmt: skip
     return EffortPlan(dt_s=dt_s, values=values, electrical=ElectricalSplit(values))

@@ -94,10 +94,23 @@ class Fleet:
     per_train: FloatArray  # shape (len(FLEET_ROWS), n): the float fields above, as rows
     row_offsets: NDArray[np.intp]  # shape (2, n): speed, current row offsets
     _lag_cache: dict[float, FloatArray] = field(default_factory=dict)
+    _every: dict[int, NDArray[np.intp]] = field(default_factory=dict)
 
     @property
     def n(self) -> int:
         return len(self.names)
+
+    def trains_or_all(self, trains: NDArray[np.intp] | None) -> NDArray[np.intp]:
+        """The slots a per-step kernel works on: ``trains``, or every train (None; one
+        read-only ``arange`` reused)."""
+        if trains is not None:
+            return trains
+        every = self._every.get(0)
+        if every is None:
+            every = np.arange(self.n, dtype=np.intp)
+            every.flags.writeable = False
+            self._every[0] = every
+        return every
 
     @property
     def has_storage(self) -> bool:

@@ -293,17 +293,19 @@ def _electrical(  # noqa: PLR0917 (numba: positional)
 # ---- the stages ------------------------------------------------------------------------
 @njit(cache=True, error_model="numpy")
 def observe(  # noqa: PLR0917 (numba: positional)
-    ctx: Any, st: Any, dt: float, fleet: Any, tables: Any, offsets: Any, n_speed: int,
-    inv_speed_step: float, elevation: Any, curve: Any, curves: bool,
+    ctx: Any, trains: Any, st: Any, dt: float, fleet: Any, tables: Any, offsets: Any,
+    n_speed: int, inv_speed_step: float, elevation: Any, curve: Any, curves: bool,
 ) -> None:  # fmt: skip
-    """Start-of-step context: limits at the mid-step speed, forces at the mid-step position."""
+    """Start-of-step context of ``trains`` (slots): limits at the mid-step speed, forces at
+    the mid-step position."""
     half = 0.5 * dt
-    for i in range(st.shape[1]):
+    for k in range(trains.shape[0]):
+        i = trains[k]
         v = st[_SPEED, i]
         v_mid = v + st[_ACC, i] * half
-        k = _node(v_mid, inv_speed_step, 0.5, n_speed, offsets[_SPEED_OFF, i])
+        node = _node(v_mid, inv_speed_step, 0.5, n_speed, offsets[_SPEED_OFF, i])
         for r in range(_N_COLUMNS):
-            ctx[r, i] = tables[r, k]
+            ctx[r, i] = tables[r, node]
         d = st[_DIR, i]
         head = st[_X, i] + d * v * half
         tail = head - d * fleet[_LENGTH, i]
@@ -350,12 +352,14 @@ def _step_speed(plan: Any, ctx: Any, fleet: Any, i: int, dt: float) -> float:
 
 @njit(cache=True, error_model="numpy")
 def prepare(  # noqa: PLR0917 (numba: positional)
-    plan: Any, ctx: Any, fractions: Any, emergency: Any, st: Any, fleet: Any, lag: Any,
-    eff_table: Any, offsets: Any, n_current: int, inv_current_step: float, has_const: bool,
-    has_storage: bool, dt: float,
+    plan: Any, trains: Any, ctx: Any, fractions: Any, emergency: Any, st: Any, fleet: Any,
+    lag: Any, eff_table: Any, offsets: Any, n_current: int, inv_current_step: float,
+    has_const: bool, has_storage: bool, dt: float,
 ) -> None:  # fmt: skip
-    """Requests (clipped to 0..1) → targets → lagged efforts → blending → electrical demand."""
-    for i in range(ctx.shape[1]):
+    """Requests (clipped to 0..1) → targets → lagged efforts → blending → electrical demand,
+    for ``trains`` (slots)."""
+    for k in range(trains.shape[0]):
+        i = trains[k]
         em = emergency[i]
         t_max = ctx[_T_MAX, i]
         b_max = ctx[_EM_MAX, i] if em else ctx[_S_MAX, i]
@@ -384,17 +388,19 @@ def prepare(  # noqa: PLR0917 (numba: positional)
 
 @njit(cache=True, error_model="numpy")
 def line_response(  # noqa: PLR0917 (numba: positional)
-    burned_w: Any, plan: Any, ctx: Any, st: Any, voltage: Any, accepted_w: Any,
+    burned_w: Any, trains: Any, plan: Any, ctx: Any, st: Any, voltage: Any, accepted_w: Any,
     delivered_w: Any, has_delivered: bool, fleet: Any, offsets: Any, eff_table: Any,
     n_current: int, inv_current_step: float, has_const: bool, has_storage: bool, dt: float,
 ) -> None:  # fmt: skip
     """Traction cut to what was delivered (the shortfall from the motors alone; the
     low-voltage limitation is the power solver's, already in what it delivered); refused
     regeneration burned up to the rheostat's rating, beyond it the electric brake cut and
-    the pneumatic brake topping up."""
-    for i in range(ctx.shape[1]):
-        u, accepted_in = voltage[i], accepted_w[i]  # read before writing: inputs may alias
-        delivered = delivered_w[i] if has_delivered else 0.0
+    the pneumatic brake topping up. ``voltage``, ``accepted_w``, ``delivered_w`` and
+    ``burned_w`` are per entry of ``trains`` (slots): entry k belongs to slot trains[k]."""
+    for k in range(trains.shape[0]):
+        i = trains[k]
+        u, accepted_in = voltage[k], accepted_w[k]  # read before writing: inputs may alias
+        delivered = delivered_w[k] if has_delivered else 0.0
         st[_VOLTAGE, i] = u
         share = 1.0
         if has_delivered:
@@ -419,7 +425,7 @@ def line_response(  # noqa: PLR0917 (numba: positional)
         plan[_PN_MEAN, i] = pneumatic
         plan[_B_MEAN, i] = electric + pneumatic
         plan[_ACCEPTED, i] = accepted
-        burned_w[i] = burned
+        burned_w[k] = burned
         v = _step_speed(plan, ctx, fleet, i, dt)
         _electrical(
             plan, i, plan[_T_MEAN, i] * v, electric * v, eta_m, u, st[_SOC, i], fleet,
@@ -430,13 +436,15 @@ def line_response(  # noqa: PLR0917 (numba: positional)
 
 @njit(cache=True, error_model="numpy")
 def advance(  # noqa: PLR0917 (numba: positional)
-    ds_m: Any, energy: Any, st: Any, plan: Any, ctx: Any, fleet: Any, line_limited: bool,
-    has_storage: bool, dt: float,
+    ds_m: Any, trains: Any, energy: Any, st: Any, plan: Any, ctx: Any, fleet: Any,
+    line_limited: bool, has_storage: bool, dt: float,
 ) -> None:  # fmt: skip
     """Heun for the Davis resistance, the other forces at their step means; a train that
-    would reverse stops inside the step; every work booked as its force × the distance."""
+    would reverse stops inside the step; every work booked as its force × the distance.
+    ``trains``: the slots to move (``ds_m[i]`` for slot i)."""
     inv_dt = 1.0 / dt
-    for i in range(ctx.shape[1]):
+    for k in range(trains.shape[0]):
+        i = trains[k]
         v0, m = ctx[_V, i], fleet[_MASS_I, i]
         traction, electric, pneumatic = plan[_T_MEAN, i], plan[_EL_MEAN, i], plan[_PN_MEAN, i]
         grade, curve, r0 = ctx[_GRADE, i], ctx[_CURVE, i], ctx[_RES, i]

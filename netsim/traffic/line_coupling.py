@@ -29,8 +29,12 @@ def apply_line_response(
     pantograph_voltage_v: FloatArray,
     accepted_regen_w: FloatArray,
     delivered_power_w: FloatArray | None = None,
+    trains: NDArray[np.intp] | None = None,
 ) -> FloatArray:
     """Reduce ``plan`` in place to what the line allows; return the power burned on board, W.
+
+    ``trains``: the slots the line answered for (all if None); the voltage, accepted,
+    delivered and burned arrays hold one entry per train of ``trains``, in its order.
 
     - Traction: if ``delivered_power_w`` is given, cut so that the pantograph draw falls to
       it (the power the line delivered), the shortfall taken from the traction motors
@@ -49,10 +53,11 @@ def apply_line_response(
     accepted = np.asarray(accepted_regen_w, dtype=np.float64)
     has_delivered = delivered_power_w is not None
     delivered = np.asarray(delivered_power_w, dtype=np.float64) if has_delivered else voltage
-    burned = np.empty(fleet.n)
+    which = fleet.trains_or_all(trains)
+    burned = np.empty(which.size)
     table, n_current, inv_step, has_const, has_storage = electrical_args(fleet)
     kernel.line_response(
-        burned, plan.values, ctx.values, state.values, voltage, accepted, delivered,
+        burned, which, plan.values, ctx.values, state.values, voltage, accepted, delivered,
         has_delivered, fleet.per_train, fleet.row_offsets, table, n_current, inv_step,
         has_const, has_storage, float(plan.dt_s),
     )  # fmt: skip

@@ -29,9 +29,17 @@ __all__ = ["advance"]
 FloatArray = NDArray[np.float64]
 
 
-def advance(fleet: Fleet, state: TrainState, plan: EffortPlan, ctx: StepContext) -> FloatArray:
-    """Move every train by ``plan.dt_s``; update state and ledger (in place, see
-    ``kernel.advance``); return the distance, m.
+def advance(
+    fleet: Fleet,
+    state: TrainState,
+    plan: EffortPlan,
+    ctx: StepContext,
+    *,
+    trains: NDArray[np.intp] | None = None,
+) -> FloatArray:
+    """Move every train (or the slots ``trains``) by ``plan.dt_s``; update state and
+    ledger (in place, see ``kernel.advance``); return the distance, m (0 for a train not
+    moved).
 
     The electrical side is booked from the mechanical work actually done in the step
     (not from the start-of-step power the line was told), with the plan's efficiencies;
@@ -39,10 +47,10 @@ def advance(fleet: Fleet, state: TrainState, plan: EffortPlan, ctx: StepContext)
     ``apply_line_response``) is rheostat; on-board storage covers demand first.
     """
     dt = float(plan.dt_s)
-    ds = np.empty(fleet.n)
+    ds = np.zeros(fleet.n)
     kernel.advance(
-        ds, state.energy.values, state.values, plan.values, ctx.values, fleet.per_train,
-        plan.line_limited, fleet.any_storage, dt,
+        ds, fleet.trains_or_all(trains), state.energy.values, state.values, plan.values,
+        ctx.values, fleet.per_train, plan.line_limited, fleet.any_storage, dt,
     )  # fmt: skip
     state.time_s += dt
     return ds

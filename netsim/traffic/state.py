@@ -174,7 +174,7 @@ def sync_from_sumo(
     kernel.sync(
         state.energy.values,
         state.values,
-        np.arange(fleet.n) if trains is None else np.asarray(trains, dtype=np.int64),
+        np.asarray(fleet.trains_or_all(trains), dtype=np.intp),
         np.asarray(speed_m_per_s, dtype=np.float64),
         np.asarray(position_m, dtype=np.float64),
         fleet.per_train,
