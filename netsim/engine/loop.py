@@ -14,7 +14,8 @@ One step of length dt (docs/architecture.md has the picture)::
     apply_line_response        traction cut to what was delivered, refused regen burned
     advance                    motion and the trains' energy ledger
     traffic.set_speed          the speed each train ends the step with
-    sinks                      the step's record
+    record                     the step's record (the trains' columns gathered in one
+                               compiled call, netsim.engine.gather) to the sinks
 
 Everything runs on arrays over the slots (one per vehicle of the day, see
 :mod:`netsim.engine.slots`); the physics kernels work on the running slots only (given
@@ -30,10 +31,11 @@ from functools import partial
 import numpy as np
 from numpy.typing import NDArray
 
+from netsim.engine.gather import gather_trains
 from netsim.engine.interrupts import Deferred
 from netsim.engine.model import RunModel
 from netsim.engine.profile import VoltageProfile
-from netsim.engine.record import StepRecord
+from netsim.engine.record import TRAIN_COLUMNS, StepRecord
 from netsim.engine.sinks import RunOutcome, Sink
 from netsim.engine.slots import TrainSlots
 from netsim.engine.stops import StopPlan
@@ -132,6 +134,8 @@ class Engine:
         self._stopped = np.zeros(n, bool)
         self.was_stopped = np.zeros(n, bool)
         self.tally = Tally(model, self.stops)
+        # the step record's train columns (the first m columns: the running trains)
+        self._train_block = np.zeros((len(TRAIN_COLUMNS), n))
         self.time_s = model.start_s
         self.still_s = 0.0
         self.power = model.power
@@ -351,10 +355,12 @@ class Engine:
             fractions[0, held] = 0.0
             fractions[1, held] = _HOLD_BRAKE
         plan = prepare_efforts(fleet, st, ctx, self.cmd, dt_s=self.dt, trains=act)
-        rec = self._power(plan, ctx, act, track, chain)
+        elec = plan.electrical
+        demand = (elec.line_draw_w - elec.regen_offered_w)[act]
+        res = self._power(plan, ctx, act, track, chain, demand=demand)
         advance(fleet, st, plan, ctx, trains=act)
         self.traffic.set_speed(ids, st.speed_m_per_s[act])
-        rec.acceleration_m_per_s2 = st.acceleration_m_per_s2[act]
+        rec = self._record(plan, act, track, chain, speed=speed, demand=demand, res=res)
         self.tally.step(rec, self.dt)
         if self.steps % _WATCH_EVERY == 0:
             self._watch_deadlock(speed, stopped)
@@ -373,14 +379,19 @@ class Engine:
         return self._lim, self._vmax
 
     def _power(
-        self, plan: EffortPlan, ctx: StepContext, act: IntArray, track: IntArray, chain: FloatArray
-    ) -> StepRecord:
-        """Solve the network for the running trains and hand the answer back to them; the
-        record holds the efforts as applied (after the line's answer)."""
-        elec = plan.electrical
-        demand = (elec.line_draw_w - elec.regen_offered_w)[act]
+        self,
+        plan: EffortPlan,
+        ctx: StepContext,
+        act: IntArray,
+        track: IntArray,
+        chain: FloatArray,
+        *,
+        demand: FloatArray,
+    ) -> PowerResult | None:
+        """Solve the network for the running trains and hand the answer back to them (the
+        plan's efforts become those the line allows); None with an ideal supply."""
         if self.power is None or self.solver is None or self.ledger is None:
-            return self._record(plan, act, track, chain, demand, res=None)
+            return None
         lim, vmax = self._limits(act)
         cond = self.power.conductor_of_track[track]
         res = self.solver.solve(cond, chain, demand, max_voltage_v=vmax, limitation=lim, keys=act)
@@ -402,12 +413,7 @@ class Engine:
         self.last_solve = (res, cond, chain.copy())
         storage = self.solver.advance(res, self.dt)
         self.ledger.add(res, self.dt, storage, train_index=act)
-        rec = self._record(plan, act, track, chain, demand, res=res)
-        rec.ledger = self.ledger
-        if self.profile is not None and self.profile_every and self.steps % self.profile_every == 0:
-            rec.profile_chainage_m = self.profile.chainage_m
-            rec.profile_voltage_v = self.profile.evaluate(res, cond, chain)
-        return rec
+        return res
 
     def _record(
         self,
@@ -415,14 +421,17 @@ class Engine:
         act: IntArray,
         track: IntArray,
         chain: FloatArray,
-        demand: FloatArray,
         *,
+        speed: FloatArray,
+        demand: FloatArray,
         res: PowerResult | None,
     ) -> StepRecord:
-        """The step's record: the solve's answer, or the ideal supply's (``res`` None)."""
+        """The step's record after the motion: the solve's answer, or the ideal supply's
+        (``res`` None); the efforts as applied (after the line's answer)."""
+        m = act.size
         if res is None:
-            v = np.full(act.size, self.model.nominal_voltage_v)
-            p, current, curtailed = demand, demand / v, np.zeros(act.size)
+            v = np.full(m, self.model.nominal_voltage_v)
+            p, current, curtailed = demand, demand / v, np.zeros(m)
             sub_v = sub_i = sub_p = sto_p = sto_soc = _EMPTY
             status, factor = "ideal", 1.0
         else:
@@ -435,22 +444,36 @@ class Engine:
             if self.supply is not None and not self.supply.complete:
                 sub_v, sub_i, sub_p, sto_p, sto_soc = self._scatter(sub_v, sub_i, sub_p, sto_p)
             status, factor = res.status, res.max_load_factor
-        return StepRecord(
-            time_s=self.time_s,
-            step_s=self.dt,
-            slot=act,
-            track=track,
+        block = gather_trains(
+            self._train_block[:, :m],
+            act,
             chainage_m=chain,
-            speed_m_per_s=self.state.speed_m_per_s[act],
-            acceleration_m_per_s2=_EMPTY,
-            traction_n=plan.traction_mean_n[act],
-            electric_brake_n=plan.electric_brake_mean_n[act],
-            pneumatic_brake_n=plan.pneumatic_brake_mean_n[act],
+            speed_m_per_s=speed,
+            state_values=self.state.values,
+            plan_values=plan.values,
             requested_power_w=demand,
             pantograph_power_w=p,
             pantograph_voltage_v=v,
             current_a=current,
             curtailed_power_w=curtailed,
+        )
+        rec = StepRecord(
+            time_s=self.time_s,
+            step_s=self.dt,
+            slot=act,
+            track=track,
+            # rows in TRAIN_COLUMNS order (engine.gather checks it)
+            chainage_m=block[0],
+            speed_m_per_s=block[1],
+            acceleration_m_per_s2=block[2],
+            traction_n=block[3],
+            electric_brake_n=block[4],
+            pneumatic_brake_n=block[5],
+            requested_power_w=block[6],
+            pantograph_power_w=block[7],
+            pantograph_voltage_v=block[8],
+            current_a=block[9],
+            curtailed_power_w=block[10],
             substation_voltage_v=sub_v,
             substation_current_a=sub_i,
             substation_power_w=sub_p,
@@ -458,7 +481,15 @@ class Engine:
             storage_soc=sto_soc,
             status=status,
             load_factor=factor,
+            train_values=block,
         )
+        if res is not None:
+            rec.ledger = self.ledger
+            due = self.profile_every and self.steps % self.profile_every == 0
+            if due and self.profile is not None and self.last_solve is not None:
+                rec.profile_chainage_m = self.profile.chainage_m
+                rec.profile_voltage_v = self.profile.evaluate(*self.last_solve)
+        return rec
 
     def _scatter(
         self, sub_v: FloatArray, sub_i: FloatArray, sub_p: FloatArray, sto_p: FloatArray

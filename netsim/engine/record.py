@@ -21,10 +21,26 @@ from numpy.typing import NDArray
 if TYPE_CHECKING:
     from netsim.power.ledger import EnergyLedger
 
-__all__ = ["StepRecord"]
+__all__ = ["TRAIN_COLUMNS", "StepRecord", "train_block"]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.intp]
+
+#: the trains' value columns (trains.parquet's, the live service's): the StepRecord fields
+#: of the same names, and the rows of ``StepRecord.train_values``
+TRAIN_COLUMNS = (
+    "chainage_m",
+    "speed_m_per_s",
+    "acceleration_m_per_s2",
+    "traction_n",
+    "electric_brake_n",
+    "pneumatic_brake_n",
+    "requested_power_w",
+    "pantograph_power_w",
+    "pantograph_voltage_v",
+    "current_a",
+    "curtailed_power_w",
+)
 
 
 @dataclass(slots=True)
@@ -60,3 +76,14 @@ class StepRecord:
     # the run's power ledger up to and including this step (a live object: read it in
     # ``Sink.step``, do not keep it); None with an ideal supply
     ledger: EnergyLedger | None = None
+    # the train columns as one (len(TRAIN_COLUMNS), m) block, rows in TRAIN_COLUMNS order,
+    # when the engine built the record (its named train fields are then row views of it)
+    train_values: FloatArray | None = None
+
+
+def train_block(r: StepRecord) -> FloatArray:
+    """A new (len(TRAIN_COLUMNS), m) block of the record's train columns (one copy of the
+    engine's block; a sink keeps rows of it)."""
+    if r.train_values is not None:
+        return r.train_values.copy()
+    return np.array([getattr(r, name) for name in TRAIN_COLUMNS])

@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 
-from netsim.engine.record import StepRecord
+from netsim.engine.record import TRAIN_COLUMNS, StepRecord, train_block
 
 if TYPE_CHECKING:
     from netsim.engine.model import RunModel
@@ -53,22 +53,6 @@ class ListSink:
 
     def finish(self, outcome: RunOutcome) -> None:
         self.outcome = outcome
-
-
-#: trains.parquet's value columns: the StepRecord fields of the same names
-TRAIN_COLUMNS = (
-    "chainage_m",
-    "speed_m_per_s",
-    "acceleration_m_per_s2",
-    "traction_n",
-    "electric_brake_n",
-    "pneumatic_brake_n",
-    "requested_power_w",
-    "pantograph_power_w",
-    "pantograph_voltage_v",
-    "current_a",
-    "curtailed_power_w",
-)
 
 
 class _Table:
@@ -142,8 +126,7 @@ class ParquetSink:
             "train_id": list(self.ids[r.slot]),
             "track": list(self.tracks[r.track]),
         }
-        for name in TRAIN_COLUMNS:
-            cols[name] = getattr(r, name).copy()
+        cols.update(zip(TRAIN_COLUMNS, train_block(r), strict=True))
         self.trains.add(cols, n)
         ns = self.sub_ids.size
         if ns:

@@ -18,8 +18,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from netsim.engine.model import RunModel
-from netsim.engine.record import StepRecord
-from netsim.engine.sinks import TRAIN_COLUMNS
+from netsim.engine.record import TRAIN_COLUMNS, StepRecord, train_block
 from netsim.service.payload import values
 
 __all__ = ["LineState", "Snapshot"]
@@ -72,9 +71,8 @@ class LineState:
             "track": self._tracks[r.track].tolist(),
         }
         # columns as arrays (``payload.dumps`` writes them): rows of one new block, which
-        # the history keeps too; the record's arrays may be the engine's buffers. One
-        # ``np.array`` per block: np.stack and a copy per column cost 2-3x as much
-        rows = np.array([getattr(r, name) for name in TRAIN_COLUMNS])
+        # the history keeps too (the record's arrays are the engine's buffers)
+        rows = train_block(r)
         trains.update(zip(TRAIN_COLUMNS, rows, strict=True))
         sub = np.array([r.substation_voltage_v, r.substation_current_a, r.substation_power_w])
         sto = np.array([r.storage_power_w, r.storage_soc])
