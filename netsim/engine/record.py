@@ -47,7 +47,8 @@ TRAIN_COLUMNS = (
 class StepRecord:
     time_s: float  # start of the step, seconds since midnight
     step_s: float
-    # trains running in this step, in slot order
+    # trains running in this step, in slot order (never changed in place: the same array
+    # object while the running set stays the same, a new one when it changes)
     slot: IntArray
     track: IntArray
     chainage_m: FloatArray

@@ -50,6 +50,12 @@ class LineState:
         self.storage_ids = list(power.storage_ids) if power else []
         self._ids = np.array(self.train_ids, dtype=object)
         self._tracks = np.array(model.track_ids, dtype=object)
+        # the running trains' slots of the last record, their copy and ids: the engine's
+        # array of running slots is a new object whenever the set changes, and the same
+        # object while it does not (most steps)
+        self._slots_seen: NDArray[np.intp] | None = None
+        self._slots = np.zeros(0, np.intp)
+        self._slot_ids: list[str] = []
         self.latest: Snapshot | None = None
         self.steps = 0
         self._lock = threading.Lock()
@@ -66,8 +72,11 @@ class LineState:
 
     def record(self, r: StepRecord) -> Snapshot:
         """The step's snapshot (now the latest) and its rows in the history."""
+        if r.slot is not self._slots_seen:
+            self._slots_seen, self._slots = r.slot, r.slot.copy()
+            self._slot_ids = self._ids[r.slot].tolist()
         trains: dict[str, Any] = {
-            "train_id": self._ids[r.slot].tolist(),
+            "train_id": self._slot_ids,
             "track": self._tracks[r.track].tolist(),
         }
         # columns as arrays (``payload.dumps`` writes them): rows of one new block, which
@@ -90,7 +99,7 @@ class LineState:
             solve={"status": r.status, "load_factor": r.load_factor},
         )
         with self._lock:
-            self._history.append((r.time_s, r.slot.copy(), rows))
+            self._history.append((r.time_s, self._slots, rows))
         self.latest = snap
         self.steps += 1
         return snap
