@@ -122,6 +122,7 @@ def client(endpoint: str, result: Path, *, queries: bool, rate: float) -> None:
             ended.set()
 
     lat: list[float] = []
+    sent: list[float] = []  # when each answered query was sent (perf_counter)
     errors = 0
     period = 1.0 / rate if rate > 0 else 0.0
     with zenoh.open(client_config(endpoint)) as s:
@@ -143,6 +144,7 @@ def client(endpoint: str, result: Path, *, queries: bool, rate: float) -> None:
             i += 1
             if replies and replies[0].ok is not None:
                 lat.append(dt)
+                sent.append(t0)
             elif replies:
                 errors += 1  # before the first step: "no step yet"
                 time.sleep(0.01)
@@ -157,6 +159,9 @@ def client(endpoint: str, result: Path, *, queries: bool, rate: float) -> None:
         "p99_ms": 1e3 * q[min(len(q) - 1, int(0.99 * len(q)))] if q else None,
         "max_ms": 1e3 * q[-1] if q else None,
         "latencies_ms": [round(1e3 * x, 4) for x in lat],
+        # when each was sent, s after the first answered one (the run's first steps load
+        # the compiled kernels with the GIL held)
+        "sent_s": [round(t - sent[0], 4) for t in sent],
     }))  # fmt: skip
 
 
@@ -218,9 +223,9 @@ def _run_round(r: int, a: argparse.Namespace) -> list[dict[str, Any]]:
         line = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
         row = json.loads(line.strip().splitlines()[-1])
         row["round"], row["name"] = r, _name(case, switch)
-        lats = row.pop("latencies_ms", None)
+        lats, sent = row.pop("latencies_ms", None), row.pop("sent_s", None)
         print(json.dumps(row), flush=True)
-        row["latencies_ms"] = lats
+        row["latencies_ms"], row["sent_s"] = lats, sent
         rows.append(row)
     return rows
 

@@ -25,6 +25,7 @@ power solver, with their slots as warm-start keys.
 
 from __future__ import annotations
 
+import gc
 from collections.abc import Callable, Mapping, Sequence
 from functools import partial
 
@@ -134,8 +135,6 @@ class Engine:
         self._stopped = np.zeros(n, bool)
         self.was_stopped = np.zeros(n, bool)
         self.tally = Tally(model, self.stops)
-        # the step record's train columns (the first m columns: the running trains)
-        self._train_block = np.zeros((len(TRAIN_COLUMNS), n))
         self.time_s = model.start_s
         self.still_s = 0.0
         self.power = model.power
@@ -445,7 +444,7 @@ class Engine:
                 sub_v, sub_i, sub_p, sto_p, sto_soc = self._scatter(sub_v, sub_i, sub_p, sto_p)
             status, factor = res.status, res.max_load_factor
         block = gather_trains(
-            self._train_block[:, :m],
+            np.empty((len(TRAIN_COLUMNS), m)),  # C-contiguous always: one compiled variant
             act,
             chainage_m=chain,
             speed_m_per_s=speed,
@@ -524,6 +523,11 @@ class Engine:
             sink.start(self.model)
         outcome = RunOutcome("finished", "", self.time_s)
         signals = Deferred()
+        # what exists now (scenario, model, network, SUMO's bindings) lives for the whole
+        # run: out of the cyclic collector's way, a full collection does not walk it (on the
+        # metro's live service one took 36 ms in the middle of the run, every query then
+        # waiting for it); unfrozen at the end, so that it can be collected after the run
+        gc.freeze()
         try:
             with signals.handling():
                 outcome = self._steps(progress, control, signals)
@@ -535,6 +539,7 @@ class Engine:
             message = f"at {format_time(self.time_s)} ({self.where()}): {exc}"
             outcome = RunOutcome("failed", message, self.time_s)
         finally:
+            gc.unfreeze()
             self.traffic.close()
             for sink in self.sinks:
                 sink.finish(outcome)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import gc
 import math
 from pathlib import Path
 
@@ -10,6 +11,7 @@ import pytest
 
 from netsim.engine.loop import Engine
 from netsim.engine.model import compile_run
+from netsim.engine.record import StepRecord
 from netsim.engine.run import RunOptions, run_scenario
 from netsim.engine.sinks import ListSink
 from netsim.scenario import load_scenario
@@ -100,3 +102,20 @@ def test_a_model_runs_twice_the_same(cache_dir: Path, tmp_path: Path) -> None:
         totals.append(engine.state.energy.auxiliaries_j.sum())
     assert totals[0] > 0.0
     assert totals[1] == totals[0]
+
+
+def test_the_setup_is_out_of_the_collectors_way_only_while_the_run_steps(
+    run_fake: Runner,
+) -> None:
+    frozen: list[int] = []
+
+    class FreezeSink(ListSink):
+        def step(self, record: StepRecord) -> None:
+            frozen.append(gc.get_freeze_count())
+
+    assert gc.get_freeze_count() == 0
+    run_fake(TINY, sinks=[FreezeSink()])
+    # every step ran with the objects of the setup frozen (a full collection does not walk
+    # them: tens of ms in the middle of a live run), and the run gave them back after
+    assert frozen and min(frozen) > 1000
+    assert gc.get_freeze_count() == 0
