@@ -15,8 +15,10 @@ Zenoh, was most of a query's 1-2 ms median and its 5-18 ms p99 while the run wen
 out (docs/performance.md, "Live service"). The caller of ``serve`` answers them: the
 engine's thread between two steps while it runs flat out (``serve_in_caller(True)``),
 and a pump thread looks every ``PUMP_BACKUP_S`` and answers only when the engine has
-not served since its last look (a long step); otherwise the pump thread alone, every
-``PUMP_PERIOD_S`` (setup, pauses, pacing, the linger after the end).
+not served since its last look (a long step); when no query has come for ``QUIET_S``, it
+looks only every ``PUMP_QUIET_S`` (each look takes the GIL from the engine's thread);
+otherwise the pump thread alone, every ``PUMP_PERIOD_S`` (setup, pauses, pacing, the
+linger after the end).
 """
 
 from __future__ import annotations
@@ -48,6 +50,21 @@ QUERY_CHANNEL = 1024
 #: GIL goes back and forth while it replies), so the pump leaves the engine its turn.
 PUMP_PERIOD_S = 0.0005
 PUMP_BACKUP_S = 0.001
+#: while the engine's thread serves and no query has been answered for ``QUIET_S``, the
+#: pump looks this seldom: every look takes the GIL from the engine's thread, and looking
+#: every 1 ms cost the metro's published run 2-4 % against every 3 ms, side by side in
+#: three pairs (docs/performance.md, session 12). The first query after a quiet spell
+#: that comes during a long step waits up to this long for the pump
+PUMP_QUIET_S = 0.003
+QUIET_S = 0.5
+
+
+def pump_period_s(*, caller: bool, since_query_s: float) -> float:
+    """How long the pump sleeps before its next look: ``caller`` while the engine's
+    thread serves between its steps; ``since_query_s`` since a query was last answered."""
+    if not caller:
+        return PUMP_PERIOD_S
+    return PUMP_BACKUP_S if since_query_s < QUIET_S else PUMP_QUIET_S
 
 
 @dataclass(frozen=True)
@@ -118,6 +135,7 @@ class ZenohBus:
         self._serve_lock = threading.Lock()
         self._caller = False  # the caller serves between its steps (``serve_in_caller``)
         self._caller_calls = 0
+        self._last_query = float("-inf")  # time.monotonic() when a query was last answered
         self._pump: threading.Thread | None = None
         self._closing = False
 
@@ -163,12 +181,15 @@ class ZenohBus:
                 while (query := q.try_recv()) is not None:
                     _answer(query, handler)
                     n += 1
+        if n:
+            self._last_query = time.monotonic()
         return n
 
     def _run_pump(self) -> None:
         seen = -1
         while not self._closing:
-            time.sleep(PUMP_BACKUP_S if self._caller else PUMP_PERIOD_S)
+            since = time.monotonic() - self._last_query
+            time.sleep(pump_period_s(caller=self._caller, since_query_s=since))
             if self._closing:
                 return
             if self._caller and self._caller_calls != seen:

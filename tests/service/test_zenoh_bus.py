@@ -115,3 +115,14 @@ def test_close_stops_the_pump(bus_and_answers: tuple[ZenohBus, str, list[str]]) 
     assert any(t.name == "netsim-queries" for t in threading.enumerate())
     bus.close()
     assert not any(t.name == "netsim-queries" for t in threading.enumerate())
+
+
+def test_the_pump_looks_seldom_only_while_the_engine_serves_and_no_query_comes() -> None:
+    period = zenoh_bus.pump_period_s
+    quiet = zenoh_bus.QUIET_S
+    assert period(caller=False, since_query_s=1e9) == zenoh_bus.PUMP_PERIOD_S
+    assert period(caller=True, since_query_s=0.0) == PUMP_BACKUP_S
+    assert period(caller=True, since_query_s=0.99 * quiet) == PUMP_BACKUP_S
+    assert period(caller=True, since_query_s=quiet) == zenoh_bus.PUMP_QUIET_S
+    assert period(caller=True, since_query_s=float("inf")) == zenoh_bus.PUMP_QUIET_S
+    assert PUMP_BACKUP_S < zenoh_bus.PUMP_QUIET_S <= 0.005  # within the query p99 target
