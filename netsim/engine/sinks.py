@@ -12,6 +12,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
+from numpy.typing import NDArray
 
 from netsim.engine.record import TRAIN_COLUMNS, StepRecord, train_block
 
@@ -19,6 +20,10 @@ if TYPE_CHECKING:
     from netsim.engine.model import RunModel
 
 __all__ = ["TRAIN_COLUMNS", "ListSink", "ParquetSink", "RunOutcome", "Sink"]
+
+FloatArray = NDArray[np.float64]
+_SUB_COLUMNS = ("voltage_v", "current_a", "power_w")
+_STO_COLUMNS = ("power_w", "soc")
 
 
 @dataclass(frozen=True)
@@ -56,20 +61,44 @@ class ListSink:
 
 
 class _Table:
-    """Columns gathered in chunks and written as Parquet row groups."""
+    """One Parquet file, written in row groups of about ``rows_per_group`` rows.
+
+    Each step adds its rows as arrays as they come (no per-row Python work): a column is an
+    array of the step's rows, or a scalar for all of them (the step's time), or rows of a
+    2-D block (several columns at once, e.g. a record's train block); object arrays are
+    strings. The row group is assembled with a few numpy calls when it is written.
+    """
 
     def __init__(self, path: Path, rows_per_group: int = 200_000) -> None:
         self.path = path
         self.rows_per_group = rows_per_group
-        self.chunks: dict[str, list[Any]] = {}
+        self.names: list[str] | None = None  # the columns, in the file's order
+        self.parts: dict[str, list[Any]] = {}
+        self.blocks: list[FloatArray] = []
+        self.block_names: tuple[str, ...] = ()
+        self.counts: list[int] = []
         self.rows = 0
         self.writer: Any = None
 
-    def add(self, columns: dict[str, Any], n: int) -> None:
+    def add(
+        self,
+        columns: dict[str, Any],
+        n: int,
+        block: tuple[tuple[str, ...], FloatArray] | None = None,
+    ) -> None:
+        """``n`` rows: ``columns`` (arrays of n values, or scalars), then the rows of
+        ``block`` as columns of the names given (the arrays are kept: pass copies)."""
         if n == 0:
             return
+        if self.names is None:
+            self.names = list(columns)
+            self.block_names = block[0] if block is not None else ()
+            self.parts = {name: [] for name in self.names}
         for name, value in columns.items():
-            self.chunks.setdefault(name, []).append(value)
+            self.parts[name].append(value)
+        if block is not None:
+            self.blocks.append(block[1])
+        self.counts.append(n)
         self.rows += n
         if self.rows >= self.rows_per_group:
             self.flush()
@@ -78,20 +107,26 @@ class _Table:
         import pyarrow as pa  # type: ignore[import-untyped]
         import pyarrow.parquet as pq  # type: ignore[import-untyped]
 
-        if not self.rows:
+        if not self.rows or self.names is None:
             return
         arrays = {}
-        for name, parts in self.chunks.items():
-            if isinstance(parts[0], list):
-                arrays[name] = pa.array([x for p in parts for x in p], pa.string())
+        for name in self.names:
+            parts = self.parts[name]
+            if np.ndim(parts[0]) == 0:  # one value per step, for each of its rows
+                values = np.repeat(np.asarray(parts), self.counts)
             else:
-                arrays[name] = pa.array(np.concatenate(parts))
+                values = np.concatenate(parts)
+            arrays[name] = pa.array(values, pa.string() if values.dtype == object else None)
+        if self.blocks:
+            rows = np.concatenate(self.blocks, axis=1)
+            for j, name in enumerate(self.block_names):
+                arrays[name] = pa.array(rows[j])
         table = pa.table(arrays)
         if self.writer is None:
             self.writer = pq.ParquetWriter(self.path, table.schema, compression="zstd")
         self.writer.write_table(table)
-        self.chunks = {}
-        self.rows = 0
+        self.parts = {name: [] for name in self.names}
+        self.blocks, self.counts, self.rows = [], [], 0
 
     def close(self) -> None:
         self.flush()
@@ -121,42 +156,29 @@ class ParquetSink:
 
     def step(self, r: StepRecord) -> None:
         n = r.slot.size
-        cols: dict[str, Any] = {
-            "time_s": np.full(n, r.time_s),
-            "train_id": list(self.ids[r.slot]),
-            "track": list(self.tracks[r.track]),
-        }
-        cols.update(zip(TRAIN_COLUMNS, train_block(r), strict=True))
-        self.trains.add(cols, n)
+        self.trains.add(
+            {"time_s": r.time_s, "train_id": self.ids[r.slot], "track": self.tracks[r.track]},
+            n,
+            block=(TRAIN_COLUMNS, train_block(r)),
+        )
         ns = self.sub_ids.size
         if ns:
+            sub = np.array([r.substation_voltage_v, r.substation_current_a, r.substation_power_w])
             self.subs.add(
-                {
-                    "time_s": np.full(ns, r.time_s),
-                    "substation_id": list(self.sub_ids),
-                    "voltage_v": r.substation_voltage_v.copy(),
-                    "current_a": r.substation_current_a.copy(),
-                    "power_w": r.substation_power_w.copy(),
-                },
-                ns,
+                {"time_s": r.time_s, "substation_id": self.sub_ids}, ns, block=(_SUB_COLUMNS, sub)
             )
         nk = self.sto_ids.size
         if nk:
+            sto = np.array([r.storage_power_w, r.storage_soc])
             self.storage.add(
-                {
-                    "time_s": np.full(nk, r.time_s),
-                    "storage_id": list(self.sto_ids),
-                    "power_w": r.storage_power_w.copy(),
-                    "soc": r.storage_soc.copy(),
-                },
-                nk,
+                {"time_s": r.time_s, "storage_id": self.sto_ids}, nk, block=(_STO_COLUMNS, sto)
             )
         if r.profile_voltage_v is not None and r.profile_chainage_m is not None:
             nt, npt = r.profile_voltage_v.shape
             self.profile.add(
                 {
-                    "time_s": np.full(nt * npt, r.time_s),
-                    "track": [t for t in self.tracks for _ in range(npt)],
+                    "time_s": r.time_s,
+                    "track": np.repeat(self.tracks, npt),
                     "chainage_m": np.tile(r.profile_chainage_m, nt),
                     "voltage_v": r.profile_voltage_v.reshape(-1).copy(),
                 },
