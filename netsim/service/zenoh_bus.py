@@ -51,10 +51,10 @@ QUERY_CHANNEL = 1024
 PUMP_PERIOD_S = 0.0005
 PUMP_BACKUP_S = 0.001
 #: while the engine's thread serves and no query has been answered for ``QUIET_S``, the
-#: pump looks this seldom: every look takes the GIL from the engine's thread, and looking
-#: every 1 ms cost the metro's published run 2-4 % against every 3 ms, side by side in
-#: three pairs (docs/performance.md, session 12). The first query after a quiet spell
-#: that comes during a long step waits up to this long for the pump
+#: pump looks this seldom: every look takes the GIL from the engine's thread, 10-25 us of
+#: its time a look with a Python workload (docs/performance.md, session 12; on the metro's
+#: published run the difference was within the machine's noise). The first query after a
+#: quiet spell that comes during a long step waits up to this long for the pump
 PUMP_QUIET_S = 0.003
 QUIET_S = 0.5
 
