@@ -1,12 +1,13 @@
 """The step record's train columns, gathered from the step's blocks in one compiled call.
 
 After the motion, the record of a step holds, for each running train (slot ``act[k]``),
-the row values of ``TRAIN_COLUMNS``: where the solver saw it (chainage and speed SUMO
+a value for each of ``TRAIN_COLUMNS``: where the solver saw it (chainage and speed SUMO
 reported), the step's mean acceleration (the state's), the efforts as applied (the plan's,
 after the line's answer) and the solve's answer for it. One call instead of a fancy index
 per column (each a few microseconds of numpy's overhead, and the step runs tens of
-thousands of times a run). Every ``@njit`` function used is in this file (numba's cache
-notices changes to it only).
+thousands of times a run). The kernel knows no column by name: the rows it fills come in
+as arrays built here from ``TRAIN_COLUMNS`` (numba's cache would not notice a change of
+the layout written into the compiled code).
 """
 
 from __future__ import annotations
@@ -25,47 +26,40 @@ __all__ = ["gather_trains"]
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.intp]
 
-_LAYOUT = (
-    "chainage_m",
-    "speed_m_per_s",
-    "acceleration_m_per_s2",
-    "traction_n",
-    "electric_brake_n",
-    "pneumatic_brake_n",
-    "requested_power_w",
-    "pantograph_power_w",
-    "pantograph_voltage_v",
-    "current_a",
-    "curtailed_power_w",
-)
-if TRAIN_COLUMNS != _LAYOUT:
-    raise ImportError("engine.gather: TRAIN_COLUMNS changed; update the kernel's rows")
-_ACC = kernel.STATE_ROWS.index("acceleration_m_per_s2")
-_PLAN = np.array(
-    [kernel.PLAN_ROWS.index(r) for r in ("traction_mean_n", "electric_brake_mean_n",
-                                         "pneumatic_brake_mean_n")],
-    dtype=np.intp,
-)  # fmt: skip
+#: the kernel's inputs, in the order it takes them: arrays of the running trains first,
+#: then one row of the state's block and three of the plan's, read at the trains' slots
+_ARRAYS = ("chainage_m", "speed_m_per_s", "requested_power_w", "pantograph_power_w",
+           "pantograph_voltage_v", "current_a", "curtailed_power_w")  # fmt: skip
+_FROM_STATE = {"acceleration_m_per_s2": "acceleration_m_per_s2"}
+_FROM_PLAN = {"traction_n": "traction_mean_n", "electric_brake_n": "electric_brake_mean_n",
+              "pneumatic_brake_n": "pneumatic_brake_mean_n"}  # fmt: skip
+if sorted((*_ARRAYS, *_FROM_STATE, *_FROM_PLAN)) != sorted(TRAIN_COLUMNS):
+    raise ImportError("engine.gather: the kernel's inputs are not TRAIN_COLUMNS")
+#: the record's row of each input
+_DEST = np.array([TRAIN_COLUMNS.index(n) for n in (*_ARRAYS, *_FROM_STATE, *_FROM_PLAN)])
+_STATE_SRC = np.array([kernel.STATE_ROWS.index(r) for r in _FROM_STATE.values()])
+_PLAN_SRC = np.array([kernel.PLAN_ROWS.index(r) for r in _FROM_PLAN.values()])
 
 
 @njit(cache=True)
 def _gather(  # noqa: PLR0917 (numba: positional)
-    out: Any, act: Any, chain: Any, speed: Any, st: Any, acc_row: int, plan: Any,
-    plan_rows: Any, demand: Any, power: Any, voltage: Any, current: Any, curtailed: Any,
+    out: Any, act: Any, dest: Any, a0: Any, a1: Any, a2: Any, a3: Any, a4: Any, a5: Any,
+    a6: Any, st: Any, st_src: Any, plan: Any, plan_src: Any,
 ) -> None:  # fmt: skip
+    ns = st_src.shape[0]
     for k in range(act.shape[0]):
         i = act[k]
-        out[0, k] = chain[k]
-        out[1, k] = speed[k]
-        out[2, k] = st[acc_row, i]
-        out[3, k] = plan[plan_rows[0], i]
-        out[4, k] = plan[plan_rows[1], i]
-        out[5, k] = plan[plan_rows[2], i]
-        out[6, k] = demand[k]
-        out[7, k] = power[k]
-        out[8, k] = voltage[k]
-        out[9, k] = current[k]
-        out[10, k] = curtailed[k]
+        out[dest[0], k] = a0[k]
+        out[dest[1], k] = a1[k]
+        out[dest[2], k] = a2[k]
+        out[dest[3], k] = a3[k]
+        out[dest[4], k] = a4[k]
+        out[dest[5], k] = a5[k]
+        out[dest[6], k] = a6[k]
+        for j in range(ns):
+            out[dest[7 + j], k] = st[st_src[j], i]
+        for j in range(plan_src.shape[0]):
+            out[dest[7 + ns + j], k] = plan[plan_src[j], i]
 
 
 def gather_trains(
@@ -86,8 +80,8 @@ def gather_trains(
     the per-train arrays are of the running trains (entry k: slot act[k]); the state's
     acceleration and the plan's efforts are read at the slots."""
     _gather(
-        out, act, chainage_m, speed_m_per_s, state_values, _ACC, plan_values, _PLAN,
-        requested_power_w, pantograph_power_w, pantograph_voltage_v, current_a,
-        curtailed_power_w,
+        out, act, _DEST, chainage_m, speed_m_per_s, requested_power_w, pantograph_power_w,
+        pantograph_voltage_v, current_a, curtailed_power_w, state_values, _STATE_SRC,
+        plan_values, _PLAN_SRC,
     )  # fmt: skip
     return out

@@ -36,7 +36,7 @@ from netsim.engine.gather import gather_trains
 from netsim.engine.interrupts import Deferred
 from netsim.engine.model import RunModel
 from netsim.engine.profile import VoltageProfile
-from netsim.engine.record import TRAIN_COLUMNS, StepRecord
+from netsim.engine.record import TRAIN_COLUMNS, StepRecord, train_fields
 from netsim.engine.sinks import RunOutcome, Sink
 from netsim.engine.slots import TrainSlots
 from netsim.engine.stops import StopPlan
@@ -461,18 +461,7 @@ class Engine:
             step_s=self.dt,
             slot=act,
             track=track,
-            # rows in TRAIN_COLUMNS order (engine.gather checks it)
-            chainage_m=block[0],
-            speed_m_per_s=block[1],
-            acceleration_m_per_s2=block[2],
-            traction_n=block[3],
-            electric_brake_n=block[4],
-            pneumatic_brake_n=block[5],
-            requested_power_w=block[6],
-            pantograph_power_w=block[7],
-            pantograph_voltage_v=block[8],
-            current_a=block[9],
-            curtailed_power_w=block[10],
+            **train_fields(block),
             substation_voltage_v=sub_v,
             substation_current_a=sub_i,
             substation_power_w=sub_p,

@@ -13,7 +13,7 @@ The arrays are views into buffers the loop reuses: a sink that keeps them must c
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -21,7 +21,7 @@ from numpy.typing import NDArray
 if TYPE_CHECKING:
     from netsim.power.ledger import EnergyLedger
 
-__all__ = ["TRAIN_COLUMNS", "StepRecord", "train_block"]
+__all__ = ["TRAIN_COLUMNS", "StepRecord", "train_block", "train_fields"]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.intp]
@@ -80,6 +80,11 @@ class StepRecord:
     # the train columns as one (len(TRAIN_COLUMNS), m) block, rows in TRAIN_COLUMNS order,
     # when the engine built the record (its named train fields are then row views of it)
     train_values: FloatArray | None = None
+
+
+def train_fields(block: FloatArray) -> dict[str, Any]:
+    """The record's train fields as row views of a (len(TRAIN_COLUMNS), m) block."""
+    return dict(zip(TRAIN_COLUMNS, block, strict=True))
 
 
 def train_block(r: StepRecord) -> FloatArray:
