@@ -20,8 +20,7 @@ IntArray = NDArray[np.intp]
 
 
 class TrainSlots:
-    """id ↔ slot map and which slots are running now (``active``, in slot order; ``idle``
-    the others)."""
+    """id ↔ slot map and which slots are running now (``active``, in slot order)."""
 
     def __init__(self, ids: Sequence[str]) -> None:
         self.ids: tuple[str, ...] = tuple(ids)
@@ -30,7 +29,6 @@ class TrainSlots:
             raise ValueError("train ids must be unique")
         self.mask = np.zeros(len(self.ids), dtype=bool)
         self.active: IntArray = np.zeros(0, dtype=np.intp)
-        self.idle: IntArray = np.arange(len(self.ids), dtype=np.intp)  # slots not running
         self.active_ids: list[str] = []
         self.finished = np.zeros(len(self.ids), dtype=bool)
         self.version = 0  # bumped on every change of the active set
@@ -65,6 +63,5 @@ class TrainSlots:
 
     def _refresh(self) -> None:
         self.active = np.flatnonzero(self.mask).astype(np.intp)
-        self.idle = np.flatnonzero(~self.mask).astype(np.intp)
         self.active_ids = [self.ids[k] for k in self.active]
         self.version += 1

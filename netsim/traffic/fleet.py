@@ -105,11 +105,11 @@ class Fleet:
         read-only ``arange`` reused)."""
         if trains is not None:
             return trains
-        every = self._every.get(0)
+        every = self._every.get(self.n)  # (a frozen dataclass with slots: a dict as cache)
         if every is None:
             every = np.arange(self.n, dtype=np.intp)
             every.flags.writeable = False
-            self._every[0] = every
+            self._every[self.n] = every
         return every
 
     @property

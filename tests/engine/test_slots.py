@@ -10,10 +10,9 @@ from netsim.engine.slots import TrainSlots
 
 def test_enter_and_leave_keep_each_train_in_its_slot() -> None:
     slots = TrainSlots(["A", "B", "C", "D"])
-    assert slots.active.size == 0 and list(slots.idle) == [0, 1, 2, 3]
+    assert slots.active.size == 0
     slots.enter(["C", "A"])
     assert list(slots.active) == [0, 2] and slots.active_ids == ["A", "C"]
-    assert list(slots.idle) == [1, 3]
     v = slots.version
     slots.leave(["A"])
     slots.enter(["D"])
