@@ -5,6 +5,8 @@
                                                           # memory work between its steps
     python benchmarks/bench_step_parts.py service         # the live service's own work
     python benchmarks/bench_step_parts.py encode          # JSON: Python's encoder, orjson
+    python benchmarks/bench_step_parts.py pump            # a thread waking every 1/3 ms
+    python benchmarks/bench_step_parts.py steady-call     # the steady kernel, and its calling
 
 ``parts``: direttissima 07:00-09:00 coupled (as ``bench_engine.py --case coupled --quick``),
 every call of the step wrapped with a timer; µs per step for each. ``sumo-cache``: SUMO
@@ -12,8 +14,12 @@ alone on the same routes, (a) stepping only, (b) with ``setSpeed`` on every trai
 step, (c) the same with a 1.6 MB numpy sort between steps (work that evicts SUMO's data
 from the caches, as netsim's step does). ``service``: metro-750v 08:00-08:05 with the
 service attached to its in-memory bus; µs per step in the service's hook between steps
-and in its publishing sink. Each runs in this process; run each a few times (the machine
-is noisy).
+and in its publishing sink. ``pump``: a Python workload (3,000 × 60 small numpy
+operations, GIL switch interval 0.1 ms) alone and with a thread that wakes every 1 or 3 ms
+as the service's query pump does; eight runs each, interleaved. ``steady-call``: the steady
+power kernel's inputs captured at one step of direttissima 07:00-07:30, then the kernel
+timed alone, beside a compiled function that does nothing with the same arguments and
+results. Each runs in this process; run each a few times (the machine is noisy).
 """
 
 from __future__ import annotations
@@ -147,11 +153,109 @@ def encode() -> None:
         print(f"  {label:34s} {best * 1e6:8.2f} us")
 
 
+def pump() -> None:
+    import threading
+
+    import numpy as np
+
+    sys.setswitchinterval(0.0001)  # the service's, while it serves
+    a = np.random.default_rng(0).random(2000)
+
+    def work() -> float:
+        t = time.perf_counter()
+        for _ in range(3000):
+            s = 0.0
+            for _ in range(60):
+                s += float((a[:50] * 2.0).sum())
+        return time.perf_counter() - t
+
+    def run(period: float) -> float:
+        stop = threading.Event()
+
+        def wake() -> None:
+            while not stop.is_set():
+                time.sleep(period)
+
+        th = threading.Thread(target=wake, daemon=True) if period else None
+        if th is not None:
+            th.start()
+        dt = work()
+        stop.set()
+        if th is not None:
+            th.join()
+        return dt
+
+    res: dict[float, list[float]] = {0.0: [], 0.001: [], 0.003: []}
+    for _ in range(4):
+        for p in (0.0, 0.001, 0.003, 0.003, 0.001, 0.0):
+            res[p].append(run(p))
+    print("a Python workload with a thread waking every ... (s, min of 8 / median):")
+    for p, xs in res.items():
+        label = f"{p * 1e3:g} ms" if p else "no thread"
+        print(f"  {label:10s} {min(xs):.3f} / {sorted(xs)[len(xs) // 2]:.3f}")
+
+
+def steady_call() -> None:
+    import copy
+    import timeit
+
+    import numpy as np
+    from numba import njit
+
+    from netsim.engine import loop
+    from netsim.engine.model import compile_run
+    from netsim.engine.run import default_cache_dir, sumo_traffic
+    from netsim.power import steady
+    from netsim.scenario import load_scenario
+
+    captured: list[tuple[object, ...]] = []
+    real = steady._step
+    calls = [0]
+
+    def spy(*args: object) -> object:
+        calls[0] += 1
+        if calls[0] == 1500:
+            captured.append(copy.deepcopy(args))
+        return real(*args)
+
+    steady._step = spy
+    sc = load_scenario(ROOT / "timetables" / "direttissima.yaml")
+    model = compile_run(sc, start_s=7 * 3600.0, end_s=7.5 * 3600.0)
+    with tempfile.TemporaryDirectory(prefix="bench-steady-") as tmp:
+        traffic, vehicles = sumo_traffic(
+            model, cache_dir=default_cache_dir(), work_dir=Path(tmp), seed=42
+        )
+        loop.Engine(model, traffic, vehicles).run()
+    steady._step = real
+    args = captured[0]
+
+    @njit
+    def nothing(*a: object) -> object:  # the same 13 results to box, computing nothing
+        e = np.zeros(3)
+        ie = np.zeros(3, np.int64)
+        res = (e.copy(), e.copy(), np.zeros(3, np.bool_), e.copy(), e.copy(), 0.0, 0.0)
+        return (0, 0, ie, ie.copy(), ie.copy(), e, e.copy(), e.copy(), e.copy(), e.copy(),
+                e.copy(), e.copy(), res)  # fmt: skip
+
+    def kernel() -> object:
+        return real(*args[:14], args[14].copy(), args[15])  # type: ignore[arg-type]
+
+    def empty() -> object:
+        return nothing(*args[:14], args[14].copy(), args[15])
+
+    kernel(), empty()
+    n = 20000
+    print(f"the steady kernel at one step ({args[2].size} trains), warm, us a call:")  # type: ignore[attr-defined]
+    print(f"  the kernel                         {timeit.timeit(kernel, number=n) / n * 1e6:6.1f}")
+    print(f"  nothing, same arguments, results   {timeit.timeit(empty, number=n) / n * 1e6:6.1f}")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("what", choices=("parts", "sumo-cache", "service", "encode"))
-    args = ap.parse_args()
-    {"parts": parts, "sumo-cache": sumo_cache, "service": service, "encode": encode}[args.what]()
+    choices = {"parts": parts, "sumo-cache": sumo_cache, "service": service,
+               "encode": encode, "pump": pump, "steady-call": steady_call}  # fmt: skip
+    ap.add_argument("what", choices=tuple(choices))
+    choices[ap.parse_args().what]()
 
 
 if __name__ == "__main__":
