@@ -7,6 +7,7 @@
     python benchmarks/bench_step_parts.py encode          # JSON: Python's encoder, orjson
     python benchmarks/bench_step_parts.py pump            # a thread waking every 1/3 ms
     python benchmarks/bench_step_parts.py steady-call     # the steady kernel, and its calling
+    python benchmarks/bench_step_parts.py puts            # Zenoh puts with and without a subscriber
 
 ``parts``: direttissima 07:00-09:00 coupled (as ``bench_engine.py --case coupled --quick``),
 every call of the step wrapped with a timer; µs per step for each. ``sumo-cache``: SUMO
@@ -19,7 +20,10 @@ operations, GIL switch interval 0.1 ms) alone and with a thread that wakes every
 as the service's query pump does; eight runs each, interleaved. ``steady-call``: the steady
 power kernel's inputs captured at one step of direttissima 07:00-07:30, then the kernel
 timed alone, beside a compiled function that does nothing with the same arguments and
-results. Each runs in this process; run each a few times (the machine is noisy).
+results. ``puts``: a loopback Zenoh peer putting a step's three JSON payloads (5 kB,
+600 B, 300 B; congestion control BLOCK) 2,400 times with a 1.5 ms busy loop between, with
+no subscriber, then with one in another process, batched (Zenoh's default) and with
+``express``. Each runs in this process; run each a few times (the machine is noisy).
 """
 
 from __future__ import annotations
@@ -250,12 +254,79 @@ def steady_call() -> None:
     print(f"  nothing, same arguments, results   {timeit.timeit(empty, number=n) / n * 1e6:6.1f}")
 
 
+def puts() -> None:
+    import subprocess
+
+    import zenoh
+
+    from netsim.service.zenoh_bus import SessionOptions, session_config
+
+    endpoint = f"tcp/127.0.0.1:{_free_port()}"
+    payloads = [b"x" * 5000, b"y" * 600, b"z" * 300]
+    with zenoh.open(session_config(SessionOptions(listen=(endpoint,)))) as session:
+        for label, subscribed, express in (("no subscriber", False, False),
+                                           ("a subscriber", True, False),
+                                           ("a subscriber, express", True, True)):  # fmt: skip
+            pubs = [session.declare_publisher(f"bench/{k}", express=express,
+                                              congestion_control=zenoh.CongestionControl.BLOCK)
+                    for k in range(3)]  # fmt: skip
+            sub = None
+            if subscribed:
+                cmd = [sys.executable, __file__, "puts-subscriber", endpoint]
+                pipe = subprocess.PIPE
+                sub = subprocess.Popen(cmd, stdout=pipe, stdin=pipe, text=True)
+                assert sub.stdout is not None and sub.stdout.readline().strip() == "ready"
+                time.sleep(1.0)  # the route is up
+            spent = 0.0
+            for _ in range(2400):
+                t = time.perf_counter()
+                for pub, body in zip(pubs, payloads, strict=True):
+                    pub.put(body)
+                spent += time.perf_counter() - t
+                t = time.perf_counter()
+                while time.perf_counter() - t < 0.0015:  # the rest of a step
+                    pass
+            print(f"  {label:24s} three puts {spent / 2400 * 1e6:6.1f} us a step")
+            for pub in pubs:
+                pub.undeclare()
+            if sub is not None:
+                sub.communicate("")
+
+
+def puts_subscriber(endpoint: str) -> None:
+    import zenoh
+
+    from netsim.service.zenoh_bus import client_config
+
+    with zenoh.open(client_config(endpoint)) as session:
+        sub = session.declare_subscriber("bench/**", lambda sample: None)
+        print("ready", flush=True)
+        sys.stdin.read()  # until the parent is done
+        sub.undeclare()
+
+
+def _free_port() -> int:
+    import socket
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port: int = s.getsockname()[1]
+        return port
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     choices = {"parts": parts, "sumo-cache": sumo_cache, "service": service,
                "encode": encode, "pump": pump, "steady-call": steady_call}  # fmt: skip
-    ap.add_argument("what", choices=tuple(choices))
-    choices[ap.parse_args().what]()
+    ap.add_argument("what", choices=(*choices, "puts", "puts-subscriber"))
+    ap.add_argument("endpoint", nargs="?", help="puts-subscriber: the endpoint to join")
+    args = ap.parse_args()
+    if args.what == "puts":
+        puts()
+    elif args.what == "puts-subscriber":
+        puts_subscriber(args.endpoint)
+    else:
+        choices[args.what]()
 
 
 if __name__ == "__main__":
