@@ -6,6 +6,9 @@
 Side by side, in alternating processes (libsumo holds one simulation per process):
 
 * ``plain``     ``netsim run``'s path: the run with its Parquet results, no service
+* ``unsubscribed`` the same run with the service attached, publishing every step on a
+                loopback peer that nobody subscribes to (the service's and Zenoh's own
+                cost, without a subscriber's)
 * ``published`` the same run with the service attached, publishing every step (BLOCK) on
                 a loopback peer, a separate client process subscribed to the trains
 * ``queried``   as ``published``, and the client also queries ``state`` and ``voltage``
@@ -53,7 +56,7 @@ def _port() -> int:
 
 
 #: served cases: (name, client's query rate: None none, 0 back to back, else per second)
-CASES = {"published": None, "queried": 0.0, "paced": -1.0}
+CASES = {"unsubscribed": None, "published": None, "queried": 0.0, "paced": -1.0}
 #: the GIL switch intervals compared by default (s): 1 ms (what ``netsim serve`` ran with
 #: before) and the service's (``SWITCH_INTERVAL_S``); e.g.
 #: ``--switches 0.005,0.001,0.0002,0.0001`` for a sweep
@@ -79,6 +82,14 @@ def run_case(case: str, start: str, until: str, *, switch: str, rate: float) -> 
         bus = ZenohBus.open(SessionOptions(listen=(endpoint,)))
         service = Service(bus, ServeOptions("bench", every=1, switch_interval_s=interval))
         out = Path(tmp) / "client.json"
+        if case == "unsubscribed":
+            try:
+                res = run_scenario(METRO, opts, attach=service.attach)
+                service.finish(res.engine, res.outcome, res.summary)
+            finally:
+                service.close()
+            return {"case": case, "switch_s": interval, "run_s": res.wall_time_s,
+                    "steps": res.engine.steps, "load": load}  # fmt: skip
         q_rate = CASES[case]
         cmd = [sys.executable, __file__, "--case", "client", "--endpoint", endpoint,
                "--result", str(out)]  # fmt: skip
@@ -237,14 +248,14 @@ def _pct(xs: list[float], p: float) -> float:
 
 def report(rows: list[dict[str, Any]], rounds: int, switches: str) -> None:
     plain = {x["round"]: x["run_s"] for x in rows if x["case"] == "plain"}
-    print(f"\n{'case':<16}{'run s (min/med)':>18}{'/plain (min/med)':>19}{'queries':>9}"
+    print(f"\n{'case':<20}{'run s (min/med)':>18}{'/plain (min/med)':>19}{'queries':>9}"
           f"{'p50 ms (min/med)':>18}{'p99 ms (min/med)':>18}{'pooled p99':>11}")  # fmt: skip
     names = ["plain"] + [_name(c, w) for c in CASES for w in switches.split(",")]
     for name in names:
         sel = [x for x in rows if x["name"] == name]
         runs = [x["run_s"] for x in sel]
         ratio = [x["run_s"] / plain[x["round"]] for x in sel]
-        line = (f"{name:<16}{min(runs):>8.2f} / {statistics.median(runs):>6.2f}"
+        line = (f"{name:<20}{min(runs):>8.2f} / {statistics.median(runs):>6.2f}"
                 f"{min(ratio):>10.3f} / {statistics.median(ratio):.3f}")  # fmt: skip
         if sel[0].get("queries"):
             p50 = [x["p50_ms"] for x in sel]
