@@ -1,6 +1,8 @@
 """Where a coupled step goes, and what SUMO's own step costs around it (docs/performance.md).
 
     python benchmarks/bench_step_parts.py parts           # the parts of netsim's step
+    python benchmarks/bench_step_parts.py parts --day     # the same over the whole day
+    python benchmarks/bench_step_parts.py sink            # the Parquet sink, 06:00-10:00
     python benchmarks/bench_step_parts.py sumo-cache      # SUMO alone, with setSpeed, with
                                                           # memory work between its steps
     python benchmarks/bench_step_parts.py service         # the live service's own work
@@ -9,21 +11,24 @@
     python benchmarks/bench_step_parts.py steady-call     # the steady kernel, and its calling
     python benchmarks/bench_step_parts.py puts            # Zenoh puts with and without a subscriber
 
-``parts``: direttissima 07:00-09:00 coupled (as ``bench_engine.py --case coupled --quick``),
-every call of the step wrapped with a timer; µs per step for each. ``sumo-cache``: SUMO
-alone on the same routes, (a) stepping only, (b) with ``setSpeed`` on every train every
-step, (c) the same with a 1.6 MB numpy sort between steps (work that evicts SUMO's data
-from the caches, as netsim's step does). ``service``: metro-750v 08:00-08:05 with the
-service attached to its in-memory bus; µs per step in the service's hook between steps
-and in its publishing sink. ``pump``: a Python workload (3,000 × 60 small numpy
-operations, GIL switch interval 0.1 ms) alone and with a thread that wakes every 1 or 3 ms
-as the service's query pump does; eight runs each, interleaved. ``steady-call``: the steady
-power kernel's inputs captured at one step of direttissima 07:00-07:30, then the kernel
-timed alone, beside a compiled function that does nothing with the same arguments and
-results. ``puts``: a loopback Zenoh peer putting a step's three JSON payloads (5 kB,
-600 B, 300 B; congestion control BLOCK) 2,400 times with a 1.5 ms busy loop between, with
-no subscriber, then with one in another process, batched (Zenoh's default) and with
-``express``. Each runs in this process; run each a few times (the machine is noisy).
+``parts``: direttissima 07:00-09:00 coupled (as ``bench_engine.py --case coupled
+--quick``), every call of the step wrapped with a timer; µs per step for each
+(``--day``: the whole day, all 134 trips). ``sink``: direttissima 06:00-10:00 coupled
+with the Parquet sink of ``netsim run``, its ``step`` and ``finish`` (the writing left
+at the end) timed. ``sumo-cache``: SUMO alone on the same routes, (a) stepping only, (b)
+with ``setSpeed`` on every train every step, (c) the same with a 1.6 MB numpy sort
+between steps (work that evicts SUMO's data from the caches, as netsim's step does).
+``service``: metro-750v 08:00-08:05 with the service attached to its in-memory bus; µs
+per step in the service's hook between steps and in its publishing sink. ``pump``: a
+Python workload (3,000 × 60 small numpy operations, GIL switch interval 0.1 ms) alone
+and with a thread that wakes every 1 or 3 ms as the service's query pump does; eight
+runs each, interleaved. ``steady-call``: the steady power kernel's inputs captured at
+one step of direttissima 07:00-07:30, then the kernel timed alone, beside a compiled
+function that does nothing with the same arguments and results. ``puts``: a loopback
+Zenoh peer putting a step's three JSON payloads (5 kB, 600 B, 300 B; congestion control
+BLOCK) 2,400 times with a 1.5 ms busy loop between, with no subscriber, then with one in
+another process, batched (Zenoh's default) and with ``express``. Each runs in this
+process; run each a few times (the machine is noisy).
 """
 
 from __future__ import annotations
@@ -41,16 +46,17 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from bench_engine import Clock  # noqa: E402
 
 QUICK = (7 * 3600.0, 9 * 3600.0)
+DAY = (0.0, 86400.0)
 
 
-def parts() -> None:
+def parts(window: tuple[float, float] = QUICK) -> None:
     from netsim.engine import loop
     from netsim.engine.model import compile_run
     from netsim.engine.run import default_cache_dir, sumo_traffic
     from netsim.scenario import load_scenario
 
     sc = load_scenario(ROOT / "timetables" / "direttissima.yaml")
-    model = compile_run(sc, start_s=QUICK[0], end_s=QUICK[1])
+    model = compile_run(sc, start_s=window[0], end_s=window[1])
     with tempfile.TemporaryDirectory(prefix="bench-parts-") as tmp:
         traffic, vehicles = sumo_traffic(
             model, cache_dir=default_cache_dir(), work_dir=Path(tmp), seed=42
@@ -73,7 +79,8 @@ def parts() -> None:
         n0, t = engine.steps, time.perf_counter()
         engine.run()
         wall, n = time.perf_counter() - t, engine.steps - n0
-    print(f"direttissima 07:00-09:00: {n} steps, {wall / n * 1e6:.0f} us per step")
+    span = "the whole day" if window == DAY else "07:00-09:00"
+    print(f"direttissima {span}: {n} steps, {wall / n * 1e6:.0f} us per step")
     for label, s in clock.total.items():
         print(f"  {label:22s} {s / n * 1e6:7.1f} us")
     print(f"  {'the rest (the loop)':22s} {(wall - sum(clock.total.values())) / n * 1e6:7.1f} us")
@@ -314,14 +321,44 @@ def _free_port() -> int:
         return port
 
 
+def sink() -> None:
+    from netsim.engine import loop
+    from netsim.engine.model import compile_run
+    from netsim.engine.run import default_cache_dir, sumo_traffic
+    from netsim.engine.sinks import ParquetSink
+    from netsim.scenario import load_scenario
+
+    sc = load_scenario(ROOT / "timetables" / "direttissima.yaml")
+    model = compile_run(sc, start_s=6 * 3600.0, end_s=10 * 3600.0)
+    with tempfile.TemporaryDirectory(prefix="bench-sink-") as tmp:
+        traffic, vehicles = sumo_traffic(
+            model, cache_dir=default_cache_dir(), work_dir=Path(tmp), seed=42
+        )
+        parquet = ParquetSink(Path(tmp) / "out")
+        engine = loop.Engine(model, traffic, vehicles, sinks=[parquet])
+        clock = Clock()
+        clock.wrap(parquet, "step", "ParquetSink.step")
+        clock.wrap(parquet, "finish", "ParquetSink.finish")
+        t = time.perf_counter()
+        engine.run()
+        wall, n = time.perf_counter() - t, engine.steps
+    print(f"direttissima 06:00-10:00 with the Parquet sink: {n} steps, "
+          f"{wall / n * 1e6:.0f} us per step")  # fmt: skip
+    for label, spent in clock.total.items():
+        print(f"  {label:22s} {spent / n * 1e6:7.1f} us a step ({spent:.2f} s)")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    choices = {"parts": parts, "sumo-cache": sumo_cache, "service": service,
-               "encode": encode, "pump": pump, "steady-call": steady_call}  # fmt: skip
-    ap.add_argument("what", choices=(*choices, "puts", "puts-subscriber"))
+    choices = {"sumo-cache": sumo_cache, "service": service, "encode": encode, "pump": pump,
+               "steady-call": steady_call, "sink": sink}  # fmt: skip
+    ap.add_argument("what", choices=("parts", *choices, "puts", "puts-subscriber"))
     ap.add_argument("endpoint", nargs="?", help="puts-subscriber: the endpoint to join")
+    ap.add_argument("--day", action="store_true", help="parts: the whole day")
     args = ap.parse_args()
-    if args.what == "puts":
+    if args.what == "parts":
+        parts(DAY if args.day else QUICK)
+    elif args.what == "puts":
         puts()
     elif args.what == "puts-subscriber":
         puts_subscriber(args.endpoint)
