@@ -70,20 +70,40 @@ CREEP_ITERATIONS = 3
 SINGULAR_STEP = 1e6
 
 
+def _max_abs(a: FloatArray) -> float:
+    """max |a| (0 for an empty array; NaN if any is NaN): the array method, not the numpy
+    function with ``initial`` (whose Python wrapper costs several times the reduction on the
+    few values a Newton step has)."""
+    return float(np.abs(a).max()) if a.size else 0.0
+
+
+def _step_limit(u: FloatArray, du: FloatArray) -> float:
+    """The damping factor keeping every constant-power voltage between 30 % and 3x its value
+    along ``du`` (a NaN ratio is ignored, as Python's ``min`` ignores it after 1.0)."""
+    alpha = 1.0
+    shrink = du < -0.7 * u
+    if shrink.any():
+        alpha = min(alpha, float((-0.7 * u[shrink] / du[shrink]).min()))
+    grow = du > 2.0 * np.abs(u)
+    if grow.any():
+        alpha = min(alpha, float((2.0 * np.abs(u[grow]) / du[grow]).min()))
+    return alpha
+
+
 def _direction(
     solve: Callable[[FloatArray], FloatArray], f: FloatArray, v_scale: float
 ) -> FloatArray | None:
     """The Newton step ``-J^-1 f``, or None where J is singular (exactly, or numerically: a
     step beyond ``SINGULAR_STEP`` x ``v_scale``) or the result not finite."""
-    if not np.all(np.isfinite(f)):
+    if not np.isfinite(f).all():
         return None
     try:
         dx = -solve(f)
     except (np.linalg.LinAlgError, RuntimeError):
         return None
-    if not bool(np.all(np.isfinite(dx))):
+    if not np.isfinite(dx).all():
         return None
-    return dx if float(np.max(np.abs(dx), initial=0.0)) <= SINGULAR_STEP * v_scale else None
+    return dx if _max_abs(dx) <= SINGULAR_STEP * v_scale else None
 
 
 def _iterate(
@@ -97,7 +117,7 @@ def _iterate(
 ) -> NewtonOutcome:
     x = x0.copy()
     f, solve, u = evaluate(x)
-    norm = float(np.max(np.abs(f), initial=0.0))
+    norm = _max_abs(f)
     kicks = 3  # full steps allowed past a failed line search (kinks of piecewise laws)
     kicked_at = np.inf  # the residual the last kick left from
     creeping = 0  # iterations in a row of tiny steps that barely lowered the residual
@@ -115,24 +135,15 @@ def _iterate(
             last = (x_old, dx_old, 0.5 * alpha_old)
             x = x_old + 0.5 * alpha_old * dx_old
             f, solve, u = evaluate(x)
-            norm = float(np.max(np.abs(f), initial=0.0))
+            norm = _max_abs(f)
             continue
         if dx is None:
             return NewtonOutcome(x, False, it, "singular")
-        du = voltages(dx)
-        shrink = du < -0.7 * u
-        grow = du > 2.0 * np.abs(u)
-        alpha = float(
-            min(
-                1.0,
-                np.min(-0.7 * u[shrink] / du[shrink], initial=1.0),
-                np.min(2.0 * np.abs(u[grow]) / du[grow], initial=1.0),
-            )
-        )
+        alpha = limit = _step_limit(u, voltages(dx))
         while True:
             x_new = x + alpha * dx
             f_new, solve_new, u_new = evaluate(x_new)
-            norm_new = float(np.max(np.abs(f_new), initial=0.0))
+            norm_new = _max_abs(f_new)
             if norm_new < norm or norm_new <= tol or alpha < 1e-6:
                 break
             if norm <= 10.0 * tol:  # at the rounding floor of this system: done
@@ -144,13 +155,7 @@ def _iterate(
             creeping = 0
             if norm <= tol * 10.0:
                 return NewtonOutcome(x, True, it, "ok")
-            alpha = float(
-                min(
-                    1.0,
-                    np.min(-0.7 * u[shrink] / du[shrink], initial=1.0),
-                    np.min(2.0 * np.abs(u[grow]) / du[grow], initial=1.0),
-                )
-            )
+            alpha = limit
             if kicks > 0 and norm < STALL_FACTOR * kicked_at:
                 # past a kink the iteration goes on below where it was; a kick that brought
                 # it back to the same floor found a positive minimum of the residual (no
@@ -159,15 +164,15 @@ def _iterate(
                 kicked_at = norm
                 x_new = x + alpha * dx
                 f_new, solve_new, u_new = evaluate(x_new)
-                norm_new = float(np.max(np.abs(f_new), initial=0.0))
+                norm_new = _max_abs(f_new)
             else:
-                low = u.size > 0 and float(np.min(u)) < 0.05 * v_scale
+                low = u.size > 0 and float(u.min()) < 0.05 * v_scale
                 return NewtonOutcome(x, False, it, "collapse" if low else "stalled")
         last = (x, dx, alpha)
         x, f, solve, u, norm = x_new, f_new, solve_new, u_new, norm_new
-        if u.size and float(np.max(u)) > 20.0 * v_scale:
+        if u.size and float(u.max()) > 20.0 * v_scale:
             return NewtonOutcome(x, False, it, "diverged")
-        if u.size and float(np.min(u)) < 1e-4 * v_scale:
+        if u.size and float(u.min()) < 1e-4 * v_scale:
             return NewtonOutcome(x, False, it, "collapse")
     if norm <= tol * 10.0:
         return NewtonOutcome(x, True, max_iterations, "ok")
