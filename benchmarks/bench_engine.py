@@ -148,8 +148,16 @@ def coupled_run(
             _wrap_solve(engine, clock, solve_log)
         marks: dict[str, Any] = {}
         running: list[int] = []
+        # the first steps with a train load the compiled kernels from numba's cache (the
+        # first call in a process also initialises numba): their wall time, kept apart
+        loading = {"since": time.perf_counter(), "s": 0.0, "left": 2}
 
         def progress(e: Engine) -> None:
+            now = time.perf_counter()
+            if loading["left"] and e.slots.active.size:
+                loading["s"] += now - loading["since"]
+                loading["left"] -= 1
+            loading["since"] = now
             running.append(int(e.slots.active.size))
             if window is None:
                 return
@@ -191,6 +199,7 @@ def coupled_run(
         "timers_s": clock.snapshot(),
         "calls": dict(clock.calls),
         "maxrss_mb": _maxrss_mb(),
+        "first_train_steps_s": loading["s"],
     }
     if window is not None and "in" in marks:
         end = marks.get("out", (time.perf_counter(), engine.steps, clock.snapshot()))
@@ -491,6 +500,15 @@ def report(r: dict[str, dict[str, Any]], quick: bool) -> None:
         f"{one['repeats']}), {one['steps']} steps, {one['stepping_s'] / one['steps'] * 1e6:.0f} "
         f"µs/step (target <= 0.5 s; seed 000: 5 s); setup {one['setup_s']:.2f} s "
         f"({', '.join(f'{k} {v:.2f}' for k, v in one['setup_parts_s'].items())})"
+    )
+    load, traffic_s = (
+        one["first_train_steps_s"],
+        sum(v for k, v in one["timers_s"].items() if k.startswith("traffic.")),
+    )
+    print(
+        f"  of the stepping: the first two steps with the train (numba initialised, the "
+        f"kernels loaded from its cache) {load:.2f} s; the traffic adapter with SUMO's step "
+        f"{traffic_s:.2f} s; the rest {one['stepping_s'] - load - traffic_s:.2f} s"
     )
 
     m = r["metro"]

@@ -10,6 +10,7 @@
     python benchmarks/bench_step_parts.py pump            # a thread waking every 1/3 ms
     python benchmarks/bench_step_parts.py steady-call     # the steady kernel, and its calling
     python benchmarks/bench_step_parts.py puts            # Zenoh puts with and without a subscriber
+    python benchmarks/bench_step_parts.py numba-first-call  # numba's first call in a process
 
 ``parts``: direttissima 07:00-09:00 coupled (as ``bench_engine.py --case coupled
 --quick``), every call of the step wrapped with a timer; µs per step for each
@@ -27,8 +28,11 @@ one step of direttissima 07:00-07:30, then the kernel timed alone, beside a comp
 function that does nothing with the same arguments and results. ``puts``: a loopback
 Zenoh peer putting a step's three JSON payloads (5 kB, 600 B, 300 B; congestion control
 BLOCK) 2,400 times with a 1.5 ms busy loop between, with no subscriber, then with one in
-another process, batched (Zenoh's default) and with ``express``. Each runs in this
-process; run each a few times (the machine is noisy).
+another process, batched (Zenoh's default) and with ``express``.
+``numba-first-call``: a one-line cached kernel called in three fresh processes, the
+import of numba and the first call timed (numba's own start, whatever the kernel). Each
+runs in this process (``numba-first-call`` in children); run each a few times (the
+machine is noisy).
 """
 
 from __future__ import annotations
@@ -348,10 +352,42 @@ def sink() -> None:
         print(f"  {label:22s} {spent / n * 1e6:7.1f} us a step ({spent:.2f} s)")
 
 
+_FIRST_CALL = """
+import time
+t = time.perf_counter()
+import numba
+t1 = time.perf_counter()
+import first_call_kernel as k
+t2 = time.perf_counter()
+k.f(1.0)
+t3 = time.perf_counter()
+k.f(2.0)
+t4 = time.perf_counter()
+print(f"  import numba {t1 - t:.3f} s, first call {t3 - t2:.3f} s, second {(t4 - t3) * 1e6:.0f} us")
+"""
+
+
+def numba_first_call() -> None:
+    """A one-line ``@njit(cache=True)`` function, compiled once, then called in fresh
+    processes: what numba's first call costs a process however small the kernel."""
+    import subprocess
+
+    with tempfile.TemporaryDirectory(prefix="bench-numba-") as tmp:
+        (Path(tmp) / "first_call_kernel.py").write_text(
+            "from numba import njit\n\n\n@njit(cache=True)\ndef f(x):\n    return x + 1.0\n"
+        )
+        run = [sys.executable, "-c", "import first_call_kernel as k; k.f(1.0)"]
+        subprocess.run(run, cwd=tmp, check=True)  # compiles it into the cache
+        print("a cached one-line kernel, in a fresh process each (cache warm):")
+        for _ in range(3):
+            subprocess.run([sys.executable, "-c", _FIRST_CALL], cwd=tmp, check=True)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     choices = {"sumo-cache": sumo_cache, "service": service, "encode": encode, "pump": pump,
-               "steady-call": steady_call, "sink": sink}  # fmt: skip
+               "steady-call": steady_call, "sink": sink,
+               "numba-first-call": numba_first_call}  # fmt: skip
     ap.add_argument("what", choices=("parts", *choices, "puts", "puts-subscriber"))
     ap.add_argument("endpoint", nargs="?", help="puts-subscriber: the endpoint to join")
     ap.add_argument("--day", action="store_true", help="parts: the whole day")
