@@ -23,7 +23,9 @@ Every served case runs once per GIL switch interval of ``--switches``: by defaul
 
 ``python benchmarks/bench_service.py --bare`` measures the floor instead: a bare Zenoh
 queryable (a callback replying 8 kB) in an idle process, asked by a client at ``--rate``
-queries a second, the same client configuration.
+queries a second, the same client configuration. ``--bare --sizes 100,3000,3100
+--queries 30``: the replies grow through those sizes, 30 queries each, and the slow
+queries are listed (the first reply above about 3 kB on a new link is slow, once).
 
 The stepping time is the engine's run (setup excluded); the ratio served / plain is
 per round, both measured under the same load.
@@ -176,31 +178,44 @@ def client(endpoint: str, result: Path, *, queries: bool, rate: float) -> None:
     }))  # fmt: skip
 
 
-def bare(rate: float, n: int = 1000) -> None:
-    """The floor: a bare queryable in an idle process, ``n`` queries at ``rate`` a second."""
+def bare(rate: float, n: int = 1000, sizes: tuple[int, ...] = (8000,)) -> None:
+    """The floor: a bare queryable in an idle process, ``n`` queries at ``rate`` a second.
+    Several ``sizes``: the replies go through them in turn, ``n`` each, and the queries
+    slower than 2 ms are listed with their index and reply size."""
     import zenoh
 
     from netsim.service.zenoh_bus import SessionOptions, ZenohBus
 
     endpoint = f"tcp/127.0.0.1:{_port()}"
     bus = ZenohBus.open(SessionOptions(listen=(endpoint,)))  # the service's session config
-    body = b"x" * 8000
+    answered = [0]
 
     def on_query(q: zenoh.Query) -> None:
-        q.reply(q.key_expr, body)
+        # the client's first query (it waits for the queryable) gets the first size too
+        k = max(answered[0] - 1, 0) // n
+        answered[0] += 1
+        q.reply(q.key_expr, b"x" * sizes[min(k, len(sizes) - 1)])
         q.drop()  # type: ignore[no-untyped-call]
 
     qbl = bus.session.declare_queryable("netsim/bare/q", on_query)
     cmd = [sys.executable, __file__, "--case", "bare-client", "--endpoint", endpoint,
-           "--rate", str(rate), "--queries", str(n)]  # fmt: skip
+           "--rate", str(rate), "--queries", str(n * len(sizes))]  # fmt: skip
     try:
         out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
     finally:
         qbl.undeclare()
         bus.close()
-    lat = sorted(json.loads(out))
-    print(f"bare Zenoh queryable, {n} queries at {rate:g}/s: p50 {1e3 * _pct(lat, 0.5):.2f} ms, "
-          f"p99 {1e3 * _pct(lat, 0.99):.2f} ms, max {1e3 * lat[-1]:.2f} ms")  # fmt: skip
+    seq = json.loads(out)
+    lat = sorted(seq)
+    print(f"bare Zenoh queryable, {len(seq)} queries at {rate:g}/s: p50 "
+          f"{1e3 * _pct(lat, 0.5):.2f} ms, p99 {1e3 * _pct(lat, 0.99):.2f} ms, max "
+          f"{1e3 * lat[-1]:.2f} ms")  # fmt: skip
+    if len(sizes) > 1:
+        slow = [f"#{i} ({sizes[i // n]} B) {1e3 * x:.1f} ms" for i, x in enumerate(seq) if x > 2e-3]
+        print(
+            f"  replies of {', '.join(map(str, sizes))} B, {n} each; slower than 2 ms: "
+            f"{', '.join(slow) or 'none'}"
+        )
 
 
 def bare_client(endpoint: str, rate: float, n: int) -> None:
@@ -288,9 +303,10 @@ def main() -> None:
     ap.add_argument("--result", type=Path)
     ap.add_argument("--json", type=Path, help="also write every row here")
     ap.add_argument("--bare", action="store_true", help="the floor: a bare Zenoh queryable")
+    ap.add_argument("--sizes", default="8000", help="--bare: reply sizes in turn, B")
     a = ap.parse_args()
     if a.bare:
-        bare(a.rate, a.queries)
+        bare(a.rate, a.queries, tuple(int(x) for x in a.sizes.split(",")))
         return
     if a.case == "bare-client":
         bare_client(a.endpoint, a.rate, a.queries)
