@@ -501,15 +501,14 @@ def report(r: dict[str, dict[str, Any]], quick: bool) -> None:
         f"µs/step (target <= 0.5 s; seed 000: 5 s); setup {one['setup_s']:.2f} s "
         f"({', '.join(f'{k} {v:.2f}' for k, v in one['setup_parts_s'].items())})"
     )
-    load, traffic_s = (
-        one["first_train_steps_s"],
-        sum(v for k, v in one["timers_s"].items() if k.startswith("traffic.")),
-    )
-    print(
-        f"  of the stepping: the first two steps with the train (numba initialised, the "
-        f"kernels loaded from its cache) {load:.2f} s; the traffic adapter with SUMO's step "
-        f"{traffic_s:.2f} s; the rest {one['stepping_s'] - load - traffic_s:.2f} s"
-    )
+    load = one.get("first_train_steps_s")  # absent from runs saved before session 13
+    traffic_s = sum(v for k, v in one["timers_s"].items() if k.startswith("traffic."))
+    if load is not None:
+        print(
+            f"  of the stepping: the first two steps with the train (numba initialised, the "
+            f"kernels loaded from its cache) {load:.2f} s; the traffic adapter with SUMO's "
+            f"step {traffic_s:.2f} s; the rest {one['stepping_s'] - load - traffic_s:.2f} s"
+        )
 
     m = r["metro"]
     w = m["window"]
