@@ -7,7 +7,9 @@ Sign convention (docs/units.md): train power and current > 0 drawn from the line
 regeneration accepted by it; substation power > 0 delivered to the line; storage power
 > 0 discharging into the line.
 
-The arrays are views into buffers the loop reuses: a sink that keeps them must copy.
+``slot``, ``track`` and the source arrays may be views into buffers the loop reuses: a
+sink that keeps them must copy. The train columns are rows of ``train_values``, a new
+block every step that nothing changes afterwards: a sink may keep it (``train_block``).
 """
 
 from __future__ import annotations
@@ -78,7 +80,8 @@ class StepRecord:
     # ``Sink.step``, do not keep it); None with an ideal supply
     ledger: EnergyLedger | None = None
     # the train columns as one (len(TRAIN_COLUMNS), m) block, rows in TRAIN_COLUMNS order,
-    # when the engine built the record (its named train fields are then row views of it)
+    # when the engine built the record (its named train fields are then row views of it);
+    # new each step and never changed after it
     train_values: FloatArray | None = None
 
 
@@ -88,8 +91,9 @@ def train_fields(block: FloatArray) -> dict[str, Any]:
 
 
 def train_block(r: StepRecord) -> FloatArray:
-    """A new (len(TRAIN_COLUMNS), m) block of the record's train columns (one copy of the
-    engine's block; a sink keeps rows of it)."""
+    """The (len(TRAIN_COLUMNS), m) block of the record's train columns, for a sink to keep:
+    the engine's own (new each step, never changed after it), else one built from the
+    fields. Do not write into it."""
     if r.train_values is not None:
-        return r.train_values.copy()
+        return r.train_values
     return np.array([getattr(r, name) for name in TRAIN_COLUMNS])

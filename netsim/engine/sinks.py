@@ -87,7 +87,8 @@ class _Table:
         block: tuple[tuple[str, ...], FloatArray] | None = None,
     ) -> None:
         """``n`` rows: ``columns`` (arrays of n values, or scalars), then the rows of
-        ``block`` as columns of the names given (the arrays are kept: pass copies)."""
+        ``block`` as columns of the names given (the arrays are kept: pass ones that
+        nothing changes later)."""
         if n == 0:
             return
         if self.names is None:

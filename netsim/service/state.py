@@ -79,8 +79,8 @@ class LineState:
             "train_id": self._slot_ids,
             "track": self._tracks[r.track].tolist(),
         }
-        # columns as arrays (``payload.dumps`` writes them): rows of one new block, which
-        # the history keeps too (the record's arrays are the engine's buffers)
+        # columns as arrays (``payload.dumps`` writes them): rows of the step's train block,
+        # which the history keeps too (``train_block``: never changed after the step)
         rows = train_block(r)
         trains.update(zip(TRAIN_COLUMNS, rows, strict=True))
         sub = np.array([r.substation_voltage_v, r.substation_current_a, r.substation_power_w])
