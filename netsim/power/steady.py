@@ -5,7 +5,9 @@ a little, and the first active-set pass from the previous step's modes already s
 every mode rule. :func:`steady_solve` runs exactly that first pass in one kernel — locate the
 trains (:func:`netsim.power.topology.locate`), check that no two regenerating trains coincide
 (:mod:`netsim.power.colocated`) and that every section keeps a conducting source, insert the
-trains and run the lean Newton (:mod:`netsim.power.kernel`), re-check the train modes
+trains (and the sources at a power limit, as constant-power terminals at their busbars,
+``FastCore.power_terminal_network``) and run the lean Newton (:mod:`netsim.power.kernel`),
+re-check the train modes
 (:func:`netsim.power.laws.train_modes`) and the diode modes (the ``simple`` branch of
 :func:`netsim.power.laws.source_modes`), and fill the result arrays (``solver._result``).
 
@@ -91,6 +93,7 @@ def _step(  # noqa: PLR0917 (numba: positional)
     v0: Any,
     law_a: Any,
     law_b: Any,
+    term: Any,
     tol: float,
     seen: Any,
     simple: bool,
@@ -101,6 +104,11 @@ def _step(  # noqa: PLR0917 (numba: positional)
     caller does it and resumes with them); otherwise: the general path must solve the step.
     ``seen`` (int64 ``[n_seen, src_mode..., tr_mode...]`` rows, row 0 holds n_seen) is the
     general path's record of mode sets tried (``ActiveSet.active_set``), kept across resumes.
+    ``term`` = (sources, power, source voltages): the sources at a power limit, solved as
+    constant-power terminals at their busbars after the trains (``FastCore.
+    _solve_power_terminals``: ``zf``, ``v0`` and the law leave them out), their law's power
+    (consumer frame), and the last pass's source voltages to start them from (size 0: from
+    ``v0``, as the general path's first pass).
     """
     e = np.zeros(0)
     ie = np.zeros(0, np.int64)
@@ -108,42 +116,57 @@ def _step(  # noqa: PLR0917 (numba: positional)
     if not (np.isfinite(np.sum(line_p)) and np.isfinite(np.sum(pos))):
         # a NaN or an infinity in the demand: the general path says which train
         return 8, 0, np.zeros(0, np.int64), ie, ie, e, e, e, e, e, e, e, fail
+    pw, term_p, src_warm = term
+    src_p, src_n = net[13], net[14]
     status, comp, idx, wt, rail_share, y_t, z, local, u0 = _insert(
-        net, cond, pos, line_p, src_mode, zf, v0
+        net, cond, pos, line_p, src_mode, zf, v0, src_p[pw], src_n[pw]
     )
     if status != 0:
         return status, 0, comp, ie, ie, e, e, e, e, e, e, e, fail
-    src_p, src_n = net[13], net[14]
     e_v, r_ohm, allow_in = src[0], src[1], src[2]
-    vmax, tab_u, tab_f = lim[0], lim[1], lim[2]
-    m = cond.size
+    m, nt = cond.size, cond.size + pw.size
+    # the trains' limits, then the power terminals' (no voltage law, a trivial table)
+    vmax, tab_u, tab_f = _with_terminal_limits(lim, pw.size)
+    start = np.empty(nt)
+    for j in range(pw.size):
+        s = pw[j]
+        start[m + j] = u0[m + j] if src_warm.size == 0 or not src_warm[s] > 0.0 else src_warm[s]
     mode = prev_mode.copy()
     for k in range(m):
         if mode[k] == L.T_UNFED:
             mode[k] = L.T_FREE
-    p = np.empty(m)
-    fixed = np.empty(m, np.bool_)
+        start[k] = warm[k]
+    p = np.empty(nt)
+    fixed = np.zeros(nt, np.bool_)
+    for j in range(pw.size):
+        p[m + j] = term_p[j]
     iters = 0
     while True:
         for k in range(m):
             p[k] = line_p[k] if mode[k] == L.T_FREE else 0.0
             fixed[k] = mode[k] == L.T_AT_LIMIT
-        status, it, u, i = kernel._newton(z, u0, p, tab_u, tab_f, fixed, vmax, warm, True, tol)
+        status, it, u_all, i_all = kernel._newton(
+            z, u0, p, tab_u, tab_f, fixed, vmax, start, True, tol
+        )
         iters += it
         if status != 0:
             return 3, 0, comp, ie, ie, e, e, e, e, e, e, e, fail
         vf, src_u, cat_v, rail_v = kernel._outputs(
-            v0, y_t, i, local, idx, wt, rail_share, src_p, src_n
+            v0, y_t, i_all, local, idx, wt, rail_share, src_p, src_n
         )
         # mode network: the sources' linear laws; base network: their Norton law
         src_i = law_a + law_b * src_u if law_a.size else (src_u - e_v) / r_ohm
-        for k in range(m):
-            if not np.isfinite(u[k]):
+        for j in range(pw.size):
+            src_i[pw[j]] = i_all[m + j]
+        for k in range(nt):
+            if not np.isfinite(u_all[k]):
                 return 4, 0, comp, ie, ie, e, e, e, e, e, e, e, fail
+        u, i, cat_v, rail_v = u_all[:m], i_all[:m], cat_v[:m], rail_v[:m]
+        for k in range(m):
             if line_p[k] > 0.0 and tab_f[k, 0] > 0.0 and u[k] < tab_u[k, 0]:
                 # on the constant-power floor of its table: the general path's branch check
                 return 5, 0, comp, ie, ie, e, e, e, e, e, e, e, fail
-        new = R.train_modes(mode, line_p, u, i, vmax)
+        new = R.train_modes(mode, line_p, u, i, vmax[:m])
         if not simple:  # converters, limits: the sources' rules are checked in Python
             res = _result_arrays(line_p, u, i, vf, src_u, src_i, cat_v, rail_v, src_p, src_n)
             return 6, iters, comp, mode, new, u, i, vf, src_u, src_i, cat_v, rail_v, res
@@ -159,15 +182,24 @@ def _step(  # noqa: PLR0917 (numba: positional)
             return 0, iters, comp, mode, new, u, i, vf, src_u, src_i, cat_v, rail_v, res
         if not _record(seen, src_mode, new):
             return 7, 0, comp, ie, ie, e, e, e, e, e, e, e, fail
-        mode, warm = new, u
+        mode, start = new, u_all
 
 
 @njit(cache=True)
 def _insert(  # noqa: PLR0917 (numba: positional)
-    net: Any, cond: Any, pos: Any, line_p: Any, src_mode: Any, zf: Any, v0: Any
+    net: Any,
+    cond: Any,
+    pos: Any,
+    line_p: Any,
+    src_mode: Any,
+    zf: Any,
+    v0: Any,
+    term_pos: Any,
+    term_neg: Any,
 ) -> Any:
     """Locate the trains, check they are fed, apart when regenerating and their sections
-    conducting (status 1, 2 if not), insert them in the network ``zf``, ``v0``."""
+    conducting (status 1, 2 if not), insert them in the network ``zf``, ``v0``, then the
+    terminals between the node pairs ``term_pos``, ``term_neg`` after them."""
     ok, seg, frac, comp = R.locate(net, cond, pos)
     m = cond.size
     idx = np.empty((m, 4), np.int64)
@@ -184,8 +216,48 @@ def _insert(  # noqa: PLR0917 (numba: positional)
         idx[k, :] = seg_nodes[seg[k]]
         t = frac[k]
         wt[k, 0], wt[k, 1], wt[k, 2], wt[k, 3] = 1.0 - t, t, -(1.0 - t), -t
-    y_t, z, local, u0 = kernel._prepare(zf, v0, idx, wt, seg, frac, seg_r_sum[seg])
+    r_sum = seg_r_sum[seg]
+    nk = term_pos.size
+    if nk:  # terminals between node pairs (``zbus._with_terminals``): no local terms
+        idx, wt, rail_share = _grow_rows(idx, nk), _grow_rows(wt, nk), _grow(rail_share, nk)
+        seg, frac, r_sum = _grow(seg, nk), _grow(frac, nk), _grow(r_sum, nk)
+        for j in range(nk):
+            k = m + j
+            idx[k, 0], idx[k, 1] = term_pos[j], term_pos[j]
+            idx[k, 2], idx[k, 3] = term_neg[j], term_neg[j]
+            wt[k, 0], wt[k, 1], wt[k, 2], wt[k, 3] = 1.0, 0.0, -1.0, 0.0
+            seg[k], frac[k], r_sum[k], rail_share[k] = -1 - j, 0.0, 0.0, 0.0
+    y_t, z, local, u0 = kernel._prepare(zf, v0, idx, wt, seg, frac, r_sum)
     return 0, comp, idx, wt, rail_share, y_t, z, local, u0
+
+
+@njit(cache=True)
+def _grow(a: Any, extra: int) -> Any:
+    """The 1-D ``a`` with ``extra`` zeros appended."""
+    out = np.zeros(a.size + extra, a.dtype)
+    out[: a.size] = a
+    return out
+
+
+@njit(cache=True)
+def _grow_rows(a: Any, extra: int) -> Any:
+    """The 2-D ``a`` with ``extra`` zero rows appended."""
+    out = np.zeros((a.shape[0] + extra, a.shape[1]), a.dtype)
+    out[: a.shape[0], :] = a
+    return out
+
+
+@njit(cache=True)
+def _with_terminal_limits(lim: Any, nk: int) -> Any:
+    """The trains' voltage limits and limitation tables, then ``nk`` power terminals': no
+    voltage law (0) and a trivial table (factor 1 everywhere), as ``concat_laws`` widens
+    ``source_laws``' one-point tables."""
+    vmax, tab_u, tab_f = lim[0], lim[1], lim[2]
+    if nk == 0:
+        return vmax, tab_u, tab_f
+    tu, tf = _grow_rows(tab_u, nk), _grow_rows(tab_f, nk)
+    tf[vmax.size :, :] = 1.0
+    return _grow(vmax, nk), tu, tf
 
 
 @njit(cache=True)
@@ -228,27 +300,36 @@ def _result_arrays(  # noqa: PLR0917 (numba: positional)
     return p_line, curtailed, limited, -src_i, -src_u * src_i, cat_loss, rail_loss
 
 
-ModeSet = tuple[FloatArray, FloatArray, FloatArray, FloatArray]
+#: zf, v0, the sources' linear law (a, b; empty: their Norton law), the sources at a power
+#: limit (solved as terminals) and their power
+ModeSet = tuple[FloatArray, FloatArray, FloatArray, FloatArray, IntArray, FloatArray]
+_NO_TERMINALS = (np.zeros(0, np.int64), np.zeros(0))
 
 
 def _mode_set(
     solver: PowerSolver, core: FastCore, sp: L.SourceParams, src_mode: IntArray
-) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray] | None:
-    """Impedance matrix, no-train voltages and source law of the current source modes (the
-    first pass's network in ``FastCore.solve``); the last one is kept on the solver."""
+) -> ModeSet | None:
+    """Impedance matrix, no-train voltages, source law and power terminals of the current
+    source modes (the first pass's network in ``FastCore.solve``: the mode network, else the
+    power terminals'); the last one is kept on the solver."""
     key = src_mode.tobytes()
     last = solver._steady_mode
     if last is not None and last[0] is sp and last[1] == key and last[2] == sp.e_v.tobytes():
         cached: ModeSet = last[3]
         return cached
-    out: tuple[FloatArray, FloatArray, FloatArray, FloatArray] | None
+    out: ModeSet | None
     if bool(src_mode.any()):
-        mode_net = core.mode_network(sp, src_mode) if core.refactor_modes else None
-        if mode_net is None:
+        if not core.refactor_modes:
             return None  # the Woodbury or compensated formulations: general path
-        out = (*mode_net, *core._mode_law(sp, src_mode))
+        mode_net = core.mode_network(sp, src_mode)
+        if mode_net is not None:
+            out = (*mode_net, *core._mode_law(sp, src_mode), *_NO_TERMINALS)
+        else:
+            out = core.power_terminal_network(sp, src_mode)
+            if out is None or out[4].size == 0:
+                return None  # the network floats: the compensated formulation
     else:
-        out = (core.zf, core.base_voltages(sp), np.zeros(0), np.zeros(0))
+        out = (core.zf, core.base_voltages(sp), np.zeros(0), np.zeros(0), *_NO_TERMINALS)
     solver._steady_mode = (sp, key, sp.e_v.tobytes(), out)
     return out
 
@@ -282,7 +363,7 @@ def steady_solve(
     if not sp.simple and _delivery_limit(src_mode):
         return None  # the general path's low starts and branch continuation apply
     seen = np.zeros((MAX_PASSES + 1, 1 + src_mode.size + n), np.int64)
-    tr_mode, iters_done = prev_mode, 0
+    tr_mode, iters_done, src_warm = prev_mode, 0, _NO_TERMINALS[1]
     static = (
         solver._steady_net,
         (sp.e_v, sp.r_ohm, sp.allow_in),
@@ -296,10 +377,10 @@ def steady_solve(
         if mode_set is None:
             _fallback()
             return None
-        zf, v0, law_a, law_b = mode_set
+        zf, v0, law_a, law_b, pw, term_p = mode_set
         status, iters, comp, mode, new_tr, u, i, vf, src_u, src_i, cat_v, rail_v, res = _step(
-            *static, tr_mode, src_mode, warm, zf, v0, law_a, law_b, 1e-12 * solver.v_scale,
-            seen, sp.simple,
+            *static, tr_mode, src_mode, warm, zf, v0, law_a, law_b, (pw, term_p, src_warm),
+            1e-12 * solver.v_scale, seen, sp.simple,
         )  # fmt: skip
         iters_done += iters
         if status == 0:
@@ -318,7 +399,7 @@ def steady_solve(
         if not _record(seen, new_src, new_tr):
             _fallback()
             return None
-        src_mode, tr_mode, warm = new_src, new_tr, u
+        src_mode, tr_mode, warm, src_warm = new_src, new_tr, u, src_u
         kernel.STATS["steady_resumed"] += 1
     kernel.STATS["steady"] += 1
     solver._tr_mode, solver._v_fixed, solver._tr_u = mode, vf, u.copy()

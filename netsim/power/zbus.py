@@ -28,7 +28,10 @@ from netsim.power.terminal_newton import newton, terminal_laws, terminal_state
 from netsim.power.topology import CompiledNetwork, Location
 from netsim.power.zbus_data import Elim, FastSolution, FastStep, LazyStep
 
-__all__ = ["FastCore", "FastSolution"]
+__all__ = ["FastCore", "FastSolution", "PowerTerminals"]
+
+#: ``FastCore.power_terminal_network``: zf, v0, linear law a and b, sources left out, their power
+PowerTerminals = tuple[FloatArray, FloatArray, FloatArray, FloatArray, IntArray, FloatArray]
 
 
 class FastCore:
@@ -127,6 +130,21 @@ class FastCore:
             self._mode_cache.clear()
         self._mode_cache[key] = out
         return out
+
+    def power_terminal_network(self, sp: SourceParams, mode: IntArray) -> PowerTerminals | None:
+        """The network of ``mode`` with the sources at a power limit left out (their law is
+        not linear: they are solved as constant-power terminals at their busbars) and every
+        other source on its linear law: ``(zf, v0, a, b, sources, power)`` with ``a``, ``b``
+        the linear laws (0 for the left-out sources), ``sources`` the left-out ones and
+        ``power`` their law's power (consumer frame); None if the rest floats."""
+        law = source_laws(sp, mode)
+        pw = np.flatnonzero(law.p != 0.0)
+        lin_a, lin_b = law.a.copy(), law.b.copy()
+        lin_a[pw], lin_b[pw] = 0.0, 0.0
+        zf = self._mode_matrix(mode, lin_b)
+        if zf is None:
+            return None
+        return zf, zf @ self._injection(lin_a), lin_a, lin_b, pw, law.p[pw]
 
     def _injection(self, a: FloatArray) -> FloatArray:
         """Node injections of the sources' constant currents ``a`` (consumer frame); with a
@@ -331,14 +349,11 @@ class FastCore:
         Exact; None where the rest of the network floats (the compensated formulation then
         solves the pass)."""
         law = source_laws(sp, src_mode)
-        pw = np.flatnonzero(law.p != 0.0)
-        lin_a, lin_b = law.a.copy(), law.b.copy()
-        lin_a[pw], lin_b[pw] = 0.0, 0.0
-        zf = self._mode_matrix(src_mode, lin_b)
-        if zf is None:
+        terminals_net = self.power_terminal_network(sp, src_mode)
+        if terminals_net is None:
             return None
+        zf, v0, lin_a, lin_b, pw, _ = terminals_net
         net = self.net
-        v0 = zf @ self._injection(lin_a)
         g = _with_terminals(lazy.geometry(), net.src_p[pw], net.src_n[pw])
         m_t = tr_laws.p.size
         terminals = Laws(

@@ -123,3 +123,29 @@ def test_kernels_match_the_reference_with_storage_and_soc_integration(control: s
         runs.append(out)
     for a, b in zip(*runs, strict=True):
         _same(a, b)
+
+
+def test_a_storage_unit_at_its_charging_power_limit_is_solved_in_the_steady_kernel() -> None:
+    """A converter storage unit absorbing at its power limit is a constant-power terminal at
+    its busbar (``FastCore.power_terminal_network``): the steady kernel solves those steps
+    (they went to the general path before) and gives the reference path's answers."""
+    from tests.power.test_stepping import drive, network_with_storage
+
+    runs: list[list[PowerResult]] = []
+    at_limit = steady_at_limit = 0
+    for enabled in (True, False):
+        solver = PowerSolver(network_with_storage("converter"), method="fast", use_kernel=enabled)
+        out = []
+        for cond, pos, power in drive(solver, 300, 2.0):
+            before = kernel.STATS["steady"]
+            res = solver.solve(cond, pos, 1.5 * power, **LIMITS)
+            solver.advance(res, 2.0)
+            if enabled and (res.source_mode == L.S_P_IN).any():
+                at_limit += 1
+                steady_at_limit += kernel.STATS["steady"] - before
+            out.append(res)
+        runs.append(out)
+    assert at_limit >= 20  # the drive takes the unit to its limit often
+    assert steady_at_limit >= 0.8 * at_limit  # (a mode change on the way there: general path)
+    for a, b in zip(*runs, strict=True):
+        _same(a, b)

@@ -91,7 +91,7 @@ def _steady_args(monkeypatch: pytest.MonkeyPatch) -> tuple[Any, ...]:
 
 def _fresh(args: tuple[Any, ...]) -> list[Any]:
     out = list(args)
-    out[14] = np.zeros_like(args[14])  # the kernel's record of mode sets tried
+    out[15] = np.zeros_like(args[15])  # the kernel's record of mode sets tried
     return out
 
 
