@@ -58,7 +58,10 @@ def _mode_pass(  # noqa: PLR0917 (numba: positional)
     src_n: Any,
 ) -> Any:
     y_t, z, local, u0 = _prepare(zf, v0, idx, wt, seg, t, r_sum)
-    status, iters, u, i = _newton(z, u0, p, tab_u, tab_f, fixed, u_fixed, warm, has_warm, tol)
+    no = np.zeros(0)  # (the pass's laws are constant power: trains, power terminals)
+    status, iters, u, i = _newton(
+        z, u0, p, no, no, tab_u, tab_f, fixed, u_fixed, warm, has_warm, tol
+    )
     return status, iters, u, i, y_t, z, local, u0
 
 
@@ -99,6 +102,8 @@ def _newton(  # noqa: PLR0917 (numba: positional)
     z: Any,
     u0: Any,
     p: Any,
+    a: Any,
+    b: Any,
     tab_u: Any,
     tab_f: Any,
     fixed: Any,
@@ -107,7 +112,10 @@ def _newton(  # noqa: PLR0917 (numba: positional)
     has_warm: bool,
     tol: float,
 ) -> Any:
-    """Lean full-step Newton (``terminal_newton._newton_lean``); status 0 = converged."""
+    """Lean full-step Newton (``terminal_newton._newton_lean``); status 0 = converged.
+
+    The laws are ``p·λ(u)/u`` (constant power, limitation table), plus ``a + b·u`` where
+    ``a``, ``b`` are given (size 0: none; compensating sources, ``LawEval``'s affine part)."""
     m = z.shape[0]
     # law coefficients: constant power p (0 for voltage-law trains), limitation table where
     # it is not plain constant power (``LawEval.top``: above it the law is P/u)
@@ -138,7 +146,7 @@ def _newton(  # noqa: PLR0917 (numba: positional)
     i = np.empty(m)
     col = np.empty(m)
     f = np.empty(m)
-    norm = _state(x, fixed, u_fixed, p, tab_u, tab_f, top, z, u0, u, i, col, f)
+    norm = _state(x, fixed, u_fixed, p, a, b, tab_u, tab_f, top, z, u0, u, i, col, f)
     jac = np.empty((m, m))
     for it in range(1, 16):
         if norm <= tol:
@@ -156,7 +164,7 @@ def _newton(  # noqa: PLR0917 (numba: positional)
                 ratio = min(ratio, x_new[k] / x[k])
         if not ratio >= 0.3:
             return 2, it, x, i
-        norm_new = _state(x_new, fixed, u_fixed, p, tab_u, tab_f, top, z, u0, u, i, col, f)
+        norm_new = _state(x_new, fixed, u_fixed, p, a, b, tab_u, tab_f, top, z, u0, u, i, col, f)
         if not norm_new < norm and norm_new > tol:
             return 3, it, x, i
         x, norm = x_new, norm_new
@@ -169,6 +177,8 @@ def _state(  # noqa: PLR0917 (numba: positional)
     fixed: Any,
     u_fixed: Any,
     p: Any,
+    a: Any,
+    b: Any,
     tab_u: Any,
     tab_f: Any,
     top: Any,
@@ -181,6 +191,7 @@ def _state(  # noqa: PLR0917 (numba: positional)
 ) -> float:
     """Terminal voltages, currents, Jacobian column scales and residual max-norm at ``x``."""
     m = x.size
+    affine = a.size > 0
     for k in range(m):
         if fixed[k]:
             u[k] = u_fixed[k]
@@ -194,6 +205,8 @@ def _state(  # noqa: PLR0917 (numba: positional)
             ik, dik = pu * lam, pu * (dlam - lam / uk)
         else:
             ik, dik = pu, -pu / uk
+        if affine:
+            ik, dik = ik + a[k] + b[k] * uk, dik + b[k]
         if fixed[k]:
             i[k], col[k] = x[k], 1.0
         else:

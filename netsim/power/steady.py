@@ -32,6 +32,7 @@ from netsim.power import laws as L
 from netsim.power import steady_rules as R
 from netsim.power.result import PowerResult
 from netsim.power.tables import FloatArray, IntArray
+from netsim.power.terminal_newton import compensating_laws
 
 if TYPE_CHECKING:
     from netsim.power.solver import PowerSolver
@@ -75,6 +76,7 @@ def steady_inputs(solver: PowerSolver) -> tuple[Any, ...]:
             out.append(np.ascontiguousarray(f64[k], np.float64))
         else:
             out.append(np.ascontiguousarray(a, np.int64))
+    out.append(np.ascontiguousarray(net.node_cat_island, np.int64))  # 16
     return tuple(out)
 
 
@@ -94,6 +96,7 @@ def _step(  # noqa: PLR0917 (numba: positional)
     law_a: Any,
     law_b: Any,
     term: Any,
+    floating: bool,
     tol: float,
     seen: Any,
     simple: bool,
@@ -104,11 +107,14 @@ def _step(  # noqa: PLR0917 (numba: positional)
     caller does it and resumes with them); otherwise: the general path must solve the step.
     ``seen`` (int64 ``[n_seen, src_mode..., tr_mode...]`` rows, row 0 holds n_seen) is the
     general path's record of mode sets tried (``ActiveSet.active_set``), kept across resumes.
-    ``term`` = (sources, power, source voltages): the sources at a power limit, solved as
-    constant-power terminals at their busbars after the trains (``FastCore.
-    _solve_power_terminals``: ``zf``, ``v0`` and the law leave them out), their law's power
-    (consumer frame), and the last pass's source voltages to start them from (size 0: from
-    ``v0``, as the general path's first pass).
+    ``term`` = (sources, p, a, b, source voltages): sources solved as terminals at their
+    busbars after the trains, their laws ``a + b·u + p/u`` (``a``, ``b`` size 0: constant
+    power), and the last pass's source voltages to start them from (size 0: from ``v0``, as
+    the general path's first pass). Either the sources at a power limit, left out of ``zf``,
+    ``v0`` and the law (``FastCore._solve_power_terminals``), or, ``floating``, every source
+    off its base mode compensated on the base network (``FastCore._solve_compensated``, the
+    general path where a section has no conducting source): then a pass that
+    ``ActiveSet._wake_floating`` would change goes to the general path.
     """
     e = np.zeros(0)
     ie = np.zeros(0, np.int64)
@@ -116,15 +122,19 @@ def _step(  # noqa: PLR0917 (numba: positional)
     if not (np.isfinite(np.sum(line_p)) and np.isfinite(np.sum(pos))):
         # a NaN or an infinity in the demand: the general path says which train
         return 8, 0, np.zeros(0, np.int64), ie, ie, e, e, e, e, e, e, e, fail
-    pw, term_p, src_warm = term
-    src_p, src_n = net[13], net[14]
-    status, comp, idx, wt, rail_share, y_t, z, local, u0 = _insert(
-        net, cond, pos, line_p, src_mode, zf, v0, src_p[pw], src_n[pw]
+    pw, term_p, term_a, term_b, src_warm = term
+    src_p, src_n, src_comp = net[13], net[14], net[15]
+    status, comp, tr_isl, idx, wt, rail_share, y_t, z, local, u0 = _insert(
+        net, cond, pos, line_p, src_mode, zf, v0, src_p[pw], src_n[pw], floating
     )
     if status != 0:
         return status, 0, comp, ie, ie, e, e, e, e, e, e, e, fail
-    e_v, r_ohm, allow_in = src[0], src[1], src[2]
+    e_v, r_ohm, allow_in, allow_out = src[0], src[1], src[2], src[3]
+    n_islands = src_comp.max() + 1 if src_comp.size else 0
     m, nt = cond.size, cond.size + pw.size
+    a_all, b_all = np.zeros(nt if term_a.size else 0), np.zeros(nt if term_a.size else 0)
+    for j in range(term_a.size):
+        a_all[m + j], b_all[m + j] = term_a[j], term_b[j]
     # the trains' limits, then the power terminals' (no voltage law, a trivial table)
     vmax, tab_u, tab_f = _with_terminal_limits(lim, pw.size)
     start = np.empty(nt)
@@ -142,11 +152,15 @@ def _step(  # noqa: PLR0917 (numba: positional)
         p[m + j] = term_p[j]
     iters = 0
     while True:
+        if floating and R.wakes_floating(
+            src_mode, src_comp, allow_out, tr_isl, mode, line_p, n_islands
+        ):
+            return 2, 0, comp, ie, ie, e, e, e, e, e, e, e, fail
         for k in range(m):
             p[k] = line_p[k] if mode[k] == L.T_FREE else 0.0
             fixed[k] = mode[k] == L.T_AT_LIMIT
         status, it, u_all, i_all = kernel._newton(
-            z, u0, p, tab_u, tab_f, fixed, vmax, start, True, tol
+            z, u0, p, a_all, b_all, tab_u, tab_f, fixed, vmax, start, True, tol
         )
         iters += it
         if status != 0:
@@ -156,8 +170,8 @@ def _step(  # noqa: PLR0917 (numba: positional)
         )
         # mode network: the sources' linear laws; base network: their Norton law
         src_i = law_a + law_b * src_u if law_a.size else (src_u - e_v) / r_ohm
-        for j in range(pw.size):
-            src_i[pw[j]] = i_all[m + j]
+        for j in range(pw.size):  # (a power terminal's own law is 0 there)
+            src_i[pw[j]] += i_all[m + j]
         for k in range(nt):
             if not np.isfinite(u_all[k]):
                 return 4, 0, comp, ie, ie, e, e, e, e, e, e, e, fail
@@ -196,10 +210,12 @@ def _insert(  # noqa: PLR0917 (numba: positional)
     v0: Any,
     term_pos: Any,
     term_neg: Any,
+    floating: bool,
 ) -> Any:
     """Locate the trains, check they are fed, apart when regenerating and their sections
-    conducting (status 1, 2 if not), insert them in the network ``zf``, ``v0``, then the
-    terminals between the node pairs ``term_pos``, ``term_neg`` after them."""
+    conducting unless ``floating`` (status 1, 2 if not), insert them in the network ``zf``,
+    ``v0``, then the terminals between the node pairs ``term_pos``, ``term_neg`` after them;
+    also each train's catenary island."""
     ok, seg, frac, comp = R.locate(net, cond, pos)
     m = cond.size
     idx = np.empty((m, 4), np.int64)
@@ -207,12 +223,15 @@ def _insert(  # noqa: PLR0917 (numba: positional)
     seg_nodes, seg_r_sum, seg_rail_share, src_comp = net[10], net[11], net[12], net[15]
     rail_share = seg_rail_share[seg]
     e2, e1 = np.zeros((0, 0)), np.zeros(0)
+    tr_isl = np.zeros(m, np.int64)
     if not ok or not R.distinct_regen(line_p, seg, frac, net[9], net[6]):
-        return 1, comp, idx, wt, rail_share, e2, e2, e2, e1
+        return 1, comp, tr_isl, idx, wt, rail_share, e2, e2, e2, e1
     n_islands = src_comp.max() + 1 if src_comp.size else 0
-    if not R.islands_conduct(src_mode, src_comp, n_islands):
-        return 2, comp, idx, wt, rail_share, e2, e2, e2, e1
+    if not floating and not R.islands_conduct(src_mode, src_comp, n_islands):
+        return 2, comp, tr_isl, idx, wt, rail_share, e2, e2, e2, e1
+    node_cat_island, seg_cat_a = net[16], net[6]
     for k in range(m):
+        tr_isl[k] = node_cat_island[seg_cat_a[seg[k]]]
         idx[k, :] = seg_nodes[seg[k]]
         t = frac[k]
         wt[k, 0], wt[k, 1], wt[k, 2], wt[k, 3] = 1.0 - t, t, -(1.0 - t), -t
@@ -228,7 +247,7 @@ def _insert(  # noqa: PLR0917 (numba: positional)
             wt[k, 0], wt[k, 1], wt[k, 2], wt[k, 3] = 1.0, 0.0, -1.0, 0.0
             seg[k], frac[k], r_sum[k], rail_share[k] = -1 - j, 0.0, 0.0, 0.0
     y_t, z, local, u0 = kernel._prepare(zf, v0, idx, wt, seg, frac, r_sum)
-    return 0, comp, idx, wt, rail_share, y_t, z, local, u0
+    return 0, comp, tr_isl, idx, wt, rail_share, y_t, z, local, u0
 
 
 @njit(cache=True)
@@ -300,18 +319,24 @@ def _result_arrays(  # noqa: PLR0917 (numba: positional)
     return p_line, curtailed, limited, -src_i, -src_u * src_i, cat_loss, rail_loss
 
 
-#: zf, v0, the sources' linear law (a, b; empty: their Norton law), the sources at a power
-#: limit (solved as terminals) and their power
-ModeSet = tuple[FloatArray, FloatArray, FloatArray, FloatArray, IntArray, FloatArray]
-_NO_TERMINALS = (np.zeros(0, np.int64), np.zeros(0))
+#: zf, v0, the sources' linear law (a, b; empty: their Norton law), the sources solved as
+#: terminals and their laws (p, a, b; a, b empty: constant power), and whether it is the
+#: compensated formulation of a network where a section has no conducting source
+ModeSet = tuple[
+    FloatArray, FloatArray, FloatArray, FloatArray, IntArray, FloatArray, FloatArray, FloatArray,
+    bool,
+]  # fmt: skip
+_NONE = np.zeros(0)
+_NO_TERMINALS = (np.zeros(0, np.int64), _NONE, _NONE, _NONE)
 
 
 def _mode_set(
     solver: PowerSolver, core: FastCore, sp: L.SourceParams, src_mode: IntArray
 ) -> ModeSet | None:
-    """Impedance matrix, no-train voltages, source law and power terminals of the current
-    source modes (the first pass's network in ``FastCore.solve``: the mode network, else the
-    power terminals'); the last one is kept on the solver."""
+    """Impedance matrix, no-train voltages, source law and terminals of the current source
+    modes: the first pass's formulation in ``FastCore.solve`` (the mode network, else the
+    power terminals', else the Woodbury elimination, which is left to the general path,
+    else the compensated one); the last one is kept on the solver."""
     key = src_mode.tobytes()
     last = solver._steady_mode
     if last is not None and last[0] is sp and last[1] == key and last[2] == sp.e_v.tobytes():
@@ -322,16 +347,33 @@ def _mode_set(
         if not core.refactor_modes:
             return None  # the Woodbury or compensated formulations: general path
         mode_net = core.mode_network(sp, src_mode)
+        terminals = core.power_terminal_network(sp, src_mode) if mode_net is None else None
         if mode_net is not None:
-            out = (*mode_net, *core._mode_law(sp, src_mode), *_NO_TERMINALS)
+            out = (*mode_net, *core._mode_law(sp, src_mode), *_NO_TERMINALS, False)
+        elif terminals is not None and terminals[4].size:
+            out = (*terminals, _NONE, _NONE, False)
         else:
-            out = core.power_terminal_network(sp, src_mode)
-            if out is None or out[4].size == 0:
-                return None  # the network floats: the compensated formulation
+            out = _compensated(core, sp, src_mode)
+            if out is None:
+                return None
     else:
-        out = (core.zf, core.base_voltages(sp), np.zeros(0), np.zeros(0), *_NO_TERMINALS)
+        out = (core.zf, core.base_voltages(sp), _NONE, _NONE, *_NO_TERMINALS, False)
     solver._steady_mode = (sp, key, sp.e_v.tobytes(), out)
     return out
+
+
+def _compensated(core: FastCore, sp: L.SourceParams, src_mode: IntArray) -> ModeSet | None:
+    """The compensated formulation of ``src_mode`` (``FastCore._solve_compensated``) where the
+    general path's first pass uses it and its answer needs no check on the full netlist (no
+    source on a limit piece, ``solver._verified``); else None."""
+    if bool(np.isin(src_mode, L.LIMIT_MODES).any()):
+        return None
+    comp = np.flatnonzero(src_mode != L.S_BASE)
+    v0 = core.base_voltages(sp)
+    if core._eliminate(sp, src_mode, comp, v0) is not None:
+        return None  # Woodbury: left to the general path
+    law = compensating_laws(sp, src_mode, comp)
+    return (core.zf, v0, _NONE, _NONE, comp, law.p, law.a, law.b, True)
 
 
 def _delivery_limit(src_mode: IntArray) -> bool:
@@ -363,10 +405,10 @@ def steady_solve(
     if not sp.simple and _delivery_limit(src_mode):
         return None  # the general path's low starts and branch continuation apply
     seen = np.zeros((MAX_PASSES + 1, 1 + src_mode.size + n), np.int64)
-    tr_mode, iters_done, src_warm = prev_mode, 0, _NO_TERMINALS[1]
+    tr_mode, iters_done, src_warm = prev_mode, 0, _NONE
     static = (
         solver._steady_net,
-        (sp.e_v, sp.r_ohm, sp.allow_in),
+        (sp.e_v, sp.r_ohm, sp.allow_in, sp.allow_out),
         np.ascontiguousarray(conductor),
         np.ascontiguousarray(position_m, np.float64).reshape(n),
         np.ascontiguousarray(line_p),
@@ -377,9 +419,10 @@ def steady_solve(
         if mode_set is None:
             _fallback()
             return None
-        zf, v0, law_a, law_b, pw, term_p = mode_set
+        zf, v0, law_a, law_b, term_src, term_p, term_a, term_b, floating = mode_set
+        term = (term_src, term_p, term_a, term_b, src_warm)
         status, iters, comp, mode, new_tr, u, i, vf, src_u, src_i, cat_v, rail_v, res = _step(
-            *static, tr_mode, src_mode, warm, zf, v0, law_a, law_b, (pw, term_p, src_warm),
+            *static, tr_mode, src_mode, warm, zf, v0, law_a, law_b, term, floating,
             1e-12 * solver.v_scale, seen, sp.simple,
         )  # fmt: skip
         iters_done += iters

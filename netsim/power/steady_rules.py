@@ -12,7 +12,14 @@ from numba import njit
 from netsim.power import laws as L
 from netsim.power.topology import POSITION_EPSILON_M
 
-__all__ = ["distinct_regen", "islands_conduct", "locate", "sources_stable", "train_modes"]
+__all__ = [
+    "distinct_regen",
+    "islands_conduct",
+    "locate",
+    "sources_stable",
+    "train_modes",
+    "wakes_floating",
+]
 
 
 @njit(cache=True)
@@ -124,3 +131,44 @@ def islands_conduct(src_mode: Any, src_comp: Any, n_islands: int) -> bool:
         if not has[src_comp[s]]:
             return False
     return True
+
+
+@njit(cache=True)
+def wakes_floating(  # noqa: PLR0917 (numba: positional)
+    src_mode: Any,
+    src_comp: Any,
+    allow_out: Any,
+    tr_island: Any,
+    tr_mode: Any,
+    p: Any,
+    n_islands: int,
+) -> bool:
+    """``ActiveSet._wake_floating`` (not forced; no source on a limit piece, so the island's
+    demand is its free trains' power) would switch a source on: an island whose sources are
+    all off, not pinned by a train at its maximum voltage, idle or with a net demand and a
+    source that may deliver."""
+    present = np.zeros(n_islands, np.bool_)
+    conducting = np.zeros(n_islands, np.bool_)
+    can_wake = np.zeros(n_islands, np.bool_)
+    for s in range(src_mode.size):
+        c = src_comp[s]
+        present[c] = True
+        if src_mode[s] == L.S_BASE or src_mode[s] == L.S_REG_OUT:
+            conducting[c] = True
+        elif src_mode[s] == L.S_OFF and allow_out[s]:
+            can_wake[c] = True
+    for c in range(n_islands):
+        if not present[c] or conducting[c]:
+            continue
+        pinned, idle, demand = False, True, 0.0
+        for k in range(tr_mode.size):
+            if tr_island[k] != c:
+                continue
+            if tr_mode[k] == L.T_AT_LIMIT:
+                pinned = True
+            elif tr_mode[k] == L.T_FREE and p[k] != 0.0:
+                idle = False
+                demand += p[k]
+        if not pinned and (idle or (can_wake[c] and demand > 0.0)):
+            return True
+    return False

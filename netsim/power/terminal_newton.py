@@ -25,18 +25,21 @@ from netsim.power.laws import (
 from netsim.power.newton import NewtonOutcome, damped_newton
 from netsim.power.tables import FloatArray, IntArray
 
-__all__ = ["newton", "terminal_laws", "terminal_state"]
+__all__ = ["compensating_laws", "newton", "terminal_laws", "terminal_state"]
 
 
 def terminal_laws(tr: Laws, sp: SourceParams, mode: IntArray, comp: IntArray) -> Laws:
     """Trains' laws, then compensating laws (mode minus base) of sources off their base mode."""
+    return concat_laws(tr, compensating_laws(sp, mode, comp))
+
+
+def compensating_laws(sp: SourceParams, mode: IntArray, comp: IntArray) -> Laws:
+    """The laws of the elements compensating the sources ``comp`` from their base (Norton)
+    law to their law in ``mode``: ``i_mode(u) - i_base(u)``."""
     sub = sp.take(comp)
     law = source_laws(sub, mode[comp])
     base = source_laws(sub, np.zeros(comp.size, np.int64))
-    comp_law = Laws(
-        law.a - base.a, law.b - base.b, law.p, law.lam_u, law.lam_f, law.fixed, law.u_fixed
-    )
-    return concat_laws(tr, comp_law)
+    return Laws(law.a - base.a, law.b - base.b, law.p, law.lam_u, law.lam_f, law.fixed, law.u_fixed)
 
 
 def terminal_state(laws: Laws, x: FloatArray) -> tuple[FloatArray, FloatArray]:

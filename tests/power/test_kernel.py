@@ -40,7 +40,7 @@ def _run(enabled: bool, seed: int) -> list[PowerResult]:
     return [solver.solve(c, x, p, **LIMITS) for c, x, p in _steps(12, 160, seed)]
 
 
-def _scale(r: PowerResult, name: str) -> float:
+def _scale(r: PowerResult, name: str, current_a: float = 0.0) -> float:
     of = {
         "v": (r.node_voltage_v, r.train_voltage_v),
         "a": (r.train_current_a, r.source_current_a),
@@ -48,20 +48,25 @@ def _scale(r: PowerResult, name: str) -> float:
     }
     unit = name.rsplit("_", 1)[-1]
     arrays = of[unit] if unit in of else (getattr(r, name),)
-    return max(*(float(np.max(np.abs(a), initial=0.0)) for a in arrays), 1.0)
+    at_least = current_a if unit == "a" else 0.0
+    if unit == "w" and current_a:
+        at_least = current_a * _scale(r, "voltage_v")
+    return max(*(float(np.max(np.abs(a), initial=0.0)) for a in arrays), at_least, 1.0)
 
 
-def _same(a: PowerResult, b: PowerResult) -> None:
+def _same(a: PowerResult, b: PowerResult, *, current_a: float = 0.0) -> None:
+    """``a`` is ``b`` to 1e-12 of each quantity's scale; ``current_a``: the scale of currents
+    is at least this (e.g. the Norton currents E/R a compensated formulation cancels)."""
     for f in dataclasses.fields(PowerResult):
         va, vb = getattr(a, f.name), getattr(b, f.name)
         if isinstance(va, np.ndarray) and va.dtype.kind == "f":
             # 1e-12 of the quantity's scale in this result (currents near zero, e.g. of an
             # idle substation, or a free train's curtailment, are rounding noise of that scale)
-            scale = _scale(b, f.name)
+            scale = _scale(b, f.name, current_a)
             np.testing.assert_allclose(va, vb, rtol=1e-12, atol=1e-12 * scale, err_msg=f.name)
         elif isinstance(va, float):
             # losses are a difference of MW-sized terms (Tellegen): 1e-12 of the power scale
-            scale = _scale(b, "power_w") if f.name.startswith("losses") else abs(vb)
+            scale = _scale(b, "power_w", current_a) if f.name.startswith("losses") else abs(vb)
             assert va == pytest.approx(vb, rel=1e-12, abs=1e-12 * scale), f.name
         elif isinstance(va, np.ndarray):
             np.testing.assert_array_equal(va, vb, err_msg=f.name)
@@ -149,3 +154,33 @@ def test_a_storage_unit_at_its_charging_power_limit_is_solved_in_the_steady_kern
     assert steady_at_limit >= 0.8 * at_limit  # (a mode change on the way there: general path)
     for a, b in zip(*runs, strict=True):
         _same(a, b)
+
+
+def test_a_lone_train_braking_on_blocked_diodes_is_solved_in_the_steady_kernel() -> None:
+    """Every diode blocks while a lone train regenerates: no section has a conducting
+    source and the train, at its maximum voltage, pins the catenary. The general path
+    solves that with every substation a compensating terminal on the base network
+    (``FastCore._solve_compensated``); the steady kernel does the same, and gives the
+    reference path's answers."""
+    net = compile_network(multi_track_line(length_m=LENGTH, n_substations=4, n_posts=4))
+    runs: list[list[PowerResult]] = []
+    steady_steps = 0
+    for enabled in (True, False):
+        solver = PowerSolver(net, method="fast", use_kernel=enabled)
+        out = []
+        for k in range(40):
+            before = kernel.STATS["steady"]
+            pos = np.array([10_000.0 + 200.0 * k])
+            res = solver.solve(np.zeros(1, np.int64), pos, np.array([-2e6 - 1e4 * k]), **LIMITS)
+            assert res.converged and res.train_mode[0] == L.T_AT_LIMIT
+            assert (res.source_mode == L.S_OFF).all()  # every diode blocks
+            steady_steps += kernel.STATS["steady"] - before if enabled else 0
+            out.append(res)
+        runs.append(out)
+    assert steady_steps == 39  # every step after the cold first one
+    # the compensators cancel each substation's Norton current E/R (45 kA): the currents,
+    # about 0 here, agree to rounding of that scale
+    sp = solver.storage.source_params(net.tables.substations)
+    norton_a = float(np.max(sp.e_v / sp.r_ohm))
+    for a, b in zip(*runs, strict=True):
+        _same(a, b, current_a=norton_a)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import inspect
 from typing import Any
 
 import numpy as np
@@ -89,9 +90,15 @@ def _steady_args(monkeypatch: pytest.MonkeyPatch) -> tuple[Any, ...]:
     return seen[-1]
 
 
+def _arg(name: str) -> int:
+    """The position of the steady kernel's argument ``name``."""
+    return list(inspect.signature(steady._step.py_func).parameters).index(name)
+
+
 def _fresh(args: tuple[Any, ...]) -> list[Any]:
     out = list(args)
-    out[15] = np.zeros_like(args[15])  # the kernel's record of mode sets tried
+    seen = _arg("seen")
+    out[seen] = np.zeros_like(args[seen])  # the kernel's record of mode sets tried
     return out
 
 
@@ -104,11 +111,12 @@ def test_the_steady_kernel_never_answers_with_a_non_finite_value(
     args = _steady_args(monkeypatch)
     assert steady._step(*_fresh(args))[0] == 0  # the captured call itself is solved
     poisoned = _fresh(args)
-    e_v, r_ohm, allow_in = args[1]
-    poisoned[1] = (np.full_like(e_v, np.nan), r_ohm, allow_in)
+    src = _arg("src")
+    e_v, *rest = args[src]
+    poisoned[src] = (np.full_like(e_v, np.nan), *rest)
     out = steady._step(*poisoned)
     assert out[0] != 0
-    for name, k in (("demand", 4), ("position", 3)):
+    for name, k in (("demand", _arg("line_p")), ("position", _arg("pos"))):
         bad = _fresh(args)
         bad[k] = np.full_like(args[k], np.nan)
         assert steady._step(*bad)[0] != 0, name
