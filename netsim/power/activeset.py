@@ -19,7 +19,7 @@ from netsim.power.cores import FastPass, PassResult, SparsePass
 from netsim.power.limitation import Limitation
 from netsim.power.tables import FloatArray, IntArray
 
-__all__ = ["LOW_STARTS", "MAX_PASSES", "ActiveSet", "Solved", "TrainLimits"]
+__all__ = ["LOW_STARTS", "MAX_PASSES", "ActiveSet", "Solved", "TrainLimits", "limit_power"]
 
 MAX_PASSES = 60
 #: low starts of a state with a source at its limit, relative to the largest source voltage,
@@ -44,7 +44,7 @@ class TrainLimits:
     limitation: Limitation
 
 
-def _limit_power(
+def limit_power(
     sp: L.SourceParams, mode: IntArray, members: IntArray, threshold: FloatArray
 ) -> float:
     """Power the ``members`` on limit pieces take from the line (< 0: they deliver)."""
@@ -257,7 +257,7 @@ class ActiveSet:
             # sources on a limit piece are current or power sources: they set no voltage
             # either; with them the island's net demand decides (limits at the source's
             # threshold voltage)
-            demand = float(free_p.sum()) + _limit_power(sp, src_mode, members, threshold)
+            demand = float(free_p.sum()) + limit_power(sp, src_mode, members, threshold)
             # an idle source that may deliver (not storage at its SOC minimum)
             can_wake = off[members] & sp.allow_out[members]
             if pinned or not (idle or force or (can_wake.any() and demand > 0.0)):

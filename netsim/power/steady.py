@@ -22,6 +22,7 @@ result of this kernel is finite and needs no second check.
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -30,9 +31,14 @@ from numba import njit
 from netsim.power import kernel
 from netsim.power import laws as L
 from netsim.power import steady_rules as R
+from netsim.power.activeset import limit_power
+from netsim.power.cores import PassResult
+from netsim.power.newton import NewtonOutcome
 from netsim.power.result import PowerResult
 from netsim.power.tables import FloatArray, IntArray
 from netsim.power.terminal_newton import compensating_laws
+from netsim.power.topology import locate
+from netsim.power.verify import VERIFY_TOL, residual
 
 if TYPE_CHECKING:
     from netsim.power.solver import PowerSolver
@@ -96,7 +102,7 @@ def _step(  # noqa: PLR0917 (numba: positional)
     law_a: Any,
     law_b: Any,
     term: Any,
-    floating: bool,
+    floating_w: Any,
     tol: float,
     seen: Any,
     simple: bool,
@@ -111,10 +117,11 @@ def _step(  # noqa: PLR0917 (numba: positional)
     busbars after the trains, their laws ``a + b·u + p/u`` (``a``, ``b`` size 0: constant
     power), and the last pass's source voltages to start them from (size 0: from ``v0``, as
     the general path's first pass). Either the sources at a power limit, left out of ``zf``,
-    ``v0`` and the law (``FastCore._solve_power_terminals``), or, ``floating``, every source
-    off its base mode compensated on the base network (``FastCore._solve_compensated``, the
-    general path where a section has no conducting source): then a pass that
-    ``ActiveSet._wake_floating`` would change goes to the general path.
+    ``v0`` and the law (``FastCore._solve_compensated``, the general path where a section has
+    no conducting source): every source off its base mode compensated on the base network,
+    with ``floating_w`` the power its sources on a limit piece take in each section (size 0:
+    not this formulation); then a pass that ``ActiveSet._wake_floating`` would change goes
+    to the general path.
     """
     e = np.zeros(0)
     ie = np.zeros(0, np.int64)
@@ -125,12 +132,11 @@ def _step(  # noqa: PLR0917 (numba: positional)
     pw, term_p, term_a, term_b, src_warm = term
     src_p, src_n, src_comp = net[13], net[14], net[15]
     status, comp, tr_isl, idx, wt, rail_share, y_t, z, local, u0 = _insert(
-        net, cond, pos, line_p, src_mode, zf, v0, src_p[pw], src_n[pw], floating
+        net, cond, pos, line_p, src_mode, zf, v0, src_p[pw], src_n[pw], floating_w.size > 0
     )
     if status != 0:
         return status, 0, comp, ie, ie, e, e, e, e, e, e, e, fail
     e_v, r_ohm, allow_in, allow_out = src[0], src[1], src[2], src[3]
-    n_islands = src_comp.max() + 1 if src_comp.size else 0
     m, nt = cond.size, cond.size + pw.size
     a_all, b_all = np.zeros(nt if term_a.size else 0), np.zeros(nt if term_a.size else 0)
     for j in range(term_a.size):
@@ -152,8 +158,8 @@ def _step(  # noqa: PLR0917 (numba: positional)
         p[m + j] = term_p[j]
     iters = 0
     while True:
-        if floating and R.wakes_floating(
-            src_mode, src_comp, allow_out, tr_isl, mode, line_p, n_islands
+        if floating_w.size and R.wakes_floating(
+            src_mode, src_comp, allow_out, tr_isl, mode, line_p, floating_w
         ):
             return 2, 0, comp, ie, ie, e, e, e, e, e, e, e, fail
         for k in range(m):
@@ -319,24 +325,32 @@ def _result_arrays(  # noqa: PLR0917 (numba: positional)
     return p_line, curtailed, limited, -src_i, -src_u * src_i, cat_loss, rail_loss
 
 
-#: zf, v0, the sources' linear law (a, b; empty: their Norton law), the sources solved as
-#: terminals and their laws (p, a, b; a, b empty: constant power), and whether it is the
-#: compensated formulation of a network where a section has no conducting source
-ModeSet = tuple[
-    FloatArray, FloatArray, FloatArray, FloatArray, IntArray, FloatArray, FloatArray, FloatArray,
-    bool,
-]  # fmt: skip
-_NONE = np.zeros(0)
-_NO_TERMINALS = (np.zeros(0, np.int64), _NONE, _NONE, _NONE)
+@dataclass(frozen=True, slots=True)
+class ModeSet:
+    """The first pass's formulation for one set of source modes (``FastCore.solve``)."""
+
+    zf: FloatArray
+    v0: FloatArray
+    law_a: FloatArray  # the sources' linear law in zf (a + b·u); empty: their Norton law
+    law_b: FloatArray
+    #: the sources solved as terminals at their busbars, and their laws a + b·u + p/u
+    #: (a, b empty: constant power)
+    term: tuple[IntArray, FloatArray, FloatArray, FloatArray] = (
+        np.zeros(0, np.int64), np.zeros(0), np.zeros(0), np.zeros(0)
+    )  # fmt: skip
+    #: the compensated formulation: the power its sources on a limit piece take in each
+    #: section (empty: another formulation)
+    floating_w: FloatArray = field(default_factory=lambda: np.zeros(0))
+    #: its answer must be checked on the full netlist (``solver._verified``)
+    verify: bool = False
 
 
 def _mode_set(
     solver: PowerSolver, core: FastCore, sp: L.SourceParams, src_mode: IntArray
 ) -> ModeSet | None:
-    """Impedance matrix, no-train voltages, source law and terminals of the current source
-    modes: the first pass's formulation in ``FastCore.solve`` (the mode network, else the
-    power terminals', else the Woodbury elimination, which is left to the general path,
-    else the compensated one); the last one is kept on the solver."""
+    """The formulation of the general path's first pass for ``src_mode`` (``FastCore.solve``:
+    the mode network, else the power terminals', else the Woodbury elimination, which is left
+    to the general path, else the compensated one); the last one is kept on the solver."""
     key = src_mode.tobytes()
     last = solver._steady_mode
     if last is not None and last[0] is sp and last[1] == key and last[2] == sp.e_v.tobytes():
@@ -349,31 +363,42 @@ def _mode_set(
         mode_net = core.mode_network(sp, src_mode)
         terminals = core.power_terminal_network(sp, src_mode) if mode_net is None else None
         if mode_net is not None:
-            out = (*mode_net, *core._mode_law(sp, src_mode), *_NO_TERMINALS, False)
+            out = ModeSet(*mode_net, *core._mode_law(sp, src_mode))
         elif terminals is not None and terminals[4].size:
-            out = (*terminals, _NONE, _NONE, False)
+            zf, v0, lin_a, lin_b, pw, p = terminals
+            out = ModeSet(zf, v0, lin_a, lin_b, (pw, p, _NONE, _NONE))
         else:
-            out = _compensated(core, sp, src_mode)
+            out = _compensated(solver, core, sp, src_mode)
             if out is None:
                 return None
     else:
-        out = (core.zf, core.base_voltages(sp), _NONE, _NONE, *_NO_TERMINALS, False)
+        out = ModeSet(core.zf, core.base_voltages(sp), _NONE, _NONE)
     solver._steady_mode = (sp, key, sp.e_v.tobytes(), out)
     return out
 
 
-def _compensated(core: FastCore, sp: L.SourceParams, src_mode: IntArray) -> ModeSet | None:
+_NONE = np.zeros(0)
+
+
+def _compensated(
+    solver: PowerSolver, core: FastCore, sp: L.SourceParams, src_mode: IntArray
+) -> ModeSet | None:
     """The compensated formulation of ``src_mode`` (``FastCore._solve_compensated``) where the
-    general path's first pass uses it and its answer needs no check on the full netlist (no
-    source on a limit piece, ``solver._verified``); else None."""
-    if bool(np.isin(src_mode, L.LIMIT_MODES).any()):
-        return None
+    general path's first pass uses it (not the Woodbury elimination); None otherwise."""
     comp = np.flatnonzero(src_mode != L.S_BASE)
     v0 = core.base_voltages(sp)
     if core._eliminate(sp, src_mode, comp, v0) is not None:
         return None  # Woodbury: left to the general path
     law = compensating_laws(sp, src_mode, comp)
-    return (core.zf, v0, _NONE, _NONE, comp, law.p, law.a, law.b, True)
+    on_limit = np.flatnonzero(np.isin(src_mode, L.LIMIT_MODES))
+    threshold = np.where(sp.converter, sp.v_dis, sp.e_v)
+    n_islands = int(solver._src_comp.max()) + 1 if solver._src_comp.size else 0
+    floating_w = np.zeros(max(n_islands, 1))  # (size 0 means another formulation)
+    for s in on_limit:  # ``activeset.limit_power`` of each section
+        floating_w[solver._src_comp[s]] += limit_power(sp, src_mode, np.array([s]), threshold)
+    return ModeSet(
+        core.zf, v0, _NONE, _NONE, (comp, law.p, law.a, law.b), floating_w, on_limit.size > 0
+    )
 
 
 def _delivery_limit(src_mode: IntArray) -> bool:
@@ -419,11 +444,10 @@ def steady_solve(
         if mode_set is None:
             _fallback()
             return None
-        zf, v0, law_a, law_b, term_src, term_p, term_a, term_b, floating = mode_set
-        term = (term_src, term_p, term_a, term_b, src_warm)
+        ms = mode_set
         status, iters, comp, mode, new_tr, u, i, vf, src_u, src_i, cat_v, rail_v, res = _step(
-            *static, tr_mode, src_mode, warm, zf, v0, law_a, law_b, term, floating,
-            1e-12 * solver.v_scale, seen, sp.simple,
+            *static, tr_mode, src_mode, warm, ms.zf, ms.v0, ms.law_a, ms.law_b,
+            (*ms.term, src_warm), ms.floating_w, 1e-12 * solver.v_scale, seen, sp.simple,
         )  # fmt: skip
         iters_done += iters
         if status == 0:
@@ -444,6 +468,11 @@ def steady_solve(
             return None
         src_mode, tr_mode, warm, src_warm = new_src, new_tr, u, src_u
         kernel.STATS["steady_resumed"] += 1
+    if mode_set.verify and not _verified(
+        solver, static, lim, src_mode, mode, (src_u, src_i, u, i, vf, cat_v, rail_v)
+    ):
+        _fallback()
+        return None
     kernel.STATS["steady"] += 1
     solver._tr_mode, solver._v_fixed, solver._tr_u = mode, vf, u.copy()
     solver._src_mode = src_mode
@@ -451,6 +480,28 @@ def steady_solve(
     return _power_result(
         arrays, res, power_w=power_w, onboard=onboard, src_mode=src_mode, iters=iters_done
     )
+
+
+def _verified(  # noqa: PLR0917
+    solver: PowerSolver,
+    static: tuple[Any, ...],
+    lim: Any,
+    src_mode: IntArray,
+    tr_mode: IntArray,
+    arrays: tuple[FloatArray, ...],
+) -> bool:
+    """``solver._verified``: the answer satisfies KCL and every element law on the full
+    netlist (a compensated formulation with a source on a limit piece)."""
+    src_u, src_i, u, i, vf, cat_v, rail_v = arrays
+    cond, pos, line_p = static[2], static[3], static[4]
+    net = solver.net
+    pas = PassResult(src_u, src_i, u, i, NewtonOutcome(u, True, 0, "ok", i), vf, cat_v, rail_v)
+    laws = L.train_laws(line_p, tr_mode, max_voltage_v=lim.max_voltage_v, limitation=lim.limitation)
+    loc = locate(net, cond, pos)
+    fed = np.arange(cond.size)
+    sp = solver.storage.source_params(net.tables.substations)
+    err = residual(net, loc, fed, sp, pas, src_mode=src_mode, tr_laws=laws)
+    return err < VERIFY_TOL
 
 
 def _power_result(

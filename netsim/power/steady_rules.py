@@ -141,12 +141,13 @@ def wakes_floating(  # noqa: PLR0917 (numba: positional)
     tr_island: Any,
     tr_mode: Any,
     p: Any,
-    n_islands: int,
+    limit_w: Any,
 ) -> bool:
-    """``ActiveSet._wake_floating`` (not forced; no source on a limit piece, so the island's
-    demand is its free trains' power) would switch a source on: an island whose sources are
-    all off, not pinned by a train at its maximum voltage, idle or with a net demand and a
-    source that may deliver."""
+    """``ActiveSet._wake_floating`` (not forced) would switch a source on: an island whose
+    sources are all off or on a limit piece, not pinned by a train at its maximum voltage,
+    idle or with a net demand (its free trains' power plus ``limit_w``, what its sources on
+    limit pieces take, ``activeset.limit_power``) and a source that may deliver."""
+    n_islands = limit_w.size
     present = np.zeros(n_islands, np.bool_)
     conducting = np.zeros(n_islands, np.bool_)
     can_wake = np.zeros(n_islands, np.bool_)
@@ -169,6 +170,6 @@ def wakes_floating(  # noqa: PLR0917 (numba: positional)
             elif tr_mode[k] == L.T_FREE and p[k] != 0.0:
                 idle = False
                 demand += p[k]
-        if not pinned and (idle or (can_wake[c] and demand > 0.0)):
+        if not pinned and (idle or (can_wake[c] and demand + limit_w[c] > 0.0)):
             return True
     return False

@@ -4,11 +4,12 @@ from __future__ import annotations
 
 import dataclasses
 from collections.abc import Iterator
+from typing import Any
 
 import numpy as np
 import pytest
 
-from netsim.power import PowerSolver, compile_network, kernel
+from netsim.power import PowerSolver, compile_network, kernel, steady
 from netsim.power import laws as L
 from netsim.power.result import PowerResult
 from netsim.power.synthetic import multi_track_line
@@ -180,6 +181,56 @@ def test_a_lone_train_braking_on_blocked_diodes_is_solved_in_the_steady_kernel()
     assert steady_steps == 39  # every step after the cold first one
     # the compensators cancel each substation's Norton current E/R (45 kA): the currents,
     # about 0 here, agree to rounding of that scale
+    sp = solver.storage.source_params(net.tables.substations)
+    norton_a = float(np.max(sp.e_v / sp.r_ohm))
+    for a, b in zip(*runs, strict=True):
+        _same(a, b, current_a=norton_a)
+
+
+def test_braking_into_a_storage_unit_at_its_limit_on_blocked_diodes_is_checked_and_solved(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """The metro's case: every diode blocks while a lone train brakes into a converter
+    storage unit absorbing at its power limit; the train pins the catenary at its maximum
+    voltage. The compensated formulation with a source on a limit piece needs the check on
+    the full netlist (``solver._verified``): the steady kernel's answer gets it, and is the
+    reference path's."""
+    from netsim.power.snapshot import parse_snapshot, snapshot_tables
+    from tests.power.builders import line, sub
+
+    storage = {
+        "id": "B", "chainage_m": 20000.0, "tracks": ["T1"], "series_resistance_ohm": 0.05,
+        "technology": "battery", "capacity_kwh": 500.0, "soc_initial": 0.5,
+        "efficiency": 0.95, "max_power_w": 1.0e6,
+        "open_circuit_voltage": {"soc": [0.0, 1.0], "voltage_v": [3300.0, 3800.0]},
+        "control": {"mode": "converter", "charge_above_v": 3650.0, "discharge_below_v": 3400.0},
+    }  # fmt: skip
+    checked = [0]
+    real = steady._verified
+
+    def counted(*args: Any) -> bool:
+        checked[0] += 1
+        return real(*args)
+
+    monkeypatch.setattr(steady, "_verified", counted)
+    data = line(subs=[sub("S1", 0.0), sub("S2", 40000.0)], storage=[storage])
+    net = compile_network(snapshot_tables(parse_snapshot(data)))
+    runs: list[list[PowerResult]] = []
+    steady_steps = 0
+    for enabled in (True, False):
+        solver = PowerSolver(net, method="fast", use_kernel=enabled)
+        out = []
+        for k in range(30):
+            before = kernel.STATS["steady"]
+            pos = np.array([15_000.0 + 100.0 * k])
+            res = solver.solve(np.zeros(1, np.int64), pos, np.array([-3e6 - 1e4 * k]), **LIMITS)
+            assert res.converged and res.train_mode[0] == L.T_AT_LIMIT
+            assert list(res.source_mode) == [L.S_OFF, L.S_OFF, L.S_P_IN]
+            solver.advance(res, 1.0)
+            steady_steps += kernel.STATS["steady"] - before if enabled else 0
+            out.append(res)
+        runs.append(out)
+    assert steady_steps == 29 and checked[0] == 29
     sp = solver.storage.source_params(net.tables.substations)
     norton_a = float(np.max(sp.e_v / sp.r_ohm))
     for a, b in zip(*runs, strict=True):
