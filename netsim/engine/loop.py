@@ -42,6 +42,7 @@ from netsim.engine.slots import TrainSlots
 from netsim.engine.stops import StopPlan
 from netsim.engine.supply import LiveSupply, PowerState
 from netsim.engine.tally import Tally
+from netsim.engine.warm import warm_up
 from netsim.errors import NetsimError
 from netsim.power.ledger import EnergyLedger
 from netsim.power.limitation import Limitation
@@ -80,7 +81,8 @@ _STOPPED = "stopped by a control message"
 
 class Engine:
     """One run: ``Engine(model, traffic, vehicles, sinks=...).run()`` (``vehicles``: the
-    routes the traffic runs, by id, from ``write_routes``)."""
+    routes the traffic runs, by id, from ``write_routes``; ``warm``: load the step's compiled
+    kernels now, :mod:`netsim.engine.warm`)."""
 
     def __init__(
         self,
@@ -92,6 +94,7 @@ class Engine:
         profile_every_s: float = 60.0,
         profile_spacing_m: float = 500.0,
         solver_method: str = "auto",
+        warm: bool = True,
     ) -> None:
         self.model = model
         self.traffic = traffic
@@ -159,6 +162,8 @@ class Engine:
         self.steps = 0
         self.collapse_steps = 0
         self.nonconverged_steps = 0
+        if warm:  # numba loads the step's kernels now, not in the first steps with a train
+            warm_up(self)
 
     @property
     def solver(self) -> PowerSolver | None:

@@ -44,7 +44,7 @@ if TYPE_CHECKING:
     from netsim.power.solver import PowerSolver
     from netsim.power.zbus import FastCore
 
-__all__ = ["steady_inputs", "steady_solve"]
+__all__ = ["load_kernels", "steady_inputs", "steady_solve"]
 
 #: active-set passes tried here before handing over to the general path
 MAX_PASSES = 16
@@ -399,6 +399,13 @@ def _compensated(
     return ModeSet(
         core.zf, v0, _NONE, _NONE, (comp, law.p, law.a, law.b), floating_w, on_limit.size > 0
     )
+
+
+def load_kernels() -> None:
+    """Load the kernel :func:`steady_solve` calls itself (between two passes of ``_step``,
+    which a solve loads), with the types it calls it with (``netsim.engine.warm``)."""
+    no = np.zeros(1, np.int64)
+    _record(np.zeros((2, 2), np.int64), no, no)
 
 
 def _delivery_limit(src_mode: IntArray) -> bool:

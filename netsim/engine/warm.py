@@ -1,0 +1,86 @@
+"""The step's compiled kernels loaded before the first step.
+
+numba loads each compiled kernel from its cache on the kernel's first call, and the first
+call in a process also starts numba itself: 0.2-0.3 s in all on the project's machine
+(``docs/performance.md``), with the GIL held. Left to the run, the first steps with a train
+pay it: in the run's stepping time, and in the live service as queries waiting for them.
+:func:`warm_up` makes those first calls at setup instead, with the argument types of the
+step (numba keeps one compiled variant per set of types):
+
+- the physics kernels (``sync_from_sumo`` … ``advance``), the signals' and the record's
+  on the engine's own arrays with no train (``trains`` empty: nothing is read or written);
+- the power solver's general and steady paths, and the energy ledger's, on a copy of the
+  solver and of the ledger with one train for two solves, so that the run's own warm start,
+  storage and accounts are untouched.
+"""
+
+from __future__ import annotations
+
+import copy
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from netsim.engine.gather import gather_trains
+from netsim.engine.record import TRAIN_COLUMNS
+from netsim.power import steady
+from netsim.traffic.driver import drive
+from netsim.traffic.efforts import observe, prepare_efforts
+from netsim.traffic.line_coupling import apply_line_response
+from netsim.traffic.motion import advance
+from netsim.traffic.state import sync_from_sumo
+
+if TYPE_CHECKING:
+    from netsim.engine.loop import Engine
+
+__all__ = ["warm_up"]
+
+#: the probe train's demand in the two solves, W (the second one is a steady step)
+_PROBE_W = (1.0e5, 1.1e5)
+
+
+def warm_up(engine: Engine) -> None:
+    """Call every kernel of ``engine``'s step once, changing nothing of its run."""
+    model, fleet, st = engine.model, engine.model.fleet, engine.state
+    none = np.zeros(0, np.intp)
+    empty = np.zeros(0)
+    dt = engine.dt
+    sync_from_sumo(fleet, st, speed_m_per_s=empty, position_m=empty, trains=none)
+    ctx = observe(fleet, st, model.profile, dt_s=dt, trains=none)
+    drive(fleet, st, ctx, engine.driver, model.envelopes, dt_s=dt, out=engine.cmd, trains=none)
+    plan = prepare_efforts(fleet, st, ctx, engine.cmd, dt_s=dt, trains=none)
+    apply_line_response(
+        fleet, st, plan, ctx, pantograph_voltage_v=empty, accepted_regen_w=empty,
+        delivered_power_w=empty, trains=none,
+    )  # fmt: skip
+    advance(fleet, st, plan, ctx, trains=none)
+    engine._signals(none, none, empty)
+    gather_trains(
+        np.empty((len(TRAIN_COLUMNS), 0)), none, chainage_m=empty, speed_m_per_s=empty,
+        state_values=st.values, plan_values=plan.values, requested_power_w=empty,
+        pantograph_power_w=empty, pantograph_voltage_v=empty, current_a=empty,
+        curtailed_power_w=empty,
+    )  # fmt: skip
+    _warm_power(engine)
+
+
+def _warm_power(engine: Engine) -> None:
+    """The solver's paths and the ledger's kernel, on copies, with one train fed where the
+    network's first fed segment is."""
+    power, solver, ledger = engine.power, engine.solver, engine.ledger
+    if power is None or solver is None or ledger is None or engine.n == 0:
+        return
+    net = solver.net
+    fed = net.component_fed[net.node_component[net.seg_cat_a]]
+    if not fed.any():
+        return
+    seg = int(np.flatnonzero(fed)[0])
+    cond = np.array([np.searchsorted(net.seg_first, seg, side="right") - 1], np.int64)
+    pos = np.array([0.5 * (net.seg_x0[seg] + net.seg_x1[seg])])
+    slot = np.zeros(1, np.intp)
+    lim, vmax = power.limitation.take(slot), power.max_voltage_v[slot]
+    probe, accounts = copy.deepcopy(solver), copy.deepcopy(ledger)
+    for p in _PROBE_W:
+        res = probe.solve(cond, pos, np.array([p]), max_voltage_v=vmax, limitation=lim, keys=slot)
+        accounts.add(res, engine.dt, probe.advance(res, engine.dt), train_index=slot)
+    steady.load_kernels()
