@@ -104,6 +104,7 @@ def coupled_run(
     from netsim.engine.model import compile_run
     from netsim.engine.run import default_cache_dir
     from netsim.engine.summary import build_summary
+    from netsim.engine.warm import warm_up
     from netsim.traffic.sumo.adapter import SumoTraffic
     from netsim.traffic.sumo.network import build_network
     from netsim.traffic.sumo.routes import write_routes
@@ -140,8 +141,11 @@ def coupled_run(
         )
         setup["sumo_start"] = time.perf_counter() - t
         t = time.perf_counter()
-        engine = Engine(model, traffic, vehicles)
+        engine = Engine(model, traffic, vehicles, warm=False)
         setup["engine"] = time.perf_counter() - t
+        t = time.perf_counter()
+        warm_up(engine)  # (Engine does it itself by default: timed apart here)
+        setup["kernels_load"] = time.perf_counter() - t
         for name in ("step", "read", "set_speed"):
             clock.wrap(traffic, name, f"traffic.{name}")
         if engine.solver is not None:
@@ -505,9 +509,15 @@ def report(r: dict[str, dict[str, Any]], quick: bool) -> None:
     traffic_s = sum(v for k, v in one["timers_s"].items() if k.startswith("traffic."))
     if load is not None:
         print(
-            f"  of the stepping: the first two steps with the train (numba initialised, the "
-            f"kernels loaded from its cache) {load:.2f} s; the traffic adapter with SUMO's "
-            f"step {traffic_s:.2f} s; the rest {one['stepping_s'] - load - traffic_s:.2f} s"
+            f"  of the stepping: the first two steps with the train {load:.2f} s; the traffic "
+            f"adapter with SUMO's step {traffic_s:.2f} s; the rest "
+            f"{one['stepping_s'] - load - traffic_s:.2f} s"
+        )
+    kernels = one["setup_parts_s"].get("kernels_load")  # since session 14, in the setup
+    if kernels is not None:
+        print(
+            f"  numba started and the step's kernels loaded before the first step (setup, "
+            f"kernels_load): {kernels:.2f} s; stepping with it {one['stepping_s'] + kernels:.2f} s"
         )
 
     m = r["metro"]
