@@ -117,16 +117,21 @@ def _newton_general(
             u = np.where(laws.fixed, laws.u_fixed, x)
             i_law, di = law(np.where(laws.fixed, 1.0, u))
             i = np.where(laws.fixed, x, i_law)
-            jac = z * np.where(laws.fixed, 1.0, di) + eye
+            col = np.where(laws.fixed, 1.0, di)
         else:
             u = x
-            i, di = law(u)
-            jac = z * di + eye
+            i, col = law(u)
         f = u - u0 + z @ i
 
         def solve(rhs: FloatArray) -> FloatArray:
-            out: FloatArray = np.asarray(np.linalg.solve(jac, rhs), np.float64)
-            return out
+            # the Jacobian only where a step is taken from this point (the line search
+            # evaluates several points for each one it steps from); LAPACK's gesv as
+            # np.linalg.solve calls it, without that wrapper's checks (a few µs on the
+            # handful of terminals)
+            _, _, out, info = dgesv(z * col + eye, rhs)
+            if info > 0:
+                raise np.linalg.LinAlgError("singular Jacobian")
+            return np.asarray(out, np.float64)
 
         return f, solve, u[cp]
 
