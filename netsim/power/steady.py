@@ -187,10 +187,11 @@ def _step(  # noqa: PLR0917 (numba: positional)
                 # on the constant-power floor of its table: the general path's branch check
                 return 5, 0, comp, ie, ie, e, e, e, e, e, e, e, fail
         new = R.train_modes(mode, line_p, u, i, vmax[:m])
-        if not simple:  # converters, limits: the sources' rules are checked in Python
+        if not simple and not R.converters_stable(src_mode, src_u, src_i, src):
+            # converters, limits: a source changes piece, re-selected in Python
             res = _result_arrays(line_p, u, i, vf, src_u, src_i, cat_v, rail_v, src_p, src_n)
             return 6, iters, comp, mode, new, u, i, vf, src_u, src_i, cat_v, rail_v, res
-        if not R.sources_stable(src_mode, src_u, src_i, e_v, r_ohm, allow_in):
+        if simple and not R.sources_stable(src_mode, src_u, src_i, e_v, r_ohm, allow_in):
             return 6, iters, comp, mode, new, u, i, vf, src_u, src_i, cat_v, rail_v, fail
         if np.array_equal(new, mode):
             res = _result_arrays(line_p, u, i, vf, src_u, src_i, cat_v, rail_v, src_p, src_n)
@@ -408,6 +409,12 @@ def load_kernels() -> None:
     _record(np.zeros((2, 2), np.int64), no, no)
 
 
+def _source_inputs(sp: L.SourceParams) -> tuple[Any, ...]:
+    """The sources' parameters as the kernel reads them (``steady_rules``: ``src[k]``)."""
+    return (sp.e_v, sp.r_ohm, sp.allow_in, sp.allow_out, sp.converter, sp.v_dis, sp.i_in,
+            sp.i_out, sp.p_in, sp.p_out)  # fmt: skip
+
+
 def _delivery_limit(src_mode: IntArray) -> bool:
     return bool(np.any((src_mode == L.S_I_OUT) | (src_mode == L.S_P_OUT)))
 
@@ -440,7 +447,7 @@ def steady_solve(
     tr_mode, iters_done, src_warm = prev_mode, 0, _NONE
     static = (
         solver._steady_net,
-        (sp.e_v, sp.r_ohm, sp.allow_in, sp.allow_out),
+        _source_inputs(sp),
         np.ascontiguousarray(conductor),
         np.ascontiguousarray(position_m, np.float64).reshape(n),
         np.ascontiguousarray(line_p),

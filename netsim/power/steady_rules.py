@@ -13,6 +13,7 @@ from netsim.power import laws as L
 from netsim.power.topology import POSITION_EPSILON_M
 
 __all__ = [
+    "converters_stable",
     "distinct_regen",
     "islands_conduct",
     "locate",
@@ -173,3 +174,72 @@ def wakes_floating(  # noqa: PLR0917 (numba: positional)
         if not pinned and (idle or (can_wake[c] and demand + limit_w[c] > 0.0)):
             return True
     return False
+
+
+@njit(cache=True)
+def _piece(s: int, u: float, src: Any) -> int:
+    """``laws._piece`` of source ``s`` at terminal voltage ``u``."""
+    e, r, allow_in, allow_out = src[0][s], src[1][s], src[2][s], src[3][s]
+    conv, v_dis, i_in, i_out, p_in, p_out = (
+        src[4][s], src[5][s], src[6][s], src[7][s], src[8][s], src[9][s]
+    )  # fmt: skip
+    reg = (u - e) / r
+    mode = L.S_BASE
+    low = conv and u < v_dis
+    if conv and not low and reg < 0.0:
+        reg = 0.0
+    if low:
+        reg = (u - v_dis) / r
+        mode = L.S_REG_OUT
+    if conv and not low and reg == 0.0:
+        mode = L.S_OFF
+    uabs = max(abs(u), 1e-300)
+    p_cap_in, p_cap_out = p_in / uabs, p_out / uabs
+    absorbing, delivering = reg > 0.0, reg < 0.0
+    if absorbing and reg > min(i_in, p_cap_in):
+        mode = L.S_I_IN if i_in <= p_cap_in else L.S_P_IN
+    if delivering and -reg > min(i_out, p_cap_out):
+        mode = L.S_I_OUT if i_out <= p_cap_out else L.S_P_OUT
+    if (absorbing and not allow_in) or (delivering and not allow_out):
+        mode = L.S_OFF
+    return mode
+
+
+@njit(cache=True)
+def _source_current(s: int, mode: int, u: float, src: Any) -> float:
+    """``law_current(source_laws(sp, mode), u)`` of source ``s``: its one-point table keeps
+    the factor 1, so a + b·u + p·1/u."""
+    e, r, v_dis, i_in, i_out, p_in, p_out = (
+        src[0][s], src[1][s], src[5][s], src[6][s], src[7][s], src[8][s], src[9][s]
+    )  # fmt: skip
+    a = b = p = 0.0
+    if mode == L.S_BASE:
+        a, b = -e / r, 1.0 / r
+    elif mode == L.S_REG_OUT:
+        a, b = -v_dis / r, 1.0 / r
+    elif mode == L.S_I_OUT:
+        a = -i_out
+    elif mode == L.S_I_IN:
+        a = i_in
+    elif mode == L.S_P_OUT:
+        p = -p_out
+    elif mode == L.S_P_IN:
+        p = p_in
+    return a + b * u + p * 1.0 / u
+
+
+@njit(cache=True)
+def converters_stable(mode: Any, u: Any, i: Any, src: Any) -> bool:
+    """``source_modes`` (the general case: converters, limits) would return ``mode``
+    unchanged: every source's piece at ``u`` is its mode, or the piece's law gives its
+    current ``i`` to tolerance (then the mode is kept, and no converter steps)."""
+    e, r = src[0], src[1]
+    for s in range(mode.size):
+        new = _piece(s, u[s], src)
+        if new == mode[s]:
+            continue
+        i_new = _source_current(s, new, u[s], src)
+        scale = max(abs(i[s]) * L.MODE_TOL, abs(e[s] / r[s]) * L.SOURCE_TOL)
+        if abs(i_new - i[s]) > scale:
+            return False
+    return True

@@ -235,3 +235,28 @@ def test_braking_into_a_storage_unit_at_its_limit_on_blocked_diodes_is_checked_a
     norton_a = float(np.max(sp.e_v / sp.r_ohm))
     for a, b in zip(*runs, strict=True):
         _same(a, b, current_a=norton_a)
+
+
+def test_converter_steps_whose_sources_keep_their_pieces_end_in_the_kernel(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """With a converter storage unit (not a ``simple`` network) the kernel checks the
+    sources' pieces itself (``steady_rules.converters_stable``, ``laws.source_modes``'s
+    rule): a step where none changes piece ends in the kernel (status 0), not back in
+    Python for the re-selection (status 6). Its answers are the reference path's (above)."""
+    from tests.power.test_stepping import drive, network_with_storage
+
+    statuses: list[int] = []
+    real = steady._step
+
+    def spy(*args: Any) -> Any:
+        out = real(*args)
+        statuses.append(int(out[0]))
+        return out
+
+    monkeypatch.setattr(steady, "_step", spy)
+    solver = PowerSolver(network_with_storage("converter"), method="fast")
+    assert not solver.storage.source_params(solver.net.tables.substations).simple
+    for cond, pos, power in drive(solver, 120, 2.0):
+        solver.advance(solver.solve(cond, pos, power, **LIMITS), 2.0)
+    assert statuses.count(0) >= 0.8 * len(statuses) > 80
