@@ -157,6 +157,32 @@ def test_a_storage_unit_at_its_charging_power_limit_is_solved_in_the_steady_kern
         _same(a, b)
 
 
+def _lone_braking(
+    net: Any, *, steps: int, x0_m: float, dx_m: float, p0_w: float, sources: list[int]
+) -> tuple[list[list[PowerResult]], int, float]:
+    """A lone train braking ever harder as it runs along track 1, ``steps`` solves with the
+    kernels and as many without; every step the train is at its maximum voltage and the
+    sources in modes ``sources``. The two runs, the steps the steady kernel solved, and the
+    largest Norton current E/R (the scale a compensated formulation cancels)."""
+    runs: list[list[PowerResult]] = []
+    steady_steps = 0
+    for enabled in (True, False):
+        solver = PowerSolver(net, method="fast", use_kernel=enabled)
+        out = []
+        for k in range(steps):
+            before = kernel.STATS["steady"]
+            pos, power = np.array([x0_m + dx_m * k]), np.array([p0_w - 1e4 * k])
+            res = solver.solve(np.zeros(1, np.int64), pos, power, **LIMITS)
+            assert res.converged and res.train_mode[0] == L.T_AT_LIMIT
+            assert list(res.source_mode) == sources
+            solver.advance(res, 1.0)
+            steady_steps += kernel.STATS["steady"] - before if enabled else 0
+            out.append(res)
+        runs.append(out)
+    sp = solver.storage.source_params(net.tables.substations)
+    return runs, steady_steps, float(np.max(sp.e_v / sp.r_ohm))
+
+
 def test_a_lone_train_braking_on_blocked_diodes_is_solved_in_the_steady_kernel() -> None:
     """Every diode blocks while a lone train regenerates: no section has a conducting
     source and the train, at its maximum voltage, pins the catenary. The general path
@@ -164,25 +190,13 @@ def test_a_lone_train_braking_on_blocked_diodes_is_solved_in_the_steady_kernel()
     (``FastCore._solve_compensated``); the steady kernel does the same, and gives the
     reference path's answers."""
     net = compile_network(multi_track_line(length_m=LENGTH, n_substations=4, n_posts=4))
-    runs: list[list[PowerResult]] = []
-    steady_steps = 0
-    for enabled in (True, False):
-        solver = PowerSolver(net, method="fast", use_kernel=enabled)
-        out = []
-        for k in range(40):
-            before = kernel.STATS["steady"]
-            pos = np.array([10_000.0 + 200.0 * k])
-            res = solver.solve(np.zeros(1, np.int64), pos, np.array([-2e6 - 1e4 * k]), **LIMITS)
-            assert res.converged and res.train_mode[0] == L.T_AT_LIMIT
-            assert (res.source_mode == L.S_OFF).all()  # every diode blocks
-            steady_steps += kernel.STATS["steady"] - before if enabled else 0
-            out.append(res)
-        runs.append(out)
+    every_off = [L.S_OFF] * net.n_sources  # every diode blocks
+    runs, steady_steps, norton_a = _lone_braking(
+        net, steps=40, x0_m=10_000.0, dx_m=200.0, p0_w=-2e6, sources=every_off
+    )
     assert steady_steps == 39  # every step after the cold first one
     # the compensators cancel each substation's Norton current E/R (45 kA): the currents,
     # about 0 here, agree to rounding of that scale
-    sp = solver.storage.source_params(net.tables.substations)
-    norton_a = float(np.max(sp.e_v / sp.r_ohm))
     for a, b in zip(*runs, strict=True):
         _same(a, b, current_a=norton_a)
 
@@ -215,24 +229,11 @@ def test_braking_into_a_storage_unit_at_its_limit_on_blocked_diodes_is_checked_a
     monkeypatch.setattr(steady, "_verified", counted)
     data = line(subs=[sub("S1", 0.0), sub("S2", 40000.0)], storage=[storage])
     net = compile_network(snapshot_tables(parse_snapshot(data)))
-    runs: list[list[PowerResult]] = []
-    steady_steps = 0
-    for enabled in (True, False):
-        solver = PowerSolver(net, method="fast", use_kernel=enabled)
-        out = []
-        for k in range(30):
-            before = kernel.STATS["steady"]
-            pos = np.array([15_000.0 + 100.0 * k])
-            res = solver.solve(np.zeros(1, np.int64), pos, np.array([-3e6 - 1e4 * k]), **LIMITS)
-            assert res.converged and res.train_mode[0] == L.T_AT_LIMIT
-            assert list(res.source_mode) == [L.S_OFF, L.S_OFF, L.S_P_IN]
-            solver.advance(res, 1.0)
-            steady_steps += kernel.STATS["steady"] - before if enabled else 0
-            out.append(res)
-        runs.append(out)
+    runs, steady_steps, norton_a = _lone_braking(
+        net, steps=30, x0_m=15_000.0, dx_m=100.0, p0_w=-3e6,
+        sources=[L.S_OFF, L.S_OFF, L.S_P_IN],
+    )  # fmt: skip
     assert steady_steps == 29 and checked[0] == 29
-    sp = solver.storage.source_params(net.tables.substations)
-    norton_a = float(np.max(sp.e_v / sp.r_ohm))
     for a, b in zip(*runs, strict=True):
         _same(a, b, current_a=norton_a)
 
