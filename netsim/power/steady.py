@@ -4,12 +4,13 @@ Most steps of a run change no element mode: the trains moved a little, their pow
 a little, and the first active-set pass from the previous step's modes already satisfies
 every mode rule. :func:`steady_solve` runs exactly that first pass in one kernel — locate the
 trains (:func:`netsim.power.topology.locate`), check that no two regenerating trains coincide
-(:mod:`netsim.power.colocated`) and that every section keeps a conducting source, insert the
-trains (and the sources at a power limit, as constant-power terminals at their busbars,
-``FastCore.power_terminal_network``) and run the lean Newton (:mod:`netsim.power.kernel`),
-re-check the train modes
-(:func:`netsim.power.laws.train_modes`) and the diode modes (the ``simple`` branch of
-:func:`netsim.power.laws.source_modes`), and fill the result arrays (``solver._result``).
+(:mod:`netsim.power.colocated`) and that every section keeps a conducting source (or, where
+none does, that the general path would not wake one: the compensated formulation), insert
+the trains (and sources as terminals at their busbars: those at a power limit, or those
+compensated) and run the lean Newton (:mod:`netsim.power.kernel`), re-check the train modes
+(:func:`netsim.power.laws.train_modes`) and the source modes
+(:func:`netsim.power.laws.source_modes`'s rules in :mod:`netsim.power.steady_rules`), and
+fill the result arrays (``solver._result``).
 
 Whenever any of these finds something the general path would act on (a mode change, an unfed
 or co-located train, a Newton hand-over, a non-finite value), it returns None and the caller
@@ -116,12 +117,12 @@ def _step(  # noqa: PLR0917 (numba: positional)
     ``term`` = (sources, p, a, b, source voltages): sources solved as terminals at their
     busbars after the trains, their laws ``a + b·u + p/u`` (``a``, ``b`` size 0: constant
     power), and the last pass's source voltages to start them from (size 0: from ``v0``, as
-    the general path's first pass). Either the sources at a power limit, left out of ``zf``,
-    ``v0`` and the law (``FastCore._solve_compensated``, the general path where a section has
-    no conducting source): every source off its base mode compensated on the base network,
-    with ``floating_w`` the power its sources on a limit piece take in each section (size 0:
-    not this formulation); then a pass that ``ActiveSet._wake_floating`` would change goes
-    to the general path.
+    the general path's first pass). They are either the sources at a power limit, left out
+    of ``zf``, ``v0`` and the law (``FastCore._solve_power_terminals``), or, where a section
+    has no conducting source, every source off its base mode, compensated on the base
+    network (``FastCore._solve_compensated``). ``floating_w`` is then the power the sources
+    on a limit piece take in each section (size 0: not that formulation), and a pass that
+    ``ActiveSet._wake_floating`` would change goes to the general path.
     """
     e = np.zeros(0)
     ie = np.zeros(0, np.int64)
@@ -129,23 +130,23 @@ def _step(  # noqa: PLR0917 (numba: positional)
     if not (np.isfinite(np.sum(line_p)) and np.isfinite(np.sum(pos))):
         # a NaN or an infinity in the demand: the general path says which train
         return 8, 0, np.zeros(0, np.int64), ie, ie, e, e, e, e, e, e, e, fail
-    pw, term_p, term_a, term_b, src_warm = term
+    tsrc, term_p, term_a, term_b, src_warm = term
     src_p, src_n, src_comp = net[13], net[14], net[15]
     status, comp, tr_isl, idx, wt, rail_share, y_t, z, local, u0 = _insert(
-        net, cond, pos, line_p, src_mode, zf, v0, src_p[pw], src_n[pw], floating_w.size > 0
+        net, cond, pos, line_p, src_mode, zf, v0, src_p[tsrc], src_n[tsrc], floating_w.size > 0
     )
     if status != 0:
         return status, 0, comp, ie, ie, e, e, e, e, e, e, e, fail
     e_v, r_ohm, allow_in, allow_out = src[0], src[1], src[2], src[3]
-    m, nt = cond.size, cond.size + pw.size
+    m, nt = cond.size, cond.size + tsrc.size
     a_all, b_all = np.zeros(nt if term_a.size else 0), np.zeros(nt if term_a.size else 0)
     for j in range(term_a.size):
         a_all[m + j], b_all[m + j] = term_a[j], term_b[j]
-    # the trains' limits, then the power terminals' (no voltage law, a trivial table)
-    vmax, tab_u, tab_f = _with_terminal_limits(lim, pw.size)
+    # the trains' limits, then the terminals' (no voltage law, a trivial table)
+    vmax, tab_u, tab_f = _with_terminal_limits(lim, tsrc.size)
     start = np.empty(nt)
-    for j in range(pw.size):
-        s = pw[j]
+    for j in range(tsrc.size):
+        s = tsrc[j]
         start[m + j] = u0[m + j] if src_warm.size == 0 or not src_warm[s] > 0.0 else src_warm[s]
     mode = prev_mode.copy()
     for k in range(m):
@@ -154,7 +155,7 @@ def _step(  # noqa: PLR0917 (numba: positional)
         start[k] = warm[k]
     p = np.empty(nt)
     fixed = np.zeros(nt, np.bool_)
-    for j in range(pw.size):
+    for j in range(tsrc.size):
         p[m + j] = term_p[j]
     iters = 0
     while True:
@@ -176,8 +177,10 @@ def _step(  # noqa: PLR0917 (numba: positional)
         )
         # mode network: the sources' linear laws; base network: their Norton law
         src_i = law_a + law_b * src_u if law_a.size else (src_u - e_v) / r_ohm
-        for j in range(pw.size):  # (a power terminal's own law is 0 there)
-            src_i[pw[j]] += i_all[m + j]
+        # the terminals' currents (a power terminal's linear law is 0 there; a compensator's
+        # current adds to the source's Norton law)
+        for j in range(tsrc.size):
+            src_i[tsrc[j]] += i_all[m + j]
         for k in range(nt):
             if not np.isfinite(u_all[k]):
                 return 4, 0, comp, ie, ie, e, e, e, e, e, e, e, fail

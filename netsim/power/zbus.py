@@ -131,13 +131,16 @@ class FastCore:
         self._mode_cache[key] = out
         return out
 
-    def power_terminal_network(self, sp: SourceParams, mode: IntArray) -> PowerTerminals | None:
+    def power_terminal_network(
+        self, sp: SourceParams, mode: IntArray, law: Laws | None = None
+    ) -> PowerTerminals | None:
         """The network of ``mode`` with the sources at a power limit left out (their law is
         not linear: they are solved as constant-power terminals at their busbars) and every
         other source on its linear law: ``(zf, v0, a, b, sources, power)`` with ``a``, ``b``
         the linear laws (0 for the left-out sources), ``sources`` the left-out ones and
-        ``power`` their law's power (consumer frame); None if the rest floats."""
-        law = source_laws(sp, mode)
+        ``power`` their law's power (consumer frame); None if the rest floats. ``law``: the
+        sources' laws in ``mode`` if the caller has them."""
+        law = source_laws(sp, mode) if law is None else law
         pw = np.flatnonzero(law.p != 0.0)
         lin_a, lin_b = law.a.copy(), law.b.copy()
         lin_a[pw], lin_b[pw] = 0.0, 0.0
@@ -349,7 +352,7 @@ class FastCore:
         Exact; None where the rest of the network floats (the compensated formulation then
         solves the pass)."""
         law = source_laws(sp, src_mode)
-        terminals_net = self.power_terminal_network(sp, src_mode)
+        terminals_net = self.power_terminal_network(sp, src_mode, law)
         if terminals_net is None:
             return None
         zf, v0, lin_a, lin_b, pw, _ = terminals_net
