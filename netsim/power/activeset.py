@@ -9,6 +9,7 @@ its highest-threshold source); collapse is analysed by bisection on the traction
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -80,6 +81,10 @@ class ActiveSet:
         #: sources whose mode changed in any pass so far (narrows the last-resort search)
         self.varied_sources = np.zeros(sp.e_v.size, bool)
         self._first_src: IntArray | None = None
+        #: the load-factor search's probes in the compiled kernel where it can solve them
+        #: (``steady.probe``: source modes, train modes, warm start, factor), else None
+        self.fast_probe: Callable[[IntArray, IntArray, FloatArray, float], Solved | None] | None
+        self.fast_probe = None
 
     def laws(self, tr_mode: IntArray, scale: float) -> L.Laws:
         p = np.where(self.p > 0.0, self.p * scale, self.p)
@@ -294,7 +299,7 @@ class ActiveSet:
                 break  # at the fold: the estimates agree and the last point is on it
             probe = _probe(lo, hi, top, last_top, points)
             last_top = top
-            out = self.active_set(best[1].copy(), best[2].copy(), best[0].tr_u, probe)
+            out = self._search_pass(best, probe)
             if out is not None and out[0].outcome.converged:
                 same = np.array_equal(out[1], best[1]) and np.array_equal(out[2], best[2])
                 point = (probe, float(np.sum(out[0].tr_u)))
@@ -306,6 +311,17 @@ class ActiveSet:
             else:
                 points = points[-1:]  # no third point below: bisection from here
         return lo, best
+
+    def _search_pass(self, best: Solved, factor: float) -> Solved | None:
+        """The active set at ``factor`` from ``best``'s modes and voltages: in the kernel where
+        it applies (diodes only and no limitation tables, so the passes' source modes matter
+        to nothing after the search), else :meth:`active_set`."""
+        if self.fast_probe is not None and self.single_branch:
+            got = self.fast_probe(best[1], best[2], best[0].tr_u, factor)
+            if got is not None:
+                self.iterations += got[3]
+                return got[0], got[1], got[2], self.iterations
+        return self.active_set(best[1].copy(), best[2].copy(), best[0].tr_u, factor)
 
     def continued(
         self, start: tuple[float, Solved | None] | None = None

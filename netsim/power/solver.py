@@ -15,6 +15,7 @@ reported with the largest feasible scaling of the traction demand.
 
 from __future__ import annotations
 
+from functools import partial
 from typing import Any
 
 import numpy as np
@@ -27,6 +28,7 @@ from netsim.power.cores import FastPass, PassResult, SparsePass
 from netsim.power.limitation import Limitation
 from netsim.power.mode_search import search_modes
 from netsim.power.result import PowerResult
+from netsim.power.steady import probe as steady_probe
 from netsim.power.steady import steady_inputs, steady_solve
 from netsim.power.storage import StorageState, StorageStep
 from netsim.power.tables import FloatArray, IntArray, NetworkTables
@@ -168,6 +170,10 @@ class PowerSolver:
             )  # fmt: skip
 
         state = active_set(run)
+        if self._fast is not None and self.use_kernel and merged is None and fed.size == n:
+            state.fast_probe = partial(
+                steady_probe, self, conductor, np.asarray(position_m, np.float64), line_p, lim
+            )
         out = state.active_set(src_mode, tr_mode, warm_u)
         searched: tuple[float, Outcome] | None = None
         if self._fast is not None and not _verified(self.net, loc, state, out):

@@ -45,7 +45,7 @@ if TYPE_CHECKING:
     from netsim.power.solver import PowerSolver
     from netsim.power.zbus import FastCore
 
-__all__ = ["load_kernels", "steady_inputs", "steady_solve"]
+__all__ = ["load_kernels", "probe", "steady_inputs", "steady_solve"]
 
 #: active-set passes tried here before handing over to the general path
 MAX_PASSES = 16
@@ -437,18 +437,72 @@ def steady_solve(
     lim: Any,
 ) -> PowerResult | None:
     """The steady step, or None when the general path must solve this step."""
-    core = solver._fast
     prev_mode, warm = solver._tr_mode, solver._tr_u
     n = conductor.size
-    if core is None or prev_mode is None or warm is None or prev_mode.size != n:
+    if solver._fast is None or prev_mode is None or warm is None or prev_mode.size != n:
         return None
     sp = solver.storage.source_params(solver.net.tables.substations)
     src_mode = solver._src_mode.copy()
     if not sp.simple and _delivery_limit(src_mode):
         return None  # the general path's low starts and branch continuation apply
-    seen = np.zeros((MAX_PASSES + 1, 1 + src_mode.size + n), np.int64)
-    tr_mode, iters_done, src_warm = prev_mode, 0, _NONE
-    static = (
+    static = _static(solver, sp, conductor, position_m, line_p, lim)
+    out = _passes(solver, sp, static, lim, src_mode, prev_mode, warm)
+    if out is None:
+        _fallback()
+        return None
+    _, src_mode, mode, iters, (comp, u, i, vf, src_u, _, cat_v, rail_v, res) = out
+    kernel.STATS["steady"] += 1
+    solver._tr_mode, solver._v_fixed, solver._tr_u = mode, vf, u.copy()
+    solver._src_mode = src_mode
+    arrays = (comp, mode, u, i, vf, src_u, cat_v, rail_v)
+    return _power_result(
+        arrays, res, power_w=power_w, onboard=onboard, src_mode=src_mode, iters=iters
+    )
+
+
+def probe(  # noqa: PLR0917
+    solver: PowerSolver,
+    conductor: IntArray,
+    position_m: FloatArray,
+    line_p: FloatArray,
+    lim: Any,
+    src_mode: IntArray,
+    tr_mode: IntArray,
+    warm: FloatArray,
+    scale: float,
+) -> tuple[PassResult, IntArray, IntArray, int] | None:
+    """``ActiveSet.active_set`` at load factor ``scale`` from these modes and warm start (the
+    load-factor search's probe), in the kernel: the answer, its source and train modes and
+    the Newton iterations; None where the general path must solve it (every train fed)."""
+    sp = solver.storage.source_params(solver.net.tables.substations)
+    if solver._fast is None or (not sp.simple and _delivery_limit(src_mode)):
+        return None
+    scaled = np.where(line_p > 0.0, line_p * scale, line_p)  # ``ActiveSet.laws``
+    static = _static(solver, sp, conductor, position_m, scaled, lim)
+    out = _passes(solver, sp, static, lim, src_mode.copy(), tr_mode, warm)
+    if out is None:
+        return None
+    ms, src_out, mode, iters, (_, u, i, vf, src_u, src_i, cat_v, rail_v, _) = out
+    outcome = NewtonOutcome(u, True, iters, "ok", i)
+    exact = ms.floating_w.size == 0  # the compensated formulation's is checked (``_verified``)
+    return PassResult(src_u, src_i, u, i, outcome, vf, cat_v, rail_v, exact), src_out, mode, iters
+
+
+#: the network, the sources, the trains' conductors, positions and demands, their limits
+Static = tuple[Any, Any, Any, Any, Any, Any]
+
+
+def _static(  # noqa: PLR0917
+    solver: PowerSolver,
+    sp: L.SourceParams,
+    conductor: IntArray,
+    position_m: FloatArray,
+    line_p: FloatArray,
+    lim: Any,
+) -> Static:
+    """The kernel's inputs that stay the same over the passes of one instant."""
+    n = conductor.size
+    return (
         solver._steady_net,
         _source_inputs(sp),
         np.ascontiguousarray(conductor),
@@ -456,12 +510,28 @@ def steady_solve(
         np.ascontiguousarray(line_p),
         (lim.max_voltage_v, lim.limitation.voltage_v, lim.limitation.fraction),
     )
+
+
+def _passes(  # noqa: PLR0917
+    solver: PowerSolver,
+    sp: L.SourceParams,
+    static: Static,
+    lim: Any,
+    src_mode: IntArray,
+    tr_mode: IntArray,
+    warm: FloatArray,
+) -> tuple[ModeSet, IntArray, IntArray, int, tuple[Any, ...]] | None:
+    """The active-set passes of one instant in the kernel, from these modes and warm start,
+    the sources' re-selection between them in Python: the last mode set, the source and
+    train modes, the iterations and the answer's arrays; None: the general path's case."""
+    core = solver._fast
+    assert core is not None
+    seen = np.zeros((MAX_PASSES + 1, 1 + src_mode.size + tr_mode.size), np.int64)
+    iters_done, src_warm = 0, _NONE
     while True:
-        mode_set = _mode_set(solver, core, sp, src_mode)
-        if mode_set is None:
-            _fallback()
+        ms = _mode_set(solver, core, sp, src_mode)
+        if ms is None:
             return None
-        ms = mode_set
         status, iters, comp, mode, new_tr, u, i, vf, src_u, src_i, cat_v, rail_v, res = _step(
             *static, tr_mode, src_mode, warm, ms.zf, ms.v0, ms.law_a, ms.law_b,
             (*ms.term, src_warm), ms.floating_w, 1e-12 * solver.v_scale, seen, sp.simple,
@@ -470,7 +540,6 @@ def steady_solve(
         if status == 0:
             break
         if status != 6:
-            _fallback()
             return None
         # the general path's source re-selection, then on with both new mode sets
         new_src = L.source_modes(sp, src_mode, src_u, src_i)
@@ -478,30 +547,20 @@ def steady_solve(
         if not sp.simple and same_src and np.array_equal(new_tr, mode):
             break  # every rule holds (the kernel left the source rules to Python)
         if (sp.simple and same_src) or (not sp.simple and _delivery_limit(new_src)):
-            _fallback()
             return None
         if not _record(seen, new_src, new_tr):
-            _fallback()
             return None
         src_mode, tr_mode, warm, src_warm = new_src, new_tr, u, src_u
         kernel.STATS["steady_resumed"] += 1
-    if mode_set.verify and not _verified(
-        solver, static, lim, src_mode, mode, (src_u, src_i, u, i, vf, cat_v, rail_v)
-    ):
-        _fallback()
+    arrays = (src_u, src_i, u, i, vf, cat_v, rail_v)
+    if ms.verify and not _verified(solver, static, lim, src_mode, mode, arrays):
         return None
-    kernel.STATS["steady"] += 1
-    solver._tr_mode, solver._v_fixed, solver._tr_u = mode, vf, u.copy()
-    solver._src_mode = src_mode
-    arrays = (comp, mode, u, i, vf, src_u, cat_v, rail_v)
-    return _power_result(
-        arrays, res, power_w=power_w, onboard=onboard, src_mode=src_mode, iters=iters_done
-    )
+    return ms, src_mode, mode, iters_done, (comp, u, i, vf, src_u, src_i, cat_v, rail_v, res)
 
 
 def _verified(  # noqa: PLR0917
     solver: PowerSolver,
-    static: tuple[Any, ...],
+    static: Static,
     lim: Any,
     src_mode: IntArray,
     tr_mode: IntArray,

@@ -261,3 +261,39 @@ def test_converter_steps_whose_sources_keep_their_pieces_end_in_the_kernel(
     for cond, pos, power in drive(solver, 120, 2.0):
         solver.advance(solver.solve(cond, pos, power, **LIMITS), 2.0)
     assert statuses.count(0) >= 0.8 * len(statuses) > 80
+
+
+def test_the_collapse_search_probes_in_the_kernel_give_the_reference_answer(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """A lone train asking 1.5x what one substation can deliver collapses; the load-factor
+    search's probes run in the steady kernel (``steady.probe``) and the answer is the one
+    of the reference path, which runs every probe in Python."""
+    from netsim.power import solver as solver_module
+    from netsim.power.snapshot import parse_snapshot, snapshot_tables
+    from tests.power.builders import line, sub, train
+
+    x, e = 30000.0, 3600.0
+    p_max = e * e / (4.0 * (0.08 + 0.045e-3 * x))
+    in_kernel = [0]
+    real = solver_module.steady_probe
+
+    def counted(*args: Any) -> Any:
+        out = real(*args)
+        in_kernel[0] += out is not None
+        return out
+
+    monkeypatch.setattr(solver_module, "steady_probe", counted)
+    net = compile_network(
+        snapshot_tables(parse_snapshot(line(subs=[sub("S", 0.0)], trains=[train("A", x, 0.0)])))
+    )
+    results = []
+    for enabled in (True, False):
+        solver = PowerSolver(net, method="fast", use_kernel=enabled)
+        res = solver.solve(
+            np.zeros(1, np.int64), np.array([x]), np.array([1.5 * p_max]), max_voltage_v=3900.0
+        )
+        assert res.status == "voltage_collapse"
+        results.append(res)
+    assert in_kernel[0] >= 5  # the search's probes, with the kernel on
+    _same(*results)

@@ -52,15 +52,14 @@ def test_collapse_search_reaches_the_closed_form_in_few_solves(
     x, e = 30000.0, 3600.0
     r = 0.08 + RHO * x
     p_max = e * e / (4.0 * r)
-    probes: list[float] = []
-    original = A.ActiveSet.active_set
+    probes: list[float] = []  # the search's probes (in the kernel or in Python)
+    original = A.ActiveSet._search_pass
 
-    def counted(self: A.ActiveSet, *args: object, **kwargs: object) -> object:
-        scale = args[3] if len(args) > 3 else kwargs.get("scale", 1.0)
-        probes.append(float(scale))  # type: ignore[arg-type]
-        return original(self, *args, **kwargs)  # type: ignore[arg-type]
+    def counted(self: A.ActiveSet, best: A.Solved, factor: float) -> A.Solved | None:
+        probes.append(factor)
+        return original(self, best, factor)
 
-    monkeypatch.setattr(A.ActiveSet, "active_set", counted)
+    monkeypatch.setattr(A.ActiveSet, "_search_pass", counted)
     _, res, _ = solve_checked(
         line(subs=[sub("S", 0.0)], trains=[train("A", x, excess * p_max)]), method
     )
@@ -68,6 +67,5 @@ def test_collapse_search_reaches_the_closed_form_in_few_solves(
     assert res.max_load_factor == pytest.approx(1.0 / excess, abs=FACTOR_TOL)
     assert res.max_load_factor <= 1.0 / excess * (1.0 + 1e-12)  # a feasible point, never beyond
     assert np.all(np.isfinite(res.train_voltage_v))
-    # the probes of the search (factors < 1): bisection alone takes 24 for this tolerance
-    search = [f for f in probes if f < 1.0]
-    assert len(search) <= 12, search
+    # the probes of the search: bisection alone takes 24 for this tolerance
+    assert 0 < len(probes) <= 12, probes
