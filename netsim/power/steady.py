@@ -23,7 +23,6 @@ result of this kernel is finite and needs no second check.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -32,18 +31,16 @@ from numba import njit
 from netsim.power import kernel
 from netsim.power import laws as L
 from netsim.power import steady_rules as R
-from netsim.power.activeset import limit_power
 from netsim.power.cores import PassResult
 from netsim.power.newton import NewtonOutcome
 from netsim.power.result import PowerResult
+from netsim.power.steady_modes import NONE, ModeSet, mode_set
 from netsim.power.tables import FloatArray, IntArray
-from netsim.power.terminal_newton import compensating_laws
 from netsim.power.topology import locate
 from netsim.power.verify import VERIFY_TOL, residual
 
 if TYPE_CHECKING:
     from netsim.power.solver import PowerSolver
-    from netsim.power.zbus import FastCore
 
 __all__ = ["load_kernels", "probe", "steady_inputs", "steady_solve"]
 
@@ -329,82 +326,6 @@ def _result_arrays(  # noqa: PLR0917 (numba: positional)
     return p_line, curtailed, limited, -src_i, -src_u * src_i, cat_loss, rail_loss
 
 
-@dataclass(frozen=True, slots=True)
-class ModeSet:
-    """The first pass's formulation for one set of source modes (``FastCore.solve``)."""
-
-    zf: FloatArray
-    v0: FloatArray
-    law_a: FloatArray  # the sources' linear law in zf (a + b·u); empty: their Norton law
-    law_b: FloatArray
-    #: the sources solved as terminals at their busbars, and their laws a + b·u + p/u
-    #: (a, b empty: constant power)
-    term: tuple[IntArray, FloatArray, FloatArray, FloatArray] = (
-        np.zeros(0, np.int64), np.zeros(0), np.zeros(0), np.zeros(0)
-    )  # fmt: skip
-    #: the compensated formulation: the power its sources on a limit piece take in each
-    #: section (empty: another formulation)
-    floating_w: FloatArray = field(default_factory=lambda: np.zeros(0))
-    #: its answer must be checked on the full netlist (``solver._verified``)
-    verify: bool = False
-
-
-def _mode_set(
-    solver: PowerSolver, core: FastCore, sp: L.SourceParams, src_mode: IntArray
-) -> ModeSet | None:
-    """The formulation of the general path's first pass for ``src_mode`` (``FastCore.solve``:
-    the mode network, else the power terminals', else the Woodbury elimination, which is left
-    to the general path, else the compensated one); the last one is kept on the solver."""
-    key = src_mode.tobytes()
-    last = solver._steady_mode
-    if last is not None and last[0] is sp and last[1] == key and last[2] == sp.e_v.tobytes():
-        cached: ModeSet = last[3]
-        return cached
-    out: ModeSet | None
-    if bool(src_mode.any()):
-        if not core.refactor_modes:
-            return None  # the Woodbury or compensated formulations: general path
-        mode_net = core.mode_network(sp, src_mode)
-        terminals = core.power_terminal_network(sp, src_mode) if mode_net is None else None
-        if mode_net is not None:
-            out = ModeSet(*mode_net, *core._mode_law(sp, src_mode))
-        elif terminals is not None and terminals[4].size:
-            zf, v0, lin_a, lin_b, pw, p = terminals
-            out = ModeSet(zf, v0, lin_a, lin_b, (pw, p, _NONE, _NONE))
-        else:
-            out = _compensated(solver, core, sp, src_mode)
-            if out is None:
-                return None
-    else:
-        out = ModeSet(core.zf, core.base_voltages(sp), _NONE, _NONE)
-    solver._steady_mode = (sp, key, sp.e_v.tobytes(), out)
-    return out
-
-
-_NONE = np.zeros(0)
-
-
-def _compensated(
-    solver: PowerSolver, core: FastCore, sp: L.SourceParams, src_mode: IntArray
-) -> ModeSet | None:
-    """The compensated formulation of ``src_mode`` (``FastCore._solve_compensated``) where the
-    general path's first pass uses it (not the Woodbury elimination); None otherwise."""
-    comp = np.flatnonzero(src_mode != L.S_BASE)
-    v0 = core.base_voltages(sp)
-    if core._eliminate(sp, src_mode, comp, v0) is not None:
-        return None  # Woodbury: left to the general path
-    law = compensating_laws(sp, src_mode, comp)
-    on_limit = np.flatnonzero(np.isin(src_mode, L.LIMIT_MODES))
-    threshold = np.where(sp.converter, sp.v_dis, sp.e_v)
-    n_islands = int(solver._src_comp.max()) + 1 if solver._src_comp.size else 0
-    floating_w = np.zeros(max(n_islands, 1))  # (size 0 means another formulation)
-    for s in on_limit:  # ``activeset.limit_power`` of each section
-        floating_w[solver._src_comp[s]] += limit_power(sp, src_mode, np.array([s]), threshold)
-    return ModeSet(
-        core.zf, v0, _NONE, _NONE, (comp, law.p, law.a, law.b), floating_w, on_limit.size > 0
-    )
-
-
 def load_kernels() -> None:
     """Load the kernel :func:`steady_solve` calls itself (between two passes of ``_step``,
     which a solve loads), with the types it calls it with (``netsim.engine.warm``)."""
@@ -527,9 +448,9 @@ def _passes(  # noqa: PLR0917
     core = solver._fast
     assert core is not None
     seen = np.zeros((MAX_PASSES + 1, 1 + src_mode.size + tr_mode.size), np.int64)
-    iters_done, src_warm = 0, _NONE
+    iters_done, src_warm = 0, NONE
     while True:
-        ms = _mode_set(solver, core, sp, src_mode)
+        ms = mode_set(solver, core, sp, src_mode)
         if ms is None:
             return None
         status, iters, comp, mode, new_tr, u, i, vf, src_u, src_i, cat_v, rail_v, res = _step(
