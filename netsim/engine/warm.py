@@ -1,7 +1,7 @@
 """The step's compiled kernels loaded before the first step.
 
 numba loads each compiled kernel from its cache on the kernel's first call, and the first
-call in a process also starts numba itself: 0.2-0.3 s in all on the project's machine
+call in a process also starts numba itself: 0.2-0.4 s in all on the project's machine
 (``docs/performance.md``), with the GIL held. Left to the run, the first steps with a train
 pay it: in the run's stepping time, and in the live service as queries waiting for them.
 :func:`warm_up` makes those first calls at setup instead, with the argument types of the
