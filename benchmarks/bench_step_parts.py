@@ -253,10 +253,10 @@ def steady_call() -> None:
                 e.copy(), e.copy(), res)  # fmt: skip
 
     def kernel() -> object:
-        return real(*args[:15], args[15].copy(), args[16])  # type: ignore[arg-type]
+        return real(*args[:16], args[16].copy(), args[17])  # seen: the kernel writes it  # type: ignore[arg-type]
 
     def empty() -> object:
-        return nothing(*args[:15], args[15].copy(), args[16])
+        return nothing(*args[:16], args[16].copy(), args[17])
 
     kernel(), empty()
     n = 20000
