@@ -15,10 +15,10 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-from numba import njit
 from numpy.typing import NDArray
 
 from netsim.engine.record import TRAIN_COLUMNS
+from netsim.jit import njit
 from netsim.traffic import kernel
 
 __all__ = ["gather_trains"]

@@ -9,18 +9,19 @@ its highest-threshold source); collapse is analysed by bisection on the traction
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 
 from netsim.errors import SolverError
 from netsim.power import laws as L
+from netsim.power import rules as R
 from netsim.power.cores import FastPass, PassResult, SparsePass
 from netsim.power.limitation import Limitation
 from netsim.power.tables import FloatArray, IntArray
 
-__all__ = ["LOW_STARTS", "MAX_PASSES", "ActiveSet", "Solved", "TrainLimits", "limit_power"]
+__all__ = ["LOW_STARTS", "MAX_PASSES", "ActiveSet", "FastProbe", "Solved", "TrainLimits"]
 
 MAX_PASSES = 60
 #: low starts of a state with a source at its limit, relative to the largest source voltage,
@@ -37,24 +38,28 @@ FOLD_REACH = 0.9
 Solved = tuple[PassResult, IntArray, IntArray, int]  # answer, source and train modes, iterations
 
 
+class FastProbe(Protocol):
+    """``steady.probe`` bound to one instant: ``ActiveSet.active_set`` at ``factor`` from these
+    modes and warm start in the kernel, with the source modes of each of its passes; None
+    where the general path must solve it."""
+
+    def __call__(
+        self,
+        src_mode: IntArray,
+        tr_mode: IntArray,
+        warm: FloatArray,
+        factor: float,
+        *,
+        low_starts: bool,
+    ) -> tuple[Solved, list[IntArray]] | None: ...
+
+
 @dataclass(frozen=True)
 class TrainLimits:
     """Per-train voltage limits: the regeneration cap and the low-voltage limitation."""
 
     max_voltage_v: FloatArray
     limitation: Limitation
-
-
-def limit_power(
-    sp: L.SourceParams, mode: IntArray, members: IntArray, threshold: FloatArray
-) -> float:
-    """Power the ``members`` on limit pieces take from the line (< 0: they deliver)."""
-    m = mode[members]
-    out = np.where(m == L.S_P_OUT, -sp.p_out[members], 0.0)
-    out += np.where(m == L.S_P_IN, sp.p_in[members], 0.0)
-    out += np.where(m == L.S_I_OUT, -sp.i_out[members] * threshold[members], 0.0)
-    out += np.where(m == L.S_I_IN, sp.i_in[members] * threshold[members], 0.0)
-    return float(out.sum())
 
 
 class ActiveSet:
@@ -73,18 +78,18 @@ class ActiveSet:
         tr_comp: IntArray,
     ) -> None:
         self.run, self.sp, self.p, self.lim = run, sp, line_p, lim
-        self.fed, self.v_scale, self.src_comp = fed, v_scale, src_comp
-        self.tr_comp = tr_comp
+        self.fed, self.v_scale = fed, v_scale
+        self.src_comp = np.ascontiguousarray(src_comp, np.int64)
+        self.tr_comp = np.ascontiguousarray(tr_comp, np.int64)
         self.n_islands = int(src_comp.max(initial=-1)) + 1
         self.failure = ""
         self.iterations = 0
         #: sources whose mode changed in any pass so far (narrows the last-resort search)
         self.varied_sources = np.zeros(sp.e_v.size, bool)
         self._first_src: IntArray | None = None
-        #: the load-factor search's probes in the compiled kernel where it can solve them
-        #: (``steady.probe``: source modes, train modes, warm start, factor), else None
-        self.fast_probe: Callable[[IntArray, IntArray, FloatArray, float], Solved | None] | None
-        self.fast_probe = None
+        #: the load-factor search's and the continuation's probes in the compiled kernel where
+        #: it can solve them (``steady.probe``), else None
+        self.fast_probe: FastProbe | None = None
 
     def laws(self, tr_mode: IntArray, scale: float) -> L.Laws:
         p = np.where(self.p > 0.0, self.p * scale, self.p)
@@ -118,10 +123,7 @@ class ActiveSet:
             woken = self._wake_floating(src_mode, tr_mode, p)
             if woken is not None:
                 src_mode = woken
-            if self._first_src is None:
-                self._first_src = src_mode.copy()
-            else:
-                self.varied_sources |= src_mode != self._first_src
+            self._note_sources(src_mode)
             pas = self.run(
                 self.sp,
                 src_mode,
@@ -180,6 +182,13 @@ class ActiveSet:
         self.failure = f"active set did not settle in {MAX_PASSES} passes"
         return None
 
+    def _note_sources(self, src_mode: IntArray) -> None:
+        """A pass with these source modes (``varied_sources``)."""
+        if self._first_src is None:
+            self._first_src = src_mode.copy()
+        else:
+            self.varied_sources |= src_mode != self._first_src
+
     def _next_low_start(
         self,
         tried: dict[bytes, int],
@@ -235,42 +244,13 @@ class ActiveSet:
     def _wake_floating(
         self, src_mode: IntArray, tr_mode: IntArray, p: FloatArray, *, force: bool = False
     ) -> IntArray | None:
-        """A catenary island whose sources are all off floats (nothing fixes its voltage) unless a
-        train pins it at its maximum voltage. With a net demand, the source with the highest
-        delivery threshold (no-load voltage; converter: discharge_below_v) is the first to start
-        delivering as the voltage falls: switch it on. ``force``: also without net demand."""
-        sp, comp = self.sp, self.src_comp
-        off = src_mode == L.S_OFF
-        conducting = (src_mode == L.S_BASE) | (src_mode == L.S_REG_OUT)
-        if conducting.all():
-            return None
-        if np.bincount(comp[conducting], minlength=self.n_islands).astype(bool)[comp].all():
-            return None  # every island keeps a conducting source
-        threshold = np.where(sp.converter, sp.v_dis, sp.e_v)
-        new = src_mode.copy()
-        woke = False
+        """The modes with a floating section's first source to deliver switched on, None if
+        no section floats (``rules.wake_floating``). ``force``: also without net demand."""
         fed = self.fed
-        tr_comp = self.tr_comp
-        for c in np.unique(comp[~conducting]):
-            members = np.flatnonzero(comp == c)
-            if conducting[members].any():
-                continue
-            in_c = tr_comp == c
-            pinned = bool((tr_mode[fed][in_c] == L.T_AT_LIMIT).any())
-            free_p = np.where(tr_mode[fed][in_c] == L.T_FREE, p[fed][in_c], 0.0)
-            idle = not bool(np.any(free_p != 0.0))  # nothing on the island sets its voltage
-            # sources on a limit piece are current or power sources: they set no voltage
-            # either; with them the island's net demand decides (limits at the source's
-            # threshold voltage)
-            demand = float(free_p.sum()) + limit_power(sp, src_mode, members, threshold)
-            # an idle source that may deliver (not storage at its SOC minimum)
-            can_wake = off[members] & sp.allow_out[members]
-            if pinned or not (idle or force or (can_wake.any() and demand > 0.0)):
-                continue
-            candidates = members[can_wake] if can_wake.any() else members
-            k = candidates[np.argmax(threshold[candidates])]
-            new[k] = L.S_REG_OUT if sp.converter[k] else L.S_BASE
-            woke = True
+        woke, new = R.wake_floating(
+            src_mode, self.src_comp, self.n_islands, self.sp.arrays, self.tr_comp,
+            np.ascontiguousarray(tr_mode[fed]), np.ascontiguousarray(p[fed]), force,
+        )  # fmt: skip
         return new if woke else None
 
     def max_feasible(self) -> tuple[float, tuple[PassResult, IntArray, IntArray, int]]:
@@ -314,14 +294,38 @@ class ActiveSet:
 
     def _search_pass(self, best: Solved, factor: float) -> Solved | None:
         """The active set at ``factor`` from ``best``'s modes and voltages: in the kernel where
-        it applies (diodes only and no limitation tables, so the passes' source modes matter
-        to nothing after the search), else :meth:`active_set`."""
-        if self.fast_probe is not None and self.single_branch:
-            got = self.fast_probe(best[1], best[2], best[0].tr_u, factor)
+        it applies (diodes only and no limitation tables), else :meth:`active_set`."""
+        if self.single_branch:
+            got = self._probe(best, factor, low_starts=True)
             if got is not None:
-                self.iterations += got[3]
-                return got[0], got[1], got[2], self.iterations
+                return got
         return self.active_set(best[1].copy(), best[2].copy(), best[0].tr_u, factor)
+
+    def _probe(
+        self,
+        start: Solved | None,
+        factor: float,
+        *,
+        low_starts: bool,
+    ) -> Solved | None:
+        """:meth:`active_set` at ``factor`` from ``start``'s modes and voltages in the kernel
+        (``fast_probe``; ``start`` None: from the initial modes, cold), None where it cannot
+        say (then ``active_set`` decides, from the same start: a probe that gives up changes
+        nothing)."""
+        if self.fast_probe is None:
+            return None
+        if start is None:  # a warm start of 0: the no-train voltages (``FastCore.solve``)
+            src, tr, warm = self.sp.initial_modes(), self.free_modes(), np.zeros(self.p.size)
+        else:
+            src, tr, warm = start[1], start[2], start[0].tr_u
+        got = self.fast_probe(src, tr, warm, factor, low_starts=low_starts)
+        if got is None:
+            return None
+        (pas, src_mode, tr_mode, iters), passed = got
+        for modes in passed:
+            self._note_sources(modes)
+        self.iterations += iters
+        return pas, src_mode, tr_mode, self.iterations
 
     def continued(
         self, start: tuple[float, Solved | None] | None = None
@@ -331,7 +335,10 @@ class ActiveSet:
         The operated (high-voltage) branch where it reaches 1 without a fold. Returns the factor
         reached and its answer (None if even the start cannot be solved)."""
         if start is None:
-            start = (0.0, self.active_set(self.sp.initial_modes(), self.free_modes(), None, 0.0))
+            zero = self._probe(None, 0.0, low_starts=True) or self.active_set(
+                self.sp.initial_modes(), self.free_modes(), None, 0.0
+            )
+            start = (0.0, zero)
         s, out = start
         step = 0.25
         failed = -1.0  # the last factor that failed from the current point
@@ -340,7 +347,7 @@ class ActiveSet:
             if t == failed:  # the same probe from the same point: the same answer
                 nxt = None
             else:
-                nxt = self.active_set(
+                nxt = self._probe(out, t, low_starts=False) or self.active_set(
                     out[1].copy(), out[2].copy(), out[0].tr_u, t, low_starts=False
                 )
             if nxt is not None and nxt[0].outcome.converged:

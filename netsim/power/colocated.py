@@ -14,6 +14,7 @@ from dataclasses import replace
 
 import numpy as np
 
+from netsim.power import rules as R
 from netsim.power.result import PowerResult
 from netsim.power.tables import FloatArray, IntArray
 from netsim.power.topology import CompiledNetwork, Location
@@ -30,9 +31,12 @@ def merge_colocated(
     (at a segment end, possibly on different tracks merged by a tie) or the same fraction of
     the same segment.
     """
+    cat_a, cat_b = net.locate_arrays[6], np.ascontiguousarray(net.seg_cat_b, np.int64)
+    lp = np.ascontiguousarray(line_p, np.float64)
+    seg_all = np.ascontiguousarray(loc.segment, np.int64)
+    if R.distinct_regen(lp, seg_all, np.ascontiguousarray(loc.fraction), cat_b, cat_a):
+        return None  # the common case: no two regenerating trains at one point
     regen = np.flatnonzero(line_p < 0.0)
-    if regen.size < 2:
-        return None
     seg, frac = loc.segment[regen], loc.fraction[regen]
     end = frac == 1.0
     at_node = (frac == 0.0) | end
@@ -40,9 +44,6 @@ def merge_colocated(
     rail = np.where(end, net.seg_rail_b[seg], net.seg_rail_a[seg])
     key1 = np.where(at_node, cat, -1 - seg).astype(np.float64)
     key2 = np.where(at_node, rail.astype(np.float64), frac)
-    point = np.sort(key1 * 4.0 + np.where(at_node, 0.0, frac))
-    if bool((np.diff(point) > 0.0).all()):
-        return None  # the common case: no two regenerating trains at one point
     vmax = max_voltage_v[regen]
     order = np.lexsort((vmax, key2, key1))
     same = (np.diff(key1[order]) == 0) & (np.diff(key2[order]) == 0) & (np.diff(vmax[order]) == 0)

@@ -21,8 +21,8 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from numba import njit
 
+from netsim.jit import njit
 from netsim.power.laws import Laws
 from netsim.power.tables import BoolArray, FloatArray, IntArray
 from netsim.power.topology import CompiledNetwork, Location

@@ -18,13 +18,48 @@ modes, re-select every element's piece from the solution, repeat.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property, partial
+from typing import Any
 
 import numpy as np
 
+from netsim.power import rules as R
 from netsim.power.limitation import Limitation, evaluate, widen
+from netsim.power.modes import (
+    LIMIT_MODES,
+    MODE_TOL,
+    S_BASE,
+    S_I_IN,
+    S_I_OUT,
+    S_OFF,
+    S_P_IN,
+    S_P_OUT,
+    S_REG_OUT,
+    SOURCE_MODE_NAMES,
+    SOURCE_TOL,
+    T_AT_LIMIT,
+    T_FREE,
+    T_OFF,
+    T_UNFED,
+)
 from netsim.power.tables import BoolArray, FloatArray, IntArray
 
 __all__ = [
+    "LIMIT_MODES",
+    "MODE_TOL",
+    "SOURCE_MODE_NAMES",
+    "SOURCE_TOL",
+    "S_BASE",
+    "S_I_IN",
+    "S_I_OUT",
+    "S_OFF",
+    "S_P_IN",
+    "S_P_OUT",
+    "S_REG_OUT",
+    "T_AT_LIMIT",
+    "T_FREE",
+    "T_OFF",
+    "T_UNFED",
     "Laws",
     "SourceParams",
     "concat_laws",
@@ -34,37 +69,6 @@ __all__ = [
     "train_laws",
     "train_modes",
 ]
-
-# source modes
-S_BASE = 0  # substation conducting; storage: Thevenin (passive) or charge regulation (converter)
-S_OFF = 1  # diode blocking, converter idle, SOC limit reached
-S_I_OUT = 2  # delivering at its current limit
-S_I_IN = 3  # absorbing at its current limit
-S_P_OUT = 4  # delivering at its power limit
-S_P_IN = 5  # absorbing at its power limit
-S_REG_OUT = 6  # converter discharge regulation (source of discharge_below_v)
-#: the limit pieces (current and power limits, both directions)
-LIMIT_MODES = (S_I_OUT, S_I_IN, S_P_OUT, S_P_IN)
-SOURCE_MODE_NAMES = (
-    "conducting",
-    "off",
-    "current_limit",
-    "current_limit_in",
-    "power_limit",
-    "power_limit_in",
-    "discharging",
-)
-
-# train modes
-T_FREE = 0  # constant power (with low-voltage limitation when consuming)
-T_AT_LIMIT = 1  # regenerating at max voltage: the surplus is burned on board
-T_OFF = 2  # all regeneration burned: the line is above max voltage without this train
-T_UNFED = 3  # in a section without a source
-
-#: relative tolerance of the mode switches (hysteresis against chattering)
-MODE_TOL = 1e-10
-#: source mode switches ignore currents below this fraction of the short-circuit current E/R
-SOURCE_TOL = 1e-9
 
 
 @dataclass
@@ -181,6 +185,15 @@ class SourceParams:
         start = None if self.start_mode is None else self.start_mode[idx]
         return SourceParams(**{f: getattr(self, f)[idx] for f in _SP_ARRAYS}, start_mode=start)
 
+    @cached_property
+    def arrays(self) -> tuple[Any, ...]:
+        """The parameters as the compiled rules read them (``rules``: ``src``), contiguous:
+        e_v, r_ohm, allow_in, allow_out, converter, v_dis, i_in, i_out, p_in, p_out."""
+        f, b = _f64, partial(np.ascontiguousarray, dtype=np.bool_)
+        return (f(self.e_v), f(self.r_ohm), b(self.allow_in), b(self.allow_out),
+                b(self.converter), f(self.v_dis), f(self.i_in), f(self.i_out), f(self.p_in),
+                f(self.p_out))  # fmt: skip
+
     def initial_modes(self) -> IntArray:
         """A fresh copy of the cold-start modes."""
         if self.start_mode is None:
@@ -227,80 +240,17 @@ def source_laws(sp: SourceParams, mode: IntArray) -> Laws:
     return Laws(a, b, p, np.zeros((n, 1)), np.ones((n, 1)), np.zeros(n, bool), z)
 
 
-def _piece(sp: SourceParams, u: FloatArray) -> IntArray:
-    """The mode each source's characteristic is on at terminal voltage ``u``."""
-    reg = (u - sp.e_v) / sp.r_ohm
-    mode = np.full(u.size, S_BASE, np.int64)
-    conv = sp.converter
-    low = conv & (u < sp.v_dis)
-    reg = np.where(conv & ~low & (reg < 0.0), 0.0, reg)
-    reg = np.where(low, (u - sp.v_dis) / sp.r_ohm, reg)
-    mode[low] = S_REG_OUT
-    mode[conv & ~low & (reg == 0.0)] = S_OFF
-    uabs = np.maximum(np.abs(u), 1e-300)
-    i_cap_in, p_cap_in = sp.i_in, sp.p_in / uabs
-    i_cap_out, p_cap_out = sp.i_out, sp.p_out / uabs
-    absorbing, delivering = reg > 0.0, reg < 0.0
-    over_in = absorbing & (reg > np.minimum(i_cap_in, p_cap_in))
-    mode[over_in] = np.where(i_cap_in <= p_cap_in, S_I_IN, S_P_IN)[over_in]
-    over_out = delivering & (-reg > np.minimum(i_cap_out, p_cap_out))
-    mode[over_out] = np.where(i_cap_out <= p_cap_out, S_I_OUT, S_P_OUT)[over_out]
-    mode[absorbing & ~sp.allow_in] = S_OFF
-    mode[delivering & ~sp.allow_out] = S_OFF
-    return mode
-
-
-#: converter pieces in the order of increasing terminal voltage (consumer-frame current)
-_CONV_RANK = np.array([3, 2, 0, 4, 0, 4, 1])  # indexed by mode
-_CONV_BY_RANK = np.array([-1, S_REG_OUT, S_OFF, S_BASE, -1])
-
-
-def _step_converters(sp: SourceParams, mode: IntArray, new: IntArray) -> IntArray:
-    """Move converters one piece at a time along their characteristic (no jumping over the
-    piece the solution lies on, which makes the active set cycle)."""
-    new = _step_sources(sp, mode, new)
-    change = sp.converter & (new != mode)
-    if not change.any():
-        return new
-    r0, r1 = _CONV_RANK[mode], _CONV_RANK[new]
-    nxt = r0 + np.sign(r1 - r0)
-    stepped = np.where((nxt == r1) | (_CONV_BY_RANK[nxt] < 0), new, _CONV_BY_RANK[nxt])
-    return np.where(change, stepped, new)
-
-
-def _step_sources(sp: SourceParams, mode: IntArray, new: IntArray) -> IntArray:
-    """A source's characteristic is monotone, with its conducting piece between the delivery
-    limits (low voltage) and the absorbing limits or blocking (high voltage). A change from
-    one side to the other (or to or from blocking) passes through the conducting piece: the
-    solution may lie on it, and jumping over it makes the active set cycle."""
-    out_lim = (mode == S_I_OUT) | (mode == S_P_OUT)
-    in_lim = (mode == S_I_IN) | (mode == S_P_IN)
-    new_out = (new == S_I_OUT) | (new == S_P_OUT)
-    new_in = (new == S_I_IN) | (new == S_P_IN)
-    same_side = (out_lim & new_out) | (in_lim & new_in)
-    jump = ~sp.converter & (mode != S_BASE) & (new != S_BASE) & (new != mode) & ~same_side
-    return np.where(jump, S_BASE, new) if jump.any() else new
-
-
 def source_modes(sp: SourceParams, mode: IntArray, u: FloatArray, i: FloatArray) -> IntArray:
-    """Re-select source modes at the solution ``u``; keep a mode that is right within tolerance."""
-    if sp.simple:
-        # no limits, no converters: conducting diodes must not carry reverse current, blocked
-        # ones must see at least their no-load voltage
-        tol = SOURCE_TOL * sp.e_v
-        off = mode == S_OFF
-        bad_on = ~off & (i * sp.r_ohm > tol) & ~sp.allow_in
-        bad_off = off & (u < sp.e_v - tol)
-        if not bool((bad_on | bad_off).any()) and bool(((mode == S_BASE) | off).all()):
-            return mode
-    new = _piece(sp, u)
-    change = new != mode
-    if change.any():
-        i_new, _, _ = law_current(source_laws(sp, new), u)
-        # currents are resolved to ~1e-13 of the short-circuit current E/R (Newton tolerance)
-        scale = np.maximum(np.abs(i) * MODE_TOL, np.abs(sp.e_v / sp.r_ohm) * SOURCE_TOL)
-        change &= np.abs(i_new - i) > scale
-    return _step_converters(sp, mode, np.where(change, new, mode))
+    """Re-select source modes at the solution ``u``, ``i``; keep a mode that is right within
+    tolerance (``rules.source_modes``)."""
+    _, out = R.source_modes(
+        np.ascontiguousarray(mode, np.int64), _f64(u), _f64(i), sp.arrays, sp.simple
+    )
+    return out  # type: ignore[no-any-return]
+
+
+def _f64(a: FloatArray) -> FloatArray:
+    return np.ascontiguousarray(a, np.float64)
 
 
 def train_laws(
@@ -318,18 +268,10 @@ def train_laws(
 def train_modes(
     power_w: FloatArray, mode: IntArray, u: FloatArray, i: FloatArray, max_voltage_v: FloatArray
 ) -> IntArray:
-    """Complementarity of regeneration curtailment: 0 <= P_curt <= |P| perp (Umax - u) >= 0."""
-    if not mode.any() and not bool((u > max_voltage_v * (1.0 + MODE_TOL)).any()):
-        return mode
-    new = mode.copy()
-    regen = power_w < 0.0
-    tol_v = MODE_TOL * max_voltage_v
-    tol_i = MODE_TOL * np.abs(power_w) / max_voltage_v + 1e-12
-    new[(mode == T_FREE) & regen & (u > max_voltage_v + tol_v)] = T_AT_LIMIT
-    accepted = -u * i
-    at = mode == T_AT_LIMIT
-    new[at & (accepted > -power_w * (1.0 + MODE_TOL) + 1e-9)] = T_FREE
-    new[at & (i > tol_i)] = T_OFF
-    new[(mode == T_OFF) & regen & (u < max_voltage_v - tol_v)] = T_AT_LIMIT
-    new[~regen & (mode != T_UNFED)] = T_FREE
-    return new
+    """Complementarity of regeneration curtailment: 0 <= P_curt <= |P| perp (Umax - u) >= 0
+    (``rules.train_modes``)."""
+    out = R.train_modes(
+        np.ascontiguousarray(mode, np.int64), _f64(power_w), _f64(u), _f64(i),
+        _f64(max_voltage_v) if np.ndim(max_voltage_v) else np.full(mode.size, max_voltage_v),
+    )  # fmt: skip
+    return out  # type: ignore[no-any-return]

@@ -13,8 +13,8 @@ traction. Tested against closed forms and the ledger's closure in tests/power.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
+from netsim.jit import njit
 from netsim.power.tables import FloatArray, IntArray
 
 __all__ = ["N_TOTALS", "N_TRAIN_ROWS", "TOTALS", "TRAIN_ROWS", "ledger_step"]

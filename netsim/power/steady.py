@@ -3,14 +3,13 @@
 Most steps of a run change no element mode: the trains moved a little, their powers changed
 a little, and the first active-set pass from the previous step's modes already satisfies
 every mode rule. :func:`steady_solve` runs exactly that first pass in one kernel — locate the
-trains (:func:`netsim.power.topology.locate`), check that no two regenerating trains coincide
-(:mod:`netsim.power.colocated`) and that every section keeps a conducting source (or, where
-none does, that the general path would not wake one: the compensated formulation), insert
-the trains (and sources as terminals at their busbars: those at a power limit, or those
-compensated) and run the lean Newton (:mod:`netsim.power.kernel`), re-check the train modes
-(:func:`netsim.power.laws.train_modes`) and the source modes
-(:func:`netsim.power.laws.source_modes`'s rules in :mod:`netsim.power.steady_rules`), and
-fill the result arrays (``solver._result``).
+trains, check that no two regenerating trains coincide and that every section keeps a
+conducting source (or, where none does, that the general path would not wake one: the
+compensated formulation), insert the trains (and sources as terminals at their busbars:
+those at a power limit, or those compensated) and run the lean Newton
+(:mod:`netsim.power.kernel`), re-check the train modes and the source modes, and fill the
+result arrays (``solver._result``). The rules are the general path's own, compiled
+(:mod:`netsim.power.rules`).
 
 Whenever any of these finds something the general path would act on (a mode change, an unfed
 or co-located train, a Newton hand-over, a non-finite value), it returns None and the caller
@@ -26,11 +25,11 @@ from __future__ import annotations
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from numba import njit
 
+from netsim.jit import njit
 from netsim.power import kernel
 from netsim.power import laws as L
-from netsim.power import steady_rules as R
+from netsim.power import rules as R
 from netsim.power.cores import PassResult
 from netsim.power.newton import NewtonOutcome
 from netsim.power.result import PowerResult
@@ -49,39 +48,30 @@ MAX_PASSES = 16
 
 
 def steady_inputs(solver: PowerSolver) -> tuple[Any, ...]:
-    """The network arrays the steady kernel reads (once per solver), contiguous int64/float64."""
+    """The network arrays the steady kernel reads (once per solver), contiguous int64/float64:
+    ``rules.locate``'s (0-8), then the segments' far catenary nodes, their network nodes,
+    resistances and rail shares (9-12), the sources' nodes and sections (13-15) and the
+    nodes' catenary islands (16)."""
     net, core = solver.net, solver._fast
     assert core is not None
-    i64 = [
-        net.seg_first,
-        None,
-        None,
-        None,
-        None,
-        net.node_component,
-        net.seg_cat_a,
-        net.seg_rail_a,
-        None,
-        net.seg_cat_b,
-        core.seg_nodes,
-        None,
-        None,
-        net.src_p,
-        net.src_n,
-        solver._src_comp,
-    ]
-    f64 = {1: net.cond_offset, 2: net.seg_key0, 3: net.seg_x0, 4: net.seg_x1}
-    f64 |= {11: core.seg_r_sum, 12: core.seg_rail_share}
-    out: list[Any] = []
-    for k, a in enumerate(i64):
-        if k == 8:
-            out.append(np.ascontiguousarray(net.component_fed, np.bool_))
-        elif a is None:
-            out.append(np.ascontiguousarray(f64[k], np.float64))
-        else:
-            out.append(np.ascontiguousarray(a, np.int64))
-    out.append(np.ascontiguousarray(net.node_cat_island, np.int64))  # 16
-    return tuple(out)
+
+    def i64(a: Any) -> Any:
+        return np.ascontiguousarray(a, np.int64)
+
+    def f64(a: Any) -> Any:
+        return np.ascontiguousarray(a, np.float64)
+
+    return (
+        *net.locate_arrays,
+        i64(net.seg_cat_b),
+        i64(core.seg_nodes),
+        f64(core.seg_r_sum),
+        f64(core.seg_rail_share),
+        i64(net.src_p),
+        i64(net.src_n),
+        i64(solver._src_comp),
+        i64(net.node_cat_island),
+    )
 
 
 @njit(cache=True)
@@ -100,7 +90,7 @@ def _step(  # noqa: PLR0917 (numba: positional)
     law_a: Any,
     law_b: Any,
     term: Any,
-    floating_w: Any,
+    floating: bool,
     tol: float,
     seen: Any,
     simple: bool,
@@ -117,9 +107,8 @@ def _step(  # noqa: PLR0917 (numba: positional)
     the general path's first pass). They are either the sources at a power limit, left out
     of ``zf``, ``v0`` and the law (``FastCore._solve_power_terminals``), or, where a section
     has no conducting source, every source off its base mode, compensated on the base
-    network (``FastCore._solve_compensated``). ``floating_w`` is then the power the sources
-    on a limit piece take in each section (size 0: not that formulation), and a pass that
-    ``ActiveSet._wake_floating`` would change goes to the general path.
+    network (``FastCore._solve_compensated``; ``floating``): a pass where the general path
+    would wake a source (``rules.wake_floating``) is then the general path's.
     """
     e = np.zeros(0)
     ie = np.zeros(0, np.int64)
@@ -130,11 +119,12 @@ def _step(  # noqa: PLR0917 (numba: positional)
     tsrc, term_p, term_a, term_b, src_warm = term
     src_p, src_n, src_comp = net[13], net[14], net[15]
     status, comp, tr_isl, idx, wt, rail_share, y_t, z, local, u0 = _insert(
-        net, cond, pos, line_p, src_mode, zf, v0, src_p[tsrc], src_n[tsrc], floating_w.size > 0
+        net, cond, pos, line_p, src_mode, zf, v0, src_p[tsrc], src_n[tsrc], floating
     )
     if status != 0:
         return status, 0, comp, ie, ie, e, e, e, e, e, e, e, fail
-    e_v, r_ohm, allow_in, allow_out = src[0], src[1], src[2], src[3]
+    e_v, r_ohm = src[0], src[1]
+    n_islands = src_comp.max() + 1 if src_comp.size else 0
     m, nt = cond.size, cond.size + tsrc.size
     a_all, b_all = np.zeros(nt if term_a.size else 0), np.zeros(nt if term_a.size else 0)
     for j in range(term_a.size):
@@ -156,8 +146,9 @@ def _step(  # noqa: PLR0917 (numba: positional)
         p[m + j] = term_p[j]
     iters = 0
     while True:
-        if floating_w.size and R.wakes_floating(
-            src_mode, src_comp, allow_out, tr_isl, mode, line_p, floating_w
+        if (
+            floating
+            and R.wake_floating(src_mode, src_comp, n_islands, src, tr_isl, mode, line_p, False)[0]
         ):
             return 2, 0, comp, ie, ie, e, e, e, e, e, e, e, fail
         for k in range(m):
@@ -187,11 +178,8 @@ def _step(  # noqa: PLR0917 (numba: positional)
                 # on the constant-power floor of its table: the general path's branch check
                 return 5, 0, comp, ie, ie, e, e, e, e, e, e, e, fail
         new = R.train_modes(mode, line_p, u, i, vmax[:m])
-        if not simple and not R.converters_stable(src_mode, src_u, src_i, src):
-            # converters, limits: a source changes piece, re-selected in Python
-            res = _result_arrays(line_p, u, i, vf, src_u, src_i, cat_v, rail_v, src_p, src_n)
-            return 6, iters, comp, mode, new, u, i, vf, src_u, src_i, cat_v, rail_v, res
-        if simple and not R.sources_stable(src_mode, src_u, src_i, e_v, r_ohm, allow_in):
+        if R.source_modes(src_mode, src_u, src_i, src, simple)[0]:
+            # a source changes piece: the caller takes the new modes' formulation
             return 6, iters, comp, mode, new, u, i, vf, src_u, src_i, cat_v, rail_v, fail
         if np.array_equal(new, mode):
             res = _result_arrays(line_p, u, i, vf, src_u, src_i, cat_v, rail_v, src_p, src_n)
@@ -223,7 +211,7 @@ def _insert(  # noqa: PLR0917 (numba: positional)
     conducting unless ``floating`` (status 1, 2 if not), insert them in the network ``zf``,
     ``v0``, then the terminals between the node pairs ``term_pos``, ``term_neg`` after them;
     also each train's catenary island."""
-    ok, seg, frac, comp = R.locate(net, cond, pos)
+    ok, seg, frac, comp, _ = R.locate(net, cond, pos)
     m = cond.size
     idx = np.empty((m, 4), np.int64)
     wt = np.empty((m, 4))
@@ -333,12 +321,6 @@ def load_kernels() -> None:
     _record(np.zeros((2, 2), np.int64), no, no)
 
 
-def _source_inputs(sp: L.SourceParams) -> tuple[Any, ...]:
-    """The sources' parameters as the kernel reads them (``steady_rules``: ``src[k]``)."""
-    return (sp.e_v, sp.r_ohm, sp.allow_in, sp.allow_out, sp.converter, sp.v_dis, sp.i_in,
-            sp.i_out, sp.p_in, sp.p_out)  # fmt: skip
-
-
 def _delivery_limit(src_mode: IntArray) -> bool:
     return bool(np.any((src_mode == L.S_I_OUT) | (src_mode == L.S_P_OUT)))
 
@@ -391,22 +373,29 @@ def probe(  # noqa: PLR0917
     tr_mode: IntArray,
     warm: FloatArray,
     scale: float,
-) -> tuple[PassResult, IntArray, IntArray, int] | None:
-    """``ActiveSet.active_set`` at load factor ``scale`` from these modes and warm start (the
-    load-factor search's probe), in the kernel: the answer, its source and train modes and
-    the Newton iterations; None where the general path must solve it (every train fed)."""
+    *,
+    low_starts: bool,
+) -> tuple[tuple[PassResult, IntArray, IntArray, int], list[IntArray]] | None:
+    """``ActiveSet.active_set`` at load factor ``scale`` from these modes and warm start (a
+    probe of the load-factor search or a step of the continuation), in the kernel: the answer,
+    its source and train modes, the Newton iterations, and the source modes of each pass;
+    None where the general path must solve it (every train fed). ``low_starts=False`` (the
+    continuation) also takes sources at a delivery limit: the general path then restarts no
+    Newton low, so its passes are the kernel's."""
     sp = solver.storage.source_params(solver.net.tables.substations)
-    if solver._fast is None or (not sp.simple and _delivery_limit(src_mode)):
+    if solver._fast is None or (low_starts and not sp.simple and _delivery_limit(src_mode)):
         return None
     scaled = np.where(line_p > 0.0, line_p * scale, line_p)  # ``ActiveSet.laws``
     static = _static(solver, sp, conductor, position_m, scaled, lim)
-    out = _passes(solver, sp, static, lim, src_mode.copy(), tr_mode, warm)
+    passed: list[IntArray] = []
+    out = _passes(solver, sp, static, lim, src_mode.copy(), tr_mode, warm, low_starts, passed)
     if out is None:
         return None
     ms, src_out, mode, iters, (_, u, i, vf, src_u, src_i, cat_v, rail_v, _) = out
     outcome = NewtonOutcome(u, True, iters, "ok", i)
-    exact = ms.floating_w.size == 0  # the compensated formulation's is checked (``_verified``)
-    return PassResult(src_u, src_i, u, i, outcome, vf, cat_v, rail_v, exact), src_out, mode, iters
+    exact = not ms.floating  # the compensated formulation's is checked (``_verified``)
+    pas = PassResult(src_u, src_i, u, i, outcome, vf, cat_v, rail_v, exact)
+    return (pas, src_out, mode, iters), passed
 
 
 #: the network, the sources, the trains' conductors, positions and demands, their limits
@@ -425,7 +414,7 @@ def _static(  # noqa: PLR0917
     n = conductor.size
     return (
         solver._steady_net,
-        _source_inputs(sp),
+        sp.arrays,
         np.ascontiguousarray(conductor),
         np.ascontiguousarray(position_m, np.float64).reshape(n),
         np.ascontiguousarray(line_p),
@@ -441,10 +430,15 @@ def _passes(  # noqa: PLR0917
     src_mode: IntArray,
     tr_mode: IntArray,
     warm: FloatArray,
+    low_starts: bool = True,
+    passed: list[IntArray] | None = None,
 ) -> tuple[ModeSet, IntArray, IntArray, int, tuple[Any, ...]] | None:
     """The active-set passes of one instant in the kernel, from these modes and warm start,
     the sources' re-selection between them in Python: the last mode set, the source and
-    train modes, the iterations and the answer's arrays; None: the general path's case."""
+    train modes, the iterations and the answer's arrays; None: the general path's case.
+    ``low_starts``: as ``ActiveSet.active_set``'s (with it, a source reaching a delivery
+    limit is the general path's, which may restart Newton low there); ``passed`` gets the
+    source modes of each set of passes."""
     core = solver._fast
     assert core is not None
     seen = np.zeros((MAX_PASSES + 1, 1 + src_mode.size + tr_mode.size), np.int64)
@@ -453,21 +447,21 @@ def _passes(  # noqa: PLR0917
         ms = mode_set(solver, core, sp, src_mode)
         if ms is None:
             return None
+        if passed is not None:
+            passed.append(src_mode)
         status, iters, comp, mode, new_tr, u, i, vf, src_u, src_i, cat_v, rail_v, res = _step(
             *static, tr_mode, src_mode, warm, ms.zf, ms.v0, ms.law_a, ms.law_b,
-            (*ms.term, src_warm), ms.floating_w, 1e-12 * solver.v_scale, seen, sp.simple,
+            (*ms.term, src_warm), ms.floating, 1e-12 * solver.v_scale, seen, sp.simple,
         )  # fmt: skip
         iters_done += iters
         if status == 0:
             break
         if status != 6:
             return None
-        # the general path's source re-selection, then on with both new mode sets
+        # the sources' new modes (``rules.source_modes``, as the kernel found them changed),
+        # then on with both new mode sets
         new_src = L.source_modes(sp, src_mode, src_u, src_i)
-        same_src = np.array_equal(new_src, src_mode)
-        if not sp.simple and same_src and np.array_equal(new_tr, mode):
-            break  # every rule holds (the kernel left the source rules to Python)
-        if (sp.simple and same_src) or (not sp.simple and _delivery_limit(new_src)):
+        if low_starts and not sp.simple and _delivery_limit(new_src):
             return None
         if not _record(seen, new_src, new_tr):
             return None

@@ -9,13 +9,12 @@ module picks that formulation and gives the kernel its arrays (:class:`ModeSet`)
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from netsim.power import laws as L
-from netsim.power.activeset import limit_power
 from netsim.power.tables import FloatArray, IntArray
 from netsim.power.terminal_newton import compensating_laws
 
@@ -42,9 +41,9 @@ class ModeSet:
     term: tuple[IntArray, FloatArray, FloatArray, FloatArray] = (
         np.zeros(0, np.int64), np.zeros(0), np.zeros(0), np.zeros(0)
     )  # fmt: skip
-    #: the compensated formulation: the power its sources on a limit piece take in each
-    #: section (empty: another formulation)
-    floating_w: FloatArray = field(default_factory=lambda: np.zeros(0))
+    #: the compensated formulation (no section need have a conducting source: before each
+    #: pass the kernel checks whether the general path would wake one)
+    floating: bool = False
     #: its answer must be checked on the full netlist (``solver._verified``)
     verify: bool = False
 
@@ -91,12 +90,5 @@ def _compensated(
     if core._eliminate(sp, src_mode, comp, v0) is not None:
         return None  # Woodbury: left to the general path
     law = compensating_laws(sp, src_mode, comp)
-    on_limit = np.flatnonzero(np.isin(src_mode, L.LIMIT_MODES))
-    threshold = np.where(sp.converter, sp.v_dis, sp.e_v)
-    n_islands = int(solver._src_comp.max()) + 1 if solver._src_comp.size else 0
-    floating_w = np.zeros(max(n_islands, 1))  # (size 0 means another formulation)
-    for s in on_limit:  # ``activeset.limit_power`` of each section
-        floating_w[solver._src_comp[s]] += limit_power(sp, src_mode, np.array([s]), threshold)
-    return ModeSet(
-        core.zf, v0, NONE, NONE, (comp, law.p, law.a, law.b), floating_w, on_limit.size > 0
-    )
+    on_limit = bool(np.isin(src_mode, L.LIMIT_MODES).any())
+    return ModeSet(core.zf, v0, NONE, NONE, (comp, law.p, law.a, law.b), True, on_limit)

@@ -1,10 +1,10 @@
 """Newton on the terminal voltages of the fast path (trains and compensating sources).
 
 ``F(x) = u - u0 + Z i(u) = 0``: unknown ``u`` for current-law terminals and ``i`` for
-voltage-law ones (trains at their maximum voltage), ``J = I + Z diag(di/du)``. Two lean
-full-step loops (all current laws; some voltage laws) call LAPACK directly for the steady
-stepping case and hand over to the damped iteration of :mod:`netsim.power.newton` as soon
-as a full step would not reduce the residual.
+voltage-law ones (trains at their maximum voltage), ``J = I + Z diag(di/du)``. The lean
+full-step loop of the steady stepping case (``kernel._newton``) hands over to the damped
+iteration of :mod:`netsim.power.newton` as soon as a full step would not reduce the
+residual.
 """
 
 from __future__ import annotations
@@ -14,6 +14,7 @@ from collections.abc import Callable
 import numpy as np
 from scipy.linalg.lapack import dgesv
 
+from netsim.power import kernel
 from netsim.power.laws import (
     LawEval,
     Laws,
@@ -25,7 +26,7 @@ from netsim.power.laws import (
 from netsim.power.newton import NewtonOutcome, damped_newton
 from netsim.power.tables import FloatArray, IntArray
 
-__all__ = ["compensating_laws", "newton", "terminal_laws", "terminal_state"]
+__all__ = ["compensating_laws", "load_kernels", "newton", "terminal_laws", "terminal_state"]
 
 
 def terminal_laws(tr: Laws, sp: SourceParams, mode: IntArray, comp: IntArray) -> Laws:
@@ -60,45 +61,37 @@ def newton(
 def _newton_lean(
     z: FloatArray, u0: FloatArray, laws: Laws, x: FloatArray, tol: float
 ) -> NewtonOutcome | None:
-    """Lean full-step Newton; terminals at a fixed voltage have their current as unknown.
-
-    Returns None (the caller falls back to the damped general iteration) as soon as a full
-    step would not reduce the residual.
-    """
-    fixed = laws.fixed
-    free = ~fixed
-    law = LawEval(laws)
-    ufix = laws.u_fixed
-    diag = np.flatnonzero(free)
-    if not bool((x[free] > 0.0).all()):
+    """Lean full-step Newton (``kernel._newton``); terminals at a fixed voltage have their
+    current as unknown. None (the caller falls back to the damped general iteration) as soon
+    as a full step would not reduce the residual."""
+    affine = bool(np.any(laws.a != 0.0) or np.any(laws.b != 0.0))
+    a, b = (_f64(laws.a), _f64(laws.b)) if affine else (_NONE, _NONE)
+    fixed = np.ascontiguousarray(laws.fixed, np.bool_)
+    if not bool((x[~fixed] > 0.0).all()):
         return None
+    status, it, u, i = kernel._newton(
+        _f64(z), _f64(u0), _f64(laws.p), a, b, _f64(laws.lam_u), _f64(laws.lam_f), fixed,
+        _f64(laws.u_fixed), _f64(x), True, tol,
+    )  # fmt: skip
+    if status != 0:
+        return None
+    return NewtonOutcome(np.where(fixed, i, u), True, it, "ok", i)
 
-    def state(x: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
-        u = np.where(fixed, ufix, x)
-        i_law, di = law(u)
-        return u, np.where(fixed, x, i_law), np.where(fixed, 1.0, di)
 
-    u, i, col = state(x)
-    f = u - u0 + z @ i
-    norm = float(np.abs(f).max(initial=0.0))
-    for it in range(1, 16):
-        if norm <= tol:
-            return NewtonOutcome(x, True, it - 1, "ok", i)
-        jac = z * col
-        jac[diag, diag] += 1.0
-        _, _, dx, info = dgesv(jac, -f, overwrite_a=1, overwrite_b=1)
-        if info != 0:
-            return None
-        x_new = x + dx
-        if float((x_new[free] / x[free]).min(initial=1.0)) < 0.3:
-            return None
-        u, i, col = state(x_new)
-        f = u - u0 + z @ i
-        norm_new = float(np.abs(f).max(initial=0.0))
-        if not norm_new < norm and norm_new > tol:
-            return None
-        x, norm = x_new, norm_new
-    return None
+_NONE = np.zeros(0)
+
+
+def load_kernels() -> None:
+    """Load the kernel :func:`_newton_lean` calls, with the types it calls it with
+    (``netsim.engine.warm``): one terminal at 1 V, no law."""
+    one = np.ones(1)
+    no = Laws(np.zeros(1), np.zeros(1), np.zeros(1), np.zeros((1, 1)), np.ones((1, 1)),
+              np.zeros(1, bool), np.zeros(1))  # fmt: skip
+    _newton_lean(np.zeros((1, 1)), one, no, one, 1e-9)
+
+
+def _f64(a: FloatArray) -> FloatArray:
+    return np.ascontiguousarray(a, np.float64)
 
 
 def _newton_general(

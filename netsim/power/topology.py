@@ -16,6 +16,8 @@ from __future__ import annotations
 
 import bisect
 from dataclasses import dataclass
+from functools import cached_property
+from typing import Any
 
 import numpy as np
 
@@ -97,6 +99,15 @@ class CompiledNetwork:
     @property
     def n_components(self) -> int:
         return int(self.component_fed.size)
+
+    @cached_property
+    def locate_arrays(self) -> tuple[Any, ...]:
+        """What ``rules.locate`` reads, contiguous int64/float64/bool (built once)."""
+        f64 = [np.ascontiguousarray(a, np.float64) for a in
+               (self.cond_offset, self.seg_key0, self.seg_x0, self.seg_x1)]  # fmt: skip
+        i64 = [np.ascontiguousarray(a, np.int64) for a in
+               (self.seg_first, self.node_component, self.seg_cat_a, self.seg_rail_a)]  # fmt: skip
+        return (i64[0], *f64, *i64[1:], np.ascontiguousarray(self.component_fed, np.bool_))
 
 
 #: chainages closer than this are the same point (one node)
@@ -308,16 +319,11 @@ class Location:
 
 
 def locate(net: CompiledNetwork, conductor: IntArray, position_m: FloatArray) -> Location:
-    """Find each train's segment; a train exactly at a gap is on its higher-chainage side."""
-    first = net.seg_first[conductor]
-    last = net.seg_first[conductor + 1] - 1
-    key = position_m + net.cond_offset[conductor]
-    seg = np.searchsorted(net.seg_key0, key, side="right") - 1
-    seg = np.clip(seg, first, last)
-    x0, x1 = net.seg_x0[seg], net.seg_x1[seg]
-    frac = np.clip((position_m - x0) / (x1 - x0), 0.0, 1.0)
-    frac[position_m - x0 < POSITION_EPSILON_M] = 0.0
-    frac[x1 - position_m < POSITION_EPSILON_M] = 1.0
-    comp = net.node_component[net.seg_cat_a[seg]]
-    fed = net.component_fed[comp] & (net.node_component[net.seg_rail_a[seg]] == comp)
-    return Location(seg.astype(np.int64), frac, fed, comp)
+    """Find each train's segment (``rules.locate``); a train exactly at a gap is on its
+    higher-chainage side."""
+    from netsim.power.rules import locate as located  # (rules imports this module)
+
+    cond = np.ascontiguousarray(conductor, np.int64)
+    pos = np.ascontiguousarray(position_m, np.float64)
+    _, seg, frac, comp, fed = located(net.locate_arrays, cond, pos)
+    return Location(seg, frac, fed, comp)

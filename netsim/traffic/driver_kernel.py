@@ -13,8 +13,8 @@ import math
 from typing import Any
 
 import numpy as np
-from numba import njit
 
+from netsim.jit import njit
 from netsim.traffic import kernel
 
 __all__ = [

@@ -23,7 +23,8 @@ from enum import IntEnum
 from typing import Any
 
 import numpy as np
-from numba import njit
+
+from netsim.jit import njit
 
 __all__ = [
     "CTX_ROWS",

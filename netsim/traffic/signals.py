@@ -26,8 +26,9 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from numba import njit
 from numpy.typing import NDArray
+
+from netsim.jit import njit
 
 __all__ = ["AIM_SHORT_M", "SignalTable", "red_signal_ahead", "update_red_signals"]
 

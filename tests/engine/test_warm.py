@@ -13,7 +13,7 @@ from netsim.engine.loop import Engine
 from netsim.engine.model import compile_run
 from netsim.engine.sinks import ListSink
 from netsim.power import kernel as power_kernel
-from netsim.power import ledger_kernel, steady, steady_rules
+from netsim.power import ledger_kernel, rules, steady
 from netsim.scenario import load_scenario
 from netsim.traffic import driver_kernel, signals
 from netsim.traffic import kernel as traffic_kernel
@@ -22,7 +22,7 @@ from tests.engine.conftest import REPO, fake_traffic
 TINY = REPO / "timetables" / "tiny.yaml"
 pytestmark = pytest.mark.sumo  # (the routes come from a real network built by netconvert)
 
-_KERNEL_MODULES = (gather, power_kernel, ledger_kernel, steady, steady_rules, driver_kernel,
+_KERNEL_MODULES = (gather, power_kernel, ledger_kernel, steady, rules, driver_kernel,
                    signals, traffic_kernel)  # fmt: skip
 
 

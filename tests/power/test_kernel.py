@@ -11,6 +11,7 @@ import pytest
 
 from netsim.power import PowerSolver, compile_network, kernel, steady
 from netsim.power import laws as L
+from netsim.power import solver as solver_module
 from netsim.power.result import PowerResult
 from netsim.power.synthetic import multi_track_line
 
@@ -248,14 +249,24 @@ def test_converter_steps_whose_sources_keep_their_pieces_end_in_the_kernel(
     from tests.power.test_stepping import drive, network_with_storage
 
     statuses: list[int] = []
-    real = steady._step
+    real, real_solve = steady._step, steady.steady_solve
+    in_steady = [False]  # the steady step's calls, not the continuation's probes
 
     def spy(*args: Any) -> Any:
         out = real(*args)
-        statuses.append(int(out[0]))
+        if in_steady[0]:
+            statuses.append(int(out[0]))
         return out
 
+    def steady_solve(*args: Any, **kw: Any) -> Any:
+        in_steady[0] = True
+        try:
+            return real_solve(*args, **kw)
+        finally:
+            in_steady[0] = False
+
     monkeypatch.setattr(steady, "_step", spy)
+    monkeypatch.setattr(solver_module, "steady_solve", steady_solve)
     solver = PowerSolver(network_with_storage("converter"), method="fast")
     assert not solver.storage.source_params(solver.net.tables.substations).simple
     for cond, pos, power in drive(solver, 120, 2.0):
@@ -269,7 +280,6 @@ def test_the_collapse_search_probes_in_the_kernel_give_the_reference_answer(
     """A lone train asking 1.5x what one substation can deliver collapses; the load-factor
     search's probes run in the steady kernel (``steady.probe``) and the answer is the one
     of the reference path, which runs every probe in Python."""
-    from netsim.power import solver as solver_module
     from netsim.power.snapshot import parse_snapshot, snapshot_tables
     from tests.power.builders import line, sub, train
 
@@ -278,8 +288,8 @@ def test_the_collapse_search_probes_in_the_kernel_give_the_reference_answer(
     in_kernel = [0]
     real = solver_module.steady_probe
 
-    def counted(*args: Any) -> Any:
-        out = real(*args)
+    def counted(*args: Any, **kw: Any) -> Any:
+        out = real(*args, **kw)
         in_kernel[0] += out is not None
         return out
 
