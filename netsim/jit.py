@@ -27,6 +27,7 @@ _ROOT = Path(__file__).resolve().parent
 KERNEL_MODULES = (
     "engine/gather.py",
     "power/kernel.py",
+    "power/law_kernel.py",
     "power/ledger_kernel.py",
     "power/rules.py",
     "power/steady.py",

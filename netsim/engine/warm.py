@@ -23,7 +23,7 @@ import numpy as np
 
 from netsim.engine.gather import gather_trains
 from netsim.engine.record import TRAIN_COLUMNS
-from netsim.power import steady, terminal_newton
+from netsim.power import laws, steady, terminal_newton
 from netsim.traffic.driver import drive
 from netsim.traffic.efforts import observe, prepare_efforts
 from netsim.traffic.line_coupling import apply_line_response
@@ -85,3 +85,4 @@ def _warm_power(engine: Engine) -> None:
         accounts.add(res, engine.dt, probe.advance(res, engine.dt), train_index=slot)
     steady.load_kernels()
     terminal_newton.load_kernels()
+    laws.load_kernels()

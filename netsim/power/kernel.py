@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 
 from netsim.jit import njit
+from netsim.power import law_kernel as LK
 from netsim.power.laws import Laws
 from netsim.power.tables import BoolArray, FloatArray, IntArray
 from netsim.power.topology import CompiledNetwork, Location
@@ -112,26 +113,14 @@ def _newton(  # noqa: PLR0917 (numba: positional)
     has_warm: bool,
     tol: float,
 ) -> Any:
-    """Lean full-step Newton (``terminal_newton._newton_lean``); status 0 = converged.
+    """Lean full-step Newton on the terminals' unknowns (voltage; current where ``fixed`` at
+    ``u_fixed``); status 0 = converged, else where a full step would not reduce the residual
+    (the caller hands over to the damped iteration).
 
     The laws are ``p·λ(u)/u`` (constant power, limitation table), plus ``a + b·u`` where
-    ``a``, ``b`` are given (size 0: none; compensating sources, ``LawEval``'s affine part)."""
+    ``a``, ``b`` are given (size 0: none; compensating sources)."""
     m = z.shape[0]
-    # law coefficients: constant power p (0 for voltage-law trains), limitation table where
-    # it is not plain constant power (``LawEval.top``: above it the law is P/u)
-    top = np.empty(m)
-    kk = tab_u.shape[1] - 1
-    for k in range(m):
-        trivial = True
-        for j in range(kk + 1):
-            if tab_f[k, j] != 1.0:
-                trivial = False
-        if not p[k] > 0.0 or trivial:
-            top[k] = -np.inf
-        elif tab_f[k, kk] == 1.0:
-            top[k] = tab_u[k, kk]
-        else:
-            top[k] = np.inf
+    top = tops(p, tab_u, tab_f)
     x = np.empty(m)
     for k in range(m):
         if fixed[k]:
@@ -172,6 +161,15 @@ def _newton(  # noqa: PLR0917 (numba: positional)
 
 
 @njit(cache=True)
+def tops(p: Any, tab_u: Any, tab_f: Any) -> Any:
+    """``law_kernel.table_top`` of each terminal."""
+    top = np.empty(p.size)
+    for k in range(p.size):
+        top[k] = LK.table_top(p[k], tab_u[k], tab_f[k])
+    return top
+
+
+@njit(cache=True)
 def _state(  # noqa: PLR0917 (numba: positional)
     x: Any,
     fixed: Any,
@@ -199,14 +197,8 @@ def _state(  # noqa: PLR0917 (numba: positional)
         else:
             u[k] = x[k]
             uk = x[k]
-        pu = p[k] / uk
-        if uk < top[k]:
-            lam, dlam = _lam(uk, tab_u[k], tab_f[k])
-            ik, dik = pu * lam, pu * (dlam - lam / uk)
-        else:
-            ik, dik = pu, -pu / uk
-        if affine:
-            ik, dik = ik + a[k] + b[k] * uk, dik + b[k]
+        ak, bk = (a[k], b[k]) if affine else (0.0, 0.0)
+        ik, dik = LK.element_current(uk, p[k], ak, bk, tab_u[k], tab_f[k], top[k])
         if fixed[k]:
             i[k], col[k] = x[k], 1.0
         else:
@@ -219,21 +211,6 @@ def _state(  # noqa: PLR0917 (numba: positional)
         f[k] = s
         norm = max(norm, abs(s))
     return norm
-
-
-@njit(cache=True)
-def _lam(u: float, tu: Any, tf: Any) -> Any:
-    """``limitation.evaluate`` for one train: the fraction and its slope at ``u``."""
-    last = tu.size - 1
-    if u >= tu[last]:
-        return tf[last], 0.0
-    if u <= tu[0]:
-        return tf[0], 0.0
-    for j in range(last):
-        if u < tu[j + 1]:
-            slope = (tf[j + 1] - tf[j]) / (tu[j + 1] - tu[j])
-            return tf[j] + (u - tu[j]) * slope, slope
-    return tf[last], 0.0
 
 
 @njit(cache=True)

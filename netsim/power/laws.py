@@ -23,8 +23,9 @@ from typing import Any
 
 import numpy as np
 
+from netsim.power import law_kernel as LK
 from netsim.power import rules as R
-from netsim.power.limitation import Limitation, evaluate, widen
+from netsim.power.limitation import Limitation, widen
 from netsim.power.modes import (
     LIMIT_MODES,
     MODE_TOL,
@@ -64,6 +65,7 @@ __all__ = [
     "SourceParams",
     "concat_laws",
     "law_current",
+    "load_kernels",
     "source_laws",
     "source_modes",
     "train_laws",
@@ -113,52 +115,12 @@ def concat_laws(first: Laws, second: Laws) -> Laws:
 
 
 def law_current(laws: Laws, u: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """Current, its derivative and the limitation factor lam at ``u`` (free elements)."""
-    with np.errstate(divide="ignore", invalid="ignore"):
-        return _law_current(laws, u)
-
-
-def _law_current(laws: Laws, u: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
-    lam_t, dlam_t = evaluate(laws.lam_u, laws.lam_f, u)
-    consuming = laws.p > 0.0
-    lam = np.where(consuming, lam_t, 1.0)
-    dlam = np.where(consuming, dlam_t, 0.0)
-    i = laws.a + laws.b * u + laws.p * lam / u
-    di = laws.b + laws.p * (dlam / u - lam / (u * u))
+    """Current, its derivative and the limitation factor lam at ``u`` (free elements;
+    ``law_kernel.law_current``)."""
+    i, di, lam = LK.law_current(
+        _f64(laws.a), _f64(laws.b), _f64(laws.p), _f64(laws.lam_u), _f64(laws.lam_f), _f64(u)
+    )
     return i, di, lam
-
-
-class LawEval:
-    """``law_current`` with the mode-independent parts precomputed (Newton inner loop)."""
-
-    def __init__(self, laws: Laws) -> None:
-        consuming = laws.p > 0.0
-        trivial = np.all(laws.lam_f == 1.0, axis=1)  # lam = 1 at every voltage
-        self.ramp = consuming & ~trivial
-        self.any_ramp = bool(self.ramp.any())
-        # at and above its last breakpoint a table holds its last fraction; where that is 1
-        # the law is plain constant power there (the common case: skip the table)
-        full_top = laws.lam_f[:, -1] == 1.0
-        self.top = np.where(self.ramp, np.where(full_top, laws.lam_u[:, -1], np.inf), -np.inf)
-        self.affine = bool(np.any(laws.a != 0.0) or np.any(laws.b != 0.0))
-        self.laws = laws
-
-    def __call__(self, u: FloatArray) -> tuple[FloatArray, FloatArray]:
-        lw = self.laws
-        pu = lw.p / u
-        if self.any_ramp and bool((u < self.top).any()):
-            lam_t, dlam_t = evaluate(lw.lam_u, lw.lam_f, u)
-            lam = np.where(self.ramp, lam_t, 1.0)
-            dlam = np.where(self.ramp, dlam_t, 0.0)
-            i = pu * lam
-            di = pu * (dlam - lam / u)
-        else:
-            i = pu
-            di = -pu / u
-        if self.affine:
-            i = i + lw.a + lw.b * u
-            di = di + lw.b
-        return i, di
 
 
 @dataclass
@@ -224,18 +186,9 @@ _SP_ARRAYS = (
 
 
 def source_laws(sp: SourceParams, mode: IntArray) -> Laws:
-    """Law coefficients of every source in ``mode``."""
+    """Law coefficients of every source in ``mode`` (``law_kernel.source_laws``)."""
     n = mode.size
-    a, b, p = np.zeros(n), np.zeros(n), np.zeros(n)
-    base = mode == S_BASE
-    a[base] = -sp.e_v[base] / sp.r_ohm[base]
-    reg = mode == S_REG_OUT
-    a[reg] = -sp.v_dis[reg] / sp.r_ohm[reg]
-    b[base | reg] = 1.0 / sp.r_ohm[base | reg]
-    a[mode == S_I_OUT] = -sp.i_out[mode == S_I_OUT]
-    a[mode == S_I_IN] = sp.i_in[mode == S_I_IN]
-    p[mode == S_P_OUT] = -sp.p_out[mode == S_P_OUT]
-    p[mode == S_P_IN] = sp.p_in[mode == S_P_IN]
+    a, b, p = LK.source_laws(np.ascontiguousarray(mode, np.int64), sp.arrays)
     z = np.zeros(n)
     return Laws(a, b, p, np.zeros((n, 1)), np.ones((n, 1)), np.zeros(n, bool), z)
 
@@ -275,3 +228,16 @@ def train_modes(
         _f64(max_voltage_v) if np.ndim(max_voltage_v) else np.full(mode.size, max_voltage_v),
     )  # fmt: skip
     return out  # type: ignore[no-any-return]
+
+
+def load_kernels() -> None:
+    """Load the kernels the general path calls from here, with the types it calls them with
+    (``netsim.engine.warm``): one diode substation at its no-load voltage, one idle train."""
+    one, zero, yes = np.ones(1), np.zeros(1), np.ones(1, bool)
+    inf = np.full(1, np.inf)
+    sp = SourceParams(e_v=one, r_ohm=one, converter=~yes, v_dis=zero, i_out=inf, i_in=inf,
+                      p_out=inf, p_in=inf, allow_in=~yes, allow_out=yes)  # fmt: skip
+    mode = np.zeros(1, np.int64)
+    law_current(source_laws(sp, mode), one)
+    source_modes(sp, mode, one, zero)
+    train_modes(zero, mode, one, zero, one)

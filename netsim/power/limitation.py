@@ -103,18 +103,12 @@ def widen(u: FloatArray, f: FloatArray, k: int) -> tuple[FloatArray, FloatArray]
 
 
 def evaluate(u_tab: FloatArray, f_tab: FloatArray, u: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """``lam(u)`` and ``dlam/du`` row by row (vectorised over rows, a loop over segments).
+    """``lam(u)`` and ``dlam/du`` row by row (``law_kernel.tables``): at a breakpoint the
+    slope of the segment above it; outside the table the end fractions, slope 0."""
+    from netsim.power import law_kernel  # (numba: loaded when a table is first evaluated)
 
-    At a breakpoint the slope of the segment above it is used; outside the table 0.
-    """
-    lam = np.where(u <= u_tab[:, 0], f_tab[:, 0], f_tab[:, -1])
-    dlam = np.zeros(u.shape)
-    for j in range(u_tab.shape[1] - 1):
-        a, b = u_tab[:, j], u_tab[:, j + 1]
-        inside = (u > a) & (u < b) if j == 0 else (u >= a) & (u < b)
-        if not inside.any():
-            continue
-        slope = (f_tab[:, j + 1] - f_tab[:, j]) / np.where(inside, b - a, 1.0)
-        lam = np.where(inside, f_tab[:, j] + (u - a) * slope, lam)
-        dlam = np.where(inside, slope, dlam)
+    lam, dlam = law_kernel.tables(
+        np.ascontiguousarray(u_tab, np.float64), np.ascontiguousarray(f_tab, np.float64),
+        np.ascontiguousarray(u, np.float64),
+    )  # fmt: skip
     return lam, dlam

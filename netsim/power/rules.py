@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from netsim.jit import njit
+from netsim.power import law_kernel as LK
 from netsim.power import modes as M
 from netsim.power.topology import POSITION_EPSILON_M
 
@@ -234,29 +235,6 @@ def _piece(s: int, u: float, src: Any) -> int:
     return mode
 
 
-@njit(cache=True)
-def _source_current(s: int, mode: int, u: float, src: Any) -> float:
-    """The current of source ``s`` on piece ``mode`` at ``u`` (``laws.source_laws``: a
-    one-point table, the factor 1, so a + b·u + p·1/u)."""
-    e, r, v_dis, i_in, i_out, p_in, p_out = (
-        src[0][s], src[1][s], src[5][s], src[6][s], src[7][s], src[8][s], src[9][s]
-    )  # fmt: skip
-    a = b = p = 0.0
-    if mode == M.S_BASE:
-        a, b = -e / r, 1.0 / r
-    elif mode == M.S_REG_OUT:
-        a, b = -v_dis / r, 1.0 / r
-    elif mode == M.S_I_OUT:
-        a = -i_out
-    elif mode == M.S_I_IN:
-        a = i_in
-    elif mode == M.S_P_OUT:
-        p = -p_out
-    elif mode == M.S_P_IN:
-        p = p_in
-    return a + b * u + p * 1.0 / u
-
-
 #: converter pieces in the order of increasing terminal voltage (consumer-frame current),
 #: indexed by mode; and the piece of each rank (-1: a limit, not a converter's own piece)
 _CONV_RANK = np.array([3, 2, 0, 4, 0, 4, 1])
@@ -318,7 +296,7 @@ def source_modes(mode: Any, u: Any, i: Any, src: Any, simple: bool) -> Any:
         new = _piece(s, u[s], src)
         if new != mode[s]:
             # currents are resolved to ~1e-13 of the short-circuit current E/R (Newton)
-            i_new = _source_current(s, new, u[s], src)
+            i_new = LK.source_current(s, new, u[s], src)
             scale = max(abs(i[s]) * M.MODE_TOL, abs(e[s] / r[s]) * M.SOURCE_TOL)
             if not abs(i_new - i[s]) > scale:
                 new = mode[s]

@@ -16,7 +16,6 @@ from scipy.linalg.lapack import dgesv
 
 from netsim.power import kernel
 from netsim.power.laws import (
-    LawEval,
     Laws,
     SourceParams,
     concat_laws,
@@ -82,12 +81,13 @@ _NONE = np.zeros(0)
 
 
 def load_kernels() -> None:
-    """Load the kernel :func:`_newton_lean` calls, with the types it calls it with
+    """Load the kernels the two Newton loops call, with the types they call them with
     (``netsim.engine.warm``): one terminal at 1 V, no law."""
     one = np.ones(1)
     no = Laws(np.zeros(1), np.zeros(1), np.zeros(1), np.zeros((1, 1)), np.ones((1, 1)),
               np.zeros(1, bool), np.zeros(1))  # fmt: skip
     _newton_lean(np.zeros((1, 1)), one, no, one, 1e-9)
+    _newton_general(np.zeros((1, 1)), one, no, one, 1.0)
 
 
 def _f64(a: FloatArray) -> FloatArray:
@@ -97,24 +97,22 @@ def _f64(a: FloatArray) -> FloatArray:
 def _newton_general(
     z: FloatArray, u0: FloatArray, laws: Laws, x0: FloatArray, v_scale: float
 ) -> NewtonOutcome:
-    free = ~laws.fixed
+    fixed = np.ascontiguousarray(laws.fixed, np.bool_)
+    free = ~fixed
     cp = free & (np.abs(laws.p) > 0.0)
     eye = np.diag(free.astype(np.float64))
-    any_fixed = bool(laws.fixed.any())
-    law = LawEval(laws)
+    affine = bool(np.any(laws.a != 0.0) or np.any(laws.b != 0.0))
+    a, b = (_f64(laws.a), _f64(laws.b)) if affine else (_NONE, _NONE)
+    p, tab_u, tab_f, u_fixed = _f64(laws.p), _f64(laws.lam_u), _f64(laws.lam_f), _f64(laws.u_fixed)
+    top = kernel.tops(p, tab_u, tab_f)
+    z, u0 = _f64(z), _f64(u0)
+    m = u0.size
 
     def evaluate(
         x: FloatArray,
     ) -> tuple[FloatArray, Callable[[FloatArray], FloatArray], FloatArray]:
-        if any_fixed:
-            u = np.where(laws.fixed, laws.u_fixed, x)
-            i_law, di = law(np.where(laws.fixed, 1.0, u))
-            i = np.where(laws.fixed, x, i_law)
-            col = np.where(laws.fixed, 1.0, di)
-        else:
-            u = x
-            i, col = law(u)
-        f = u - u0 + z @ i
+        u, i, col, f = np.empty(m), np.empty(m), np.empty(m), np.empty(m)
+        kernel._state(_f64(x), fixed, u_fixed, p, a, b, tab_u, tab_f, top, z, u0, u, i, col, f)
 
         def solve(rhs: FloatArray) -> FloatArray:
             # the Jacobian only where a step is taken from this point (the line search

@@ -2,28 +2,29 @@
 
 from __future__ import annotations
 
+import importlib
 from pathlib import Path
 
 import numpy as np
 import pytest
 from numba.core.registry import CPUDispatcher
 
-from netsim.engine import gather
+from netsim import jit
 from netsim.engine.loop import Engine
 from netsim.engine.model import compile_run
 from netsim.engine.sinks import ListSink
-from netsim.power import kernel as power_kernel
-from netsim.power import ledger_kernel, rules, steady
+from netsim.power import steady
 from netsim.scenario import load_scenario
-from netsim.traffic import driver_kernel, signals
-from netsim.traffic import kernel as traffic_kernel
 from tests.engine.conftest import REPO, fake_traffic
 
 TINY = REPO / "timetables" / "tiny.yaml"
 pytestmark = pytest.mark.sumo  # (the routes come from a real network built by netconvert)
 
-_KERNEL_MODULES = (gather, power_kernel, ledger_kernel, steady, rules, driver_kernel,
-                   signals, traffic_kernel)  # fmt: skip
+#: every module with compiled kernels (``netsim.jit``)
+_KERNEL_MODULES = tuple(
+    importlib.import_module("netsim." + rel.removesuffix(".py").replace("/", "."))
+    for rel in jit.KERNEL_MODULES
+)
 
 
 def _variants() -> dict[str, int]:

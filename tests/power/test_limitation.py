@@ -1,5 +1,5 @@
-"""Low-voltage traction limitation tables: the table itself, closed forms through both
-numeric paths and the compiled kernel, and the snapshot keys."""
+"""Low-voltage traction limitation tables: the table itself (``law_kernel.tables``, against
+numpy's interpolation), closed forms through both numeric paths, and the snapshot keys."""
 
 from __future__ import annotations
 
@@ -41,9 +41,6 @@ def test_table_is_numpy_interp_and_its_slope(
     lam, dlam = evaluate(lim.voltage_v, lim.fraction, uu)
     for k, (v, f) in enumerate(rows):
         assert lam[k] == pytest.approx(np.interp(u, v, f), abs=1e-12)
-        # the compiled twin gives the same value and slope
-        lam_k, dlam_k = kernel._lam(u, lim.voltage_v[k], lim.fraction[k])
-        assert (lam_k, dlam_k) == pytest.approx((lam[k], dlam[k]), abs=1e-12)
         if all(abs(u - x) > 1e-3 for x in v):  # off the breakpoints: the derivative
             h = 1e-4
             fd = (np.interp(u + h, v, f) - np.interp(u - h, v, f)) / (2 * h)
