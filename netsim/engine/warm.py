@@ -23,6 +23,7 @@ import numpy as np
 
 from netsim.engine.gather import gather_trains
 from netsim.engine.record import TRAIN_COLUMNS
+from netsim.power import kernel as power_kernel
 from netsim.power import laws, steady, terminal_newton
 from netsim.traffic.driver import drive
 from netsim.traffic.efforts import observe, prepare_efforts
@@ -83,6 +84,5 @@ def _warm_power(engine: Engine) -> None:
     for p in _PROBE_W:
         res = probe.solve(cond, pos, np.array([p]), max_voltage_v=vmax, limitation=lim, keys=slot)
         accounts.add(res, engine.dt, probe.advance(res, engine.dt), train_index=slot)
-    steady.load_kernels()
-    terminal_newton.load_kernels()
-    laws.load_kernels()
+    for kernels in (steady, terminal_newton, laws, power_kernel):
+        kernels.load_kernels()

@@ -1,18 +1,20 @@
-"""Compiled (numba) kernel of the fast path's steady step: one mode set, trains only.
+"""Compiled (numba) kernels of the fast path: the trains inserted, the lean Newton, the outputs.
 
 For a given impedance matrix ``zf`` and no-train voltages ``v0`` (base network or a
-mode network, :mod:`netsim.power.zbus`) the kernel inserts the trains (interpolated
-transfer impedances plus the same-segment Green's function), runs the lean full-step
-Newton of :mod:`netsim.power.terminal_newton` on the train voltages (unknown: current for
-trains at their maximum voltage) and computes node voltages, source voltages and the
-catenary/rail potentials at the trains: the same arithmetic as the numpy reference
-(``FastCore.prepare`` + ``terminal_newton.newton`` + ``_potentials``), fused so that a pass
-costs a few microseconds instead of ~100 numpy calls.
+mode network, :mod:`netsim.power.zbus`) :func:`_prepare` inserts the trains (interpolated
+transfer impedances plus the same-segment Green's function), :func:`_newton` runs the
+lean full-step Newton on the terminal voltages (unknown: current for trains at their
+maximum voltage) and :func:`_outputs` computes node voltages, source voltages and the
+catenary/rail potentials at the trains. These are the one implementation: the fast path's
+other formulations (``FastCore.prepare``, ``terminal_newton``, ``zbus._potentials``) call
+them, and :func:`run_pass` fuses the three for one mode set so that a pass costs a few
+microseconds instead of ~100 numpy calls.
 
-It reports failure (status != 0) exactly where the lean numpy loop hands over to the damped
-iteration; the caller then runs the numpy reference path, so results never depend on
-whether the kernel ran. ``STATS`` counts kernel passes (tests check the steady case uses
-it); ``PowerSolver(..., use_kernel=False)`` switches it off (reference path only).
+``run_pass`` reports failure (None) where the lean Newton hands over to the damped
+iteration; the caller then solves the same formulation with it (``zbus._terminal_pass``).
+``STATS`` counts kernel passes (tests check the steady case uses it);
+``PowerSolver(..., use_kernel=False)`` switches the fused passes and the steady kernel off
+(the general path's orchestration of the same kernels).
 """
 
 from __future__ import annotations
@@ -28,10 +30,19 @@ from netsim.power.laws import Laws
 from netsim.power.tables import BoolArray, FloatArray, IntArray
 from netsim.power.topology import CompiledNetwork, Location
 
-__all__ = ["STATS", "Geometry", "KernelOut", "geometry", "mode_pass", "run_pass"]
+__all__ = [
+    "STATS",
+    "Geometry",
+    "KernelOut",
+    "geometry",
+    "load_kernels",
+    "mode_pass",
+    "potentials",
+    "run_pass",
+]
 
-#: set False to run the numpy reference path only (tests compare the two)
-#: kernel passes that converged / handed over to the reference path
+#: fused kernel passes that converged / handed over; steady steps solved / handed over /
+#: resumed after a source re-selection
 STATS = {"kernel": 0, "fallback": 0, "steady": 0, "steady_fallback": 0, "steady_resumed": 0}
 
 KernelOut = tuple[int, int, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]
@@ -225,6 +236,8 @@ def _outputs(  # noqa: PLR0917 (numba: positional)
     src_p: Any,
     src_n: Any,
 ) -> Any:
+    """Node voltages with the trains' currents ``i``, the sources' terminal voltages and
+    the trains' catenary and rail potentials (:func:`potentials`)."""
     m, n = y_t.shape
     vf = v0.copy()
     for k in range(m):
@@ -234,6 +247,16 @@ def _outputs(  # noqa: PLR0917 (numba: positional)
     src_u = np.empty(src_p.size)
     for s in range(src_p.size):
         src_u[s] = vf[src_p[s]] - vf[src_n[s]]
+    cat_v, rail_v = potentials(vf, i, local, idx, wt, rail_share)
+    return vf, src_u, cat_v, rail_v
+
+
+@njit(cache=True)
+def potentials(vf: Any, i: Any, local: Any, idx: Any, wt: Any, rail_share: Any) -> Any:  # noqa: PLR0917
+    """Catenary and rail potentials at the trains, linear-consistent with the node voltages
+    ``vf`` and the currents ``i`` (so that KCL holds to rounding even next to tiny
+    resistances): interpolated between the segment's nodes, less the same-segment terms."""
+    m = i.size
     cat_v = np.empty(m)
     rail_v = np.empty(m)
     for k in range(m):
@@ -242,7 +265,7 @@ def _outputs(  # noqa: PLR0917 (numba: positional)
             li += local[k, ll] * i[ll]
         cat_v[k] = vf[idx[k, 0]] * wt[k, 0] + vf[idx[k, 1]] * wt[k, 1] - (1.0 - rail_share[k]) * li
         rail_v[k] = -(vf[idx[k, 2]] * wt[k, 2] + vf[idx[k, 3]] * wt[k, 3]) + rail_share[k] * li
-    return vf, src_u, cat_v, rail_v
+    return cat_v, rail_v
 
 
 @njit(cache=True)
@@ -298,7 +321,7 @@ def mode_pass(
     src_n: IntArray,
 ) -> KernelOut:
     """One mode set of one step: ``(status, iterations, tr_u, tr_i, vf, src_u, cat_v, rail_v)``;
-    status 0 = converged, otherwise the numpy reference path must solve this pass."""
+    status 0 = converged, otherwise the damped Newton must solve this pass."""
     has_warm = warm is not None and warm.size == p.size
     out: KernelOut = _fused(
         zf, v0, idx, wt, seg, t, r_sum, rail_share, p, tab_u, tab_f, fixed, u_fixed,
@@ -348,7 +371,8 @@ def run_pass(
     enabled: bool = True,
 ) -> tuple[int, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray] | None:
     """:func:`mode_pass` for one mode set of the trains ``g``: ``(iterations, tr_u, tr_i, vf,
-    src_u, cat_v, rail_v)``, or None when the numpy reference path must solve the pass."""
+    src_u, cat_v, rail_v)``, or None when the damped Newton must solve the pass (or the
+    fused passes are switched off: ``enabled``)."""
     if not enabled:
         return None
     status, iters, u_t, i_t, vf, src_u, cat_v, rail_v = mode_pass(
@@ -375,3 +399,13 @@ def run_pass(
         return None
     STATS["kernel"] += 1
     return iters, u_t, i_t, vf, src_u, cat_v, rail_v
+
+
+def load_kernels() -> None:
+    """Load the kernels the fast path's formulations call from Python, with the types they
+    call them with (``netsim.engine.warm``): one train at the middle of a one-node line."""
+    z, one, idx = np.zeros((1, 1)), np.ones(1), np.zeros((1, 4), np.int64)
+    wt, seg, half = np.full((1, 4), 0.5), np.zeros(1, np.int64), np.full(1, 0.5)
+    y_t, _, local, _ = _prepare(z, one, idx, wt, seg, half, one)
+    _outputs(one, y_t, one, local, idx, wt, half, seg, seg)
+    potentials(one, one, local, idx, wt, half)

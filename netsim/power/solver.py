@@ -54,7 +54,8 @@ class PowerSolver:
         self, net: CompiledNetwork, *, method: str = "auto", use_kernel: bool = True
     ) -> None:
         """``method``: auto, fast, sparse or dense; ``use_kernel``: the compiled steady step
-        and passes where their preconditions hold (False: the numpy reference path only)."""
+        and fused passes where their preconditions hold (False: the general path's
+        active set over the same compiled pieces, pass by pass)."""
         if method not in ("auto", "fast", "sparse", "dense"):
             raise ValueError(f"method must be auto, fast, sparse or dense, not {method!r}")
         self.net = net

@@ -100,7 +100,6 @@ class FastCore:
             out=np.zeros(self.seg_r_sum.size),
             where=self.seg_r_sum > 0.0,
         )
-        self._diag_idx: tuple[IntArray, IntArray] = (np.zeros(0, np.int64), np.zeros(0, np.int64))
 
     def base_voltages(self, sp: SourceParams) -> FloatArray:
         """Node voltages of the base network without trains (sources at their Norton law)."""
@@ -185,33 +184,12 @@ class FastCore:
         return LazyStep(self, loc, v0)
 
     def prepare(self, loc: Location, v0: FloatArray, zf: FloatArray | None = None) -> FastStep:
-        """Everything about the trains that does not depend on element modes (once per step)."""
+        """Everything about the trains that does not depend on element modes (once per step):
+        the trains inserted in ``zf``, ``v0`` (``kernel._prepare``)."""
         zf = self.zf if zf is None else zf
-        seg, t = loc.segment, loc.fraction
-        m = seg.size
-        idx = self.seg_nodes[seg]
-        omt = 1.0 - t
-        wt = np.empty((m, 4))
-        wt[:, 0], wt[:, 1], wt[:, 2], wt[:, 3] = omt, t, -omt, -t
-        y_t = np.matmul(wt[:, None, :], zf[idx])[:, 0, :]  # (m, n): zf symmetric
-        z = (y_t[:, idx] * wt).sum(axis=2)
-        r_sum = self.seg_r_sum[seg]
-        if np.bincount(seg).max(initial=0) > 1:  # trains sharing a segment
-            same = seg[:, None] == seg[None, :]
-            lo, hi = np.minimum.outer(t, t), np.maximum.outer(t, t)
-            local = np.where(same, r_sum[:, None] * lo * (1.0 - hi), 0.0)
-            z += local
-        else:
-            local = np.diag(r_sum * t * omt)
-            z[self._diag(m)] += r_sum * t * omt
-        u0 = (v0[idx] * wt).sum(axis=1)
-        return FastStep(idx, wt, y_t.T, z, local, self.seg_rail_share[seg], u0, v0, loc)
-
-    def _diag(self, m: int) -> tuple[IntArray, IntArray]:
-        if self._diag_idx[0].size != m:
-            d = np.arange(m)
-            self._diag_idx = (d, d)
-        return self._diag_idx
+        g = kernel.geometry(self.seg_nodes, self.seg_r_sum, self.seg_rail_share, loc)
+        y_t, z, local, u0 = kernel._prepare(zf, v0, g.idx, g.wt, g.seg, g.t, g.r_sum)
+        return FastStep(g.idx, g.wt, y_t.T, z, local, g.rail_share, u0, v0, loc)
 
     def solve(
         self,
@@ -348,7 +326,7 @@ class FastCore:
     ) -> FastSolution | None:
         """Sources at a power limit are constant-power elements like trains: leave them out
         of the mode network (linear laws folded in) and solve them as extra terminals at
-        their busbars, in the compiled kernel (its numpy reference where it hands over).
+        their busbars, in the compiled kernel (with the damped Newton where it hands over).
         Exact; None where the rest of the network floats (the compensated formulation then
         solves the pass)."""
         law = source_laws(sp, src_mode)
@@ -373,7 +351,7 @@ class FastCore:
         res = kernel.run_pass(
             zf, v0, g, laws, tol=1e-12 * v_scale, net=net, warm=warm, enabled=self.use_kernel
         )
-        if res is None:  # the numpy reference of the same formulation
+        if res is None:  # the same formulation with the damped Newton
             out, (u_t, i_t, vf, src_u, cat_v, rail_v) = _terminal_pass(
                 zf, v0, g, laws, net=net, v_scale=v_scale, warm=warm
             )
@@ -395,7 +373,8 @@ class FastCore:
         v_scale: float,
         warm_u: FloatArray | None,
     ) -> FastSolution | None:
-        """The compiled steady-step kernel (:mod:`netsim.power.kernel`); None: use numpy."""
+        """One mode set in the fused kernel (:func:`kernel.run_pass`); None: the damped
+        Newton must solve it, or the fused passes are off."""
         res = kernel.run_pass(
             zf, v0, lazy.geometry(), tr_laws, tol=1e-12 * v_scale, net=self.net, warm=warm_u,
             enabled=self.use_kernel,
@@ -495,15 +474,9 @@ def _terminal_pass(
     v_scale: float,
     warm: FloatArray | None,
 ) -> tuple[NewtonOutcome, tuple[FloatArray, ...]]:
-    """numpy reference of :func:`kernel.run_pass` for a general geometry (the same
-    arithmetic: insert the terminals, terminal Newton, node voltages and potentials)."""
-    y_t = np.einsum("kc,kcn->kn", g.wt, zf[g.idx])  # (m, n): node voltage per unit current
-    z = (y_t[:, g.idx] * g.wt[None, :, :]).sum(axis=2)
-    same = g.seg[:, None] == g.seg[None, :]
-    lo, hi = np.minimum.outer(g.t, g.t), np.maximum.outer(g.t, g.t)
-    local = np.where(same, g.r_sum[:, None] * lo * (1.0 - hi), 0.0)
-    z = z + local
-    u0 = (v0[g.idx] * g.wt).sum(axis=1)
+    """:func:`kernel.run_pass` where its lean Newton hands over: the same insertion and
+    outputs, the terminal Newton with its damped iteration."""
+    y_t, z, local, u0 = kernel._prepare(zf, v0, g.idx, g.wt, g.seg, g.t, g.r_sum)
     x0 = u0.copy() if warm is None else np.where(warm > 0.0, warm, u0)
     x0[laws.fixed] = 0.0
     out = newton(z, u0, laws, x0, v_scale)
@@ -511,11 +484,11 @@ def _terminal_pass(
         u, i = np.where(laws.fixed, laws.u_fixed, out.x), out.i
     else:
         u, i = terminal_state(laws, out.x)
-    vf = v0 - y_t.T @ i
-    src_u = vf[net.src_p] - vf[net.src_n]
-    li = local @ i
-    cat_v = (vf[g.idx[:, :2]] * g.wt[:, :2]).sum(axis=1) - (1.0 - g.rail_share) * li
-    rail_v = -(vf[g.idx[:, 2:]] * g.wt[:, 2:]).sum(axis=1) + g.rail_share * li
+    src_p, src_n = net.src_p, net.src_n
+    vf, src_u, cat_v, rail_v = kernel._outputs(
+        v0, y_t, np.ascontiguousarray(i, np.float64), local, g.idx, g.wt, g.rail_share,
+        np.ascontiguousarray(src_p, np.int64), np.ascontiguousarray(src_n, np.int64),
+    )  # fmt: skip
     return out, (u, i, vf, src_u, cat_v, rail_v)
 
 
@@ -537,11 +510,11 @@ def _with_terminals(g: kernel.Geometry, pos: IntArray, neg: IntArray) -> kernel.
 
 
 def _potentials(step: FastStep, vf: FloatArray, i_t: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """Catenary and rail potentials at the trains, linear-consistent with ``vf`` and ``i_t``
-    (so that KCL holds to rounding even next to tiny resistances)."""
-    li = step.local @ i_t
-    cat_v = (vf[step.idx[:, :2]] * step.wt[:, :2]).sum(axis=1) - (1.0 - step.rail_share) * li
-    rail_v = -(vf[step.idx[:, 2:]] * step.wt[:, 2:]).sum(axis=1) + step.rail_share * li
+    """Catenary and rail potentials at the trains (``kernel.potentials``)."""
+    cat_v, rail_v = kernel.potentials(
+        np.ascontiguousarray(vf, np.float64), np.ascontiguousarray(i_t, np.float64),
+        step.local, step.idx, step.wt, step.rail_share,
+    )  # fmt: skip
     return cat_v, rail_v
 
 

@@ -1,4 +1,6 @@
-"""The compiled fast-path kernels give the numpy reference path's results, and are used."""
+"""The steady kernel and the fused passes give the general path's results (the same compiled
+rules, laws and insertion, orchestrated pass by pass in Python: ``use_kernel=False``), and
+are used."""
 
 from __future__ import annotations
 
@@ -135,7 +137,7 @@ def test_kernels_match_the_reference_with_storage_and_soc_integration(control: s
 def test_a_storage_unit_at_its_charging_power_limit_is_solved_in_the_steady_kernel() -> None:
     """A converter storage unit absorbing at its power limit is a constant-power terminal at
     its busbar (``FastCore.power_terminal_network``): the steady kernel solves those steps
-    (they went to the general path before) and gives the reference path's answers."""
+    (they went to the general path before) and gives the general path's answers."""
     from tests.power.test_stepping import drive, network_with_storage
 
     runs: list[list[PowerResult]] = []
@@ -189,7 +191,7 @@ def test_a_lone_train_braking_on_blocked_diodes_is_solved_in_the_steady_kernel()
     source and the train, at its maximum voltage, pins the catenary. The general path
     solves that with every substation a compensating terminal on the base network
     (``FastCore._solve_compensated``); the steady kernel does the same, and gives the
-    reference path's answers."""
+    general path's answers."""
     net = compile_network(multi_track_line(length_m=LENGTH, n_substations=4, n_posts=4))
     every_off = [L.S_OFF] * net.n_sources  # every diode blocks
     runs, steady_steps, norton_a = _lone_braking(
@@ -209,7 +211,7 @@ def test_braking_into_a_storage_unit_at_its_limit_on_blocked_diodes_is_checked_a
     storage unit absorbing at its power limit; the train pins the catenary at its maximum
     voltage. The compensated formulation with a source on a limit piece needs the check on
     the full netlist (``solver._verified``): the steady kernel's answer gets it, and is the
-    reference path's."""
+    general path's."""
     from netsim.power.snapshot import parse_snapshot, snapshot_tables
     from tests.power.builders import line, sub
 
@@ -245,7 +247,7 @@ def test_converter_steps_whose_sources_keep_their_pieces_end_in_the_kernel(
     """With a converter storage unit (not a ``simple`` network) the kernel checks the
     sources' pieces itself (``steady_rules.converters_stable``, ``laws.source_modes``'s
     rule): a step where none changes piece ends in the kernel (status 0), not back in
-    Python for the re-selection (status 6). Its answers are the reference path's (above)."""
+    Python for the re-selection (status 6). Its answers are the general path's (above)."""
     from tests.power.test_stepping import drive, network_with_storage
 
     statuses: list[int] = []
@@ -279,7 +281,7 @@ def test_the_collapse_search_probes_in_the_kernel_give_the_reference_answer(
 ) -> None:
     """A lone train asking 1.5x what one substation can deliver collapses; the load-factor
     search's probes run in the steady kernel (``steady.probe``) and the answer is the one
-    of the reference path, which runs every probe in Python."""
+    of the general path, which runs every probe in Python."""
     from netsim.power.snapshot import parse_snapshot, snapshot_tables
     from tests.power.builders import line, sub, train
 
