@@ -245,9 +245,9 @@ def test_converter_steps_whose_sources_keep_their_pieces_end_in_the_kernel(
     monkeypatch: pytest.MonkeyPatch,
 ) -> None:
     """With a converter storage unit (not a ``simple`` network) the kernel checks the
-    sources' pieces itself (``steady_rules.converters_stable``, ``laws.source_modes``'s
-    rule): a step where none changes piece ends in the kernel (status 0), not back in
-    Python for the re-selection (status 6). Its answers are the general path's (above)."""
+    sources' pieces itself (``rules.source_modes``, the rule the general path calls): a step
+    where none changes piece ends in the kernel (status 0), not back in Python for the
+    re-selection (status 6). Its answers are the general path's (above)."""
     from tests.power.test_stepping import drive, network_with_storage
 
     statuses: list[int] = []
