@@ -24,43 +24,14 @@ from typing import Any
 import numpy as np
 
 from netsim.power import law_kernel as LK
+from netsim.power import modes
 from netsim.power import rules as R
 from netsim.power.limitation import Limitation, widen
-from netsim.power.modes import (
-    LIMIT_MODES,
-    MODE_TOL,
-    S_BASE,
-    S_I_IN,
-    S_I_OUT,
-    S_OFF,
-    S_P_IN,
-    S_P_OUT,
-    S_REG_OUT,
-    SOURCE_MODE_NAMES,
-    SOURCE_TOL,
-    T_AT_LIMIT,
-    T_FREE,
-    T_OFF,
-    T_UNFED,
-)
+from netsim.power.modes import *  # noqa: F403 (the modes, re-exported: ``laws.S_BASE`` …)
+from netsim.power.modes import T_AT_LIMIT, T_FREE
 from netsim.power.tables import BoolArray, FloatArray, IntArray
 
 __all__ = [
-    "LIMIT_MODES",
-    "MODE_TOL",
-    "SOURCE_MODE_NAMES",
-    "SOURCE_TOL",
-    "S_BASE",
-    "S_I_IN",
-    "S_I_OUT",
-    "S_OFF",
-    "S_P_IN",
-    "S_P_OUT",
-    "S_REG_OUT",
-    "T_AT_LIMIT",
-    "T_FREE",
-    "T_OFF",
-    "T_UNFED",
     "Laws",
     "SourceParams",
     "concat_laws",
@@ -71,6 +42,7 @@ __all__ = [
     "train_laws",
     "train_modes",
 ]
+__all__ += modes.__all__
 
 
 @dataclass
