@@ -19,7 +19,7 @@ from netsim.power import laws as L
 from netsim.power import rules as R
 from netsim.power.cores import FastPass, PassResult, SparsePass
 from netsim.power.limitation import Limitation
-from netsim.power.tables import FloatArray, IntArray
+from netsim.power.tables import FloatArray, IntArray, f64, i64
 
 __all__ = ["LOW_STARTS", "MAX_PASSES", "ActiveSet", "FastProbe", "Solved", "TrainLimits"]
 
@@ -79,8 +79,7 @@ class ActiveSet:
     ) -> None:
         self.run, self.sp, self.p, self.lim = run, sp, line_p, lim
         self.fed, self.v_scale = fed, v_scale
-        self.src_comp = np.ascontiguousarray(src_comp, np.int64)
-        self.tr_comp = np.ascontiguousarray(tr_comp, np.int64)
+        self.src_comp, self.tr_comp = i64(src_comp), i64(tr_comp)
         self.n_islands = int(src_comp.max(initial=-1)) + 1
         self.failure = ""
         self.iterations = 0
@@ -249,7 +248,7 @@ class ActiveSet:
         fed = self.fed
         woke, new = R.wake_floating(
             src_mode, self.src_comp, self.n_islands, self.sp.arrays, self.tr_comp,
-            np.ascontiguousarray(tr_mode[fed]), np.ascontiguousarray(p[fed]), force,
+            i64(tr_mode[fed]), f64(p[fed]), force,
         )  # fmt: skip
         return new if woke else None
 

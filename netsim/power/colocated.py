@@ -16,7 +16,7 @@ import numpy as np
 
 from netsim.power import rules as R
 from netsim.power.result import PowerResult
-from netsim.power.tables import FloatArray, IntArray
+from netsim.power.tables import FloatArray, IntArray, f64, i64
 from netsim.power.topology import CompiledNetwork, Location
 
 __all__ = ["merge_colocated", "split_colocated"]
@@ -31,10 +31,8 @@ def merge_colocated(
     (at a segment end, possibly on different tracks merged by a tie) or the same fraction of
     the same segment.
     """
-    cat_a, cat_b = net.locate_arrays[6], np.ascontiguousarray(net.seg_cat_b, np.int64)
-    lp = np.ascontiguousarray(line_p, np.float64)
-    seg_all = np.ascontiguousarray(loc.segment, np.int64)
-    if R.distinct_regen(lp, seg_all, np.ascontiguousarray(loc.fraction), cat_b, cat_a):
+    cat_a, cat_b = net.locate_arrays[6], i64(net.seg_cat_b)
+    if R.distinct_regen(f64(line_p), i64(loc.segment), f64(loc.fraction), cat_b, cat_a):
         return None  # the common case: no two regenerating trains at one point
     regen = np.flatnonzero(line_p < 0.0)
     seg, frac = loc.segment[regen], loc.fraction[regen]

@@ -29,7 +29,7 @@ from netsim.power import rules as R
 from netsim.power.limitation import Limitation, widen
 from netsim.power.modes import *  # noqa: F403 (the modes, re-exported: ``laws.S_BASE`` …)
 from netsim.power.modes import T_AT_LIMIT, T_FREE
-from netsim.power.tables import BoolArray, FloatArray, IntArray
+from netsim.power.tables import BoolArray, FloatArray, IntArray, f64, i64
 
 __all__ = [
     "Laws",
@@ -90,7 +90,7 @@ def law_current(laws: Laws, u: FloatArray) -> tuple[FloatArray, FloatArray, Floa
     """Current, its derivative and the limitation factor lam at ``u`` (free elements;
     ``law_kernel.law_current``)."""
     i, di, lam = LK.law_current(
-        _f64(laws.a), _f64(laws.b), _f64(laws.p), _f64(laws.lam_u), _f64(laws.lam_f), _f64(u)
+        f64(laws.a), f64(laws.b), f64(laws.p), f64(laws.lam_u), f64(laws.lam_f), f64(u)
     )
     return i, di, lam
 
@@ -123,7 +123,7 @@ class SourceParams:
     def arrays(self) -> tuple[Any, ...]:
         """The parameters as the compiled rules read them (``rules``: ``src``), contiguous:
         e_v, r_ohm, allow_in, allow_out, converter, v_dis, i_in, i_out, p_in, p_out."""
-        f, b = _f64, partial(np.ascontiguousarray, dtype=np.bool_)
+        f, b = f64, partial(np.ascontiguousarray, dtype=np.bool_)
         return (f(self.e_v), f(self.r_ohm), b(self.allow_in), b(self.allow_out),
                 b(self.converter), f(self.v_dis), f(self.i_in), f(self.i_out), f(self.p_in),
                 f(self.p_out))  # fmt: skip
@@ -160,7 +160,7 @@ _SP_ARRAYS = (
 def source_laws(sp: SourceParams, mode: IntArray) -> Laws:
     """Law coefficients of every source in ``mode`` (``law_kernel.source_laws``)."""
     n = mode.size
-    a, b, p = LK.source_laws(np.ascontiguousarray(mode, np.int64), sp.arrays)
+    a, b, p = LK.source_laws(i64(mode), sp.arrays)
     z = np.zeros(n)
     return Laws(a, b, p, np.zeros((n, 1)), np.ones((n, 1)), np.zeros(n, bool), z)
 
@@ -168,14 +168,8 @@ def source_laws(sp: SourceParams, mode: IntArray) -> Laws:
 def source_modes(sp: SourceParams, mode: IntArray, u: FloatArray, i: FloatArray) -> IntArray:
     """Re-select source modes at the solution ``u``, ``i``; keep a mode that is right within
     tolerance (``rules.source_modes``)."""
-    _, out = R.source_modes(
-        np.ascontiguousarray(mode, np.int64), _f64(u), _f64(i), sp.arrays, sp.simple
-    )
+    _, out = R.source_modes(i64(mode), f64(u), f64(i), sp.arrays, sp.simple)
     return out  # type: ignore[no-any-return]
-
-
-def _f64(a: FloatArray) -> FloatArray:
-    return np.ascontiguousarray(a, np.float64)
 
 
 def train_laws(
@@ -196,8 +190,8 @@ def train_modes(
     """Complementarity of regeneration curtailment: 0 <= P_curt <= |P| perp (Umax - u) >= 0
     (``rules.train_modes``)."""
     out = R.train_modes(
-        np.ascontiguousarray(mode, np.int64), _f64(power_w), _f64(u), _f64(i),
-        _f64(max_voltage_v) if np.ndim(max_voltage_v) else np.full(mode.size, max_voltage_v),
+        i64(mode), f64(power_w), f64(u), f64(i),
+        f64(max_voltage_v) if np.ndim(max_voltage_v) else np.full(mode.size, max_voltage_v),
     )  # fmt: skip
     return out  # type: ignore[no-any-return]
 

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from netsim.power.tables import FloatArray, IntArray
+from netsim.power.tables import FloatArray, IntArray, f64
 
 __all__ = ["Limitation", "evaluate", "pad", "widen"]
 
@@ -107,8 +107,5 @@ def evaluate(u_tab: FloatArray, f_tab: FloatArray, u: FloatArray) -> tuple[Float
     slope of the segment above it; outside the table the end fractions, slope 0."""
     from netsim.power import law_kernel  # (numba: loaded when a table is first evaluated)
 
-    lam, dlam = law_kernel.tables(
-        np.ascontiguousarray(u_tab, np.float64), np.ascontiguousarray(f_tab, np.float64),
-        np.ascontiguousarray(u, np.float64),
-    )  # fmt: skip
+    lam, dlam = law_kernel.tables(f64(u_tab), f64(f_tab), f64(u))
     return lam, dlam

@@ -34,7 +34,7 @@ from netsim.power.cores import PassResult
 from netsim.power.newton import NewtonOutcome
 from netsim.power.result import PowerResult
 from netsim.power.steady_modes import NONE, ModeSet, mode_set
-from netsim.power.tables import FloatArray, IntArray
+from netsim.power.tables import FloatArray, IntArray, f64, i64
 from netsim.power.topology import locate
 from netsim.power.verify import VERIFY_TOL, residual
 
@@ -54,13 +54,6 @@ def steady_inputs(solver: PowerSolver) -> tuple[Any, ...]:
     nodes' catenary islands (16)."""
     net, core = solver.net, solver._fast
     assert core is not None
-
-    def i64(a: Any) -> Any:
-        return np.ascontiguousarray(a, np.int64)
-
-    def f64(a: Any) -> Any:
-        return np.ascontiguousarray(a, np.float64)
-
     return (
         *net.locate_arrays,
         i64(net.seg_cat_b),

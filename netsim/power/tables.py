@@ -24,11 +24,24 @@ __all__ = [
     "NetworkTables",
     "StorageTable",
     "TieTable",
+    "f64",
+    "i64",
 ]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 BoolArray = NDArray[np.bool_]
+
+
+def f64(a: object) -> FloatArray:
+    """``a`` as a C-contiguous float64 array (itself if it is one): a compiled kernel's input."""
+    return np.ascontiguousarray(a, np.float64)
+
+
+def i64(a: object) -> IntArray:
+    """``a`` as a C-contiguous int64 array (itself if it is one): a compiled kernel's input."""
+    return np.ascontiguousarray(a, np.int64)
+
 
 #: open-circuit voltage laws of stationary storage
 OCV_CONSTANT = 0  # no SOC dynamics: a passive Thevenin source

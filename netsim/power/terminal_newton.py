@@ -23,7 +23,7 @@ from netsim.power.laws import (
     source_laws,
 )
 from netsim.power.newton import NewtonOutcome, damped_newton
-from netsim.power.tables import FloatArray, IntArray
+from netsim.power.tables import FloatArray, IntArray, f64
 
 __all__ = ["compensating_laws", "load_kernels", "newton", "terminal_laws", "terminal_state"]
 
@@ -64,13 +64,13 @@ def _newton_lean(
     current as unknown. None (the caller falls back to the damped general iteration) as soon
     as a full step would not reduce the residual."""
     affine = bool(np.any(laws.a != 0.0) or np.any(laws.b != 0.0))
-    a, b = (_f64(laws.a), _f64(laws.b)) if affine else (_NONE, _NONE)
+    a, b = (f64(laws.a), f64(laws.b)) if affine else (_NONE, _NONE)
     fixed = np.ascontiguousarray(laws.fixed, np.bool_)
     if not bool((x[~fixed] > 0.0).all()):
         return None
     status, it, u, i = kernel._newton(
-        _f64(z), _f64(u0), _f64(laws.p), a, b, _f64(laws.lam_u), _f64(laws.lam_f), fixed,
-        _f64(laws.u_fixed), _f64(x), True, tol,
+        f64(z), f64(u0), f64(laws.p), a, b, f64(laws.lam_u), f64(laws.lam_f), fixed,
+        f64(laws.u_fixed), f64(x), True, tol,
     )  # fmt: skip
     if status != 0:
         return None
@@ -90,10 +90,6 @@ def load_kernels() -> None:
     _newton_general(np.zeros((1, 1)), one, no, one, 1.0)
 
 
-def _f64(a: FloatArray) -> FloatArray:
-    return np.ascontiguousarray(a, np.float64)
-
-
 def _newton_general(
     z: FloatArray, u0: FloatArray, laws: Laws, x0: FloatArray, v_scale: float
 ) -> NewtonOutcome:
@@ -102,17 +98,17 @@ def _newton_general(
     cp = free & (np.abs(laws.p) > 0.0)
     eye = np.diag(free.astype(np.float64))
     affine = bool(np.any(laws.a != 0.0) or np.any(laws.b != 0.0))
-    a, b = (_f64(laws.a), _f64(laws.b)) if affine else (_NONE, _NONE)
-    p, tab_u, tab_f, u_fixed = _f64(laws.p), _f64(laws.lam_u), _f64(laws.lam_f), _f64(laws.u_fixed)
+    a, b = (f64(laws.a), f64(laws.b)) if affine else (_NONE, _NONE)
+    p, tab_u, tab_f, u_fixed = f64(laws.p), f64(laws.lam_u), f64(laws.lam_f), f64(laws.u_fixed)
     top = kernel.tops(p, tab_u, tab_f)
-    z, u0 = _f64(z), _f64(u0)
+    z, u0 = f64(z), f64(u0)
     m = u0.size
 
     def evaluate(
         x: FloatArray,
     ) -> tuple[FloatArray, Callable[[FloatArray], FloatArray], FloatArray]:
         u, i, col, f = np.empty(m), np.empty(m), np.empty(m), np.empty(m)
-        kernel._state(_f64(x), fixed, u_fixed, p, a, b, tab_u, tab_f, top, z, u0, u, i, col, f)
+        kernel._state(f64(x), fixed, u_fixed, p, a, b, tab_u, tab_f, top, z, u0, u, i, col, f)
 
         def solve(rhs: FloatArray) -> FloatArray:
             # the Jacobian only where a step is taken from this point (the line search

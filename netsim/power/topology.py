@@ -21,7 +21,7 @@ from typing import Any
 
 import numpy as np
 
-from netsim.power.tables import BoolArray, FloatArray, IntArray, NetworkTables
+from netsim.power.tables import BoolArray, FloatArray, IntArray, NetworkTables, f64, i64
 
 __all__ = [
     "BRANCH_CATENARY",
@@ -103,11 +103,12 @@ class CompiledNetwork:
     @cached_property
     def locate_arrays(self) -> tuple[Any, ...]:
         """What ``rules.locate`` reads, contiguous int64/float64/bool (built once)."""
-        f64 = [np.ascontiguousarray(a, np.float64) for a in
-               (self.cond_offset, self.seg_key0, self.seg_x0, self.seg_x1)]  # fmt: skip
-        i64 = [np.ascontiguousarray(a, np.int64) for a in
-               (self.seg_first, self.node_component, self.seg_cat_a, self.seg_rail_a)]  # fmt: skip
-        return (i64[0], *f64, *i64[1:], np.ascontiguousarray(self.component_fed, np.bool_))
+        return (
+            i64(self.seg_first),
+            *(f64(a) for a in (self.cond_offset, self.seg_key0, self.seg_x0, self.seg_x1)),
+            *(i64(a) for a in (self.node_component, self.seg_cat_a, self.seg_rail_a)),
+            np.ascontiguousarray(self.component_fed, np.bool_),
+        )
 
 
 #: chainages closer than this are the same point (one node)
@@ -323,7 +324,5 @@ def locate(net: CompiledNetwork, conductor: IntArray, position_m: FloatArray) ->
     higher-chainage side."""
     from netsim.power.rules import locate as located  # (rules imports this module)
 
-    cond = np.ascontiguousarray(conductor, np.int64)
-    pos = np.ascontiguousarray(position_m, np.float64)
-    _, seg, frac, comp, fed = located(net.locate_arrays, cond, pos)
+    _, seg, frac, comp, fed = located(net.locate_arrays, i64(conductor), f64(position_m))
     return Location(seg, frac, fed, comp)

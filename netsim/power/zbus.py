@@ -23,7 +23,7 @@ import numpy as np
 from netsim.power import kernel
 from netsim.power.laws import S_BASE, Laws, SourceParams, concat_laws, source_laws
 from netsim.power.newton import NewtonOutcome
-from netsim.power.tables import FloatArray, IntArray
+from netsim.power.tables import FloatArray, IntArray, f64, i64
 from netsim.power.terminal_newton import newton, terminal_laws, terminal_state
 from netsim.power.topology import CompiledNetwork, Location
 from netsim.power.zbus_data import Elim, FastSolution, FastStep, LazyStep
@@ -486,8 +486,7 @@ def _terminal_pass(
         u, i = terminal_state(laws, out.x)
     src_p, src_n = net.src_p, net.src_n
     vf, src_u, cat_v, rail_v = kernel._outputs(
-        v0, y_t, np.ascontiguousarray(i, np.float64), local, g.idx, g.wt, g.rail_share,
-        np.ascontiguousarray(src_p, np.int64), np.ascontiguousarray(src_n, np.int64),
+        v0, y_t, f64(i), local, g.idx, g.wt, g.rail_share, i64(src_p), i64(src_n),
     )  # fmt: skip
     return out, (u, i, vf, src_u, cat_v, rail_v)
 
@@ -512,8 +511,7 @@ def _with_terminals(g: kernel.Geometry, pos: IntArray, neg: IntArray) -> kernel.
 def _potentials(step: FastStep, vf: FloatArray, i_t: FloatArray) -> tuple[FloatArray, FloatArray]:
     """Catenary and rail potentials at the trains (``kernel.potentials``)."""
     cat_v, rail_v = kernel.potentials(
-        np.ascontiguousarray(vf, np.float64), np.ascontiguousarray(i_t, np.float64),
-        step.local, step.idx, step.wt, step.rail_share,
+        f64(vf), f64(i_t), step.local, step.idx, step.wt, step.rail_share,
     )  # fmt: skip
     return cat_v, rail_v
 
