@@ -209,7 +209,7 @@ def _state(  # noqa: PLR0917 (numba: positional)
             u[k] = x[k]
             uk = x[k]
         ak, bk = (a[k], b[k]) if affine else (0.0, 0.0)
-        ik, dik = LK.element_current(uk, p[k], ak, bk, tab_u[k], tab_f[k], top[k])
+        ik, dik, _ = LK.element_current(uk, p[k], ak, bk, tab_u[k], tab_f[k], top[k])
         if fixed[k]:
             i[k], col[k] = x[k], 1.0
         else:

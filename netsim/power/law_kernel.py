@@ -74,14 +74,15 @@ def table_top(p: float, tu: Any, tf: Any) -> float:
 def element_current(  # noqa: PLR0917 (numba: positional)
     u: float, p: float, a: float, b: float, tu: Any, tf: Any, top: float
 ) -> Any:
-    """The current at ``u`` and its derivative (``top``: :func:`table_top`)."""
+    """The current at ``u``, its derivative and the limitation factor λ (``top``:
+    :func:`table_top`; λ = 1 where the table is not read)."""
     pu = p / u
     if u < top:
         lam, dlam = table(u, tu, tf)
         i, di = pu * lam, pu * (dlam - lam / u)
     else:
-        i, di = pu, -pu / u
-    return i + a + b * u, di + b
+        lam, i, di = 1.0, pu, -pu / u
+    return i + a + b * u, di + b, lam
 
 
 @njit(cache=True, error_model="numpy")
@@ -89,12 +90,10 @@ def law_current(a: Any, b: Any, p: Any, lam_u: Any, lam_f: Any, u: Any) -> Any: 
     """Current, its derivative and the limitation factor λ at ``u``, element by element
     (λ = 1 where the element does not consume)."""
     n = u.size
-    i, di, lam = np.empty(n), np.empty(n), np.ones(n)
+    i, di, lam = np.empty(n), np.empty(n), np.empty(n)
     for k in range(n):
         top = table_top(p[k], lam_u[k], lam_f[k])
-        i[k], di[k] = element_current(u[k], p[k], a[k], b[k], lam_u[k], lam_f[k], top)
-        if p[k] > 0.0:
-            lam[k] = table(u[k], lam_u[k], lam_f[k])[0]
+        i[k], di[k], lam[k] = element_current(u[k], p[k], a[k], b[k], lam_u[k], lam_f[k], top)
     return i, di, lam
 
 
