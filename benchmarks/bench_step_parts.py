@@ -245,12 +245,9 @@ def steady_call() -> None:
     args = captured[0]
 
     @njit
-    def nothing(*a: object) -> object:  # the same 13 results to box, computing nothing
-        e = np.zeros(3)
-        ie = np.zeros(3, np.int64)
-        res = (e.copy(), e.copy(), np.zeros(3, np.bool_), e.copy(), e.copy(), 0.0, 0.0)
-        return (0, 0, ie, ie.copy(), ie.copy(), e, e.copy(), e.copy(), e.copy(), e.copy(),
-                e.copy(), e.copy(), res)  # fmt: skip
+    def nothing(*a: object) -> object:  # the same results to box (``steady._step``'s)
+        return (0, 0, np.zeros((3, 3), np.int64), np.zeros((6, 3)), np.zeros(3, np.bool_),
+                np.zeros((4, 3)), np.zeros(3), 0.0, 0.0)  # fmt: skip
 
     def kernel() -> object:
         return real(*args[:16], args[16].copy(), args[17])  # seen: the kernel writes it  # type: ignore[arg-type]

@@ -22,9 +22,10 @@ result of this kernel is finite and needs no second check.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
+from numpy.typing import NDArray
 
 from netsim.jit import njit
 from netsim.power import kernel
@@ -103,19 +104,16 @@ def _step(  # noqa: PLR0917 (numba: positional)
     network (``FastCore._solve_compensated``; ``floating``): a pass where the general path
     would wake a source (``rules.wake_floating``) is then the general path's.
     """
-    e = np.zeros(0)
-    ie = np.zeros(0, np.int64)
-    fail = (e, e, np.zeros(0, np.bool_), e, e, 0.0, 0.0)
     if not (np.isfinite(np.sum(line_p)) and np.isfinite(np.sum(pos))):
         # a NaN or an infinity in the demand: the general path says which train
-        return 8, 0, np.zeros(0, np.int64), ie, ie, e, e, e, e, e, e, e, fail
+        return _fail(8)
     tsrc, term_p, term_a, term_b, src_warm = term
     src_p, src_n, src_comp = net[13], net[14], net[15]
     status, comp, tr_isl, idx, wt, rail_share, y_t, z, local, u0 = _insert(
         net, cond, pos, line_p, src_mode, zf, v0, src_p[tsrc], src_n[tsrc], floating
     )
     if status != 0:
-        return status, 0, comp, ie, ie, e, e, e, e, e, e, e, fail
+        return _fail(status)
     e_v, r_ohm = src[0], src[1]
     n_islands = src_comp.max() + 1 if src_comp.size else 0
     m, nt = cond.size, cond.size + tsrc.size
@@ -143,7 +141,7 @@ def _step(  # noqa: PLR0917 (numba: positional)
             floating
             and R.wake_floating(src_mode, src_comp, n_islands, src, tr_isl, mode, line_p, False)[0]
         ):
-            return 2, 0, comp, ie, ie, e, e, e, e, e, e, e, fail
+            return _fail(2)
         for k in range(m):
             p[k] = line_p[k] if mode[k] == L.T_FREE else 0.0
             fixed[k] = mode[k] == L.T_AT_LIMIT
@@ -152,7 +150,7 @@ def _step(  # noqa: PLR0917 (numba: positional)
         )
         iters += it
         if status != 0:
-            return 3, 0, comp, ie, ie, e, e, e, e, e, e, e, fail
+            return _fail(3)
         vf, src_u, cat_v, rail_v = kernel._outputs(
             v0, y_t, i_all, local, idx, wt, rail_share, src_p, src_n
         )
@@ -164,26 +162,28 @@ def _step(  # noqa: PLR0917 (numba: positional)
             src_i[tsrc[j]] += i_all[m + j]
         for k in range(nt):
             if not np.isfinite(u_all[k]):
-                return 4, 0, comp, ie, ie, e, e, e, e, e, e, e, fail
+                return _fail(4)
         u, i, cat_v, rail_v = u_all[:m], i_all[:m], cat_v[:m], rail_v[:m]
         for k in range(m):
             if line_p[k] > 0.0 and tab_f[k, 0] > 0.0 and u[k] < tab_u[k, 0]:
                 # on the constant-power floor of its table: the general path's branch check
-                return 5, 0, comp, ie, ie, e, e, e, e, e, e, e, fail
+                return _fail(5)
         new = R.train_modes(mode, line_p, u, i, vmax[:m])
         if R.source_modes(src_mode, src_u, src_i, src, simple)[0]:
             # a source changes piece: the caller takes the new modes' formulation
-            return 6, iters, comp, mode, new, u, i, vf, src_u, src_i, cat_v, rail_v, fail
+            tr_i, tr_f, limited, src_f = _pack(comp, mode, new, u, i, cat_v, rail_v, src_u, src_i)
+            return 6, iters, tr_i, tr_f, limited, src_f, vf, 0.0, 0.0
         if np.array_equal(new, mode):
-            res = _result_arrays(line_p, u, i, vf, src_u, src_i, cat_v, rail_v, src_p, src_n)
+            tr_i, tr_f, limited, src_f = _pack(comp, mode, new, u, i, cat_v, rail_v, src_u, src_i)
+            cat_loss, rail_loss = _result_arrays(line_p, vf, src_p, src_n, tr_f, limited, src_f)
             if not (
                 np.isfinite(np.sum(i)) and np.isfinite(np.sum(src_u) + np.sum(src_i))
-                and np.isfinite(res[5] + res[6])
+                and np.isfinite(cat_loss + rail_loss)
             ):  # fmt: skip
-                return 4, 0, comp, ie, ie, e, e, e, e, e, e, e, fail
-            return 0, iters, comp, mode, new, u, i, vf, src_u, src_i, cat_v, rail_v, res
+                return _fail(4)
+            return 0, iters, tr_i, tr_f, limited, src_f, vf, cat_loss, rail_loss
         if not _record(seen, src_mode, new):
-            return 7, 0, comp, ie, ie, e, e, e, e, e, e, e, fail
+            return _fail(7)
         mode, start = new, u_all
 
 
@@ -284,27 +284,67 @@ def _record(seen: Any, src_mode: Any, tr_mode: Any) -> bool:
     return True
 
 
+#: the rows of the steady kernel's packed results: ``tr_i`` (int64, a column per train),
+#: ``tr_f`` (float64, a column per train), ``src_f`` (float64, a column per source); one
+#: array each, not an array per quantity: numba boxes every array a kernel returns
+#: (about 0.5 us each, docs/performance.md, session 16)
+TR_COMP, TR_MODE, TR_NEW = 0, 1, 2
+TR_U, TR_I, TR_CAT_V, TR_RAIL_V, TR_P, TR_CURTAILED = 0, 1, 2, 3, 4, 5
+SRC_U, SRC_I, SRC_CURRENT, SRC_POWER = 0, 1, 2, 3
+
+
 @njit(cache=True)
-def _result_arrays(  # noqa: PLR0917 (numba: positional)
-    line_p: Any,
+def _fail(status: int) -> Any:
+    """The kernel's answer when the general path takes the step (status not 0 or 6)."""
+    return (status, 0, np.zeros((3, 0), np.int64), np.zeros((6, 0)), np.zeros(0, np.bool_),
+            np.zeros((4, 0)), np.zeros(0), 0.0, 0.0)  # fmt: skip
+
+
+@njit(cache=True)
+def _pack(  # noqa: PLR0917 (numba: positional)
+    comp: Any,
+    mode: Any,
+    new: Any,
     u: Any,
     i: Any,
-    vf: Any,
-    src_u: Any,
-    src_i: Any,
     cat_v: Any,
     rail_v: Any,
-    src_p: Any,
-    src_n: Any,
+    src_u: Any,
+    src_i: Any,
 ) -> Any:
-    """The derived result arrays of ``solver._result`` (every train fed, full demand)."""
-    p_line = u * i
-    curtailed = np.where(line_p < 0.0, np.maximum(p_line - line_p, 0.0), 0.0)
-    limited = (line_p > 0.0) & (p_line < line_p * (1.0 - 1e-12))
+    """The packed results (``TR_*``, ``SRC_*`` rows) with the pass's answer in them; the
+    derived rows (power, curtailment, the sources' current and power) still zero."""
+    m, ns = u.size, src_u.size
+    tr_i = np.empty((3, m), np.int64)
+    tr_f = np.zeros((6, m))
+    src_f = np.zeros((4, ns))
+    tr_i[TR_COMP], tr_i[TR_MODE], tr_i[TR_NEW] = comp, mode, new
+    tr_f[TR_U], tr_f[TR_I], tr_f[TR_CAT_V], tr_f[TR_RAIL_V] = u, i, cat_v, rail_v
+    src_f[SRC_U], src_f[SRC_I] = src_u, src_i
+    return tr_i, tr_f, np.zeros(m, np.bool_), src_f
+
+
+@njit(cache=True)
+def _result_arrays(  # noqa: PLR0917 (numba: positional)
+    line_p: Any, vf: Any, src_p: Any, src_n: Any, tr_f: Any, limited: Any, src_f: Any
+) -> Any:
+    """The derived result arrays of ``solver._result`` (every train fed, full demand), in
+    the packed rows; the catenary's and the rail network's losses."""
+    u, i, cat_v, rail_v = tr_f[TR_U], tr_f[TR_I], tr_f[TR_CAT_V], tr_f[TR_RAIL_V]
+    src_u, src_i = src_f[SRC_U], src_f[SRC_I]
+    for k in range(u.size):
+        p_line = u[k] * i[k]
+        tr_f[TR_P, k] = p_line
+        lp = line_p[k]
+        tr_f[TR_CURTAILED, k] = max(p_line - lp, 0.0) if lp < 0.0 else 0.0
+        limited[k] = lp > 0.0 and p_line < lp * (1.0 - 1e-12)
+    for j in range(src_u.size):
+        src_f[SRC_CURRENT, j] = -src_i[j]
+        src_f[SRC_POWER, j] = -src_u[j] * src_i[j]
     # losses by Tellegen's theorem on the catenary and on the rail network separately
     cat_loss = -np.dot(vf[src_p], src_i) - np.dot(cat_v, i)
     rail_loss = np.dot(vf[src_n], src_i) + np.dot(rail_v, i)
-    return p_line, curtailed, limited, -src_i, -src_u * src_i, cat_loss, rail_loss
+    return cat_loss, rail_loss
 
 
 def load_kernels() -> None:
@@ -346,14 +386,12 @@ def steady_solve(
     if out is None:
         _fallback()
         return None
-    _, src_mode, mode, iters, (comp, u, i, vf, src_u, _, cat_v, rail_v, res) = out
+    _, src_mode, iters, pk = out
     kernel.STATS["steady"] += 1
-    solver._tr_mode, solver._v_fixed, solver._tr_u = mode, vf, u.copy()
+    mode, u = pk.tr_i[TR_MODE], pk.tr_f[TR_U]
+    solver._tr_mode, solver._v_fixed, solver._tr_u = mode, pk.vf, u.copy()
     solver._src_mode = src_mode
-    arrays = (comp, mode, u, i, vf, src_u, cat_v, rail_v)
-    return _power_result(
-        arrays, res, power_w=power_w, onboard=onboard, src_mode=src_mode, iters=iters
-    )
+    return _power_result(pk, power_w=power_w, onboard=onboard, src_mode=src_mode, iters=iters)
 
 
 def probe(  # noqa: PLR0917
@@ -384,7 +422,10 @@ def probe(  # noqa: PLR0917
     out = _passes(solver, sp, static, lim, src_mode.copy(), tr_mode, warm, low_starts, passed)
     if out is None:
         return None
-    ms, src_out, mode, iters, (_, u, i, vf, src_u, src_i, cat_v, rail_v, _) = out
+    ms, src_out, iters, pk = out
+    tr_f, src_f, vf = pk.tr_f, pk.src_f, pk.vf
+    u, i, cat_v, rail_v = tr_f[TR_U], tr_f[TR_I], tr_f[TR_CAT_V], tr_f[TR_RAIL_V]
+    src_u, src_i, mode = src_f[SRC_U], src_f[SRC_I], pk.tr_i[TR_MODE]
     outcome = NewtonOutcome(u, True, iters, "ok", i)
     exact = not ms.floating  # the compensated formulation's is checked (``_verified``)
     pas = PassResult(src_u, src_i, u, i, outcome, vf, cat_v, rail_v, exact)
@@ -393,6 +434,19 @@ def probe(  # noqa: PLR0917
 
 #: the network, the sources, the trains' conductors, positions and demands, their limits
 Static = tuple[Any, Any, Any, Any, Any, Any]
+
+
+class Packed(NamedTuple):
+    """The steady kernel's answer: its packed rows (``TR_*``, ``SRC_*``), the node voltages
+    and the losses."""
+
+    tr_i: IntArray
+    tr_f: FloatArray
+    limited: NDArray[np.bool_]
+    src_f: FloatArray
+    vf: FloatArray
+    cat_loss: float
+    rail_loss: float
 
 
 def _static(  # noqa: PLR0917
@@ -425,7 +479,7 @@ def _passes(  # noqa: PLR0917
     warm: FloatArray,
     low_starts: bool = True,
     passed: list[IntArray] | None = None,
-) -> tuple[ModeSet, IntArray, IntArray, int, tuple[Any, ...]] | None:
+) -> tuple[ModeSet, IntArray, int, Packed] | None:
     """The active-set passes of one instant in the kernel, from these modes and warm start,
     the sources' re-selection between them in Python: the last mode set, the source and
     train modes, the iterations and the answer's arrays; None: the general path's case.
@@ -442,7 +496,7 @@ def _passes(  # noqa: PLR0917
             return None
         if passed is not None:
             passed.append(src_mode)
-        status, iters, comp, mode, new_tr, u, i, vf, src_u, src_i, cat_v, rail_v, res = _step(
+        status, iters, tr_i, tr_f, limited, src_f, vf, cat_loss, rail_loss = _step(
             *static, tr_mode, src_mode, warm, ms.zf, ms.v0, ms.law_a, ms.law_b,
             (*ms.term, src_warm), ms.floating, 1e-12 * solver.v_scale, seen, sp.simple,
         )  # fmt: skip
@@ -453,17 +507,19 @@ def _passes(  # noqa: PLR0917
             return None
         # the sources' new modes (``rules.source_modes``, as the kernel found them changed),
         # then on with both new mode sets
-        new_src = L.source_modes(sp, src_mode, src_u, src_i)
+        new_src = L.source_modes(sp, src_mode, src_f[SRC_U], src_f[SRC_I])
         if low_starts and not sp.simple and _delivery_limit(new_src):
             return None
-        if not _record(seen, new_src, new_tr):
+        if not _record(seen, new_src, tr_i[TR_NEW]):
             return None
-        src_mode, tr_mode, warm, src_warm = new_src, new_tr, u, src_u
+        src_mode, tr_mode, warm, src_warm = new_src, tr_i[TR_NEW], tr_f[TR_U], src_f[SRC_U]
         kernel.STATS["steady_resumed"] += 1
-    arrays = (src_u, src_i, u, i, vf, cat_v, rail_v)
-    if ms.verify and not _verified(solver, static, lim, src_mode, mode, arrays):
-        return None
-    return ms, src_mode, mode, iters_done, (comp, u, i, vf, src_u, src_i, cat_v, rail_v, res)
+    if ms.verify:
+        arrays = (src_f[SRC_U], src_f[SRC_I], tr_f[TR_U], tr_f[TR_I], vf, tr_f[TR_CAT_V],
+                  tr_f[TR_RAIL_V])  # fmt: skip
+        if not _verified(solver, static, lim, src_mode, tr_i[TR_MODE], arrays):
+            return None
+    return ms, src_mode, iters_done, Packed(tr_i, tr_f, limited, src_f, vf, cat_loss, rail_loss)
 
 
 def _verified(  # noqa: PLR0917
@@ -489,8 +545,7 @@ def _verified(  # noqa: PLR0917
 
 
 def _power_result(
-    arrays: tuple[Any, ...],
-    res: tuple[Any, ...],
+    pk: Packed,
     *,
     power_w: FloatArray,
     onboard: FloatArray,
@@ -498,30 +553,29 @@ def _power_result(
     iters: int,
 ) -> PowerResult:
     """The result of a steady step (``solver._result`` with every train fed, full demand)."""
-    comp, mode, u, i, vf, src_u, cat_v, rail_v = arrays
-    p_line, curtailed, limited, src_cur, src_pow, cat_loss, rail_loss = res
+    tr_i, tr_f, src_f = pk.tr_i, pk.tr_f, pk.src_f
     return PowerResult(
         converged=True,
         iterations=iters,
         status="ok",
         message="",
         max_load_factor=1.0,
-        train_voltage_v=u,
-        train_current_a=i,
-        train_power_w=p_line,
+        train_voltage_v=tr_f[TR_U],
+        train_current_a=tr_f[TR_I],
+        train_power_w=tr_f[TR_P],
         train_requested_w=power_w,
-        train_curtailed_w=curtailed,
+        train_curtailed_w=tr_f[TR_CURTAILED],
         train_onboard_w=onboard,
-        train_limited=limited,
-        train_mode=mode,
-        train_component=comp,
-        train_cat_v=cat_v,
-        train_rail_v=rail_v,
-        source_voltage_v=src_u,
-        source_current_a=src_cur,
-        source_power_w=src_pow,
+        train_limited=pk.limited,
+        train_mode=tr_i[TR_MODE],
+        train_component=tr_i[TR_COMP],
+        train_cat_v=tr_f[TR_CAT_V],
+        train_rail_v=tr_f[TR_RAIL_V],
+        source_voltage_v=src_f[SRC_U],
+        source_current_a=src_f[SRC_CURRENT],
+        source_power_w=src_f[SRC_POWER],
         source_mode=src_mode,
-        node_voltage_v=vf,
-        losses_catenary_w=float(cat_loss),
-        losses_rail_w=float(rail_loss),
+        node_voltage_v=pk.vf,
+        losses_catenary_w=float(pk.cat_loss),
+        losses_rail_w=float(pk.rail_loss),
     )
