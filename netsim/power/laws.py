@@ -17,6 +17,7 @@ modes, re-select every element's piece from the solution, repeat.
 
 from __future__ import annotations
 
+import copy
 from dataclasses import dataclass, field
 from functools import cached_property, partial
 from typing import Any
@@ -127,6 +128,16 @@ class SourceParams:
         return (f(self.e_v), f(self.r_ohm), b(self.allow_in), b(self.allow_out),
                 b(self.converter), f(self.v_dis), f(self.i_in), f(self.i_out), f(self.p_in),
                 f(self.p_out))  # fmt: skip
+
+    def with_e_v(self, e_v: FloatArray) -> SourceParams:
+        """These sources at the voltages ``e_v`` (a storage unit's OCV moves with its SOC),
+        every other array shared; ``simple`` (which ``e_v`` does not enter) and the compiled
+        rules' ``arrays`` carried over."""
+        new = copy.copy(self)
+        new.e_v = e_v
+        if "arrays" in self.__dict__:
+            new.__dict__["arrays"] = (f64(e_v), *self.arrays[1:])
+        return new
 
     def initial_modes(self) -> IntArray:
         """A fresh copy of the cold-start modes."""

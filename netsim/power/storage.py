@@ -46,21 +46,55 @@ class StorageState:
     def __init__(self, table: StorageTable) -> None:
         self.table = table
         self.soc = table.initial_soc.copy()
-        self._sp: SourceParams | None = None  # cached until the SOC changes
+        # the sources' parameters and the open-circuit voltages at the SOC they were built
+        # at; ``_moved``: the SOC has changed since (``advance``)
+        self._sp: SourceParams | None = None
+        self._sub: FeedTable | None = None
+        self._ocv: FloatArray | None = None
+        self._moved = False
+        self._table_k = [int(k) for k in np.flatnonzero(table.ocv_kind == OCV_TABLE)]
+        self._sqrt = np.flatnonzero(table.ocv_kind == OCV_SQRT)
 
     def ocv(self) -> FloatArray:
-        t = self.table
-        e = t.open_circuit_voltage_v.copy()
-        for k in np.flatnonzero(t.ocv_kind == OCV_TABLE):
-            e[k] = float(np.interp(self.soc[k], t.ocv_soc[k], t.ocv_voltage_v[k]))
-        sq = t.ocv_kind == OCV_SQRT
-        e[sq] = t.open_circuit_voltage_v[sq] * np.sqrt(np.clip(self.soc[sq], 0.0, None))
-        return e
+        """The open-circuit voltage of every storage unit at its SOC now (do not modify)."""
+        if self._ocv is None:
+            t, soc = self.table, self.soc
+            e = t.open_circuit_voltage_v.copy()
+            for k in self._table_k:
+                e[k] = float(np.interp(soc[k], t.ocv_soc[k], t.ocv_voltage_v[k]))
+            sq = self._sqrt
+            if sq.size:
+                e[sq] = t.open_circuit_voltage_v[sq] * np.sqrt(np.clip(soc[sq], 0.0, None))
+            self._ocv = e
+        return self._ocv
 
     def source_params(self, sub: FeedTable) -> SourceParams:
-        if self._sp is None:
-            self._sp = self._build(sub)
-        return self._sp
+        """The sources' parameters at the storage units' SOC now. After a step only the
+        storage's voltages (a passive unit's OCV) and its permission to charge or discharge
+        (its SOC limits) can have changed: the same object while neither did, else one that
+        shares every other array (``SourceParams.with_e_v``), so that what is cached on it
+        (the compiled rules' arrays, the steady formulation) stays valid as long as it can."""
+        sp = self._sp
+        if sp is None or sub is not self._sub:
+            sp = self._build(sub)
+        elif self._moved:
+            sp = self._after_step(sp, sub)
+        self._sp, self._sub, self._moved = sp, sub, False
+        return sp
+
+    def _after_step(self, sp: SourceParams, sub: FeedTable) -> SourceParams:
+        t, ns = self.table, len(sub.ids)
+        if not (
+            np.array_equal(sp.allow_in[ns:], self.soc < t.soc_max)
+            and np.array_equal(sp.allow_out[ns:], self.soc > t.soc_min)
+        ):
+            return self._build(sub)  # a unit reached or left an SOC limit (its modes change)
+        e_sto = np.where(t.converter, t.charge_above_v, self.ocv())
+        if np.array_equal(e_sto, sp.e_v[ns:]):
+            return sp
+        e_v = sp.e_v.copy()
+        e_v[ns:] = e_sto
+        return sp.with_e_v(e_v)
 
     def _build(self, sub: FeedTable) -> SourceParams:
         t = self.table
@@ -109,7 +143,7 @@ class StorageState:
         finite = np.isfinite(t.capacity_j)
         if finite.any():
             self.soc[finite] += d_stored[finite] / t.capacity_j[finite]
-            self._sp = None
+            self._ocv, self._moved = None, True
         terminal = p_term * dt_s
         return StorageStep(
             terminal_in_j=np.maximum(terminal, 0.0),
