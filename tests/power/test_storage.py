@@ -15,11 +15,12 @@ import pytest
 from netsim.power import PowerSolver, compile_network
 from netsim.power.laws import SourceParams
 from netsim.power.snapshot import parse_snapshot, snapshot_tables
+from netsim.power.topology import CompiledNetwork
 from tests.power.builders import line, sub
 from tests.power.test_stepping import LIMITS
 
 
-def _network(control: str, capacity_kwh: float):
+def _network(control: str, capacity_kwh: float) -> CompiledNetwork:
     # SOC limits close to the start: a small unit is charged or discharged past them
     # within the test's steps
     storage = {
