@@ -69,8 +69,7 @@ def parts(window: tuple[float, float] = QUICK) -> None:
         for _ in range(50):  # the compiled kernels loaded, the first trains running
             engine.step()
         clock = Clock()
-        for fn in ("sync_from_sumo", "observe", "drive", "prepare_efforts",
-                   "apply_line_response", "advance"):  # fmt: skip
+        for fn in ("sync_from_sumo", "plan_step", "apply_line_response", "advance"):
             clock.wrap(loop, fn, fn)
         for name in ("step", "read", "set_speed"):
             clock.wrap(traffic, name, f"traffic.{name}")

@@ -8,8 +8,10 @@ One step of length dt (docs/architecture.md has the picture)::
     stops                      a train whose SUMO stop ended aims at its next stop
     signals                    each driver sees the first red signal ahead (block
                                occupancy, netsim.traffic.signals)
-    observe + drive            driver requests (held where SUMO holds the train)
-    prepare_efforts            efforts after the lag, the demand at the pantograph
+    plan_step                  observe + drive: driver requests (held where SUMO holds
+                               the train); prepare_efforts: efforts after the lag, the
+                               demand at the pantograph (one compiled call,
+                               netsim.traffic.plan_kernel)
     power solve                voltages, delivered power, accepted regeneration
     apply_line_response        traction cut to what was delivered, refused regen burned
     advance                    motion and the trains' energy ledger
@@ -49,12 +51,13 @@ from netsim.power.limitation import Limitation
 from netsim.power.result import PowerResult
 from netsim.power.solver import PowerSolver
 from netsim.scenario import format_time
-from netsim.traffic.driver import SIGNAL_SLOT, STOP_SLOT, drive, new_driver, set_target
-from netsim.traffic.efforts import EffortPlan, StepContext, observe, prepare_efforts
+from netsim.traffic.driver import SIGNAL_SLOT, STOP_SLOT, new_driver, set_target
+from netsim.traffic.efforts import EffortPlan, StepContext
 from netsim.traffic.line_coupling import apply_line_response
 from netsim.traffic.motion import advance
 from netsim.traffic.signals import update_red_signals
 from netsim.traffic.state import Commands, new_state, sync_from_sumo
+from netsim.traffic.step import plan_step
 from netsim.traffic.sumo.adapter import Traffic
 from netsim.traffic.sumo.routes import VehicleInfo
 
@@ -350,17 +353,12 @@ class Engine:
             self.was_stopped[act] = stopped
         self._signals(act, track, chain)
 
-        # the physics works on the running trains only (slots not running keep their values)
-        ctx = observe(fleet, st, model.profile, dt_s=self.dt, trains=act)
-        drive(fleet, st, ctx, self.driver, model.envelopes, dt_s=self.dt, out=self.cmd, trains=act)
-        if np.count_nonzero(stopped):  # held with the brakes where SUMO holds them (a stop)
-            held = act[stopped]
-            fractions = self.cmd.fractions
-            fractions[0, held] = 0.0
-            fractions[1, held] = _HOLD_BRAKE
-        plan = prepare_efforts(fleet, st, ctx, self.cmd, dt_s=self.dt, trains=act)
-        elec = plan.electrical
-        demand = (elec.line_draw_w - elec.regen_offered_w)[act]
+        # the physics works on the running trains only (slots not running keep their values);
+        # held with the brakes where SUMO holds them (a stop)
+        ctx, plan, demand = plan_step(
+            fleet, st, model.profile, self.driver, model.envelopes, self.cmd, dt_s=self.dt,
+            trains=act, stopped=stopped, hold_brake=_HOLD_BRAKE,
+        )  # fmt: skip
         res = self._power(plan, ctx, act, track, chain, demand=demand)
         advance(fleet, st, plan, ctx, trains=act)
         self.traffic.set_speed(ids, st.speed_m_per_s[act])

@@ -25,11 +25,10 @@ from netsim.engine.gather import gather_trains
 from netsim.engine.record import TRAIN_COLUMNS
 from netsim.power import kernel as power_kernel
 from netsim.power import laws, steady, terminal_newton
-from netsim.traffic.driver import drive
-from netsim.traffic.efforts import observe, prepare_efforts
 from netsim.traffic.line_coupling import apply_line_response
 from netsim.traffic.motion import advance
 from netsim.traffic.state import sync_from_sumo
+from netsim.traffic.step import plan_step
 
 if TYPE_CHECKING:
     from netsim.engine.loop import Engine
@@ -47,9 +46,10 @@ def warm_up(engine: Engine) -> None:
     empty = np.zeros(0)
     dt = engine.dt
     sync_from_sumo(fleet, st, speed_m_per_s=empty, position_m=empty, trains=none)
-    ctx = observe(fleet, st, model.profile, dt_s=dt, trains=none)
-    drive(fleet, st, ctx, engine.driver, model.envelopes, dt_s=dt, out=engine.cmd, trains=none)
-    plan = prepare_efforts(fleet, st, ctx, engine.cmd, dt_s=dt, trains=none)
+    ctx, plan, _ = plan_step(
+        fleet, st, model.profile, engine.driver, model.envelopes, engine.cmd, dt_s=dt,
+        trains=none, stopped=np.zeros(0, np.bool_), hold_brake=1.0,
+    )  # fmt: skip
     apply_line_response(
         fleet, st, plan, ctx, pantograph_voltage_v=empty, accepted_regen_w=empty,
         delivered_power_w=empty, trains=none,
