@@ -69,7 +69,7 @@ def parts(window: tuple[float, float] = QUICK) -> None:
         for _ in range(50):  # the compiled kernels loaded, the first trains running
             engine.step()
         clock = Clock()
-        for fn in ("sync_from_sumo", "plan_step", "apply_line_response", "advance"):
+        for fn in ("sync_from_sumo", "plan_step", "move_step"):
             clock.wrap(loop, fn, fn)
         for name in ("step", "read", "set_speed"):
             clock.wrap(traffic, name, f"traffic.{name}")

@@ -33,7 +33,7 @@ KERNEL_MODULES = (
     "power/steady.py",
     "traffic/driver_kernel.py",
     "traffic/kernel.py",
-    "traffic/plan_kernel.py",
+    "traffic/step_kernel.py",
     "traffic/signals.py",
 )
 

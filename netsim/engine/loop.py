@@ -11,10 +11,11 @@ One step of length dt (docs/architecture.md has the picture)::
     plan_step                  observe + drive: driver requests (held where SUMO holds
                                the train); prepare_efforts: efforts after the lag, the
                                demand at the pantograph (one compiled call,
-                               netsim.traffic.plan_kernel)
+                               netsim.traffic.step_kernel)
     power solve                voltages, delivered power, accepted regeneration
-    apply_line_response        traction cut to what was delivered, refused regen burned
-    advance                    motion and the trains' energy ledger
+    move_step                  apply_line_response: traction cut to what was delivered,
+                               refused regen burned; advance: motion and the trains'
+                               energy ledger (one compiled call, netsim.traffic.step_kernel)
     traffic.set_speed          the speed each train ends the step with
     record                     the step's record (the trains' columns gathered in one
                                compiled call, netsim.engine.gather) to the sinks
@@ -52,12 +53,10 @@ from netsim.power.result import PowerResult
 from netsim.power.solver import PowerSolver
 from netsim.scenario import format_time
 from netsim.traffic.driver import SIGNAL_SLOT, STOP_SLOT, new_driver, set_target
-from netsim.traffic.efforts import EffortPlan, StepContext
-from netsim.traffic.line_coupling import apply_line_response
-from netsim.traffic.motion import advance
+from netsim.traffic.efforts import EffortPlan
 from netsim.traffic.signals import update_red_signals
 from netsim.traffic.state import Commands, new_state, sync_from_sumo
-from netsim.traffic.step import plan_step
+from netsim.traffic.step import move_step, plan_step
 from netsim.traffic.sumo.adapter import Traffic
 from netsim.traffic.sumo.routes import VehicleInfo
 
@@ -359,9 +358,9 @@ class Engine:
             fleet, st, model.profile, self.driver, model.envelopes, self.cmd, dt_s=self.dt,
             trains=act, stopped=stopped, hold_brake=_HOLD_BRAKE,
         )  # fmt: skip
-        res = self._power(plan, ctx, act, track, chain, demand=demand)
-        advance(fleet, st, plan, ctx, trains=act)
-        self.traffic.set_speed(ids, st.speed_m_per_s[act])
+        res = self._power(act, track, chain, demand=demand)
+        line = None if res is None else (res.train_voltage_v, res.train_power_w)
+        self.traffic.set_speed(ids, move_step(fleet, st, plan, ctx, trains=act, line=line))
         rec = self._record(plan, act, track, chain, speed=speed, demand=demand, res=res)
         self.tally.step(rec, self.dt)
         if self.steps % _WATCH_EVERY == 0:
@@ -381,17 +380,11 @@ class Engine:
         return self._lim, self._vmax
 
     def _power(
-        self,
-        plan: EffortPlan,
-        ctx: StepContext,
-        act: IntArray,
-        track: IntArray,
-        chain: FloatArray,
-        *,
-        demand: FloatArray,
+        self, act: IntArray, track: IntArray, chain: FloatArray, *, demand: FloatArray
     ) -> PowerResult | None:
-        """Solve the network for the running trains and hand the answer back to them (the
-        plan's efforts become those the line allows); None with an ideal supply."""
+        """Solve the network for the running trains (the step's storage and energy accounts
+        follow it; ``move_step`` then hands the answer to the trains: their efforts become
+        those the line allows); None with an ideal supply."""
         if self.power is None or self.solver is None or self.ledger is None:
             return None
         lim, vmax = self._limits(act)
@@ -401,17 +394,6 @@ class Engine:
             self.collapse_steps += 1
         elif not res.converged:
             self.nonconverged_steps += 1
-        p = res.train_power_w
-        apply_line_response(
-            self.model.fleet,
-            self.state,
-            plan,
-            ctx,
-            pantograph_voltage_v=res.train_voltage_v,
-            accepted_regen_w=np.maximum(-p, 0.0),
-            delivered_power_w=np.maximum(p, 0.0),
-            trains=act,
-        )
         self.last_solve = (res, cond, chain.copy())
         storage = self.solver.advance(res, self.dt)
         self.ledger.add(res, self.dt, storage, train_index=act)

@@ -25,10 +25,8 @@ from netsim.engine.gather import gather_trains
 from netsim.engine.record import TRAIN_COLUMNS
 from netsim.power import kernel as power_kernel
 from netsim.power import laws, steady, terminal_newton
-from netsim.traffic.line_coupling import apply_line_response
-from netsim.traffic.motion import advance
 from netsim.traffic.state import sync_from_sumo
-from netsim.traffic.step import plan_step
+from netsim.traffic.step import move_step, plan_step
 
 if TYPE_CHECKING:
     from netsim.engine.loop import Engine
@@ -50,11 +48,9 @@ def warm_up(engine: Engine) -> None:
         fleet, st, model.profile, engine.driver, model.envelopes, engine.cmd, dt_s=dt,
         trains=none, stopped=np.zeros(0, np.bool_), hold_brake=1.0,
     )  # fmt: skip
-    apply_line_response(
-        fleet, st, plan, ctx, pantograph_voltage_v=empty, accepted_regen_w=empty,
-        delivered_power_w=empty, trains=none,
-    )  # fmt: skip
-    advance(fleet, st, plan, ctx, trains=none)
+    time_s = st.time_s
+    move_step(fleet, st, plan, ctx, trains=none, line=(empty, empty))
+    st.time_s = time_s  # (advancing no train still counts the step's time)
     engine._signals(none, none, empty)
     gather_trains(
         np.empty((len(TRAIN_COLUMNS), 0)), none, chainage_m=empty, speed_m_per_s=empty,

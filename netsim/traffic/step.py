@@ -1,9 +1,11 @@
-"""The train physics of a coupled step before the power solve, in one compiled call.
+"""The train physics of a coupled step, in one compiled call on each side of the solve.
 
 ``plan_step`` is the sequence ``observe`` → ``drive`` → brakes held at a stop →
-``prepare_efforts`` (each documented in its module), and the trains' line demand; the
-engine calls it every step (``netsim.engine.loop``), the separate functions remain the
-library's API. ``netsim.traffic.plan_kernel`` has the compiled sequence.
+``prepare_efforts``, and the trains' line demand; ``move_step`` is
+``apply_line_response`` → ``advance``, and the trains' new speeds (each stage documented
+in its module). The engine calls them every step (``netsim.engine.loop``); the separate
+functions remain the library's API. ``netsim.traffic.step_kernel`` has the compiled
+sequences.
 """
 
 from __future__ import annotations
@@ -11,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from netsim.traffic import kernel, plan_kernel
+from netsim.traffic import kernel, step_kernel
 from netsim.traffic.driver import DriverState
 from netsim.traffic.efforts import EffortPlan, ElectricalSplit, StepContext, electrical_args
 from netsim.traffic.envelope import SpeedEnvelopes
@@ -19,7 +21,7 @@ from netsim.traffic.fleet import Fleet
 from netsim.traffic.line_profile import LineProfile
 from netsim.traffic.state import Commands, TrainState
 
-__all__ = ["plan_step"]
+__all__ = ["move_step", "plan_step"]
 
 FloatArray = NDArray[np.float64]
 
@@ -46,7 +48,7 @@ def plan_step(  # noqa: PLR0917 (the stages' inputs, as observe, drive take them
     demand = np.empty(trains.size)
     table, n_current, inv_current, has_const, has_storage = electrical_args(fleet)
     dt = float(dt_s)
-    plan_kernel.plan(
+    step_kernel.plan(
         ctx.values, values, demand, trains, state.values, dt, fleet.per_train,
         fleet.speed_tables, fleet.row_offsets, fleet.n_speed, 1.0 / fleet.speed_step_m_per_s,
         profile.elevation_table, profile.curve_table, profile.has_curves, commands.fractions,
@@ -56,3 +58,34 @@ def plan_step(  # noqa: PLR0917 (the stages' inputs, as observe, drive take them
         float(hold_brake), table, n_current, inv_current, has_const, has_storage,
     )  # fmt: skip
     return ctx, EffortPlan(dt_s=dt, values=values, electrical=ElectricalSplit(values)), demand
+
+
+def move_step(
+    fleet: Fleet,
+    state: TrainState,
+    plan: EffortPlan,
+    ctx: StepContext,
+    *,
+    trains: NDArray[np.intp],
+    line: tuple[FloatArray, FloatArray] | None,
+) -> FloatArray:
+    """``apply_line_response`` with the line's answer ``line`` = (pantograph voltage, power
+    delivered: > 0 drawn, < 0 regeneration accepted; an entry per train of ``trains``), or
+    none (an ideal supply: None), then ``advance``: the speed each train of ``trains`` ends
+    the step with, m/s."""
+    speed = np.empty(trains.size)
+    table, n_current, inv_current, has_const, has_storage = electrical_args(fleet)
+    voltage, power = (np.ascontiguousarray(a, np.float64) for a in line or (_NONE, _NONE))
+    dt = float(plan.dt_s)
+    step_kernel.move(
+        speed, trains, plan.values, ctx.values, state.values, state.energy.values,
+        fleet.per_train, line is not None, voltage, power, fleet.row_offsets, table,
+        n_current, inv_current, has_const, has_storage, dt,
+    )  # fmt: skip
+    if line is not None:
+        plan.line_limited = True
+    state.time_s += dt
+    return speed
+
+
+_NONE = np.zeros(0)

@@ -1,6 +1,7 @@
-"""``plan_step`` (one compiled call) is the sequence of the stages it replaces in the
-engine's step: ``observe``, ``drive``, the brakes held where SUMO holds a train, and
-``prepare_efforts``, on the running slots only."""
+"""``plan_step`` and ``move_step`` (one compiled call each) are the sequences of the stages
+they replace in the engine's step: ``observe``, ``drive``, the brakes held where SUMO
+holds a train and ``prepare_efforts``; ``apply_line_response`` and ``advance``; on the
+running slots only."""
 
 from __future__ import annotations
 
@@ -14,10 +15,12 @@ from netsim.traffic.driver import STOP_SLOT, drive, new_driver, set_target
 from netsim.traffic.efforts import observe, prepare_efforts
 from netsim.traffic.envelope import EnvelopeSpec, build_envelopes
 from netsim.traffic.fleet import compile_fleet
+from netsim.traffic.line_coupling import apply_line_response
 from netsim.traffic.line_profile import LineProfile
+from netsim.traffic.motion import advance
 from netsim.traffic.simulate import step
 from netsim.traffic.state import Commands, new_state
-from netsim.traffic.step import plan_step
+from netsim.traffic.step import move_step, plan_step
 from tests.traffic.conftest import stock_dict
 
 HOLD = 0.8
@@ -76,3 +79,43 @@ def test_plan_step_is_observe_drive_hold_prepare(dt_s: float) -> None:
             checked += bool(np.any(demand > 0.0)) + bool(np.any(demand < 0.0))
         step(fleet, state, profile, dt_s=dt_s, commands=cmd, driver=driver, envelopes=envelopes)
     assert checked >= 6  # states with trains drawing and with trains braking electrically
+
+
+@pytest.mark.parametrize("answered", [True, False])
+def test_move_step_is_line_response_then_advance(answered: bool) -> None:
+    """With the line's answer (voltages, delivered power: some trains drawing less than
+    they asked, some regenerating with part refused) or an ideal supply (None)."""
+    fleet, state, profile, driver, envelopes = _setup()
+    cmd = Commands.zeros(fleet.n)
+    trains = np.array([0, 2, 3, 4], np.intp)
+    rng = np.random.default_rng(7)
+    checked = 0
+    for k in range(120):
+        ctx, plan, demand = plan_step(
+            fleet, state, profile, driver, envelopes, cmd, dt_s=1.0, trains=trains,
+            stopped=np.zeros(trains.size, np.bool_), hold_brake=HOLD,
+        )  # fmt: skip
+        if k % 10 == 0:
+            voltage = rng.uniform(2000.0, 3900.0, trains.size)
+            power = demand * rng.uniform(0.3, 1.0, trains.size)  # delivered / accepted
+            line = (voltage, power) if answered else None
+            a = copy.deepcopy((state, plan, ctx))
+            b = copy.deepcopy(a)
+            st, pl, cx = a
+            if line is not None:
+                apply_line_response(
+                    fleet, st, pl, cx, pantograph_voltage_v=voltage,
+                    accepted_regen_w=np.maximum(-power, 0.0),
+                    delivered_power_w=np.maximum(power, 0.0), trains=trains,
+                )  # fmt: skip
+            advance(fleet, st, pl, cx, trains=trains)
+            speed = move_step(fleet, b[0], b[1], b[2], trains=trains, line=line)
+            assert np.array_equal(b[0].values, st.values)
+            assert np.array_equal(b[0].energy.values, st.energy.values)
+            assert np.array_equal(b[1].values, pl.values)
+            assert b[1].line_limited == pl.line_limited == answered
+            assert b[0].time_s == st.time_s
+            assert np.array_equal(speed, st.speed_m_per_s[trains])
+            checked += bool(np.any(power < 0.0))
+        step(fleet, state, profile, dt_s=1.0, commands=cmd, driver=driver, envelopes=envelopes)
+    assert checked >= 2  # states with regeneration refused in part
