@@ -131,6 +131,10 @@ def run(args: argparse.Namespace) -> int:
     if status == "interrupted":
         print(f"netsim run: {result.outcome.message}; results up to then written", file=sys.stderr)
         return 130
+    if result.late_signal is not None:
+        print(f"netsim run: {result.late_signal} while the results were written: they are "
+              "complete", file=sys.stderr)  # fmt: skip
+        return 130
     if status != "finished":
         print(f"netsim run: {status}: {result.outcome.message}", file=sys.stderr)
         return 1

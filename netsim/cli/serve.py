@@ -100,6 +100,7 @@ def _check(args: argparse.Namespace, default_id: str) -> str:
 
 
 def serve(args: argparse.Namespace) -> int:
+    from netsim.engine.interrupts import Deferred
     from netsim.engine.report import format_summary, progress_bar
     from netsim.engine.run import run_scenario
     from netsim.service.service import ServeOptions, Service
@@ -132,11 +133,15 @@ def serve(args: argparse.Namespace) -> int:
         finally:
             if bar is not None:
                 bar.close()
-        service.finish(result.engine, result.outcome, result.summary)
-        out = options.out_dir
-        assert out is not None
-        text = json.dumps(result.summary, indent=2, allow_nan=False) + "\n"
-        (out / "summary.json").write_text(text)
+        late = Deferred()
+        with late.holding():  # a signal now waits until the summary is written
+            service.finish(result.engine, result.outcome, result.summary)
+            out = options.out_dir
+            assert out is not None
+            text = json.dumps(result.summary, indent=2, allow_nan=False) + "\n"
+            (out / "summary.json").write_text(text)
+        if late.pending is not None and result.late_signal is None:
+            result.late_signal = late.signal_name
         print(format_summary(result.summary))
         print(f"results: {out}/summary.json, {out}/control.jsonl, {out}/trains.parquet, ...")
         _linger(args.linger)
@@ -147,6 +152,10 @@ def serve(args: argparse.Namespace) -> int:
     if status == "interrupted":
         print(f"netsim serve: {result.outcome.message}; results up to then written",
               file=sys.stderr)  # fmt: skip
+        return 130
+    if result.late_signal is not None:
+        print(f"netsim serve: {result.late_signal} while the results were written: they are "
+              "complete", file=sys.stderr)  # fmt: skip
         return 130
     if status not in ("finished", "stopped"):
         print(f"netsim serve: {status}: {result.outcome.message}", file=sys.stderr)

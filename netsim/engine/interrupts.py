@@ -6,7 +6,8 @@ returned a result with an exception set`` instead, and the run would end in a tr
 without its results. While a run steps, :class:`Deferred` holds the signal until the
 step is over; outside a step (between steps: pacing, a paused service) it raises at
 once. A second signal during the same step raises at once too (a stuck step can still
-be left).
+be left). :meth:`Deferred.holding` holds a signal over work that must not be cut short
+(writing a run's results): the caller reads ``pending`` when it is done.
 """
 
 from __future__ import annotations
@@ -51,6 +52,18 @@ class Deferred:
         finally:
             for s, handler in previous.items():
                 signal.signal(s, handler)
+
+    @contextmanager
+    def holding(self) -> Iterator[None]:
+        """Hold the first signal (``pending``, ``signal_name``) until the block ends, instead
+        of raising it; a second one raises. Handlers installed inside (a run's stepping)
+        take over while they are."""
+        with self.handling():
+            self._in_step = True
+            try:
+                yield
+            finally:
+                self._in_step = False
 
     def step(self) -> _Step:
         """A step: a signal arriving now is raised when it ends (a plain context manager:

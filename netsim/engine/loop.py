@@ -164,6 +164,8 @@ class Engine:
         self.steps = 0
         self.collapse_steps = 0
         self.nonconverged_steps = 0
+        #: a signal that came while the results were written (``run``), held until they were
+        self.late_signal: str | None = None
         if warm:  # numba loads the step's kernels now, not in the first steps with a train
             warm_up(self)
 
@@ -488,11 +490,20 @@ class Engine:
         ids, pos = self.model.vehicle_ids, self.state.position_m
         return ", ".join(f"{ids[k]} at {pos[k]:.0f} m" for k in self.slots.active) or "no train"
 
-    def run(self, *, progress: object = None, control: Control | None = None) -> RunOutcome:
+    def run(
+        self,
+        *,
+        progress: object = None,
+        control: Control | None = None,
+        finish: Callable[[RunOutcome], None] | None = None,
+    ) -> RunOutcome:
         """Step until the end of the window (or every vehicle has left); sinks get every
         step; Ctrl-C, a deadlock or a solver failure end the run with the results so far.
         ``control(engine)`` runs before the first step and between steps (pause, pacing,
-        live changes: the service); its ``False`` stops the run (outcome "stopped")."""
+        live changes: the service); its ``False`` stops the run (outcome "stopped").
+        ``finish(outcome)`` runs after the sinks have finished (the run's summary). While
+        they and it write the results, a Ctrl-C or SIGTERM is held until they are done
+        (``late_signal`` then names it; a second one raises at once)."""
         for sink in self.sinks:
             sink.start(self.model)
         outcome = RunOutcome("finished", "", self.time_s)
@@ -514,9 +525,14 @@ class Engine:
             outcome = RunOutcome("failed", message, self.time_s)
         finally:
             gc.unfreeze()
-            self.traffic.close()
-            for sink in self.sinks:
-                sink.finish(outcome)
+            late = Deferred()
+            with late.holding():
+                self.traffic.close()
+                for sink in self.sinks:
+                    sink.finish(outcome)
+                if finish is not None:
+                    finish(outcome)
+            self.late_signal = late.signal_name if late.pending is not None else None
         return outcome
 
     def _steps(self, progress: object, control: Control | None, signals: Deferred) -> RunOutcome:

@@ -70,6 +70,9 @@ class RunResult:
     summary: dict[str, Any]
     wall_time_s: float
     setup_s: float
+    #: a signal (SIGINT, SIGTERM) that came after the last step, while the results were
+    #: being written: held until they were (the outcome is the run's, the results complete)
+    late_signal: str | None = None
 
 
 def sumo_traffic(
@@ -136,15 +139,21 @@ def run_model(
         solver_method=options.solver_method,
     )
     t0 = time.perf_counter()
-    outcome = engine.run(progress=progress, control=control)
-    wall = time.perf_counter() - t0
-    summary = build_summary(engine, outcome, wall_time_s=wall + setup_s)
-    summary["setup_s"] = round(setup_s, 3)
-    if options.out_dir is not None:
-        options.out_dir.mkdir(parents=True, exist_ok=True)
-        path = options.out_dir / "summary.json"
-        path.write_text(json.dumps(summary, indent=2, allow_nan=False) + "\n")
-    return RunResult(engine, outcome, summary, wall, setup_s)
+    done: dict[str, Any] = {}
+
+    def write_summary(outcome: RunOutcome) -> None:
+        # after the sinks, a signal held until it is written (``Engine.run``)
+        done["wall"] = wall = time.perf_counter() - t0
+        done["summary"] = summary = build_summary(engine, outcome, wall_time_s=wall + setup_s)
+        summary["setup_s"] = round(setup_s, 3)
+        if options.out_dir is not None:
+            options.out_dir.mkdir(parents=True, exist_ok=True)
+            path = options.out_dir / "summary.json"
+            path.write_text(json.dumps(summary, indent=2, allow_nan=False) + "\n")
+
+    outcome = engine.run(progress=progress, control=control, finish=write_summary)
+    summary, wall = done["summary"], done["wall"]
+    return RunResult(engine, outcome, summary, wall, setup_s, engine.late_signal)
 
 
 def run_scenario(

@@ -282,8 +282,10 @@ def test_ctrl_c_writes_the_results_so_far(tmp_path: Path) -> None:
     out = tmp_path / "out"
     env = dict(os.environ, PYTHONPATH=str(repo))
     proc = subprocess.Popen(
+        # a window far longer than the test's 2 s of stepping (06:00-10:00 had become short
+        # enough that the signal came while the results were written)
         [sys.executable, "-m", "netsim", "run", "timetables/direttissima.yaml",
-         "--from", "06:00", "--until", "10:00", "--out", str(out)],
+         "--from", "06:00", "--until", "22:00", "--out", str(out)],
         cwd=repo, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
     )  # fmt: skip
     assert proc.stderr is not None
