@@ -13,7 +13,7 @@ from tests.power.builders import line, sub
 LIMITS = {"max_voltage_v": 3900.0, "min_voltage_v": 2000.0, "zero_power_voltage_v": 1000.0}
 
 
-def network_with_storage(control: str = "passive"):
+def network_with_storage(control: str = "passive", **storage_fields: object):
     storage = {
         "id": "B",
         "chainage_m": 20000.0,
@@ -33,6 +33,7 @@ def network_with_storage(control: str = "passive"):
             control={"mode": "converter", "charge_above_v": 3650.0, "discharge_below_v": 3400.0},
             max_power_w=1.5e6,
         )
+    storage.update(storage_fields)
     data = line(subs=[sub("S1", 0.0), sub("S2", 40000.0, reversible=True)], storage=[storage])
     return compile_network(snapshot_tables(parse_snapshot(data)))
 

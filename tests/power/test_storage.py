@@ -12,38 +12,16 @@ import dataclasses
 import numpy as np
 import pytest
 
-from netsim.power import PowerSolver, compile_network
+from netsim.power import PowerSolver
 from netsim.power.laws import SourceParams
-from netsim.power.snapshot import parse_snapshot, snapshot_tables
 from netsim.power.topology import CompiledNetwork
-from tests.power.builders import line, sub
-from tests.power.test_stepping import LIMITS
+from tests.power.test_stepping import LIMITS, network_with_storage
 
 
 def _network(control: str, capacity_kwh: float) -> CompiledNetwork:
     # SOC limits close to the start: a small unit is charged or discharged past them
     # within the test's steps
-    storage = {
-        "id": "B",
-        "chainage_m": 20000.0,
-        "tracks": ["T1"],
-        "series_resistance_ohm": 0.05,
-        "technology": "battery",
-        "capacity_kwh": capacity_kwh,
-        "soc_initial": 0.5,
-        "soc_min": 0.45,
-        "soc_max": 0.55,
-        "efficiency": 0.95,
-        "parallel_resistance_ohm": 5000.0,
-        "open_circuit_voltage": {"soc": [0.0, 1.0], "voltage_v": [3300.0, 3800.0]},
-    }
-    if control == "converter":
-        storage.update(
-            control={"mode": "converter", "charge_above_v": 3650.0, "discharge_below_v": 3500.0},
-            max_power_w=1.5e6,
-        )
-    data = line(subs=[sub("S1", 0.0), sub("S2", 40000.0)], storage=[storage])
-    return compile_network(snapshot_tables(parse_snapshot(data)))
+    return network_with_storage(control, capacity_kwh=capacity_kwh, soc_min=0.45, soc_max=0.55)
 
 
 def _same(a: SourceParams, b: SourceParams) -> None:
