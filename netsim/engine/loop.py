@@ -513,16 +513,20 @@ class Engine:
         # metro's live service one took 36 ms in the middle of the run, every query then
         # waiting for it); unfrozen at the end, so that it can be collected after the run
         gc.freeze()
+        ended = False  # the stepping ended with an outcome (else an exception goes up)
         try:
             with signals.handling():
                 outcome = self._steps(progress, control, signals)
+            ended = True
         except KeyboardInterrupt:
             by = "the user (Ctrl-C)" if signals.signal_name in ("", "SIGINT") else "SIGTERM"
             outcome = RunOutcome("interrupted", f"stopped by {by}", self.time_s)
+            ended = True
         except NetsimError as exc:
             # e.g. a network the solver cannot solve at all: say where and when, keep results
             message = f"at {format_time(self.time_s)} ({self.where()}): {exc}"
             outcome = RunOutcome("failed", message, self.time_s)
+            ended = True
         finally:
             gc.unfreeze()
             late = Deferred()
@@ -530,7 +534,7 @@ class Engine:
                 self.traffic.close()
                 for sink in self.sinks:
                     sink.finish(outcome)
-                if finish is not None:
+                if finish is not None and ended:  # (no summary of a run a bug ended)
                     finish(outcome)
             self.late_signal = late.signal_name if late.pending is not None else None
         return outcome
