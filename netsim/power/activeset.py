@@ -257,8 +257,12 @@ class ActiveSet:
         ``FACTOR_TOL``: a bracket [feasible, infeasible] narrowed by bisection, with probes
         placed towards the fold where the answers show one (:func:`_fold_estimate`); the
         search ends when the bracket is that narrow, or when the last feasible point lies
-        within it of a fold estimate that two successive estimates agree on."""
-        lo_out = self.active_set(self.sp.initial_modes(), self.free_modes(), None, 0.0)
+        within it of a fold estimate that two successive estimates agree on. The probes,
+        the zero-demand start among them, run in the kernel where it applies
+        (:meth:`_search_pass`)."""
+        lo_out = self._probe(None, 0.0, low_starts=True) if self.single_branch else None
+        if lo_out is None:
+            lo_out = self.active_set(self.sp.initial_modes(), self.free_modes(), None, 0.0)
         if lo_out is None:
             raise_solver(self.failure)
         lo, hi = 0.0, 1.0
