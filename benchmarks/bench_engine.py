@@ -17,7 +17,8 @@ Cases (``--case NAME`` runs one and prints its JSON):
 * ``one-trip``  one ETR1000 Firenze -> Roma (FR9301, non-stop), coupled
 * ``metro``     the densest hour of metro-750v.yaml (most trips running), coupled
 * ``collapse``  tiny.yaml on a weak supply (one substation out, 0.25 ohm/km catenary,
-                a 12 MW train, no low-voltage limitation): solve times by status
+                a 12 MW train, no low-voltage limitation): solve times by status, eight
+                collapsing steps in a row (the first is dearer: no collapse before it)
 """
 
 from __future__ import annotations
@@ -328,6 +329,7 @@ def case_collapse(args: argparse.Namespace) -> dict[str, Any]:
     res["solve_by_status"] = {
         k: {
             "n": len(v),
+            "first_s": v[0],  # a collapse's first step: no collapsed solve before it
             "min_s": min(v),
             "median_s": statistics.median(v),
             "max_s": max(v),
@@ -544,6 +546,7 @@ def report(r: dict[str, dict[str, Any]], quick: bool) -> None:
         print(
             f"  {status:18s} n={v['n']:5d}  min {v['min_s'] * 1e3:8.2f} ms  median "
             f"{v['median_s'] * 1e3:8.2f} ms  max {v['max_s'] * 1e3:8.2f} ms"
+            + (f"  first {v['first_s'] * 1e3:.2f} ms" if "first_s" in v else "")
         )
     normal = [v["median_s"] for s_, v in st.items() if s_ == "ok"]
     if "voltage_collapse" in st and normal:

@@ -83,6 +83,7 @@ class ActiveSet:
         self.n_islands = int(src_comp.max(initial=-1)) + 1
         self.failure = ""
         self.iterations = 0
+        self.below_full = False  # set by ``max_feasible``
         #: sources whose mode changed in any pass so far (narrows the last-resort search)
         self.varied_sources = np.zeros(sp.e_v.size, bool)
         self._first_src: IntArray | None = None
@@ -259,7 +260,8 @@ class ActiveSet:
         search ends when the bracket is that narrow, or when the last feasible point lies
         within it of a fold estimate that two successive estimates agree on. The probes,
         the zero-demand start among them, run in the kernel where it applies
-        (:meth:`_search_pass`)."""
+        (:meth:`_search_pass`). ``below_full`` then says whether the search alone showed the
+        full demand infeasible: a probe below it failed, or the branch peaks below it."""
         lo_out = self._probe(None, 0.0, low_starts=True) if self.single_branch else None
         if lo_out is None:
             lo_out = self.active_set(self.sp.initial_modes(), self.free_modes(), None, 0.0)
@@ -271,14 +273,17 @@ class ActiveSet:
         # converged points of the current mode set: (factor, sum of the train voltages)
         points: list[tuple[float, float]] = [(0.0, float(np.sum(best[0].tr_u)))]
         last_top: float | None = None
+        self.below_full = False
         for _ in range(MAX_PROBES):
             if hi - lo < FACTOR_TOL:
+                self.below_full = hi < 1.0  # a probe below the full demand failed
                 break
             top = _fold_estimate(points)
             if top is not None and not lo < top + 0.5 * FACTOR_TOL <= hi:
                 top = None  # no fold in the bracket (or a kink: a mode change)
             agreed = top is not None and last_top is not None and abs(top - last_top) < FACTOR_TOL
             if agreed and top is not None and top - lo <= 0.5 * FACTOR_TOL:
+                self.below_full = True  # the branch peaks below hi <= 1
                 break  # at the fold: the estimates agree and the last point is on it
             probe = _probe(lo, hi, top, last_top, points)
             last_top = top

@@ -82,6 +82,7 @@ class PowerSolver:
         self._zero = np.zeros(0)
         self._src_comp = net.node_cat_island[net.src_p]
         self._v_fixed: FloatArray | None = None
+        self._collapsed = False  # the last solve's status was voltage_collapse
         self._steady_net = steady_inputs(self) if self._fast is not None else ()
         self._steady_mode: tuple[Any, ...] | None = None  # last source mode set (steady.py)
 
@@ -132,6 +133,7 @@ class PowerSolver:
                 self, conductor, position_m, power_w, line_p=line_p, onboard=onboard, lim=lim
             )
             if res is not None:
+                self._collapsed = False
                 return res  # finite: the kernel checked demand and answer (steady.py)
         _check_demand(power_w, position_m)
         loc = locate(self.net, conductor, np.asarray(position_m, np.float64).reshape(n))
@@ -175,19 +177,26 @@ class PowerSolver:
             state.fast_probe = partial(
                 steady_probe, self, conductor, np.asarray(position_m, np.float64), line_p, lim
             )
-        out = state.active_set(src_mode, tr_mode, warm_u)
+        out: Outcome | None = None
         searched: tuple[float, Outcome] | None = None
-        if self._fast is not None and not _verified(self.net, loc, state, out):
-            if out is None and state.failure in _NO_ROOT:
-                # Newton found no root at the full demand: a collapse candidate. Its load-factor
-                # search runs on the fast path (the same equations, a fraction of the cost);
-                # an answer the full netlist does not confirm goes to the sparse path
-                searched = _fast_search(self.net, loc, state)
-            if searched is None:
-                # the fast path's formulations can be singular where the full nodal system is
-                # not (e.g. a floating catenary island held by trains at their limit): retry
-                state = active_set(SparsePass(self.net, loc, fed))
-                out = state.active_set(sp.initial_modes(), tr_mode, None)
+        if self._collapsed and state.fast_probe is not None and state.single_branch:
+            # the last solve collapsed, and a collapse lasts: search first, not after a Newton
+            # at the full demand that would find no root (half a collapsing solve's cost)
+            searched = _persisting_collapse(self.net, loc, state)
+        if searched is None:
+            out = state.active_set(src_mode, tr_mode, warm_u)
+            if self._fast is not None and not _verified(self.net, loc, state, out):
+                if out is None and state.failure in _NO_ROOT:
+                    # Newton found no root at the full demand: a collapse candidate. Its
+                    # load-factor search runs on the fast path (the same equations, a fraction
+                    # of the cost); an answer the full netlist does not confirm goes to the
+                    # sparse path
+                    searched = _fast_search(self.net, loc, state)
+                if searched is None:
+                    # the fast path's formulations can be singular where the full nodal system
+                    # is not (e.g. a floating catenary island held by trains at their limit)
+                    state = active_set(SparsePass(self.net, loc, fed))
+                    out = state.active_set(sp.initial_modes(), tr_mode, None)
         if (
             out is not None
             and (_on_delivery_limit(out) or _on_table_floor(state, out))
@@ -222,6 +231,7 @@ class PowerSolver:
                 status = "voltage_collapse" if factor < 1.0 else "not_converged"
                 message = _collapse_message(factor, line_p, reason) if factor < 1.0 else reason
         pas, src_mode, tr_mode, iters = out
+        self._collapsed = status == "voltage_collapse"
         self._src_mode, self._tr_mode = src_mode, tr_mode
         self._v_fixed = pas.node_v
         self._tr_u = np.zeros(n)
@@ -366,6 +376,25 @@ def _fast_search(
     except SolverError:
         return None
     return (factor, out) if _verified(net, loc, state, out) else None
+
+
+#: the reason of a collapse found by the search alone (``_persisting_collapse``)
+PERSISTING = "no solution at the full demand: the load factor peaks below it, as in the last step"
+
+
+def _persisting_collapse(
+    net: CompiledNetwork, loc: Location, state: ActiveSet
+) -> tuple[float, Outcome] | None:
+    """The collapse of a step after a collapsed one, from the load-factor search alone: its
+    answer where the search showed the full demand infeasible (a failed probe below it, or
+    the branch's fold below it: on a single branch, ``ActiveSet.single_branch``, the fold is
+    the largest feasible factor), else None (the full demand may be feasible now: the caller
+    solves it first, as for any step)."""
+    got = _fast_search(net, loc, state)
+    if got is None or not state.below_full:
+        return None
+    state.failure = PERSISTING
+    return got
 
 
 def _verified(

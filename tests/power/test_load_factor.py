@@ -10,6 +10,7 @@ closed-form factor with far fewer solves than bisection alone (24 for its tolera
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 import pytest
@@ -69,3 +70,48 @@ def test_collapse_search_reaches_the_closed_form_in_few_solves(
     assert np.all(np.isfinite(res.train_voltage_v))
     # the probes of the search: bisection alone takes 24 for this tolerance
     assert 0 < len(probes) <= 12, probes
+
+
+def test_a_lasting_collapse_is_searched_without_the_full_demand_newton(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """After a collapsed solve the next collapse is found by the load-factor search alone
+    (no damped Newton at the full demand first), with the same closed-form factor; a
+    demand that is feasible again is solved at the full demand (the search alone does not
+    show it infeasible) and gets the operated branch's closed-form voltage."""
+    from netsim.power.snapshot import parse_snapshot, snapshot_tables
+    from netsim.power.solver import PowerSolver, compile_network
+
+    x, e = 30000.0, 3600.0
+    r = 0.08 + RHO * x
+    p_max = e * e / (4.0 * r)
+    full: list[float] = []  # active sets at the full demand
+    original = A.ActiveSet.active_set
+
+    def spy(
+        self: A.ActiveSet, src: Any, tr: Any, warm: Any, scale: float = 1.0, **kw: Any
+    ) -> A.Solved | None:
+        if scale == 1.0:
+            full.append(scale)
+        return original(self, src, tr, warm, scale, **kw)
+
+    monkeypatch.setattr(A.ActiveSet, "active_set", spy)
+    net = compile_network(
+        snapshot_tables(parse_snapshot(line(subs=[sub("S", 0.0)], trains=[train("A", x, 0.0)])))
+    )
+    solver = PowerSolver(net, method="fast")
+    for k, excess in enumerate((1.5, 1.6, 1.4, 2.0, 0.9)):
+        full.clear()
+        res = solver.solve(
+            np.zeros(1, np.int64), np.array([x]), np.array([excess * p_max]), max_voltage_v=3900.0
+        )
+        if excess > 1.0:
+            assert res.status == "voltage_collapse"
+            assert res.max_load_factor == pytest.approx(1.0 / excess, abs=FACTOR_TOL)
+            assert res.max_load_factor <= 1.0 / excess * (1.0 + 1e-12)
+            assert len(full) == (1 if k == 0 else 0), (k, full)
+        else:
+            assert res.status == "ok" and res.max_load_factor == 1.0
+            u = 0.5 * (e + math.sqrt(e * e - 4.0 * r * excess * p_max))
+            assert res.train_voltage_v[0] == pytest.approx(u, rel=1e-9)
+            assert len(full) == 1
