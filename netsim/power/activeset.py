@@ -138,7 +138,7 @@ class ActiveSet:
                 # valid root, if any, may be a low one (see below)
                 low = (
                     self._next_low_start(tried_low, src_mode, tr_mode, pas, low_starts)
-                    if _on_limit(src_mode)
+                    if L.on_limit(src_mode)
                     else None
                 )
                 if low is not None:
@@ -386,14 +386,9 @@ def raise_solver(message: str) -> None:
 
 def _leaves_limit(src: IntArray, new_src: IntArray) -> bool:
     """A source on a delivery-limit piece is found off it (its law, not the limit, would hold)."""
-    on = (src == L.S_I_OUT) | (src == L.S_P_OUT)
-    off = (new_src != L.S_I_OUT) & (new_src != L.S_P_OUT)
+    on = L.IS_DELIVERY_LIMIT[src]
+    off = ~L.IS_DELIVERY_LIMIT[new_src]
     return bool((on & off).any())
-
-
-def _on_limit(mode: IntArray) -> bool:
-    """A source on a current or power limit piece."""
-    return bool(np.isin(mode, L.LIMIT_MODES).any())
 
 
 def _one_change(

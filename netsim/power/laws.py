@@ -38,6 +38,7 @@ __all__ = [
     "concat_laws",
     "law_current",
     "load_kernels",
+    "source_law_arrays",
     "source_laws",
     "source_modes",
     "train_laws",
@@ -168,10 +169,19 @@ _SP_ARRAYS = (
 )
 
 
+def source_law_arrays(
+    sp: SourceParams, mode: IntArray
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """The coefficients ``a``, ``b``, ``p`` of every source's law in ``mode``
+    (``law_kernel.source_laws``), without the rest of a ``Laws``."""
+    a, b, p = LK.source_laws(i64(mode), sp.arrays)
+    return a, b, p
+
+
 def source_laws(sp: SourceParams, mode: IntArray) -> Laws:
     """Law coefficients of every source in ``mode`` (``law_kernel.source_laws``)."""
     n = mode.size
-    a, b, p = LK.source_laws(i64(mode), sp.arrays)
+    a, b, p = source_law_arrays(sp, mode)
     z = np.zeros(n)
     return Laws(a, b, p, np.zeros((n, 1)), np.ones((n, 1)), np.zeros(n, bool), z)
 

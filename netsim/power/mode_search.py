@@ -117,7 +117,7 @@ def search_modes(
     best_low = -np.inf
     for src_mode in combos:
         # a current or power limit makes constant-power loads' low roots valid: look for them
-        limit = bool(np.isin(src_mode, L.LIMIT_MODES).any())
+        limit = L.on_limit(src_mode)
         for level in (None, *LOW_STARTS[::2]) if limit else (None,):
             out = _settle(state, src_mode, tr_mode.copy(), level)
             if out is None or not verify(out):

@@ -6,7 +6,14 @@ The rules that pick them are :mod:`netsim.power.rules`; the laws of each piece a
 
 from __future__ import annotations
 
+from typing import Any
+
+import numpy as np
+
 __all__ = [
+    "DELIVERY_LIMIT_MODES",
+    "IS_DELIVERY_LIMIT",
+    "IS_LIMIT",
     "LIMIT_MODES",
     "MODE_TOL",
     "SOURCE_MODE_NAMES",
@@ -22,6 +29,8 @@ __all__ = [
     "T_FREE",
     "T_OFF",
     "T_UNFED",
+    "on_delivery_limit",
+    "on_limit",
 ]
 
 # source modes
@@ -43,6 +52,23 @@ SOURCE_MODE_NAMES = (
     "power_limit_in",
     "discharging",
 )
+#: the delivery-limit pieces (delivering at the current or the power limit)
+DELIVERY_LIMIT_MODES = (S_I_OUT, S_P_OUT)
+#: per source mode: whether it is a limit piece, a delivery-limit piece (index by the modes)
+IS_LIMIT = np.isin(np.arange(len(SOURCE_MODE_NAMES)), LIMIT_MODES)
+IS_DELIVERY_LIMIT = np.isin(np.arange(len(SOURCE_MODE_NAMES)), DELIVERY_LIMIT_MODES)
+
+
+def on_limit(mode: Any) -> bool:
+    """A source of ``mode`` (an integer array of source modes) on a limit piece (a table
+    lookup: ``np.isin`` costs several microseconds on the few sources of a network)."""
+    return bool(np.count_nonzero(IS_LIMIT[mode]))
+
+
+def on_delivery_limit(mode: Any) -> bool:
+    """A source of ``mode`` delivering at its current or power limit."""
+    return bool(np.count_nonzero(IS_DELIVERY_LIMIT[mode]))
+
 
 # train modes
 T_FREE = 0  # constant power (with low-voltage limitation when consuming)

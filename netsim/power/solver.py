@@ -411,7 +411,7 @@ def _verified(
     if out is None or not out[0].outcome.converged:
         return False
     pas, src_mode, tr_mode, _ = out
-    if not always and (pas.exact or not np.isin(src_mode, L.LIMIT_MODES).any()):
+    if not always and (pas.exact or not L.on_limit(src_mode)):
         return True
     err = residual(
         net, loc, state.fed, state.sp, pas, src_mode=src_mode, tr_laws=state.laws(tr_mode, 1.0)
@@ -423,7 +423,7 @@ Outcome = tuple[PassResult, IntArray, IntArray, int]
 
 
 def _on_delivery_limit(out: Outcome | None) -> bool:
-    return out is not None and bool(np.isin(out[1], (L.S_I_OUT, L.S_P_OUT)).any())
+    return out is not None and L.on_delivery_limit(out[1])
 
 
 def _on_table_floor(state: ActiveSet, out: Outcome) -> bool:

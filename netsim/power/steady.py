@@ -354,10 +354,6 @@ def load_kernels() -> None:
     _record(np.zeros((2, 2), np.int64), no, no)
 
 
-def _delivery_limit(src_mode: IntArray) -> bool:
-    return bool(np.any((src_mode == L.S_I_OUT) | (src_mode == L.S_P_OUT)))
-
-
 def _fallback() -> None:
     kernel.STATS["steady_fallback"] += 1
 
@@ -379,7 +375,7 @@ def steady_solve(
         return None
     sp = solver.storage.source_params(solver.net.tables.substations)
     src_mode = solver._src_mode.copy()
-    if not sp.simple and _delivery_limit(src_mode):
+    if not sp.simple and L.on_delivery_limit(src_mode):
         return None  # the general path's low starts and branch continuation apply
     static = _static(solver, sp, conductor, position_m, line_p, lim)
     out = _passes(solver, sp, static, lim, src_mode, prev_mode, warm)
@@ -414,7 +410,7 @@ def probe(  # noqa: PLR0917
     continuation) also takes sources at a delivery limit: the general path then restarts no
     Newton low, so its passes are the kernel's."""
     sp = solver.storage.source_params(solver.net.tables.substations)
-    if solver._fast is None or (low_starts and not sp.simple and _delivery_limit(src_mode)):
+    if solver._fast is None or (low_starts and not sp.simple and L.on_delivery_limit(src_mode)):
         return None
     scaled = np.where(line_p > 0.0, line_p * scale, line_p)  # ``ActiveSet.laws``
     static = _static(solver, sp, conductor, position_m, scaled, lim)
@@ -508,7 +504,7 @@ def _passes(  # noqa: PLR0917
         # the sources' new modes (``rules.source_modes``, as the kernel found them changed),
         # then on with both new mode sets
         new_src = L.source_modes(sp, src_mode, src_f[SRC_U], src_f[SRC_I])
-        if low_starts and not sp.simple and _delivery_limit(new_src):
+        if low_starts and not sp.simple and L.on_delivery_limit(new_src):
             return None
         if not _record(seen, new_src, tr_i[TR_NEW]):
             return None

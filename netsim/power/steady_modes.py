@@ -63,10 +63,10 @@ def mode_set(
     if bool(src_mode.any()):
         if not core.refactor_modes:
             return None  # the Woodbury or compensated formulations: general path
-        mode_net = core.mode_network(sp, src_mode)
+        mode_net = core.mode_network_laws(sp, src_mode)
         terminals = core.power_terminal_network(sp, src_mode) if mode_net is None else None
         if mode_net is not None:
-            out = ModeSet(*mode_net, *core._mode_law(sp, src_mode))
+            out = ModeSet(*mode_net[0], *mode_net[1])
         elif terminals is not None and terminals[4].size:
             zf, v0, lin_a, lin_b, pw, p = terminals
             out = ModeSet(zf, v0, lin_a, lin_b, (pw, p, NONE, NONE))
@@ -90,5 +90,5 @@ def _compensated(
     if core._eliminate(sp, src_mode, comp, v0) is not None:
         return None  # Woodbury: left to the general path
     law = compensating_laws(sp, src_mode, comp)
-    on_limit = bool(np.isin(src_mode, L.LIMIT_MODES).any())
+    on_limit = L.on_limit(src_mode)
     return ModeSet(core.zf, v0, NONE, NONE, (comp, law.p, law.a, law.b), True, on_limit)

@@ -18,15 +18,27 @@ terminals). Fixed-node voltages follow linearly: ``Vf = V0 - Y i``.
 
 from __future__ import annotations
 
+from typing import cast
+
 import numpy as np
 
 from netsim.power import kernel
-from netsim.power.laws import S_BASE, Laws, SourceParams, concat_laws, source_laws
+from netsim.power.laws import (
+    S_BASE,
+    Laws,
+    SourceParams,
+    concat_laws,
+    source_law_arrays,
+    source_laws,
+)
 from netsim.power.newton import NewtonOutcome
 from netsim.power.tables import FloatArray, IntArray, f64, i64
 from netsim.power.terminal_newton import newton, terminal_laws, terminal_state
 from netsim.power.topology import CompiledNetwork, Location
 from netsim.power.zbus_data import Elim, FastSolution, FastStep, LazyStep
+
+#: a mode set's impedance matrix and no-train voltages, and the sources' laws a, b in it
+ModeNetwork = tuple[tuple[FloatArray, FloatArray], tuple[FloatArray, FloatArray]]
 
 __all__ = ["FastCore", "FastSolution", "PowerTerminals"]
 
@@ -76,15 +88,15 @@ class FastCore:
             ia, ib = pos[ra], pos[rb]
             m = (ia >= 0) & (ib >= 0)
             np.add.at(self._g_branch, (ia[m], ib[m]), sgn * conductance[:nb][m])
-        self._mode_cache: dict[bytes, tuple[FloatArray, FloatArray] | None] = {}
+        self._mode_cache: dict[bytes, ModeNetwork | None] = {}
         self._mode_z: dict[bytes, FloatArray | None] = {}
-        self._law_cache: dict[bytes, tuple[FloatArray, FloatArray]] = {}
         #: small networks: a fresh impedance matrix per mode set (exact conditioning) is cheap
         self.refactor_modes = act.size <= 800
         self.zf = zf
         #: mode-set matrices kept: about 64 MB of them, at least 64, at most 1024
         self._mode_cache_size = int(np.clip(64e6 / max(zf.nbytes, 1), 64, 1024))
         self.bsrc = zf[:, net.src_p] - zf[:, net.src_n]  # voltages per unit source injection
+        self._inj_nodes = np.concatenate((net.src_p, net.src_n))  # (``_injection``)
         self.zss = self.bsrc[net.src_p] - self.bsrc[net.src_n]
         self.r_src = source_r_ohm
         self._v0_key = b""
@@ -116,15 +128,21 @@ class FastCore:
         law in ``mode`` (None if a law is nonlinear or the network floats). Cached: the matrix
         per mode set (it depends on the conductances only), the voltages per mode set and
         source voltages (storage voltages move with SOC every step)."""
+        got = self.mode_network_laws(sp, mode)
+        return None if got is None else got[0]
+
+    def mode_network_laws(self, sp: SourceParams, mode: IntArray) -> ModeNetwork | None:
+        """:meth:`mode_network` and the sources' linear laws ``a + b·u`` in ``mode`` it was
+        built from, from one evaluation of the laws."""
         key = mode.tobytes() + sp.e_v.tobytes()
         if key in self._mode_cache:
             return self._mode_cache[key]
-        law = source_laws(sp, mode)
-        out: tuple[FloatArray, FloatArray] | None = None
-        if not np.any(law.p != 0.0):
-            zf = self._mode_matrix(mode, law.b)
+        a, b, p = source_law_arrays(sp, mode)
+        out: ModeNetwork | None = None
+        if not np.count_nonzero(p):
+            zf = self._mode_matrix(mode, b)
             if zf is not None:
-                out = (zf, zf @ self._injection(law.a))
+                out = ((zf, zf @ self._injection(a)), (a, b))
         if len(self._mode_cache) > self._mode_cache_size:
             self._mode_cache.clear()
         self._mode_cache[key] = out
@@ -152,11 +170,11 @@ class FastCore:
         """Node injections of the sources' constant currents ``a`` (consumer frame); with a
         mode impedance matrix (zero outside the fed, non-reference nodes) ``zf @ inj`` are the
         no-train node voltages."""
-        net = self.net
-        inj = np.zeros(net.n_nodes)
-        np.add.at(inj, net.src_p, -a)
-        np.add.at(inj, net.src_n, a)
-        return inj
+        # ``np.add.at`` over the positive then the negative nodes, in one pass and the same
+        # order (the same sums), at a fraction of its cost
+        weights = np.concatenate((-a, a))
+        inj = np.bincount(self._inj_nodes, weights=weights, minlength=self.net.n_nodes)
+        return cast(FloatArray, inj)  # (float64 with weights)
 
     def _mode_matrix(self, mode: IntArray, b: FloatArray) -> FloatArray | None:
         """The impedance matrix with the sources' conductances ``b`` (None: it floats)."""
@@ -206,7 +224,7 @@ class FastCore:
         net = self.net
         comp = np.flatnonzero(src_mode != S_BASE)
         if comp.size and self.refactor_modes:
-            mode_net = self.mode_network(sp, src_mode)
+            mode_net = self.mode_network_laws(sp, src_mode)
             if mode_net is not None:
                 return self._solve_mode_network(
                     mode_net,
@@ -276,7 +294,7 @@ class FastCore:
 
     def _solve_mode_network(
         self,
-        mode_net: tuple[FloatArray, FloatArray],
+        mode_net: ModeNetwork,
         lazy: LazyStep,
         sp: SourceParams,
         *,
@@ -287,10 +305,9 @@ class FastCore:
     ) -> FastSolution:
         """Sources on linear laws folded into the mode's own impedance matrix."""
         net = self.net
-        zf, v0 = mode_net
+        (zf, v0), (a, b) = mode_net  # (``mode_network_laws``)
         fast = self._kernel_pass(lazy, zf, v0, tr_laws=tr_laws, v_scale=v_scale, warm_u=warm_u)
         if fast is not None:
-            a, b = self._mode_law(sp, src_mode)
             fast.src_i = a + b * fast.src_u
             return fast
         st = lazy.get(zf, v0)
@@ -308,8 +325,7 @@ class FastCore:
             u_t, i_t = terminal_state(tr_laws, out.x)
         vf = v0 - st.y @ i_t
         src_u = vf[net.src_p] - vf[net.src_n]
-        law = source_laws(sp, src_mode)
-        src_i = law.a + law.b * src_u
+        src_i = a + b * src_u
         cat_v, rail_v = _potentials(st, vf, i_t)
         return FastSolution(src_u, src_i, u_t, i_t, vf, out, cat_v, rail_v)
 
@@ -384,19 +400,6 @@ class FastCore:
         iters, u_t, i_t, vf, src_u, cat_v, rail_v = res
         out = NewtonOutcome(u_t, True, iters, "ok", i_t)
         return FastSolution(src_u, src_u, u_t, i_t, vf, out, cat_v, rail_v)
-
-    def _mode_law(self, sp: SourceParams, mode: IntArray) -> tuple[FloatArray, FloatArray]:
-        key = mode.tobytes() + b"".join(
-            a.tobytes() for a in (sp.e_v, sp.r_ohm, sp.v_dis, sp.i_out, sp.i_in, sp.p_out, sp.p_in)
-        )
-        law = self._law_cache.get(key)
-        if law is None:
-            full = source_laws(sp, mode)
-            law = (full.a, full.b)
-            if len(self._law_cache) > 64:
-                self._law_cache.clear()
-            self._law_cache[key] = law
-        return law
 
     def _eliminate(
         self, sp: SourceParams, mode: IntArray, comp: IntArray, v0: FloatArray
