@@ -17,7 +17,6 @@ modes, re-select every element's piece from the solution, repeat.
 
 from __future__ import annotations
 
-import copy
 from dataclasses import dataclass, field
 from functools import cached_property, partial
 from typing import Any
@@ -134,7 +133,8 @@ class SourceParams:
         """These sources at the voltages ``e_v`` (a storage unit's OCV moves with its SOC),
         every other array shared; ``simple`` (which ``e_v`` does not enter) and the compiled
         rules' ``arrays`` carried over."""
-        new = copy.copy(self)
+        new = object.__new__(SourceParams)  # ``copy.copy``, without its protocol's cost
+        new.__dict__.update(self.__dict__)
         new.e_v = e_v
         if "arrays" in self.__dict__:
             new.__dict__["arrays"] = (f64(e_v), *self.arrays[1:])

@@ -84,13 +84,12 @@ class StorageState:
 
     def _after_step(self, sp: SourceParams, sub: FeedTable) -> SourceParams:
         t, ns = self.table, len(sub.ids)
-        if not (
-            np.array_equal(sp.allow_in[ns:], self.soc < t.soc_max)
-            and np.array_equal(sp.allow_out[ns:], self.soc > t.soc_min)
-        ):
+        if (self.soc < t.soc_max).tobytes() != sp.allow_in[ns:].tobytes() or (
+            self.soc > t.soc_min
+        ).tobytes() != sp.allow_out[ns:].tobytes():
             return self._build(sub)  # a unit reached or left an SOC limit (its modes change)
         e_sto = np.where(t.converter, t.charge_above_v, self.ocv())
-        if np.array_equal(e_sto, sp.e_v[ns:]):
+        if e_sto.tobytes() == sp.e_v[ns:].tobytes():
             return sp
         e_v = sp.e_v.copy()
         e_v[ns:] = e_sto
