@@ -172,17 +172,22 @@ class PowerSolver:
                 tr_comp=tr_island,
             )  # fmt: skip
 
-        state = active_set(run)
+        probe = None
         if self._fast is not None and self.use_kernel and merged is None and fed.size == n:
-            state.fast_probe = partial(
+            probe = partial(
                 steady_probe, self, conductor, np.asarray(position_m, np.float64), line_p, lim
             )
+        state = active_set(run)
+        state.fast_probe = probe
         out: Outcome | None = None
         searched: tuple[float, Outcome] | None = None
-        if self._collapsed and state.fast_probe is not None and state.single_branch:
+        if self._collapsed and probe is not None and state.single_branch:
             # the last solve collapsed, and a collapse lasts: search first, not after a Newton
             # at the full demand that would find no root (half a collapsing solve's cost)
             searched = _persisting_collapse(self.net, loc, state)
+            if searched is None:  # not shown infeasible: solved as any step, from a clean slate
+                state = active_set(run)
+                state.fast_probe = probe
         if searched is None:
             out = state.active_set(src_mode, tr_mode, warm_u)
             if self._fast is not None and not _verified(self.net, loc, state, out):
