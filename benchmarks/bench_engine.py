@@ -551,7 +551,13 @@ def report(r: dict[str, dict[str, Any]], quick: bool) -> None:
     normal = [v["median_s"] for s_, v in st.items() if s_ == "ok"]
     if "voltage_collapse" in st and normal:
         ratio = st["voltage_collapse"]["median_s"] / normal[0]
-        print(f"  collapsing / normal (medians): {ratio:.1f} (target <= ~10)")
+        print(f"  collapsing / this case's normal solve (medians): {ratio:.1f}")
+    if "voltage_collapse" in st:
+        # the target's measure: a collapsing step against the coupled run's mean step
+        v, day = st["voltage_collapse"], step_c
+        print(f"  collapsing solve / direttissima's mean coupled step ({day * 1e6:.0f} µs): median "
+              f"{v['median_s'] / day:.1f}, first {v.get('first_s', v['max_s']) / day:.1f} "
+              "(target <= ~10)")  # fmt: skip
 
 
 def main() -> None:
