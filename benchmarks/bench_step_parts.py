@@ -11,6 +11,7 @@
     python benchmarks/bench_step_parts.py steady-call     # the steady kernel, and its calling
     python benchmarks/bench_step_parts.py puts            # Zenoh puts with and without a subscriber
     python benchmarks/bench_step_parts.py numba-first-call  # numba's first call in a process
+    python benchmarks/bench_step_parts.py metro           # the metro's steps and solves
 
 ``parts``: direttissima 07:00-09:00 coupled (as ``bench_engine.py --case coupled
 --quick``), every call of the step wrapped with a timer; µs per step for each
@@ -30,7 +31,9 @@ Zenoh peer putting a step's three JSON payloads (5 kB, 600 B, 300 B; congestion 
 BLOCK) 2,400 times with a 1.5 ms busy loop between, with no subscriber, then with one in
 another process, batched (Zenoh's default) and with ``express``.
 ``numba-first-call``: a one-line cached kernel called in three fresh processes, the
-import of numba and the first call timed (numba's own start, whatever the kernel). Each
+import of numba and the first call timed (numba's own start, whatever the kernel).
+``metro``: metro-750v 08:00-08:20 coupled, no sinks (the first 30 steps untimed): the
+stepping, ``solver.solve``'s share, and the spread of the step times. Each
 runs in this process (``numba-first-call`` in children); run each a few times (the
 machine is noisy).
 """
@@ -312,6 +315,46 @@ def puts_subscriber(endpoint: str) -> None:
         sub.undeclare()
 
 
+def metro() -> None:
+    import numpy as np
+
+    from netsim.engine import loop
+    from netsim.engine.model import compile_run
+    from netsim.engine.run import default_cache_dir, sumo_traffic
+    from netsim.scenario import load_scenario
+
+    sc = load_scenario(ROOT / "timetables" / "metro-750v.yaml")
+    model = compile_run(sc, start_s=8 * 3600.0, end_s=8 * 3600.0 + 1200.0)
+    with tempfile.TemporaryDirectory(prefix="bench-metro-") as tmp:
+        traffic, vehicles = sumo_traffic(
+            model, cache_dir=default_cache_dir(), work_dir=Path(tmp), seed=42
+        )
+        engine = loop.Engine(model, traffic, vehicles)
+        for _ in range(30):  # the compiled kernels loaded, the first trains running
+            engine.step()
+        assert engine.solver is not None
+        clock = Clock()
+        clock.wrap(engine.solver, "solve", "solver.solve")
+        steps: list[float] = []
+        last = [time.perf_counter()]
+
+        def between(_: object) -> bool:  # the engine's control hook: once a step
+            now = time.perf_counter()
+            steps.append(now - last[0])
+            last[0] = now
+            return True
+
+        t = time.perf_counter()
+        engine.run(control=between)
+        wall = time.perf_counter() - t
+    st = np.array(steps[1:])  # (the first: before the first step)
+    p50, p99 = np.percentile(st, [50, 99]) * 1e6
+    print(f"metro-750v 08:00-08:20 (after 30 steps): {st.size} steps, stepping {wall:.3f} s, "
+          f"solver.solve {clock.total['solver.solve']:.3f} s")  # fmt: skip
+    print(f"  step median {p50:.0f} us, p99 {p99:.0f} us, max {st.max() * 1e6:.0f} us; "
+          f"over 1 ms {int((st > 1e-3).sum())}, over 3 ms {int((st > 3e-3).sum())}")  # fmt: skip
+
+
 def _free_port() -> int:
     import socket
 
@@ -383,7 +426,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     choices = {"sumo-cache": sumo_cache, "service": service, "encode": encode, "pump": pump,
                "steady-call": steady_call, "sink": sink,
-               "numba-first-call": numba_first_call}  # fmt: skip
+               "numba-first-call": numba_first_call, "metro": metro}  # fmt: skip
     ap.add_argument("what", choices=("parts", *choices, "puts", "puts-subscriber"))
     ap.add_argument("endpoint", nargs="?", help="puts-subscriber: the endpoint to join")
     ap.add_argument("--day", action="store_true", help="parts: the whole day")
