@@ -135,6 +135,7 @@ def client(endpoint: str, result: Path, *, queries: bool, rate: float) -> None:
             ended.set()
 
     lat: list[float] = []
+    sizes: list[int] = []  # each answered reply's payload, bytes
     sent: list[float] = []  # when each answered query was sent (perf_counter)
     errors = 0
     period = 1.0 / rate if rate > 0 else 0.0
@@ -158,6 +159,7 @@ def client(endpoint: str, result: Path, *, queries: bool, rate: float) -> None:
             if replies and replies[0].ok is not None:
                 lat.append(dt)
                 sent.append(t0)
+                sizes.append(len(replies[0].ok.payload.to_bytes()))
             elif replies:
                 errors += 1  # before the first step: "no step yet"
                 time.sleep(0.01)
@@ -172,6 +174,7 @@ def client(endpoint: str, result: Path, *, queries: bool, rate: float) -> None:
         "p99_ms": 1e3 * q[min(len(q) - 1, int(0.99 * len(q)))] if q else None,
         "max_ms": 1e3 * q[-1] if q else None,
         "latencies_ms": [round(1e3 * x, 4) for x in lat],
+        "reply_bytes": sizes,
         # when each was sent, s after the first answered one (the run's first steps load
         # the compiled kernels with the GIL held)
         "sent_s": [round(t - sent[0], 4) for t in sent],
