@@ -548,12 +548,7 @@ def report(r: dict[str, dict[str, Any]], quick: bool) -> None:
             f"{v['median_s'] * 1e3:8.2f} ms  max {v['max_s'] * 1e3:8.2f} ms"
             + (f"  first {v['first_s'] * 1e3:.2f} ms" if "first_s" in v else "")
         )
-    normal = [v["median_s"] for s_, v in st.items() if s_ == "ok"]
-    if "voltage_collapse" in st and normal:
-        ratio = st["voltage_collapse"]["median_s"] / normal[0]
-        print(f"  collapsing / this case's normal solve (medians): {ratio:.1f}")
-    if "voltage_collapse" in st:
-        # the target's measure: a collapsing step against the coupled run's mean step
+    if "voltage_collapse" in st:  # the target's measure: against the coupled run's mean step
         v, day = st["voltage_collapse"], step_c
         print(f"  collapsing solve / direttissima's mean coupled step ({day * 1e6:.0f} µs): median "
               f"{v['median_s'] / day:.1f}, first {v.get('first_s', v['max_s']) / day:.1f} "
