@@ -114,4 +114,4 @@ def test_a_lasting_collapse_is_searched_without_the_full_demand_newton(
             assert res.status == "ok" and res.max_load_factor == 1.0
             u = 0.5 * (e + math.sqrt(e * e - 4.0 * r * excess * p_max))
             assert res.train_voltage_v[0] == pytest.approx(u, rel=1e-9)
-            assert len(full) == 1
+            assert len(full) <= 1  # (none if the steady kernel solves it outright)
