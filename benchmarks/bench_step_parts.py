@@ -44,7 +44,10 @@ import argparse
 import sys
 import tempfile
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
+from typing import Any
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
@@ -56,21 +59,37 @@ QUICK = (7 * 3600.0, 9 * 3600.0)
 DAY = (0.0, 86400.0)
 
 
-def parts(window: tuple[float, float] = QUICK) -> None:
+@contextmanager
+def coupled(
+    scenario: str, start_s: float, end_s: float, *, warm_steps: int = 0, parquet: bool = False
+) -> Iterator[tuple[Any, Any, Any]]:
+    """A coupled engine on ``timetables/<scenario>.yaml`` over the window (the traffic
+    adapter, the engine, and its Parquet sink if ``parquet``), stepped ``warm_steps`` times
+    (the compiled kernels loaded, the first trains running); its work folder lives while
+    the caller uses it."""
     from netsim.engine import loop
     from netsim.engine.model import compile_run
     from netsim.engine.run import default_cache_dir, sumo_traffic
+    from netsim.engine.sinks import ParquetSink
     from netsim.scenario import load_scenario
 
-    sc = load_scenario(ROOT / "timetables" / "direttissima.yaml")
-    model = compile_run(sc, start_s=window[0], end_s=window[1])
-    with tempfile.TemporaryDirectory(prefix="bench-parts-") as tmp:
+    sc = load_scenario(ROOT / "timetables" / f"{scenario}.yaml")
+    model = compile_run(sc, start_s=start_s, end_s=end_s)
+    with tempfile.TemporaryDirectory(prefix=f"bench-{scenario}-") as tmp:
         traffic, vehicles = sumo_traffic(
             model, cache_dir=default_cache_dir(), work_dir=Path(tmp), seed=42
         )
-        engine = loop.Engine(model, traffic, vehicles)
-        for _ in range(50):  # the compiled kernels loaded, the first trains running
+        sink = ParquetSink(Path(tmp) / "out") if parquet else None
+        engine = loop.Engine(model, traffic, vehicles, sinks=[sink] if sink else [])
+        for _ in range(warm_steps):
             engine.step()
+        yield traffic, engine, sink
+
+
+def parts(window: tuple[float, float] = QUICK) -> None:
+    from netsim.engine import loop
+
+    with coupled("direttissima", *window, warm_steps=50) as (traffic, engine, _):
         clock = Clock()
         for fn in ("sync_from_sumo", "plan_step", "move_step"):
             clock.wrap(loop, fn, fn)
@@ -318,20 +337,7 @@ def puts_subscriber(endpoint: str) -> None:
 def metro() -> None:
     import numpy as np
 
-    from netsim.engine import loop
-    from netsim.engine.model import compile_run
-    from netsim.engine.run import default_cache_dir, sumo_traffic
-    from netsim.scenario import load_scenario
-
-    sc = load_scenario(ROOT / "timetables" / "metro-750v.yaml")
-    model = compile_run(sc, start_s=8 * 3600.0, end_s=8 * 3600.0 + 1200.0)
-    with tempfile.TemporaryDirectory(prefix="bench-metro-") as tmp:
-        traffic, vehicles = sumo_traffic(
-            model, cache_dir=default_cache_dir(), work_dir=Path(tmp), seed=42
-        )
-        engine = loop.Engine(model, traffic, vehicles)
-        for _ in range(30):  # the compiled kernels loaded, the first trains running
-            engine.step()
+    with coupled("metro-750v", 8 * 3600.0, 8 * 3600.0 + 1200.0, warm_steps=30) as (_, engine, _):
         assert engine.solver is not None
         clock = Clock()
         clock.wrap(engine.solver, "solve", "solver.solve")
@@ -365,20 +371,7 @@ def _free_port() -> int:
 
 
 def sink() -> None:
-    from netsim.engine import loop
-    from netsim.engine.model import compile_run
-    from netsim.engine.run import default_cache_dir, sumo_traffic
-    from netsim.engine.sinks import ParquetSink
-    from netsim.scenario import load_scenario
-
-    sc = load_scenario(ROOT / "timetables" / "direttissima.yaml")
-    model = compile_run(sc, start_s=6 * 3600.0, end_s=10 * 3600.0)
-    with tempfile.TemporaryDirectory(prefix="bench-sink-") as tmp:
-        traffic, vehicles = sumo_traffic(
-            model, cache_dir=default_cache_dir(), work_dir=Path(tmp), seed=42
-        )
-        parquet = ParquetSink(Path(tmp) / "out")
-        engine = loop.Engine(model, traffic, vehicles, sinks=[parquet])
+    with coupled("direttissima", 6 * 3600.0, 10 * 3600.0, parquet=True) as (_, engine, parquet):
         clock = Clock()
         clock.wrap(parquet, "step", "ParquetSink.step")
         clock.wrap(parquet, "finish", "ParquetSink.finish")
