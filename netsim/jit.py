@@ -29,6 +29,7 @@ KERNEL_MODULES = (
     "power/kernel.py",
     "power/law_kernel.py",
     "power/ledger_kernel.py",
+    "power/newton_rule.py",
     "power/rules.py",
     "power/steady.py",
     "traffic/driver_kernel.py",

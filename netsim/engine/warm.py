@@ -24,7 +24,7 @@ import numpy as np
 from netsim.engine.gather import gather_trains
 from netsim.engine.record import TRAIN_COLUMNS
 from netsim.power import kernel as power_kernel
-from netsim.power import laws, steady, terminal_newton
+from netsim.power import laws, newton, steady, terminal_newton
 from netsim.traffic.state import sync_from_sumo
 from netsim.traffic.step import move_step, plan_step
 
@@ -80,5 +80,5 @@ def _warm_power(engine: Engine) -> None:
     for p in _PROBE_W:
         res = probe.solve(cond, pos, np.array([p]), max_voltage_v=vmax, limitation=lim, keys=slot)
         accounts.add(res, engine.dt, probe.advance(res, engine.dt), train_index=slot)
-    for kernels in (steady, terminal_newton, laws, power_kernel):
+    for kernels in (steady, terminal_newton, newton, laws, power_kernel):
         kernels.load_kernels()

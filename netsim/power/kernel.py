@@ -26,6 +26,7 @@ import numpy as np
 
 from netsim.jit import njit
 from netsim.power import law_kernel as LK
+from netsim.power import newton_rule as NR
 from netsim.power.laws import Laws
 from netsim.power.tables import BoolArray, FloatArray, IntArray
 from netsim.power.topology import CompiledNetwork, Location
@@ -222,6 +223,74 @@ def _state(  # noqa: PLR0917 (numba: positional)
         f[k] = s
         norm = max(norm, abs(s))
     return norm
+
+
+@njit(cache=True)
+def damped_newton(  # noqa: PLR0917 (numba: positional)
+    z: Any,
+    u0: Any,
+    fixed: Any,
+    u_fixed: Any,
+    p: Any,
+    a: Any,
+    b: Any,
+    tab_u: Any,
+    tab_f: Any,
+    x0: Any,
+    v_scale: float,
+    tol: float,
+    max_iterations: int,
+) -> Any:
+    """The damped Newton (:mod:`netsim.power.newton_rule`'s rule) on the terminals'
+    ``F(x) = u - u0 + Z i(u)``, driven here: ``(si, x)``, the machine's end state and the
+    answer (``newton.outcome`` reads them). Unknown: voltage, current where ``fixed``."""
+    m = x0.size
+    top = tops(p, tab_u, tab_f)
+    ncp = 0
+    for k in range(m):
+        if not fixed[k] and abs(p[k]) > 0.0:
+            ncp += 1
+    cp = np.empty(ncp, np.int64)
+    j = 0
+    for k in range(m):
+        if not fixed[k] and abs(p[k]) > 0.0:
+            cp[j] = k
+            j += 1
+    x = x0.copy()
+    u_all, i_all, col, f = np.empty(m), np.empty(m), np.empty(m), np.empty(m)
+    ue_all, col_e, f_e = np.empty(m), np.empty(m), np.empty(m)
+    _state(x, fixed, u_fixed, p, a, b, tab_u, tab_f, top, z, u0, u_all, i_all, col, f)
+    u, ue, dv = u_all[cp], np.empty(ncp), np.empty(ncp)
+    dx, xe, last_x, last_dx = np.zeros(m), np.zeros(m), np.zeros(m), np.zeros(m)
+    jac = np.empty((m, m))
+    si, sf = NR.start(NR.nan_max_abs(f), tol, v_scale, max_iterations)
+    while True:
+        req = NR.advance(si, sf, x, dx, xe, last_x, last_dx, u, ue, dv)
+        if si[NR.I_ACCEPTED]:
+            col[:] = col_e
+            f[:] = f_e
+        if req == NR.REQ_EVAL:
+            _state(xe, fixed, u_fixed, p, a, b, tab_u, tab_f, top, z, u0, ue_all, i_all,
+                   col_e, f_e)  # fmt: skip
+            sf[NR.F_NORM_E] = NR.nan_max_abs(f_e)
+            for k in range(ncp):
+                ue[k] = ue_all[cp[k]]
+        elif req == NR.REQ_DIR:
+            for k in range(m):  # J = Z diag(di/du) + I (the free terminals' rows)
+                for ll in range(m):
+                    one = 1.0 if ll == k and not fixed[k] else 0.0
+                    jac[k, ll] = z[k, ll] * col[ll] + one
+            try:
+                step = np.linalg.solve(jac, f)
+            except Exception:  # numba's solve raises on a singular or non-finite matrix
+                si[NR.I_SOLVED] = 0
+                continue
+            for k in range(m):
+                dx[k] = -step[k]
+            for k in range(ncp):
+                dv[k] = dx[cp[k]]
+        else:
+            return si, x
 
 
 @njit(cache=True)

@@ -1,10 +1,14 @@
-"""Damped Newton iteration shared by the two solver paths.
+"""Damped Newton iteration shared by the two solver paths: the Python driver.
 
 The caller supplies ``evaluate(x) -> (F, J_solve, u)`` where ``J_solve(F)`` returns
 the Newton step and ``u`` are the terminal voltages of constant-power elements
 (kept positive by the damping). Convergence is reported, never raised; a voltage
 heading to zero, a singular Jacobian or a voltage running away (regeneration with
 nowhere to go) end the iteration with a reason.
+
+The iteration's rule is compiled, once (:mod:`netsim.power.newton_rule`); this module
+answers its requests with the caller's functions (the sparse path's SuperLU). The fast
+path's terminals drive the same rule from compiled code (``kernel.damped_newton``).
 """
 
 from __future__ import annotations
@@ -14,9 +18,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from netsim.power.tables import FloatArray
+from netsim.power import newton_rule as R
+from netsim.power.tables import FloatArray, IntArray
 
-__all__ = ["NewtonOutcome", "damped_newton"]
+__all__ = ["NewtonOutcome", "damped_newton", "load_kernels", "outcome"]
 
 Evaluate = Callable[[FloatArray], tuple[FloatArray, Callable[[FloatArray], FloatArray], FloatArray]]
 VoltageOf = Callable[[FloatArray], FloatArray]
@@ -44,30 +49,15 @@ def damped_newton(
     tol: float,
     max_iterations: int = MAX_ITERATIONS,
 ) -> NewtonOutcome:
-    """Newton with a step limit keeping every constant-power voltage between 30 % and 3x its value.
+    """Newton with a step limit keeping every constant-power voltage between 30 % and 3x its
+    value (:func:`netsim.power.newton_rule.advance`, the rule), driven in Python.
 
     ``tol`` is the absolute residual tolerance, ``v_scale`` the network's voltage scale.
     """
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        return _iterate(
+        return _drive(
             evaluate, voltages, x0, v_scale=v_scale, tol=tol, max_iterations=max_iterations
         )
-
-
-#: after a kick the line search failed again with the residual above this fraction of
-#: where the kick left from: the iteration is back on the same floor (stalled)
-STALL_FACTOR = 0.99
-
-#: damped steps shorter than CREEP_STEP lowering the residual by less than 1 − CREEP,
-#: CREEP_ITERATIONS times in a row, count as a failed line search (the iteration is
-#: sliding along a positive floor of the residual, the signature of a voltage collapse)
-CREEP_STEP = 1e-2
-CREEP = 1.0 - 1e-3
-CREEP_ITERATIONS = 3
-
-#: a Newton step beyond this many times the network's voltage scale comes from a
-#: numerically singular Jacobian (a pivot of rounding size, not an exact zero)
-SINGULAR_STEP = 1e6
 
 
 def _max_abs(a: FloatArray) -> float:
@@ -77,36 +67,7 @@ def _max_abs(a: FloatArray) -> float:
     return float(np.abs(a).max()) if a.size else 0.0
 
 
-def _step_limit(u: FloatArray, du: FloatArray) -> float:
-    """The damping factor keeping every constant-power voltage between 30 % and 3x its value
-    along ``du`` (a NaN ratio is ignored, as Python's ``min`` ignores it after 1.0)."""
-    alpha = 1.0
-    shrink = du < -0.7 * u
-    if shrink.any():
-        alpha = min(alpha, float((-0.7 * u[shrink] / du[shrink]).min()))
-    grow = du > 2.0 * np.abs(u)
-    if grow.any():
-        alpha = min(alpha, float((2.0 * np.abs(u[grow]) / du[grow]).min()))
-    return alpha
-
-
-def _direction(
-    solve: Callable[[FloatArray], FloatArray], f: FloatArray, v_scale: float
-) -> FloatArray | None:
-    """The Newton step ``-J^-1 f``, or None where J is singular (exactly, or numerically: a
-    step beyond ``SINGULAR_STEP`` x ``v_scale``) or the result not finite."""
-    if not np.isfinite(f).all():
-        return None
-    try:
-        dx = -solve(f)
-    except (np.linalg.LinAlgError, RuntimeError):
-        return None
-    if not np.isfinite(dx).all():
-        return None
-    return dx if _max_abs(dx) <= SINGULAR_STEP * v_scale else None
-
-
-def _iterate(
+def _drive(
     evaluate: Evaluate,
     voltages: VoltageOf,
     x0: FloatArray,
@@ -115,65 +76,47 @@ def _iterate(
     tol: float,
     max_iterations: int,
 ) -> NewtonOutcome:
-    x = x0.copy()
-    f, solve, u = evaluate(x)
-    norm = _max_abs(f)
-    kicks = 3  # full steps allowed past a failed line search (kinks of piecewise laws)
-    kicked_at = np.inf  # the residual the last kick left from
-    creeping = 0  # iterations in a row of tiny steps that barely lowered the residual
-    last: tuple[FloatArray, FloatArray, float] | None = None  # point, step, length taken
-    it = 0
-    while it < max_iterations:
-        it += 1
-        if norm <= tol:
-            return NewtonOutcome(x, True, it - 1, "ok")
-        dx = _direction(solve, f, v_scale)
-        if dx is None and last is not None and last[2] > 1e-3:
-            # the step landed where the Jacobian is singular (e.g. a train on a flat piece of
-            # its table in a section held only by current sources): half of it, and on
-            x_old, dx_old, alpha_old = last
-            last = (x_old, dx_old, 0.5 * alpha_old)
-            x = x_old + 0.5 * alpha_old * dx_old
-            f, solve, u = evaluate(x)
-            norm = _max_abs(f)
-            continue
-        if dx is None:
-            return NewtonOutcome(x, False, it, "singular")
-        alpha = limit = _step_limit(u, voltages(dx))
-        while True:
-            x_new = x + alpha * dx
-            f_new, solve_new, u_new = evaluate(x_new)
-            norm_new = _max_abs(f_new)
-            if norm_new < norm or norm_new <= tol or alpha < 1e-6:
-                break
-            if norm <= 10.0 * tol:  # at the rounding floor of this system: done
-                return NewtonOutcome(x, True, it, "ok")
-            alpha *= 0.5
-        creeping = creeping + 1 if alpha < CREEP_STEP and norm_new > CREEP * norm else 0
-        if (alpha < 1e-6 and norm_new >= norm) or creeping >= CREEP_ITERATIONS:
-            # the line search failed, or has crept along a floor of the residual
-            creeping = 0
-            if norm <= tol * 10.0:
-                return NewtonOutcome(x, True, it, "ok")
-            alpha = limit
-            if kicks > 0 and norm < STALL_FACTOR * kicked_at:
-                # past a kink the iteration goes on below where it was; a kick that brought
-                # it back to the same floor found a positive minimum of the residual (no
-                # root: a collapse), and another would only come back to it again
-                kicks -= 1
-                kicked_at = norm
-                x_new = x + alpha * dx
-                f_new, solve_new, u_new = evaluate(x_new)
-                norm_new = _max_abs(f_new)
-            else:
-                low = u.size > 0 and float(u.min()) < 0.05 * v_scale
-                return NewtonOutcome(x, False, it, "collapse" if low else "stalled")
-        last = (x, dx, alpha)
-        x, f, solve, u, norm = x_new, f_new, solve_new, u_new, norm_new
-        if u.size and float(u.max()) > 20.0 * v_scale:
-            return NewtonOutcome(x, False, it, "diverged")
-        if u.size and float(u.min()) < 1e-4 * v_scale:
-            return NewtonOutcome(x, False, it, "collapse")
-    if norm <= tol * 10.0:
-        return NewtonOutcome(x, True, max_iterations, "ok")
-    return NewtonOutcome(x, False, max_iterations, "max_iterations")
+    """The rule's requests answered with ``evaluate`` (a residual, its Jacobian's solver and
+    the constant-power voltages at a point) and ``voltages`` (those voltages along a step)."""
+    x = np.array(x0, np.float64)
+    f, solve, u_now = evaluate(x.copy())
+    u = np.array(u_now, np.float64)
+    ue, dv = np.empty(u.size), np.empty(u.size)
+    dx, xe, last_x, last_dx = (np.zeros(x.size) for _ in range(4))
+    si, sf = R.start(_max_abs(f), tol, v_scale, max_iterations)
+    f_e, solve_e = f, solve
+    while True:
+        req = R.advance(si, sf, x, dx, xe, last_x, last_dx, u, ue, dv)
+        if si[R.I_ACCEPTED]:
+            f, solve = f_e, solve_e
+        if req == R.REQ_EVAL:
+            f_e, solve_e, u_e = evaluate(xe.copy())
+            sf[R.F_NORM_E] = _max_abs(f_e)
+            ue[:] = u_e
+        elif req == R.REQ_DIR:
+            try:
+                dx[:] = -solve(f)
+            except (np.linalg.LinAlgError, RuntimeError):
+                si[R.I_SOLVED] = 0
+                continue
+            dv[:] = voltages(dx)
+        else:
+            return outcome(x, si)
+
+
+def outcome(x: FloatArray, si: IntArray) -> NewtonOutcome:
+    """The machine's end as a :class:`NewtonOutcome`."""
+    reason = R.REASONS[int(si[R.I_REASON])]
+    return NewtonOutcome(x, reason == "ok", int(si[R.I_ITERS]), reason)
+
+
+def load_kernels() -> None:
+    """Load the rule's kernels as this driver calls them (``netsim.engine.warm``): one
+    linear unknown, solved in one step."""
+
+    def evaluate(
+        x: FloatArray,
+    ) -> tuple[FloatArray, Callable[[FloatArray], FloatArray], FloatArray]:
+        return x - 1.0, lambda rhs: rhs, x.copy()
+
+    damped_newton(evaluate, lambda dx: dx, np.zeros(1), v_scale=1.0, tol=1e-12)

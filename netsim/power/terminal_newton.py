@@ -9,10 +9,7 @@ residual.
 
 from __future__ import annotations
 
-from collections.abc import Callable
-
 import numpy as np
-from scipy.linalg.lapack import dgesv
 
 from netsim.power import kernel
 from netsim.power.laws import (
@@ -22,7 +19,7 @@ from netsim.power.laws import (
     law_current,
     source_laws,
 )
-from netsim.power.newton import NewtonOutcome, damped_newton
+from netsim.power.newton import MAX_ITERATIONS, NewtonOutcome, outcome
 from netsim.power.tables import FloatArray, IntArray, f64
 
 __all__ = ["compensating_laws", "load_kernels", "newton", "terminal_laws", "terminal_state"]
@@ -93,36 +90,12 @@ def load_kernels() -> None:
 def _newton_general(
     z: FloatArray, u0: FloatArray, laws: Laws, x0: FloatArray, v_scale: float
 ) -> NewtonOutcome:
-    fixed = np.ascontiguousarray(laws.fixed, np.bool_)
-    free = ~fixed
-    cp = free & (np.abs(laws.p) > 0.0)
-    eye = np.diag(free.astype(np.float64))
+    """The damped iteration, compiled (``kernel.damped_newton``)."""
     affine = bool(np.any(laws.a != 0.0) or np.any(laws.b != 0.0))
     a, b = (f64(laws.a), f64(laws.b)) if affine else (_NONE, _NONE)
-    p, tab_u, tab_f, u_fixed = f64(laws.p), f64(laws.lam_u), f64(laws.lam_f), f64(laws.u_fixed)
-    top = kernel.tops(p, tab_u, tab_f)
-    z, u0 = f64(z), f64(u0)
-    m = u0.size
-
-    def evaluate(
-        x: FloatArray,
-    ) -> tuple[FloatArray, Callable[[FloatArray], FloatArray], FloatArray]:
-        u, i, col, f = np.empty(m), np.empty(m), np.empty(m), np.empty(m)
-        kernel._state(f64(x), fixed, u_fixed, p, a, b, tab_u, tab_f, top, z, u0, u, i, col, f)
-
-        def solve(rhs: FloatArray) -> FloatArray:
-            # the Jacobian only where a step is taken from this point (the line search
-            # evaluates several points for each one it steps from); LAPACK's gesv as
-            # np.linalg.solve calls it, without that wrapper's checks (a few µs on the
-            # handful of terminals)
-            _, _, out, info = dgesv(z * col + eye, rhs)
-            if info > 0:
-                raise np.linalg.LinAlgError("singular Jacobian")
-            return np.asarray(out, np.float64)
-
-        return f, solve, u[cp]
-
-    def voltages(dx: FloatArray) -> FloatArray:
-        return dx[cp]
-
-    return damped_newton(evaluate, voltages, x0, v_scale=v_scale, tol=1e-12 * v_scale)
+    si, x = kernel.damped_newton(
+        f64(z), f64(u0), np.ascontiguousarray(laws.fixed, np.bool_), f64(laws.u_fixed),
+        f64(laws.p), a, b, f64(laws.lam_u), f64(laws.lam_f), f64(x0), float(v_scale),
+        1e-12 * v_scale, MAX_ITERATIONS,
+    )  # fmt: skip
+    return outcome(x, si)
