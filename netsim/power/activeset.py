@@ -271,7 +271,7 @@ class ActiveSet:
         assert lo_out is not None
         best = lo_out
         # converged points of the current mode set: (factor, sum of the train voltages)
-        points: list[tuple[float, float]] = [(0.0, float(np.sum(best[0].tr_u)))]
+        points: list[tuple[float, float]] = [(0.0, float(best[0].tr_u.sum()))]
         last_top: float | None = None
         self.below_full = False
         for _ in range(MAX_PROBES):
@@ -289,8 +289,10 @@ class ActiveSet:
             last_top = top
             out = self._search_pass(best, probe)
             if out is not None and out[0].outcome.converged:
-                same = np.array_equal(out[1], best[1]) and np.array_equal(out[2], best[2])
-                point = (probe, float(np.sum(out[0].tr_u)))
+                # (the modes' bytes: np.array_equal costs several times more on a few modes)
+                same = (out[1].tobytes() == best[1].tobytes()
+                        and out[2].tobytes() == best[2].tobytes())  # fmt: skip
+                point = (probe, float(out[0].tr_u.sum()))
                 points = [*points[-2:], point] if same else [point]
                 if probe > lo:
                     lo, best = probe, out
