@@ -46,11 +46,14 @@ def terminal_state(laws: Laws, x: FloatArray) -> tuple[FloatArray, FloatArray]:
 
 
 def newton(
-    z: FloatArray, u0: FloatArray, laws: Laws, x0: FloatArray, v_scale: float
+    z: FloatArray, u0: FloatArray, laws: Laws, x0: FloatArray, v_scale: float, *, lean: bool = True
 ) -> NewtonOutcome:
-    out = _newton_lean(z, u0, laws, x0, 1e-12 * v_scale)
-    if out is not None:
-        return out
+    """The lean Newton, then the damped one where it gives up; ``lean=False``: the damped
+    one alone (the caller's fused kernel pass already ran the lean one on this system)."""
+    if lean:
+        out = _newton_lean(z, u0, laws, x0, 1e-12 * v_scale)
+        if out is not None:
+            return out
     return _newton_general(z, u0, laws, x0, v_scale)
 
 

@@ -275,7 +275,8 @@ class FastCore:
             else np.where(warm_u > 0.0, warm_u, u0)
         )
         x0[tr_laws.fixed] = 0.0
-        out = newton(z, u0, tr_laws, x0, v_scale)
+        # the fused pass above ran the lean Newton on this same system and it gave up
+        out = newton(z, u0, tr_laws, x0, v_scale, lean=bool(comp.size) or not self.use_kernel)
         if out.i is not None:
             u_t, i_t = np.where(tr_laws.fixed, tr_laws.u_fixed, out.x), out.i
         else:
@@ -318,7 +319,8 @@ class FastCore:
             else np.where(warm_u > 0.0, warm_u, st.u0)
         )
         x0[tr_laws.fixed] = 0.0
-        out = newton(st.z, st.u0, tr_laws, x0, v_scale)
+        # (the fused pass ran the lean Newton on this same system: it gave up)
+        out = newton(st.z, st.u0, tr_laws, x0, v_scale, lean=not self.use_kernel)
         if out.i is not None:
             u_t, i_t = np.where(tr_laws.fixed, tr_laws.u_fixed, out.x), out.i
         else:
