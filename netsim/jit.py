@@ -31,6 +31,7 @@ KERNEL_MODULES = (
     "power/ledger_kernel.py",
     "power/newton_rule.py",
     "power/rules.py",
+    "power/search_rule.py",
     "power/steady.py",
     "traffic/driver_kernel.py",
     "traffic/kernel.py",

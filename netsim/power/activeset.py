@@ -17,6 +17,7 @@ import numpy as np
 from netsim.errors import SolverError
 from netsim.power import laws as L
 from netsim.power import rules as R
+from netsim.power import search_rule as SR
 from netsim.power.cores import FastPass, PassResult, SparsePass
 from netsim.power.limitation import Limitation
 from netsim.power.tables import FloatArray, IntArray, f64, i64
@@ -27,13 +28,6 @@ MAX_PASSES = 60
 #: low starts of a state with a source at its limit, relative to the largest source voltage,
 #: tried in turn (the highest first: of several valid low roots the highest is kept)
 LOW_STARTS = (0.85, 0.75, 0.65, 0.55, 0.45, 0.35)
-#: the largest feasible load factor is bracketed to this width
-FACTOR_TOL = 1e-7
-#: probes of the load-factor search (bisection alone needs 24 for FACTOR_TOL)
-MAX_PROBES = 60
-#: a probe goes this fraction of the way from the last feasible point to the fold estimate
-FOLD_REACH = 0.9
-
 
 Solved = tuple[PassResult, IntArray, IntArray, int]  # answer, source and train modes, iterations
 
@@ -52,6 +46,18 @@ class FastProbe(Protocol):
         *,
         low_starts: bool,
     ) -> tuple[Solved, list[IntArray]] | None: ...
+
+
+class FastSearch(Protocol):
+    """``steady_search.search`` bound to one instant: the load-factor search's probes from
+    ``best`` in the kernel, driving ``search_rule``'s machine ``state`` until it is done or
+    asks for a probe the kernel cannot solve. None where it cannot start; else whether the
+    search is done, the Newton iterations its probes took, and the new best point (None:
+    unchanged) with the iterations taken up to it."""
+
+    def __call__(
+        self, best: Solved, state: SR.SearchState
+    ) -> tuple[bool, int, tuple[Solved, int] | None] | None: ...
 
 
 @dataclass(frozen=True)
@@ -90,6 +96,8 @@ class ActiveSet:
         #: the load-factor search's and the continuation's probes in the compiled kernel where
         #: it can solve them (``steady.probe``), else None
         self.fast_probe: FastProbe | None = None
+        #: the search's probes driven from the kernel (``steady_search.search``), else None
+        self.fast_search: FastSearch | None = None
 
     def laws(self, tr_mode: IntArray, scale: float) -> L.Laws:
         p = np.where(self.p > 0.0, self.p * scale, self.p)
@@ -256,51 +264,50 @@ class ActiveSet:
     def max_feasible(self) -> tuple[float, tuple[PassResult, IntArray, IntArray, int]]:
         """The largest factor scaling every consuming train's demand that still solves, to
         ``FACTOR_TOL``: a bracket [feasible, infeasible] narrowed by bisection, with probes
-        placed towards the fold where the answers show one (:func:`_fold_estimate`); the
-        search ends when the bracket is that narrow, or when the last feasible point lies
-        within it of a fold estimate that two successive estimates agree on. The probes,
-        the zero-demand start among them, run in the kernel where it applies
-        (:meth:`_search_pass`). ``below_full`` then says whether the search alone showed the
+        placed towards the fold where the answers show one (``search_rule.fold_estimate``);
+        the search ends when the bracket is that narrow, or when the last feasible point lies
+        within it of a fold estimate that two successive estimates agree on. The rule is
+        :mod:`netsim.power.search_rule`'s machine, driven here; the probes, the zero-demand
+        start among them, run in the kernel where it applies (:meth:`_search_pass`), and
+        where ``fast_search`` is set the kernel drives the machine with its own probes until
+        one needs this path. ``below_full`` then says whether the search alone showed the
         full demand infeasible: a probe below it failed, or the branch peaks below it."""
         lo_out = self._probe(None, 0.0, low_starts=True) if self.single_branch else None
         if lo_out is None:
             lo_out = self.active_set(self.sp.initial_modes(), self.free_modes(), None, 0.0)
         if lo_out is None:
             raise_solver(self.failure)
-        lo, hi = 0.0, 1.0
         assert lo_out is not None
         best = lo_out
-        # converged points of the current mode set: (factor, sum of the train voltages)
-        points: list[tuple[float, float]] = [(0.0, float(best[0].tr_u.sum()))]
-        last_top: float | None = None
-        self.below_full = False
-        for _ in range(MAX_PROBES):
-            if hi - lo < FACTOR_TOL:
-                self.below_full = hi < 1.0  # a probe below the full demand failed
+        state = SR.start(SR.voltage_sum(best[0].tr_u))
+        si, sf, pf, ps = state
+        asked = False  # a probe asked by the machine, not yet answered
+        while True:
+            if not asked and self.fast_search is not None:
+                got = self.fast_search(best, state)
+                if got is not None:
+                    done, iters, new = got
+                    if iters:
+                        self._note_sources(best[1])  # (the kernel's probes keep its modes)
+                    base, self.iterations = self.iterations, self.iterations + iters
+                    if new is not None:
+                        (pas, src, tr, _), at = new
+                        best = (pas, src, tr, base + at)
+                    if done:
+                        break
+                    asked = True  # the kernel handed back a probe it could not solve
+            if not asked and SR.next_request(si, sf, pf, ps) == SR.DONE:
                 break
-            top = _fold_estimate(points)
-            if top is not None and not lo < top + 0.5 * FACTOR_TOL <= hi:
-                top = None  # no fold in the bracket (or a kink: a mode change)
-            agreed = top is not None and last_top is not None and abs(top - last_top) < FACTOR_TOL
-            if agreed and top is not None and top - lo <= 0.5 * FACTOR_TOL:
-                self.below_full = True  # the branch peaks below hi <= 1
-                break  # at the fold: the estimates agree and the last point is on it
-            probe = _probe(lo, hi, top, last_top, points)
-            last_top = top
+            asked = False
+            probe = float(sf[SR.F_PROBE])
             out = self._search_pass(best, probe)
-            if out is not None and out[0].outcome.converged:
-                # (the modes' bytes: np.array_equal costs several times more on a few modes)
-                same = (out[1].tobytes() == best[1].tobytes()
-                        and out[2].tobytes() == best[2].tobytes())  # fmt: skip
-                point = (probe, float(out[0].tr_u.sum()))
-                points = [*points[-2:], point] if same else [point]
-                if probe > lo:
-                    lo, best = probe, out
-            elif probe > lo:
-                hi = probe
-            else:
-                points = points[-1:]  # no third point below: bisection from here
-        return lo, best
+            solved = out is not None and out[0].outcome.converged
+            same = solved and _same_modes(out, best)  # type: ignore[arg-type]
+            s = SR.voltage_sum(out[0].tr_u) if out is not None and solved else 0.0
+            if SR.answer(si, sf, pf, ps, solved, same, s) and out is not None:
+                best = out
+        self.below_full = bool(si[SR.I_BELOW_FULL])
+        return float(sf[SR.F_LO]), best
 
     def _search_pass(self, best: Solved, factor: float) -> Solved | None:
         """The active set at ``factor`` from ``best``'s modes and voltages: in the kernel where
@@ -407,47 +414,7 @@ def _one_change(
     return out_src, out_tr
 
 
-def _probe(
-    lo: float,
-    hi: float,
-    top: float | None,
-    last_top: float | None,
-    points: list[tuple[float, float]],
-) -> float:
-    """The next factor to try: towards the fold estimate ``top`` if there is one in the
-    bracket [lo, hi), else a third point for the estimate, else the bracket's middle."""
-    if top is None:
-        if len(points) == 2 and abs(points[1][0] - points[0][0]) > FACTOR_TOL:
-            return 0.5 * (points[0][0] + points[1][0])  # between two feasible points
-        return 0.5 * (lo + hi)
-    gap = top - lo
-    if gap <= 0.5 * FACTOR_TOL:
-        probe = lo + 0.75 * FACTOR_TOL  # just above the fold: close the bracket
-    else:
-        # far from the fold the parabola overshoots it: half way until two estimates agree
-        # to a tenth of the gap, then most of the way
-        close = last_top is not None and abs(top - last_top) < 0.1 * gap
-        probe = lo + (FOLD_REACH if close else 0.5) * gap
-    return probe if lo < probe < hi else 0.5 * (lo + hi)
-
-
-def _fold_estimate(points: list[tuple[float, float]]) -> float | None:
-    """Where the factor peaks along the solved branch: near a fold (the nose of the P-V
-    curve, a saddle-node) the factor is quadratic in any voltage, so the parabola through the
-    last three converged points (factor against the sum of the train voltages) peaks there.
-    Exact for one constant-power load behind a Thevenin source. None if the points do not
-    curve towards a maximum."""
-    if len(points) < 3:
-        return None
-    (l0, s0), (l1, s1), (l2, s2) = points[-3:]
-    if len({s0, s1, s2}) < 3:
-        return None
-    # divided differences of factor(s)
-    d01, d12 = (l1 - l0) / (s1 - s0), (l2 - l1) / (s2 - s1)
-    c = (d12 - d01) / (s2 - s0)
-    if not c < 0.0:
-        return None
-    b = d01 - c * (s0 + s1)
-    s_top = -b / (2.0 * c)
-    top = l0 + (s_top - s0) * (d01 + c * (s_top - s1))
-    return float(top) if np.isfinite(top) else None
+def _same_modes(out: Solved, best: Solved) -> bool:
+    """The same source and train modes (their bytes: np.array_equal costs several times
+    more on a few modes)."""
+    return out[1].tobytes() == best[1].tobytes() and out[2].tobytes() == best[2].tobytes()

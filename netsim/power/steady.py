@@ -107,16 +107,44 @@ def _step(  # noqa: PLR0917 (numba: positional)
     if not (np.isfinite(np.sum(line_p)) and np.isfinite(np.sum(pos))):
         # a NaN or an infinity in the demand: the general path says which train
         return _fail(8)
+    tsrc = term[0]
+    ins = _insert(net, cond, pos, line_p, src_mode, zf, v0, net[13][tsrc], net[14][tsrc], floating)
+    if ins[0] != 0:
+        return _fail(ins[0])
+    return _settle(
+        net, src, line_p, lim, prev_mode, src_mode, warm, v0, law_a, law_b, term, floating, tol,
+        seen, simple, ins,
+    )  # fmt: skip
+
+
+@njit(cache=True)
+def _settle(  # noqa: PLR0917 (numba: positional)
+    net: Any,
+    src: Any,
+    line_p: Any,
+    lim: Any,
+    prev_mode: Any,
+    src_mode: Any,
+    warm: Any,
+    v0: Any,
+    law_a: Any,
+    law_b: Any,
+    term: Any,
+    floating: bool,
+    tol: float,
+    seen: Any,
+    simple: bool,
+    inserted: Any,
+) -> Any:
+    """:func:`_step` after the trains are inserted (``inserted``, :func:`_insert`'s answer):
+    the passes over train modes from ``prev_mode`` and ``warm`` for the demand ``line_p``."""
     tsrc, term_p, term_a, term_b, src_warm = term
     src_p, src_n, src_comp = net[13], net[14], net[15]
-    status, comp, tr_isl, idx, wt, rail_share, y_t, z, local, u0 = _insert(
-        net, cond, pos, line_p, src_mode, zf, v0, src_p[tsrc], src_n[tsrc], floating
-    )
-    if status != 0:
-        return _fail(status)
+    _, comp, tr_isl, idx, wt, rail_share, y_t, z, local, u0 = inserted
     e_v, r_ohm = src[0], src[1]
     n_islands = src_comp.max() + 1 if src_comp.size else 0
-    m, nt = cond.size, cond.size + tsrc.size
+    m = line_p.size
+    nt = m + tsrc.size
     a_all, b_all = np.zeros(nt if term_a.size else 0), np.zeros(nt if term_a.size else 0)
     for j in range(term_a.size):
         a_all[m + j], b_all[m + j] = term_a[j], term_b[j]

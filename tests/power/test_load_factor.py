@@ -16,7 +16,8 @@ import numpy as np
 import pytest
 
 from netsim.power import activeset as A
-from netsim.power.activeset import FACTOR_TOL, _fold_estimate
+from netsim.power import search_rule as SR
+from netsim.power.search_rule import FACTOR_TOL
 from tests.power.builders import line, solve_checked, sub, train
 
 RHO = (0.034 + 0.011) / 1000.0  # catenary + rail, ohm per metre (builders' defaults)
@@ -25,6 +26,15 @@ RHO = (0.034 + 0.011) / 1000.0  # catenary + rail, ohm per metre (builders' defa
 def _thevenin_point(e: float, r: float, p: float, factor: float) -> tuple[float, float]:
     """(factor, train voltage) on the operated branch: u = (e + sqrt(e² - 4 r λ p)) / 2."""
     return factor, 0.5 * (e + math.sqrt(e * e - 4.0 * r * factor * p))
+
+
+def _fold_estimate(points: list[tuple[float, float]]) -> float | None:
+    """``search_rule.fold_estimate`` on (factor, voltage) points, NaN as None."""
+    pf, ps = np.zeros(3), np.zeros(3)
+    for k, (f, v) in enumerate(points[-3:]):
+        pf[k], ps[k] = f, v
+    top = SR.fold_estimate(pf, ps, min(len(points), 3))
+    return None if np.isnan(top) else float(top)
 
 
 def test_fold_estimate_is_exact_for_one_load_behind_a_thevenin_source() -> None:
