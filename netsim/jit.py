@@ -33,6 +33,7 @@ KERNEL_MODULES = (
     "power/rules.py",
     "power/search_rule.py",
     "power/steady.py",
+    "power/steady_search.py",
     "traffic/driver_kernel.py",
     "traffic/kernel.py",
     "traffic/step_kernel.py",

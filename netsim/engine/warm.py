@@ -11,7 +11,8 @@ step (numba keeps one compiled variant per set of types):
   on the engine's own arrays with no train (``trains`` empty: nothing is read or written);
 - the power solver's general and steady paths, and the energy ledger's, on a copy of the
   solver and of the ledger with one train for two solves, so that the run's own warm start,
-  storage and accounts are untouched.
+  storage and accounts are untouched; where a collapse is searched in the kernel (diodes
+  alone, no limitation tables), two collapsing solves on another copy.
 """
 
 from __future__ import annotations
@@ -35,6 +36,8 @@ __all__ = ["warm_up"]
 
 #: the probe train's demand in the two solves, W (the second one is a steady step)
 _PROBE_W = (1.0e5, 1.1e5)
+#: a demand no line carries (a voltage collapse), W
+_COLLAPSE_W = 1.0e12
 
 
 def warm_up(engine: Engine) -> None:
@@ -80,5 +83,13 @@ def _warm_power(engine: Engine) -> None:
     for p in _PROBE_W:
         res = probe.solve(cond, pos, np.array([p]), max_voltage_v=vmax, limitation=lim, keys=slot)
         accounts.add(res, engine.dt, probe.advance(res, engine.dt), train_index=slot)
+    sp = solver.storage.source_params(net.tables.substations)
+    if sp.simple and bool(np.all(lim.fraction == 1.0)):
+        # diodes alone and no limitation tables: a collapse is searched in the kernel
+        # (``steady_search``); a demand no line carries loads it, and the lasting collapse's path
+        collapse = copy.deepcopy(solver)
+        for _ in range(2):
+            collapse.solve(cond, pos, np.array([_COLLAPSE_W]), max_voltage_v=vmax, limitation=lim,
+                           keys=slot)  # fmt: skip
     for kernels in (steady, terminal_newton, newton, laws, power_kernel):
         kernels.load_kernels()

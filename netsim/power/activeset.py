@@ -52,12 +52,12 @@ class FastSearch(Protocol):
     """``steady_search.search`` bound to one instant: the load-factor search's probes from
     ``best`` in the kernel, driving ``search_rule``'s machine ``state`` until it is done or
     asks for a probe the kernel cannot solve. None where it cannot start; else whether the
-    search is done, the Newton iterations its probes took, and the new best point (None:
-    unchanged) with the iterations taken up to it."""
+    search is done, the probes it solved, their Newton iterations, and the new best point
+    (None: unchanged) with the iterations taken up to it."""
 
     def __call__(
         self, best: Solved, state: SR.SearchState
-    ) -> tuple[bool, int, tuple[Solved, int] | None] | None: ...
+    ) -> tuple[bool, int, int, tuple[Solved, int] | None] | None: ...
 
 
 @dataclass(frozen=True)
@@ -286,8 +286,8 @@ class ActiveSet:
             if not asked and self.fast_search is not None:
                 got = self.fast_search(best, state)
                 if got is not None:
-                    done, iters, new = got
-                    if iters:
+                    done, solved_n, iters, new = got
+                    if solved_n:
                         self._note_sources(best[1])  # (the kernel's probes keep its modes)
                     base, self.iterations = self.iterations, self.iterations + iters
                     if new is not None:

@@ -30,6 +30,7 @@ from netsim.power.mode_search import search_modes
 from netsim.power.result import PowerResult
 from netsim.power.steady import probe as steady_probe
 from netsim.power.steady import steady_inputs, steady_solve
+from netsim.power.steady_search import search as steady_search
 from netsim.power.storage import StorageState, StorageStep
 from netsim.power.tables import FloatArray, IntArray, NetworkTables
 from netsim.power.topology import CompiledNetwork, Location, compile_tables, locate
@@ -172,13 +173,15 @@ class PowerSolver:
                 tr_comp=tr_island,
             )  # fmt: skip
 
-        probe = None
+        probe = search = None
         if self._fast is not None and self.use_kernel and merged is None and fed.size == n:
-            probe = partial(
-                steady_probe, self, conductor, np.asarray(position_m, np.float64), line_p, lim
-            )
+            pos = np.asarray(position_m, np.float64)
+            probe = partial(steady_probe, self, conductor, pos, line_p, lim)
+            search = partial(steady_search, self, conductor, pos, line_p, lim)
         state = active_set(run)
         state.fast_probe = probe
+        if state.single_branch:
+            state.fast_search = search
         out: Outcome | None = None
         searched: tuple[float, Outcome] | None = None
         if self._collapsed and probe is not None and state.single_branch:
@@ -187,7 +190,7 @@ class PowerSolver:
             searched = _persisting_collapse(self.net, loc, state)
             if searched is None:  # not shown infeasible: solved as any step, from a clean slate
                 state = active_set(run)
-                state.fast_probe = probe
+                state.fast_probe, state.fast_search = probe, search
         if searched is None:
             out = state.active_set(src_mode, tr_mode, warm_u)
             if self._fast is not None and not _verified(self.net, loc, state, out):

@@ -280,22 +280,28 @@ def test_the_collapse_search_probes_in_the_kernel_give_the_reference_answer(
     monkeypatch: pytest.MonkeyPatch,
 ) -> None:
     """A lone train asking 1.5x what one substation can deliver collapses; the load-factor
-    search's probes run in the steady kernel (``steady.probe``) and the answer is the one
-    of the general path, which runs every probe in Python."""
+    search's probes run in the steady kernel (``steady.probe``, ``steady_search``) and the
+    answer is the one of the general path, which runs every probe in Python."""
     from netsim.power.snapshot import parse_snapshot, snapshot_tables
     from tests.power.builders import line, sub, train
 
     x, e = 30000.0, 3600.0
     p_max = e * e / (4.0 * (0.08 + 0.045e-3 * x))
     in_kernel = [0]
-    real = solver_module.steady_probe
+    real, real_search = solver_module.steady_probe, solver_module.steady_search
 
     def counted(*args: Any, **kw: Any) -> Any:
         out = real(*args, **kw)
         in_kernel[0] += out is not None
         return out
 
+    def counted_search(*args: Any) -> Any:  # the probes the kernel's own loop solved
+        out = real_search(*args)
+        in_kernel[0] += 0 if out is None else out[1]
+        return out
+
     monkeypatch.setattr(solver_module, "steady_probe", counted)
+    monkeypatch.setattr(solver_module, "steady_search", counted_search)
     net = compile_network(
         snapshot_tables(parse_snapshot(line(subs=[sub("S", 0.0)], trains=[train("A", x, 0.0)])))
     )

@@ -9,6 +9,7 @@ closed-form factor with far fewer solves than bisection alone (24 for its tolera
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from typing import Any
 
@@ -17,7 +18,10 @@ import pytest
 
 from netsim.power import activeset as A
 from netsim.power import search_rule as SR
+from netsim.power import solver as S
 from netsim.power.search_rule import FACTOR_TOL
+from netsim.power.snapshot import parse_snapshot, snapshot_tables
+from netsim.power.solver import PowerSolver, compile_network
 from tests.power.builders import line, solve_checked, sub, train
 
 RHO = (0.034 + 0.011) / 1000.0  # catenary + rail, ohm per metre (builders' defaults)
@@ -63,14 +67,14 @@ def test_collapse_search_reaches_the_closed_form_in_few_solves(
     x, e = 30000.0, 3600.0
     r = 0.08 + RHO * x
     p_max = e * e / (4.0 * r)
-    probes: list[float] = []  # the search's probes (in the kernel or in Python)
-    original = A.ActiveSet._search_pass
+    machines: list[Any] = []  # the search's machine (its probes run in the kernel or Python)
+    original = SR.start
 
-    def counted(self: A.ActiveSet, best: A.Solved, factor: float) -> A.Solved | None:
-        probes.append(factor)
-        return original(self, best, factor)
+    def kept(s0: float) -> Any:
+        machines.append(original(s0))
+        return machines[-1]
 
-    monkeypatch.setattr(A.ActiveSet, "_search_pass", counted)
+    monkeypatch.setattr(SR, "start", kept)
     _, res, _ = solve_checked(
         line(subs=[sub("S", 0.0)], trains=[train("A", x, excess * p_max)]), method
     )
@@ -78,8 +82,10 @@ def test_collapse_search_reaches_the_closed_form_in_few_solves(
     assert res.max_load_factor == pytest.approx(1.0 / excess, abs=FACTOR_TOL)
     assert res.max_load_factor <= 1.0 / excess * (1.0 + 1e-12)  # a feasible point, never beyond
     assert np.all(np.isfinite(res.train_voltage_v))
-    # the probes of the search: bisection alone takes 24 for this tolerance
-    assert 0 < len(probes) <= 12, probes
+    # the probes of the search: bisection alone takes 24 for this tolerance (each request
+    # counts, the last one, which ends the search, too)
+    ((si, _, _, _),) = machines
+    assert 0 < si[SR.I_PROBES] - 1 <= 12, si
 
 
 def test_a_lasting_collapse_is_searched_without_the_full_demand_newton(
@@ -125,3 +131,51 @@ def test_a_lasting_collapse_is_searched_without_the_full_demand_newton(
             u = 0.5 * (e + math.sqrt(e * e - 4.0 * r * excess * p_max))
             assert res.train_voltage_v[0] == pytest.approx(u, rel=1e-9)
             assert len(full) <= 1  # (none if the steady kernel solves it outright)
+
+
+def test_the_kernel_drives_the_search_as_python_does(monkeypatch: pytest.MonkeyPatch) -> None:
+    """``steady_search`` drives ``search_rule``'s machine with the kernel's probes: two trains
+    collapsing for several steps give bit for bit the answers of the search driven from
+    Python (the kernel's loop switched off), and the kernel's loop did the probing."""
+    x, e = 30000.0, 3600.0
+    r = 0.08 + RHO * x
+    p_max = e * e / (4.0 * r)
+    net = compile_network(
+        snapshot_tables(
+            parse_snapshot(
+                line(subs=[sub("S", 0.0)], trains=[train("A", x, 0.0), train("B", 20000.0, 0.0)])
+            )
+        )
+    )
+    steps = [(1.2, 0.3), (1.3, 0.3), (1.25, 0.35), (1.4, 0.2)]
+
+    def run() -> list[Any]:
+        solver = PowerSolver(net, method="fast")
+        out = []
+        for a, b in steps:
+            res = solver.solve(
+                np.zeros(2, np.int64), np.array([x, 20000.0]), np.array([a * p_max, b * p_max]),
+                max_voltage_v=3900.0,
+            )  # fmt: skip
+            assert res.status == "voltage_collapse"
+            out.append(res)
+        return out
+
+    solved = [0]
+    original = S.steady_search
+
+    def counting(*args: Any) -> Any:
+        got = original(*args)
+        if got is not None:
+            solved[0] += got[1]
+        return got
+
+    monkeypatch.setattr(S, "steady_search", counting)
+    kernel_driven = run()
+    assert solved[0] >= 4 * len(steps)  # the kernel solved the probes (about a dozen a step)
+    monkeypatch.setattr(S, "steady_search", lambda *args: None)
+    python_driven = run()
+    for a, b in zip(kernel_driven, python_driven, strict=True):
+        for f in dataclasses.fields(a):
+            va, vb = getattr(a, f.name), getattr(b, f.name)
+            assert np.array_equal(va, vb) if isinstance(va, np.ndarray) else va == vb, f.name
