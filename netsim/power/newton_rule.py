@@ -81,26 +81,15 @@ def nan_max_abs(a: Any) -> float:
 
 
 @njit(cache=True)
-def _nan_min(a: Any) -> float:
-    """min a (numpy's: NaN if any is NaN); ``a`` not empty."""
-    out = a[0]
+def _nan_range(a: Any) -> tuple[float, float]:
+    """(min a, max a) as numpy's: both NaN if any is NaN; ``a`` not empty."""
+    lo = hi = a[0]
     for k in range(a.size):
         v = a[k]
         if np.isnan(v):
-            return float(v)
-        out = min(out, v)
-    return float(out)
-
-
-@njit(cache=True)
-def _nan_max(a: Any) -> float:
-    out = a[0]
-    for k in range(a.size):
-        v = a[k]
-        if np.isnan(v):
-            return float(v)
-        out = max(out, v)
-    return float(out)
+            return np.nan, np.nan
+        lo, hi = min(lo, v), max(hi, v)
+    return float(lo), float(hi)
 
 
 @njit(cache=True)
@@ -247,7 +236,7 @@ def advance(  # noqa: PLR0917 (numba: positional; one rule, one function)
                     sf[F_KICKED_AT] = norm
                     si[I_PHASE] = _KICK
                     return _eval_at(xe, x, alpha, dx)
-                low = u.size > 0 and _nan_min(u) < 0.05 * v_scale
+                low = u.size > 0 and _nan_range(u)[0] < 0.05 * v_scale
                 return _done(si, COLLAPSE if low else STALLED, it)
         # _SEARCH accepted, or _KICK evaluated: the step is taken
         last_x[:] = x
@@ -256,7 +245,9 @@ def advance(  # noqa: PLR0917 (numba: positional; one rule, one function)
         si[I_HAS_LAST] = 1
         _accept(x, xe, u, ue, si, sf)
         si[I_PHASE] = _TOP
-        if u.size and _nan_max(u) > 20.0 * v_scale:
-            return _done(si, DIVERGED, it)
-        if u.size and _nan_min(u) < 1e-4 * v_scale:
-            return _done(si, COLLAPSE, it)
+        if u.size:
+            u_min, u_max = _nan_range(u)
+            if u_max > 20.0 * v_scale:
+                return _done(si, DIVERGED, it)
+            if u_min < 1e-4 * v_scale:
+                return _done(si, COLLAPSE, it)
