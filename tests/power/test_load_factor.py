@@ -133,29 +133,42 @@ def test_a_lasting_collapse_is_searched_without_the_full_demand_newton(
             assert len(full) <= 1  # (none if the steady kernel solves it outright)
 
 
-def test_the_kernel_drives_the_search_as_python_does(monkeypatch: pytest.MonkeyPatch) -> None:
+#: (train B's chainage, m; A's demand and B's, in units of A's P_max, a step each; the
+#: trains' maximum voltage): two trains consuming (the kernel's loop runs each search to
+#: its end); and B regenerating near the substation, at its maximum voltage with the diode
+#: blocking at low factors, where the substation's mode changes between probes (the loop
+#: hands such probes to Python and takes the machine back, about ten times a search)
+SEARCHES = [
+    (20000.0, [(1.2, 0.3), (1.3, 0.3), (1.25, 0.35), (1.4, 0.2)], 3900.0),
+    (1000.0, [(1.6, -1.0), (1.7, -1.0), (1.65, -0.9)], 3620.0),
+]
+
+
+@pytest.mark.parametrize(("x_b", "steps", "v_max"), SEARCHES)
+def test_the_kernel_drives_the_search_as_python_does(
+    x_b: float, steps: list[tuple[float, float]], v_max: float, monkeypatch: pytest.MonkeyPatch
+) -> None:
     """``steady_search`` drives ``search_rule``'s machine with the kernel's probes: two trains
     collapsing for several steps give bit for bit the answers of the search driven from
-    Python (the kernel's loop switched off), and the kernel's loop did the probing."""
+    Python alone (the kernel's loop switched off), and the kernel's loop did probing."""
     x, e = 30000.0, 3600.0
     r = 0.08 + RHO * x
     p_max = e * e / (4.0 * r)
     net = compile_network(
         snapshot_tables(
             parse_snapshot(
-                line(subs=[sub("S", 0.0)], trains=[train("A", x, 0.0), train("B", 20000.0, 0.0)])
+                line(subs=[sub("S", 0.0)], trains=[train("A", x, 0.0), train("B", x_b, 0.0)])
             )
         )
     )
-    steps = [(1.2, 0.3), (1.3, 0.3), (1.25, 0.35), (1.4, 0.2)]
 
     def run() -> list[Any]:
         solver = PowerSolver(net, method="fast")
         out = []
         for a, b in steps:
             res = solver.solve(
-                np.zeros(2, np.int64), np.array([x, 20000.0]), np.array([a * p_max, b * p_max]),
-                max_voltage_v=3900.0,
+                np.zeros(2, np.int64), np.array([x, x_b]), np.array([a * p_max, b * p_max]),
+                max_voltage_v=v_max,
             )  # fmt: skip
             assert res.status == "voltage_collapse"
             out.append(res)
@@ -172,7 +185,7 @@ def test_the_kernel_drives_the_search_as_python_does(monkeypatch: pytest.MonkeyP
 
     monkeypatch.setattr(S, "steady_search", counting)
     kernel_driven = run()
-    assert solved[0] >= 4 * len(steps)  # the kernel solved the probes (about a dozen a step)
+    assert solved[0] >= 4 * len(steps)  # the kernel solved probes (about a dozen a step)
     monkeypatch.setattr(S, "steady_search", lambda *args: None)
     python_driven = run()
     for a, b in zip(kernel_driven, python_driven, strict=True):
