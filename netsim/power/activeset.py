@@ -263,8 +263,8 @@ class ActiveSet:
 
     def max_feasible(self) -> tuple[float, tuple[PassResult, IntArray, IntArray, int]]:
         """The largest factor scaling every consuming train's demand that still solves, to
-        ``FACTOR_TOL``: a bracket [feasible, infeasible] narrowed by bisection, with probes
-        placed towards the fold where the answers show one (``search_rule.fold_estimate``);
+        ``search_rule.FACTOR_TOL``: a bracket [feasible, infeasible] narrowed by bisection,
+        with probes placed towards the fold where the answers show one (``fold_estimate``);
         the search ends when the bracket is that narrow, or when the last feasible point lies
         within it of a fold estimate that two successive estimates agree on. The rule is
         :mod:`netsim.power.search_rule`'s machine, driven here; the probes, the zero-demand
@@ -302,7 +302,7 @@ class ActiveSet:
             probe = float(sf[SR.F_PROBE])
             out = self._search_pass(best, probe)
             solved = out is not None and out[0].outcome.converged
-            same = solved and _same_modes(out, best)  # type: ignore[arg-type]
+            same = out is not None and solved and _same_modes(out, best)
             s = SR.voltage_sum(out[0].tr_u) if out is not None and solved else 0.0
             if SR.answer(si, sf, pf, ps, solved, same, s) and out is not None:
                 best = out
