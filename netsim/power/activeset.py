@@ -33,9 +33,9 @@ Solved = tuple[PassResult, IntArray, IntArray, int]  # answer, source and train 
 
 
 class FastProbe(Protocol):
-    """``steady.probe`` bound to one instant: ``ActiveSet.active_set`` at ``factor`` from these
-    modes and warm start in the kernel, with the source modes of each of its passes; None
-    where the general path must solve it."""
+    """``steady_search.probe`` bound to one instant: ``ActiveSet.active_set`` at ``factor``
+    from these modes and warm start in the kernel, with the source modes of each of its
+    passes; None where the general path must solve it."""
 
     def __call__(
         self,
@@ -94,7 +94,7 @@ class ActiveSet:
         self.varied_sources = np.zeros(sp.e_v.size, bool)
         self._first_src: IntArray | None = None
         #: the load-factor search's and the continuation's probes in the compiled kernel where
-        #: it can solve them (``steady.probe``), else None
+        #: it can solve them (``steady_search.probe``), else None
         self.fast_probe: FastProbe | None = None
         #: the search's probes driven from the kernel (``steady_search.search``), else None
         self.fast_search: FastSearch | None = None

@@ -28,8 +28,8 @@ from netsim.power.cores import FastPass, PassResult, SparsePass
 from netsim.power.limitation import Limitation
 from netsim.power.mode_search import search_modes
 from netsim.power.result import PowerResult
-from netsim.power.steady import probe as steady_probe
 from netsim.power.steady import steady_inputs, steady_solve
+from netsim.power.steady_search import probe as steady_probe
 from netsim.power.steady_search import search as steady_search
 from netsim.power.storage import StorageState, StorageStep
 from netsim.power.tables import FloatArray, IntArray, NetworkTables

@@ -42,7 +42,7 @@ from netsim.power.verify import VERIFY_TOL, residual
 if TYPE_CHECKING:
     from netsim.power.solver import PowerSolver
 
-__all__ = ["load_kernels", "probe", "steady_inputs", "steady_solve"]
+__all__ = ["load_kernels", "steady_inputs", "steady_solve"]
 
 #: active-set passes tried here before handing over to the general path
 MAX_PASSES = 16
@@ -416,44 +416,6 @@ def steady_solve(
     solver._tr_mode, solver._v_fixed, solver._tr_u = mode, pk.vf, u.copy()
     solver._src_mode = src_mode
     return _power_result(pk, power_w=power_w, onboard=onboard, src_mode=src_mode, iters=iters)
-
-
-def probe(  # noqa: PLR0917
-    solver: PowerSolver,
-    conductor: IntArray,
-    position_m: FloatArray,
-    line_p: FloatArray,
-    lim: Any,
-    src_mode: IntArray,
-    tr_mode: IntArray,
-    warm: FloatArray,
-    scale: float,
-    *,
-    low_starts: bool,
-) -> tuple[tuple[PassResult, IntArray, IntArray, int], list[IntArray]] | None:
-    """``ActiveSet.active_set`` at load factor ``scale`` from these modes and warm start (a
-    probe of the load-factor search or a step of the continuation), in the kernel: the answer,
-    its source and train modes, the Newton iterations, and the source modes of each pass;
-    None where the general path must solve it (every train fed). ``low_starts=False`` (the
-    continuation) also takes sources at a delivery limit: the general path then restarts no
-    Newton low, so its passes are the kernel's."""
-    sp = solver.storage.source_params(solver.net.tables.substations)
-    if solver._fast is None or (low_starts and not sp.simple and L.on_delivery_limit(src_mode)):
-        return None
-    scaled = np.where(line_p > 0.0, line_p * scale, line_p)  # ``ActiveSet.laws``
-    static = _static(solver, sp, conductor, position_m, scaled, lim)
-    passed: list[IntArray] = []
-    out = _passes(solver, sp, static, lim, src_mode.copy(), tr_mode, warm, low_starts, passed)
-    if out is None:
-        return None
-    ms, src_out, iters, pk = out
-    tr_f, src_f, vf = pk.tr_f, pk.src_f, pk.vf
-    u, i, cat_v, rail_v = tr_f[TR_U], tr_f[TR_I], tr_f[TR_CAT_V], tr_f[TR_RAIL_V]
-    src_u, src_i, mode = src_f[SRC_U], src_f[SRC_I], pk.tr_i[TR_MODE]
-    outcome = NewtonOutcome(u, True, iters, "ok", i)
-    exact = not ms.floating  # the compensated formulation's is checked (``_verified``)
-    pas = PassResult(src_u, src_i, u, i, outcome, vf, cat_v, rail_v, exact)
-    return (pas, src_out, mode, iters), passed
 
 
 #: the network, the sources, the trains' conductors, positions and demands, their limits

@@ -1,9 +1,10 @@
-"""The load-factor search's probes driven from the kernel (``search_rule``'s second driver).
+"""The load-factor search's and the continuation's probes in the steady kernel.
 
-A probe of the search solves the instant at a scaled demand from the best point's modes and
-voltages (``steady.probe``): from Python each one costs the kernel's call and the Python
-around it, and inserts the trains into the network again, though only the demand changed.
-Here the trains are inserted once and the probes run in one compiled loop, asking
+A probe solves the instant at a scaled demand from given modes and voltages (:func:`probe`,
+the continuation's steps and the search's probes that Python drives). From Python each one
+costs the kernel's call and the Python around it, and inserts the trains into the network
+again, though only the demand changed. :func:`search`, ``search_rule``'s second driver,
+inserts the trains once and runs the search's probes in one compiled loop, asking
 :mod:`netsim.power.search_rule` for each factor and answering it, until the search is done or
 a probe needs the general path (a source changing piece, a Newton that gives up, a
 formulation checked on the full netlist): the loop then hands the machine back with that
@@ -17,6 +18,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from netsim.jit import njit
+from netsim.power import laws as L
 from netsim.power import search_rule as SR
 from netsim.power.cores import PassResult
 from netsim.power.newton import NewtonOutcome
@@ -30,6 +32,7 @@ from netsim.power.steady import (
     TR_RAIL_V,
     TR_U,
     _insert,
+    _passes,
     _settle,
     _static,
 )
@@ -40,7 +43,45 @@ if TYPE_CHECKING:
     from netsim.power.activeset import Solved
     from netsim.power.solver import PowerSolver
 
-__all__ = ["search"]
+__all__ = ["probe", "search"]
+
+
+def probe(  # noqa: PLR0917
+    solver: PowerSolver,
+    conductor: IntArray,
+    position_m: FloatArray,
+    line_p: FloatArray,
+    lim: Any,
+    src_mode: IntArray,
+    tr_mode: IntArray,
+    warm: FloatArray,
+    scale: float,
+    *,
+    low_starts: bool,
+) -> tuple[tuple[PassResult, IntArray, IntArray, int], list[IntArray]] | None:
+    """``ActiveSet.active_set`` at load factor ``scale`` from these modes and warm start (a
+    probe of the load-factor search or a step of the continuation), in the kernel: the answer,
+    its source and train modes, the Newton iterations, and the source modes of each pass;
+    None where the general path must solve it (every train fed). ``low_starts=False`` (the
+    continuation) also takes sources at a delivery limit: the general path then restarts no
+    Newton low, so its passes are the kernel's."""
+    sp = solver.storage.source_params(solver.net.tables.substations)
+    if solver._fast is None or (low_starts and not sp.simple and L.on_delivery_limit(src_mode)):
+        return None
+    scaled = np.where(line_p > 0.0, line_p * scale, line_p)  # ``ActiveSet.laws``
+    static = _static(solver, sp, conductor, position_m, scaled, lim)
+    passed: list[IntArray] = []
+    out = _passes(solver, sp, static, lim, src_mode.copy(), tr_mode, warm, low_starts, passed)
+    if out is None:
+        return None
+    ms, src_out, iters, pk = out
+    tr_f, src_f, vf = pk.tr_f, pk.src_f, pk.vf
+    u, i, cat_v, rail_v = tr_f[TR_U], tr_f[TR_I], tr_f[TR_CAT_V], tr_f[TR_RAIL_V]
+    src_u, src_i, mode = src_f[SRC_U], src_f[SRC_I], pk.tr_i[TR_MODE]
+    outcome = NewtonOutcome(u, True, iters, "ok", i)
+    exact = not ms.floating  # the compensated formulation's is checked (``_verified``)
+    pas = PassResult(src_u, src_i, u, i, outcome, vf, cat_v, rail_v, exact)
+    return (pas, src_out, mode, iters), passed
 
 
 @njit(cache=True)
@@ -118,7 +159,7 @@ def search(  # noqa: PLR0917
 ) -> tuple[bool, int, int, tuple[Solved, int] | None] | None:
     """``ActiveSet.fast_search`` (see there) for one instant: every train fed, diodes alone
     (``ActiveSet.single_branch``); None where the best point's formulation is not the
-    kernel's (``steady.probe``'s cases)."""
+    kernel's (:func:`probe`'s cases)."""
     core = solver._fast
     sp = solver.storage.source_params(solver.net.tables.substations)
     if core is None or not sp.simple:

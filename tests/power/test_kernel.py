@@ -280,7 +280,7 @@ def test_the_collapse_search_probes_in_the_kernel_give_the_reference_answer(
     monkeypatch: pytest.MonkeyPatch,
 ) -> None:
     """A lone train asking 1.5x what one substation can deliver collapses; the load-factor
-    search's probes run in the steady kernel (``steady.probe``, ``steady_search``) and the
+    search's probes run in the steady kernel (``steady_search.probe`` and ``search``) and the
     answer is the one of the general path, which runs every probe in Python."""
     from netsim.power.snapshot import parse_snapshot, snapshot_tables
     from tests.power.builders import line, sub, train
