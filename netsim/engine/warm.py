@@ -84,8 +84,9 @@ def _warm_power(engine: Engine) -> None:
         res = probe.solve(cond, pos, np.array([p]), max_voltage_v=vmax, limitation=lim, keys=slot)
         accounts.add(res, engine.dt, probe.advance(res, engine.dt), train_index=slot)
     sp = solver.storage.source_params(net.tables.substations)
-    if sp.simple and bool(np.all(lim.fraction == 1.0)):
-        # diodes alone and no limitation tables: a collapse is searched in the kernel
+    fast = solver.method == "fast" and solver.use_kernel
+    if fast and sp.simple and bool(np.all(lim.fraction == 1.0)):
+        # the fast path, diodes alone, no limitation tables: a collapse is searched in the kernel
         # (``steady_search``); a demand no line carries loads it, and the lasting collapse's path
         collapse = copy.deepcopy(solver)
         for _ in range(2):
