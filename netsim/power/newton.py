@@ -26,8 +26,6 @@ __all__ = ["NewtonOutcome", "damped_newton", "load_kernels", "outcome"]
 Evaluate = Callable[[FloatArray], tuple[FloatArray, Callable[[FloatArray], FloatArray], FloatArray]]
 VoltageOf = Callable[[FloatArray], FloatArray]
 
-#: residual tolerance relative to the voltage scale of the network
-RESIDUAL_TOL = 1e-12
 MAX_ITERATIONS = 40
 
 
