@@ -75,13 +75,20 @@ def probe(  # noqa: PLR0917
     if out is None:
         return None
     ms, src_out, iters, pk = out
-    tr_f, src_f, vf = pk.tr_f, pk.src_f, pk.vf
-    u, i, cat_v, rail_v = tr_f[TR_U], tr_f[TR_I], tr_f[TR_CAT_V], tr_f[TR_RAIL_V]
-    src_u, src_i, mode = src_f[SRC_U], src_f[SRC_I], pk.tr_i[TR_MODE]
+    pas = _pass_result(pk.tr_f, pk.src_f, pk.vf, iters, ms.floating)
+    return (pas, src_out, pk.tr_i[TR_MODE], iters), passed
+
+
+def _pass_result(
+    tr_f: FloatArray, src_f: FloatArray, vf: FloatArray, iters: int, floating: bool
+) -> PassResult:
+    """A probe's answer from the kernel's packed rows (``TR_*``, ``SRC_*``) as the general
+    path's pass gives it; the compensated formulation's (``floating``) is not exact and is
+    checked on the full netlist (``solver._verified``)."""
+    u, i = tr_f[TR_U], tr_f[TR_I]
     outcome = NewtonOutcome(u, True, iters, "ok", i)
-    exact = not ms.floating  # the compensated formulation's is checked (``_verified``)
-    pas = PassResult(src_u, src_i, u, i, outcome, vf, cat_v, rail_v, exact)
-    return (pas, src_out, mode, iters), passed
+    return PassResult(src_f[SRC_U], src_f[SRC_I], u, i, outcome, vf, tr_f[TR_CAT_V],
+                      tr_f[TR_RAIL_V], not floating)  # fmt: skip
 
 
 @njit(cache=True)
@@ -110,16 +117,16 @@ def _search(  # noqa: PLR0917 (numba: positional)
 ) -> Any:
     """The search's probes from the best point (``best_mode``, ``best_u``) for the source
     modes ``src_mode``'s formulation: ``(done, probes solved, their Newton iterations, new
-    best points, the iterations up to the last of them, its own, its packed answer)``. Not
-    done: the machine asks for a probe this loop could not solve."""
+    best points, the iterations up to the last of them, its own, its packed rows: trains'
+    integers and floats, sources', node voltages)``. Not done: the machine asks for a probe
+    this loop could not solve."""
     tsrc = term[0]
     ins = _insert(net, cond, pos, line_p, src_mode, zf, v0, net[13][tsrc], net[14][tsrc], floating)
     m, ns = line_p.size, src[0].size
     seen = np.zeros((MAX_PASSES + 1, 1 + ns + m), np.int64)
     scaled = np.empty(m)
     n_ok, iters, n_best, at_best, it_best = 0, 0, 0, 0, 0
-    out = (np.zeros((3, 0), np.int64), np.zeros((6, 0)), np.zeros(0, np.bool_),
-           np.zeros((4, 0)), np.zeros(0), 0.0, 0.0)  # fmt: skip
+    out = (np.zeros((3, 0), np.int64), np.zeros((6, 0)), np.zeros((4, 0)), np.zeros(0))
     finite = np.isfinite(np.sum(line_p)) and np.isfinite(np.sum(pos))
     while True:
         if SR.next_request(si, sf, pf, ps) == SR.DONE:
@@ -130,7 +137,7 @@ def _search(  # noqa: PLR0917 (numba: positional)
         for k in range(m):  # ``ActiveSet.laws``: consuming trains scaled
             scaled[k] = line_p[k] * factor if line_p[k] > 0.0 else line_p[k]
         seen[0, 0] = 0  # (a fresh record of mode sets: rows past its count are never read)
-        status, it, tr_i, tr_f, limited, src_f, vf, cat_loss, rail_loss = _settle(
+        status, it, tr_i, tr_f, _, src_f, vf, _, _ = _settle(
             net, src, scaled, lim, best_mode, src_mode, best_u, v0, law_a, law_b, term,
             floating, tol, seen, simple, ins,
         )  # fmt: skip
@@ -145,7 +152,7 @@ def _search(  # noqa: PLR0917 (numba: positional)
         if SR.answer(si, sf, pf, ps, True, same, SR.voltage_sum(tr_f[TR_U])):
             best_mode, best_u = mode, tr_f[TR_U]
             n_best, at_best, it_best = n_best + 1, iters, it
-            out = (tr_i, tr_f, limited, src_f, vf, cat_loss, rail_loss)
+            out = (tr_i, tr_f, src_f, vf)
 
 
 def search(  # noqa: PLR0917
@@ -176,9 +183,6 @@ def search(  # noqa: PLR0917
     )  # fmt: skip
     if not n_best:
         return bool(done), int(n_ok), int(iters), None
-    tr_i, tr_f, _, src_f, vf, _, _ = out
-    u, i = tr_f[TR_U], tr_f[TR_I]
-    outcome = NewtonOutcome(u, True, int(it_best), "ok", i)
-    pas = PassResult(src_f[SRC_U], src_f[SRC_I], u, i, outcome, vf, tr_f[TR_CAT_V],
-                     tr_f[TR_RAIL_V], not ms.floating)  # fmt: skip
+    tr_i, tr_f, src_f, vf = out
+    pas = _pass_result(tr_f, src_f, vf, int(it_best), ms.floating)
     return bool(done), int(n_ok), int(iters), ((pas, src_mode, tr_i[TR_MODE], 0), int(at_best))
