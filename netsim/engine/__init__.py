@@ -9,11 +9,43 @@ hands on), ``profile`` (voltage along the tracks), ``tally`` + ``summary`` (summ
 ``run`` (a whole run), ``report`` (the table and progress bar).
 """
 
-from netsim.engine.loop import Engine
-from netsim.engine.model import RunModel, compile_run
-from netsim.engine.record import StepRecord
-from netsim.engine.run import RunOptions, RunResult, run_model, run_scenario
-from netsim.engine.sinks import ListSink, ParquetSink, RunOutcome, Sink
+from importlib import import_module
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from netsim.engine.loop import Engine
+    from netsim.engine.model import RunModel, compile_run
+    from netsim.engine.record import StepRecord
+    from netsim.engine.run import RunOptions, RunResult, run_model, run_scenario
+    from netsim.engine.sinks import ListSink, ParquetSink, RunOutcome, Sink
+
+#: where each public name lives: ``import netsim.engine`` (or one of its light modules,
+#: ``record``, ``sinks``: the service's line process reads only those) loads none of the
+#: loop's (the compiled kernels import numba, ~1 s); the first use of a name imports it
+_HOME = {
+    "Engine": "loop",
+    "RunModel": "model",
+    "compile_run": "model",
+    "StepRecord": "record",
+    "RunOptions": "run",
+    "RunResult": "run",
+    "run_model": "run",
+    "run_scenario": "run",
+    "ListSink": "sinks",
+    "ParquetSink": "sinks",
+    "RunOutcome": "sinks",
+    "Sink": "sinks",
+}
+
+
+def __getattr__(name: str) -> Any:
+    home = _HOME.get(name)
+    if home is None:
+        raise AttributeError(f"module 'netsim.engine' has no attribute {name!r}")
+    value = getattr(import_module(f"netsim.engine.{home}"), name)
+    globals()[name] = value
+    return value
+
 
 __all__ = [
     "Engine",

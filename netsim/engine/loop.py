@@ -30,7 +30,6 @@ from __future__ import annotations
 
 import gc
 from collections.abc import Callable, Mapping, Sequence
-from functools import partial
 
 import numpy as np
 from numpy.typing import NDArray
@@ -38,7 +37,7 @@ from numpy.typing import NDArray
 from netsim.engine.gather import gather_trains
 from netsim.engine.interrupts import Deferred
 from netsim.engine.model import RunModel
-from netsim.engine.profile import VoltageProfile
+from netsim.engine.profile import LineGeometry, VoltageProfile
 from netsim.engine.record import TRAIN_COLUMNS, StepRecord, train_fields
 from netsim.engine.sinks import RunOutcome, Sink
 from netsim.engine.slots import TrainSlots
@@ -60,7 +59,7 @@ from netsim.traffic.step import move_step, plan_step
 from netsim.traffic.sumo.adapter import Traffic
 from netsim.traffic.sumo.routes import VehicleInfo
 
-__all__ = ["DEADLOCK_S", "Control", "Engine"]
+__all__ = ["DEADLOCK_S", "Control", "Engine", "LineVoltage"]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.intp]
@@ -75,6 +74,9 @@ _WATCH_EVERY = 10
 def _follows(info: VehicleInfo, slot_of: Mapping[str, int]) -> int:
     return -1 if info.deferred is None else slot_of.get(info.deferred.follows, -1)
 
+
+#: ``Engine.last_voltage``: geometry, node voltages, trains' conductors, chainages, voltages
+LineVoltage = tuple[LineGeometry, FloatArray, IntArray, FloatArray, FloatArray]
 
 #: between two steps: ``False`` stops the run
 Control = Callable[["Engine"], bool]
@@ -193,7 +195,7 @@ class Engine:
         self._live().set_in_service(element_id, in_service)
 
     def set_storage_control(self, storage_id: str, set_points: dict[str, object]) -> None:
-        """Change a converter storage unit's set points (``supply.SET_POINTS``) from the
+        """Change a converter storage unit's set points (``power_supply.SET_POINTS``) from the
         next step on (``ValueError`` when not valid; nothing changed)."""
         self._live().set_storage_control(storage_id, set_points)
 
@@ -226,14 +228,17 @@ class Engine:
         self.n_substations = self.supply.solver.n_substations
         self.supply_changes += 1
 
-    def voltage_points_later(self) -> Callable[[], list[tuple[FloatArray, FloatArray]]] | None:
-        """Per track, the last solve's node and train chainages and voltages (the line is
-        linear between them, ``VoltageProfile.points``), to compute when called (e.g. in
-        another thread, when a query asks: a solve's arrays are not changed by the steps
-        after it); None before the first solve."""
+    def last_voltage(self) -> LineVoltage | None:
+        """The last solve's voltages along the line: the network's fixed nodes along each
+        track, the node voltages, and the trains' conductors, chainages and voltages
+        (``profile.line_points`` of them gives each track's points, between which the line
+        is linear); None before the first solve or with an ideal supply. A solve's arrays
+        are not changed by the steps after it: they can be read later, in another thread
+        or process."""
         if self.last_solve is None or self.profile is None:
             return None
-        return partial(self.profile.points, *self.last_solve)
+        res, cond, chain = self.last_solve
+        return (self.profile.geometry, res.node_voltage_v, cond, chain, res.train_voltage_v)
 
     # ---- trains entering and leaving -------------------------------------------------
     def _enter(self, ids: list[str]) -> None:

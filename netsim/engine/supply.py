@@ -31,15 +31,13 @@ from netsim.power.from_scenario import network_tables
 from netsim.power.ledger import EnergyLedger
 from netsim.power.solver import PowerSolver, compile_network
 from netsim.power.tables import NetworkTables
-from netsim.scenario.power_supply import ConverterControl, PowerSupply
+from netsim.scenario.power_supply import SET_POINTS, ConverterControl, PowerSupply
 
-__all__ = ["SET_POINTS", "LiveSupply", "PowerState"]
+__all__ = ["LiveSupply", "PowerState"]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.intp]
 
-#: the storage set points live control may change (converter control, V)
-SET_POINTS = ("charge_above_v", "discharge_below_v")
 
 
 @dataclass

@@ -40,6 +40,7 @@ from netsim.scenario.tables import (
 )
 
 __all__ = [
+    "SET_POINTS",
     "Conductor",
     "ConverterControl",
     "ParallelingPost",
@@ -120,6 +121,11 @@ class PassiveControl(StrictModel):
     """Storage connected directly: current follows the line voltage (seed 000)."""
 
     mode: Literal["passive"]
+
+
+#: a converter's set points, the fields of ``ConverterControl`` that live control may
+#: change during a run (``netsim.engine.supply``, ``netsim.service.control``)
+SET_POINTS = ("charge_above_v", "discharge_below_v")
 
 
 class ConverterControl(StrictModel):
