@@ -104,15 +104,16 @@ def serve(args: argparse.Namespace) -> int:
     from netsim.engine.report import format_summary, progress_bar
     from netsim.engine.run import run_scenario
     from netsim.service.service import ServeOptions, Service
-    from netsim.service.zenoh_bus import SessionOptions, ZenohBus
+    from netsim.service.zenoh_bus import SessionOptions, session_config
 
     scenario = load_run_scenario(args)
     options = run_options(args, scenario)
     run_id = _check(args, scenario.name)
     session = SessionOptions(args.config, tuple(args.listen), tuple(args.connect))
+    session_config(session)  # a --config that does not load: exit 2 here, before anything starts
     previous = signal.signal(signal.SIGTERM, _on_sigterm)
-    service = Service(
-        ZenohBus.open(session),
+    service = Service.in_line_process(
+        session,
         ServeOptions(
             run_id,
             every=args.every,

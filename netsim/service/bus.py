@@ -73,9 +73,14 @@ class Request:
             self._reply(payload, encoding)
 
     def error(self, message: str) -> None:
+        self.error_body(error_payload(message))
+
+    def error_body(self, payload: bytes) -> None:
+        """An error reply whose body is already ``error_payload``'s (one answered in
+        another process)."""
         if not self.answered:
             self.answered = True
-            self._error(error_payload(message))
+            self._error(payload)
 
 
 Handler = Callable[[Request], None]

@@ -20,7 +20,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
-from netsim.engine.supply import SET_POINTS
+from netsim.scenario.power_supply import SET_POINTS
 from netsim.service.bus import QueryError
 
 __all__ = ["MAX_REALTIME", "Command", "parse_control"]

@@ -45,9 +45,8 @@ def _time(req: Request, name: str, default: float) -> float:
 class Queries:
     def __init__(self, state: LineState) -> None:
         self.state = state
-        m = state.model
-        self.tracks = m.track_ids
-        self.length_m = m.scenario.line.length_m
+        self.tracks = state.info.track_ids
+        self.length_m = state.info.length_m
 
     def _latest(self) -> Any:
         snap = self.state.latest

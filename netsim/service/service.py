@@ -1,11 +1,17 @@
-"""The live service around one run: queryables, control, pacing, status.
+"""The live service around one run: the engine's side (control, pacing, status).
 
-``Service.attach(model)`` (given to ``run_scenario``) declares everything on the bus and
-returns the publisher sink and ``between_steps``, which the engine calls after every
-step, in its own thread: it refreshes what the queries read (the voltage along the
-line, the energy), applies the control messages queued since the last step, waits
-while paused, paces the run at the real-time factor, and publishes the status. The
-engine loop knows none of this; Zenoh's threads only read snapshots and queue controls.
+``Service`` works with a line side (:mod:`netsim.service.line`: the bus, the published
+keys, the queryables): ``Service.in_line_process(session, options)`` starts the line
+side in a process of its own with the Zenoh session (``netsim serve``,
+:mod:`netsim.service.line_process`); ``Service.on_bus(bus, options)`` keeps it in this
+process on the engine's thread (the in-memory bus of the unit tests).
+
+``Service.attach(model)`` (given to ``run_scenario``) starts the line side and returns
+the sink that hands it each step and ``between_steps``, which the engine calls after
+every step, in its own thread: it hands the line what the queries read (the voltage
+along the line, the energy), applies the control messages queued since the last step,
+waits while paused, paces the run at the real-time factor, and publishes the status. The
+engine loop knows none of this.
 
 Every accepted control message is logged with its simulated time: appended to
 ``control.jsonl`` in the results as it is accepted, published on ``events``, and listed
@@ -16,39 +22,31 @@ from __future__ import annotations
 
 import json
 import queue
-import sys
 import threading
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol
 
 from netsim.engine.loop import Control, Engine
 from netsim.engine.model import RunModel
+from netsim.engine.profile import LineGeometry
+from netsim.engine.record import StepRecord
 from netsim.engine.sinks import RunOutcome, Sink
 from netsim.power.ledger import KWH
 from netsim.scenario import format_time
-from netsim.service.bus import JSON, Bus, Publisher, QueryError, Request
-from netsim.service.control import Command, parse_control
-from netsim.service.payload import check_run_id, dumps, key
-from netsim.service.publisher import LinePublisher
-from netsim.service.queries import Queries
-from netsim.service.state import LineState
+from netsim.service.bus import Bus, Request
+from netsim.service.control import Command
+from netsim.service.line import SWITCH_INTERVAL_S, Forward, LineSide, SolveArrays
+from netsim.service.payload import check_run_id, dumps
+from netsim.service.state import LineInfo
+from netsim.service.zenoh_bus import SessionOptions
 
-__all__ = ["ServeOptions", "Service"]
+__all__ = ["SWITCH_INTERVAL_S", "Line", "ServeOptions", "Service"]
 
 #: the longest the engine's thread waits at a time (pause, pacing): Ctrl-C and SIGTERM
 #: are handled within it
 _TICK_S = 0.05
-
-#: CPython's GIL switch interval while serving (restored on close). While the run goes
-#: flat out the engine's thread answers the queries between two steps, and the bus's pump
-#: thread those that come during a long step; paused or paced, the pump thread answers
-#: them all. A thread waiting for the GIL asks for it only after the switch interval, and
-#: the pump takes it twice per query (to answer, and again after the reply is sent): the
-#: queries it answers during a step waited 1-3 ms per hand-over at 1 ms, a tenth of that
-#: at 0.1 ms, at no measurable cost to the run (docs/performance.md, "Live service").
-SWITCH_INTERVAL_S = 0.0001
 
 #: ``status`` and ``energy`` go out with a published step at most this often (wall time),
 #: and on every change of state (pause, resume, the end): they summarise the run for a
@@ -66,7 +64,46 @@ class ServeOptions:
     paused: bool = False  # wait for a resume before the first step
     history_steps: int = 7200
     out_dir: Path | None = None
-    switch_interval_s: float | None = SWITCH_INTERVAL_S  # None: CPython's, unchanged
+    #: the GIL switch interval while a line side answers queries in this process (``on_bus``;
+    #: None: CPython's, unchanged); the line process sets its own
+    switch_interval_s: float | None = SWITCH_INTERVAL_S
+
+
+class Line(Protocol):
+    """What the service asks of its line side (``LineSide``, or ``LineProcess`` sending
+    the same calls to the line process)."""
+
+    def start(
+        self, run_id: str, info: LineInfo, *, every: int, history_steps: int, forward: Forward
+    ) -> None: ...
+    @property
+    def steps(self) -> int: ...
+    def step(self, r: StepRecord) -> None: ...
+    def due(self) -> bool: ...
+    def geometry(self, geometry: LineGeometry) -> None: ...
+    def voltage(self, time_s: float, solve: SolveArrays | None) -> None: ...
+    def energy(self, body: dict[str, Any] | None, *, publish: bool) -> None: ...
+    def status(self, body: dict[str, Any]) -> None: ...
+    def event(self, entry: dict[str, Any]) -> None: ...
+    def serve(self, flat_out: bool) -> None: ...
+    def ended(self, summary: dict[str, Any]) -> None: ...
+    def close(self) -> None: ...
+
+
+class _StepSink:
+    """The engine's sink of the service: each step's record to the line side."""
+
+    def __init__(self, line: Line) -> None:
+        self.line = line
+
+    def start(self, run: RunModel) -> None:
+        pass
+
+    def step(self, record: StepRecord) -> None:
+        self.line.step(record)
+
+    def finish(self, outcome: RunOutcome) -> None:
+        pass  # the service sends the end (it also knows the summary)
 
 
 def energy_now(engine: Engine) -> dict[str, Any] | None:
@@ -93,8 +130,8 @@ def energy_now(engine: Engine) -> dict[str, Any] | None:
 
 
 class Service:
-    def __init__(self, bus: Bus, options: ServeOptions) -> None:
-        self.bus, self.options = bus, options
+    def __init__(self, line: Line, options: ServeOptions) -> None:
+        self.line, self.options = line, options
         self.run_id = check_run_id(options.run_id)
         self.queue: queue.Queue[tuple[Command, Request]] = queue.Queue()
         self._end_lock = threading.Lock()  # a control is queued before the end, or refused
@@ -104,91 +141,90 @@ class Service:
         self._anchor: tuple[float, float] | None = None  # (wall, simulated) of pacing
         self._wall0 = time.perf_counter()
         self._next_summary = 0.0  # wall time of the next status and energy (perf_counter)
+        self._has_energy = False  # the line has an energy to answer with
+        self._geometry: LineGeometry | None = None  # the line's, for the voltage query
         self._sim0 = 0.0
-        self.state: LineState | None = None
-        self.publisher: LinePublisher | None = None
-        self._pubs: dict[str, Publisher] = {}
-        self._switch0: float | None = None  # the interval to restore on close
-        self._serving = False  # the engine's thread answers the queries (flat out)
+
+    @classmethod
+    def on_bus(cls, bus: Bus, options: ServeOptions) -> Service:
+        """The line side in this process, on ``bus`` (the engine's thread answers)."""
+        return cls(LineSide(bus, switch_interval_s=options.switch_interval_s), options)
+
+    @classmethod
+    def in_line_process(cls, session: SessionOptions, options: ServeOptions) -> Service:
+        """The line side and its Zenoh session in a line process of their own
+        (``InputError`` naming the option if the session cannot open)."""
+        from netsim.service.line_process import LineProcess
+
+        return cls(LineProcess(session), options)
 
     # ---- setting up ----------------------------------------------------------------
     def attach(self, model: RunModel) -> tuple[list[Sink], Control]:
-        run = self.run_id
-        if self.options.switch_interval_s is not None and self._switch0 is None:
-            self._switch0 = sys.getswitchinterval()
-            sys.setswitchinterval(self.options.switch_interval_s)
-        self.state = LineState(run, model, history_steps=self.options.history_steps)
-        self.publisher = LinePublisher(self.bus, self.state, every=self.options.every)
+        o = self.options
+        self.line.start(self.run_id, LineInfo.of(model), every=o.every,
+                        history_steps=o.history_steps, forward=self.accept)  # fmt: skip
         self._sim0 = model.start_s
-        for name in ("status", "energy", "events"):
-            self._pubs[name] = self.bus.publisher(key(run, name), JSON)
-        q = Queries(self.state)
-        self.bus.queryable(key(run, "state"), q.state_now)
-        self.bus.queryable(key(run, "trains", "*", "history"), q.history)
-        self.bus.queryable(key(run, "voltage"), q.voltage)
-        self.bus.queryable(key(run, "energy"), q.energy)
-        self.bus.queryable(key(run, "summary"), q.summary)
-        self.bus.queryable(key(run, "control"), self._on_control)
-        self.bus.token(key(run, "alive"))
-        if self.options.out_dir is not None:
-            self.options.out_dir.mkdir(parents=True, exist_ok=True)
-            (self.options.out_dir / "control.jsonl").write_text("")
+        if o.out_dir is not None:
+            o.out_dir.mkdir(parents=True, exist_ok=True)
+            (o.out_dir / "control.jsonl").write_text("")
         self._status(None, "running")
-        return [self.publisher], self.between_steps
+        return [_StepSink(self.line)], self.between_steps
 
-    def _on_control(self, req: Request) -> None:
-        """In Zenoh's thread: check the message's form, queue it for the engine's."""
-        cmd = parse_control(req.payload)
+    def accept(self, cmd: Command, req: Request) -> None:
+        """A control message whose form is valid (any thread): queued for the engine's
+        thread, or refused once the run has ended."""
         with self._end_lock:
             if self.ended:
-                raise QueryError("the run has ended: nothing left to control")
+                req.error("the run has ended: nothing left to control")
+                return
             self.queue.put((cmd, req))
 
     # ---- between two steps (the engine's thread) -----------------------------------
     def between_steps(self, engine: Engine) -> bool:
-        assert self.state is not None and self.publisher is not None
-        st = self.state
-        if st.steps == 0:  # before the first step (or steps without trains): pause, control
-            if self._serving:
-                self.bus.serve()
+        line = self.line
+        if line.steps == 0:  # before the first step (or steps without trains): pause, control
             self._drain(engine)
-            self._serve_here(self._flat_out())
+            line.serve(self._flat_out())
             if self.paused:
                 self._status(engine, "paused")
             while self.paused and not self.stopping:
                 self._wait(engine, _TICK_S)
             return not self.stopping
-        st.set_voltage(engine.time_s, engine.voltage_points_later())
+        self._voltage(engine)
         now = time.perf_counter()
-        summary = self.publisher.due() and now >= self._next_summary
-        if summary or st.energy is None:
-            st.energy = energy_now(engine)
-        if self._serving:
-            self.bus.serve()
+        summary = line.due() and now >= self._next_summary
+        energy = energy_now(engine) if summary or not self._has_energy else None
+        if energy is not None and not summary:
+            line.energy(energy, publish=False)
+            self._has_energy = True
         self._drain(engine)
-        self._serve_here(self._flat_out())
-        if self.paused and not summary:
-            st.energy = energy_now(engine)  # what queries read while paused: this step's
+        line.serve(self._flat_out())
+        if self.paused and not summary:  # what queries read while paused: this step's
+            line.energy(energy_now(engine), publish=False)
         while self.paused and not self.stopping:
             self._wait(engine, _TICK_S)
         if not self.stopping and self.factor > 0:
             self._pace(engine)
         if summary:
             self._next_summary = now + SUMMARY_PERIOD_S
-            if st.energy is not None:
-                self._pubs["energy"].put(dumps(st.energy))
+            line.energy(energy, publish=True)
+            self._has_energy = True
             self._status(engine, "paused" if self.paused else "running")
         return not self.stopping
 
+    def _voltage(self, engine: Engine) -> None:
+        last = engine.last_voltage()
+        if last is None:
+            self.line.voltage(engine.time_s, None)
+            return
+        geometry, *solve = last
+        if geometry is not self._geometry:  # the first solve, or a supply changed
+            self._geometry = geometry
+            self.line.geometry(geometry)
+        self.line.voltage(engine.time_s, (solve[0], solve[1], solve[2], solve[3]))
+
     def _flat_out(self) -> bool:
         return not self.paused and not self.stopping and self.factor == 0
-
-    def _serve_here(self, flat_out: bool) -> None:
-        """Flat out, the engine's thread answers the queries between two steps; paused,
-        paced or stopping, the bus's thread does (the engine's waits)."""
-        if flat_out != self._serving:
-            self._serving = flat_out
-            self.bus.serve_in_caller(flat_out)
 
     def _drain(self, engine: Engine) -> None:
         q = self.queue  # this thread is its only consumer: not empty, then get succeeds
@@ -247,13 +283,12 @@ class Service:
         if self.options.out_dir is not None:
             with (self.options.out_dir / "control.jsonl").open("a") as f:
                 f.write(json.dumps(entry) + "\n")
-        self._pubs["events"].put(dumps(entry))
+        self.line.event(entry)
         req.reply(dumps({"accepted": True, **entry}))
         if c in ("pause", "resume", "realtime"):
             self._status(engine, "paused" if self.paused else "running")
 
     def _status(self, engine: Engine | None, state: str) -> None:
-        assert self.state is not None
         wall = time.perf_counter() - self._wall0
         t = engine.time_s if engine is not None else self._sim0
         body: dict[str, Any] = {
@@ -261,39 +296,33 @@ class Service:
             "state": state,
             "time_s": t,
             "time": format_time(t),
-            "step": self.state.steps,
+            "step": self.line.steps,
             "realtime_factor": self.factor or None,
             "measured_realtime_factor": (t - self._sim0) / wall if wall > 0 else None,
         }
         if engine is not None:
             body["trains_running"] = int(engine.slots.active.size)
-        self.state.status = body
-        self._pubs["status"].put(dumps(body))
+        self.line.status(body)
 
     # ---- the end -------------------------------------------------------------------
     def finish(self, engine: Engine, outcome: RunOutcome, summary: dict[str, Any]) -> None:
         """The run has ended: the summary gets the control log, is answerable, and the
         final status is published; controls still queued are refused."""
-        assert self.state is not None
         with self._end_lock:
             self.ended = True
-        self._serve_here(False)  # the summary is answered while the service lingers
         summary["control"] = list(self.log)
-        self.state.summary = summary
         while True:
             try:
                 _, req = self.queue.get_nowait()
             except queue.Empty:
                 break
             req.error("the run has ended: nothing left to control")
+        self.line.ended(summary)  # the summary is answered while the service lingers
         energy = energy_now(engine)
         if energy is not None:
-            self.state.energy = energy
-            self._pubs["energy"].put(dumps(energy))
+            self.line.energy(energy, publish=True)
         self._status(engine, outcome.status)
+        self.line.serve(False)
 
     def close(self) -> None:
-        self.bus.close()
-        if self._switch0 is not None:
-            sys.setswitchinterval(self._switch0)
-            self._switch0 = None
+        self.line.close()

@@ -12,19 +12,47 @@ import threading
 from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-from netsim.engine.model import RunModel
 from netsim.engine.record import TRAIN_COLUMNS, StepRecord, train_block
 from netsim.service.payload import values
 
-__all__ = ["LineState", "Snapshot"]
+if TYPE_CHECKING:
+    from netsim.engine.model import RunModel
+
+__all__ = ["LineInfo", "LineState", "Snapshot"]
 
 FloatArray = NDArray[np.float64]
 VoltagePoints = Callable[[], list[tuple[FloatArray, FloatArray]]]
+
+
+@dataclass(frozen=True)
+class LineInfo:
+    """What the line's side of the service knows of the run: its trains' ids (by slot),
+    tracks, substations and storage units, the line's length and the run's start
+    (picklable: it goes to the line process)."""
+
+    train_ids: tuple[str, ...]
+    track_ids: tuple[str, ...]
+    substation_ids: tuple[str, ...]
+    storage_ids: tuple[str, ...]
+    length_m: float
+    start_s: float
+
+    @classmethod
+    def of(cls, model: RunModel) -> LineInfo:
+        power = model.power
+        return cls(
+            tuple(model.vehicle_ids),
+            tuple(model.track_ids),
+            tuple(power.substation_ids) if power else (),
+            tuple(power.storage_ids) if power else (),
+            float(model.scenario.line.length_m),
+            float(model.start_s),
+        )
 
 
 @dataclass(slots=True)  # read-only by convention (a frozen one cost 4 us more to build)
@@ -40,16 +68,15 @@ class Snapshot:
 
 
 class LineState:
-    def __init__(self, run_id: str, model: RunModel, *, history_steps: int) -> None:
+    def __init__(self, run_id: str, info: LineInfo, *, history_steps: int) -> None:
         self.run_id = run_id
-        self.model = model
-        self.train_ids = model.vehicle_ids
+        self.info = info
+        self.train_ids = list(info.train_ids)
         self.slot_of = {tid: k for k, tid in enumerate(self.train_ids)}
-        power = model.power
-        self.substation_ids = list(power.substation_ids) if power else []
-        self.storage_ids = list(power.storage_ids) if power else []
+        self.substation_ids = list(info.substation_ids)
+        self.storage_ids = list(info.storage_ids)
         self._ids = np.array(self.train_ids, dtype=object)
-        self._tracks = np.array(model.track_ids, dtype=object)
+        self._tracks = np.array(info.track_ids, dtype=object)
         # the running trains' slots of the last record, their copy and ids: the engine's
         # array of running slots is a new object whenever the set changes, and the same
         # object while it does not (most steps)

@@ -19,6 +19,11 @@ not served since its last look (a long step); when no query has come for ``QUIET
 looks only every ``PUMP_QUIET_S`` (each look takes the GIL from the engine's thread);
 otherwise the pump thread alone, every ``PUMP_PERIOD_S`` (setup, pauses, pacing, the
 linger after the end).
+
+That is for a bus in the engine's process. The line process of ``netsim serve``
+(:mod:`netsim.service.line_process`) simulates nothing: its main thread waits on the
+engine's pipe most of the time, so there a bus with ``callbacks=True`` answers each query
+in Zenoh's thread as it comes (no channel, no pump).
 """
 
 from __future__ import annotations
@@ -128,8 +133,9 @@ class ZenohBus:
     """``Bus`` over one Zenoh session; ``close()`` undeclares everything and closes it
     (a process with callbacks declared and the session open does not exit)."""
 
-    def __init__(self, session: zenoh.Session) -> None:
+    def __init__(self, session: zenoh.Session, *, callbacks: bool = False) -> None:
         self.session = session
+        self._callbacks = callbacks  # answer in Zenoh's thread (see the module docstring)
         self._declared: list[Any] = []
         self._queryables: list[tuple[Any, Handler]] = []
         self._serve_lock = threading.Lock()
@@ -140,10 +146,10 @@ class ZenohBus:
         self._closing = False
 
     @classmethod
-    def open(cls, opts: SessionOptions) -> ZenohBus:
+    def open(cls, opts: SessionOptions, *, callbacks: bool = False) -> ZenohBus:
         conf = session_config(opts)
         try:
-            return cls(zenoh.open(conf))
+            return cls(zenoh.open(conf), callbacks=callbacks)
         except zenoh.ZError as exc:
             raise InputError.single(None, "--listen/--connect", f"cannot open: {exc}") from None
 
@@ -157,6 +163,14 @@ class ZenohBus:
         return _Publisher(pub)
 
     def queryable(self, key: str, handler: Handler) -> None:
+        if self._callbacks:
+
+            def on_query(query: zenoh.Query) -> None:
+                with contextlib.suppress(zenoh.ZError):  # the session closing under it
+                    _answer(query, handler)
+
+            self._declared.append(self.session.declare_queryable(key, on_query))
+            return
         q = self.session.declare_queryable(key, zenoh.handlers.FifoChannel(QUERY_CHANNEL))
         self._declared.append(q)
         self._queryables.append((q, handler))

@@ -99,12 +99,12 @@ def test_service_sets_the_gil_switch_interval_while_serving_and_restores_it() ->
 
     before = sys.getswitchinterval()
     assert before != SWITCH_INTERVAL_S
-    service = Service(MemoryBus(), ServeOptions("r"))
+    service = Service.on_bus(MemoryBus(), ServeOptions("r"))
     service.attach(compile_run(load_scenario(TINY)))
     assert sys.getswitchinterval() == pytest.approx(SWITCH_INTERVAL_S)
     service.close()
     assert sys.getswitchinterval() == before
-    kept = Service(MemoryBus(), ServeOptions("k", switch_interval_s=None))
+    kept = Service.on_bus(MemoryBus(), ServeOptions("k", switch_interval_s=None))
     kept.attach(compile_run(load_scenario(TINY)))
     assert sys.getswitchinterval() == before
     kept.close()
@@ -120,7 +120,7 @@ def test_the_engine_answers_the_queries_only_while_it_runs_flat_out(
     from tests.engine.conftest import fake_traffic
 
     bus = MemoryBus()
-    service = Service(bus, ServeOptions("m", realtime=realtime))
+    service = Service.on_bus(bus, ServeOptions("m", realtime=realtime))
     opts = RunOptions(cache_dir=tmp_path / "cache", out_dir=tmp_path / "out")
     res = run_scenario(TINY, opts, attach=service.attach, traffic_factory=fake_traffic)
     service.finish(res.engine, res.outcome, res.summary)
