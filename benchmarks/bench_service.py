@@ -17,9 +17,12 @@ Side by side, in alternating processes (libsumo holds one simulation per process
 * ``paced``     as ``queried`` at a dashboard's rate (``--rate``, 50 queries/s): the
                 latency a client sees without loading the machine itself
 
-Every served case runs once per GIL switch interval of ``--switches``: by default
-1 ms (what ``netsim serve`` ran with before) and the service's 0.1 ms
-(``netsim.service.service.SWITCH_INTERVAL_S``).
+Every served case runs once per entry of ``--switches``: ``line`` is ``netsim serve``'s
+service, its Zenoh session in a line process of its own (``Service.in_line_process``,
+since session 19); a number is the service on the engine's own thread in the engine's
+process (``Service.on_bus``, as ``netsim serve`` ran before session 19) with that GIL
+switch interval (s; ``netsim.service.line.SWITCH_INTERVAL_S`` is 0.1 ms). By default
+``line,0.0001``: the two side by side.
 
 ``python benchmarks/bench_service.py --bare`` measures the floor instead: a bare Zenoh
 queryable (a callback replying 8 kB) in an idle process, asked by a client at ``--rate``
@@ -59,10 +62,9 @@ def _port() -> int:
 
 #: served cases: (name, client's query rate: None none, 0 back to back, else per second)
 CASES = {"unsubscribed": None, "published": None, "queried": 0.0, "paced": -1.0}
-#: the GIL switch intervals compared by default (s): 1 ms (what ``netsim serve`` ran with
-#: before) and the service's (``SWITCH_INTERVAL_S``); e.g.
-#: ``--switches 0.005,0.001,0.0002,0.0001`` for a sweep
-SWITCHES = "0.001,0.0001"
+#: compared by default: the line process (``line``) and the engine's thread at the GIL
+#: switch interval of 0.1 ms (s); e.g. ``--switches line,0.001,0.0001`` for more
+SWITCHES = "line,0.0001"
 
 
 def run_case(case: str, start: str, until: str, *, switch: str, rate: float) -> dict[str, Any]:
@@ -79,10 +81,15 @@ def run_case(case: str, start: str, until: str, *, switch: str, rate: float) -> 
         from netsim.service.service import SWITCH_INTERVAL_S, ServeOptions, Service
         from netsim.service.zenoh_bus import SessionOptions, ZenohBus
 
-        interval = SWITCH_INTERVAL_S if switch == "service" else float(switch)
         endpoint = f"tcp/127.0.0.1:{_port()}"
-        bus = ZenohBus.open(SessionOptions(listen=(endpoint,)))
-        service = Service(bus, ServeOptions("bench", every=1, switch_interval_s=interval))
+        session = SessionOptions(listen=(endpoint,))
+        if switch == "line":
+            interval = None
+            service = Service.in_line_process(session, ServeOptions("bench", every=1))
+        else:
+            interval = SWITCH_INTERVAL_S if switch == "service" else float(switch)
+            serve = ServeOptions("bench", every=1, switch_interval_s=interval)
+            service = Service.on_bus(ZenohBus.open(session), serve)
         out = Path(tmp) / "client.json"
         if case == "unsubscribed":
             try:
@@ -110,7 +117,9 @@ def run_case(case: str, start: str, until: str, *, switch: str, rate: float) -> 
         finally:
             service.close()
         got = json.loads(out.read_text())
-        pub = service.publisher.published if service.publisher else 0
+        # every step is published (every=1): the line process's count is the steps sent
+        side = getattr(service.line, "publisher", None)
+        pub = side.published if side is not None else service.line.steps
         return {"case": case, "switch_s": interval, "run_s": res.wall_time_s,
                 "steps": res.engine.steps, "published": pub, "load": load, **got}  # fmt: skip
 
@@ -240,7 +249,9 @@ def bare_client(endpoint: str, rate: float, n: int) -> None:
 
 
 def _name(case: str, switch: str) -> str:
-    return case if case == "plain" else f"{case}/{1e3 * float(switch):g}ms"
+    if case == "plain" or switch == "line":
+        return case if case == "plain" else f"{case}/line"
+    return f"{case}/{1e3 * float(switch):g}ms"
 
 
 def _run_round(r: int, a: argparse.Namespace) -> list[dict[str, Any]]:
@@ -300,8 +311,10 @@ def main() -> None:
     ap.add_argument("--from", dest="start", default="08:00")
     ap.add_argument("--until", default="08:20")
     ap.add_argument("--rate", type=float, default=50.0, help="paced queries a second")
-    ap.add_argument("--switch", default="service", help="GIL switch interval, s (one case)")
-    ap.add_argument("--switches", default=SWITCHES, help="the intervals compared, s")
+    ap.add_argument("--switch", default="line",
+                    help="one case: 'line' (the line process) or the engine thread's GIL "
+                    "switch interval, s")  # fmt: skip
+    ap.add_argument("--switches", default=SWITCHES, help="what is compared (see above)")
     ap.add_argument("--endpoint")
     ap.add_argument("--result", type=Path)
     ap.add_argument("--json", type=Path, help="also write every row here")

@@ -6,6 +6,7 @@
     python benchmarks/bench_step_parts.py sumo-cache      # SUMO alone, with setSpeed, with
                                                           # memory work between its steps
     python benchmarks/bench_step_parts.py service         # the live service's own work
+    python benchmarks/bench_step_parts.py service-line    # the same with the line process
     python benchmarks/bench_step_parts.py encode          # JSON: Python's encoder, orjson
     python benchmarks/bench_step_parts.py pump            # a thread waking every 1/3 ms
     python benchmarks/bench_step_parts.py steady-call     # the steady kernel, and its calling
@@ -46,6 +47,7 @@ import tempfile
 import time
 from collections.abc import Iterator
 from contextlib import contextmanager
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -144,25 +146,35 @@ def sumo_cache() -> None:
         print(f"  {mode:32s} {us:7.1f}")
 
 
-def service() -> None:
+def service(line: bool = False) -> None:
     import netsim.service.service as svc
     from netsim.engine.run import RunOptions, run_scenario
     from netsim.scenario import load_scenario
     from netsim.service import publisher
     from netsim.service.bus import MemoryBus
+    from netsim.service.zenoh_bus import SessionOptions
 
     sc = load_scenario(ROOT / "timetables" / "metro-750v.yaml")
     clock = Clock()
     clock.wrap(svc.Service, "between_steps", "between steps (service)")
-    clock.wrap(publisher.LinePublisher, "step", "publisher sink")
+    if line:
+        clock.wrap(svc._StepSink, "step", "step sink (to the pipe)")
+    else:
+        clock.wrap(publisher.LinePublisher, "step", "publisher sink")
     with tempfile.TemporaryDirectory(prefix="bench-service-parts-") as tmp:
         out = Path(tmp)
-        service = svc.Service(MemoryBus(), svc.ServeOptions("bench", out_dir=out))
-        opts = RunOptions(start_s=8 * 3600.0, end_s=8 * 3600.0 + 300, out_dir=out)
-        res = run_scenario(sc, opts, attach=service.attach)
+        opts = svc.ServeOptions("bench", out_dir=out)
+        if line:
+            session = SessionOptions(listen=(f"tcp/127.0.0.1:{_free_port()}",))
+            service = svc.Service.in_line_process(session, opts)
+        else:
+            service = svc.Service.on_bus(MemoryBus(), opts)
+        run = RunOptions(start_s=8 * 3600.0, end_s=8 * 3600.0 + 300, out_dir=out)
+        res = run_scenario(sc, run, attach=service.attach)
         service.close()
     n = res.engine.steps
-    print(f"metro-750v 08:00-08:05 on the in-memory bus: {n} steps (us per step)")
+    where = "the line process (a Zenoh peer, no subscriber)" if line else "the in-memory bus"
+    print(f"metro-750v 08:00-08:05 with {where}: {n} steps (us per step, the engine's thread)")
     for label, s in clock.total.items():
         print(f"  {label:24s} {s / n * 1e6:7.1f}")
 
@@ -417,7 +429,8 @@ def numba_first_call() -> None:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    choices = {"sumo-cache": sumo_cache, "service": service, "encode": encode, "pump": pump,
+    choices = {"sumo-cache": sumo_cache, "service": service,
+               "service-line": partial(service, line=True), "encode": encode, "pump": pump,
                "steady-call": steady_call, "sink": sink,
                "numba-first-call": numba_first_call, "metro": metro}  # fmt: skip
     ap.add_argument("what", choices=("parts", *choices, "puts", "puts-subscriber"))
