@@ -75,9 +75,10 @@ def run_case(case: str, start: str, until: str, *, switch: str, rate: float) -> 
     with tempfile.TemporaryDirectory() as tmp:
         opts = RunOptions(start_s=parse_time(start), end_s=parse_time(until), out_dir=Path(tmp))
         if case == "plain":
+            c0 = time.process_time()
             res = run_scenario(METRO, opts)
             return {"case": case, "run_s": res.wall_time_s, "steps": res.engine.steps,
-                    "load": load}  # fmt: skip
+                    "load": load, "cpu_s": time.process_time() - c0}  # fmt: skip
         from netsim.service.service import SWITCH_INTERVAL_S, ServeOptions, Service
         from netsim.service.zenoh_bus import SessionOptions, ZenohBus
 
@@ -93,12 +94,16 @@ def run_case(case: str, start: str, until: str, *, switch: str, rate: float) -> 
         out = Path(tmp) / "client.json"
         if case == "unsubscribed":
             try:
+                c0 = time.process_time()
                 res = run_scenario(METRO, opts, attach=service.attach)
+                cpu = time.process_time() - c0
                 service.finish(res.engine, res.outcome, res.summary)
+                line_cpu = _line_cpu_s(service)
             finally:
                 service.close()
             return {"case": case, "switch_s": interval, "run_s": res.wall_time_s,
-                    "steps": res.engine.steps, "load": load}  # fmt: skip
+                    "steps": res.engine.steps, "load": load, "cpu_s": cpu,
+                    "line_cpu_s": line_cpu}  # fmt: skip
         q_rate = CASES[case]
         cmd = [sys.executable, __file__, "--case", "client", "--endpoint", endpoint,
                "--result", str(out)]  # fmt: skip
@@ -111,9 +116,12 @@ def run_case(case: str, start: str, until: str, *, switch: str, rate: float) -> 
         assert client.stdout.readline().strip() == "ready"
         client.stdout.close()
         try:
+            c0 = time.process_time()
             res = run_scenario(METRO, opts, attach=service.attach)
+            cpu = time.process_time() - c0
             service.finish(res.engine, res.outcome, res.summary)
             client.wait(timeout=60)
+            line_cpu = _line_cpu_s(service)
         finally:
             service.close()
         got = json.loads(out.read_text())
@@ -121,7 +129,18 @@ def run_case(case: str, start: str, until: str, *, switch: str, rate: float) -> 
         side = getattr(service.line, "publisher", None)
         pub = side.published if side is not None else service.line.steps
         return {"case": case, "switch_s": interval, "run_s": res.wall_time_s,
-                "steps": res.engine.steps, "published": pub, "load": load, **got}  # fmt: skip
+                "steps": res.engine.steps, "published": pub, "load": load, "cpu_s": cpu,
+                "line_cpu_s": line_cpu, **got}  # fmt: skip
+
+
+def _line_cpu_s(service: Any) -> float | None:
+    """CPU time (user + system) of the service's line process so far (Linux /proc), None
+    without one. It includes its setup (imports, the session: about 0.4 s)."""
+    proc = getattr(service.line, "proc", None)
+    if proc is None:
+        return None
+    fields = Path(f"/proc/{proc.pid}/stat").read_text().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
 
 def client(endpoint: str, result: Path, *, queries: bool, rate: float) -> None:
@@ -177,7 +196,11 @@ def client(endpoint: str, result: Path, *, queries: bool, rate: float) -> None:
         for sub in subs:
             sub.undeclare()
     q = sorted(lat)
+    import resource
+
+    use = resource.getrusage(resource.RUSAGE_SELF)
     result.write_text(json.dumps({
+        "client_cpu_s": use.ru_utime + use.ru_stime,
         "received": received[0], "queries": len(q), "query_errors": errors,
         "p50_ms": 1e3 * q[len(q) // 2] if q else None,
         "p99_ms": 1e3 * q[min(len(q) - 1, int(0.99 * len(q)))] if q else None,
@@ -294,6 +317,19 @@ def report(rows: list[dict[str, Any]], rounds: int, switches: str) -> None:
                      f"{min(p50):>9.2f} / {statistics.median(p50):<6.2f}"
                      f"{min(p99):>9.2f} / {statistics.median(p99):<6.2f}"
                      f"{_pct(pooled, 0.99):>9.2f}")  # fmt: skip
+        print(line)
+    print("\nCPU s, medians (the engine's process: all its threads, Zenoh's too where the "
+          "service is in it; the line process: with its setup, ~0.4 s)")  # fmt: skip
+    print(f"{'case':<20}{'engine process':>15}{'/plain':>8}{'line process':>14}{'client':>8}")
+    cpu_plain = statistics.median([x["cpu_s"] for x in rows if x["case"] == "plain"])
+    for name in names:
+        sel = [x for x in rows if x["name"] == name]
+        cpu = statistics.median([x["cpu_s"] for x in sel])
+        line = f"{name:<20}{cpu:>15.2f}{cpu / cpu_plain:>8.3f}"
+        lines = [x["line_cpu_s"] for x in sel if x.get("line_cpu_s") is not None]
+        line += f"{statistics.median(lines):>14.2f}" if lines else f"{'':>14}"
+        clients = [x["client_cpu_s"] for x in sel if x.get("client_cpu_s") is not None]
+        line += f"{statistics.median(clients):>8.2f}" if clients else ""
         print(line)
     lost = [x for x in rows if "received" in x and x["received"] != x["published"]]
     print("every message received" if not lost else f"messages lost in {len(lost)} runs")

@@ -39,7 +39,6 @@ FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.intp]
 
 
-
 @dataclass
 class PowerState:
     """What the engine solves with now: the compiled network's solver, its ledger and

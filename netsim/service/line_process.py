@@ -284,6 +284,7 @@ def main(argv: list[str]) -> int:
                 running = handlers[kind](payload)
                 if not running:
                     break
+            opened.flush()  # the batch's puts, back to back
     finally:
         for req in pending.values():
             req.error("the service ended before it could apply this message")
@@ -298,7 +299,7 @@ def _open(reader: FrameReader, send: Callable[[bytes], None]) -> ZenohBus | None
             return None
     options: SessionOptions = pickle.loads(got[1])
     try:
-        bus = ZenohBus.open(options, callbacks=True)
+        bus = ZenohBus.open(options, callbacks=True, defer_puts=True)
     except InputError as exc:
         send(pickled(Kind.FAILED, exc.problems))
         return None

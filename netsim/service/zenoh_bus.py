@@ -23,7 +23,10 @@ linger after the end).
 That is for a bus in the engine's process. The line process of ``netsim serve``
 (:mod:`netsim.service.line_process`) simulates nothing: its main thread waits on the
 engine's pipe most of the time, so there a bus with ``callbacks=True`` answers each query
-in Zenoh's thread as it comes (no channel, no pump).
+in Zenoh's thread as it comes (no channel, no pump). It also holds its puts
+(``defer_puts=True``) while it turns a batch of steps from the pipe into payloads, then
+makes them back to back (``flush``): a put while Zenoh's transmit thread sleeps wakes
+it, 15 us a put when each came alone, and puts in a row share its batches.
 """
 
 from __future__ import annotations
@@ -122,20 +125,28 @@ def client_config(
 
 
 class _Publisher:
-    def __init__(self, pub: Any) -> None:
+    def __init__(self, pub: Any, deferred: list[tuple[Any, bytes]] | None) -> None:
         self.pub = pub
+        self._deferred = deferred
 
     def put(self, payload: bytes) -> None:
-        self.pub.put(payload)
+        if self._deferred is None:
+            self.pub.put(payload)
+        else:
+            self._deferred.append((self.pub, payload))
 
 
 class ZenohBus:
     """``Bus`` over one Zenoh session; ``close()`` undeclares everything and closes it
     (a process with callbacks declared and the session open does not exit)."""
 
-    def __init__(self, session: zenoh.Session, *, callbacks: bool = False) -> None:
+    def __init__(
+        self, session: zenoh.Session, *, callbacks: bool = False, defer_puts: bool = False
+    ) -> None:
         self.session = session
         self._callbacks = callbacks  # answer in Zenoh's thread (see the module docstring)
+        # puts held until ``flush``, then made back to back (``defer_puts``)
+        self._deferred: list[tuple[Any, bytes]] | None = [] if defer_puts else None
         self._declared: list[Any] = []
         self._queryables: list[tuple[Any, Handler]] = []
         self._serve_lock = threading.Lock()
@@ -146,10 +157,12 @@ class ZenohBus:
         self._closing = False
 
     @classmethod
-    def open(cls, opts: SessionOptions, *, callbacks: bool = False) -> ZenohBus:
+    def open(
+        cls, opts: SessionOptions, *, callbacks: bool = False, defer_puts: bool = False
+    ) -> ZenohBus:
         conf = session_config(opts)
         try:
-            return cls(zenoh.open(conf), callbacks=callbacks)
+            return cls(zenoh.open(conf), callbacks=callbacks, defer_puts=defer_puts)
         except zenoh.ZError as exc:
             raise InputError.single(None, "--listen/--connect", f"cannot open: {exc}") from None
 
@@ -160,7 +173,15 @@ class ZenohBus:
             congestion_control=zenoh.CongestionControl.BLOCK,
         )
         self._declared.append(pub)
-        return _Publisher(pub)
+        return _Publisher(pub, self._deferred)
+
+    def flush(self) -> None:
+        """Make the puts held since the last flush, in order (``defer_puts``)."""
+        held = self._deferred
+        if held:
+            for pub, payload in held:
+                pub.put(payload)
+            held.clear()
 
     def queryable(self, key: str, handler: Handler) -> None:
         if self._callbacks:
@@ -221,6 +242,8 @@ class ZenohBus:
         self._declared.append(self.session.liveliness().declare_token(key))
 
     def close(self) -> None:
+        with contextlib.suppress(zenoh.ZError):
+            self.flush()
         self._closing = True
         if self._pump is not None:
             self._pump.join(timeout=5.0)
