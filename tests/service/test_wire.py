@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import os
 import threading
+import time
 from typing import Any
 
 import numpy as np
@@ -138,3 +139,37 @@ def test_a_line_process_that_dies_ends_the_stepping(tmp_path: Any) -> None:
     line.ended({"done": True})  # the end's sends go nowhere, quietly
     line.close()
     assert line.proc.returncode is not None
+
+
+@pytest.mark.service
+def test_flat_out_the_steps_go_in_batches_paced_at_once() -> None:
+    """Flat out a step waits for the next send (at most ``FLUSH_PERIOD_S`` later); paced
+    or paused (``serve(False)``) it goes at once; a status goes at once with the steps
+    before it."""
+    from netsim.service.line_process import FLUSH_PERIOD_S, LineProcess
+    from netsim.service.state import LineInfo
+    from netsim.service.zenoh_bus import SessionOptions
+    from tests.service.conftest import free_port
+
+    line = LineProcess(SessionOptions(listen=(f"tcp/127.0.0.1:{free_port()}",)))
+    try:
+        info = LineInfo(tuple(f"T{k}" for k in range(10)), ("1", "2"), ("A", "B"), (), 5e3, 0.0)
+        line.start("w", info, every=1, history_steps=10, forward=lambda cmd, req: None)
+        r = _record(profile=False, storage=0)
+        line.serve(False)  # sent: nothing waits
+        line.step(r)
+        line.serve(True)
+        assert line._out, "flat out, a step just after a send waits"
+        time.sleep(FLUSH_PERIOD_S)
+        line.serve(True)
+        assert not line._out, "flat out, a step goes once the period has passed"
+        line.step(r)
+        line.serve(False)
+        assert not line._out, "paced or paused, a step goes at once"
+        line.step(r)
+        line.status({"state": "paused"})
+        assert not line._out, "a status goes at once, with the steps before it"
+        time.sleep(0.2)
+        assert line.proc.poll() is None, "the line process took every frame"
+    finally:
+        line.close()
