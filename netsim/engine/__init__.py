@@ -9,8 +9,9 @@ hands on), ``profile`` (voltage along the tracks), ``tally`` + ``summary`` (summ
 ``run`` (a whole run), ``report`` (the table and progress bar).
 """
 
-from importlib import import_module
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
+
+from netsim.lazy import lazy_attributes
 
 if TYPE_CHECKING:
     from netsim.engine.loop import Engine
@@ -38,13 +39,7 @@ _HOME = {
 }
 
 
-def __getattr__(name: str) -> Any:
-    home = _HOME.get(name)
-    if home is None:
-        raise AttributeError(f"module 'netsim.engine' has no attribute {name!r}")
-    value = getattr(import_module(f"netsim.engine.{home}"), name)
-    globals()[name] = value
-    return value
+__getattr__ = lazy_attributes(__name__, _HOME, globals())
 
 
 __all__ = [

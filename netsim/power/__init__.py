@@ -15,8 +15,9 @@ Snapshot API: :func:`netsim.power.snapshot.load_snapshot`,
 :func:`netsim.power.snapshot.solve_snapshot_data`. See docs/power.md.
 """
 
-from importlib import import_module
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
+
+from netsim.lazy import lazy_attributes
 
 if TYPE_CHECKING:
     from netsim.power.checks import CheckReport, check_result
@@ -54,13 +55,7 @@ _HOME = {
 }
 
 
-def __getattr__(name: str) -> Any:
-    home = _HOME.get(name)
-    if home is None:
-        raise AttributeError(f"module 'netsim.power' has no attribute {name!r}")
-    value = getattr(import_module(f"netsim.power.{home}"), name)
-    globals()[name] = value
-    return value
+__getattr__ = lazy_attributes(__name__, _HOME, globals())
 
 
 __all__ = [
