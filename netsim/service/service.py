@@ -26,7 +26,7 @@ import threading
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Protocol
+from typing import TYPE_CHECKING, Any, Protocol
 
 from netsim.engine.loop import Control, Engine
 from netsim.engine.model import RunModel
@@ -40,7 +40,9 @@ from netsim.service.control import Command
 from netsim.service.line import SWITCH_INTERVAL_S, Forward, LineSide, SolveArrays
 from netsim.service.payload import check_run_id, dumps
 from netsim.service.state import LineInfo
-from netsim.service.zenoh_bus import SessionOptions
+
+if TYPE_CHECKING:
+    from netsim.service.zenoh_bus import SessionOptions
 
 __all__ = ["SWITCH_INTERVAL_S", "Line", "ServeOptions", "Service"]
 
