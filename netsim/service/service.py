@@ -324,7 +324,6 @@ class Service:
         if energy is not None:
             self.line.energy(energy, publish=True)
         self._status(engine, outcome.status)
-        self.line.serve(False)
 
     def close(self) -> None:
         self.line.close()

@@ -234,3 +234,29 @@ def test_sigterm_ends_within_2_s_with_complete_results(
     times = sorted(set(rows))
     assert np.all(np.diff(times) == 1.0)
     assert times[-1] <= summary["steps"] + 8 * 3600.0
+
+
+def test_a_line_process_that_dies_ends_the_run_with_its_results(
+    servers: list[Server], tmp_path: Path, cache: Path
+) -> None:
+    """The Zenoh session lives in the line process: if it dies, the run ends there as
+    "failed" with a message saying so, its results written (no hang, no traceback)."""
+    import psutil  # type: ignore[import-untyped]
+
+    srv = _launch(servers, tmp_path, cache, "dies", "--realtime", "60")
+    with client(srv.endpoint) as s:
+        wait_state(s, "dies")
+        assert get(s, "netsim/dies/control", {"command": "resume"})[0]
+        time.sleep(1.0)
+    (line,) = psutil.Process(srv.proc.pid).children()
+    assert "netsim.service.line_process" in " ".join(line.cmdline())
+    line.kill()
+    code = srv.wait(timeout=30)
+    assert code == 1
+    log = (tmp_path / "dies.log").read_text()
+    assert "netsim serve: failed: " in log and "line process" in log, log
+    assert "Traceback" not in log
+    summary = json.loads((srv.out / "summary.json").read_text())
+    assert summary["outcome"]["status"] == "failed"
+    assert "line process" in summary["outcome"]["message"]
+    assert pq.read_table(srv.out / "trains.parquet").num_rows > 0
