@@ -169,10 +169,13 @@ class LineProcess:
 
     def close(self) -> None:
         """Send what is left, end the line process (it closes its session) and wait for
-        it; a line process that does not end within ``CLOSE_TIMEOUT_S`` is killed."""
+        it; a line process that does not end within ``CLOSE_TIMEOUT_S`` is killed. What
+        the pipe cannot take at once is not waited for (a line process that has stopped
+        reading must not hold the service's end)."""
         if self._closed:
             return
-        with contextlib.suppress(OSError):
+        with contextlib.suppress(OSError):  # BlockingIOError: the pipe is full
+            os.set_blocking(self._w, False)
             self._send(pickled(Kind.CLOSE, None))
         self._end()
 

@@ -173,3 +173,31 @@ def test_flat_out_the_steps_go_in_batches_paced_at_once() -> None:
         assert line.proc.poll() is None, "the line process took every frame"
     finally:
         line.close()
+
+
+@pytest.mark.service
+def test_closing_does_not_wait_for_a_line_process_that_stopped_reading(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """A line process that reads no more (stopped here) is killed after the close's
+    timeout; the close does not block on the full pipe."""
+    import signal
+
+    from netsim.service import line_process
+    from netsim.service.line_process import LineProcess
+    from netsim.service.zenoh_bus import SessionOptions
+    from tests.service.conftest import free_port
+
+    line = LineProcess(SessionOptions(listen=(f"tcp/127.0.0.1:{free_port()}",)))
+    os.kill(line.proc.pid, signal.SIGSTOP)
+    r = _record(profile=True, storage=2)
+    for _ in range(200):  # more than the pipe holds: the close's send cannot go at once
+        wire.pack_step(line._out, r)
+    monkeypatch.setattr(line_process, "CLOSE_TIMEOUT_S", 1.0)
+    closing = threading.Thread(target=line.close, daemon=True)
+    closing.start()
+    closing.join(timeout=10.0)
+    if closing.is_alive():  # the failure this test is for: end the stopped process
+        line.proc.kill()
+    assert not closing.is_alive(), "close waited on the full pipe"
+    assert line.proc.returncode is not None  # killed
