@@ -66,6 +66,8 @@ __all__ = ["LineProcess", "main"]
 #: this much later, every one of them (docs/performance.md, "Live service", session 19)
 FLUSH_PERIOD_S = 0.005
 FLUSH_BYTES = 1 << 16
+#: after the run, how long a send waits for the pipe to take it (s)
+END_WRITE_S = 2.0
 #: how long closing waits for the line process to end before it is killed
 CLOSE_TIMEOUT_S = 5.0
 
@@ -165,17 +167,21 @@ class LineProcess:
             self._send(b"", between_steps=True)
 
     def ended(self, summary: dict[str, Any]) -> None:
+        """The run's end: from now on a send waits at most ``END_WRITE_S`` for the pipe
+        (the results are written; a line process that stopped reading must not hold the
+        service's end), then the line process counts as gone."""
+        self._writer.limit(END_WRITE_S)
         self._call("ended", summary)
 
     def close(self) -> None:
         """Send what is left, end the line process (it closes its session) and wait for
-        it; a line process that does not end within ``CLOSE_TIMEOUT_S`` is killed. What
-        the pipe cannot take at once is not waited for (a line process that has stopped
-        reading must not hold the service's end)."""
+        it; a line process that does not end within ``CLOSE_TIMEOUT_S`` is killed. A
+        line process that has stopped reading holds the end at most ``END_WRITE_S`` a
+        send (``ended``)."""
         if self._closed:
             return
-        with contextlib.suppress(OSError):  # BlockingIOError: the pipe is full
-            os.set_blocking(self._w, False)
+        with contextlib.suppress(OSError):
+            self._writer.limit(END_WRITE_S)  # (already, after ``ended``)
             self._send(pickled(Kind.CLOSE, None))
         self._end()
 
@@ -198,7 +204,7 @@ class LineProcess:
                 self._flushed = time.perf_counter()
                 try:
                     self._writer.write(data)
-                except BrokenPipeError:
+                except (BrokenPipeError, TimeoutError):
                     self._gone = True
             if self._gone and between_steps:
                 raise LineGone(

@@ -12,7 +12,9 @@ from __future__ import annotations
 
 import os
 import pickle
+import select
 import struct
+import time
 from collections.abc import Iterator
 from typing import Any
 
@@ -59,19 +61,34 @@ class FrameWriter:
     """Frames to a pipe's write end. ``write`` sends its bytes whole (again after a partial
     write); if an exception (a signal's) stops it midway, what was not sent stays queued
     and goes first with the next ``write``: a frame is never cut. The bytes given must not
-    change afterwards (give a new buffer each time)."""
+    change afterwards (give a new buffer each time). After ``limit(seconds)`` a write
+    that cannot finish within that long raises ``TimeoutError`` (what is left stays
+    queued)."""
 
     def __init__(self, fd: int) -> None:
         self.fd = fd
         self._left = memoryview(b"")
+        self._limit_s: float | None = None
+
+    def limit(self, seconds: float) -> None:
+        """From now on, wait at most ``seconds`` for the pipe to take a write."""
+        os.set_blocking(self.fd, False)
+        self._limit_s = seconds
 
     def write(self, data: bytes | bytearray) -> None:
         view = memoryview(data)
         if self._left.nbytes:  # the rest of a write an exception stopped
             view = memoryview(bytes(self._left) + bytes(data))
         self._left = view
+        end = None if self._limit_s is None else time.monotonic() + self._limit_s
         while view.nbytes:
-            view = view[os.write(self.fd, view) :]
+            try:
+                view = view[os.write(self.fd, view) :]
+            except BlockingIOError:  # (only after ``limit``) the pipe is full: wait
+                assert end is not None
+                left = end - time.monotonic()
+                if left <= 0 or not select.select([], [self.fd], [], left)[1]:
+                    raise TimeoutError(f"the pipe took no write for {self._limit_s:g} s") from None
             self._left = view
 
 

@@ -179,8 +179,9 @@ def test_flat_out_the_steps_go_in_batches_paced_at_once() -> None:
 def test_closing_does_not_wait_for_a_line_process_that_stopped_reading(
     monkeypatch: pytest.MonkeyPatch,
 ) -> None:
-    """A line process that reads no more (stopped here) is killed after the close's
-    timeout; the close does not block on the full pipe."""
+    """A line process that reads no more (stopped here) holds the run's end at most
+    ``END_WRITE_S`` a send, then counts as gone, and is killed after the close's
+    timeout: neither the last sends nor the close block on the full pipe."""
     import signal
 
     from netsim.service import line_process
@@ -194,10 +195,17 @@ def test_closing_does_not_wait_for_a_line_process_that_stopped_reading(
     for _ in range(200):  # more than the pipe holds: the close's send cannot go at once
         wire.pack_step(line._out, r)
     monkeypatch.setattr(line_process, "CLOSE_TIMEOUT_S", 1.0)
-    closing = threading.Thread(target=line.close, daemon=True)
+    monkeypatch.setattr(line_process, "END_WRITE_S", 0.5)
+
+    def end() -> None:
+        line.ended({"steps": 200})  # the summary: waits 0.5 s, then the line is gone
+        line.status({"state": "finished"})  # goes nowhere, at once
+        line.close()
+
+    closing = threading.Thread(target=end, daemon=True)
     closing.start()
     closing.join(timeout=10.0)
     if closing.is_alive():  # the failure this test is for: end the stopped process
         line.proc.kill()
-    assert not closing.is_alive(), "close waited on the full pipe"
-    assert line.proc.returncode is not None  # killed
+    assert not closing.is_alive(), "the end waited on the full pipe"
+    assert line._gone and line.proc.returncode is not None  # given up, killed
