@@ -24,6 +24,10 @@ process (``Service.on_bus``, as ``netsim serve`` ran before session 19) with tha
 switch interval (s; ``netsim.service.line.SWITCH_INTERVAL_S`` is 0.1 ms). By default
 ``line,0.0001``: the two side by side.
 
+``python benchmarks/bench_service.py --alternate 10`` runs ``plain`` and ``published``
+(``--switch``, default ``line``) one after the other ten times and prints the medians and
+their ratio.
+
 ``python benchmarks/bench_service.py --bare`` measures the floor instead: a bare Zenoh
 queryable (a callback replying 8 kB) in an idle process, asked by a client at ``--rate``
 queries a second, the same client configuration. ``--bare --sizes 100,3000,3100
@@ -338,6 +342,32 @@ def report(rows: list[dict[str, Any]], rounds: int, switches: str) -> None:
           f"{rounds} rounds")  # fmt: skip
 
 
+def alternate(n: int, a: argparse.Namespace) -> None:
+    """``plain`` and ``published`` (``--switch``), one process each, alternating ``n``
+    times: the medians of the two and their ratio (the machine's spread between runs of
+    one case is wider than a round's ratio shows)."""
+    runs: dict[str, list[float]] = {"plain": [], "published": []}
+    cpu: dict[str, list[float]] = {"plain": [], "published": []}
+    for _ in range(n):
+        for case, taken in runs.items():
+            cmd = [sys.executable, __file__, "--case", case, "--from", a.start, "--until",
+                   a.until, "--switch", a.switch]  # fmt: skip
+            line = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
+            row = json.loads(line.strip().splitlines()[-1])
+            taken.append(row["run_s"])
+            cpu[case].append(row["cpu_s"])
+            print(f"  {case:10s} {row['run_s']:.3f} s, engine process CPU {row['cpu_s']:.2f} s",
+                  flush=True)  # fmt: skip
+    med = {k: statistics.median(v) for k, v in runs.items()}
+    print(f"\nmetro-750v {a.start}-{a.until}, {n} alternations, published with --switch "
+          f"{a.switch}: plain {med['plain']:.3f} s (runs {min(runs['plain']):.2f}-"
+          f"{max(runs['plain']):.2f}), published {med['published']:.3f} s (runs "
+          f"{min(runs['published']):.2f}-{max(runs['published']):.2f}): "
+          f"{med['published'] / med['plain']:.3f} x plain at the medians; engine process "
+          f"CPU {statistics.median(cpu['published']) / statistics.median(cpu['plain']):.3f}"
+          " x plain")  # fmt: skip
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--case", choices=("plain", *CASES, "client", "bare-client"))
@@ -356,7 +386,12 @@ def main() -> None:
     ap.add_argument("--json", type=Path, help="also write every row here")
     ap.add_argument("--bare", action="store_true", help="the floor: a bare Zenoh queryable")
     ap.add_argument("--sizes", default="8000", help="--bare: reply sizes in turn, B")
+    ap.add_argument("--alternate", type=int, metavar="N",
+                    help="plain and published (--switch) alternating N times: medians")  # fmt: skip
     a = ap.parse_args()
+    if a.alternate:
+        alternate(a.alternate, a)
+        return
     if a.bare:
         bare(a.rate, a.queries, tuple(int(x) for x in a.sizes.split(",")))
         return
