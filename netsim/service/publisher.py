@@ -3,8 +3,8 @@
 Every step updates ``LineState`` (the latest snapshot, the trains' history) so queries
 see the line now; every ``every``-th step is published on ``trains``, ``substations``
 and ``storage`` (JSON), and a step with a voltage profile on ``line/voltage_profile``
-(Arrow IPC). Status and energy are the service's (:mod:`netsim.service.service`), which
-sees the engine.
+(Arrow IPC). Status, energy and events are published by the line side
+(:mod:`netsim.service.line`) when the engine's side of the service asks.
 """
 
 from __future__ import annotations

@@ -219,11 +219,11 @@ class Service:
         if last is None:
             self.line.voltage(engine.time_s, None)
             return
-        geometry, *solve = last
+        geometry, vf, conductor, chainage, voltage = last
         if geometry is not self._geometry:  # the first solve, or a supply changed
             self._geometry = geometry
             self.line.geometry(geometry)
-        self.line.voltage(engine.time_s, (solve[0], solve[1], solve[2], solve[3]))
+        self.line.voltage(engine.time_s, (vf, conductor, chainage, voltage))
 
     def _flat_out(self) -> bool:
         return not self.paused and not self.stopping and self.factor == 0
