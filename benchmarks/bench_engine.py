@@ -252,8 +252,10 @@ def case_coupled(args: argparse.Namespace) -> dict[str, Any]:
     return res
 
 
-def case_one_trip(args: argparse.Namespace) -> dict[str, Any]:
-    from netsim.scenario import load_scenario
+def one_trip() -> tuple[Any, Any, float]:
+    """direttissima with ``ONE_TRIP`` alone (its first run): the scenario, the trip, and
+    the time loading the scenario took."""
+    from netsim.scenario import expand_trips, load_scenario
 
     t = time.perf_counter()
     sc = load_scenario(DIRETTISSIMA)
@@ -262,9 +264,12 @@ def case_one_trip(args: argparse.Namespace) -> dict[str, Any]:
     one = service.model_copy(update={"repeat": None})
     timetable = sc.timetable.model_copy(update={"services": [one], "circulations": []})
     sc = sc.model_copy(update={"timetable": timetable})
-    from netsim.scenario import expand_trips
-
     (trip,) = expand_trips(sc.timetable, sc.line)
+    return sc, trip, load
+
+
+def case_one_trip(args: argparse.Namespace) -> dict[str, Any]:
+    sc, trip, load = one_trip()
     res = coupled_run(sc, start_s=trip.departure_s - 60.0, end_s=None)
     res["setup_parts_s"] = {"load_scenario": load, **res["setup_parts_s"]}
     res["setup_s"] += load

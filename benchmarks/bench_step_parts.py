@@ -13,6 +13,8 @@
     python benchmarks/bench_step_parts.py puts            # Zenoh puts with and without a subscriber
     python benchmarks/bench_step_parts.py numba-first-call  # numba's first call in a process
     python benchmarks/bench_step_parts.py metro           # the metro's steps and solves
+    python benchmarks/bench_step_parts.py fused           # the fused steady step against the
+                                                          # separate calls, in one run each
 
 ``parts``: direttissima 07:00-09:00 coupled (as ``bench_engine.py --case coupled
 --quick``), every call of the step wrapped with a timer; µs per step for each
@@ -34,7 +36,11 @@ another process, batched (Zenoh's default) and with ``express``.
 ``numba-first-call``: a one-line cached kernel called in three fresh processes, the
 import of numba and the first call timed (numba's own start, whatever the kernel).
 ``metro``: metro-750v 08:00-08:20 coupled, no sinks (the first 30 steps untimed): the
-stepping, ``solver.solve``'s share, and the spread of the step times. Each
+stepping, ``solver.solve``'s share, and the spread of the step times. ``fused``: the one
+trip (as ``bench_engine.py --case one-trip``) and direttissima 07:00-09:00 (``--day``: the
+whole day), each one run in which blocks of 20 steps alternate between the fused steady
+step (``Engine.fused``, ``netsim.engine.steady_step``) and the separate calls (the same
+results): the median and mean step of each, and their ratios. Each
 runs in this process (``numba-first-call`` in children); run each a few times (the
 machine is noisy).
 """
@@ -55,7 +61,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from bench_engine import Clock  # noqa: E402
+from bench_engine import Clock, one_trip  # noqa: E402
 
 QUICK = (7 * 3600.0, 9 * 3600.0)
 DAY = (0.0, 86400.0)
@@ -427,18 +433,66 @@ def numba_first_call() -> None:
             subprocess.run([sys.executable, "-c", _FIRST_CALL], cwd=tmp, check=True)
 
 
+#: ``fused``: steps in a block of one kind
+FUSED_BLOCK = 20
+
+
+def _alternate(engine: Any, label: str) -> None:
+    """Step ``engine`` to its end, blocks of ``FUSED_BLOCK`` steps fused and not in turn."""
+    import numpy as np
+
+    times: dict[bool, list[float]] = {True: [], False: []}
+    k = 0
+    while engine.time_s + 0.5 * engine.dt < engine.model.end_s:
+        if engine.slots.finished.all():
+            break
+        engine.fused = (k // FUSED_BLOCK) % 2 == 0
+        t = time.perf_counter()
+        engine.step()
+        times[engine.fused].append(time.perf_counter() - t)
+        k += 1
+    engine.traffic.close()
+    on, off = (np.array(times[m]) * 1e6 for m in (True, False))
+    print(f"{label}: {k} steps; fused {engine.fused_steps}, handed over "
+          f"{engine.fused_handed_over}")  # fmt: skip
+    for name, x in (("fused", on), ("separate", off)):
+        print(f"  {name:9s} median {np.median(x):7.1f} us  mean {x.mean():7.1f} us  "
+              f"({x.size} steps)")  # fmt: skip
+    print(f"  fused / separate: medians {np.median(on) / np.median(off):.3f}, means "
+          f"{on.mean() / off.mean():.3f}")  # fmt: skip
+
+
+def fused(window: tuple[float, float] = QUICK) -> None:
+    from netsim.engine import loop
+    from netsim.engine.model import compile_run
+    from netsim.engine.run import default_cache_dir, sumo_traffic
+
+    sc, trip, _ = one_trip()
+    model = compile_run(sc, start_s=trip.departure_s - 60.0)
+    with tempfile.TemporaryDirectory(prefix="bench-fused-") as tmp:
+        traffic, vehicles = sumo_traffic(
+            model, cache_dir=default_cache_dir(), work_dir=Path(tmp), seed=42
+        )
+        _alternate(loop.Engine(model, traffic, vehicles), f"one trip ({trip.id})")
+    with coupled("direttissima", *window) as (_, engine, _):
+        span = "the whole day" if window == DAY else "07:00-09:00"
+        _alternate(engine, f"direttissima {span}")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     choices = {"sumo-cache": sumo_cache, "service": service,
                "service-line": partial(service, line=True), "encode": encode, "pump": pump,
                "steady-call": steady_call, "sink": sink,
                "numba-first-call": numba_first_call, "metro": metro}  # fmt: skip
-    ap.add_argument("what", choices=("parts", *choices, "puts", "puts-subscriber"))
+    ap.add_argument("what", choices=("parts", "fused", *choices, "puts", "puts-subscriber"))
     ap.add_argument("endpoint", nargs="?", help="puts-subscriber: the endpoint to join")
-    ap.add_argument("--day", action="store_true", help="parts: the whole day")
+    ap.add_argument("--day", action="store_true", help="parts, fused: the whole day")
     args = ap.parse_args()
     if args.what == "parts":
         parts(DAY if args.day else QUICK)
+    elif args.what == "fused":
+        fused(DAY if args.day else QUICK)
     elif args.what == "puts":
         puts()
     elif args.what == "puts-subscriber":

@@ -26,6 +26,7 @@ _ROOT = Path(__file__).resolve().parent
 #: the modules with compiled kernels, relative to the package
 KERNEL_MODULES = (
     "engine/gather.py",
+    "engine/steady_step.py",
     "power/kernel.py",
     "power/law_kernel.py",
     "power/ledger_kernel.py",

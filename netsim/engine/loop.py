@@ -16,6 +16,9 @@ One step of length dt (docs/architecture.md has the picture)::
     move_step                  apply_line_response: traction cut to what was delivered,
                                refused regen burned; advance: motion and the trains'
                                energy ledger (one compiled call, netsim.traffic.step_kernel)
+    (steady_step)              where the solve is steady: plan_step, the solve, move_step
+                               and the ledger's step in one compiled call, the same
+                               kernels in the same order (netsim.engine.steady_step)
     traffic.set_speed          the speed each train ends the step with
     record                     the step's record (the trains' columns gathered in one
                                compiled call, netsim.engine.gather) to the sinks
@@ -41,6 +44,7 @@ from netsim.engine.profile import LineGeometry, VoltageProfile
 from netsim.engine.record import TRAIN_COLUMNS, StepRecord, train_fields
 from netsim.engine.sinks import RunOutcome, Sink
 from netsim.engine.slots import TrainSlots
+from netsim.engine.steady_step import steady_step
 from netsim.engine.stops import StopPlan
 from netsim.engine.supply import LiveSupply, PowerState
 from netsim.engine.tally import Tally
@@ -50,12 +54,14 @@ from netsim.power.ledger import EnergyLedger
 from netsim.power.limitation import Limitation
 from netsim.power.result import PowerResult
 from netsim.power.solver import PowerSolver
+from netsim.power.storage import StorageStep
 from netsim.scenario import format_time
 from netsim.traffic.driver import SIGNAL_SLOT, STOP_SLOT, new_driver, set_target
-from netsim.traffic.efforts import EffortPlan
+from netsim.traffic.efforts import EffortPlan, ElectricalSplit, StepContext
+from netsim.traffic.kernel import CTX_ROWS, PLAN_ROWS
 from netsim.traffic.signals import update_red_signals
 from netsim.traffic.state import Commands, new_state, sync_from_sumo
-from netsim.traffic.step import move_step, plan_step
+from netsim.traffic.step import move_args, move_step, plan_args, plan_step
 from netsim.traffic.sumo.adapter import Traffic
 from netsim.traffic.sumo.routes import VehicleInfo
 
@@ -86,7 +92,8 @@ _STOPPED = "stopped by a control message"
 class Engine:
     """One run: ``Engine(model, traffic, vehicles, sinks=...).run()`` (``vehicles``: the
     routes the traffic runs, by id, from ``write_routes``; ``warm``: load the step's compiled
-    kernels now, :mod:`netsim.engine.warm`)."""
+    kernels now, :mod:`netsim.engine.warm`; ``fused``: a steady step in one compiled call,
+    :mod:`netsim.engine.steady_step`, else as separate calls: the same results)."""
 
     def __init__(
         self,
@@ -99,10 +106,12 @@ class Engine:
         profile_spacing_m: float = 500.0,
         solver_method: str = "auto",
         warm: bool = True,
+        fused: bool = True,
     ) -> None:
         self.model = model
         self.traffic = traffic
         self.sinks = list(sinks)
+        self.fused = fused
         fleet = model.fleet
         n = fleet.n
         self.n = n
@@ -166,6 +175,9 @@ class Engine:
         self.steps = 0
         self.collapse_steps = 0
         self.nonconverged_steps = 0
+        #: steps made by the fused steady step, and those it handed to the general path
+        self.fused_steps = 0
+        self.fused_handed_over = 0
         #: a signal that came while the results were written (``run``), held until they were
         self.late_signal: str | None = None
         if warm:  # numba loads the step's kernels now, not in the first steps with a train
@@ -361,14 +373,22 @@ class Engine:
 
         # the physics works on the running trains only (slots not running keep their values);
         # held with the brakes where SUMO holds them (a stop)
-        ctx, plan, demand = plan_step(
-            fleet, st, model.profile, self.driver, model.envelopes, self.cmd, dt_s=self.dt,
-            trains=act, stopped=stopped, hold_brake=_HOLD_BRAKE,
-        )  # fmt: skip
-        res = self._power(act, track, chain, demand=demand)
-        line = None if res is None else (res.train_voltage_v, res.train_power_w)
-        self.traffic.set_speed(ids, move_step(fleet, st, plan, ctx, trains=act, line=line))
-        rec = self._record(plan, act, track, chain, speed=speed, demand=demand, res=res)
+        cond = None if self.power is None else self.power.conductor_of_track[track]
+        steady = None
+        if self.fused and cond is not None:
+            steady = self._steady_step(act, cond, chain, stopped)
+        if steady is None:
+            ctx, plan, demand = plan_step(
+                fleet, st, model.profile, self.driver, model.envelopes, self.cmd, dt_s=self.dt,
+                trains=act, stopped=stopped, hold_brake=_HOLD_BRAKE,
+            )  # fmt: skip
+            res = self._power(act, cond, chain, demand=demand)
+            line = None if res is None else (res.train_voltage_v, res.train_power_w)
+            new_speed, values = move_step(fleet, st, plan, ctx, trains=act, line=line), plan.values
+        else:
+            res, values, demand, new_speed = steady
+        self.traffic.set_speed(ids, new_speed)
+        rec = self._record(values, act, track, chain, speed=speed, demand=demand, res=res)
         self.tally.step(rec, self.dt)
         if self.steps % _WATCH_EVERY == 0:
             self._watch_deadlock(speed, stopped)
@@ -387,28 +407,76 @@ class Engine:
         return self._lim, self._vmax
 
     def _power(
-        self, act: IntArray, track: IntArray, chain: FloatArray, *, demand: FloatArray
+        self, act: IntArray, cond: IntArray | None, chain: FloatArray, *, demand: FloatArray
     ) -> PowerResult | None:
-        """Solve the network for the running trains (the step's storage and energy accounts
-        follow it; ``move_step`` then hands the answer to the trains: their efforts become
-        those the line allows); None with an ideal supply."""
-        if self.power is None or self.solver is None or self.ledger is None:
+        """Solve the network for the running trains (``cond``: their conductors; the step's
+        storage and energy accounts follow it; ``move_step`` then hands the answer to the
+        trains: their efforts become those the line allows); None with an ideal supply."""
+        if self.power is None or self.solver is None or self.ledger is None or cond is None:
             return None
         lim, vmax = self._limits(act)
-        cond = self.power.conductor_of_track[track]
         res = self.solver.solve(cond, chain, demand, max_voltage_v=vmax, limitation=lim, keys=act)
         if res.status == "voltage_collapse":
             self.collapse_steps += 1
         elif not res.converged:
             self.nonconverged_steps += 1
-        self.last_solve = (res, cond, chain.copy())
-        storage = self.solver.advance(res, self.dt)
-        self.ledger.add(res, self.dt, storage, train_index=act)
+        self.ledger.add(res, self.dt, self._solved(res, cond, chain), train_index=act)
         return res
+
+    def _solved(self, res: PowerResult, cond: IntArray, chain: FloatArray) -> StorageStep:
+        """The step's solve kept (``last_solve``), and the storage's step over it."""
+        assert self.solver is not None
+        self.last_solve = (res, cond, chain.copy())
+        return self.solver.advance(res, self.dt)
+
+    def _steady_step(
+        self, act: IntArray, cond: IntArray, chain: FloatArray, stopped: NDArray[np.bool_]
+    ) -> tuple[PowerResult, FloatArray, FloatArray, FloatArray] | None:
+        """``plan_step``, the solve, ``move_step`` and the ledger's step in one compiled call
+        where the solve is steady (:mod:`netsim.engine.steady_step`): the solve's result,
+        the plan's block, the demand and the trains' new speeds. None where the solver
+        cannot take the step so (the plan is then not made: the caller makes the step as
+        separate calls). Where the solve turns out not steady, the plan made, the rest of
+        the step is made as separate calls from it."""
+        solver, ledger, power = self.solver, self.ledger, self.power
+        if solver is None or ledger is None or power is None:
+            return None
+        lim, vmax = self._limits(act)
+        m, dt = act.size, self.dt
+        demand = np.empty(m)
+        call = solver.steady_call(cond, chain, demand, max_voltage_v=vmax, limitation=lim,
+                                  keys=act)  # fmt: skip
+        if call is None:
+            return None
+        fleet, st, model, n = self.model.fleet, self.state, self.model, self.n
+        ctx, values = np.zeros((len(CTX_ROWS), n)), np.zeros((len(PLAN_ROWS), n))
+        speed = np.empty(m)
+        out = steady_step(
+            plan_args(fleet, st, model.profile, self.driver, model.envelopes, self.cmd,
+                      dt_s=dt, trains=act, stopped=stopped, hold_brake=_HOLD_BRAKE, ctx=ctx,
+                      plan=values, demand=demand),
+            call.args,
+            move_args(fleet, st, values, ctx, trains=act, speed=speed, dt_s=dt),
+            ledger.step_arrays(m, dt, act),
+            np.zeros(m),
+        )  # fmt: skip
+        if out[0] != 0:  # not steady: the general path from the plan (from the same state)
+            self.fused_handed_over += 1
+            plan = EffortPlan(dt_s=dt, values=values, electrical=ElectricalSplit(values))
+            res = self._power(act, cond, chain, demand=demand)
+            assert res is not None
+            line = (res.train_voltage_v, res.train_power_w)
+            return res, values, demand, move_step(fleet, st, plan, StepContext(ctx), trains=act,
+                                                  line=line)  # fmt: skip
+        self.fused_steps += 1
+        st.time_s += dt  # (as ``move_step``)
+        res = solver.steady_result(call, out, demand)
+        ledger.added(res, dt, self._solved(res, cond, chain))
+        return res, values, demand, speed
 
     def _record(
         self,
-        plan: EffortPlan,
+        plan_values: FloatArray,
         act: IntArray,
         track: IntArray,
         chain: FloatArray,
@@ -441,7 +509,7 @@ class Engine:
             chainage_m=chain,
             speed_m_per_s=speed,
             state_values=self.state.values,
-            plan_values=plan.values,
+            plan_values=plan_values,
             requested_power_w=demand,
             pantograph_power_w=p,
             pantograph_voltage_v=v,

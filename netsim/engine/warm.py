@@ -11,13 +11,16 @@ step (numba keeps one compiled variant per set of types):
   on the engine's own arrays with no train (``trains`` empty: nothing is read or written);
 - the power solver's general and steady paths, and the energy ledger's, on a copy of the
   solver and of the ledger with one train for two solves, so that the run's own warm start,
-  storage and accounts are untouched; where a collapse is searched in the kernel (diodes
+  storage and accounts are untouched; then the fused steady step
+  (:mod:`netsim.engine.steady_step`) with that train on those copies and copies of the
+  trains' state, driver and commands; where a collapse is searched in the kernel (diodes
   alone, no limitation tables), two collapsing solves on another copy.
 """
 
 from __future__ import annotations
 
 import copy
+import dataclasses
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -31,6 +34,9 @@ from netsim.traffic.step import move_step, plan_step
 
 if TYPE_CHECKING:
     from netsim.engine.loop import Engine
+    from netsim.power.ledger import EnergyLedger
+    from netsim.power.solver import PowerSolver
+    from netsim.power.tables import FloatArray, IntArray
 
 __all__ = ["warm_up"]
 
@@ -64,6 +70,25 @@ def warm_up(engine: Engine) -> None:
     _warm_power(engine)
 
 
+def _warm_steady_step(  # noqa: PLR0917
+    engine: Engine,
+    solver: PowerSolver,
+    ledger: EnergyLedger,
+    slot: IntArray,
+    cond: IntArray,
+    pos: FloatArray,
+) -> None:
+    """The fused steady step (``Engine._steady_step``) once, with the probe train in slot
+    ``slot``, on a copy of the engine that has its own trains' state, driver and commands
+    and the probe's solver and ledger (warm from its solves)."""
+    assert engine.supply is not None
+    probe = copy.copy(engine)
+    probe.state, probe.driver, probe.cmd = copy.deepcopy((engine.state, engine.driver, engine.cmd))
+    probe.supply = dataclasses.replace(engine.supply, solver=solver, ledger=ledger)
+    probe._lim, probe._lim_version = None, -1
+    probe._steady_step(slot, cond, pos, np.zeros(1, np.bool_))
+
+
 def _warm_power(engine: Engine) -> None:
     """The solver's paths and the ledger's kernel, on copies, with one train fed where the
     network's first fed segment is."""
@@ -83,6 +108,8 @@ def _warm_power(engine: Engine) -> None:
     for p in _PROBE_W:
         res = probe.solve(cond, pos, np.array([p]), max_voltage_v=vmax, limitation=lim, keys=slot)
         accounts.add(res, engine.dt, probe.advance(res, engine.dt), train_index=slot)
+    if engine.fused:
+        _warm_steady_step(engine, probe, accounts, slot, cond, pos)
     sp = solver.storage.source_params(net.tables.substations)
     fast = solver.method == "fast" and solver.use_kernel
     if fast and sp.simple and bool(np.all(lim.fraction == 1.0)):

@@ -25,6 +25,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field, fields
 from functools import cache
+from typing import Any
 
 import numpy as np
 
@@ -100,25 +101,8 @@ class EnergyLedger:
     ) -> None:
         """Accumulate one solve held over ``dt_s`` seconds; ``train_index`` gives the fleet
         index of every train row of ``res`` (distinct; default: row k is train k)."""
-        ns = self.n_substations
-        p = res.train_power_w
-        accounts = self.trains.values
-        if accounts.shape[1]:
-            idx = np.arange(p.size) if train_index is None else np.asarray(train_index, np.int64)
-            if idx is not self._checked_index or idx.size != p.size:
-                if idx.size != p.size or (
-                    idx.size and not 0 <= idx.min() <= idx.max() < accounts.shape[1]
-                ):
-                    raise ValueError(
-                        f"train_index must give a fleet index below {accounts.shape[1]}"
-                        f" for each of the {p.size} trains"
-                    )
-                self._checked_index = idx if train_index is not None else None
-        else:
-            idx = self._no_index
-        src = self._sources
         ledger_step(
-            p,
+            res.train_power_w,
             res.train_requested_w,
             res.train_curtailed_w,
             res.train_onboard_w,
@@ -126,16 +110,34 @@ class EnergyLedger:
             res.train_component,
             res.source_power_w,
             res.source_current_a,
-            self.source_component,
-            ns,
-            self.n_components,
-            dt_s,
-            idx,
-            accounts,
-            self._totals,
-            src,
-            self.substations.values,
+            *self.step_arrays(res.train_power_w.size, dt_s, train_index),
         )
+        self.added(res, dt_s, storage)
+
+    def step_arrays(self, n: int, dt_s: float, train_index: IntArray | None) -> tuple[Any, ...]:
+        """``ledger_step``'s arguments after the solve's eight (the ledger's own arrays) for
+        a solve of ``n`` trains held ``dt_s``, ``train_index`` as :meth:`add` takes it
+        (checked)."""
+        accounts = self.trains.values
+        if accounts.shape[1]:
+            idx = np.arange(n) if train_index is None else np.asarray(train_index, np.int64)
+            if idx is not self._checked_index or idx.size != n:
+                if idx.size != n or (
+                    idx.size and not 0 <= idx.min() <= idx.max() < accounts.shape[1]
+                ):
+                    raise ValueError(
+                        f"train_index must give a fleet index below {accounts.shape[1]}"
+                        f" for each of the {n} trains"
+                    )
+                self._checked_index = idx if train_index is not None else None
+        else:
+            idx = self._no_index
+        return (self.source_component, self.n_substations, self.n_components, float(dt_s), idx,
+                accounts, self._totals, self._sources, self.substations.values)  # fmt: skip
+
+    def added(self, res: PowerResult, dt_s: float, storage: StorageStep | None) -> None:
+        """The rest of :meth:`add` after ``ledger_step`` ran with :meth:`step_arrays` (the
+        totals of the step it left in them, the losses, the storage's)."""
         t = self._totals
         self.traction_j += float(t[0])
         self.regen_line_j += float(t[1])

@@ -28,7 +28,9 @@ from netsim.power.cores import FastPass, PassResult, SparsePass
 from netsim.power.limitation import Limitation
 from netsim.power.mode_search import search_modes
 from netsim.power.result import PowerResult
-from netsim.power.steady import steady_inputs, steady_solve
+from netsim.power.steady import LINE_P, SteadyCall, steady_inputs, steady_solve
+from netsim.power.steady import finish as steady_finish
+from netsim.power.steady import prepare as steady_prepare
 from netsim.power.steady_search import probe as steady_probe
 from netsim.power.steady_search import search as steady_search
 from netsim.power.storage import StorageState, StorageStep
@@ -259,6 +261,39 @@ class PowerSolver:
             loc=loc,
         )
         return _finite(res if merged is None else split_colocated(res, line_p_orig, merged[1]))
+
+    def steady_call(
+        self,
+        conductor: IntArray,
+        position_m: FloatArray,
+        line_p: FloatArray,
+        *,
+        max_voltage_v: FloatArray,
+        limitation: Limitation,
+        keys: IntArray,
+    ) -> SteadyCall | None:
+        """The steady kernel's first pass of this instant, for a compiled step to make (the
+        engine's coupled step, ``netsim.engine.steady_step``), as :meth:`solve` with these
+        arguments (no on-board storage, warm) would make it; ``line_p`` is the demand, which
+        may be written until the call. None: :meth:`solve` takes the step. The call's answer
+        goes to :meth:`steady_result` if its status is 0, else the step to :meth:`solve`
+        (from the same state: the call changed none of it)."""
+        if self._fast is None or not self.use_kernel:
+            return None
+        conductor = np.asarray(conductor, np.int64)
+        self._follow_keys(np.asarray(keys, np.int64))
+        lim = self._limits(conductor.size, max_voltage_v, 0.0, 0.0, limitation)
+        call = steady_prepare(self, conductor, position_m, line_p, lim)
+        if call is None or call.args[LINE_P] is not line_p:
+            return None  # (a demand copied on the way would not be the one planned)
+        return call
+
+    def steady_result(self, call: SteadyCall, out: Any, power_w: FloatArray) -> PowerResult:
+        """The result of a :meth:`steady_call` whose status is 0, as :meth:`solve` gives it
+        (the warm start taken from it)."""
+        res = steady_finish(self, call, out, power_w=power_w, onboard=self._zeros(power_w.size))
+        self._collapsed = False
+        return res
 
     def _follow_keys(self, keys: IntArray) -> None:
         """Re-order the trains' warm start to ``keys``; new trains get none of another's."""

@@ -42,7 +42,15 @@ from netsim.power.verify import VERIFY_TOL, residual
 if TYPE_CHECKING:
     from netsim.power.solver import PowerSolver
 
-__all__ = ["load_kernels", "steady_inputs", "steady_solve"]
+__all__ = [
+    "LINE_P",
+    "SteadyCall",
+    "finish",
+    "load_kernels",
+    "prepare",
+    "steady_inputs",
+    "steady_solve",
+]
 
 #: active-set passes tried here before handing over to the general path
 MAX_PASSES = 16
@@ -397,6 +405,75 @@ def steady_solve(
     lim: Any,
 ) -> PowerResult | None:
     """The steady step, or None when the general path must solve this step."""
+    start = _start(solver, conductor)
+    if start is None:
+        return None
+    sp, src_mode, prev_mode, warm = start
+    static = _static(solver, sp, conductor, position_m, line_p, lim)
+    out = _passes(solver, sp, static, lim, src_mode, prev_mode, warm)
+    if out is None:
+        _fallback()
+        return None
+    _, src_mode, iters, pk = out
+    return _adopt(solver, pk, power_w=power_w, onboard=onboard, src_mode=src_mode, iters=iters)
+
+
+class SteadyCall(NamedTuple):
+    """The steady kernel's first pass of one instant, ready to be called (:func:`prepare`):
+    ``_step``'s arguments, and the source modes it starts from."""
+
+    args: tuple[Any, ...]
+    src_mode: IntArray
+
+
+#: the position of the demand (``line_p``) among ``SteadyCall.args``
+LINE_P = 4
+
+
+def prepare(
+    solver: PowerSolver,
+    conductor: IntArray,
+    position_m: FloatArray,
+    line_p: FloatArray,
+    lim: Any,
+) -> SteadyCall | None:
+    """:func:`steady_solve`'s first pass as a call of ``_step`` that another compiled step
+    makes (``netsim.engine.steady_step``), which hands its answer to :func:`finish`; None where
+    ``steady_solve`` would hand over before that pass, or would need Python after it (a
+    formulation whose answer is verified on the full netlist). ``line_p`` may be written
+    until the call (the trains' demand, planned in the same compiled step). A status other
+    than 0 is the general path's step (``solver.solve`` from the same state)."""
+    start = _start(solver, conductor)
+    if start is None:
+        return None
+    sp, src_mode, prev_mode, warm = start
+    assert solver._fast is not None
+    ms = mode_set(solver, solver._fast, sp, src_mode)
+    if ms is None or ms.verify:
+        return None
+    static = _static(solver, sp, conductor, position_m, line_p, lim)
+    seen = _seen(src_mode, prev_mode)
+    return SteadyCall(_step_args(solver, sp, static, ms, src_mode, prev_mode, warm, NONE, seen),
+                      src_mode)  # fmt: skip
+
+
+def finish(
+    solver: PowerSolver, call: SteadyCall, out: Any, *, power_w: FloatArray, onboard: FloatArray
+) -> PowerResult:
+    """The result of a :func:`prepare`d call that solved the step (status 0), as
+    :func:`steady_solve` gives it, the solver's warm start taken from it."""
+    status, iters, tr_i, tr_f, limited, src_f, vf, cat_loss, rail_loss = out
+    assert status == 0
+    pk = Packed(tr_i, tr_f, limited, src_f, vf, cat_loss, rail_loss)
+    return _adopt(solver, pk, power_w=power_w, onboard=onboard, src_mode=call.src_mode,
+                  iters=iters)  # fmt: skip
+
+
+def _start(
+    solver: PowerSolver, conductor: IntArray
+) -> tuple[L.SourceParams, IntArray, IntArray, FloatArray] | None:
+    """The sources' parameters, their modes and the trains' warm start (modes, voltages) a
+    steady step starts from; None where the general path takes the step."""
     prev_mode, warm = solver._tr_mode, solver._tr_u
     n = conductor.size
     if solver._fast is None or prev_mode is None or warm is None or prev_mode.size != n:
@@ -405,12 +482,19 @@ def steady_solve(
     src_mode = solver._src_mode.copy()
     if not sp.simple and L.on_delivery_limit(src_mode):
         return None  # the general path's low starts and branch continuation apply
-    static = _static(solver, sp, conductor, position_m, line_p, lim)
-    out = _passes(solver, sp, static, lim, src_mode, prev_mode, warm)
-    if out is None:
-        _fallback()
-        return None
-    _, src_mode, iters, pk = out
+    return sp, src_mode, prev_mode, warm
+
+
+def _adopt(
+    solver: PowerSolver,
+    pk: Packed,
+    *,
+    power_w: FloatArray,
+    onboard: FloatArray,
+    src_mode: IntArray,
+    iters: int,
+) -> PowerResult:
+    """The steady step's answer: the solver's warm start from it, and its result."""
     kernel.STATS["steady"] += 1
     mode, u = pk.tr_i[TR_MODE], pk.tr_f[TR_U]
     solver._tr_mode, solver._v_fixed, solver._tr_u = mode, pk.vf, u.copy()
@@ -474,7 +558,7 @@ def _passes(  # noqa: PLR0917
     source modes of each set of passes."""
     core = solver._fast
     assert core is not None
-    seen = np.zeros((MAX_PASSES + 1, 1 + src_mode.size + tr_mode.size), np.int64)
+    seen = _seen(src_mode, tr_mode)
     iters_done, src_warm = 0, NONE
     while True:
         ms = mode_set(solver, core, sp, src_mode)
@@ -483,9 +567,8 @@ def _passes(  # noqa: PLR0917
         if passed is not None:
             passed.append(src_mode)
         status, iters, tr_i, tr_f, limited, src_f, vf, cat_loss, rail_loss = _step(
-            *static, tr_mode, src_mode, warm, ms.zf, ms.v0, ms.law_a, ms.law_b,
-            (*ms.term, src_warm), ms.floating, 1e-12 * solver.v_scale, seen, sp.simple,
-        )  # fmt: skip
+            *_step_args(solver, sp, static, ms, src_mode, tr_mode, warm, src_warm, seen)
+        )
         iters_done += iters
         if status == 0:
             break
@@ -506,6 +589,27 @@ def _passes(  # noqa: PLR0917
         if not _verified(solver, static, lim, src_mode, tr_i[TR_MODE], arrays):
             return None
     return ms, src_mode, iters_done, Packed(tr_i, tr_f, limited, src_f, vf, cat_loss, rail_loss)
+
+
+def _seen(src_mode: IntArray, tr_mode: IntArray) -> IntArray:
+    """An empty record of the mode sets one instant's passes try (``_record``)."""
+    return np.zeros((MAX_PASSES + 1, 1 + src_mode.size + tr_mode.size), np.int64)
+
+
+def _step_args(  # noqa: PLR0917
+    solver: PowerSolver,
+    sp: L.SourceParams,
+    static: Static,
+    ms: ModeSet,
+    src_mode: IntArray,
+    tr_mode: IntArray,
+    warm: FloatArray,
+    src_warm: FloatArray,
+    seen: IntArray,
+) -> tuple[Any, ...]:
+    """``_step``'s arguments for one pass from these modes and warm starts."""
+    return (*static, tr_mode, src_mode, warm, ms.zf, ms.v0, ms.law_a, ms.law_b,
+            (*ms.term, src_warm), ms.floating, 1e-12 * solver.v_scale, seen, sp.simple)  # fmt: skip
 
 
 def _verified(  # noqa: PLR0917

@@ -10,6 +10,8 @@ sequences.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -21,7 +23,7 @@ from netsim.traffic.fleet import Fleet
 from netsim.traffic.line_profile import LineProfile
 from netsim.traffic.state import Commands, TrainState
 
-__all__ = ["move_step", "plan_step"]
+__all__ = ["move_args", "move_step", "plan_args", "plan_step"]
 
 FloatArray = NDArray[np.float64]
 
@@ -46,10 +48,38 @@ def plan_step(  # noqa: PLR0917 (the stages' inputs, as observe, drive take them
     ctx = StepContext(np.zeros((len(kernel.CTX_ROWS), fleet.n)))
     values = np.zeros((len(kernel.PLAN_ROWS), fleet.n))
     demand = np.empty(trains.size)
-    table, n_current, inv_current, has_const, has_storage = electrical_args(fleet)
     dt = float(dt_s)
     step_kernel.plan(
-        ctx.values, values, demand, trains, state.values, dt, fleet.per_train,
+        *plan_args(fleet, state, profile, driver, envelopes, commands, dt_s=dt, trains=trains,
+                   stopped=stopped, hold_brake=hold_brake, ctx=ctx.values, plan=values,
+                   demand=demand)
+    )  # fmt: skip
+    return ctx, EffortPlan(dt_s=dt, values=values, electrical=ElectricalSplit(values)), demand
+
+
+def plan_args(  # noqa: PLR0917
+    fleet: Fleet,
+    state: TrainState,
+    profile: LineProfile,
+    driver: DriverState,
+    envelopes: SpeedEnvelopes,
+    commands: Commands,
+    *,
+    dt_s: float,
+    trains: NDArray[np.intp],
+    stopped: NDArray[np.bool_],
+    hold_brake: float,
+    ctx: FloatArray,
+    plan: FloatArray,
+    demand: FloatArray,
+) -> tuple[Any, ...]:
+    """``step_kernel.plan``'s arguments (its outputs: the context block ``ctx``, the plan's
+    block ``plan``, one row per ``kernel.CTX_ROWS`` and ``PLAN_ROWS``, a column per slot,
+    and ``demand``, an entry per train of ``trains``)."""
+    table, n_current, inv_current, has_const, has_storage = electrical_args(fleet)
+    dt = float(dt_s)
+    return (
+        ctx, plan, demand, trains, state.values, dt, fleet.per_train,
         fleet.speed_tables, fleet.row_offsets, fleet.n_speed, 1.0 / fleet.speed_step_m_per_s,
         profile.elevation_table, profile.curve_table, profile.has_curves, commands.fractions,
         commands.emergency, driver.mode, driver.envelope_row, driver.values,
@@ -57,7 +87,25 @@ def plan_step(  # noqa: PLR0917 (the stages' inputs, as observe, drive take them
         envelopes.index_shift, envelopes.n_nodes, fleet.lag_coefficients(dt), stopped,
         float(hold_brake), table, n_current, inv_current, has_const, has_storage,
     )  # fmt: skip
-    return ctx, EffortPlan(dt_s=dt, values=values, electrical=ElectricalSplit(values)), demand
+
+
+def move_args(
+    fleet: Fleet,
+    state: TrainState,
+    plan: FloatArray,
+    ctx: FloatArray,
+    *,
+    trains: NDArray[np.intp],
+    speed: FloatArray,
+    dt_s: float,
+) -> tuple[Any, ...]:
+    """``step_kernel.move``'s arguments but the line's answer (``step_kernel.move_line``
+    takes them with it; ``speed``, an entry per train of ``trains``, is its output)."""
+    table, n_current, inv_current, has_const, has_storage = electrical_args(fleet)
+    return (
+        speed, trains, plan, ctx, state.values, state.energy.values, fleet.per_train,
+        fleet.row_offsets, table, n_current, inv_current, has_const, has_storage, float(dt_s),
+    )  # fmt: skip
 
 
 def move_step(
@@ -74,17 +122,14 @@ def move_step(
     none (an ideal supply: None), then ``advance``: the speed each train of ``trains`` ends
     the step with, m/s."""
     speed = np.empty(trains.size)
-    table, n_current, inv_current, has_const, has_storage = electrical_args(fleet)
     voltage, power = (np.ascontiguousarray(a, np.float64) for a in line or (_NONE, _NONE))
-    dt = float(plan.dt_s)
-    step_kernel.move(
-        speed, trains, plan.values, ctx.values, state.values, state.energy.values,
-        fleet.per_train, line is not None, voltage, power, fleet.row_offsets, table,
-        n_current, inv_current, has_const, has_storage, dt,
-    )  # fmt: skip
+    args = move_args(fleet, state, plan.values, ctx.values, trains=trains, speed=speed,
+                     dt_s=plan.dt_s)  # fmt: skip
+    full: tuple[Any, ...] = (*args[:7], line is not None, voltage, power, *args[7:])
+    step_kernel.move(*full)
     if line is not None:
         plan.line_limited = True
-    state.time_s += dt
+    state.time_s += float(plan.dt_s)
     return speed
 
 

@@ -24,7 +24,7 @@ import numpy as np
 from netsim.jit import njit
 from netsim.traffic import driver_kernel, kernel
 
-__all__ = ["move", "plan"]
+__all__ = ["move", "move_line", "plan"]
 
 _DRAW, _OFFERED, _SPEED = kernel._DRAW, kernel._OFFERED, kernel._SPEED
 
@@ -88,3 +88,10 @@ def move(  # noqa: PLR0917 (numba: positional)
     kernel.advance(ds, trains, energy, st, plan_values, ctx, fleet, line, has_storage, dt)
     for k in range(m):
         speed[k] = st[_SPEED, trains[k]]
+
+
+@njit(cache=True, error_model="numpy")
+def move_line(args: Any, voltage: Any, power_w: Any) -> None:
+    """``move`` with the line's answer (``voltage``, ``power_w``), its other arguments in
+    the tuple ``args`` (``netsim.traffic.step.move_args``)."""
+    move(*(*args[:7], True, voltage, power_w, *args[7:]))

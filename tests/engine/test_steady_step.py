@@ -1,0 +1,72 @@
+"""The fused steady step (``netsim.engine.steady_step``) is the step's separate calls in one:
+a run with it gives, bit for bit, the records, energy accounts and trains' state of the
+same run made with the separate calls; and it is the step that ran (most steps), the
+general path taking over where the solve is not steady."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from netsim.engine.loop import Engine
+from netsim.engine.model import compile_run
+from netsim.engine.run import sumo_traffic
+from netsim.engine.sinks import ListSink
+from netsim.scenario import load_scenario
+from tests.engine.conftest import REPO
+
+pytestmark = pytest.mark.sumo
+
+
+def _run(name: str, start_s: float, end_s: float, *, fused: bool, cache_dir: Path,
+         work: Path) -> tuple[Engine, ListSink]:  # fmt: skip
+    model = compile_run(load_scenario(REPO / "timetables" / name), start_s=start_s, end_s=end_s)
+    work.mkdir()
+    traffic, vehicles = sumo_traffic(model, cache_dir=cache_dir, work_dir=work, seed=42)
+    sink = ListSink()
+    engine = Engine(model, traffic, vehicles, sinks=[sink], fused=fused)
+    engine.run()
+    return engine, sink
+
+
+@pytest.mark.parametrize(
+    ("name", "start_s", "end_s", "share"),
+    [
+        # the line's busiest hours begin: trains entering, meeting, mode changes (hand-overs)
+        ("direttissima.yaml", 7 * 3600.0, 7 * 3600.0 + 2400.0, 0.9),
+        # storage units (their state of charge, their accounts), regeneration between trains;
+        # sources at their limits, whose steps the general path solves (about a fifth)
+        ("metro-750v.yaml", 7.5 * 3600.0, 7.5 * 3600.0 + 600.0, 0.6),
+    ],
+)
+def test_the_fused_step_gives_the_separate_calls_results(  # noqa: PLR0917
+    name: str, start_s: float, end_s: float, share: float, cache_dir: Path, tmp_path: Path
+) -> None:
+    fused, rec_f = _run(name, start_s, end_s, fused=True, cache_dir=cache_dir,
+                        work=tmp_path / "fused")  # fmt: skip
+    apart, rec_a = _run(name, start_s, end_s, fused=False, cache_dir=cache_dir,
+                        work=tmp_path / "apart")  # fmt: skip
+    # the fused step ran, and handed over where the solve was not steady
+    assert apart.fused_steps == apart.fused_handed_over == 0
+    with_trains = sum(r.slot.size > 0 for r in rec_f.records)
+    assert fused.fused_steps > share * with_trains > 0
+    if name.startswith("direttissima"):
+        assert fused.fused_handed_over > 0
+    assert len(rec_f.records) == len(rec_a.records)
+    for a, b in zip(rec_f.records, rec_a.records, strict=True):
+        assert (a.time_s, a.status, a.load_factor) == (b.time_s, b.status, b.load_factor)
+        np.testing.assert_array_equal(a.slot, b.slot)
+        np.testing.assert_array_equal(a.train_values, b.train_values)
+        for field in ("substation_voltage_v", "substation_current_a", "substation_power_w",
+                      "storage_power_w", "storage_soc"):  # fmt: skip
+            np.testing.assert_array_equal(getattr(a, field), getattr(b, field))
+    assert fused.ledger is not None and apart.ledger is not None
+    assert fused.ledger.summary_kwh() == apart.ledger.summary_kwh()
+    np.testing.assert_array_equal(fused.ledger.trains.values, apart.ledger.trains.values)
+    np.testing.assert_array_equal(fused.ledger.substations.values, apart.ledger.substations.values)
+    np.testing.assert_array_equal(fused.state.values, apart.state.values)
+    np.testing.assert_array_equal(fused.state.energy.values, apart.state.energy.values)
+    assert fused.state.time_s == apart.state.time_s
+    np.testing.assert_array_equal(fused.storage_soc(), apart.storage_soc())
