@@ -10,7 +10,10 @@ Cases (``--case NAME`` runs one and prints its JSON):
 * ``coupled``   direttissima with the power network, the day (or the quick window):
                 setup (scenario, compile, network from cache, routes, SUMO start), the
                 stepping, time in ``traffic.step``/``read``/``set_speed`` (and in
-                ``libsumo.simulationStep`` inside it), in ``engine.solver.solve``
+                ``libsumo.simulationStep`` inside it), in ``engine.solver.solve`` (the
+                steps the general path solves) and in the fused steady step's compiled
+                call (``netsim.engine.steady_step``: the trains' plan, the steady solve,
+                their motion and the ledger's step, in most steps)
 * ``sumo``      SUMO alone: same network and routes, vehicles driven by SUMO itself
 * ``sumo-ohw``  SUMO with device elecHybrid on every train, its substations and
                 overhead wire built from the scenario (``sumo_overhead.py``), solver on
@@ -93,10 +96,12 @@ def coupled_run(
     window: tuple[float, float] | None = None,
     solve_log: list[tuple[float, str]] | None = None,
     max_collapse_steps: int | None = None,
+    fused: bool = True,
 ) -> dict[str, Any]:
     """Set up and run ``scenario`` as ``run_scenario`` does, timing each part.
 
     ``window`` (simulated times): also report the wall time of the steps inside it.
+    ``fused``: ``Engine.fused`` (False: every solve through ``solver.solve``).
     ``max_collapse_steps``: step by hand and stop after that many collapsing steps (a
     collapsing solve takes seconds)."""
     import libsumo
@@ -142,7 +147,7 @@ def coupled_run(
         )
         setup["sumo_start"] = time.perf_counter() - t
         t = time.perf_counter()
-        engine = Engine(model, traffic, vehicles, warm=False)
+        engine = Engine(model, traffic, vehicles, warm=False, fused=fused)
         setup["engine"] = time.perf_counter() - t
         t = time.perf_counter()
         warm_up(engine)  # (Engine does it itself by default: timed apart here)
@@ -151,6 +156,9 @@ def coupled_run(
             clock.wrap(traffic, name, f"traffic.{name}")
         if engine.solver is not None:
             _wrap_solve(engine, clock, solve_log)
+            from netsim.engine import loop
+
+            clock.wrap(loop, "steady_step", "steady_step")
         marks: dict[str, Any] = {}
         running: list[int] = []
         # the first steps with a train load the compiled kernels from numba's cache (the
@@ -327,7 +335,9 @@ def case_collapse(args: argparse.Namespace) -> dict[str, Any]:
         rs[name] = stock.model_copy(update={"traction": tr.model_copy(update={"effort": effort})})
     sc = sc.model_copy(update={"power_supply": ps, "rolling_stock": rs})
     log: list[tuple[float, str]] = []
-    res = coupled_run(sc, start_s=None, end_s=None, solve_log=log, max_collapse_steps=8)
+    # every solve through ``solver.solve`` (the fused steady step would take the normal ones)
+    res = coupled_run(sc, start_s=None, end_s=None, solve_log=log, max_collapse_steps=8,
+                      fused=False)  # fmt: skip
     by: dict[str, list[float]] = {}
     for dt, status in log:
         by.setdefault(status, []).append(dt)
@@ -488,6 +498,7 @@ def report(r: dict[str, dict[str, Any]], quick: bool) -> None:
         ("    of it libsumo.simulationStep", t["libsumo.simulationStep"] / c["steps"]),
         ("  of it netsim (physics+power+glue)", netsim_c),
         ("    of it solver.solve", t.get("solver.solve", 0.0) / c["steps"]),
+        ("    of it the steady step's call", t.get("steady_step", 0.0) / c["steps"]),
     ]
     for label, v in rows:
         print(f"  {label:34s} {_us(v)}   {v / step_s:6.2f}")
@@ -540,7 +551,8 @@ def report(r: dict[str, dict[str, Any]], quick: bool) -> None:
         f"{m['peak']['timetable_mean_running']:.1f}); "
         f"per step {w['wall_s'] / w['steps'] * 1e6:.0f} µs, "
         f"of it traffic {wtraffic / w['steps'] * 1e6:.0f}, solver "
-        f"{wt.get('solver.solve', 0) / w['steps'] * 1e6:.0f}; peak RSS {m['maxrss_mb']:.0f} MB"
+        f"{wt.get('solver.solve', 0) / w['steps'] * 1e6:.0f}, the steady step's call "
+        f"{wt.get('steady_step', 0) / w['steps'] * 1e6:.0f}; peak RSS {m['maxrss_mb']:.0f} MB"
     )
 
     k = r["collapse"]
