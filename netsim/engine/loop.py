@@ -33,6 +33,7 @@ from __future__ import annotations
 
 import gc
 from collections.abc import Callable, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -150,6 +151,10 @@ class Engine:
         self._speed = np.zeros(n)
         self._stopped = np.zeros(n, bool)
         self.was_stopped = np.zeros(n, bool)
+        self._running_version = -1
+        self._running_arrays = self._running()
+        self._fused_key: tuple[int, EnergyLedger, int] | None = None
+        self._fused: tuple[tuple[Any, ...], tuple[Any, ...], tuple[Any, ...], FloatArray]
         self.tally = Tally(model, self.stops)
         self.time_s = model.start_s
         self.still_s = 0.0
@@ -331,6 +336,20 @@ class Engine:
         )
 
     # ---- one step ----------------------------------------------------------------------
+    def _running(self) -> tuple[IntArray, FloatArray, FloatArray, NDArray[np.bool_], IntArray,
+                                FloatArray]:  # fmt: skip
+        """The running trains' read buffers (track, chainage, speed, stopped: the first m
+        entries of the engine's own), their conductors' and their demand's: the same
+        arrays while the same trains run (written in place each step; the steady call is
+        prepared once for them, ``PowerSolver.steady_call``)."""
+        version = self.slots.version
+        if self._running_version != version:
+            m = self.slots.active.size
+            views = (self._track[:m], self._chain[:m], self._speed[:m], self._stopped[:m])
+            self._running_arrays = (*views, np.zeros(m, np.intp), np.zeros(m))
+            self._running_version = version
+        return self._running_arrays
+
     def step(self) -> StepRecord | None:
         if self.live is not None and self.live.pending:
             self._apply_supply()
@@ -347,8 +366,7 @@ class Engine:
             self.steps += 1
             return None
         ids = self.slots.active_ids
-        track, chain = self._track[:m], self._chain[:m]
-        speed, stopped = self._speed[:m], self._stopped[:m]
+        track, chain, speed, stopped, cond, demand = self._running()
         self.traffic.read(ids, track=track, chainage_m=chain, speed_m_per_s=speed, stopped=stopped)
         st, fleet, model = self.state, self.model.fleet, self.model
         sync_from_sumo(fleet, st, speed_m_per_s=speed, position_m=chain, trains=act)
@@ -373,16 +391,17 @@ class Engine:
 
         # the physics works on the running trains only (slots not running keep their values);
         # held with the brakes where SUMO holds them (a stop)
-        cond = None if self.power is None else self.power.conductor_of_track[track]
         steady = None
-        if self.fused and cond is not None:
-            steady = self._steady_step(act, cond, chain, stopped)
+        if self.power is not None:
+            np.take(self.power.conductor_of_track, track, out=cond)
+            if self.fused:
+                steady = self._steady_step(act, cond, chain, stopped, demand)
         if steady is None:
             ctx, plan, demand = plan_step(
                 fleet, st, model.profile, self.driver, model.envelopes, self.cmd, dt_s=self.dt,
                 trains=act, stopped=stopped, hold_brake=_HOLD_BRAKE,
             )  # fmt: skip
-            res = self._power(act, cond, chain, demand=demand)
+            res = self._power(act, None if self.power is None else cond, chain, demand=demand)
             line = None if res is None else (res.train_voltage_v, res.train_power_w)
             new_speed, values = move_step(fleet, st, plan, ctx, trains=act, line=line), plan.values
         else:
@@ -426,53 +445,76 @@ class Engine:
     def _solved(self, res: PowerResult, cond: IntArray, chain: FloatArray) -> StorageStep:
         """The step's solve kept (``last_solve``), and the storage's step over it."""
         assert self.solver is not None
-        self.last_solve = (res, cond, chain.copy())
+        self.last_solve = (res, cond.copy(), chain.copy())
         return self.solver.advance(res, self.dt)
 
     def _steady_step(
-        self, act: IntArray, cond: IntArray, chain: FloatArray, stopped: NDArray[np.bool_]
+        self,
+        act: IntArray,
+        cond: IntArray,
+        chain: FloatArray,
+        stopped: NDArray[np.bool_],
+        buffer: FloatArray,
     ) -> tuple[PowerResult, FloatArray, FloatArray, FloatArray] | None:
         """``plan_step``, the solve, ``move_step`` and the ledger's step in one compiled call
         where the solve is steady (:mod:`netsim.engine.steady_step`): the solve's result,
         the plan's block, the demand and the trains' new speeds. None where the solver
         cannot take the step so (the plan is then not made: the caller makes the step as
         separate calls). Where the solve turns out not steady, the plan made, the rest of
-        the step is made as separate calls from it."""
+        the step is made as separate calls from it. ``buffer``: the running trains' demand
+        buffer (``_running``; the results get a copy)."""
         solver, ledger, power = self.solver, self.ledger, self.power
         if solver is None or ledger is None or power is None:
             return None
         lim, vmax = self._limits(act)
-        m, dt = act.size, self.dt
-        demand = np.empty(m)
-        call = solver.steady_call(cond, chain, demand, max_voltage_v=vmax, limitation=lim,
+        dt = self.dt
+        call = solver.steady_call(cond, chain, buffer, max_voltage_v=vmax, limitation=lim,
                                   keys=act)  # fmt: skip
         if call is None:
             return None
-        fleet, st, model, n = self.model.fleet, self.state, self.model, self.n
-        ctx, values = np.zeros((len(CTX_ROWS), n)), np.zeros((len(PLAN_ROWS), n))
-        speed = np.empty(m)
-        out = steady_step(
-            plan_args(fleet, st, model.profile, self.driver, model.envelopes, self.cmd,
-                      dt_s=dt, trains=act, stopped=stopped, hold_brake=_HOLD_BRAKE, ctx=ctx,
-                      plan=values, demand=demand),
-            call.args,
-            move_args(fleet, st, values, ctx, trains=act, speed=speed, dt_s=dt),
-            ledger.step_arrays(m, dt, act),
-            np.zeros(m),
-        )  # fmt: skip
+        plan, move, accounts, onboard = self._fused_args(act, stopped, buffer)
+        fleet, st = self.model.fleet, self.state
+        ctx, values, speed = plan[0], plan[1], move[0]
+        ctx.fill(0.0)  # (as plan_step's new blocks)
+        values.fill(0.0)
+        out = steady_step(plan, call.args, move, accounts, onboard)
+        demand = buffer.copy()  # (a result's arrays are never written after it)
         if out[0] != 0:  # not steady: the general path from the plan (from the same state)
             self.fused_handed_over += 1
-            plan = EffortPlan(dt_s=dt, values=values, electrical=ElectricalSplit(values))
+            effort = EffortPlan(dt_s=dt, values=values, electrical=ElectricalSplit(values))
             res = self._power(act, cond, chain, demand=demand)
             assert res is not None
             line = (res.train_voltage_v, res.train_power_w)
-            return res, values, demand, move_step(fleet, st, plan, StepContext(ctx), trains=act,
-                                                  line=line)  # fmt: skip
+            speed = move_step(fleet, st, effort, StepContext(ctx), trains=act, line=line)
+            return res, values, demand, speed
         self.fused_steps += 1
         st.time_s += dt  # (as ``move_step``)
         res = solver.steady_result(call, out, demand)
         ledger.added(res, dt, self._solved(res, cond, chain))
         return res, values, demand, speed
+
+    def _fused_args(
+        self, act: IntArray, stopped: NDArray[np.bool_], demand: FloatArray
+    ) -> tuple[tuple[Any, ...], tuple[Any, ...], tuple[Any, ...], FloatArray]:
+        """The fused call's arguments but the solve's (``plan_args``, ``move_args``,
+        ``EnergyLedger.step_arrays``, the trains' on-board absorption): built once while
+        the same trains run on the same supply with the same driver's target slots (every
+        array in them is written in place, never replaced; ``_running``'s buffers)."""
+        ledger, version, active = self.ledger, self.slots.version, self.driver.active_slots
+        assert ledger is not None
+        key = self._fused_key
+        if key is None or key[0] != version or key[1] is not ledger or key[2] != active:
+            fleet, st, model, n, m = self.model.fleet, self.state, self.model, self.n, act.size
+            ctx, values = np.zeros((len(CTX_ROWS), n)), np.zeros((len(PLAN_ROWS), n))
+            plan = plan_args(fleet, st, model.profile, self.driver, model.envelopes, self.cmd,
+                             dt_s=self.dt, trains=act, stopped=stopped, hold_brake=_HOLD_BRAKE,
+                             ctx=ctx, plan=values, demand=demand)  # fmt: skip
+            move = move_args(fleet, st, values, ctx, trains=act, speed=np.empty(m),
+                             dt_s=self.dt)  # fmt: skip
+            accounts = ledger.step_arrays(m, self.dt, act)
+            self._fused = (plan, move, accounts, np.zeros(m))
+            self._fused_key = (version, ledger, active)
+        return self._fused
 
     def _record(
         self,

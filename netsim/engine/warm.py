@@ -86,7 +86,7 @@ def _warm_steady_step(  # noqa: PLR0917
     probe.state, probe.driver, probe.cmd = copy.deepcopy((engine.state, engine.driver, engine.cmd))
     probe.supply = dataclasses.replace(engine.supply, solver=solver, ledger=ledger)
     probe._lim, probe._lim_version = None, -1
-    probe._steady_step(slot, cond, pos, np.zeros(1, np.bool_))
+    probe._steady_step(slot, cond, pos, np.zeros(1, np.bool_), np.zeros(1))
 
 
 def _warm_power(engine: Engine) -> None:

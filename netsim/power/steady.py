@@ -43,7 +43,13 @@ if TYPE_CHECKING:
     from netsim.power.solver import PowerSolver
 
 __all__ = [
+    "ARG_COND",
+    "ARG_POS",
+    "ARG_SEEN",
+    "ARG_TR_MODE",
+    "ARG_WARM",
     "LINE_P",
+    "STEP_ARGS",
     "SteadyCall",
     "finish",
     "load_kernels",
@@ -420,14 +426,22 @@ def steady_solve(
 
 class SteadyCall(NamedTuple):
     """The steady kernel's first pass of one instant, ready to be called (:func:`prepare`):
-    ``_step``'s arguments, and the source modes it starts from."""
+    ``_step``'s arguments, the source modes it starts from, and the sources' parameters."""
 
     args: tuple[Any, ...]
     src_mode: IntArray
+    sp: L.SourceParams
 
 
-#: the position of the demand (``line_p``) among ``SteadyCall.args``
-LINE_P = 4
+#: ``_step``'s arguments, in order (``_step_args``)
+STEP_ARGS = (
+    "net", "src", "cond", "pos", "line_p", "lim", "tr_mode", "src_mode", "warm", "zf", "v0",
+    "law_a", "law_b", "term", "floating", "tol", "seen", "simple",
+)  # fmt: skip
+#: the positions among ``SteadyCall.args`` of what changes between two calls
+ARG_COND, ARG_POS, LINE_P, ARG_TR_MODE, ARG_WARM, ARG_SEEN = (
+    STEP_ARGS.index(a) for a in ("cond", "pos", "line_p", "tr_mode", "warm", "seen")
+)
 
 
 def prepare(
@@ -454,19 +468,22 @@ def prepare(
     static = _static(solver, sp, conductor, position_m, line_p, lim)
     seen = _seen(src_mode, prev_mode)
     return SteadyCall(_step_args(solver, sp, static, ms, src_mode, prev_mode, warm, NONE, seen),
-                      src_mode)  # fmt: skip
+                      src_mode, sp)  # fmt: skip
 
 
 def finish(
     solver: PowerSolver, call: SteadyCall, out: Any, *, power_w: FloatArray, onboard: FloatArray
 ) -> PowerResult:
     """The result of a :func:`prepare`d call that solved the step (status 0), as
-    :func:`steady_solve` gives it, the solver's warm start taken from it."""
+    :func:`steady_solve` gives it. The solver's warm start is taken from it into the call's
+    own warm-start arrays (``ARG_TR_MODE``, ``ARG_WARM``: the solver's, which nothing else
+    holds), so that the same call can be made again at the next instant
+    (``PowerSolver.steady_call``)."""
     status, iters, tr_i, tr_f, limited, src_f, vf, cat_loss, rail_loss = out
     assert status == 0
     pk = Packed(tr_i, tr_f, limited, src_f, vf, cat_loss, rail_loss)
     return _adopt(solver, pk, power_w=power_w, onboard=onboard, src_mode=call.src_mode,
-                  iters=iters)  # fmt: skip
+                  iters=iters, into=(call.args[ARG_TR_MODE], call.args[ARG_WARM]))  # fmt: skip
 
 
 def _start(
@@ -493,11 +510,19 @@ def _adopt(
     onboard: FloatArray,
     src_mode: IntArray,
     iters: int,
+    into: tuple[IntArray, FloatArray] | None = None,
 ) -> PowerResult:
-    """The steady step's answer: the solver's warm start from it, and its result."""
+    """The steady step's answer: the solver's warm start from it (written into ``into``'s
+    arrays, which become the solver's, if given), and its result."""
     kernel.STATS["steady"] += 1
     mode, u = pk.tr_i[TR_MODE], pk.tr_f[TR_U]
-    solver._tr_mode, solver._v_fixed, solver._tr_u = mode, pk.vf, u.copy()
+    if into is None:
+        solver._tr_mode, solver._tr_u = mode, u.copy()
+    else:
+        into[0][:] = mode
+        into[1][:] = u
+        solver._tr_mode, solver._tr_u = into
+    solver._v_fixed = pk.vf
     solver._src_mode = src_mode
     return _power_result(pk, power_w=power_w, onboard=onboard, src_mode=src_mode, iters=iters)
 
@@ -607,7 +632,7 @@ def _step_args(  # noqa: PLR0917
     src_warm: FloatArray,
     seen: IntArray,
 ) -> tuple[Any, ...]:
-    """``_step``'s arguments for one pass from these modes and warm starts."""
+    """``_step``'s arguments for one pass from these modes and warm starts (``STEP_ARGS``)."""
     return (*static, tr_mode, src_mode, warm, ms.zf, ms.v0, ms.law_a, ms.law_b,
             (*ms.term, src_warm), ms.floating, 1e-12 * solver.v_scale, seen, sp.simple)  # fmt: skip
 
