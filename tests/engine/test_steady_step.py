@@ -1,7 +1,10 @@
 """The fused steady step (``netsim.engine.steady_step``) is the step's separate calls in one:
 a run with it gives, bit for bit, the records, energy accounts and trains' state of the
 same run made with the separate calls; and it is the step that ran (most steps), the
-general path taking over where the solve is not steady."""
+general path taking over where the solve is not steady. Its arguments are prepared once
+while the same trains run on the same supply (``PowerSolver.steady_call``,
+``Engine._fused_args``): these runs hold that reuse to the separate calls through trains
+entering and leaving, mode changes, storage and a supply changed during the run."""
 
 from __future__ import annotations
 
@@ -10,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from netsim.engine.loop import Engine
+from netsim.engine.loop import Control, Engine
 from netsim.engine.model import compile_run
 from netsim.engine.run import sumo_traffic
 from netsim.engine.sinks import ListSink
@@ -21,14 +24,37 @@ pytestmark = pytest.mark.sumo
 
 
 def _run(name: str, start_s: float, end_s: float, *, fused: bool, cache_dir: Path,
-         work: Path) -> tuple[Engine, ListSink]:  # fmt: skip
+         work: Path, control: Control | None = None) -> tuple[Engine, ListSink]:  # fmt: skip
     model = compile_run(load_scenario(REPO / "timetables" / name), start_s=start_s, end_s=end_s)
     work.mkdir()
     traffic, vehicles = sumo_traffic(model, cache_dir=cache_dir, work_dir=work, seed=42)
     sink = ListSink()
     engine = Engine(model, traffic, vehicles, sinks=[sink], fused=fused)
-    engine.run()
+    engine.run(control=control)
     return engine, sink
+
+
+def _same_runs(fused: Engine, rec_f: ListSink, apart: Engine, rec_a: ListSink) -> None:
+    assert len(rec_f.records) == len(rec_a.records)
+    for a, b in zip(rec_f.records, rec_a.records, strict=True):
+        assert (a.time_s, a.status, a.load_factor) == (b.time_s, b.status, b.load_factor)
+        np.testing.assert_array_equal(a.slot, b.slot)
+        np.testing.assert_array_equal(a.train_values, b.train_values)
+        for field in ("substation_voltage_v", "substation_current_a", "substation_power_w",
+                      "storage_power_w", "storage_soc"):  # fmt: skip
+            np.testing.assert_array_equal(getattr(a, field), getattr(b, field))
+    assert fused.ledger is not None and apart.ledger is not None
+    assert fused.ledger.summary_kwh() == apart.ledger.summary_kwh()
+    np.testing.assert_array_equal(fused.ledger.trains.values, apart.ledger.trains.values)
+    np.testing.assert_array_equal(fused.ledger.substations.values, apart.ledger.substations.values)
+    np.testing.assert_array_equal(fused.state.values, apart.state.values)
+    np.testing.assert_array_equal(fused.state.energy.values, apart.state.energy.values)
+    assert fused.state.time_s == apart.state.time_s
+    np.testing.assert_array_equal(fused.storage_soc(), apart.storage_soc())
+
+
+def _with_trains(sink: ListSink) -> int:
+    return sum(r.slot.size > 0 for r in sink.records)
 
 
 @pytest.mark.parametrize(
@@ -50,23 +76,36 @@ def test_the_fused_step_gives_the_separate_calls_results(  # noqa: PLR0917
                         work=tmp_path / "apart")  # fmt: skip
     # the fused step ran, and handed over where the solve was not steady
     assert apart.fused_steps == apart.fused_handed_over == 0
-    with_trains = sum(r.slot.size > 0 for r in rec_f.records)
-    assert fused.fused_steps > share * with_trains > 0
+    assert fused.fused_steps > share * _with_trains(rec_f) > 0
     if name.startswith("direttissima"):
         assert fused.fused_handed_over > 0
-    assert len(rec_f.records) == len(rec_a.records)
-    for a, b in zip(rec_f.records, rec_a.records, strict=True):
-        assert (a.time_s, a.status, a.load_factor) == (b.time_s, b.status, b.load_factor)
-        np.testing.assert_array_equal(a.slot, b.slot)
-        np.testing.assert_array_equal(a.train_values, b.train_values)
-        for field in ("substation_voltage_v", "substation_current_a", "substation_power_w",
-                      "storage_power_w", "storage_soc"):  # fmt: skip
-            np.testing.assert_array_equal(getattr(a, field), getattr(b, field))
-    assert fused.ledger is not None and apart.ledger is not None
-    assert fused.ledger.summary_kwh() == apart.ledger.summary_kwh()
-    np.testing.assert_array_equal(fused.ledger.trains.values, apart.ledger.trains.values)
-    np.testing.assert_array_equal(fused.ledger.substations.values, apart.ledger.substations.values)
-    np.testing.assert_array_equal(fused.state.values, apart.state.values)
-    np.testing.assert_array_equal(fused.state.energy.values, apart.state.energy.values)
-    assert fused.state.time_s == apart.state.time_s
-    np.testing.assert_array_equal(fused.storage_soc(), apart.storage_soc())
+    _same_runs(fused, rec_f, apart, rec_a)
+
+
+def test_the_fused_step_follows_a_supply_changed_during_the_run(
+    cache_dir: Path, tmp_path: Path
+) -> None:
+    """A substation out of service and back (live control: the network recompiled, a new
+    solver and ledger) between two steps: the fused step's arguments are prepared again,
+    and the run is still the separate calls' run."""
+    out_s, back_s = 7 * 3600.0 + 600.0, 7 * 3600.0 + 1200.0
+
+    def control(engine: Engine) -> bool:
+        if engine.time_s == out_s:
+            engine.set_in_service("SSE03", False)
+        elif engine.time_s == back_s:
+            engine.set_in_service("SSE03", True)
+        return True
+
+    runs = [
+        _run("direttissima.yaml", 7 * 3600.0, 7 * 3600.0 + 1800.0, fused=fused,
+             cache_dir=cache_dir, work=tmp_path / str(fused), control=control)
+        for fused in (True, False)
+    ]  # fmt: skip
+    (fused, rec_f), (apart, rec_a) = runs
+    assert fused.supply_changes == apart.supply_changes == 2
+    assert fused.fused_steps > 0.9 * _with_trains(rec_f)
+    _same_runs(fused, rec_f, apart, rec_a)
+    # (the outage showed: SSE03 delivered nothing while it was out)
+    out = [r for r in rec_f.records if out_s + 1.0 < r.time_s < back_s]
+    assert out and all(r.substation_power_w[2] == 0.0 for r in out)
