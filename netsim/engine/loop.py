@@ -42,7 +42,7 @@ from netsim.engine.gather import gather_trains
 from netsim.engine.interrupts import Deferred
 from netsim.engine.model import RunModel
 from netsim.engine.profile import LineGeometry, VoltageProfile
-from netsim.engine.record import TRAIN_COLUMNS, StepRecord, train_fields
+from netsim.engine.record import TRAIN_COLUMNS, StepRecord
 from netsim.engine.sinks import RunOutcome, Sink
 from netsim.engine.slots import TrainSlots
 from netsim.engine.steady_step import steady_step
@@ -393,7 +393,7 @@ class Engine:
         # held with the brakes where SUMO holds them (a stop)
         steady = None
         if self.power is not None:
-            np.take(self.power.conductor_of_track, track, out=cond)
+            cond[:] = self.power.conductor_of_track[track]  # (np.take with out=: 5x this)
             if self.fused:
                 steady = self._steady_step(act, cond, chain, stopped, demand)
         if steady is None:
@@ -563,7 +563,7 @@ class Engine:
             step_s=self.dt,
             slot=act,
             track=track,
-            **train_fields(block),
+            train_values=block,
             substation_voltage_v=sub_v,
             substation_current_a=sub_i,
             substation_power_w=sub_p,
@@ -571,7 +571,6 @@ class Engine:
             storage_soc=sto_soc,
             status=status,
             load_factor=factor,
-            train_values=block,
         )
         if res is not None:
             rec.ledger = self.ledger

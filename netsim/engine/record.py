@@ -18,12 +18,12 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 if TYPE_CHECKING:
     from netsim.power.ledger import EnergyLedger
 
-__all__ = ["TRAIN_COLUMNS", "StepRecord", "train_block", "train_fields"]
+__all__ = ["TRAIN_COLUMNS", "StepRecord", "train_block", "train_columns"]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.intp]
@@ -45,6 +45,19 @@ TRAIN_COLUMNS = (
 )
 
 
+class _Column:
+    """A train column of a record: a row view of its ``train_values`` (made when read)."""
+
+    __slots__ = ("row",)
+
+    def __init__(self, name: str) -> None:
+        self.row = TRAIN_COLUMNS.index(name)
+
+    def __get__(self, obj: Any, owner: Any = None) -> FloatArray:
+        out: FloatArray = obj.train_values[self.row]
+        return out
+
+
 @dataclass(slots=True)
 class StepRecord:
     time_s: float  # start of the step, seconds since midnight
@@ -53,17 +66,10 @@ class StepRecord:
     # object while the running set stays the same, a new one when it changes)
     slot: IntArray
     track: IntArray
-    chainage_m: FloatArray
-    speed_m_per_s: FloatArray  # at the start of the step (what SUMO reported)
-    acceleration_m_per_s2: FloatArray  # mean over the step
-    traction_n: FloatArray  # mean applied over the step, at the wheel
-    electric_brake_n: FloatArray
-    pneumatic_brake_n: FloatArray
-    requested_power_w: FloatArray  # asked of the line at the pantograph
-    pantograph_power_w: FloatArray  # delivered (> 0) or accepted (< 0) by the line
-    pantograph_voltage_v: FloatArray
-    current_a: FloatArray
-    curtailed_power_w: FloatArray  # regeneration refused by the line, burned on board
+    # the train columns as one (len(TRAIN_COLUMNS), m) block, rows in TRAIN_COLUMNS order
+    # (the named columns below are row views of it: ``train_columns`` builds one from
+    # them); new each step and never changed after it
+    train_values: FloatArray
     # sources
     substation_voltage_v: FloatArray
     substation_current_a: FloatArray
@@ -79,21 +85,32 @@ class StepRecord:
     # the run's power ledger up to and including this step (a live object: read it in
     # ``Sink.step``, do not keep it); None with an ideal supply
     ledger: EnergyLedger | None = None
-    # the train columns as one (len(TRAIN_COLUMNS), m) block, rows in TRAIN_COLUMNS order,
-    # when the engine built the record (its named train fields are then row views of it);
-    # new each step and never changed after it
-    train_values: FloatArray | None = None
+
+    # the trains' columns (TRAIN_COLUMNS), rows of ``train_values``
+    chainage_m = _Column("chainage_m")
+    speed_m_per_s = _Column("speed_m_per_s")  # at the start of the step (what SUMO reported)
+    acceleration_m_per_s2 = _Column("acceleration_m_per_s2")  # mean over the step
+    traction_n = _Column("traction_n")  # mean applied over the step, at the wheel
+    electric_brake_n = _Column("electric_brake_n")
+    pneumatic_brake_n = _Column("pneumatic_brake_n")
+    requested_power_w = _Column("requested_power_w")  # asked of the line at the pantograph
+    pantograph_power_w = _Column("pantograph_power_w")  # delivered (> 0) or accepted (< 0)
+    pantograph_voltage_v = _Column("pantograph_voltage_v")
+    current_a = _Column("current_a")
+    curtailed_power_w = _Column("curtailed_power_w")  # regeneration refused, burned on board
 
 
-def train_fields(block: FloatArray) -> dict[str, Any]:
-    """The record's train fields as row views of a (len(TRAIN_COLUMNS), m) block."""
-    return dict(zip(TRAIN_COLUMNS, block, strict=True))
+def train_columns(**columns: ArrayLike) -> FloatArray:
+    """A record's ``train_values`` from its columns by name (every one of
+    ``TRAIN_COLUMNS``, each an entry per train)."""
+    if sorted(columns) != sorted(TRAIN_COLUMNS):
+        missing = sorted(set(TRAIN_COLUMNS) - set(columns))
+        extra = sorted(set(columns) - set(TRAIN_COLUMNS))
+        raise ValueError(f"train columns: missing {missing}, unknown {extra}")
+    return np.array([np.asarray(columns[name], np.float64) for name in TRAIN_COLUMNS])
 
 
 def train_block(r: StepRecord) -> FloatArray:
-    """The (len(TRAIN_COLUMNS), m) block of the record's train columns, for a sink to keep:
-    the engine's own (new each step, never changed after it), else one built from the
-    fields. Do not write into it."""
-    if r.train_values is not None:
-        return r.train_values
-    return np.array([getattr(r, name) for name in TRAIN_COLUMNS])
+    """The (len(TRAIN_COLUMNS), m) block of the record's train columns, for a sink to keep
+    (new each step, never changed after it). Do not write into it."""
+    return r.train_values

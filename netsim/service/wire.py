@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from netsim.engine.record import TRAIN_COLUMNS, StepRecord, train_block, train_fields
+from netsim.engine.record import TRAIN_COLUMNS, StepRecord, train_block
 
 __all__ = [
     "FrameReader",
@@ -187,10 +187,9 @@ def unpack_step(payload: bytes) -> StepRecord:
         chain, volt = take(npt), take(nt * npt).reshape(nt, npt)
     return StepRecord(
         time_s=t, step_s=dt, slot=slot, track=track.astype(np.intp, copy=False),
-        **train_fields(block), substation_voltage_v=sub_v, substation_current_a=sub_i,
+        train_values=block, substation_voltage_v=sub_v, substation_current_a=sub_i,
         substation_power_w=sub_p, storage_power_w=sto_p, storage_soc=sto_soc, status=status,
         load_factor=factor, profile_chainage_m=chain, profile_voltage_v=volt,
-        train_values=block,
     )  # fmt: skip
 
 

@@ -9,7 +9,7 @@ from typing import Any
 import numpy as np
 
 from netsim.engine.model import RunModel, compile_run
-from netsim.engine.record import StepRecord
+from netsim.engine.record import StepRecord, train_columns
 from netsim.scenario import Scenario
 from tests.engine.conftest import scenario_from, tiny_data
 
@@ -65,17 +65,19 @@ def record(
         step_s=model.step_s,
         slot=k,
         track=k % 2,
-        chainage_m=1000.0 * (f + 1),
-        speed_m_per_s=speed + f,
-        acceleration_m_per_s2=zeros,
-        traction_n=np.full(k.size, traction_n),
-        electric_brake_n=zeros,
-        pneumatic_brake_n=zeros,
-        requested_power_w=1e6 * (f + 1),
-        pantograph_power_w=1e6 * (f + 1),
-        pantograph_voltage_v=3000.0 + f,
-        current_a=1e6 * (f + 1) / (3000.0 + f),
-        curtailed_power_w=zeros,
+        train_values=train_columns(
+            chainage_m=1000.0 * (f + 1),
+            speed_m_per_s=speed + f,
+            acceleration_m_per_s2=zeros,
+            traction_n=np.full(k.size, traction_n),
+            electric_brake_n=zeros,
+            pneumatic_brake_n=zeros,
+            requested_power_w=1e6 * (f + 1),
+            pantograph_power_w=1e6 * (f + 1),
+            pantograph_voltage_v=3000.0 + f,
+            current_a=1e6 * (f + 1) / (3000.0 + f),
+            curtailed_power_w=zeros,
+        ),
         substation_voltage_v=3500.0 + np.arange(ns, dtype=np.float64),
         substation_current_a=np.full(ns, 100.0),
         substation_power_w=np.full(ns, 0.35e6),

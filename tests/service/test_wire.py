@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 import pytest
 
-from netsim.engine.record import TRAIN_COLUMNS, StepRecord, train_fields
+from netsim.engine.record import TRAIN_COLUMNS, StepRecord
 from netsim.service import wire
 from netsim.service.wire import FrameReader, FrameWriter, Kind, frame
 
@@ -26,10 +26,10 @@ def _record(*, profile: bool, storage: int) -> StepRecord:
     block[2, 1] = np.nan  # a value that does not exist travels as NaN
     r = StepRecord(
         time_s=29_000.5, step_s=0.5, slot=np.array([0, 4, 9]), track=np.array([1, 0, 1]),
-        **train_fields(block), substation_voltage_v=np.array([np.nan, 812.25]),
+        train_values=block, substation_voltage_v=np.array([np.nan, 812.25]),
         substation_current_a=np.array([0.0, -3.5]), substation_power_w=np.array([0.0, 1e6]),
         storage_power_w=_RNG.normal(size=storage), storage_soc=_RNG.uniform(size=storage),
-        status="voltage_collapse", load_factor=0.875, train_values=block,
+        status="voltage_collapse", load_factor=0.875,
     )  # fmt: skip
     if profile:
         r.profile_chainage_m = np.linspace(0.0, 5000.0, 11)
