@@ -453,8 +453,8 @@ def _alternate(engine: Any, label: str) -> None:
         k += 1
     engine.traffic.close()
     on, off = (np.array(times[m]) * 1e6 for m in (True, False))
-    print(f"{label}: {k} steps; fused {engine.fused_steps}, handed over "
-          f"{engine.fused_handed_over}")  # fmt: skip
+    print(f"{label}: {k} steps; fused {engine.fused_step.steps}, handed over "
+          f"{engine.fused_step.handed_over}")  # fmt: skip
     for name, x in (("fused", on), ("separate", off)):
         print(f"  {name:9s} median {np.median(x):7.1f} us  mean {x.mean():7.1f} us  "
               f"({x.size} steps)")  # fmt: skip

@@ -16,7 +16,7 @@ One step of length dt (docs/architecture.md has the picture)::
     move_step                  apply_line_response: traction cut to what was delivered,
                                refused regen burned; advance: motion and the trains'
                                energy ledger (one compiled call, netsim.traffic.step_kernel)
-    (steady_step)              where the solve is steady: plan_step, the solve, move_step
+    (fused_step)               where the solve is steady: plan_step, the solve, move_step
                                and the ledger's step in one compiled call, the same
                                kernels in the same order (netsim.engine.steady_step)
     traffic.set_speed          the speed each train ends the step with
@@ -33,7 +33,6 @@ from __future__ import annotations
 
 import gc
 from collections.abc import Callable, Mapping, Sequence
-from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -45,7 +44,7 @@ from netsim.engine.profile import LineGeometry, VoltageProfile
 from netsim.engine.record import TRAIN_COLUMNS, StepRecord
 from netsim.engine.sinks import RunOutcome, Sink
 from netsim.engine.slots import TrainSlots
-from netsim.engine.steady_step import steady_step
+from netsim.engine.steady_step import FusedStep
 from netsim.engine.stops import StopPlan
 from netsim.engine.supply import LiveSupply, PowerState
 from netsim.engine.tally import Tally
@@ -58,11 +57,9 @@ from netsim.power.solver import PowerSolver
 from netsim.power.storage import StorageStep
 from netsim.scenario import format_time
 from netsim.traffic.driver import SIGNAL_SLOT, STOP_SLOT, new_driver, set_target
-from netsim.traffic.efforts import EffortPlan, ElectricalSplit, StepContext
-from netsim.traffic.kernel import CTX_ROWS, PLAN_ROWS
 from netsim.traffic.signals import update_red_signals
 from netsim.traffic.state import Commands, new_state, sync_from_sumo
-from netsim.traffic.step import move_args, move_step, plan_args, plan_step
+from netsim.traffic.step import HOLD_BRAKE, move_step, plan_step
 from netsim.traffic.sumo.adapter import Traffic
 from netsim.traffic.sumo.routes import VehicleInfo
 
@@ -72,7 +69,6 @@ FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.intp]
 #: every running train standing still outside a stop this long: a deadlock
 DEADLOCK_S = 900.0
-_HOLD_BRAKE = 1.0
 _EMPTY = np.zeros(0)
 #: the deadlock watch looks every this many steps
 _WATCH_EVERY = 10
@@ -153,8 +149,7 @@ class Engine:
         self.was_stopped = np.zeros(n, bool)
         self._running_version = -1
         self._running_arrays = self._running()
-        self._fused_key: tuple[int, EnergyLedger, int] | None = None
-        self._fused: tuple[tuple[Any, ...], tuple[Any, ...], tuple[Any, ...], FloatArray]
+        self.fused_step = FusedStep()  # its arguments, kept while they hold
         self.tally = Tally(model, self.stops)
         self.time_s = model.start_s
         self.still_s = 0.0
@@ -180,9 +175,6 @@ class Engine:
         self.steps = 0
         self.collapse_steps = 0
         self.nonconverged_steps = 0
-        #: steps made by the fused steady step, and those it handed to the general path
-        self.fused_steps = 0
-        self.fused_handed_over = 0
         #: a signal that came while the results were written (``run``), held until they were
         self.late_signal: str | None = None
         if warm:  # numba loads the step's kernels now, not in the first steps with a train
@@ -274,7 +266,7 @@ class Engine:
         self.was_stopped[slots] = False
         # as if held with the brakes until now (the driver's braking hysteresis reads them)
         self.cmd.fractions[0, slots] = 0.0
-        self.cmd.fractions[1, slots] = _HOLD_BRAKE
+        self.cmd.fractions[1, slots] = HOLD_BRAKE
         self.tally.entered(slots, self.time_s)
 
     def _leave(self, ids: list[str]) -> None:
@@ -395,11 +387,11 @@ class Engine:
         if self.power is not None:
             cond[:] = self.power.conductor_of_track[track]  # (np.take with out=: 5x this)
             if self.fused:
-                steady = self._steady_step(act, cond, chain, stopped, demand)
+                steady = self.fused_step(self, act, cond, chain, stopped, demand)
         if steady is None:
             ctx, plan, demand = plan_step(
                 fleet, st, model.profile, self.driver, model.envelopes, self.cmd, dt_s=self.dt,
-                trains=act, stopped=stopped, hold_brake=_HOLD_BRAKE,
+                trains=act, stopped=stopped, hold_brake=HOLD_BRAKE,
             )  # fmt: skip
             res = self._power(act, None if self.power is None else cond, chain, demand=demand)
             line = None if res is None else (res.train_voltage_v, res.train_power_w)
@@ -447,74 +439,6 @@ class Engine:
         assert self.solver is not None
         self.last_solve = (res, cond.copy(), chain.copy())
         return self.solver.advance(res, self.dt)
-
-    def _steady_step(
-        self,
-        act: IntArray,
-        cond: IntArray,
-        chain: FloatArray,
-        stopped: NDArray[np.bool_],
-        buffer: FloatArray,
-    ) -> tuple[PowerResult, FloatArray, FloatArray, FloatArray] | None:
-        """``plan_step``, the solve, ``move_step`` and the ledger's step in one compiled call
-        where the solve is steady (:mod:`netsim.engine.steady_step`): the solve's result,
-        the plan's block, the demand and the trains' new speeds. None where the solver
-        cannot take the step so (the plan is then not made: the caller makes the step as
-        separate calls). Where the solve turns out not steady, the plan made, the rest of
-        the step is made as separate calls from it. ``buffer``: the running trains' demand
-        buffer (``_running``; the results get a copy)."""
-        solver, ledger, power = self.solver, self.ledger, self.power
-        if solver is None or ledger is None or power is None:
-            return None
-        lim, vmax = self._limits(act)
-        dt = self.dt
-        call = solver.steady_call(cond, chain, buffer, max_voltage_v=vmax, limitation=lim,
-                                  keys=act)  # fmt: skip
-        if call is None:
-            return None
-        plan, move, accounts, onboard = self._fused_args(act, stopped, buffer)
-        fleet, st = self.model.fleet, self.state
-        ctx, values, speed = plan[0], plan[1], move[0]
-        ctx.fill(0.0)  # (as plan_step's new blocks)
-        values.fill(0.0)
-        out = steady_step(plan, call.args, move, accounts, onboard)
-        demand = buffer.copy()  # (a result's arrays are never written after it)
-        if out[0] != 0:  # not steady: the general path from the plan (from the same state)
-            self.fused_handed_over += 1
-            effort = EffortPlan(dt_s=dt, values=values, electrical=ElectricalSplit(values))
-            res = self._power(act, cond, chain, demand=demand)
-            assert res is not None
-            line = (res.train_voltage_v, res.train_power_w)
-            speed = move_step(fleet, st, effort, StepContext(ctx), trains=act, line=line)
-            return res, values, demand, speed
-        self.fused_steps += 1
-        st.time_s += dt  # (as ``move_step``)
-        res = solver.steady_result(call, out, demand)
-        ledger.added(res, dt, self._solved(res, cond, chain))
-        return res, values, demand, speed
-
-    def _fused_args(
-        self, act: IntArray, stopped: NDArray[np.bool_], demand: FloatArray
-    ) -> tuple[tuple[Any, ...], tuple[Any, ...], tuple[Any, ...], FloatArray]:
-        """The fused call's arguments but the solve's (``plan_args``, ``move_args``,
-        ``EnergyLedger.step_arrays``, the trains' on-board absorption): built once while
-        the same trains run on the same supply with the same driver's target slots (every
-        array in them is written in place, never replaced; ``_running``'s buffers)."""
-        ledger, version, active = self.ledger, self.slots.version, self.driver.active_slots
-        assert ledger is not None
-        key = self._fused_key
-        if key is None or key[0] != version or key[1] is not ledger or key[2] != active:
-            fleet, st, model, n, m = self.model.fleet, self.state, self.model, self.n, act.size
-            ctx, values = np.zeros((len(CTX_ROWS), n)), np.zeros((len(PLAN_ROWS), n))
-            plan = plan_args(fleet, st, model.profile, self.driver, model.envelopes, self.cmd,
-                             dt_s=self.dt, trains=act, stopped=stopped, hold_brake=_HOLD_BRAKE,
-                             ctx=ctx, plan=values, demand=demand)  # fmt: skip
-            move = move_args(fleet, st, values, ctx, trains=act, speed=np.empty(m),
-                             dt_s=self.dt)  # fmt: skip
-            accounts = ledger.step_arrays(m, self.dt, act)
-            self._fused = (plan, move, accounts, np.zeros(m))
-            self._fused_key = (version, ledger, active)
-        return self._fused
 
     def _record(
         self,

@@ -21,15 +21,39 @@ which runs that pass again, then the motion and the ledger as separate calls).
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import NDArray
 
 from netsim.jit import njit
 from netsim.power import steady
+from netsim.power.ledger import EnergyLedger
 from netsim.power.ledger_kernel import ledger_step
-from netsim.power.steady import SRC_CURRENT, SRC_POWER, TR_COMP, TR_CURTAILED, TR_P, TR_U
+from netsim.power.result import PowerResult
+from netsim.power.steady import (
+    LINE_P,
+    SRC_CURRENT,
+    SRC_POWER,
+    TR_COMP,
+    TR_CURTAILED,
+    TR_P,
+    TR_U,
+)
+from netsim.power.tables import FloatArray, IntArray
 from netsim.traffic import step_kernel
+from netsim.traffic.efforts import EffortPlan, ElectricalSplit, StepContext
+from netsim.traffic.kernel import CTX_ROWS, PLAN_ROWS
+from netsim.traffic.step import HOLD_BRAKE, move_args, move_step, plan_args
 
-__all__ = ["steady_step"]
+if TYPE_CHECKING:
+    from netsim.engine.loop import Engine
+
+__all__ = ["FusedStep", "steady_step"]
+
+#: the fused step's answer: the solve's result, the plan's block, the demand, the trains'
+#: new speeds
+Answer = tuple[PowerResult, FloatArray, FloatArray, FloatArray]
 
 
 @njit(cache=True, error_model="numpy")
@@ -46,7 +70,99 @@ def steady_step(plan: Any, solve: Any, move: Any, ledger: Any, onboard: Any) -> 
     tr_i, tr_f, src_f = out[2], out[3], out[5]
     step_kernel.move_line(move, tr_f[TR_U], tr_f[TR_P])
     ledger_step(
-        tr_f[TR_P], solve[steady.LINE_P], tr_f[TR_CURTAILED], onboard, tr_f[TR_U],
+        tr_f[TR_P], solve[LINE_P], tr_f[TR_CURTAILED], onboard, tr_f[TR_U],
         tr_i[TR_COMP], src_f[SRC_POWER], src_f[SRC_CURRENT], *ledger,
     )  # fmt: skip
     return out
+
+
+class FusedStep:
+    """The engine's side of the fused steady step (``Engine.step`` calls it with itself):
+    its arguments, the call, and the general path where the solve is not steady.
+
+    The solve's arguments come prepared from the solver (``PowerSolver.steady_call``); the
+    plan's, the motion's and the ledger's are built once while the same trains run on the
+    same supply with the same driver's target slots, since every array in them is written
+    in place and never replaced (``Engine._running``'s buffers among them)."""
+
+    def __init__(self) -> None:
+        self.steps = 0  #: steps made by the fused call
+        self.handed_over = 0  #: steps it handed to the general path after the plan
+        self._key: tuple[int, EnergyLedger, int] | None = None
+        self._args: tuple[tuple[Any, ...], tuple[Any, ...], tuple[Any, ...], FloatArray]
+
+    def __call__(  # noqa: PLR0917
+        self,
+        engine: Engine,
+        act: IntArray,
+        cond: IntArray,
+        chain: FloatArray,
+        stopped: NDArray[np.bool_],
+        buffer: FloatArray,
+    ) -> Answer | None:
+        """``plan_step``, the solve, ``move_step`` and the ledger's step of ``engine``'s
+        running trains ``act`` in one compiled call where the solve is steady. None where
+        the solver cannot take the step so (the plan is then not made: the engine makes the
+        step as separate calls). Where the solve turns out not steady, the plan made, the
+        rest of the step is made as separate calls from it. ``buffer``: the running trains'
+        demand buffer (the results get a copy)."""
+        solver, ledger = engine.solver, engine.ledger
+        if solver is None or ledger is None:
+            return None
+        lim, vmax = engine._limits(act)
+        dt = engine.dt
+        call = solver.steady_call(cond, chain, buffer, max_voltage_v=vmax, limitation=lim,
+                                  keys=act)  # fmt: skip
+        if call is None:
+            return None
+        plan, move, accounts, onboard = self._arguments(engine, act, stopped, buffer, ledger)
+        fleet, st = engine.model.fleet, engine.state
+        ctx, values, speed = plan[0], plan[1], move[0]
+        ctx.fill(0.0)  # (as plan_step's new blocks)
+        values.fill(0.0)
+        out = steady_step(plan, call.args, move, accounts, onboard)
+        demand = buffer.copy()  # (a result's arrays are never written after it)
+        if out[0] != 0:  # not steady: the general path from the plan (from the same state)
+            self.handed_over += 1
+            effort = EffortPlan(dt_s=dt, values=values, electrical=ElectricalSplit(values))
+            res = engine._power(act, cond, chain, demand=demand)
+            assert res is not None
+            line = (res.train_voltage_v, res.train_power_w)
+            speed = move_step(fleet, st, effort, StepContext(ctx), trains=act, line=line)
+            return res, values, demand, speed
+        self.steps += 1
+        st.time_s += dt  # (as ``move_step``)
+        res = solver.steady_result(call, out, demand)
+        ledger.added(res, dt, engine._solved(res, cond, chain))
+        return res, values, demand, speed
+
+    def _arguments(
+        self,
+        engine: Engine,
+        act: IntArray,
+        stopped: NDArray[np.bool_],
+        demand: FloatArray,
+        ledger: EnergyLedger,
+    ) -> tuple[tuple[Any, ...], tuple[Any, ...], tuple[Any, ...], FloatArray]:
+        """The call's arguments but the solve's (``plan_args``, ``move_args``,
+        ``EnergyLedger.step_arrays``, the trains' on-board absorption: none)."""
+        version, active = engine.slots.version, engine.driver.active_slots
+        key = self._key
+        if key is None or key[0] != version or key[1] is not ledger or key[2] != active:
+            fleet, st, model, n, m = (
+                engine.model.fleet,
+                engine.state,
+                engine.model,
+                engine.n,
+                act.size,
+            )
+            ctx, values = np.zeros((len(CTX_ROWS), n)), np.zeros((len(PLAN_ROWS), n))
+            plan = plan_args(fleet, st, model.profile, engine.driver, model.envelopes,
+                             engine.cmd, dt_s=engine.dt, trains=act, stopped=stopped,
+                             hold_brake=HOLD_BRAKE, ctx=ctx, plan=values,
+                             demand=demand)  # fmt: skip
+            move = move_args(fleet, st, values, ctx, trains=act, speed=np.empty(m),
+                             dt_s=engine.dt)  # fmt: skip
+            self._args = (plan, move, ledger.step_arrays(m, engine.dt, act), np.zeros(m))
+            self._key = (version, ledger, active)
+        return self._args

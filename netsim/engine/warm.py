@@ -27,6 +27,7 @@ import numpy as np
 
 from netsim.engine.gather import gather_trains
 from netsim.engine.record import TRAIN_COLUMNS
+from netsim.engine.steady_step import FusedStep
 from netsim.power import kernel as power_kernel
 from netsim.power import laws, newton, steady, terminal_newton
 from netsim.traffic.state import sync_from_sumo
@@ -78,15 +79,16 @@ def _warm_steady_step(  # noqa: PLR0917
     cond: IntArray,
     pos: FloatArray,
 ) -> None:
-    """The fused steady step (``Engine._steady_step``) once, with the probe train in slot
-    ``slot``, on a copy of the engine that has its own trains' state, driver and commands
-    and the probe's solver and ledger (warm from its solves)."""
+    """The fused steady step (``netsim.engine.steady_step.FusedStep``) once, with the probe
+    train in slot ``slot``, on a copy of the engine that has its own trains' state, driver,
+    commands and fused step and the probe's solver and ledger (warm from its solves)."""
     assert engine.supply is not None
     probe = copy.copy(engine)
     probe.state, probe.driver, probe.cmd = copy.deepcopy((engine.state, engine.driver, engine.cmd))
     probe.supply = dataclasses.replace(engine.supply, solver=solver, ledger=ledger)
     probe._lim, probe._lim_version = None, -1
-    probe._steady_step(slot, cond, pos, np.zeros(1, np.bool_), np.zeros(1))
+    probe.fused_step = FusedStep()
+    probe.fused_step(probe, slot, cond, pos, np.zeros(1, np.bool_), np.zeros(1))
 
 
 def _warm_power(engine: Engine) -> None:

@@ -28,19 +28,8 @@ from netsim.power.cores import FastPass, PassResult, SparsePass
 from netsim.power.limitation import Limitation
 from netsim.power.mode_search import search_modes
 from netsim.power.result import PowerResult
-from netsim.power.steady import (
-    ARG_COND,
-    ARG_POS,
-    ARG_SEEN,
-    ARG_TR_MODE,
-    ARG_WARM,
-    LINE_P,
-    SteadyCall,
-    steady_inputs,
-    steady_solve,
-)
-from netsim.power.steady import finish as steady_finish
-from netsim.power.steady import prepare as steady_prepare
+from netsim.power.steady import steady_inputs, steady_solve
+from netsim.power.steady_call import SteadyCall, SteadyCalls
 from netsim.power.steady_search import probe as steady_probe
 from netsim.power.steady_search import search as steady_search
 from netsim.power.storage import StorageState, StorageStep
@@ -98,8 +87,7 @@ class PowerSolver:
         self._collapsed = False  # the last solve's status was voltage_collapse
         self._steady_net = steady_inputs(self) if self._fast is not None else ()
         self._steady_mode: tuple[Any, ...] | None = None  # last source mode set (steady.py)
-        #: the last steady call prepared, and the keys and limits it was prepared for
-        self._again: tuple[SteadyCall, tuple[Any, ...]] | None = None
+        self._calls = SteadyCalls(self)  # steady calls for a compiled step (steady_call.py)
 
     @property
     def n_substations(self) -> int:
@@ -285,64 +273,20 @@ class PowerSolver:
         keys: IntArray,
     ) -> SteadyCall | None:
         """The steady kernel's first pass of this instant, for a compiled step to make (the
-        engine's coupled step, ``netsim.engine.steady_step``), as :meth:`solve` with these
-        arguments (no on-board storage, warm) would make it; ``line_p`` is the demand, which
-        may be written until the call. None: :meth:`solve` takes the step. The call's answer
-        goes to :meth:`steady_result` if its status is 0, else the step to :meth:`solve`
-        (from the same state: the call changed none of it).
-
-        The same call is given again while the same arrays come in (the engine's buffers
-        for the trains running, written in place each step) and nothing it holds has
-        changed: the trains' warm start (:meth:`steady_result` writes it into the call's
-        own arrays), the sources' modes and parameters (a new object whenever they change);
-        anything else (a general-path solve, new keys, a storage unit's voltage) prepares
-        a new one."""
-        if self._fast is None or not self.use_kernel:
-            return None
-        again = self._again
-        if again is not None:
-            kept, (k, vm, lt, cd, ps, lp) = again
-            if (
-                k is keys and vm is max_voltage_v and lt is limitation and cd is conductor
-                and ps is position_m and lp is line_p and self._reusable(kept)
-            ):  # fmt: skip
-                kept.args[ARG_SEEN][0, 0] = 0  # no mode set tried yet at this instant
-                return kept
-            self._again = None
-        given = (keys, max_voltage_v, limitation, conductor, position_m, line_p)
-        conductor = np.asarray(conductor, np.int64)
-        self._follow_keys(np.asarray(keys, np.int64))
-        if self._tr_mode is not None and self._tr_u is not None:
-            # the warm start in arrays of the call's own (``steady_result`` writes the next
-            # one into them; a result's arrays are never written after it)
-            self._tr_mode, self._tr_u = self._tr_mode.copy(), self._tr_u.copy()
-        lim = self._limits(conductor.size, max_voltage_v, 0.0, 0.0, limitation)
-        call = steady_prepare(self, conductor, position_m, line_p, lim)
-        if call is None or call.args[LINE_P] is not line_p:
-            return None  # (a demand copied on the way would not be the one planned)
-        # (the call reads the given arrays themselves, or views of them: in place is seen)
-        if np.shares_memory(call.args[ARG_COND], given[3]) and np.shares_memory(
-            call.args[ARG_POS], given[4]
-        ):
-            self._again = (call, given)
-        return call
-
-    def _reusable(self, call: SteadyCall) -> bool:
-        """Whether ``call`` holds the solver's state now."""
-        a = call.args
-        return (
-            a[ARG_TR_MODE] is self._tr_mode
-            and a[ARG_WARM] is self._tr_u
-            and call.src_mode is self._src_mode
-            and call.sp is self.storage.source_params(self.net.tables.substations)
-        )
+        engine's fused steady step, ``netsim.engine.steady_step``), as :meth:`solve` with
+        these arguments (no on-board storage, warm) would make it; ``line_p`` is the demand,
+        which may be written until the call. None: :meth:`solve` takes the step. The call's
+        answer goes to :meth:`steady_result` if its status is 0, else the step to
+        :meth:`solve` (from the same state: the call changed none of it). The same call is
+        given again while the same arrays come in and it holds the solver's state
+        (:mod:`netsim.power.steady_call`)."""
+        return self._calls.call(conductor, position_m, line_p, max_voltage_v=max_voltage_v,
+                                limitation=limitation, keys=keys)  # fmt: skip
 
     def steady_result(self, call: SteadyCall, out: Any, power_w: FloatArray) -> PowerResult:
         """The result of a :meth:`steady_call` whose status is 0, as :meth:`solve` gives it
         (the warm start taken from it)."""
-        res = steady_finish(self, call, out, power_w=power_w, onboard=self._zeros(power_w.size))
-        self._collapsed = False
-        return res
+        return self._calls.result(call, out, power_w)
 
     def _follow_keys(self, keys: IntArray) -> None:
         """Re-order the trains' warm start to ``keys``; new trains get none of another's."""

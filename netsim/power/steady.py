@@ -42,21 +42,7 @@ from netsim.power.verify import VERIFY_TOL, residual
 if TYPE_CHECKING:
     from netsim.power.solver import PowerSolver
 
-__all__ = [
-    "ARG_COND",
-    "ARG_POS",
-    "ARG_SEEN",
-    "ARG_TR_MODE",
-    "ARG_WARM",
-    "LINE_P",
-    "STEP_ARGS",
-    "SteadyCall",
-    "finish",
-    "load_kernels",
-    "prepare",
-    "steady_inputs",
-    "steady_solve",
-]
+__all__ = ["LINE_P", "STEP_ARGS", "load_kernels", "steady_inputs", "steady_solve"]
 
 #: active-set passes tried here before handing over to the general path
 MAX_PASSES = 16
@@ -424,68 +410,6 @@ def steady_solve(
     return _adopt(solver, pk, power_w=power_w, onboard=onboard, src_mode=src_mode, iters=iters)
 
 
-class SteadyCall(NamedTuple):
-    """The steady kernel's first pass of one instant, ready to be called (:func:`prepare`):
-    ``_step``'s arguments, the source modes it starts from, and the sources' parameters."""
-
-    args: tuple[Any, ...]
-    src_mode: IntArray
-    sp: L.SourceParams
-
-
-#: ``_step``'s arguments, in order (``_step_args``)
-STEP_ARGS = (
-    "net", "src", "cond", "pos", "line_p", "lim", "tr_mode", "src_mode", "warm", "zf", "v0",
-    "law_a", "law_b", "term", "floating", "tol", "seen", "simple",
-)  # fmt: skip
-#: the positions among ``SteadyCall.args`` of what changes between two calls
-ARG_COND, ARG_POS, LINE_P, ARG_TR_MODE, ARG_WARM, ARG_SEEN = (
-    STEP_ARGS.index(a) for a in ("cond", "pos", "line_p", "tr_mode", "warm", "seen")
-)
-
-
-def prepare(
-    solver: PowerSolver,
-    conductor: IntArray,
-    position_m: FloatArray,
-    line_p: FloatArray,
-    lim: Any,
-) -> SteadyCall | None:
-    """:func:`steady_solve`'s first pass as a call of ``_step`` that another compiled step
-    makes (``netsim.engine.steady_step``), which hands its answer to :func:`finish`; None where
-    ``steady_solve`` would hand over before that pass, or would need Python after it (a
-    formulation whose answer is verified on the full netlist). ``line_p`` may be written
-    until the call (the trains' demand, planned in the same compiled step). A status other
-    than 0 is the general path's step (``solver.solve`` from the same state)."""
-    start = _start(solver, conductor)
-    if start is None:
-        return None
-    sp, src_mode, prev_mode, warm = start
-    assert solver._fast is not None
-    ms = mode_set(solver, solver._fast, sp, src_mode)
-    if ms is None or ms.verify:
-        return None
-    static = _static(solver, sp, conductor, position_m, line_p, lim)
-    seen = _seen(src_mode, prev_mode)
-    return SteadyCall(_step_args(solver, sp, static, ms, src_mode, prev_mode, warm, NONE, seen),
-                      src_mode, sp)  # fmt: skip
-
-
-def finish(
-    solver: PowerSolver, call: SteadyCall, out: Any, *, power_w: FloatArray, onboard: FloatArray
-) -> PowerResult:
-    """The result of a :func:`prepare`d call that solved the step (status 0), as
-    :func:`steady_solve` gives it. The solver's warm start is taken from it into the call's
-    own warm-start arrays (``ARG_TR_MODE``, ``ARG_WARM``: the solver's, which nothing else
-    holds), so that the same call can be made again at the next instant
-    (``PowerSolver.steady_call``)."""
-    status, iters, tr_i, tr_f, limited, src_f, vf, cat_loss, rail_loss = out
-    assert status == 0
-    pk = Packed(tr_i, tr_f, limited, src_f, vf, cat_loss, rail_loss)
-    return _adopt(solver, pk, power_w=power_w, onboard=onboard, src_mode=call.src_mode,
-                  iters=iters, into=(call.args[ARG_TR_MODE], call.args[ARG_WARM]))  # fmt: skip
-
-
 def _start(
     solver: PowerSolver, conductor: IntArray
 ) -> tuple[L.SourceParams, IntArray, IntArray, FloatArray] | None:
@@ -635,6 +559,18 @@ def _step_args(  # noqa: PLR0917
     """``_step``'s arguments for one pass from these modes and warm starts (``STEP_ARGS``)."""
     return (*static, tr_mode, src_mode, warm, ms.zf, ms.v0, ms.law_a, ms.law_b,
             (*ms.term, src_warm), ms.floating, 1e-12 * solver.v_scale, seen, sp.simple)  # fmt: skip
+
+
+#: ``_step``'s arguments, in order (:func:`_step_args`)
+STEP_ARGS = (
+    "net", "src", "cond", "pos", "line_p", "lim", "tr_mode", "src_mode", "warm", "zf", "v0",
+    "law_a", "law_b", "term", "floating", "tol", "seen", "simple",
+)  # fmt: skip
+#: the positions among them of what changes between two instants (``steady_call``; the
+#: fused step's kernel reads the demand at ``LINE_P``)
+ARG_COND, ARG_POS, LINE_P, ARG_TR_MODE, ARG_WARM, ARG_SEEN = (
+    STEP_ARGS.index(a) for a in ("cond", "pos", "line_p", "tr_mode", "warm", "seen")
+)
 
 
 def _verified(  # noqa: PLR0917

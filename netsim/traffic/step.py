@@ -23,9 +23,12 @@ from netsim.traffic.fleet import Fleet
 from netsim.traffic.line_profile import LineProfile
 from netsim.traffic.state import Commands, TrainState
 
-__all__ = ["move_args", "move_step", "plan_args", "plan_step"]
+__all__ = ["HOLD_BRAKE", "move_args", "move_step", "plan_args", "plan_step"]
 
 FloatArray = NDArray[np.float64]
+#: the brake request of a train SUMO holds (at a stop, before its departure): the engine's
+#: ``hold_brake``
+HOLD_BRAKE = 1.0
 
 
 def plan_step(  # noqa: PLR0917 (the stages' inputs, as observe, drive take them)

@@ -2,9 +2,9 @@
 a run with it gives, bit for bit, the records, energy accounts and trains' state of the
 same run made with the separate calls; and it is the step that ran (most steps), the
 general path taking over where the solve is not steady. Its arguments are prepared once
-while the same trains run on the same supply (``PowerSolver.steady_call``,
-``Engine._fused_args``): these runs hold that reuse to the separate calls through trains
-entering and leaving, mode changes, storage and a supply changed during the run."""
+while the same trains run on the same supply (``PowerSolver.steady_call``, ``FusedStep``):
+these runs hold that reuse to the separate calls through trains entering and leaving, mode
+changes, storage and a supply changed during the run."""
 
 from __future__ import annotations
 
@@ -75,10 +75,10 @@ def test_the_fused_step_gives_the_separate_calls_results(  # noqa: PLR0917
     apart, rec_a = _run(name, start_s, end_s, fused=False, cache_dir=cache_dir,
                         work=tmp_path / "apart")  # fmt: skip
     # the fused step ran, and handed over where the solve was not steady
-    assert apart.fused_steps == apart.fused_handed_over == 0
-    assert fused.fused_steps > share * _with_trains(rec_f) > 0
+    assert apart.fused_step.steps == apart.fused_step.handed_over == 0
+    assert fused.fused_step.steps > share * _with_trains(rec_f) > 0
     if name.startswith("direttissima"):
-        assert fused.fused_handed_over > 0
+        assert fused.fused_step.handed_over > 0
     _same_runs(fused, rec_f, apart, rec_a)
 
 
@@ -104,7 +104,7 @@ def test_the_fused_step_follows_a_supply_changed_during_the_run(
     ]  # fmt: skip
     (fused, rec_f), (apart, rec_a) = runs
     assert fused.supply_changes == apart.supply_changes == 2
-    assert fused.fused_steps > 0.9 * _with_trains(rec_f)
+    assert fused.fused_step.steps > 0.9 * _with_trains(rec_f)
     _same_runs(fused, rec_f, apart, rec_a)
     # (the outage showed: SSE03 delivered nothing while it was out)
     out = [r for r in rec_f.records if out_s + 1.0 < r.time_s < back_s]

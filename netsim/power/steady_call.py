@@ -1,0 +1,170 @@
+"""The steady kernel's pass prepared for a compiled step outside the solver, and kept.
+
+The engine's fused steady step (:mod:`netsim.engine.steady_step`) plans the trains' demand
+and solves the network in one compiled call: it calls the steady kernel's first pass
+(``steady._step``) itself, with the arguments :func:`prepare` builds, on the demand it has
+just planned, and hands the answer to :func:`finish`, which makes the result that
+``steady_solve`` would have made. The arguments are ``steady_solve``'s own (the same
+helpers build them), so the result never depends on which of the two made the pass.
+
+:class:`SteadyCalls` keeps the last call prepared and gives it again while it still holds:
+the same arrays come in (the engine's buffers of the running trains, written in place each
+step), and the solver's warm start, source modes and source parameters are the ones the
+call holds. :func:`finish` writes the next warm start into the call's own arrays, so a
+steady run prepares its call once per running set, not every step.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any, NamedTuple
+
+import numpy as np
+
+from netsim.power import laws as L
+from netsim.power.limitation import Limitation
+from netsim.power.result import PowerResult
+from netsim.power.steady import (
+    ARG_COND,
+    ARG_POS,
+    ARG_SEEN,
+    ARG_TR_MODE,
+    ARG_WARM,
+    LINE_P,
+    STEP_ARGS,
+    Packed,
+    _adopt,
+    _seen,
+    _start,
+    _static,
+    _step_args,
+)
+from netsim.power.steady_modes import NONE, mode_set
+from netsim.power.tables import FloatArray, IntArray
+
+if TYPE_CHECKING:
+    from netsim.power.solver import PowerSolver
+
+__all__ = ["ARG_COND", "ARG_POS", "ARG_SEEN", "ARG_TR_MODE", "ARG_WARM", "LINE_P",
+           "STEP_ARGS", "SteadyCall", "SteadyCalls", "finish", "prepare"]  # fmt: skip
+
+
+class SteadyCall(NamedTuple):
+    """The steady kernel's first pass of one instant, ready to be called (:func:`prepare`):
+    ``steady._step``'s arguments, the source modes it starts from, and the sources'
+    parameters."""
+
+    args: tuple[Any, ...]
+    src_mode: IntArray
+    sp: L.SourceParams
+
+
+def prepare(
+    solver: PowerSolver,
+    conductor: IntArray,
+    position_m: FloatArray,
+    line_p: FloatArray,
+    lim: Any,
+) -> SteadyCall | None:
+    """``steady_solve``'s first pass as a call of ``steady._step`` that another compiled
+    step makes (``netsim.engine.steady_step``), which hands its answer to :func:`finish`;
+    None where ``steady_solve`` would hand over before that pass, or would need Python after it (a
+    formulation whose answer is verified on the full netlist). ``line_p`` may be written
+    until the call (the trains' demand, planned in the same compiled step). A status other
+    than 0 is the general path's step (``solver.solve`` from the same state)."""
+    start = _start(solver, conductor)
+    if start is None:
+        return None
+    sp, src_mode, prev_mode, warm = start
+    assert solver._fast is not None
+    ms = mode_set(solver, solver._fast, sp, src_mode)
+    if ms is None or ms.verify:
+        return None
+    static = _static(solver, sp, conductor, position_m, line_p, lim)
+    seen = _seen(src_mode, prev_mode)
+    return SteadyCall(_step_args(solver, sp, static, ms, src_mode, prev_mode, warm, NONE, seen),
+                      src_mode, sp)  # fmt: skip
+
+
+def finish(
+    solver: PowerSolver, call: SteadyCall, out: Any, *, power_w: FloatArray, onboard: FloatArray
+) -> PowerResult:
+    """The result of a :func:`prepare`d call that solved the step (status 0), as
+    ``steady_solve`` gives it. The solver's warm start is taken from it into the call's
+    own warm-start arrays (``ARG_TR_MODE``, ``ARG_WARM``: the solver's, which nothing else
+    holds), so that the same call can be made again at the next instant
+    (:class:`SteadyCalls`)."""
+    status, iters, tr_i, tr_f, limited, src_f, vf, cat_loss, rail_loss = out
+    assert status == 0
+    pk = Packed(tr_i, tr_f, limited, src_f, vf, cat_loss, rail_loss)
+    return _adopt(solver, pk, power_w=power_w, onboard=onboard, src_mode=call.src_mode,
+                  iters=iters, into=(call.args[ARG_TR_MODE], call.args[ARG_WARM]))  # fmt: skip
+
+
+class SteadyCalls:
+    """The solver's steady calls for a compiled step (``PowerSolver.steady_call``,
+    ``steady_result``): the last one prepared, given again while it holds."""
+
+    def __init__(self, solver: PowerSolver) -> None:
+        self.solver = solver
+        #: the last call prepared, and what it was prepared with (keys, limits, conductors,
+        #: positions, demand: the arrays themselves)
+        self._kept: tuple[SteadyCall, tuple[Any, ...]] | None = None
+
+    def call(
+        self,
+        conductor: IntArray,
+        position_m: FloatArray,
+        line_p: FloatArray,
+        *,
+        max_voltage_v: FloatArray,
+        limitation: Limitation,
+        keys: IntArray,
+    ) -> SteadyCall | None:
+        """``PowerSolver.steady_call``."""
+        solver = self.solver
+        if solver._fast is None or not solver.use_kernel:
+            return None
+        kept = self._kept
+        if kept is not None:
+            call, (k, vm, lt, cd, ps, lp) = kept
+            if (
+                k is keys and vm is max_voltage_v and lt is limitation and cd is conductor
+                and ps is position_m and lp is line_p and self._holds(call)
+            ):  # fmt: skip
+                call.args[ARG_SEEN][0, 0] = 0  # no mode set tried yet at this instant
+                return call
+            self._kept = None
+        given = (keys, max_voltage_v, limitation, conductor, position_m, line_p)
+        conductor = np.asarray(conductor, np.int64)
+        solver._follow_keys(np.asarray(keys, np.int64))
+        if solver._tr_mode is not None and solver._tr_u is not None:
+            # the warm start in arrays of the call's own (``finish`` writes the next one
+            # into them; a result's arrays are never written after it)
+            solver._tr_mode, solver._tr_u = solver._tr_mode.copy(), solver._tr_u.copy()
+        lim = solver._limits(conductor.size, max_voltage_v, 0.0, 0.0, limitation)
+        prepared = prepare(solver, conductor, position_m, line_p, lim)
+        if prepared is None or prepared.args[LINE_P] is not line_p:
+            return None  # (a demand copied on the way would not be the one planned)
+        # (the call reads the given arrays themselves, or views of them: in place is seen)
+        if np.shares_memory(prepared.args[ARG_COND], given[3]) and np.shares_memory(
+            prepared.args[ARG_POS], given[4]
+        ):
+            self._kept = (prepared, given)
+        return prepared
+
+    def _holds(self, call: SteadyCall) -> bool:
+        """Whether ``call`` holds the solver's state now."""
+        solver, a = self.solver, call.args
+        return (
+            a[ARG_TR_MODE] is solver._tr_mode
+            and a[ARG_WARM] is solver._tr_u
+            and call.src_mode is solver._src_mode
+            and call.sp is solver.storage.source_params(solver.net.tables.substations)
+        )
+
+    def result(self, call: SteadyCall, out: Any, power_w: FloatArray) -> PowerResult:
+        """``PowerSolver.steady_result``."""
+        solver = self.solver
+        res = finish(solver, call, out, power_w=power_w, onboard=solver._zeros(power_w.size))
+        solver._collapsed = False
+        return res
