@@ -10,8 +10,10 @@ would otherwise run as four compiled calls with Python between them: the trains'
 It adds no rule of its own: each stage is the kernel its Python function calls, with the
 same arguments, in the same order (the ledger's step and the motion read disjoint arrays),
 and a run gives the same results with it or without it (``tests/engine/test_steady_step.py``).
-Each of those calls cost its dispatch (numba unboxes every argument, about 0.1 µs an
-array) and its Python wrapper's microseconds (docs/performance.md, session 20).
+What it saves is Python: the four calls' wrappers, and, since :class:`FusedStep` keeps the
+arguments while they hold (the solve's kept by ``PowerSolver.steady_call``), building them
+every step: a fifth of the one trip's step (docs/performance.md, session 20). numba still
+unboxes every array of the call each time (about 110 arrays, 6-8 µs).
 
 Where the pass is not the step's answer (its status is not 0: a mode changes, a train is
 unfed, Newton hands over), the call returns after the plan and the solve's pass: the

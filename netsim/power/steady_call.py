@@ -11,7 +11,8 @@ helpers build them), so the result never depends on which of the two made the pa
 the same arrays come in (the engine's buffers of the running trains, written in place each
 step), and the solver's warm start, source modes and source parameters are the ones the
 call holds. :func:`finish` writes the next warm start into the call's own arrays, so a
-steady run prepares its call once per running set, not every step.
+steady run prepares its call again only when one of these changes (a train enters or
+leaves, a general-path solve, a storage unit's voltage moves), not every step.
 """
 
 from __future__ import annotations
