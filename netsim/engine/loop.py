@@ -333,7 +333,7 @@ class Engine:
         """The running trains' read buffers (track, chainage, speed, stopped: the first m
         entries of the engine's own), their conductors' and their demand's: the same
         arrays while the same trains run (written in place each step; the steady call is
-        prepared once for them, ``PowerSolver.steady_call``)."""
+        prepared once for them, ``PowerSolver.steady_calls``)."""
         version = self.slots.version
         if self._running_version != version:
             m = self.slots.active.size

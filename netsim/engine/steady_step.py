@@ -11,7 +11,7 @@ It adds no rule of its own: each stage is the kernel its Python function calls, 
 same arguments, in the same order (the ledger's step and the motion read disjoint arrays),
 and a run gives the same results with it or without it (``tests/engine/test_steady_step.py``).
 What it saves is Python: the four calls' wrappers, and, since :class:`FusedStep` keeps the
-arguments while they hold (the solve's kept by ``PowerSolver.steady_call``), building them
+arguments while they hold (the solve's kept by ``PowerSolver.steady_calls``), building them
 every step: a fifth of the one trip's step (docs/performance.md, session 20). numba still
 unboxes every array of the call each time (about 110 arrays, 6-8 µs).
 
@@ -82,7 +82,7 @@ class FusedStep:
     """The engine's side of the fused steady step (``Engine.step`` calls it with itself):
     its arguments, the call, and the general path where the solve is not steady.
 
-    The solve's arguments come prepared from the solver (``PowerSolver.steady_call``); the
+    The solve's arguments come prepared from the solver (``PowerSolver.steady_calls``); the
     plan's, the motion's and the ledger's are built once while the same trains run on the
     same supply with the same driver's target slots, since every array in them is written
     in place and never replaced (``Engine._running``'s buffers among them)."""
@@ -113,8 +113,8 @@ class FusedStep:
             return None
         lim, vmax = engine._limits(act)
         dt = engine.dt
-        call = solver.steady_call(cond, chain, buffer, max_voltage_v=vmax, limitation=lim,
-                                  keys=act)  # fmt: skip
+        calls = solver.steady_calls
+        call = calls.call(cond, chain, buffer, max_voltage_v=vmax, limitation=lim, keys=act)
         if call is None:
             return None
         plan, move, accounts, onboard = self._arguments(engine, act, stopped, buffer, ledger)
@@ -134,7 +134,7 @@ class FusedStep:
             return res, values, demand, speed
         self.steps += 1
         st.time_s += dt  # (as ``move_step``)
-        res = solver.steady_result(call, out, demand)
+        res = calls.result(call, out, demand)
         ledger.added(res, dt, engine._solved(res, cond, chain))
         return res, values, demand, speed
 

@@ -29,7 +29,7 @@ from netsim.power.limitation import Limitation
 from netsim.power.mode_search import search_modes
 from netsim.power.result import PowerResult
 from netsim.power.steady import steady_inputs, steady_solve
-from netsim.power.steady_call import SteadyCall, SteadyCalls
+from netsim.power.steady_call import SteadyCalls
 from netsim.power.steady_search import probe as steady_probe
 from netsim.power.steady_search import search as steady_search
 from netsim.power.storage import StorageState, StorageStep
@@ -87,7 +87,9 @@ class PowerSolver:
         self._collapsed = False  # the last solve's status was voltage_collapse
         self._steady_net = steady_inputs(self) if self._fast is not None else ()
         self._steady_mode: tuple[Any, ...] | None = None  # last source mode set (steady.py)
-        self._calls = SteadyCalls(self)  # steady calls for a compiled step (steady_call.py)
+        #: the steady kernel's pass prepared for a compiled step outside the solver (the
+        #: engine's fused steady step), and kept while it holds (steady_call.py)
+        self.steady_calls = SteadyCalls(self)
 
     @property
     def n_substations(self) -> int:
@@ -261,32 +263,6 @@ class PowerSolver:
             loc=loc,
         )
         return _finite(res if merged is None else split_colocated(res, line_p_orig, merged[1]))
-
-    def steady_call(
-        self,
-        conductor: IntArray,
-        position_m: FloatArray,
-        line_p: FloatArray,
-        *,
-        max_voltage_v: FloatArray,
-        limitation: Limitation,
-        keys: IntArray,
-    ) -> SteadyCall | None:
-        """The steady kernel's first pass of this instant, for a compiled step to make (the
-        engine's fused steady step, ``netsim.engine.steady_step``), as :meth:`solve` with
-        these arguments (no on-board storage, warm) would make it; ``line_p`` is the demand,
-        which may be written until the call. None: :meth:`solve` takes the step. The call's
-        answer goes to :meth:`steady_result` if its status is 0, else the step to
-        :meth:`solve` (from the same state: the call changed none of it). The same call is
-        given again while the same arrays come in and it holds the solver's state
-        (:mod:`netsim.power.steady_call`)."""
-        return self._calls.call(conductor, position_m, line_p, max_voltage_v=max_voltage_v,
-                                limitation=limitation, keys=keys)  # fmt: skip
-
-    def steady_result(self, call: SteadyCall, out: Any, power_w: FloatArray) -> PowerResult:
-        """The result of a :meth:`steady_call` whose status is 0, as :meth:`solve` gives it
-        (the warm start taken from it)."""
-        return self._calls.result(call, out, power_w)
 
     def _follow_keys(self, keys: IntArray) -> None:
         """Re-order the trains' warm start to ``keys``; new trains get none of another's."""

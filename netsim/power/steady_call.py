@@ -102,8 +102,8 @@ def finish(
 
 
 class SteadyCalls:
-    """The solver's steady calls for a compiled step (``PowerSolver.steady_call``,
-    ``steady_result``): the last one prepared, given again while it holds."""
+    """A solver's steady calls for a compiled step (``PowerSolver.steady_calls``): the last
+    one prepared, given again while it holds."""
 
     def __init__(self, solver: PowerSolver) -> None:
         self.solver = solver
@@ -121,7 +121,12 @@ class SteadyCalls:
         limitation: Limitation,
         keys: IntArray,
     ) -> SteadyCall | None:
-        """``PowerSolver.steady_call``."""
+        """The steady kernel's first pass of this instant, for a compiled step to make, as
+        ``PowerSolver.solve`` with these arguments (no on-board storage, warm) would make
+        it; ``line_p`` is the demand, which may be written until the call. None: ``solve``
+        takes the step. The call's answer goes to :meth:`result` if its status is 0, else
+        the step to ``solve`` (from the same state: the call changed none of it). The same
+        call is given again while the same arrays come in and it holds the solver's state."""
         solver = self.solver
         if solver._fast is None or not solver.use_kernel:
             return None
@@ -164,7 +169,8 @@ class SteadyCalls:
         )
 
     def result(self, call: SteadyCall, out: Any, power_w: FloatArray) -> PowerResult:
-        """``PowerSolver.steady_result``."""
+        """The result of a :meth:`call` whose status is 0, as ``PowerSolver.solve`` gives
+        it (the warm start taken from it)."""
         solver = self.solver
         res = finish(solver, call, out, power_w=power_w, onboard=solver._zeros(power_w.size))
         solver._collapsed = False

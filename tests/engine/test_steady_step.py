@@ -2,7 +2,7 @@
 a run with it gives, bit for bit, the records, energy accounts and trains' state of the
 same run made with the separate calls; and it is the step that ran (most steps), the
 general path taking over where the solve is not steady. Its arguments are prepared once
-while the same trains run on the same supply (``PowerSolver.steady_call``, ``FusedStep``):
+while the same trains run on the same supply (``PowerSolver.steady_calls``, ``FusedStep``):
 these runs hold that reuse to the separate calls through trains entering and leaving, mode
 changes, storage and a supply changed during the run."""
 
