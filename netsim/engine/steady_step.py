@@ -151,13 +151,8 @@ class FusedStep:
         version, active = engine.slots.version, engine.driver.active_slots
         key = self._key
         if key is None or key[0] != version or key[1] is not ledger or key[2] != active:
-            fleet, st, model, n, m = (
-                engine.model.fleet,
-                engine.state,
-                engine.model,
-                engine.n,
-                act.size,
-            )
+            fleet, st, model = engine.model.fleet, engine.state, engine.model
+            n, m = engine.n, act.size
             ctx, values = np.zeros((len(CTX_ROWS), n)), np.zeros((len(PLAN_ROWS), n))
             plan = plan_args(fleet, st, model.profile, engine.driver, model.envelopes,
                              engine.cmd, dt_s=engine.dt, trains=act, stopped=stopped,

@@ -31,7 +31,6 @@ from netsim.power.steady import (
     ARG_TR_MODE,
     ARG_WARM,
     LINE_P,
-    STEP_ARGS,
     Packed,
     _adopt,
     _seen,
@@ -45,8 +44,7 @@ from netsim.power.tables import FloatArray, IntArray
 if TYPE_CHECKING:
     from netsim.power.solver import PowerSolver
 
-__all__ = ["ARG_COND", "ARG_POS", "ARG_SEEN", "ARG_TR_MODE", "ARG_WARM", "LINE_P",
-           "STEP_ARGS", "SteadyCall", "SteadyCalls", "finish", "prepare"]  # fmt: skip
+__all__ = ["SteadyCall", "SteadyCalls", "finish", "prepare"]
 
 
 class SteadyCall(NamedTuple):
