@@ -279,7 +279,8 @@ def steady_call() -> None:
         traffic, vehicles = sumo_traffic(
             model, cache_dir=default_cache_dir(), work_dir=Path(tmp), seed=42
         )
-        loop.Engine(model, traffic, vehicles).run()
+        # (separate calls: the fused step calls the kernel from compiled code, unseen here)
+        loop.Engine(model, traffic, vehicles, fused=False).run()
     steady._step = real
     args = captured[0]
 

@@ -26,6 +26,8 @@ from __future__ import annotations
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numba import types
+from numba.experimental import structref
 from numpy.typing import NDArray
 
 from netsim.jit import njit
@@ -42,6 +44,7 @@ from netsim.power.steady import (
     TR_P,
     TR_U,
 )
+from netsim.power.steady_call import SteadyCall
 from netsim.power.tables import FloatArray, IntArray
 from netsim.traffic import step_kernel
 from netsim.traffic.efforts import EffortPlan, ElectricalSplit, StepContext
@@ -51,29 +54,63 @@ from netsim.traffic.step import HOLD_BRAKE, move_args, move_step, plan_args
 if TYPE_CHECKING:
     from netsim.engine.loop import Engine
 
-__all__ = ["FusedStep", "steady_step"]
+__all__ = ["FusedStep", "StepArgs", "steady_step", "step_args"]
 
 #: the fused step's answer: the solve's result, the plan's block, the demand, the trains'
 #: new speeds
 Answer = tuple[PowerResult, FloatArray, FloatArray, FloatArray]
 
 
+@structref.register
+class StepArgsType(types.StructRef):
+    """numba's type of :class:`StepArgs` (its fields' types: those of the tuples in it)."""
+
+    def preprocess_fields(self, fields: Any) -> Any:
+        return tuple((name, types.unliteral(t)) for name, t in fields)  # type: ignore[no-untyped-call]
+
+
+class StepArgs(structref.StructRefProxy):
+    """The fused step's arguments in one compiled object (:func:`step_args` makes it): the
+    plan's, the solve's, the motion's and the ledger's tuples and the on-board absorption.
+
+    A compiled call unboxes each array it is given, about 80 ns each: the ~110 arrays of
+    the step's tuples cost 8 µs a call. Held in one object, they are unboxed once, when it
+    is made, and the call unboxes that object alone (below 1 µs). The object holds the
+    arrays themselves, not copies: what Python writes into them in place is what the call
+    reads. (Its fields are not read from Python: each attribute would compile a getter.)"""
+
+
+_FIELDS = ["plan", "solve", "move", "ledger", "onboard"]
+structref.define_proxy(StepArgs, StepArgsType, _FIELDS)  # type: ignore[no-untyped-call]
+
+
+@njit(cache=True)
+def step_args(plan: Any, solve: Any, move: Any, ledger: Any, onboard: Any) -> Any:
+    """A :class:`StepArgs` of these (compiled and cached here: ``StepArgs(...)`` called from
+    Python compiles its constructor again in every process, over a second)."""
+    return StepArgs(plan, solve, move, ledger, onboard)  # type: ignore[no-untyped-call]
+
+
 @njit(cache=True, error_model="numpy")
-def steady_step(plan: Any, solve: Any, move: Any, ledger: Any, onboard: Any) -> Any:
-    """``step_kernel.plan(*plan)``, then ``steady._step(*solve)`` (its demand, ``line_p``,
-    is the plan's ``demand``: the same array), and with its status 0 the motion
-    (``step_kernel.move_line(move, …)``) and the ledger's step (``ledger_step(…,
-    *ledger)``, ``onboard`` the trains' on-board absorption: zeros); the steady kernel's
-    answer."""
+def steady_step(args: Any) -> Any:
+    """With ``args`` a :class:`StepArgs`: ``step_kernel.plan(*args.plan)`` on zeroed
+    context and plan blocks, then ``steady._step(*args.solve)`` (its demand, ``line_p``, is
+    the plan's ``demand``: the same array), and with its status 0 the motion
+    (``step_kernel.move_line(args.move, …)``) and the ledger's step (``ledger_step(…,
+    *args.ledger)``, ``args.onboard`` the trains' on-board absorption: zeros); the steady
+    kernel's answer."""
+    plan, solve = args.plan, args.solve
+    plan[0][:] = 0.0  # the context and plan blocks start from zeros (as plan_step's new ones)
+    plan[1][:] = 0.0
     step_kernel.plan(*plan)
     out = steady._step(*solve)
     if out[0] != 0:
         return out
     tr_i, tr_f, src_f = out[2], out[3], out[5]
-    step_kernel.move_line(move, tr_f[TR_U], tr_f[TR_P])
+    step_kernel.move_line(args.move, tr_f[TR_U], tr_f[TR_P])
     ledger_step(
-        tr_f[TR_P], solve[LINE_P], tr_f[TR_CURTAILED], onboard, tr_f[TR_U],
-        tr_i[TR_COMP], src_f[SRC_POWER], src_f[SRC_CURRENT], *ledger,
+        tr_f[TR_P], solve[LINE_P], tr_f[TR_CURTAILED], args.onboard, tr_f[TR_U],
+        tr_i[TR_COMP], src_f[SRC_POWER], src_f[SRC_CURRENT], *args.ledger,
     )  # fmt: skip
     return out
 
@@ -92,6 +129,8 @@ class FusedStep:
         self.handed_over = 0  #: steps it handed to the general path after the plan
         self._key: tuple[int, EnergyLedger, int] | None = None
         self._args: tuple[tuple[Any, ...], tuple[Any, ...], tuple[Any, ...], FloatArray]
+        #: the call's arguments in one object, and the solve's call they hold
+        self._step_args: tuple[StepArgs, SteadyCall] | None = None
 
     def __call__(  # noqa: PLR0917
         self,
@@ -117,12 +156,10 @@ class FusedStep:
         call = calls.call(cond, chain, buffer, max_voltage_v=vmax, limitation=lim, keys=act)
         if call is None:
             return None
-        plan, move, accounts, onboard = self._arguments(engine, act, stopped, buffer, ledger)
+        args, plan, move = self._arguments(engine, act, stopped, buffer, ledger, call)
         fleet, st = engine.model.fleet, engine.state
         ctx, values, speed = plan[0], plan[1], move[0]
-        ctx.fill(0.0)  # (as plan_step's new blocks)
-        values.fill(0.0)
-        out = steady_step(plan, call.args, move, accounts, onboard)
+        out = steady_step(args)
         demand = buffer.copy()  # (a result's arrays are never written after it)
         if out[0] != 0:  # not steady: the general path from the plan (from the same state)
             self.handed_over += 1
@@ -138,16 +175,18 @@ class FusedStep:
         ledger.added(res, dt, engine._solved(res, cond, chain))
         return res, values, demand, speed
 
-    def _arguments(
+    def _arguments(  # noqa: PLR0917
         self,
         engine: Engine,
         act: IntArray,
         stopped: NDArray[np.bool_],
         demand: FloatArray,
         ledger: EnergyLedger,
-    ) -> tuple[tuple[Any, ...], tuple[Any, ...], tuple[Any, ...], FloatArray]:
-        """The call's arguments but the solve's (``plan_args``, ``move_args``,
-        ``EnergyLedger.step_arrays``, the trains' on-board absorption: none)."""
+        call: SteadyCall,
+    ) -> tuple[StepArgs, tuple[Any, ...], tuple[Any, ...]]:
+        """The call's arguments (``plan_args``, ``call.args``, ``move_args``,
+        ``EnergyLedger.step_arrays``, the trains' on-board absorption: none) in one
+        :class:`StepArgs`, and the plan's and the motion's tuples in it."""
         version, active = engine.slots.version, engine.driver.active_slots
         key = self._key
         if key is None or key[0] != version or key[1] is not ledger or key[2] != active:
@@ -162,4 +201,10 @@ class FusedStep:
                              dt_s=engine.dt)  # fmt: skip
             self._args = (plan, move, ledger.step_arrays(m, engine.dt, act), np.zeros(m))
             self._key = (version, ledger, active)
-        return self._args
+            self._step_args = None
+        plan, move, accounts, onboard = self._args
+        kept = self._step_args
+        if kept is None or kept[1] is not call:
+            kept = (step_args(plan, call.args, move, accounts, onboard), call)
+            self._step_args = kept
+        return kept[0], plan, move
