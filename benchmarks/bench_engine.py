@@ -156,9 +156,9 @@ def coupled_run(
             clock.wrap(traffic, name, f"traffic.{name}")
         if engine.solver is not None:
             _wrap_solve(engine, clock, solve_log)
-            from netsim.engine import loop
+            from netsim.engine import steady_step
 
-            clock.wrap(loop, "steady_step", "steady_step")
+            clock.wrap(steady_step, "steady_step", "steady_step")
         marks: dict[str, Any] = {}
         running: list[int] = []
         # the first steps with a train load the compiled kernels from numba's cache (the

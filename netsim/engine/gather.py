@@ -21,7 +21,7 @@ from netsim.engine.record import TRAIN_COLUMNS
 from netsim.jit import njit
 from netsim.traffic import kernel
 
-__all__ = ["gather_trains"]
+__all__ = ["gather_args", "gather_line", "gather_trains"]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.intp]
@@ -60,6 +60,36 @@ def _gather(  # noqa: PLR0917 (numba: positional)
             out[dest[7 + j], k] = st[st_src[j], i]
         for j in range(plan_src.shape[0]):
             out[dest[7 + ns + j], k] = plan[plan_src[j], i]
+
+
+def gather_args(
+    act: IntArray,
+    *,
+    chainage_m: FloatArray,
+    speed_m_per_s: FloatArray,
+    state_values: FloatArray,
+    plan_values: FloatArray,
+) -> tuple[Any, ...]:
+    """:func:`gather_line`'s arguments but the line's answer (the running trains' arrays and
+    blocks as :func:`gather_trains` takes them): a compiled step gathers the record's block
+    itself (``netsim.engine.steady_step``)."""
+    return (act, _DEST, chainage_m, speed_m_per_s, state_values, _STATE_SRC, plan_values,
+            _PLAN_SRC)  # fmt: skip
+
+
+@njit(cache=True)
+def gather_line(  # noqa: PLR0917 (numba: positional)
+    args: Any, requested: Any, power: Any, voltage: Any, current: Any, curtailed: Any
+) -> Any:
+    """A new record block of the running trains (``gather_trains``' ``out``, filled) from
+    :func:`gather_args`' ``args`` and the step's demand and line answer."""
+    act, dest, chain, speed, st, st_src, plan, plan_src = args
+    out = np.empty((dest.shape[0], act.shape[0]))
+    _gather(
+        out, act, dest, chain, speed, requested, power, voltage, current, curtailed, st,
+        st_src, plan, plan_src,
+    )  # fmt: skip
+    return out
 
 
 def gather_trains(

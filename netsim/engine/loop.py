@@ -383,11 +383,11 @@ class Engine:
 
         # the physics works on the running trains only (slots not running keep their values);
         # held with the brakes where SUMO holds them (a stop)
-        steady = None
+        steady, block = None, None
         if self.power is not None:
             cond[:] = self.power.conductor_of_track[track]  # (np.take with out=: 5x this)
             if self.fused:
-                steady = self.fused_step(self, act, cond, chain, stopped, demand)
+                steady = self.fused_step(self, act, cond, chain, speed, stopped, demand)
         if steady is None:
             ctx, plan, demand = plan_step(
                 fleet, st, model.profile, self.driver, model.envelopes, self.cmd, dt_s=self.dt,
@@ -397,9 +397,10 @@ class Engine:
             line = None if res is None else (res.train_voltage_v, res.train_power_w)
             new_speed, values = move_step(fleet, st, plan, ctx, trains=act, line=line), plan.values
         else:
-            res, values, demand, new_speed = steady
+            res, values, demand, new_speed, block = steady
         self.traffic.set_speed(ids, new_speed)
-        rec = self._record(values, act, track, chain, speed=speed, demand=demand, res=res)
+        rec = self._record(values, act, track, chain, speed=speed, demand=demand, res=res,
+                           block=block)  # fmt: skip
         self.tally.step(rec, self.dt)
         if self.steps % _WATCH_EVERY == 0:
             self._watch_deadlock(speed, stopped)
@@ -450,38 +451,43 @@ class Engine:
         speed: FloatArray,
         demand: FloatArray,
         res: PowerResult | None,
+        block: FloatArray | None = None,
     ) -> StepRecord:
         """The step's record after the motion: the solve's answer, or the ideal supply's
-        (``res`` None); the efforts as applied (after the line's answer)."""
-        m = act.size
+        (``res`` None); the efforts as applied (after the line's answer). ``block``: its
+        trains' columns, gathered already (by the fused step), else gathered here."""
         if res is None:
-            v = np.full(m, self.model.nominal_voltage_v)
-            p, current, curtailed = demand, demand / v, np.zeros(m)
             sub_v = sub_i = sub_p = sto_p = sto_soc = _EMPTY
             status, factor = "ideal", 1.0
         else:
             ns = self.n_substations
-            v, p, current = res.train_voltage_v, res.train_power_w, res.train_current_a
-            curtailed = res.train_curtailed_w
             sub_v, sub_i = res.source_voltage_v[:ns], res.source_current_a[:ns]
             sub_p, sto_p = res.source_power_w[:ns], res.source_power_w[ns:]
             sto_soc = self.solver.storage.soc if self.solver is not None else _EMPTY
             if self.supply is not None and not self.supply.complete:
                 sub_v, sub_i, sub_p, sto_p, sto_soc = self._scatter(sub_v, sub_i, sub_p, sto_p)
             status, factor = res.status, res.max_load_factor
-        block = gather_trains(
-            np.empty((len(TRAIN_COLUMNS), m)),  # C-contiguous always: one compiled variant
-            act,
-            chainage_m=chain,
-            speed_m_per_s=speed,
-            state_values=self.state.values,
-            plan_values=plan_values,
-            requested_power_w=demand,
-            pantograph_power_w=p,
-            pantograph_voltage_v=v,
-            current_a=current,
-            curtailed_power_w=curtailed,
-        )
+        if block is None:
+            m = act.size
+            if res is None:
+                v = np.full(m, self.model.nominal_voltage_v)
+                p, current, curtailed = demand, demand / v, np.zeros(m)
+            else:
+                v, p, current = res.train_voltage_v, res.train_power_w, res.train_current_a
+                curtailed = res.train_curtailed_w
+            block = gather_trains(
+                np.empty((len(TRAIN_COLUMNS), m)),  # C-contiguous always: one compiled variant
+                act,
+                chainage_m=chain,
+                speed_m_per_s=speed,
+                state_values=self.state.values,
+                plan_values=plan_values,
+                requested_power_w=demand,
+                pantograph_power_w=p,
+                pantograph_voltage_v=v,
+                current_a=current,
+                curtailed_power_w=curtailed,
+            )
         rec = StepRecord(
             time_s=self.time_s,
             step_s=self.dt,

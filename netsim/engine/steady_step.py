@@ -30,17 +30,22 @@ from numba import types
 from numba.experimental import structref
 from numpy.typing import NDArray
 
+from netsim.engine.gather import gather_args, gather_line
 from netsim.jit import njit
 from netsim.power import steady
 from netsim.power.ledger import EnergyLedger
 from netsim.power.ledger_kernel import ledger_step
 from netsim.power.result import PowerResult
 from netsim.power.steady import (
+    ARG_TR_MODE,
+    ARG_WARM,
     LINE_P,
     SRC_CURRENT,
     SRC_POWER,
     TR_COMP,
     TR_CURTAILED,
+    TR_I,
+    TR_MODE,
     TR_P,
     TR_U,
 )
@@ -57,8 +62,8 @@ if TYPE_CHECKING:
 __all__ = ["FusedStep", "StepArgs", "steady_step", "step_args"]
 
 #: the fused step's answer: the solve's result, the plan's block, the demand, the trains'
-#: new speeds
-Answer = tuple[PowerResult, FloatArray, FloatArray, FloatArray]
+#: new speeds, the record's block of the trains (None: the engine gathers it)
+Answer = tuple[PowerResult, FloatArray, FloatArray, FloatArray, FloatArray | None]
 
 
 @structref.register
@@ -80,15 +85,15 @@ class StepArgs(structref.StructRefProxy):
     reads. (Its fields are not read from Python: each attribute would compile a getter.)"""
 
 
-_FIELDS = ["plan", "solve", "move", "ledger", "onboard"]
+_FIELDS = ["plan", "solve", "move", "ledger", "onboard", "gather"]
 structref.define_proxy(StepArgs, StepArgsType, _FIELDS)  # type: ignore[no-untyped-call]
 
 
 @njit(cache=True)
-def step_args(plan: Any, solve: Any, move: Any, ledger: Any, onboard: Any) -> Any:
+def step_args(plan: Any, solve: Any, move: Any, ledger: Any, onboard: Any, gather: Any) -> Any:  # noqa: PLR0917
     """A :class:`StepArgs` of these (compiled and cached here: ``StepArgs(...)`` called from
     Python compiles its constructor again in every process, over a second)."""
-    return StepArgs(plan, solve, move, ledger, onboard)  # type: ignore[no-untyped-call]
+    return StepArgs(plan, solve, move, ledger, onboard, gather)  # type: ignore[no-untyped-call]
 
 
 @njit(cache=True, error_model="numpy")
@@ -96,23 +101,29 @@ def steady_step(args: Any) -> Any:
     """With ``args`` a :class:`StepArgs`: ``step_kernel.plan(*args.plan)`` on zeroed
     context and plan blocks, then ``steady._step(*args.solve)`` (its demand, ``line_p``, is
     the plan's ``demand``: the same array), and with its status 0 the motion
-    (``step_kernel.move_line(args.move, …)``) and the ledger's step (``ledger_step(…,
-    *args.ledger)``, ``args.onboard`` the trains' on-board absorption: zeros); the steady
-    kernel's answer."""
+    (``step_kernel.move_line(args.move, …)``), the ledger's step (``ledger_step(…,
+    *args.ledger)``, ``args.onboard`` the trains' on-board absorption: zeros), the
+    solver's next warm start written into the solve's own (``finish`` takes it from there)
+    and the record's block (``gather_line(args.gather, …)``). The steady kernel's answer,
+    and the record's block (none, 0 × 0, where the status is not 0)."""
     plan, solve = args.plan, args.solve
     plan[0][:] = 0.0  # the context and plan blocks start from zeros (as plan_step's new ones)
     plan[1][:] = 0.0
     step_kernel.plan(*plan)
     out = steady._step(*solve)
     if out[0] != 0:
-        return out
+        return out, np.empty((0, 0))
     tr_i, tr_f, src_f = out[2], out[3], out[5]
-    step_kernel.move_line(args.move, tr_f[TR_U], tr_f[TR_P])
+    u, p = tr_f[TR_U], tr_f[TR_P]
+    step_kernel.move_line(args.move, u, p)
     ledger_step(
-        tr_f[TR_P], solve[LINE_P], tr_f[TR_CURTAILED], args.onboard, tr_f[TR_U],
-        tr_i[TR_COMP], src_f[SRC_POWER], src_f[SRC_CURRENT], *args.ledger,
+        p, solve[LINE_P], tr_f[TR_CURTAILED], args.onboard, u, tr_i[TR_COMP],
+        src_f[SRC_POWER], src_f[SRC_CURRENT], *args.ledger,
     )  # fmt: skip
-    return out
+    solve[ARG_TR_MODE][:] = tr_i[TR_MODE]
+    solve[ARG_WARM][:] = u
+    block = gather_line(args.gather, solve[LINE_P], p, u, tr_f[TR_I], tr_f[TR_CURTAILED])
+    return out, block
 
 
 class FusedStep:
@@ -128,7 +139,8 @@ class FusedStep:
         self.steps = 0  #: steps made by the fused call
         self.handed_over = 0  #: steps it handed to the general path after the plan
         self._key: tuple[int, EnergyLedger, int] | None = None
-        self._args: tuple[tuple[Any, ...], tuple[Any, ...], tuple[Any, ...], FloatArray]
+        self._args: tuple[tuple[Any, ...], tuple[Any, ...], tuple[Any, ...], FloatArray,
+                          tuple[Any, ...]]  # fmt: skip
         #: the call's arguments in one object, and the solve's call they hold
         self._step_args: tuple[StepArgs, SteadyCall] | None = None
 
@@ -138,15 +150,18 @@ class FusedStep:
         act: IntArray,
         cond: IntArray,
         chain: FloatArray,
+        speed: FloatArray,
         stopped: NDArray[np.bool_],
         buffer: FloatArray,
     ) -> Answer | None:
-        """``plan_step``, the solve, ``move_step`` and the ledger's step of ``engine``'s
-        running trains ``act`` in one compiled call where the solve is steady. None where
-        the solver cannot take the step so (the plan is then not made: the engine makes the
-        step as separate calls). Where the solve turns out not steady, the plan made, the
-        rest of the step is made as separate calls from it. ``buffer``: the running trains'
-        demand buffer (the results get a copy)."""
+        """``plan_step``, the solve, ``move_step``, the ledger's step and the record's block
+        of ``engine``'s running trains ``act`` in one compiled call where the solve is
+        steady. None where the solver cannot take the step so (the plan is then not made:
+        the engine makes the step as separate calls). Where the solve turns out not steady,
+        the plan made, the rest of the step is made as separate calls from it (the record's
+        block is then None: the engine gathers it). ``chain``, ``speed``, ``stopped``,
+        ``buffer``: the running trains' read buffers and their demand's (the results get a
+        copy of it)."""
         solver, ledger = engine.solver, engine.ledger
         if solver is None or ledger is None:
             return None
@@ -156,42 +171,43 @@ class FusedStep:
         call = calls.call(cond, chain, buffer, max_voltage_v=vmax, limitation=lim, keys=act)
         if call is None:
             return None
-        args, plan, move = self._arguments(engine, act, stopped, buffer, ledger, call)
-        fleet, st = engine.model.fleet, engine.state
-        ctx, values, speed = plan[0], plan[1], move[0]
-        out = steady_step(args)
+        args, plan, move = self._arguments(engine, act, (chain, speed, stopped, buffer), call)
+        out, block = steady_step(args)
         demand = buffer.copy()  # (a result's arrays are never written after it)
+        fleet, st = engine.model.fleet, engine.state
+        values = plan[1]
         if out[0] != 0:  # not steady: the general path from the plan (from the same state)
             self.handed_over += 1
             effort = EffortPlan(dt_s=dt, values=values, electrical=ElectricalSplit(values))
             res = engine._power(act, cond, chain, demand=demand)
             assert res is not None
             line = (res.train_voltage_v, res.train_power_w)
-            speed = move_step(fleet, st, effort, StepContext(ctx), trains=act, line=line)
-            return res, values, demand, speed
+            new_speed = move_step(fleet, st, effort, StepContext(plan[0]), trains=act, line=line)
+            return res, values, demand, new_speed, None
         self.steps += 1
         st.time_s += dt  # (as ``move_step``)
         res = calls.result(call, out, demand)
         ledger.added(res, dt, engine._solved(res, cond, chain))
-        return res, values, demand, speed
+        return res, values, demand, move[0], block
 
-    def _arguments(  # noqa: PLR0917
+    def _arguments(
         self,
         engine: Engine,
         act: IntArray,
-        stopped: NDArray[np.bool_],
-        demand: FloatArray,
-        ledger: EnergyLedger,
+        buffers: tuple[FloatArray, FloatArray, NDArray[np.bool_], FloatArray],
         call: SteadyCall,
     ) -> tuple[StepArgs, tuple[Any, ...], tuple[Any, ...]]:
         """The call's arguments (``plan_args``, ``call.args``, ``move_args``,
-        ``EnergyLedger.step_arrays``, the trains' on-board absorption: none) in one
-        :class:`StepArgs`, and the plan's and the motion's tuples in it."""
-        version, active = engine.slots.version, engine.driver.active_slots
+        ``EnergyLedger.step_arrays``, the trains' on-board absorption: none, and
+        ``gather_args``) in one :class:`StepArgs`, and the plan's and the motion's tuples
+        in it. ``buffers``: the running trains' chainages, speeds, stopped flags, demand."""
+        version, active, ledger = engine.slots.version, engine.driver.active_slots, engine.ledger
+        assert ledger is not None
         key = self._key
         if key is None or key[0] != version or key[1] is not ledger or key[2] != active:
             fleet, st, model = engine.model.fleet, engine.state, engine.model
             n, m = engine.n, act.size
+            chain, speed, stopped, demand = buffers
             ctx, values = np.zeros((len(CTX_ROWS), n)), np.zeros((len(PLAN_ROWS), n))
             plan = plan_args(fleet, st, model.profile, engine.driver, model.envelopes,
                              engine.cmd, dt_s=engine.dt, trains=act, stopped=stopped,
@@ -199,12 +215,14 @@ class FusedStep:
                              demand=demand)  # fmt: skip
             move = move_args(fleet, st, values, ctx, trains=act, speed=np.empty(m),
                              dt_s=engine.dt)  # fmt: skip
-            self._args = (plan, move, ledger.step_arrays(m, engine.dt, act), np.zeros(m))
+            gather = gather_args(act, chainage_m=chain, speed_m_per_s=speed,
+                                 state_values=st.values, plan_values=values)  # fmt: skip
+            self._args = (plan, move, ledger.step_arrays(m, engine.dt, act), np.zeros(m), gather)
             self._key = (version, ledger, active)
             self._step_args = None
-        plan, move, accounts, onboard = self._args
+        plan, move, accounts, onboard, gather = self._args
         kept = self._step_args
         if kept is None or kept[1] is not call:
-            kept = (step_args(plan, call.args, move, accounts, onboard), call)
+            kept = (step_args(plan, call.args, move, accounts, onboard, gather), call)
             self._step_args = kept
         return kept[0], plan, move

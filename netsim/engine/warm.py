@@ -88,7 +88,7 @@ def _warm_steady_step(  # noqa: PLR0917
     probe.supply = dataclasses.replace(engine.supply, solver=solver, ledger=ledger)
     probe._lim, probe._lim_version = None, -1
     probe.fused_step = FusedStep()
-    probe.fused_step(probe, slot, cond, pos, np.zeros(1, np.bool_), np.zeros(1))
+    probe.fused_step(probe, slot, cond, pos, np.zeros(1), np.zeros(1, np.bool_), np.zeros(1))
 
 
 def _warm_power(engine: Engine) -> None:

@@ -436,15 +436,12 @@ def _adopt(
     iters: int,
     into: tuple[IntArray, FloatArray] | None = None,
 ) -> PowerResult:
-    """The steady step's answer: the solver's warm start from it (written into ``into``'s
-    arrays, which become the solver's, if given), and its result."""
+    """The steady step's answer: the solver's warm start from it (or ``into``'s arrays,
+    which a compiled step wrote it into: ``netsim.engine.steady_step``), and its result."""
     kernel.STATS["steady"] += 1
-    mode, u = pk.tr_i[TR_MODE], pk.tr_f[TR_U]
     if into is None:
-        solver._tr_mode, solver._tr_u = mode, u.copy()
+        solver._tr_mode, solver._tr_u = pk.tr_i[TR_MODE], pk.tr_f[TR_U].copy()
     else:
-        into[0][:] = mode
-        into[1][:] = u
         solver._tr_mode, solver._tr_u = into
     solver._v_fixed = pk.vf
     solver._src_mode = src_mode

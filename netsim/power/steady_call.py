@@ -10,7 +10,7 @@ helpers build them), so the result never depends on which of the two made the pa
 :class:`SteadyCalls` keeps the last call prepared and gives it again while it still holds:
 the same arrays come in (the engine's buffers of the running trains, written in place each
 step), and the solver's warm start, source modes and source parameters are the ones the
-call holds. :func:`finish` writes the next warm start into the call's own arrays, so a
+call holds. The compiled step writes the next warm start into the call's own arrays, so a
 steady run prepares its call again only when one of these changes (a train enters or
 leaves, a general-path solve, a storage unit's voltage moves), not every step.
 """
@@ -88,10 +88,10 @@ def finish(
     solver: PowerSolver, call: SteadyCall, out: Any, *, power_w: FloatArray, onboard: FloatArray
 ) -> PowerResult:
     """The result of a :func:`prepare`d call that solved the step (status 0), as
-    ``steady_solve`` gives it. The solver's warm start is taken from it into the call's
-    own warm-start arrays (``ARG_TR_MODE``, ``ARG_WARM``: the solver's, which nothing else
-    holds), so that the same call can be made again at the next instant
-    (:class:`SteadyCalls`)."""
+    ``steady_solve`` gives it. The solver's warm start is the call's own warm-start arrays
+    (``ARG_TR_MODE``, ``ARG_WARM``: the solver's, which nothing else holds), into which
+    the compiled step wrote the answer's modes and voltages (``steady_step``), so that the
+    same call can be made again at the next instant (:class:`SteadyCalls`)."""
     status, iters, tr_i, tr_f, limited, src_f, vf, cat_loss, rail_loss = out
     assert status == 0
     pk = Packed(tr_i, tr_f, limited, src_f, vf, cat_loss, rail_loss)
@@ -142,8 +142,8 @@ class SteadyCalls:
         conductor = np.asarray(conductor, np.int64)
         solver._follow_keys(np.asarray(keys, np.int64))
         if solver._tr_mode is not None and solver._tr_u is not None:
-            # the warm start in arrays of the call's own (``finish`` writes the next one
-            # into them; a result's arrays are never written after it)
+            # the warm start in arrays of the call's own (the compiled step writes the next
+            # one into them; a result's arrays are never written after it)
             solver._tr_mode, solver._tr_u = solver._tr_mode.copy(), solver._tr_u.copy()
         lim = solver._limits(conductor.size, max_voltage_v, 0.0, 0.0, limitation)
         prepared = prepare(solver, conductor, position_m, line_p, lim)
