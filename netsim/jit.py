@@ -16,16 +16,18 @@ from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
-from numba import njit
+from numba import njit, types
 from numba.core import caching
+from numba.experimental import structref
 
-__all__ = ["KERNEL_MODULES", "kernel_stamp", "njit"]
+__all__ = ["KERNEL_MODULES", "call_arguments", "kernel_stamp", "njit"]
 
 _ROOT = Path(__file__).resolve().parent
 
 #: the modules with compiled kernels, relative to the package
 KERNEL_MODULES = (
     "engine/gather.py",
+    "engine/head.py",
     "engine/steady_step.py",
     "power/kernel.py",
     "power/law_kernel.py",
@@ -87,3 +89,27 @@ class _UserWide(_KernelStamp, caching.UserWideCacheLocator):  # a read-only inst
 # tried first, in numba's own order; any other file goes on to numba's locators
 if _UserProvided not in caching.CacheImpl._locator_classes:
     caching.CacheImpl._locator_classes[0:0] = [_UserProvided, _InTree, _UserWide]
+
+
+def _unliteral_fields(self: Any, fields: Any) -> Any:
+    return tuple((name, types.unliteral(t)) for name, t in fields)  # type: ignore[no-untyped-call]
+
+
+def call_arguments(module: str, name: str, fields: list[str]) -> tuple[Any, Any]:
+    """A compiled call's arguments held in one object: numba's type ``<name>Type`` (a
+    structref, its fields' types those of the values in it) and its Python class ``name``,
+    to be bound to those names in ``module`` (numba's cache finds the type there again).
+
+    A compiled call unboxes each array it is given, about 80 ns each (a step's kernels take
+    a hundred). Held in one of these, the arrays are unboxed once, when it is made, and a
+    call unboxes that object alone (below 1 µs). It holds the arrays themselves, not copies:
+    what Python writes into them in place is what the call reads. Make one with a cached
+    compiled function of the module that calls ``name(...)`` (called from Python, the class
+    compiles its constructor again in every process, over a second); do not read its
+    fields from Python (each attribute would compile a getter)."""
+    typ = type(f"{name}Type", (types.StructRef,), {"preprocess_fields": _unliteral_fields,
+                                                   "__module__": module})  # fmt: skip
+    structref.register(typ)  # type: ignore[no-untyped-call]
+    proxy = type(name, (structref.StructRefProxy,), {"__module__": module})
+    structref.define_proxy(proxy, typ, fields)  # type: ignore[no-untyped-call]
+    return typ, proxy

@@ -21,7 +21,7 @@ def test_every_module_with_kernels_uses_the_stamped_njit_and_is_listed() -> None
     for path in PACKAGE.rglob("*.py"):
         text = path.read_text()
         rel = path.relative_to(PACKAGE).as_posix()
-        if re.search(r"^from netsim\.jit import njit$", text, re.M):
+        if re.search(r"^from netsim\.jit import [\w, ]*\bnjit$", text, re.M):
             using.add(rel)
         if rel != "jit.py" and re.search(r"^\s*(from numba import|import numba)", text, re.M):
             direct.add(rel)

@@ -4,10 +4,14 @@ One step of length dt (docs/architecture.md has the picture)::
 
     traffic.step()             SUMO moves the trains by the speeds set last step, capped
                                by its signalling; departures and arrivals by id
-    read + sync_from_sumo      positions, speeds, tracks of the running trains: the truth
-    stops                      a train whose SUMO stop ended aims at its next stop
-    signals                    each driver sees the first red signal ahead (block
-                               occupancy, netsim.traffic.signals)
+    read                       positions, speeds, tracks of the running trains: the truth
+    head                       sync: they become the trains' state; then, unless a SUMO
+                               stop began or ended or a train entered, the signals: each
+                               driver sees the first red signal ahead (block occupancy,
+                               netsim.traffic.signals); one compiled call (netsim.engine.head)
+    stops                      (where one began or ended, or a train entered) a train whose
+                               SUMO stop ended aims at its next stop; then the signals
+    (red signal changed)       the driver aims at it
     plan_step                  observe + drive: driver requests (held where SUMO holds
                                the train); prepare_efforts: efforts after the lag, the
                                demand at the pantograph (one compiled call,
@@ -16,9 +20,10 @@ One step of length dt (docs/architecture.md has the picture)::
     move_step                  apply_line_response: traction cut to what was delivered,
                                refused regen burned; advance: motion and the trains'
                                energy ledger (one compiled call, netsim.traffic.step_kernel)
-    (fused_step)               where the solve is steady: plan_step, the solve, move_step
-                               and the ledger's step in one compiled call, the same
-                               kernels in the same order (netsim.engine.steady_step)
+    (fused_step)               where the solve is steady: plan_step, the solve, move_step,
+                               the ledger's step and the record's train columns in one
+                               compiled call, the same kernels in the same order
+                               (netsim.engine.steady_step)
     traffic.set_speed          the speed each train ends the step with
     record                     the step's record (the trains' columns gathered in one
                                compiled call, netsim.engine.gather) to the sinks
@@ -33,11 +38,13 @@ from __future__ import annotations
 
 import gc
 from collections.abc import Callable, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from netsim.engine.gather import gather_trains
+from netsim.engine.head import STOPS_CHANGED, StepHead
 from netsim.engine.interrupts import Deferred
 from netsim.engine.model import RunModel
 from netsim.engine.profile import LineGeometry, VoltageProfile
@@ -90,7 +97,8 @@ class Engine:
     """One run: ``Engine(model, traffic, vehicles, sinks=...).run()`` (``vehicles``: the
     routes the traffic runs, by id, from ``write_routes``; ``warm``: load the step's compiled
     kernels now, :mod:`netsim.engine.warm`; ``fused``: a steady step in one compiled call,
-    :mod:`netsim.engine.steady_step`, else as separate calls: the same results)."""
+    :mod:`netsim.engine.steady_step`, ``head``: the step's head in one,
+    :mod:`netsim.engine.head`, else each as separate calls: the same results)."""
 
     def __init__(
         self,
@@ -104,6 +112,7 @@ class Engine:
         solver_method: str = "auto",
         warm: bool = True,
         fused: bool = True,
+        head: bool = True,
     ) -> None:
         self.model = model
         self.traffic = traffic
@@ -150,6 +159,8 @@ class Engine:
         self._running_version = -1
         self._running_arrays = self._running()
         self.fused_step = FusedStep()  # its arguments, kept while they hold
+        self.head = StepHead()
+        self.use_head = head
         self.tally = Tally(model, self.stops)
         self.time_s = model.start_s
         self.still_s = 0.0
@@ -292,25 +303,44 @@ class Engine:
             speed_m_per_s=np.zeros(slots.size),
         )
 
+    def _stops(self, act: IntArray, stopped: NDArray[np.bool_], new: list[str]) -> None:
+        """A new train, or one whose SUMO stop just ended, aims at its next stop; one whose
+        stop began has arrived."""
+        st = self.state
+        was = self.was_stopped[act]
+        changed = np.count_nonzero(was != stopped) > 0  # (ndarray.any: a Python wrapper)
+        if new or changed:
+            ended = was & ~stopped
+            fresh = self.slots.slot_of
+            todo = act[ended]
+            self.stops.departed(todo, self.time_s, st.position_m)
+            self._turning[todo] = False
+            if new:
+                todo = np.union1d(todo, [fresh[i] for i in new]).astype(np.intp)
+            self._retarget(todo)
+        if changed:
+            began = ~was & stopped
+            if began.any():
+                self.tally.arrivals(act[began], st.position_m, self.time_s)
+            self.was_stopped[act] = stopped
+
+    def _signal_args(self, act: IntArray, track: IntArray, chain: FloatArray) -> tuple[Any, ...]:
+        """``update_red_signals``' arguments for the running trains ``act`` (their track and
+        chainage buffers): the changes go to ``_red`` and ``_red_changed``."""
+        return (self.model.signals.keys, act, track, chain, self.state.direction,
+                self.model.fleet.length_m, self._turning, self.state.speed_m_per_s, self.dt,
+                self._red, self._red_changed)  # fmt: skip
+
     def _signals(self, act: IntArray, track: IntArray, chain: FloatArray) -> None:
         """Each running train's driver sees the first red signal ahead (on change only)."""
-        changed = self._red_changed
-        count = update_red_signals(
-            self.model.signals.keys,
-            act,
-            track,
-            chain,
-            self.state.direction,
-            self.model.fleet.length_m,
-            self._turning,
-            self.state.speed_m_per_s,
-            self.dt,
-            self._red,
-            changed,
-        )
+        count = update_red_signals(*self._signal_args(act, track, chain))
         if count:
-            slots = act[changed[:count]]
-            self._set_red(slots, self._red[slots])
+            self._red_changes(act, count)
+
+    def _red_changes(self, act: IntArray, count: int) -> None:
+        """The drivers of the ``count`` trains whose red signal ahead changed aim at it."""
+        slots = act[self._red_changed[:count]]
+        self._set_red(slots, self._red[slots])
 
     def _retarget(self, slots: FloatArray | NDArray[np.intp]) -> None:
         """Aim ``slots`` at their next scheduled stop ahead (or none)."""
@@ -361,25 +391,18 @@ class Engine:
         track, chain, speed, stopped, cond, demand = self._running()
         self.traffic.read(ids, track=track, chainage_m=chain, speed_m_per_s=speed, stopped=stopped)
         st, fleet, model = self.state, self.model.fleet, self.model
-        sync_from_sumo(fleet, st, speed_m_per_s=speed, position_m=chain, trains=act)
-        # stops: a new train, or one whose SUMO stop just ended, aims at its next stop
-        was = self.was_stopped[act]
-        changed = np.count_nonzero(was != stopped) > 0  # (ndarray.any: a Python wrapper)
-        if new or changed:
-            ended = was & ~stopped
-            fresh = self.slots.slot_of
-            todo = act[ended]
-            self.stops.departed(todo, self.time_s, st.position_m)
-            self._turning[todo] = False
-            if new:
-                todo = np.union1d(todo, [fresh[i] for i in new]).astype(np.intp)
-            self._retarget(todo)
-        if changed:
-            began = ~was & stopped
-            if began.any():
-                self.tally.arrivals(act[began], st.position_m, self.time_s)
-            self.was_stopped[act] = stopped
-        self._signals(act, track, chain)
+        # SUMO's speeds and positions become the trains'; then, unless a stop began or ended
+        # or a train entered, the red signals ahead (one compiled call, netsim.engine.head)
+        if self.use_head:
+            count = self.head(self, act, (track, chain, speed, stopped), bool(new))
+        else:  # (the same as separate calls)
+            sync_from_sumo(fleet, st, speed_m_per_s=speed, position_m=chain, trains=act)
+            count = STOPS_CHANGED
+        if count == STOPS_CHANGED:
+            self._stops(act, stopped, new)
+            self._signals(act, track, chain)
+        elif count:
+            self._red_changes(act, count)
 
         # the physics works on the running trains only (slots not running keep their values);
         # held with the brakes where SUMO holds them (a stop)

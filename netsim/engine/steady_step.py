@@ -26,12 +26,10 @@ from __future__ import annotations
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from numba import types
-from numba.experimental import structref
 from numpy.typing import NDArray
 
 from netsim.engine.gather import gather_args, gather_line
-from netsim.jit import njit
+from netsim.jit import call_arguments, njit
 from netsim.power import steady
 from netsim.power.ledger import EnergyLedger
 from netsim.power.ledger_kernel import ledger_step
@@ -66,39 +64,23 @@ __all__ = ["FusedStep", "StepArgs", "steady_step", "step_args"]
 Answer = tuple[PowerResult, FloatArray, FloatArray, FloatArray, FloatArray | None]
 
 
-@structref.register
-class StepArgsType(types.StructRef):
-    """numba's type of :class:`StepArgs` (its fields' types: those of the tuples in it)."""
-
-    def preprocess_fields(self, fields: Any) -> Any:
-        return tuple((name, types.unliteral(t)) for name, t in fields)  # type: ignore[no-untyped-call]
-
-
-class StepArgs(structref.StructRefProxy):
-    """The fused step's arguments in one compiled object (:func:`step_args` makes it): the
-    plan's, the solve's, the motion's and the ledger's tuples and the on-board absorption.
-
-    A compiled call unboxes each array it is given, about 80 ns each: the ~110 arrays of
-    the step's tuples cost 8 µs a call. Held in one object, they are unboxed once, when it
-    is made, and the call unboxes that object alone (below 1 µs). The object holds the
-    arrays themselves, not copies: what Python writes into them in place is what the call
-    reads. (Its fields are not read from Python: each attribute would compile a getter.)"""
-
-
-_FIELDS = ["plan", "solve", "move", "ledger", "onboard", "gather"]
-structref.define_proxy(StepArgs, StepArgsType, _FIELDS)  # type: ignore[no-untyped-call]
+#: the fused step's arguments in one compiled object (``netsim.jit.call_arguments``): the
+#: plan's, the solve's, the motion's, the ledger's and the record's tuples, the on-board
+#: absorption; :func:`step_args` makes one
+StepArgsType, StepArgs = call_arguments(
+    __name__, "StepArgs", ["plan", "solve", "move", "ledger", "onboard", "gather"]
+)
 
 
 @njit(cache=True)
 def step_args(plan: Any, solve: Any, move: Any, ledger: Any, onboard: Any, gather: Any) -> Any:  # noqa: PLR0917
-    """A :class:`StepArgs` of these (compiled and cached here: ``StepArgs(...)`` called from
-    Python compiles its constructor again in every process, over a second)."""
-    return StepArgs(plan, solve, move, ledger, onboard, gather)  # type: ignore[no-untyped-call]
+    """A ``StepArgs`` of these."""
+    return StepArgs(plan, solve, move, ledger, onboard, gather)
 
 
 @njit(cache=True, error_model="numpy")
 def steady_step(args: Any) -> Any:
-    """With ``args`` a :class:`StepArgs`: ``step_kernel.plan(*args.plan)`` on zeroed
+    """With ``args`` a ``StepArgs``: ``step_kernel.plan(*args.plan)`` on zeroed
     context and plan blocks, then ``steady._step(*args.solve)`` (its demand, ``line_p``, is
     the plan's ``demand``: the same array), and with its status 0 the motion
     (``step_kernel.move_line(args.move, …)``), the ledger's step (``ledger_step(…,
@@ -142,7 +124,7 @@ class FusedStep:
         self._args: tuple[tuple[Any, ...], tuple[Any, ...], tuple[Any, ...], FloatArray,
                           tuple[Any, ...]]  # fmt: skip
         #: the call's arguments in one object, and the solve's call they hold
-        self._step_args: tuple[StepArgs, SteadyCall] | None = None
+        self._step_args: tuple[Any, SteadyCall] | None = None  # (a StepArgs)
 
     def __call__(  # noqa: PLR0917
         self,
@@ -196,10 +178,10 @@ class FusedStep:
         act: IntArray,
         buffers: tuple[FloatArray, FloatArray, NDArray[np.bool_], FloatArray],
         call: SteadyCall,
-    ) -> tuple[StepArgs, tuple[Any, ...], tuple[Any, ...]]:
+    ) -> tuple[Any, tuple[Any, ...], tuple[Any, ...]]:
         """The call's arguments (``plan_args``, ``call.args``, ``move_args``,
         ``EnergyLedger.step_arrays``, the trains' on-board absorption: none, and
-        ``gather_args``) in one :class:`StepArgs`, and the plan's and the motion's tuples
+        ``gather_args``) in one ``StepArgs``, and the plan's and the motion's tuples
         in it. ``buffers``: the running trains' chainages, speeds, stopped flags, demand."""
         version, active, ledger = engine.slots.version, engine.driver.active_slots, engine.ledger
         assert ledger is not None

@@ -7,8 +7,9 @@ pay it: in the run's stepping time, and in the live service as queries waiting f
 :func:`warm_up` makes those first calls at setup instead, with the argument types of the
 step (numba keeps one compiled variant per set of types):
 
-- the physics kernels (``sync_from_sumo`` … ``advance``), the signals' and the record's
-  on the engine's own arrays with no train (``trains`` empty: nothing is read or written);
+- the step's head (:mod:`netsim.engine.head`: SUMO's state into the trains', the signals),
+  the physics kernels (``plan_step`` … ``advance``), the signals' and the record's on the
+  engine's own arrays with no train (``trains`` empty: nothing is read or written);
 - the power solver's general and steady paths, and the energy ledger's, on a copy of the
   solver and of the ledger with one train for two solves, so that the run's own warm start,
   storage and accounts are untouched; then the fused steady step
@@ -26,11 +27,11 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from netsim.engine.gather import gather_trains
+from netsim.engine.head import StepHead
 from netsim.engine.record import TRAIN_COLUMNS
 from netsim.engine.steady_step import FusedStep
 from netsim.power import kernel as power_kernel
 from netsim.power import laws, newton, steady, terminal_newton
-from netsim.traffic.state import sync_from_sumo
 from netsim.traffic.step import move_step, plan_step
 
 if TYPE_CHECKING:
@@ -53,7 +54,7 @@ def warm_up(engine: Engine) -> None:
     none = np.zeros(0, np.intp)
     empty = np.zeros(0)
     dt = engine.dt
-    sync_from_sumo(fleet, st, speed_m_per_s=empty, position_m=empty, trains=none)
+    StepHead()(engine, none, (none, empty, empty, np.zeros(0, np.bool_)), False)
     ctx, plan, _ = plan_step(
         fleet, st, model.profile, engine.driver, model.envelopes, engine.cmd, dt_s=dt,
         trains=none, stopped=np.zeros(0, np.bool_), hold_brake=1.0,

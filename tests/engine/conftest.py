@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 import io
 from collections.abc import Callable
 from pathlib import Path
@@ -81,3 +82,30 @@ def run_sumo(cache_dir: Path) -> Runner:
         return run_scenario(scenario, RunOptions(cache_dir=cache_dir, **options), sinks=sinks)
 
     return run
+
+
+def dense_with_delay() -> dict[str, Any]:
+    """Three up trains two minutes apart; the first is held six minutes at GAMMA (5 km)."""
+    data = tiny_data()
+    data["line"]["stations"].insert(1, {"id": "GAMMA", "name": "Gamma", "chainage_m": 5000})
+    up = data["timetable"]["services"][0]
+    services = []
+    for k, (dep, extra) in enumerate((("08:01", 360), ("08:03", 0), ("08:05", 0))):
+        s = copy.deepcopy(up)
+        s["id"] = f"T10{2 * k + 1}"
+        s["route"] = ["ALPHA", "GAMMA", "BETA"]
+        s["departure"] = dep
+        start = int(dep[:2]) * 60 + int(dep[3:])
+
+        def t(minutes: int, start: int = start) -> str:
+            return f"{(start + minutes) // 60:02d}:{(start + minutes) % 60:02d}"
+
+        s["stops"] = [
+            {"station": "ALPHA", "departure": dep},
+            {"station": "GAMMA", "arrival": t(3), "departure": t(4 + extra // 60)},
+            {"station": "BETA", "arrival": t(9 + extra // 60)},
+        ]
+        services.append(s)
+    data["timetable"]["services"] = services
+    data["simulation"]["end"] = "08:40"
+    return data

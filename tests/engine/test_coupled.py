@@ -11,7 +11,7 @@ from typing import Any
 
 import pytest
 
-from tests.engine.conftest import Runner, scenario_from, tiny_data
+from tests.engine.conftest import Runner, dense_with_delay, scenario_from, tiny_data
 
 pytestmark = pytest.mark.sumo
 
@@ -204,39 +204,12 @@ def test_half_second_step_changes_little(run_sumo: Runner) -> None:
         assert abs(a["delay_s"] - b["delay_s"]) <= 3.0
 
 
-def _dense_with_delay() -> dict[str, Any]:
-    """Three up trains two minutes apart; the first is held six minutes at GAMMA (5 km)."""
-    data = tiny_data()
-    data["line"]["stations"].insert(1, {"id": "GAMMA", "name": "Gamma", "chainage_m": 5000})
-    up = data["timetable"]["services"][0]
-    services = []
-    for k, (dep, extra) in enumerate((("08:01", 360), ("08:03", 0), ("08:05", 0))):
-        s = copy.deepcopy(up)
-        s["id"] = f"T10{2 * k + 1}"
-        s["route"] = ["ALPHA", "GAMMA", "BETA"]
-        s["departure"] = dep
-        start = int(dep[:2]) * 60 + int(dep[3:])
-
-        def t(minutes: int, start: int = start) -> str:
-            return f"{(start + minutes) // 60:02d}:{(start + minutes) % 60:02d}"
-
-        s["stops"] = [
-            {"station": "ALPHA", "departure": dep},
-            {"station": "GAMMA", "arrival": t(3), "departure": t(4 + extra // 60)},
-            {"station": "BETA", "arrival": t(9 + extra // 60)},
-        ]
-        services.append(s)
-    data["timetable"]["services"] = services
-    data["simulation"]["end"] = "08:40"
-    return data
-
-
 @pytest.mark.slow
 def test_followers_wait_at_signals_behind_a_delayed_train(run_sumo: Runner, tmp_path: Path) -> None:
     from netsim.engine.sinks import ListSink
 
     sink = ListSink()
-    res = run_sumo(scenario_from(_dense_with_delay(), tmp_path, "dense"), sinks=[sink])
+    res = run_sumo(scenario_from(dense_with_delay(), tmp_path, "dense"), sinks=[sink])
     s = res.summary
     assert res.outcome.status == "finished"
     assert s["safety"] == {"collisions": 0, "emergency_braking": 0, "teleports": 0}

@@ -1,6 +1,7 @@
-"""The fused steady step (``netsim.engine.steady_step``) is the step's separate calls in one:
-a run with it gives, bit for bit, the records, energy accounts and trains' state of the
-same run made with the separate calls; and it is the step that ran (most steps), the
+"""The fused steady step (``netsim.engine.steady_step``) and the step's head
+(``netsim.engine.head``) are the step's separate calls in one: a run with them gives, bit
+for bit, the records, energy accounts and trains' state of the same run made with the
+separate calls; and it is the step that ran (most steps), the
 general path taking over where the solve is not steady. Its arguments are prepared once
 while the same trains run on the same supply (``PowerSolver.steady_calls``, ``FusedStep``):
 these runs hold that reuse to the separate calls through trains entering and leaving, mode
@@ -17,19 +18,23 @@ from netsim.engine.loop import Control, Engine
 from netsim.engine.model import compile_run
 from netsim.engine.run import sumo_traffic
 from netsim.engine.sinks import ListSink
-from netsim.scenario import load_scenario
-from tests.engine.conftest import REPO
+from netsim.scenario import Scenario, load_scenario
+from tests.engine.conftest import REPO, dense_with_delay, scenario_from
 
 pytestmark = pytest.mark.sumo
 
 
-def _run(name: str, start_s: float, end_s: float, *, fused: bool, cache_dir: Path,
-         work: Path, control: Control | None = None) -> tuple[Engine, ListSink]:  # fmt: skip
-    model = compile_run(load_scenario(REPO / "timetables" / name), start_s=start_s, end_s=end_s)
+def _run(name: str | Scenario, start_s: float | None, end_s: float | None, *, fused: bool,
+         cache_dir: Path, work: Path, control: Control | None = None,
+         ) -> tuple[Engine, ListSink]:  # fmt: skip
+    """A run of ``timetables/<name>`` (or of the scenario), fused (the fused step and the
+    head) or as separate calls."""
+    sc = load_scenario(REPO / "timetables" / name) if isinstance(name, str) else name
+    model = compile_run(sc, start_s=start_s, end_s=end_s)
     work.mkdir()
     traffic, vehicles = sumo_traffic(model, cache_dir=cache_dir, work_dir=work, seed=42)
     sink = ListSink()
-    engine = Engine(model, traffic, vehicles, sinks=[sink], fused=fused)
+    engine = Engine(model, traffic, vehicles, sinks=[sink], fused=fused, head=fused)
     engine.run(control=control)
     return engine, sink
 
@@ -79,6 +84,11 @@ def test_the_fused_step_gives_the_separate_calls_results(  # noqa: PLR0917
     assert fused.fused_step.steps > share * _with_trains(rec_f) > 0
     if name.startswith("direttissima"):
         assert fused.fused_step.handed_over > 0
+    # the head made every step with trains, most of them to the signals, and the stops'
+    # part (a stop began or ended, a train entered) as separate calls where it had to
+    assert apart.head.steps == 0
+    assert fused.head.steps == _with_trains(rec_f)
+    assert 0 < fused.head.stops_changed < 0.2 * fused.head.steps
     _same_runs(fused, rec_f, apart, rec_a)
 
 
@@ -109,3 +119,17 @@ def test_the_fused_step_follows_a_supply_changed_during_the_run(
     # (the outage showed: SSE03 delivered nothing while it was out)
     out = [r for r in rec_f.records if out_s + 1.0 < r.time_s < back_s]
     assert out and all(r.substation_power_w[2] == 0.0 for r in out)
+
+
+def test_the_head_follows_red_signals_as_the_separate_calls(
+    cache_dir: Path, tmp_path: Path
+) -> None:
+    """Followers behind a held train (the dense timetable of ``test_coupled``): their red
+    signals ahead change in steps where no stop begins or ends, the head's own; the run is
+    still the separate calls' run."""
+    sc = scenario_from(dense_with_delay(), tmp_path, "dense")
+    runs = [_run(sc, None, None, fused=fused, cache_dir=cache_dir, work=tmp_path / str(fused))
+            for fused in (True, False)]  # fmt: skip
+    (fused, rec_f), (apart, rec_a) = runs
+    assert fused.head.signals_changed > 0
+    _same_runs(fused, rec_f, apart, rec_a)
