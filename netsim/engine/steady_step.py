@@ -95,12 +95,12 @@ def steady_step(args: Any) -> Any:
     out = steady._step(*solve)
     if out[0] != 0:
         return out, np.empty((0, 0))
-    tr_i, tr_f, src_f = out[2], out[3], out[5]
+    tr_i, tr_f, src_f, cat_loss, rail_loss = out[2], out[3], out[5], out[7], out[8]
     u, p = tr_f[TR_U], tr_f[TR_P]
     step_kernel.move_line(args.move, u, p)
     ledger_step(
         p, solve[LINE_P], tr_f[TR_CURTAILED], args.onboard, u, tr_i[TR_COMP],
-        src_f[SRC_POWER], src_f[SRC_CURRENT], *args.ledger,
+        src_f[SRC_POWER], src_f[SRC_CURRENT], cat_loss, rail_loss, *args.ledger,
     )  # fmt: skip
     solve[ARG_TR_MODE][:] = tr_i[TR_MODE]
     solve[ARG_WARM][:] = u
@@ -169,7 +169,7 @@ class FusedStep:
         self.steps += 1
         st.time_s += dt  # (as ``move_step``)
         res = calls.result(call, out, demand)
-        ledger.added(res, dt, engine._solved(res, cond, chain))
+        ledger.added(dt, engine._solved(res, cond, chain))
         return res, values, demand, move[0], block
 
     def _arguments(

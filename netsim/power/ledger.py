@@ -30,7 +30,7 @@ from typing import Any
 import numpy as np
 
 from netsim.power.accounts import SubstationAccounts, TrainAccounts
-from netsim.power.ledger_kernel import N_TOTALS, ledger_step
+from netsim.power.ledger_kernel import N_TOTALS, SUMS, ledger_step
 from netsim.power.result import PowerResult
 from netsim.power.storage import StorageStep
 from netsim.power.tables import FloatArray, IntArray
@@ -39,6 +39,26 @@ from netsim.power.topology import CompiledNetwork
 __all__ = ["EnergyLedger"]
 
 KWH = 3.6e6
+#: the line's totals in the order the summary reports them
+_TOTALS_ORDER = (
+    "traction_j", "regen_total_j", "regen_onboard_j", "regen_burned_j", "regen_line_j",
+    "regen_to_trains_j", "regen_to_storage_j", "regen_to_grid_j", "regen_to_losses_j",
+    "losses_catenary_j", "losses_rail_j", "unserved_traction_j",
+)  # fmt: skip
+if sorted(_TOTALS_ORDER) != sorted(SUMS):
+    raise ImportError("power.ledger: the summary's totals are not ledger_kernel.SUMS")
+
+
+class _Total:
+    """A running total of the line (J): its entry of the ledger's ``_sums``."""
+
+    __slots__ = ("row",)
+
+    def __init__(self, name: str) -> None:
+        self.row = SUMS.index(name)
+
+    def __get__(self, obj: Any, owner: Any = None) -> float:
+        return float(obj._sums[self.row])
 
 
 @dataclass
@@ -51,23 +71,13 @@ class EnergyLedger:
     _sources: FloatArray  # (2, n_sources): delivered / discharged, returned / charged
     storage_losses_j: FloatArray
     storage_stored_change_j: FloatArray
-    traction_j: float = 0.0
-    regen_total_j: float = 0.0  # at the pantographs: line + burned + on board
-    regen_onboard_j: float = 0.0
-    regen_burned_j: float = 0.0
-    regen_line_j: float = 0.0
-    regen_to_trains_j: float = 0.0
-    regen_to_storage_j: float = 0.0
-    regen_to_grid_j: float = 0.0
-    regen_to_losses_j: float = 0.0
-    losses_catenary_j: float = 0.0
-    losses_rail_j: float = 0.0
-    unserved_traction_j: float = 0.0  # requested but not delivered (limitation, unfed, collapse)
     duration_s: float = 0.0
     steps: int = 0
     trains: TrainAccounts = field(default_factory=lambda: TrainAccounts.zeros(0))
     substations: SubstationAccounts = field(default_factory=lambda: SubstationAccounts.zeros(0))
     _totals: FloatArray = field(default_factory=lambda: np.zeros(N_TOTALS), repr=False)
+    #: the line's running totals (``ledger_kernel.SUMS``; read as the ``*_j`` below)
+    _sums: FloatArray = field(default_factory=lambda: np.zeros(len(SUMS)), repr=False)
     _no_index: IntArray = field(default_factory=lambda: np.zeros(0, np.int64), repr=False)
     #: the last ``train_index`` checked (the engine passes the same array while the same
     #: trains run: it is checked once, not every step)
@@ -75,6 +85,21 @@ class EnergyLedger:
     #: accounts of sources out of the network now, by id (``source_accounts`` rows)
     away_substations: dict[str, FloatArray] = field(default_factory=dict)
     away_storage: dict[str, FloatArray] = field(default_factory=dict)
+
+    # the line's running totals, J (the ledger's kernel adds each step's to ``_sums``)
+    traction_j = _Total("traction_j")
+    regen_total_j = _Total("regen_total_j")  # at the pantographs: line + burned + on board
+    regen_onboard_j = _Total("regen_onboard_j")
+    regen_burned_j = _Total("regen_burned_j")
+    regen_line_j = _Total("regen_line_j")
+    regen_to_trains_j = _Total("regen_to_trains_j")
+    regen_to_storage_j = _Total("regen_to_storage_j")
+    regen_to_grid_j = _Total("regen_to_grid_j")
+    regen_to_losses_j = _Total("regen_to_losses_j")
+    losses_catenary_j = _Total("losses_catenary_j")
+    losses_rail_j = _Total("losses_rail_j")
+    # requested but not delivered (limitation, unfed, collapse)
+    unserved_traction_j = _Total("unserved_traction_j")
 
     @classmethod
     def for_network(cls, net: CompiledNetwork, *, n_trains: int = 0) -> EnergyLedger:
@@ -110,12 +135,14 @@ class EnergyLedger:
             res.train_component,
             res.source_power_w,
             res.source_current_a,
+            res.losses_catenary_w,
+            res.losses_rail_w,
             *self.step_arrays(res.train_power_w.size, dt_s, train_index),
         )
-        self.added(res, dt_s, storage)
+        self.added(dt_s, storage)
 
     def step_arrays(self, n: int, dt_s: float, train_index: IntArray | None) -> tuple[Any, ...]:
-        """``ledger_step``'s arguments after the solve's eight (the ledger's own arrays) for
+        """``ledger_step``'s arguments after the solve's ten (the ledger's own arrays) for
         a solve of ``n`` trains held ``dt_s``, ``train_index`` as :meth:`add` takes it
         (checked)."""
         accounts = self.trains.values
@@ -133,24 +160,12 @@ class EnergyLedger:
         else:
             idx = self._no_index
         return (self.source_component, self.n_substations, self.n_components, float(dt_s), idx,
-                accounts, self._totals, self._sources, self.substations.values)  # fmt: skip
+                accounts, self._totals, self._sums, self._sources,
+                self.substations.values)  # fmt: skip
 
-    def added(self, res: PowerResult, dt_s: float, storage: StorageStep | None) -> None:
+    def added(self, dt_s: float, storage: StorageStep | None) -> None:
         """The rest of :meth:`add` after ``ledger_step`` ran with :meth:`step_arrays` (the
-        totals of the step it left in them, the losses, the storage's)."""
-        t = self._totals
-        self.traction_j += float(t[0])
-        self.regen_line_j += float(t[1])
-        self.regen_burned_j += float(t[2])
-        self.regen_onboard_j += float(t[3])
-        self.regen_total_j += float(t[1] + t[2] + t[3])
-        self.unserved_traction_j += float(t[4])
-        self.regen_to_trains_j += float(t[5])
-        self.regen_to_storage_j += float(t[6])
-        self.regen_to_grid_j += float(t[7])
-        self.regen_to_losses_j += float(t[8])
-        self.losses_catenary_j += res.losses_catenary_w * dt_s
-        self.losses_rail_j += res.losses_rail_w * dt_s
+        storage's step, the time)."""
         if storage is not None and storage.losses_j.size:
             self.storage_losses_j += storage.losses_j
             self.storage_stored_change_j += storage.stored_change_j
@@ -190,9 +205,7 @@ class EnergyLedger:
         source that left keeps its accounts in ``away`` (they stay in the totals and the
         closure) until it comes back; a new one starts at zero."""
         new = EnergyLedger.for_network(net, n_trains=0)
-        for f in fields(self):
-            if f.name.endswith("_j") and isinstance(getattr(self, f.name), float):
-                setattr(new, f.name, getattr(self, f.name))
+        new._sums[:] = self._sums
         new.duration_s, new.steps, new.trains = self.duration_s, self.steps, self.trains
         new.substations.duration_s = self.substations.duration_s
         subs = {**self.away_substations, **self.source_accounts(ids[0], ())}
@@ -287,7 +300,8 @@ class EnergyLedger:
 
 @cache
 def _summary_names() -> tuple[str, ...]:
-    """The totals ``summary_kwh`` reports: every ``*_j`` field, the per-source sums."""
+    """The totals ``summary_kwh`` reports: the storage's per-unit fields, the line's totals
+    (``SUMS``, in the order of ``_TOTALS_ORDER``), the per-source sums."""
     own = tuple(f.name for f in fields(EnergyLedger) if f.name.endswith("_j"))
     extra = ("substation_delivered_j", "substation_returned_j")
-    return (*own, *extra, "storage_discharged_j", "storage_charged_j")
+    return (*own, *_TOTALS_ORDER, *extra, "storage_discharged_j", "storage_charged_j")

@@ -17,7 +17,7 @@ import numpy as np
 from netsim.jit import njit
 from netsim.power.tables import FloatArray, IntArray
 
-__all__ = ["N_TOTALS", "N_TRAIN_ROWS", "TOTALS", "TRAIN_ROWS", "ledger_step"]
+__all__ = ["N_TOTALS", "N_TRAIN_ROWS", "SUMS", "TOTALS", "TRAIN_ROWS", "ledger_step"]
 
 #: rows of the totals increment the kernel returns (joules over the step)
 TOTALS = (
@@ -32,6 +32,10 @@ TOTALS = (
     "regen_to_losses_j",
 )
 N_TOTALS = len(TOTALS)
+#: the line's running totals the kernel adds each step's to (joules so far): those of
+#: ``TOTALS``, then the regeneration at the pantographs (line + burned + on board) and the
+#: catenary's and the rail's losses
+SUMS = (*TOTALS, "regen_total_j", "losses_catenary_j", "losses_rail_j")
 #: rows of the per-train accounts matrix (``TrainAccounts.values``)
 TRAIN_ROWS = (
     "traction_j",
@@ -62,6 +66,8 @@ def ledger_step(  # noqa: PLR0917 (a kernel takes its arrays positionally)
     comp: IntArray,
     src_power: FloatArray,
     src_current: FloatArray,
+    cat_loss: float,
+    rail_loss: float,
     src_comp: IntArray,
     n_sub: int,
     n_comp: int,
@@ -69,14 +75,17 @@ def ledger_step(  # noqa: PLR0917 (a kernel takes its arrays positionally)
     idx: IntArray,
     trains: FloatArray,
     totals: FloatArray,
+    sums: FloatArray,
     sources: FloatArray,
     sub_acc: FloatArray,
 ) -> None:
-    """Accumulate one solve held for ``dt`` seconds.
+    """Accumulate one solve held for ``dt`` seconds (``cat_loss``, ``rail_loss``: its
+    catenary's and rail's losses, W).
 
     ``trains``: (N_TRAIN_ROWS, n_fleet) per-train accounts, rows of ``idx`` updated (no
     repeats), or an empty (N_TRAIN_ROWS, 0) array for none. ``totals``: (N_TOTALS,) set to
-    this step's increments. ``sources``: (4, n_sources) delivered, returned (substations) /
+    this step's increments; ``sums``: (len(SUMS),) the running totals, accumulated.
+    ``sources``: (4, n_sources) delivered, returned (substations) /
     discharged, charged (storage) J, accumulated. ``sub_acc``: (4, n_sub) peak current, peak
     return current, peak power, ∫i² dt, accumulated."""
     n = p.size
@@ -133,6 +142,11 @@ def ledger_step(  # noqa: PLR0917 (a kernel takes its arrays positionally)
         totals[6] += b * dt
         totals[7] += g * dt
         totals[8] += (rest - g) * dt
+    for j in range(N_TOTALS):
+        sums[j] += totals[j]
+    sums[N_TOTALS] += totals[1] + totals[2] + totals[3]
+    sums[N_TOTALS + 1] += cat_loss * dt
+    sums[N_TOTALS + 2] += rail_loss * dt
     if trains.shape[1] == 0:
         return
     for k in range(n):
