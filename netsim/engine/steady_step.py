@@ -81,16 +81,20 @@ def step_args(plan: Any, solve: Any, move: Any, ledger: Any, onboard: Any, gathe
 @njit(cache=True, error_model="numpy")
 def steady_step(args: Any) -> Any:
     """With ``args`` a ``StepArgs``: ``step_kernel.plan(*args.plan)`` on zeroed
-    context and plan blocks, then ``steady._step(*args.solve)`` (its demand, ``line_p``, is
-    the plan's ``demand``: the same array), and with its status 0 the motion
+    columns of the context and plan blocks, then ``steady._step(*args.solve)`` (its
+    demand, ``line_p``, is the plan's ``demand``: the same array), and with its status 0 the motion
     (``step_kernel.move_line(args.move, …)``), the ledger's step (``ledger_step(…,
     *args.ledger)``, ``args.onboard`` the trains' on-board absorption: zeros), the
     solver's next warm start written into the solve's own (``finish`` takes it from there)
     and the record's block (``gather_line(args.gather, …)``). The steady kernel's answer,
     and the record's block (none, 0 × 0, where the status is not 0)."""
     plan, solve = args.plan, args.solve
-    plan[0][:] = 0.0  # the context and plan blocks start from zeros (as plan_step's new ones)
-    plan[1][:] = 0.0
+    # the running trains' columns of the context and plan blocks start from zeros (as in
+    # plan_step's new blocks; the kernels read and write no other column)
+    ctx, values, act = plan[0], plan[1], plan[3]
+    for k in range(act.shape[0]):
+        ctx[:, act[k]] = 0.0
+        values[:, act[k]] = 0.0
     step_kernel.plan(*plan)
     out = steady._step(*solve)
     if out[0] != 0:
