@@ -546,7 +546,8 @@ class Engine:
         return v, i, p, q, self.storage_soc()
 
     def _watch_deadlock(self, speed: FloatArray, stopped: NDArray[np.bool_]) -> None:
-        if float(speed.max()) <= 0.0 and not bool(stopped.any()):
+        # (a few dozen values: a list's max and a count are a fraction of ndarray.max/any)
+        if max(speed.tolist()) <= 0.0 and not np.count_nonzero(stopped):
             self.still_s += self.dt * _WATCH_EVERY
         else:
             self.still_s = 0.0
