@@ -39,10 +39,10 @@ import of numba and the first call timed (numba's own start, whatever the kernel
 stepping, ``solver.solve``'s share, and the spread of the step times. ``fused``: the one
 trip (as ``bench_engine.py --case one-trip``) and direttissima 07:00-09:00 (``--day``: the
 whole day), each one run in which blocks of 20 steps alternate between the fused steady
-step (``Engine.fused``, ``netsim.engine.steady_step``) and the separate calls (the same
-results): the median and mean step of each, and their ratios. Each
-runs in this process (``numba-first-call`` in children); run each a few times (the
-machine is noisy).
+step and the step's head (``Engine.fused``, ``netsim.engine.steady_step``;
+``Engine.use_head``, ``netsim.engine.head``) and the separate calls (the same results):
+the median and mean step of each, and their ratios. Each runs in this process
+(``numba-first-call`` in children); run each a few times (the machine is noisy).
 """
 
 from __future__ import annotations
@@ -95,11 +95,11 @@ def coupled(
 
 
 def parts(window: tuple[float, float] = QUICK) -> None:
-    from netsim.engine import loop
+    from netsim.engine import loop, steady_step
 
     with coupled("direttissima", *window, warm_steps=50) as (traffic, engine, _):
         clock = Clock()
-        for fn in ("sync_from_sumo", "plan_step", "move_step"):
+        for fn in ("plan_step", "move_step"):
             clock.wrap(loop, fn, fn)
         for name in ("step", "read", "set_speed"):
             clock.wrap(traffic, name, f"traffic.{name}")
@@ -108,7 +108,9 @@ def parts(window: tuple[float, float] = QUICK) -> None:
         clock.wrap(engine.ledger, "add", "ledger.add")
         clock.wrap(engine.tally, "step", "tally.step")
         clock.wrap(engine, "_record", "step record")
-        clock.wrap(engine, "_signals", "signals (red ahead)")
+        clock.wrap(engine, "head", "head (sync, signals)")
+        clock.wrap(engine, "_signals", "signals (apart)")
+        clock.wrap(steady_step, "steady_step", "the fused step's call")
         n0, t = engine.steps, time.perf_counter()
         engine.run()
         wall, n = time.perf_counter() - t, engine.steps - n0
@@ -447,7 +449,7 @@ def _alternate(engine: Any, label: str) -> None:
     while engine.time_s + 0.5 * engine.dt < engine.model.end_s:
         if engine.slots.finished.all():
             break
-        engine.fused = (k // FUSED_BLOCK) % 2 == 0
+        engine.fused = engine.use_head = (k // FUSED_BLOCK) % 2 == 0
         t = time.perf_counter()
         engine.step()
         times[engine.fused].append(time.perf_counter() - t)
