@@ -1,19 +1,20 @@
 """A steady coupled step in one compiled call: the trains' plan, the power solve, their
-motion and the energy ledger.
+motion, the energy ledger and the record's train columns.
 
 Most steps of a run are steady: the solve's first pass from the last step's modes is its
 answer (:mod:`netsim.power.steady`). For those, :func:`steady_step` runs what the step
-would otherwise run as four compiled calls with Python between them: the trains' plan
+would otherwise run as five compiled calls with Python between them: the trains' plan
 (``step_kernel.plan``: their demand), the steady kernel's pass on that demand
 (``steady._step``), the line's answer to the trains and their motion
-(``step_kernel.move_line``), and the energy ledger's step (``ledger_kernel.ledger_step``).
-It adds no rule of its own: each stage is the kernel its Python function calls, with the
-same arguments, in the same order (the ledger's step and the motion read disjoint arrays),
-and a run gives the same results with it or without it (``tests/engine/test_steady_step.py``).
-What it saves is Python: the four calls' wrappers, and, since :class:`FusedStep` keeps the
-arguments while they hold (the solve's kept by ``PowerSolver.steady_calls``), building them
-every step: a fifth of the one trip's step (docs/performance.md, session 20). numba still
-unboxes every array of the call each time (about 110 arrays, 6-8 µs).
+(``step_kernel.move_line``), the energy ledger's step (``ledger_kernel.ledger_step``) and
+the record's train block (``gather.gather_line``). It adds no rule of its own: each stage
+is the kernel its Python function calls, with the same arguments, in the same order (the
+ledger's step and the motion read disjoint arrays), and a run gives the same results with
+it or without it (``tests/engine/test_steady_step.py``). What it saves is Python: the
+calls' wrappers, and, since :class:`FusedStep` keeps the arguments while they hold (the
+solve's kept by ``PowerSolver.steady_calls``), building them every step. They are held in
+one compiled object (``StepArgs``, ``netsim.jit.call_arguments``): numba unboxed the
+about 110 arrays of the call every time, 8 µs (docs/performance.md, sessions 20 and 21).
 
 Where the pass is not the step's answer (its status is not 0: a mode changes, a train is
 unfed, Newton hands over), the call returns after the plan and the solve's pass: the
@@ -80,10 +81,10 @@ def step_args(plan: Any, solve: Any, move: Any, ledger: Any, onboard: Any, gathe
 
 @njit(cache=True, error_model="numpy")
 def steady_step(args: Any) -> Any:
-    """With ``args`` a ``StepArgs``: ``step_kernel.plan(*args.plan)`` on zeroed
-    columns of the context and plan blocks, then ``steady._step(*args.solve)`` (its
-    demand, ``line_p``, is the plan's ``demand``: the same array), and with its status 0 the motion
-    (``step_kernel.move_line(args.move, …)``), the ledger's step (``ledger_step(…,
+    """With ``args`` a ``StepArgs``: ``step_kernel.plan(*args.plan)`` on zeroed columns of
+    the context and plan blocks, then ``steady._step(*args.solve)`` (its demand,
+    ``line_p``, is the plan's ``demand``: the same array), and with its status 0 the
+    motion (``step_kernel.move_line(args.move, …)``), the ledger's step (``ledger_step(…,
     *args.ledger)``, ``args.onboard`` the trains' on-board absorption: zeros), the
     solver's next warm start written into the solve's own (``finish`` takes it from there)
     and the record's block (``gather_line(args.gather, …)``). The steady kernel's answer,
