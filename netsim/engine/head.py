@@ -34,6 +34,9 @@ __all__ = ["STOPS_CHANGED", "HeadArgs", "StepHead", "head_args", "step_head"]
 #: signals are not looked at yet
 STOPS_CHANGED = -1
 
+#: the running trains' read buffers: track, chainage, speed, stopped (``Engine._running``)
+Buffers = tuple[NDArray[np.intp], NDArray[np.float64], NDArray[np.float64], NDArray[np.bool_]]
+
 #: the head's arguments: the sync's and the signals' tuples, the stopped flags of the last
 #: step (by slot) and of this one (by running train), the running slots, and ``entered``
 #: (one entry: nonzero when trains entered this step)
@@ -80,12 +83,11 @@ class StepHead:
         self,
         engine: Engine,
         act: NDArray[np.intp],
-        buffers: tuple[NDArray[np.intp], NDArray[np.float64], NDArray[np.float64],
-                       NDArray[np.bool_]],
+        buffers: Buffers,
         entered: bool,
-    ) -> int:  # fmt: skip
+    ) -> int:
         """:func:`step_head` for ``engine``'s running trains ``act`` (``buffers``: their
-        track, chainage, speed and stopped read buffers, ``Engine._running``'s)."""
+        read buffers; ``entered``: trains entered this step)."""
         version = engine.slots.version
         if self._version != version:
             self._args = self._make(engine, act, buffers)
@@ -103,9 +105,8 @@ class StepHead:
         self,
         engine: Engine,
         act: NDArray[np.intp],
-        buffers: tuple[NDArray[np.intp], NDArray[np.float64], NDArray[np.float64],
-                       NDArray[np.bool_]],
-    ) -> Any:  # fmt: skip
+        buffers: Buffers,
+    ) -> Any:
         track, chain, speed, stopped = buffers
         st, fleet = engine.state, engine.model.fleet
         sync = (st.energy.values, st.values, act, speed, chain, fleet.per_train)
