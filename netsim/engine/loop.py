@@ -442,15 +442,28 @@ class Engine:
         return self._lim, self._vmax
 
     def _power(
-        self, act: IntArray, cond: IntArray | None, chain: FloatArray, *, demand: FloatArray
+        self,
+        act: IntArray,
+        cond: IntArray | None,
+        chain: FloatArray,
+        *,
+        demand: FloatArray,
+        solved: PowerResult | None = None,
     ) -> PowerResult | None:
         """Solve the network for the running trains (``cond``: their conductors; the step's
         storage and energy accounts follow it; ``move_step`` then hands the answer to the
-        trains: their efforts become those the line allows); None with an ideal supply."""
+        trains: their efforts become those the line allows); None with an ideal supply.
+        ``solved``: the solve's result, made already (the fused step's resumed passes)."""
         if self.power is None or self.solver is None or self.ledger is None or cond is None:
             return None
         lim, vmax = self._limits(act)
-        res = self.solver.solve(cond, chain, demand, max_voltage_v=vmax, limitation=lim, keys=act)
+        res = (
+            solved
+            if solved is not None
+            else self.solver.solve(
+                cond, chain, demand, max_voltage_v=vmax, limitation=lim, keys=act
+            )
+        )
         if res.status == "voltage_collapse":
             self.collapse_steps += 1
         elif not res.converged:

@@ -125,6 +125,7 @@ class FusedStep:
     def __init__(self) -> None:
         self.steps = 0  #: steps made by the fused call
         self.handed_over = 0  #: steps it handed to the general path after the plan
+        self.resumed = 0  #: of them, solved by the steady passes going on from the call's
         self._key: tuple[int, EnergyLedger, int] | None = None
         self._args: tuple[tuple[Any, ...], tuple[Any, ...], tuple[Any, ...], FloatArray,
                           tuple[Any, ...]]  # fmt: skip
@@ -166,7 +167,10 @@ class FusedStep:
         if out[0] != 0:  # not steady: the general path from the plan (from the same state)
             self.handed_over += 1
             effort = EffortPlan(dt_s=dt, values=values, electrical=ElectricalSplit(values))
-            res = engine._power(act, cond, chain, demand=demand)
+            # (the sources change modes: the solver's passes go on from the call's)
+            solved = calls.resume(call, out, demand)
+            self.resumed += solved is not None
+            res = engine._power(act, cond, chain, demand=demand, solved=solved)
             assert res is not None
             line = (res.train_voltage_v, res.train_power_w)
             new_speed = move_step(fleet, st, effort, StepContext(plan[0]), trains=act, line=line)

@@ -495,16 +495,19 @@ def _passes(  # noqa: PLR0917
     warm: FloatArray,
     low_starts: bool = True,
     passed: list[IntArray] | None = None,
+    first: tuple[Any, IntArray] | None = None,
 ) -> tuple[ModeSet, IntArray, int, Packed] | None:
     """The active-set passes of one instant in the kernel, from these modes and warm start,
     the sources' re-selection between them in Python: the last mode set, the source and
     train modes, the iterations and the answer's arrays; None: the general path's case.
     ``low_starts``: as ``ActiveSet.active_set``'s (with it, a source reaching a delivery
     limit is the general path's, which may restart Newton low there); ``passed`` gets the
-    source modes of each set of passes."""
+    source modes of each set of passes. ``first``: the first pass's answer, made already
+    with the arguments this would give it (``steady_call.SteadyCalls.resume``), and the
+    record of mode sets it wrote (its ``seen``)."""
     core = solver._fast
     assert core is not None
-    seen = _seen(src_mode, tr_mode)
+    seen = _seen(src_mode, tr_mode) if first is None else first[1]
     iters_done, src_warm = 0, NONE
     while True:
         ms = mode_set(solver, core, sp, src_mode)
@@ -512,9 +515,13 @@ def _passes(  # noqa: PLR0917
             return None
         if passed is not None:
             passed.append(src_mode)
-        status, iters, tr_i, tr_f, limited, src_f, vf, cat_loss, rail_loss = _step(
-            *_step_args(solver, sp, static, ms, src_mode, tr_mode, warm, src_warm, seen)
-        )
+        if first is not None:
+            answer, first = first[0], None
+        else:
+            answer = _step(
+                *_step_args(solver, sp, static, ms, src_mode, tr_mode, warm, src_warm, seen)
+            )
+        status, iters, tr_i, tr_f, limited, src_f, vf, cat_loss, rail_loss = answer
         iters_done += iters
         if status == 0:
             break

@@ -32,7 +32,9 @@ from netsim.power.steady import (
     ARG_WARM,
     LINE_P,
     Packed,
+    Static,
     _adopt,
+    _passes,
     _seen,
     _start,
     _static,
@@ -49,12 +51,15 @@ __all__ = ["SteadyCall", "SteadyCalls", "finish", "prepare"]
 
 class SteadyCall(NamedTuple):
     """The steady kernel's first pass of one instant, ready to be called (:func:`prepare`):
-    ``steady._step``'s arguments, the source modes it starts from, and the sources'
-    parameters."""
+    ``steady._step``'s arguments, the source modes it starts from, the sources'
+    parameters, and the instant's inputs and the trains' limits they were built from
+    (``steady._static``, the solver's ``_limits``)."""
 
     args: tuple[Any, ...]
     src_mode: IntArray
     sp: L.SourceParams
+    static: Static
+    lim: Any
 
 
 def prepare(
@@ -81,7 +86,7 @@ def prepare(
     static = _static(solver, sp, conductor, position_m, line_p, lim)
     seen = _seen(src_mode, prev_mode)
     return SteadyCall(_step_args(solver, sp, static, ms, src_mode, prev_mode, warm, NONE, seen),
-                      src_mode, sp)  # fmt: skip
+                      src_mode, sp, static, lim)  # fmt: skip
 
 
 def finish(
@@ -155,6 +160,25 @@ class SteadyCalls:
         ):
             self._kept = (prepared, given)
         return prepared
+
+    def resume(self, call: SteadyCall, out: Any, power_w: FloatArray) -> PowerResult | None:
+        """Where a :meth:`call`'s status is 6 (the sources change modes), the steady passes
+        ``PowerSolver.solve`` would make with the same arguments, the first being the call's
+        (``out``: not made again), and its result. None where ``solve`` must take the step:
+        another status, or passes that end in the general path's case (nothing of the
+        solver's state was changed then: ``solve`` makes the step from the same state)."""
+        if out[0] != 6:
+            return None
+        solver, a = self.solver, call.args
+        got = _passes(solver, call.sp, call.static, call.lim, call.src_mode, a[ARG_TR_MODE],
+                      a[ARG_WARM], first=(out, a[ARG_SEEN]))  # fmt: skip
+        if got is None:
+            return None
+        _, src_mode, iters, pk = got
+        res = _adopt(solver, pk, power_w=power_w, onboard=solver._zeros(power_w.size),
+                     src_mode=src_mode, iters=iters)  # fmt: skip
+        solver._collapsed = False
+        return res
 
     def _holds(self, call: SteadyCall) -> bool:
         """Whether ``call`` holds the solver's state now."""

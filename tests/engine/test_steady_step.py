@@ -83,7 +83,9 @@ def test_the_fused_step_gives_the_separate_calls_results(  # noqa: PLR0917
     assert apart.fused_step.steps == apart.fused_step.handed_over == 0
     assert fused.fused_step.steps > share * _with_trains(rec_f) > 0
     if name.startswith("direttissima"):
-        assert fused.fused_step.handed_over > 0
+        # most hand-overs are the sources changing modes: the passes go on from the call's
+        step = fused.fused_step
+        assert step.handed_over >= step.resumed > 0.5 * step.handed_over
     # the head made every step with trains, most of them to the signals, and the stops'
     # part (a stop began or ended, a train entered) as separate calls where it had to
     assert apart.head.steps == 0
