@@ -10,10 +10,11 @@ Cases (``--case NAME`` runs one and prints its JSON):
 * ``coupled``   direttissima with the power network, the day (or the quick window):
                 setup (scenario, compile, network from cache, routes, SUMO start), the
                 stepping, time in ``traffic.step``/``read``/``set_speed`` (and in
-                ``libsumo.simulationStep`` inside it), in ``engine.solver.solve`` (the
-                steps the general path solves) and in the fused steady step's compiled
-                call (``netsim.engine.steady_step``: the trains' plan, the steady solve,
-                their motion and the ledger's step, in most steps)
+                ``libsumo.simulationStep`` inside it), in ``engine.solver.solve`` and
+                ``steady_calls.resume`` (the steps the general path solves, the second
+                those going on from the fused call's pass) and in the fused steady
+                step's compiled call (``netsim.engine.steady_step``: the trains' plan,
+                the steady solve, their motion and the ledger's step, in most steps)
 * ``sumo``      SUMO alone: same network and routes, vehicles driven by SUMO itself
 * ``sumo-ohw``  SUMO with device elecHybrid on every train, its substations and
                 overhead wire built from the scenario (``sumo_overhead.py``), solver on
@@ -159,6 +160,7 @@ def coupled_run(
             from netsim.engine import steady_step
 
             clock.wrap(steady_step, "steady_step", "steady_step")
+            clock.wrap(engine.solver.steady_calls, "resume", "solver.resume")
         marks: dict[str, Any] = {}
         running: list[int] = []
         # the first steps with a train load the compiled kernels from numba's cache (the
@@ -498,6 +500,7 @@ def report(r: dict[str, dict[str, Any]], quick: bool) -> None:
         ("    of it libsumo.simulationStep", t["libsumo.simulationStep"] / c["steps"]),
         ("  of it netsim (physics+power+glue)", netsim_c),
         ("    of it solver.solve", t.get("solver.solve", 0.0) / c["steps"]),
+        ("    of it solver.resume", t.get("solver.resume", 0.0) / c["steps"]),
         ("    of it the steady step's call", t.get("steady_step", 0.0) / c["steps"]),
     ]
     for label, v in rows:
