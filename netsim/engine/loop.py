@@ -442,28 +442,25 @@ class Engine:
         return self._lim, self._vmax
 
     def _power(
-        self,
-        act: IntArray,
-        cond: IntArray | None,
-        chain: FloatArray,
-        *,
-        demand: FloatArray,
-        solved: PowerResult | None = None,
+        self, act: IntArray, cond: IntArray | None, chain: FloatArray, *, demand: FloatArray
     ) -> PowerResult | None:
         """Solve the network for the running trains (``cond``: their conductors; the step's
-        storage and energy accounts follow it; ``move_step`` then hands the answer to the
-        trains: their efforts become those the line allows); None with an ideal supply.
-        ``solved``: the solve's result, made already (the fused step's resumed passes)."""
+        storage and energy accounts follow it, :meth:`_account`; ``move_step`` then hands
+        the answer to the trains: their efforts become those the line allows); None with an
+        ideal supply."""
         if self.power is None or self.solver is None or self.ledger is None or cond is None:
             return None
         lim, vmax = self._limits(act)
-        res = (
-            solved
-            if solved is not None
-            else self.solver.solve(
-                cond, chain, demand, max_voltage_v=vmax, limitation=lim, keys=act
-            )
-        )
+        res = self.solver.solve(cond, chain, demand, max_voltage_v=vmax, limitation=lim, keys=act)
+        return self._account(res, act, cond, chain)
+
+    def _account(
+        self, res: PowerResult, act: IntArray, cond: IntArray, chain: FloatArray
+    ) -> PowerResult:
+        """The step's solve ``res`` of the running trains counted, kept, and in the storage's
+        state and the energy accounts (the rest of :meth:`_power`; alone where the solve was
+        made already: the fused step's resumed passes)."""
+        assert self.ledger is not None
         if res.status == "voltage_collapse":
             self.collapse_steps += 1
         elif not res.converged:

@@ -168,10 +168,13 @@ class FusedStep:
             self.handed_over += 1
             effort = EffortPlan(dt_s=dt, values=values, electrical=ElectricalSplit(values))
             # (the sources change modes: the solver's passes go on from the call's)
-            solved = calls.resume(call, out, demand)
-            self.resumed += solved is not None
-            res = engine._power(act, cond, chain, demand=demand, solved=solved)
-            assert res is not None
+            res = calls.resume(call, out, demand)
+            if res is not None:
+                self.resumed += 1
+                engine._account(res, act, cond, chain)
+            else:
+                res = engine._power(act, cond, chain, demand=demand)
+                assert res is not None
             line = (res.train_voltage_v, res.train_power_w)
             new_speed = move_step(fleet, st, effort, StepContext(plan[0]), trains=act, line=line)
             return res, values, demand, new_speed, None
