@@ -70,7 +70,7 @@ from netsim.traffic.step import HOLD_BRAKE, move_step, plan_step
 from netsim.traffic.sumo.adapter import Traffic
 from netsim.traffic.sumo.routes import VehicleInfo
 
-__all__ = ["DEADLOCK_S", "Control", "Engine", "LineVoltage"]
+__all__ = ["DEADLOCK_S", "Control", "Engine", "LineVoltage", "Sources"]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.intp]
@@ -84,6 +84,23 @@ _WATCH_EVERY = 10
 def _follows(info: VehicleInfo, slot_of: Mapping[str, int]) -> int:
     return -1 if info.deferred is None else slot_of.get(info.deferred.follows, -1)
 
+
+#: a solve's sources' voltages, currents and powers (substations first, then storage)
+Sources = tuple[FloatArray, FloatArray, FloatArray]
+
+
+def _sources(res: PowerResult | None) -> tuple[Sources | None, str, float]:
+    """A solve's sources' voltages, currents and powers, its status and load factor (the
+    ideal supply's: none, "ideal", 1)."""
+    if res is None:
+        return None, "ideal", 1.0
+    sources = (res.source_voltage_v, res.source_current_a, res.source_power_w)
+    return sources, res.status, res.max_load_factor
+
+
+#: a steady step's solve kept (``Engine._keep``): what makes its result, the trains'
+#: conductors and chainages, the node and train voltages
+_Answer = tuple[Callable[[], PowerResult], IntArray, FloatArray, FloatArray, FloatArray]
 
 #: ``Engine.last_voltage``: geometry, node voltages, trains' conductors, chainages, voltages
 LineVoltage = tuple[LineGeometry, FloatArray, IntArray, FloatArray, FloatArray]
@@ -178,8 +195,9 @@ class Engine:
             self.live = LiveSupply(model)
         self.n_substations = self.solver.n_substations if self.solver is not None else 0
         self.supply_changes = 0
-        #: the last step's solve (result, conductor and chainage of its trains)
-        self.last_solve: tuple[PowerResult, IntArray, FloatArray] | None = None
+        # the last step's solve (``last_solve``), or what makes it when read (``_keep``)
+        self._last_solve: tuple[PowerResult, IntArray, FloatArray] | None = None
+        self._last_answer: _Answer | None = None
         self._lim_version = -1
         self._lim: Limitation | None = None
         self._vmax = np.zeros(0)
@@ -190,6 +208,17 @@ class Engine:
         self.late_signal: str | None = None
         if warm:  # numba loads the step's kernels now, not in the first steps with a train
             warm_up(self)
+
+    @property
+    def last_solve(self) -> tuple[PowerResult, IntArray, FloatArray] | None:
+        """The last step's solve: its result, and the conductors and chainages of its
+        trains (None before the first solve or with an ideal supply). A steady step keeps
+        the kernel's answer; its result is made when this is first read."""
+        answer = self._last_answer
+        if answer is not None:
+            make, cond, chain, _, _ = answer
+            self._last_solve, self._last_answer = (make(), cond, chain), None
+        return self._last_solve
 
     @property
     def solver(self) -> PowerSolver | None:
@@ -255,9 +284,15 @@ class Engine:
         is linear); None before the first solve or with an ideal supply. A solve's arrays
         are not changed by the steps after it: they can be read later, in another thread
         or process."""
-        if self.last_solve is None or self.profile is None:
+        if self.profile is None:
             return None
-        res, cond, chain = self.last_solve
+        answer = self._last_answer
+        if answer is not None:  # (a steady step's: its result need not be made for this)
+            _, cond, chain, node_v, train_v = answer
+            return (self.profile.geometry, node_v, cond, chain, train_v)
+        if self._last_solve is None:
+            return None
+        res, cond, chain = self._last_solve
         return (self.profile.geometry, res.node_voltage_v, cond, chain, res.train_voltage_v)
 
     # ---- trains entering and leaving -------------------------------------------------
@@ -406,24 +441,24 @@ class Engine:
 
         # the physics works on the running trains only (slots not running keep their values);
         # held with the brakes where SUMO holds them (a stop)
-        steady, block = None, None
-        if self.power is not None:
-            cond[:] = self.power.conductor_of_track[track]  # (np.take with out=: 5x this)
-            if self.fused:
-                steady = self.fused_step(self, act, cond, chain, speed, stopped, demand)
+        steady = None
+        if self.fused:  # (it writes the trains' conductors into cond)
+            steady = self.fused_step(self, act, track, cond, chain, speed, stopped, demand)
         if steady is None:
+            if self.power is not None:
+                cond[:] = self.power.conductor_of_track[track]  # (np.take with out=: 5x this)
             ctx, plan, demand = plan_step(
                 fleet, st, model.profile, self.driver, model.envelopes, self.cmd, dt_s=self.dt,
                 trains=act, stopped=stopped, hold_brake=HOLD_BRAKE,
             )  # fmt: skip
             res = self._power(act, None if self.power is None else cond, chain, demand=demand)
             line = None if res is None else (res.train_voltage_v, res.train_power_w)
-            new_speed, values = move_step(fleet, st, plan, ctx, trains=act, line=line), plan.values
-        else:
-            res, values, demand, new_speed, block = steady
+            new_speed = move_step(fleet, st, plan, ctx, trains=act, line=line)
+            block = self._gather(plan.values, act, chain, speed, demand, res)
+            steady = (new_speed, block, *_sources(res))
+        new_speed, block, sources, status, factor = steady
         self.traffic.set_speed(ids, new_speed)
-        rec = self._record(values, act, track, chain, speed=speed, demand=demand, res=res,
-                           block=block)  # fmt: skip
+        rec = self._record(act, track, block, sources, status, factor)
         self.tally.step(rec, self.dt)
         if self.steps % _WATCH_EVERY == 0:
             self._watch_deadlock(speed, stopped)
@@ -471,56 +506,76 @@ class Engine:
     def _solved(self, res: PowerResult, cond: IntArray, chain: FloatArray) -> StorageStep:
         """The step's solve kept (``last_solve``), and the storage's step over it."""
         assert self.solver is not None
-        self.last_solve = (res, cond.copy(), chain.copy())
+        self._last_solve, self._last_answer = (res, cond.copy(), chain.copy()), None
         return self.solver.advance(res, self.dt)
 
-    def _record(
+    def _keep(
+        self,
+        make: Callable[[], PowerResult],
+        cond: IntArray,
+        chain: FloatArray,
+        node_voltage_v: FloatArray,
+        train_voltage_v: FloatArray,
+    ) -> None:
+        """The step's solve kept as what makes its result (``make()``; ``last_solve`` makes
+        it when read), the trains' conductors (copied) and chainages, and its node and
+        train voltages (``last_voltage`` reads them; arrays never written after)."""
+        self._last_answer = (make, cond.copy(), chain, node_voltage_v, train_voltage_v)
+
+    def _gather(  # noqa: PLR0917
         self,
         plan_values: FloatArray,
         act: IntArray,
-        track: IntArray,
         chain: FloatArray,
-        *,
         speed: FloatArray,
         demand: FloatArray,
         res: PowerResult | None,
-        block: FloatArray | None = None,
-    ) -> StepRecord:
-        """The step's record after the motion: the solve's answer, or the ideal supply's
-        (``res`` None); the efforts as applied (after the line's answer). ``block``: its
-        trains' columns, gathered already (by the fused step), else gathered here."""
+    ) -> FloatArray:
+        """The record's block of the running trains' columns after the motion: the solve's
+        answer, or the ideal supply's (``res`` None); the efforts as applied (after the
+        line's answer). The fused step's call gathers it itself (``gather.gather_line``)."""
+        m = act.size
         if res is None:
+            v = np.full(m, self.model.nominal_voltage_v)
+            p, current, curtailed = demand, demand / v, np.zeros(m)
+        else:
+            v, p, current = res.train_voltage_v, res.train_power_w, res.train_current_a
+            curtailed = res.train_curtailed_w
+        return gather_trains(
+            np.empty((len(TRAIN_COLUMNS), m)),  # C-contiguous always: one compiled variant
+            act,
+            chainage_m=chain,
+            speed_m_per_s=speed,
+            state_values=self.state.values,
+            plan_values=plan_values,
+            requested_power_w=demand,
+            pantograph_power_w=p,
+            pantograph_voltage_v=v,
+            current_a=current,
+            curtailed_power_w=curtailed,
+        )
+
+    def _record(  # noqa: PLR0917
+        self,
+        act: IntArray,
+        track: IntArray,
+        block: FloatArray,
+        sources: Sources | None,
+        status: str,
+        factor: float,
+    ) -> StepRecord:
+        """The step's record: the trains' ``block`` (:meth:`_gather`), the solve's sources'
+        voltages, currents and powers (this network's, substations first; None: the ideal
+        supply), its status and load factor."""
+        if sources is None:
             sub_v = sub_i = sub_p = sto_p = sto_soc = _EMPTY
-            status, factor = "ideal", 1.0
         else:
             ns = self.n_substations
-            sub_v, sub_i = res.source_voltage_v[:ns], res.source_current_a[:ns]
-            sub_p, sto_p = res.source_power_w[:ns], res.source_power_w[ns:]
+            src_v, src_i, src_p = sources
+            sub_v, sub_i, sub_p, sto_p = src_v[:ns], src_i[:ns], src_p[:ns], src_p[ns:]
             sto_soc = self.solver.storage.soc if self.solver is not None else _EMPTY
             if self.supply is not None and not self.supply.complete:
                 sub_v, sub_i, sub_p, sto_p, sto_soc = self._scatter(sub_v, sub_i, sub_p, sto_p)
-            status, factor = res.status, res.max_load_factor
-        if block is None:
-            m = act.size
-            if res is None:
-                v = np.full(m, self.model.nominal_voltage_v)
-                p, current, curtailed = demand, demand / v, np.zeros(m)
-            else:
-                v, p, current = res.train_voltage_v, res.train_power_w, res.train_current_a
-                curtailed = res.train_curtailed_w
-            block = gather_trains(
-                np.empty((len(TRAIN_COLUMNS), m)),  # C-contiguous always: one compiled variant
-                act,
-                chainage_m=chain,
-                speed_m_per_s=speed,
-                state_values=self.state.values,
-                plan_values=plan_values,
-                requested_power_w=demand,
-                pantograph_power_w=p,
-                pantograph_voltage_v=v,
-                current_a=current,
-                curtailed_power_w=curtailed,
-            )
         rec = StepRecord(
             time_s=self.time_s,
             step_s=self.dt,
@@ -535,12 +590,14 @@ class Engine:
             status=status,
             load_factor=factor,
         )
-        if res is not None:
+        if sources is not None:
             rec.ledger = self.ledger
             due = self.profile_every and self.steps % self.profile_every == 0
-            if due and self.profile is not None and self.last_solve is not None:
-                rec.profile_chainage_m = self.profile.chainage_m
-                rec.profile_voltage_v = self.profile.evaluate(*self.last_solve)
+            if due and self.profile is not None:
+                last = self.last_solve
+                if last is not None:
+                    rec.profile_chainage_m = self.profile.chainage_m
+                    rec.profile_voltage_v = self.profile.evaluate(*last)
         return rec
 
     def _scatter(

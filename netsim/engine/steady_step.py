@@ -24,23 +24,26 @@ which runs that pass again, then the motion and the ledger as separate calls).
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
+from functools import partial
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
 
 from netsim.engine.gather import gather_args, gather_line
+from netsim.engine.record import TRAIN_COLUMNS
 from netsim.jit import call_arguments, njit
 from netsim.power import steady
 from netsim.power.ledger import EnergyLedger
 from netsim.power.ledger_kernel import ledger_step
-from netsim.power.result import PowerResult
 from netsim.power.steady import (
+    ARG_SEEN,
     ARG_TR_MODE,
     ARG_WARM,
     LINE_P,
     SRC_CURRENT,
     SRC_POWER,
+    SRC_U,
     TR_COMP,
     TR_CURTAILED,
     TR_I,
@@ -56,32 +59,40 @@ from netsim.traffic.kernel import CTX_ROWS, PLAN_ROWS
 from netsim.traffic.step import HOLD_BRAKE, move_args, move_step, plan_args
 
 if TYPE_CHECKING:
-    from netsim.engine.loop import Engine
+    from netsim.engine.loop import Engine, Sources
+    from netsim.engine.supply import PowerState
 
 __all__ = ["FusedStep", "StepArgs", "steady_step", "step_args"]
 
-#: the fused step's answer: the solve's result, the plan's block, the demand, the trains'
-#: new speeds, the record's block of the trains (None: the engine gathers it)
-Answer = tuple[PowerResult, FloatArray, FloatArray, FloatArray, FloatArray | None]
+#: the fused step's answer: the trains' new speeds, the record's block of the trains, the
+#: solve's sources' voltages, currents and powers, its status and load factor (as the
+#: engine's general path gives them)
+Answer = tuple[FloatArray, FloatArray, "Sources | None", str, float]
+#: the record block's row of the trains' chainages
+_CHAINAGE = TRAIN_COLUMNS.index("chainage_m")
 
 
 #: the fused step's arguments in one compiled object (``netsim.jit.call_arguments``): the
 #: plan's, the solve's, the motion's, the ledger's and the record's tuples, the on-board
 #: absorption; :func:`step_args` makes one
 StepArgsType, StepArgs = call_arguments(
-    __name__, "StepArgs", ["plan", "solve", "move", "ledger", "onboard", "gather"]
+    __name__, "StepArgs", ["plan", "solve", "move", "ledger", "onboard", "gather", "tracks"]
 )
 
 
 @njit(cache=True)
-def step_args(plan: Any, solve: Any, move: Any, ledger: Any, onboard: Any, gather: Any) -> Any:  # noqa: PLR0917
+def step_args(plan: Any, solve: Any, move: Any, ledger: Any, onboard: Any, gather: Any,  # noqa: PLR0917
+              tracks: Any) -> Any:  # fmt: skip
     """A ``StepArgs`` of these."""
-    return StepArgs(plan, solve, move, ledger, onboard, gather)
+    return StepArgs(plan, solve, move, ledger, onboard, gather, tracks)
 
 
 @njit(cache=True, error_model="numpy")
 def steady_step(args: Any) -> Any:
-    """With ``args`` a ``StepArgs``: ``step_kernel.plan(*args.plan)`` on zeroed columns of
+    """With ``args`` a ``StepArgs``: the running trains' conductors (``args.tracks``: the
+    conductor of each track, the trains' tracks, their conductors: the solve's), the
+    solve's record of mode sets emptied (a new instant), ``step_kernel.plan(*args.plan)``
+    on zeroed columns of
     the context and plan blocks, then ``steady._step(*args.solve)`` (its demand,
     ``line_p``, is the plan's ``demand``: the same array), and with its status 0 the
     motion (``step_kernel.move_line(args.move, …)``), the ledger's step (``ledger_step(…,
@@ -90,6 +101,10 @@ def steady_step(args: Any) -> Any:
     and the record's block (``gather_line(args.gather, …)``). The steady kernel's answer,
     and the record's block (none, 0 × 0, where the status is not 0)."""
     plan, solve = args.plan, args.solve
+    of_track, track, cond = args.tracks
+    for k in range(track.shape[0]):
+        cond[k] = of_track[track[k]]
+    solve[ARG_SEEN][0, 0] = 0  # no mode set tried yet at this instant
     # the running trains' columns of the context and plan blocks start from zeros (as in
     # plan_step's new blocks; the kernels read and write no other column)
     ctx, values, act = plan[0], plan[1], plan[3]
@@ -113,6 +128,21 @@ def steady_step(args: Any) -> Any:
     return out, block
 
 
+class _Lane(NamedTuple):
+    """What a fused step of the same trains on the same supply and solver state reuses
+    (:meth:`FusedStep._lane_for`): the keys it holds for, the solve's call, and the call's
+    arguments (a ``StepArgs``) with the plan's blocks and the motion's speeds in them."""
+
+    version: int  # the slots' (the running trains')
+    active: int  # the driver's target slots
+    supply: PowerState
+    call: SteadyCall
+    args: Any
+    ctx: FloatArray
+    values: FloatArray
+    speed: FloatArray
+
+
 class FusedStep:
     """The engine's side of the fused steady step (``Engine.step`` calls it with itself):
     its arguments, the call, and the general path where the solve is not steady.
@@ -120,22 +150,25 @@ class FusedStep:
     The solve's arguments come prepared from the solver (``PowerSolver.steady_calls``); the
     plan's, the motion's and the ledger's are built once while the same trains run on the
     same supply with the same driver's target slots, since every array in them is written
-    in place and never replaced (``Engine._running``'s buffers among them)."""
+    in place and never replaced (``Engine._running``'s buffers among them). While those
+    and the solver's state (its warm start, source modes and parameters: what the call
+    was prepared from) stay the same, a step checks them and makes the call (the lane)."""
 
     def __init__(self) -> None:
         self.steps = 0  #: steps made by the fused call
         self.handed_over = 0  #: steps it handed to the general path after the plan
         self.resumed = 0  #: of them, solved by the steady passes going on from the call's
+        self.prepared = 0  #: lanes made (the call's arguments built, the solve's prepared)
         self._key: tuple[int, EnergyLedger, int] | None = None
         self._args: tuple[tuple[Any, ...], tuple[Any, ...], tuple[Any, ...], FloatArray,
                           tuple[Any, ...]]  # fmt: skip
-        #: the call's arguments in one object, and the solve's call they hold
-        self._step_args: tuple[Any, SteadyCall] | None = None  # (a StepArgs)
+        self._lane: _Lane | None = None
 
     def __call__(  # noqa: PLR0917
         self,
         engine: Engine,
         act: IntArray,
+        track: IntArray,
         cond: IntArray,
         chain: FloatArray,
         speed: FloatArray,
@@ -147,28 +180,35 @@ class FusedStep:
         steady. None where the solver cannot take the step so (the plan is then not made:
         the engine makes the step as separate calls). Where the solve turns out not steady,
         the plan made, the rest of the step is made as separate calls from it (the record's
-        block is then None: the engine gathers it). ``chain``, ``speed``, ``stopped``,
-        ``buffer``: the running trains' read buffers and their demand's (the results get a
-        copy of it)."""
-        solver, ledger = engine.solver, engine.ledger
-        if solver is None or ledger is None:
+        block is then None: the engine gathers it). ``track``, ``cond``, ``chain``,
+        ``speed``, ``stopped``, ``buffer``: the running trains' read, conductor and demand
+        buffers (the call writes the conductors of their tracks into ``cond``; the results
+        get a copy of the demand)."""
+        supply = engine.supply
+        if supply is None:
             return None
-        lim, vmax = engine._limits(act)
-        dt = engine.dt
-        calls = solver.steady_calls
-        call = calls.call(cond, chain, buffer, max_voltage_v=vmax, limitation=lim, keys=act)
-        if call is None:
-            return None
-        args, plan, move = self._arguments(engine, act, (chain, speed, stopped, buffer), call)
-        out, block = steady_step(args)
+        lane = self._lane
+        if (
+            lane is None
+            or lane.version != engine.slots.version
+            or lane.active != engine.driver.active_slots
+            or lane.supply is not supply
+            or not supply.solver.steady_calls.holds(lane.call)
+        ):
+            buffers = (chain, speed, stopped, buffer)
+            lane = self._lane = self._lane_for(engine, supply, act, track, cond, buffers)
+            if lane is None:
+                return None
+        out, block = steady_step(lane.args)
         demand = buffer.copy()  # (a result's arrays are never written after it)
-        fleet, st = engine.model.fleet, engine.state
-        values = plan[1]
+        solver, dt = supply.solver, engine.dt
+        calls = solver.steady_calls
         if out[0] != 0:  # not steady: the general path from the plan (from the same state)
             self.handed_over += 1
+            values = lane.values
             effort = EffortPlan(dt_s=dt, values=values, electrical=ElectricalSplit(values))
             # (the sources change modes: the solver's passes go on from the call's)
-            res = calls.resume(call, out, demand)
+            res = calls.resume(lane.call, out, demand)
             if res is not None:
                 self.resumed += 1
                 engine._account(res, act, cond, chain)
@@ -176,25 +216,61 @@ class FusedStep:
                 res = engine._power(act, cond, chain, demand=demand)
                 assert res is not None
             line = (res.train_voltage_v, res.train_power_w)
-            new_speed = move_step(fleet, st, effort, StepContext(plan[0]), trains=act, line=line)
-            return res, values, demand, new_speed, None
+            fleet, st = engine.model.fleet, engine.state
+            new_speed = move_step(fleet, st, effort, StepContext(lane.ctx), trains=act, line=line)
+            block = engine._gather(values, act, chain, speed, demand, res)
+            sources = (res.source_voltage_v, res.source_current_a, res.source_power_w)
+            return new_speed, block, sources, res.status, res.max_load_factor
         self.steps += 1
-        st.time_s += dt  # (as ``move_step``)
-        res = calls.result(call, out, demand)
-        ledger.added(dt, engine._solved(res, cond, chain))
-        return res, values, demand, move[0], block
+        engine.state.time_s += dt  # (as ``move_step``)
+        calls.finish(lane.call, out)
+        src_f = out[5]
+        src_v, src_i = src_f[SRC_U], src_f[SRC_CURRENT]
+        supply.ledger.added(dt, solver.advance_sources(src_v, src_i, dt))
+        # the result is made when read (``Engine.last_solve``); the chainages are the
+        # record's own row (the same values, never written after)
+        make = partial(calls.result, lane.call, out, demand)
+        engine._keep(make, cond, block[_CHAINAGE], out[6], out[3][TR_U])
+        return lane.speed, block, (src_v, src_i, src_f[SRC_POWER]), "ok", 1.0
+
+    def _lane_for(  # noqa: PLR0917
+        self,
+        engine: Engine,
+        supply: PowerState,
+        act: IntArray,
+        track: IntArray,
+        cond: IntArray,
+        buffers: tuple[FloatArray, FloatArray, NDArray[np.bool_], FloatArray],
+    ) -> _Lane | None:
+        """The lane of this step (the solve's call prepared, ``SteadyCalls.call``, and the
+        call's arguments), or None where the solver cannot take the step so."""
+        assert engine.power is not None
+        of_track = engine.power.conductor_of_track
+        cond[:] = of_track[track]
+        chain, _, _, demand = buffers
+        lim, vmax = engine._limits(act)
+        call = supply.solver.steady_calls.call(
+            cond, chain, demand, max_voltage_v=vmax, limitation=lim, keys=act
+        )
+        if call is None:
+            return None
+        self.prepared += 1
+        plan, move, accounts, onboard, gather = self._arguments(engine, act, buffers)
+        args = step_args(plan, call.args, move, accounts, onboard, gather, (of_track, track, cond))
+        return _Lane(engine.slots.version, engine.driver.active_slots, supply, call, args,
+                     plan[0], plan[1], move[0])  # fmt: skip
 
     def _arguments(
         self,
         engine: Engine,
         act: IntArray,
         buffers: tuple[FloatArray, FloatArray, NDArray[np.bool_], FloatArray],
-        call: SteadyCall,
-    ) -> tuple[Any, tuple[Any, ...], tuple[Any, ...]]:
-        """The call's arguments (``plan_args``, ``call.args``, ``move_args``,
+    ) -> tuple[tuple[Any, ...], tuple[Any, ...], tuple[Any, ...], FloatArray, tuple[Any, ...]]:
+        """The call's arguments but the solve's (``plan_args``, ``move_args``,
         ``EnergyLedger.step_arrays``, the trains' on-board absorption: none, and
-        ``gather_args``) in one ``StepArgs``, and the plan's and the motion's tuples
-        in it. ``buffers``: the running trains' chainages, speeds, stopped flags, demand."""
+        ``gather_args``), made again only when the running trains, the ledger or the
+        driver's target slots change. ``buffers``: the running trains' chainages, speeds,
+        stopped flags, demand."""
         version, active, ledger = engine.slots.version, engine.driver.active_slots, engine.ledger
         assert ledger is not None
         key = self._key
@@ -213,10 +289,4 @@ class FusedStep:
                                  state_values=st.values, plan_values=values)  # fmt: skip
             self._args = (plan, move, ledger.step_arrays(m, engine.dt, act), np.zeros(m), gather)
             self._key = (version, ledger, active)
-            self._step_args = None
-        plan, move, accounts, onboard, gather = self._args
-        kept = self._step_args
-        if kept is None or kept[1] is not call:
-            kept = (step_args(plan, call.args, move, accounts, onboard, gather), call)
-            self._step_args = kept
-        return kept[0], plan, move
+        return self._args

@@ -89,7 +89,12 @@ def _warm_steady_step(  # noqa: PLR0917
     probe.supply = dataclasses.replace(engine.supply, solver=solver, ledger=ledger)
     probe._lim, probe._lim_version = None, -1
     probe.fused_step = FusedStep()
-    probe.fused_step(probe, slot, cond, pos, np.zeros(1), np.zeros(1, np.bool_), np.zeros(1))
+    assert engine.power is not None
+    # (the call writes the trains' conductors from their tracks: a track on that conductor)
+    track = np.flatnonzero(engine.power.conductor_of_track == cond[0])[:1].astype(np.intp)
+    if track.size:
+        probe.fused_step(probe, slot, track, cond.copy(), pos, np.zeros(1),
+                         np.zeros(1, np.bool_), np.zeros(1))  # fmt: skip
 
 
 def _warm_power(engine: Engine) -> None:

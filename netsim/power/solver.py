@@ -138,7 +138,6 @@ class PowerSolver:
                 self, conductor, position_m, power_w, line_p=line_p, onboard=onboard, lim=lim
             )
             if res is not None:
-                self._collapsed = False
                 return res  # finite: the kernel checked demand and answer (steady.py)
         _check_demand(power_w, position_m)
         loc = locate(self.net, conductor, np.asarray(position_m, np.float64).reshape(n))
@@ -325,7 +324,15 @@ class PowerSolver:
 
     def advance(self, result: PowerResult, dt_s: float) -> StorageStep:
         """Integrate the storage state over ``dt_s`` with this result's currents (SOC, eq. 9)."""
-        return self.storage.advance(result, dt_s, n_substations=self.net.n_substations)
+        return self.advance_sources(result.source_voltage_v, result.source_current_a, dt_s)
+
+    def advance_sources(
+        self, voltage_v: FloatArray, current_a: FloatArray, dt_s: float
+    ) -> StorageStep:
+        """:meth:`advance` from a solve's source voltages and currents (``source_voltage_v``,
+        ``source_current_a``), where no result was made of it."""
+        n = self.net.n_substations
+        return self.storage.advance(voltage_v, current_a, dt_s, n_substations=n)
 
 
 def _check_demand(power_w: FloatArray, position_m: FloatArray) -> None:

@@ -436,16 +436,31 @@ def _adopt(
     iters: int,
     into: tuple[IntArray, FloatArray] | None = None,
 ) -> PowerResult:
-    """The steady step's answer: the solver's warm start from it (or ``into``'s arrays,
-    which a compiled step wrote it into: ``netsim.engine.steady_step``), and its result."""
+    """The steady step's answer: the solver's state from it (:func:`_take`), and its
+    result."""
+    _take(solver, pk.tr_i, pk.tr_f, pk.vf, src_mode, into)
+    return _power_result(pk, power_w=power_w, onboard=onboard, src_mode=src_mode, iters=iters)
+
+
+def _take(  # noqa: PLR0917
+    solver: PowerSolver,
+    tr_i: IntArray,
+    tr_f: FloatArray,
+    vf: FloatArray,
+    src_mode: IntArray,
+    into: tuple[IntArray, FloatArray] | None = None,
+) -> None:
+    """The solver's state after a steady step's answer (its packed train rows, node
+    voltages, source modes): its warm start from it (or ``into``'s arrays, which a compiled
+    step wrote it into: ``netsim.engine.steady_step``), as ``steady_solve`` leaves it."""
     kernel.STATS["steady"] += 1
     if into is None:
-        solver._tr_mode, solver._tr_u = pk.tr_i[TR_MODE], pk.tr_f[TR_U].copy()
+        solver._tr_mode, solver._tr_u = tr_i[TR_MODE], tr_f[TR_U].copy()
     else:
         solver._tr_mode, solver._tr_u = into
-    solver._v_fixed = pk.vf
+    solver._v_fixed = vf
     solver._src_mode = src_mode
-    return _power_result(pk, power_w=power_w, onboard=onboard, src_mode=src_mode, iters=iters)
+    solver._collapsed = False
 
 
 #: the network, the sources, the trains' conductors, positions and demands, their limits

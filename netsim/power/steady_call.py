@@ -3,9 +3,11 @@
 The engine's fused steady step (:mod:`netsim.engine.steady_step`) plans the trains' demand
 and solves the network in one compiled call: it calls the steady kernel's first pass
 (``steady._step``) itself, with the arguments :func:`prepare` builds, on the demand it has
-just planned, and hands the answer to :func:`finish`, which makes the result that
-``steady_solve`` would have made. The arguments are ``steady_solve``'s own (the same
-helpers build them), so the result never depends on which of the two made the pass.
+just planned, and hands the answer to :func:`finish`, which leaves the solver's state as
+``steady_solve`` would have, and to :func:`result`, which makes the result it would have
+made (when it is asked for: the engine keeps the answer and makes the result when read).
+The arguments are ``steady_solve``'s own (the same helpers build them), so the result
+never depends on which of the two made the pass.
 
 :class:`SteadyCalls` keeps the last call prepared and gives it again while it still holds:
 the same arrays come in (the engine's buffers of the running trains, written in place each
@@ -35,10 +37,12 @@ from netsim.power.steady import (
     Static,
     _adopt,
     _passes,
+    _power_result,
     _seen,
     _start,
     _static,
     _step_args,
+    _take,
 )
 from netsim.power.steady_modes import NONE, mode_set
 from netsim.power.tables import FloatArray, IntArray
@@ -46,7 +50,7 @@ from netsim.power.tables import FloatArray, IntArray
 if TYPE_CHECKING:
     from netsim.power.solver import PowerSolver
 
-__all__ = ["SteadyCall", "SteadyCalls", "finish", "prepare"]
+__all__ = ["SteadyCall", "SteadyCalls", "finish", "prepare", "result"]
 
 
 class SteadyCall(NamedTuple):
@@ -89,19 +93,24 @@ def prepare(
                       src_mode, sp, static, lim)  # fmt: skip
 
 
-def finish(
-    solver: PowerSolver, call: SteadyCall, out: Any, *, power_w: FloatArray, onboard: FloatArray
-) -> PowerResult:
+def finish(solver: PowerSolver, call: SteadyCall, out: Any) -> None:
+    """The solver's state after a :func:`prepare`d call that solved the step (status 0), as
+    ``steady_solve`` leaves it (its result: :func:`result`). The solver's warm start is
+    the call's own warm-start arrays (``ARG_TR_MODE``, ``ARG_WARM``: the solver's, which
+    nothing else holds), into which the compiled step wrote the answer's modes and voltages
+    (``steady_step``), so that the same call can be made again at the next instant
+    (:class:`SteadyCalls`)."""
+    assert out[0] == 0
+    into = (call.args[ARG_TR_MODE], call.args[ARG_WARM])
+    _take(solver, out[2], out[3], out[6], call.src_mode, into)
+
+
+def result(call: SteadyCall, out: Any, *, power_w: FloatArray, onboard: FloatArray) -> PowerResult:
     """The result of a :func:`prepare`d call that solved the step (status 0), as
-    ``steady_solve`` gives it. The solver's warm start is the call's own warm-start arrays
-    (``ARG_TR_MODE``, ``ARG_WARM``: the solver's, which nothing else holds), into which
-    the compiled step wrote the answer's modes and voltages (``steady_step``), so that the
-    same call can be made again at the next instant (:class:`SteadyCalls`)."""
-    status, iters, tr_i, tr_f, limited, src_f, vf, cat_loss, rail_loss = out
-    assert status == 0
-    pk = Packed(tr_i, tr_f, limited, src_f, vf, cat_loss, rail_loss)
-    return _adopt(solver, pk, power_w=power_w, onboard=onboard, src_mode=call.src_mode,
-                  iters=iters, into=(call.args[ARG_TR_MODE], call.args[ARG_WARM]))  # fmt: skip
+    ``steady_solve`` gives it. It may be made later (after other calls): ``out``'s arrays
+    are the call's answer, never written after it."""
+    return _power_result(Packed(*out[2:]), power_w=power_w, onboard=onboard,
+                         src_mode=call.src_mode, iters=out[1])  # fmt: skip
 
 
 class SteadyCalls:
@@ -129,7 +138,9 @@ class SteadyCalls:
         it; ``line_p`` is the demand, which may be written until the call. None: ``solve``
         takes the step. The call's answer goes to :meth:`result` if its status is 0, else
         the step to ``solve`` (from the same state: the call changed none of it). The same
-        call is given again while the same arrays come in and it holds the solver's state."""
+        call is given again while the same arrays come in and it holds the solver's state
+        (:meth:`holds`); the compiled step that makes it empties its record of mode sets
+        tried (``ARG_SEEN``'s count) first, each instant."""
         solver = self.solver
         if solver._fast is None or not solver.use_kernel:
             return None
@@ -138,9 +149,8 @@ class SteadyCalls:
             call, (k, vm, lt, cd, ps, lp) = kept
             if (
                 k is keys and vm is max_voltage_v and lt is limitation and cd is conductor
-                and ps is position_m and lp is line_p and self._holds(call)
+                and ps is position_m and lp is line_p and self.holds(call)
             ):  # fmt: skip
-                call.args[ARG_SEEN][0, 0] = 0  # no mode set tried yet at this instant
                 return call
             self._kept = None
         given = (keys, max_voltage_v, limitation, conductor, position_m, line_p)
@@ -175,12 +185,10 @@ class SteadyCalls:
         if got is None:
             return None
         _, src_mode, iters, pk = got
-        res = _adopt(solver, pk, power_w=power_w, onboard=solver._zeros(power_w.size),
-                     src_mode=src_mode, iters=iters)  # fmt: skip
-        solver._collapsed = False
-        return res
+        return _adopt(solver, pk, power_w=power_w, onboard=solver._zeros(power_w.size),
+                      src_mode=src_mode, iters=iters)  # fmt: skip
 
-    def _holds(self, call: SteadyCall) -> bool:
+    def holds(self, call: SteadyCall) -> bool:
         """Whether ``call`` holds the solver's state now."""
         solver, a = self.solver, call.args
         return (
@@ -190,10 +198,11 @@ class SteadyCalls:
             and call.sp is solver.storage.source_params(solver.net.tables.substations)
         )
 
+    def finish(self, call: SteadyCall, out: Any) -> None:
+        """The solver's state after a :meth:`call` whose status is 0 (:func:`finish`)."""
+        finish(self.solver, call, out)
+
     def result(self, call: SteadyCall, out: Any, power_w: FloatArray) -> PowerResult:
         """The result of a :meth:`call` whose status is 0, as ``PowerSolver.solve`` gives
-        it (the warm start taken from it)."""
-        solver = self.solver
-        res = finish(solver, call, out, power_w=power_w, onboard=solver._zeros(power_w.size))
-        solver._collapsed = False
-        return res
+        it (:func:`result`; :meth:`finish` took the solver's state from it)."""
+        return result(call, out, power_w=power_w, onboard=self.solver._zeros(power_w.size))

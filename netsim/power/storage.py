@@ -20,7 +20,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from netsim.power.laws import S_BASE, S_REG_OUT, SourceParams
-from netsim.power.result import PowerResult
 from netsim.power.tables import OCV_SQRT, OCV_TABLE, FeedTable, FloatArray, StorageTable
 
 __all__ = ["StorageState", "StorageStep"]
@@ -123,12 +122,16 @@ class StorageState:
             ).astype(np.int64),
         )
 
-    def advance(self, result: PowerResult, dt_s: float, *, n_substations: int) -> StorageStep:
+    def advance(
+        self, voltage_v: FloatArray, current_a: FloatArray, dt_s: float, *, n_substations: int
+    ) -> StorageStep:
+        """The units' step over ``dt_s`` at the sources' solved voltages and currents
+        (``PowerResult.source_voltage_v``, ``source_current_a``: the substations' first)."""
         t = self.table
         if not t.ids:
             return _NO_STORAGE
-        u = result.source_voltage_v[n_substations:]
-        i_in = -result.source_current_a[n_substations:]  # charging current
+        u = voltage_v[n_substations:]
+        i_in = -current_a[n_substations:]  # charging current
         p_term = u * i_in
         e = self.ocv()
         self_dis = np.where(
