@@ -9,7 +9,9 @@ changes, storage and a supply changed during the run."""
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -46,7 +48,8 @@ def _same_runs(fused: Engine, rec_f: ListSink, apart: Engine, rec_a: ListSink) -
         np.testing.assert_array_equal(a.slot, b.slot)
         np.testing.assert_array_equal(a.train_values, b.train_values)
         for field in ("substation_voltage_v", "substation_current_a", "substation_power_w",
-                      "storage_power_w", "storage_soc"):  # fmt: skip
+                      "storage_power_w", "storage_soc", "profile_chainage_m",
+                      "profile_voltage_v"):  # fmt: skip
             np.testing.assert_array_equal(getattr(a, field), getattr(b, field))
     assert fused.ledger is not None and apart.ledger is not None
     assert fused.ledger.summary_kwh() == apart.ledger.summary_kwh()
@@ -56,6 +59,30 @@ def _same_runs(fused: Engine, rec_f: ListSink, apart: Engine, rec_a: ListSink) -
     np.testing.assert_array_equal(fused.state.energy.values, apart.state.energy.values)
     assert fused.state.time_s == apart.state.time_s
     np.testing.assert_array_equal(fused.storage_soc(), apart.storage_soc())
+    _same_solves(fused.last_solve, apart.last_solve)
+
+
+def _same_solves(a: Any, b: Any) -> None:
+    """Two ``Engine.last_solve``: their results field by field, conductors, chainages."""
+    assert (a is None) == (b is None)
+    if a is None:
+        return
+    for field in dataclasses.fields(a[0]):
+        np.testing.assert_array_equal(getattr(a[0], field.name), getattr(b[0], field.name))
+    np.testing.assert_array_equal(a[1], b[1])
+    np.testing.assert_array_equal(a[2], b[2])
+
+
+def _solves_seen(seen: list[Any]) -> Control:
+    """A control that keeps, every 37th step, the engine's ``last_voltage()`` (which a
+    steady step answers without making its result) and then its ``last_solve``."""
+
+    def control(engine: Engine) -> bool:
+        if engine.steps % 37 == 0:
+            seen.append((engine.last_voltage(), engine.last_solve))
+        return True
+
+    return control
 
 
 def _with_trains(sink: ListSink) -> int:
@@ -75,10 +102,20 @@ def _with_trains(sink: ListSink) -> int:
 def test_the_fused_step_gives_the_separate_calls_results(  # noqa: PLR0917
     name: str, start_s: float, end_s: float, share: float, cache_dir: Path, tmp_path: Path
 ) -> None:
+    seen_f: list[Any] = []
+    seen_a: list[Any] = []
     fused, rec_f = _run(name, start_s, end_s, fused=True, cache_dir=cache_dir,
-                        work=tmp_path / "fused")  # fmt: skip
+                        work=tmp_path / "fused", control=_solves_seen(seen_f))  # fmt: skip
     apart, rec_a = _run(name, start_s, end_s, fused=False, cache_dir=cache_dir,
-                        work=tmp_path / "apart")  # fmt: skip
+                        work=tmp_path / "apart", control=_solves_seen(seen_a))  # fmt: skip
+    # the last solve read between steps (its voltages, then its result) is the same
+    assert len(seen_f) == len(seen_a) > 10
+    for (volt_f, solve_f), (volt_a, solve_a) in zip(seen_f, seen_a, strict=True):
+        _same_solves(solve_f, solve_a)
+        assert (volt_f is None) == (volt_a is None)
+        if volt_f is not None:
+            for x, y in zip(volt_f[1:], volt_a[1:], strict=True):
+                np.testing.assert_array_equal(x, y)
     # the fused step ran, and handed over where the solve was not steady
     assert apart.fused_step.steps == apart.fused_step.handed_over == 0
     assert fused.fused_step.steps > share * _with_trains(rec_f) > 0
