@@ -29,6 +29,7 @@ KERNEL_MODULES = (
     "engine/gather.py",
     "engine/head.py",
     "engine/steady_step.py",
+    "engine/tally.py",
     "power/kernel.py",
     "power/law_kernel.py",
     "power/ledger_kernel.py",

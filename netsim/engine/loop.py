@@ -77,6 +77,8 @@ IntArray = NDArray[np.intp]
 #: every running train standing still outside a stop this long: a deadlock
 DEADLOCK_S = 900.0
 _EMPTY = np.zeros(0)
+#: the record block's row of the pantograph voltages
+_VOLTAGE = TRAIN_COLUMNS.index("pantograph_voltage_v")
 #: the deadlock watch looks every this many steps
 _WATCH_EVERY = 10
 
@@ -455,11 +457,11 @@ class Engine:
             line = None if res is None else (res.train_voltage_v, res.train_power_w)
             new_speed = move_step(fleet, st, plan, ctx, trains=act, line=line)
             block = self._gather(plan.values, act, chain, speed, demand, res)
+            self.tally.step(act, block[_VOLTAGE], self.dt)
             steady = (new_speed, block, *_sources(res))
         new_speed, block, sources, status, factor = steady
         self.traffic.set_speed(ids, new_speed)
         rec = self._record(act, track, block, sources, status, factor)
-        self.tally.step(rec, self.dt)
         if self.steps % _WATCH_EVERY == 0:
             self._watch_deadlock(speed, stopped)
         self.steps += 1

@@ -1,13 +1,14 @@
 """A steady coupled step in one compiled call: the trains' plan, the power solve, their
-motion, the energy ledger and the record's train columns.
+motion, the energy ledger, the record's train columns and the voltage excursions' tally.
 
 Most steps of a run are steady: the solve's first pass from the last step's modes is its
 answer (:mod:`netsim.power.steady`). For those, :func:`steady_step` runs what the step
 would otherwise run as five compiled calls with Python between them: the trains' plan
 (``step_kernel.plan``: their demand), the steady kernel's pass on that demand
 (``steady._step``), the line's answer to the trains and their motion
-(``step_kernel.move_line``), the energy ledger's step (``ledger_kernel.ledger_step``) and
-the record's train block (``gather.gather_line``). It adds no rule of its own: each stage
+(``step_kernel.move_line``), the energy ledger's step (``ledger_kernel.ledger_step``),
+the record's train block (``gather.gather_line``) and the tally's step
+(``tally.tally_step``). It adds no rule of its own: each stage
 is the kernel its Python function calls, with the same arguments, in the same order (the
 ledger's step and the motion read disjoint arrays), and a run gives the same results with
 it or without it (``tests/engine/test_steady_step.py``). What it saves is Python: the
@@ -32,6 +33,7 @@ from numpy.typing import NDArray
 
 from netsim.engine.gather import gather_args, gather_line
 from netsim.engine.record import TRAIN_COLUMNS
+from netsim.engine.tally import tally_step
 from netsim.jit import call_arguments, njit
 from netsim.power import steady
 from netsim.power.ledger import EnergyLedger
@@ -76,15 +78,17 @@ _CHAINAGE = TRAIN_COLUMNS.index("chainage_m")
 #: plan's, the solve's, the motion's, the ledger's and the record's tuples, the on-board
 #: absorption; :func:`step_args` makes one
 StepArgsType, StepArgs = call_arguments(
-    __name__, "StepArgs", ["plan", "solve", "move", "ledger", "onboard", "gather", "tracks"]
+    __name__,
+    "StepArgs",
+    ["plan", "solve", "move", "ledger", "onboard", "gather", "tracks", "tally"],
 )
 
 
 @njit(cache=True)
 def step_args(plan: Any, solve: Any, move: Any, ledger: Any, onboard: Any, gather: Any,  # noqa: PLR0917
-              tracks: Any) -> Any:  # fmt: skip
+              tracks: Any, tally: Any) -> Any:  # fmt: skip
     """A ``StepArgs`` of these."""
-    return StepArgs(plan, solve, move, ledger, onboard, gather, tracks)
+    return StepArgs(plan, solve, move, ledger, onboard, gather, tracks, tally)
 
 
 @njit(cache=True, error_model="numpy")
@@ -92,14 +96,14 @@ def steady_step(args: Any) -> Any:
     """With ``args`` a ``StepArgs``: the running trains' conductors (``args.tracks``: the
     conductor of each track, the trains' tracks, their conductors: the solve's), the
     solve's record of mode sets emptied (a new instant), ``step_kernel.plan(*args.plan)``
-    on zeroed columns of
-    the context and plan blocks, then ``steady._step(*args.solve)`` (its demand,
-    ``line_p``, is the plan's ``demand``: the same array), and with its status 0 the
-    motion (``step_kernel.move_line(args.move, …)``), the ledger's step (``ledger_step(…,
-    *args.ledger)``, ``args.onboard`` the trains' on-board absorption: zeros), the
-    solver's next warm start written into the solve's own (``finish`` takes it from there)
-    and the record's block (``gather_line(args.gather, …)``). The steady kernel's answer,
-    and the record's block (none, 0 × 0, where the status is not 0)."""
+    on zeroed columns of the context and plan blocks, then ``steady._step(*args.solve)``
+    (its demand, ``line_p``, is the plan's ``demand``: the same array), and with its
+    status 0 the motion (``step_kernel.move_line(args.move, …)``), the ledger's step
+    (``ledger_step(…, *args.ledger)``, ``args.onboard`` the trains' on-board absorption:
+    zeros), the solver's next warm start written into the solve's own (``finish`` takes it
+    from there), the record's block (``gather_line(args.gather, …)``) and the tally's step
+    (``tally_step(…, *args.tally)``). The steady kernel's answer, and the record's block
+    (none, 0 × 0, where the status is not 0)."""
     plan, solve = args.plan, args.solve
     of_track, track, cond = args.tracks
     for k in range(track.shape[0]):
@@ -125,6 +129,7 @@ def steady_step(args: Any) -> Any:
     solve[ARG_TR_MODE][:] = tr_i[TR_MODE]
     solve[ARG_WARM][:] = u
     block = gather_line(args.gather, solve[LINE_P], p, u, tr_f[TR_I], tr_f[TR_CURTAILED])
+    tally_step(act, u, *args.tally)
     return out, block
 
 
@@ -219,6 +224,7 @@ class FusedStep:
             fleet, st = engine.model.fleet, engine.state
             new_speed = move_step(fleet, st, effort, StepContext(lane.ctx), trains=act, line=line)
             block = engine._gather(values, act, chain, speed, demand, res)
+            engine.tally.step(act, res.train_voltage_v, dt)
             sources = (res.source_voltage_v, res.source_current_a, res.source_power_w)
             return new_speed, block, sources, res.status, res.max_load_factor
         self.steps += 1
@@ -256,7 +262,9 @@ class FusedStep:
             return None
         self.prepared += 1
         plan, move, accounts, onboard, gather = self._arguments(engine, act, buffers)
-        args = step_args(plan, call.args, move, accounts, onboard, gather, (of_track, track, cond))
+        tally = (engine.dt, *engine.tally.excursions)
+        args = step_args(plan, call.args, move, accounts, onboard, gather, (of_track, track, cond),
+                         tally)  # fmt: skip
         return _Lane(engine.slots.version, engine.driver.active_slots, supply, call, args,
                      plan[0], plan[1], move[0])  # fmt: skip
 

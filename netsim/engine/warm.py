@@ -8,13 +8,14 @@ pay it: in the run's stepping time, and in the live service as queries waiting f
 step (numba keeps one compiled variant per set of types):
 
 - the step's head (:mod:`netsim.engine.head`: SUMO's state into the trains', the signals),
-  the physics kernels (``plan_step`` … ``advance``), the signals' and the record's on the
-  engine's own arrays with no train (``trains`` empty: nothing is read or written);
+  the physics kernels (``plan_step`` … ``advance``), the signals', the record's and the
+  tally's on the engine's own arrays with no train (``trains`` empty: nothing is read or
+  written);
 - the power solver's general and steady paths, and the energy ledger's, on a copy of the
   solver and of the ledger with one train for two solves, so that the run's own warm start,
   storage and accounts are untouched; then the fused steady step
   (:mod:`netsim.engine.steady_step`) with that train on those copies and copies of the
-  trains' state, driver and commands; where a collapse is searched in the kernel (diodes
+  trains' state, driver, commands and tally; where a collapse is searched in the kernel (diodes
   alone, no limitation tables), two collapsing solves on another copy.
 """
 
@@ -63,6 +64,7 @@ def warm_up(engine: Engine) -> None:
     move_step(fleet, st, plan, ctx, trains=none, line=(empty, empty))
     st.time_s = time_s  # (advancing no train still counts the step's time)
     engine._signals(none, none, empty)
+    engine.tally.step(none, empty, dt)
     gather_trains(
         np.empty((len(TRAIN_COLUMNS), 0)), none, chainage_m=empty, speed_m_per_s=empty,
         state_values=st.values, plan_values=plan.values, requested_power_w=empty,
@@ -82,10 +84,13 @@ def _warm_steady_step(  # noqa: PLR0917
 ) -> None:
     """The fused steady step (``netsim.engine.steady_step.FusedStep``) once, with the probe
     train in slot ``slot``, on a copy of the engine that has its own trains' state, driver,
-    commands and fused step and the probe's solver and ledger (warm from its solves)."""
+    commands, tally and fused step and the probe's solver and ledger (warm from its
+    solves)."""
     assert engine.supply is not None
     probe = copy.copy(engine)
-    probe.state, probe.driver, probe.cmd = copy.deepcopy((engine.state, engine.driver, engine.cmd))
+    probe.state, probe.driver, probe.cmd, probe.tally = copy.deepcopy(
+        (engine.state, engine.driver, engine.cmd, engine.tally)
+    )
     probe.supply = dataclasses.replace(engine.supply, solver=solver, ledger=ledger)
     probe._lim, probe._lim_version = None, -1
     probe.fused_step = FusedStep()

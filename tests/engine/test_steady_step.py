@@ -59,6 +59,8 @@ def _same_runs(fused: Engine, rec_f: ListSink, apart: Engine, rec_a: ListSink) -
     np.testing.assert_array_equal(fused.state.energy.values, apart.state.energy.values)
     assert fused.state.time_s == apart.state.time_s
     np.testing.assert_array_equal(fused.storage_soc(), apart.storage_soc())
+    for x, y in zip(fused.tally.excursions, apart.tally.excursions, strict=True):
+        np.testing.assert_array_equal(x, y)
     _same_solves(fused.last_solve, apart.last_solve)
 
 

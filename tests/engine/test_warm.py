@@ -62,11 +62,14 @@ def test_the_warm_up_changes_nothing_of_the_run(cache_dir: Path, tmp_path: Path)
         engine = Engine(model, traffic, vehicles, sinks=[sink], warm=warm)
         engine.run()
         assert engine.ledger is not None
-        runs.append((sink.records, engine.ledger.summary_kwh(), engine.state.values.copy()))
-    (rec_a, kwh_a, st_a), (rec_b, kwh_b, st_b) = runs
+        tally = [a.copy() for a in engine.tally.excursions]
+        runs.append((sink.records, engine.ledger.summary_kwh(), engine.state.values.copy(), tally))
+    (rec_a, kwh_a, st_a, tally_a), (rec_b, kwh_b, st_b, tally_b) = runs
     assert len(rec_a) == len(rec_b) > 100
     for a, b in zip(rec_a, rec_b, strict=True):
         np.testing.assert_array_equal(a.train_values, b.train_values)
         np.testing.assert_array_equal(a.substation_power_w, b.substation_power_w)
     assert kwh_a == kwh_b
     np.testing.assert_array_equal(st_a, st_b)
+    for x, y in zip(tally_a, tally_b, strict=True):
+        np.testing.assert_array_equal(x, y)
