@@ -14,7 +14,9 @@ Cases (``--case NAME`` runs one and prints its JSON):
                 ``steady_calls.resume`` (the steps the general path solves, the second
                 those going on from the fused call's pass) and in the fused steady
                 step's compiled call (``netsim.engine.steady_step``: the trains' plan,
-                the steady solve, their motion and the ledger's step, in most steps)
+                the steady solve, their motion and the ledger's step, in most steps;
+                since session 22 most of those calls make the step's head too,
+                ``headed_step``)
 * ``sumo``      SUMO alone: same network and routes, vehicles driven by SUMO itself
 * ``sumo-ohw``  SUMO with device elecHybrid on every train, its substations and
                 overhead wire built from the scenario (``sumo_overhead.py``), solver on
@@ -160,6 +162,7 @@ def coupled_run(
             from netsim.engine import steady_step
 
             clock.wrap(steady_step, "steady_step", "steady_step")
+            clock.wrap(steady_step, "headed_step", "steady_step")  # (with the head: one timer)
             clock.wrap(engine.solver.steady_calls, "resume", "solver.resume")
         marks: dict[str, Any] = {}
         running: list[int] = []

@@ -111,6 +111,7 @@ def parts(window: tuple[float, float] = QUICK) -> None:
         clock.wrap(engine, "head", "head (sync, signals)")
         clock.wrap(engine, "_signals", "signals (apart)")
         clock.wrap(steady_step, "steady_step", "the fused step's call")
+        clock.wrap(steady_step, "headed_step", "the call with the head")
         n0, t = engine.steps, time.perf_counter()
         engine.run()
         wall, n = time.perf_counter() - t, engine.steps - n0

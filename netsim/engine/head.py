@@ -88,27 +88,30 @@ class StepHead:
     ) -> int:
         """:func:`step_head` for ``engine``'s running trains ``act`` (``buffers``: their
         read buffers; ``entered``: trains entered this step)."""
+        args = self.arguments(engine, act, buffers)
+        self.entered[0] = entered
+        count = int(step_head(args))
+        self.counted(count)
+        return count
+
+    def arguments(self, engine: Engine, act: NDArray[np.intp], buffers: Buffers) -> Any:
+        """The ``HeadArgs`` of ``engine``'s running trains ``act`` (made again when they
+        change; ``buffers``: their read buffers), whose ``entered`` is :attr:`entered`."""
         version = engine.slots.version
         if self._version != version:
-            self._args = self._make(engine, act, buffers)
+            track, chain, speed, stopped = buffers
+            st, fleet = engine.state, engine.model.fleet
+            sync = (st.energy.values, st.values, act, speed, chain, fleet.per_train)
+            self._args = head_args(sync, engine._signal_args(act, track, chain),
+                                   engine.was_stopped, stopped, act, self.entered)  # fmt: skip
             self._version = version
-        self.entered[0] = entered
+        return self._args
+
+    def counted(self, count: int) -> None:
+        """A step's head made (by :meth:`__call__`, or with the fused step,
+        ``FusedStep.headed``) with this answer."""
         self.steps += 1
-        count = int(step_head(self._args))
         if count == STOPS_CHANGED:
             self.stops_changed += 1
         elif count:
             self.signals_changed += 1
-        return count
-
-    def _make(
-        self,
-        engine: Engine,
-        act: NDArray[np.intp],
-        buffers: Buffers,
-    ) -> Any:
-        track, chain, speed, stopped = buffers
-        st, fleet = engine.state, engine.model.fleet
-        sync = (st.energy.values, st.values, act, speed, chain, fleet.per_train)
-        return head_args(sync, engine._signal_args(act, track, chain), engine.was_stopped,
-                         stopped, act, self.entered)  # fmt: skip

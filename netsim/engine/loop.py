@@ -51,7 +51,7 @@ from netsim.engine.profile import LineGeometry, VoltageProfile
 from netsim.engine.record import TRAIN_COLUMNS, StepRecord
 from netsim.engine.sinks import RunOutcome, Sink
 from netsim.engine.slots import TrainSlots
-from netsim.engine.steady_step import FusedStep
+from netsim.engine.steady_step import Answer, FusedStep
 from netsim.engine.stops import StopPlan
 from netsim.engine.supply import LiveSupply, PowerState
 from netsim.engine.tally import Tally
@@ -425,15 +425,23 @@ class Engine:
             self.steps += 1
             return None
         ids = self.slots.active_ids
-        track, chain, speed, stopped, cond, demand = self._running()
+        running = self._running()
+        track, chain, speed, stopped, cond, demand = running
         self.traffic.read(ids, track=track, chainage_m=chain, speed_m_per_s=speed, stopped=stopped)
-        st, fleet, model = self.state, self.model.fleet, self.model
         # SUMO's speeds and positions become the trains'; then, unless a stop began or ended
-        # or a train entered, the red signals ahead (one compiled call, netsim.engine.head)
-        if self.use_head:
+        # or a train entered, the red signals ahead (one compiled call, netsim.engine.head;
+        # where the fused step's lane holds, in its call, which then makes the step too)
+        steady: Answer | None = None
+        headed = None
+        if self.use_head and self.fused:
+            headed = self.fused_step.headed(self, act, running, bool(new))
+        if headed is not None:
+            count, steady = headed
+        elif self.use_head:
             count = self.head(self, act, (track, chain, speed, stopped), bool(new))
         else:  # (the same as separate calls)
-            sync_from_sumo(fleet, st, speed_m_per_s=speed, position_m=chain, trains=act)
+            sync_from_sumo(self.model.fleet, self.state, speed_m_per_s=speed, position_m=chain,
+                           trains=act)  # fmt: skip
             count = STOPS_CHANGED
         if count == STOPS_CHANGED:
             self._stops(act, stopped, new)
@@ -443,10 +451,10 @@ class Engine:
 
         # the physics works on the running trains only (slots not running keep their values);
         # held with the brakes where SUMO holds them (a stop)
-        steady = None
-        if self.fused:  # (it writes the trains' conductors into cond)
-            steady = self.fused_step(self, act, track, cond, chain, speed, stopped, demand)
+        if steady is None and self.fused:  # (it writes the trains' conductors into cond)
+            steady = self.fused_step(self, act, running)
         if steady is None:
+            st, fleet, model = self.state, self.model.fleet, self.model
             if self.power is not None:
                 cond[:] = self.power.conductor_of_track[track]  # (np.take with out=: 5x this)
             ctx, plan, demand = plan_step(

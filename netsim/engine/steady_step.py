@@ -32,6 +32,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from netsim.engine.gather import gather_args, gather_line
+from netsim.engine.head import step_head
 from netsim.engine.record import TRAIN_COLUMNS
 from netsim.engine.tally import tally_step
 from netsim.jit import call_arguments, njit
@@ -70,6 +71,9 @@ __all__ = ["FusedStep", "StepArgs", "steady_step", "step_args"]
 #: solve's sources' voltages, currents and powers, its status and load factor (as the
 #: engine's general path gives them)
 Answer = tuple[FloatArray, FloatArray, "Sources | None", str, float]
+#: the running trains' read buffers (track, chainage, speed, stopped), their conductors and
+#: their demand (``Engine._running``)
+Running = tuple[IntArray, FloatArray, FloatArray, NDArray[np.bool_], IntArray, FloatArray]
 #: the record block's row of the trains' chainages
 _CHAINAGE = TRAIN_COLUMNS.index("chainage_m")
 
@@ -80,15 +84,15 @@ _CHAINAGE = TRAIN_COLUMNS.index("chainage_m")
 StepArgsType, StepArgs = call_arguments(
     __name__,
     "StepArgs",
-    ["plan", "solve", "move", "ledger", "onboard", "gather", "tracks", "tally"],
+    ["plan", "solve", "move", "ledger", "onboard", "gather", "tracks", "tally", "head"],
 )
 
 
 @njit(cache=True)
 def step_args(plan: Any, solve: Any, move: Any, ledger: Any, onboard: Any, gather: Any,  # noqa: PLR0917
-              tracks: Any, tally: Any) -> Any:  # fmt: skip
+              tracks: Any, tally: Any, head: Any) -> Any:  # fmt: skip
     """A ``StepArgs`` of these."""
-    return StepArgs(plan, solve, move, ledger, onboard, gather, tracks, tally)
+    return StepArgs(plan, solve, move, ledger, onboard, gather, tracks, tally, head)
 
 
 @njit(cache=True, error_model="numpy")
@@ -133,6 +137,19 @@ def steady_step(args: Any) -> Any:
     return out, block
 
 
+@njit(cache=True, error_model="numpy")
+def headed_step(args: Any) -> Any:
+    """With ``args`` a ``StepArgs``: the step's head (``head.step_head(args.head)``), then,
+    where its count is 0 (nothing for Python between the head and the plan), the step
+    (:func:`steady_step`). The head's count, and the step's answer (where the count is not
+    0, none: a status 9 answer of no trains, and a 0 × 0 block)."""
+    count = step_head(args.head)
+    if count != 0:
+        return count, steady._fail(9), np.empty((0, 0))
+    out, block = steady_step(args)
+    return 0, out, block
+
+
 class _Lane(NamedTuple):
     """What a fused step of the same trains on the same supply and solver state reuses
     (:meth:`FusedStep._lane_for`): the keys it holds for, the solve's call, and the call's
@@ -164,49 +181,76 @@ class FusedStep:
         self.handed_over = 0  #: steps it handed to the general path after the plan
         self.resumed = 0  #: of them, solved by the steady passes going on from the call's
         self.prepared = 0  #: lanes made (the call's arguments built, the solve's prepared)
+        self.with_head = 0  #: steps whose head the call made too (:meth:`headed`)
         self._key: tuple[int, EnergyLedger, int] | None = None
         self._args: tuple[tuple[Any, ...], tuple[Any, ...], tuple[Any, ...], FloatArray,
                           tuple[Any, ...]]  # fmt: skip
         self._lane: _Lane | None = None
 
-    def __call__(  # noqa: PLR0917
-        self,
-        engine: Engine,
-        act: IntArray,
-        track: IntArray,
-        cond: IntArray,
-        chain: FloatArray,
-        speed: FloatArray,
-        stopped: NDArray[np.bool_],
-        buffer: FloatArray,
-    ) -> Answer | None:
-        """``plan_step``, the solve, ``move_step``, the ledger's step and the record's block
-        of ``engine``'s running trains ``act`` in one compiled call where the solve is
-        steady. None where the solver cannot take the step so (the plan is then not made:
-        the engine makes the step as separate calls). Where the solve turns out not steady,
-        the plan made, the rest of the step is made as separate calls from it (the record's
-        block is then None: the engine gathers it). ``track``, ``cond``, ``chain``,
-        ``speed``, ``stopped``, ``buffer``: the running trains' read, conductor and demand
-        buffers (the call writes the conductors of their tracks into ``cond``; the results
+    def __call__(self, engine: Engine, act: IntArray, running: Running) -> Answer | None:
+        """``plan_step``, the solve, ``move_step``, the ledger's step, the record's block
+        and the tally's step of ``engine``'s running trains ``act`` in one compiled call
+        where the solve is steady. None where the solver cannot take the step so (the plan
+        is then not made: the engine makes the step as separate calls). Where the solve
+        turns out not steady, the plan made, the rest of the step is made as separate
+        calls from it. ``running``: the running trains' read, conductor and demand buffers
+        (``Engine._running``; the call writes the conductors of their tracks, the results
         get a copy of the demand)."""
-        supply = engine.supply
-        if supply is None:
+        lane = self._valid(engine)
+        if lane is None:
+            lane = self._lane = self._lane_for(engine, act, running)
+            if lane is None:
+                return None
+        out, block = steady_step(lane.args)
+        return self._answer(engine, lane, act, running, out, block)
+
+    def headed(
+        self, engine: Engine, act: IntArray, running: Running, entered: bool
+    ) -> tuple[int, Answer | None] | None:
+        """The step's head (``head.step_head``; ``entered``: trains entered this step) and,
+        where it hands nothing to Python (no stop began or ended, no train entered, no red
+        signal ahead changed: its count 0), this call's step, in one compiled call
+        (:func:`headed_step`) while the lane holds: the head's count, and the answer (None
+        where the count is not 0: the engine makes the stops' and the signals' part, then
+        calls this again). None where the lane does not hold (nothing was made: the engine
+        makes the head as a separate call)."""
+        lane = self._valid(engine)
+        if lane is None:
             return None
-        lane = self._lane
+        head = engine.head
+        head.entered[0] = entered
+        count, out, block = headed_step(lane.args)
+        head.counted(count)
+        if count != 0:
+            return count, None
+        self.with_head += 1
+        return 0, self._answer(engine, lane, act, running, out, block)
+
+    def _valid(self, engine: Engine) -> _Lane | None:
+        """The lane, where it holds for this step: the same running trains, driver's target
+        slots, supply, and the solver's state the call was prepared from."""
+        lane, supply = self._lane, engine.supply
         if (
             lane is None
+            or supply is None
             or lane.version != engine.slots.version
             or lane.active != engine.driver.active_slots
             or lane.supply is not supply
             or not supply.solver.steady_calls.holds(lane.call)
         ):
-            buffers = (chain, speed, stopped, buffer)
-            lane = self._lane = self._lane_for(engine, supply, act, track, cond, buffers)
-            if lane is None:
-                return None
-        out, block = steady_step(lane.args)
+            return None
+        return lane
+
+    def _answer(  # noqa: PLR0917
+        self, engine: Engine, lane: _Lane, act: IntArray, running: Running, out: Any, block: Any
+    ) -> Answer:
+        """The step's answer from the call's: where its status is 0, the solver's state and
+        the ledger's rest from it (its result made when read, ``Engine.last_solve``), else
+        the general path from the plan (from the same state)."""
+        supply, dt = lane.supply, engine.dt
+        _, chain, speed, _, cond, buffer = running
         demand = buffer.copy()  # (a result's arrays are never written after it)
-        solver, dt = supply.solver, engine.dt
+        solver = supply.solver
         calls = solver.steady_calls
         if out[0] != 0:  # not steady: the general path from the plan (from the same state)
             self.handed_over += 1
@@ -239,21 +283,17 @@ class FusedStep:
         engine._keep(make, cond, block[_CHAINAGE], out[6], out[3][TR_U])
         return lane.speed, block, (src_v, src_i, src_f[SRC_POWER]), "ok", 1.0
 
-    def _lane_for(  # noqa: PLR0917
-        self,
-        engine: Engine,
-        supply: PowerState,
-        act: IntArray,
-        track: IntArray,
-        cond: IntArray,
-        buffers: tuple[FloatArray, FloatArray, NDArray[np.bool_], FloatArray],
-    ) -> _Lane | None:
+    def _lane_for(self, engine: Engine, act: IntArray, running: Running) -> _Lane | None:
         """The lane of this step (the solve's call prepared, ``SteadyCalls.call``, and the
-        call's arguments), or None where the solver cannot take the step so."""
+        call's arguments, the head's among them), or None where the solver cannot take
+        the step so."""
+        supply = engine.supply
+        if supply is None:
+            return None
         assert engine.power is not None
+        track, chain, speed, stopped, cond, demand = running
         of_track = engine.power.conductor_of_track
         cond[:] = of_track[track]
-        chain, _, _, demand = buffers
         lim, vmax = engine._limits(act)
         call = supply.solver.steady_calls.call(
             cond, chain, demand, max_voltage_v=vmax, limitation=lim, keys=act
@@ -261,10 +301,12 @@ class FusedStep:
         if call is None:
             return None
         self.prepared += 1
+        buffers = (chain, speed, stopped, demand)
         plan, move, accounts, onboard, gather = self._arguments(engine, act, buffers)
         tally = (engine.dt, *engine.tally.excursions)
+        head = engine.head.arguments(engine, act, (track, chain, speed, stopped))
         args = step_args(plan, call.args, move, accounts, onboard, gather, (of_track, track, cond),
-                         tally)  # fmt: skip
+                         tally, head)  # fmt: skip
         return _Lane(engine.slots.version, engine.driver.active_slots, supply, call, args,
                      plan[0], plan[1], move[0])  # fmt: skip
 

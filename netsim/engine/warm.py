@@ -98,8 +98,13 @@ def _warm_steady_step(  # noqa: PLR0917
     # (the call writes the trains' conductors from their tracks: a track on that conductor)
     track = np.flatnonzero(engine.power.conductor_of_track == cond[0])[:1].astype(np.intp)
     if track.size:
-        probe.fused_step(probe, slot, track, cond.copy(), pos, np.zeros(1),
-                         np.zeros(1, np.bool_), np.zeros(1))  # fmt: skip
+        # (the head's own: a step head of its own, on copies of what it writes)
+        probe.head = StepHead()
+        probe._red, probe._red_changed = engine._red.copy(), engine._red_changed.copy()
+        probe.was_stopped = engine.was_stopped.copy()
+        running = (track, pos, np.zeros(1), np.zeros(1, np.bool_), cond.copy(), np.zeros(1))
+        probe.fused_step(probe, slot, running)
+        probe.fused_step.headed(probe, slot, running, False)
 
 
 def _warm_power(engine: Engine) -> None:

@@ -130,6 +130,12 @@ def test_the_fused_step_gives_the_separate_calls_results(  # noqa: PLR0917
     assert apart.head.steps == 0
     assert fused.head.steps == _with_trains(rec_f)
     assert 0 < fused.head.stops_changed < 0.2 * fused.head.steps
+    # most steps' head was made in the fused step's call, with the step, where the call
+    # holds from one step to the next (the metro's storage units move the sources'
+    # parameters every step: its call is prepared again each step, after the head)
+    assert apart.fused_step.with_head == 0
+    if name.startswith("direttissima"):
+        assert fused.fused_step.with_head > 0.5 * fused.head.steps
     _same_runs(fused, rec_f, apart, rec_a)
 
 
