@@ -577,15 +577,18 @@ class Engine:
         """The step's record: the trains' ``block`` (:meth:`_gather`), the solve's sources'
         voltages, currents and powers (this network's, substations first; None: the ideal
         supply), its status and load factor."""
-        if sources is None:
+        supply = self.supply
+        if sources is None or supply is None:
             sub_v = sub_i = sub_p = sto_p = sto_soc = _EMPTY
+            ledger = None
         else:
             ns = self.n_substations
             src_v, src_i, src_p = sources
             sub_v, sub_i, sub_p, sto_p = src_v[:ns], src_i[:ns], src_p[:ns], src_p[ns:]
-            sto_soc = self.solver.storage.soc if self.solver is not None else _EMPTY
-            if self.supply is not None and not self.supply.complete:
+            sto_soc = supply.solver.storage.soc
+            if not supply.complete:
                 sub_v, sub_i, sub_p, sto_p, sto_soc = self._scatter(sub_v, sub_i, sub_p, sto_p)
+            ledger = supply.ledger
         rec = StepRecord(
             time_s=self.time_s,
             step_s=self.dt,
@@ -599,15 +602,15 @@ class Engine:
             storage_soc=sto_soc,
             status=status,
             load_factor=factor,
+            ledger=ledger,
         )
-        if sources is not None:
-            rec.ledger = self.ledger
-            due = self.profile_every and self.steps % self.profile_every == 0
-            if due and self.profile is not None:
-                last = self.last_solve
-                if last is not None:
-                    rec.profile_chainage_m = self.profile.chainage_m
-                    rec.profile_voltage_v = self.profile.evaluate(*last)
+        every = self.profile_every
+        if ledger is not None and every and self.steps % every == 0:
+            assert supply is not None
+            last = self.last_solve
+            if last is not None:
+                rec.profile_chainage_m = supply.profile.chainage_m
+                rec.profile_voltage_v = supply.profile.evaluate(*last)
         return rec
 
     def _scatter(

@@ -54,7 +54,7 @@ from netsim.power.steady import (
     TR_P,
     TR_U,
 )
-from netsim.power.steady_call import SteadyCall
+from netsim.power.steady_call import SteadyCall, finish
 from netsim.power.tables import FloatArray, IntArray
 from netsim.traffic import step_kernel
 from netsim.traffic.efforts import EffortPlan, ElectricalSplit, StepContext
@@ -74,8 +74,9 @@ Answer = tuple[FloatArray, FloatArray, "Sources | None", str, float]
 #: the running trains' read buffers (track, chainage, speed, stopped), their conductors and
 #: their demand (``Engine._running``)
 Running = tuple[IntArray, FloatArray, FloatArray, NDArray[np.bool_], IntArray, FloatArray]
-#: the record block's row of the trains' chainages
+#: the record block's rows of the trains' chainages and demands
 _CHAINAGE = TRAIN_COLUMNS.index("chainage_m")
+_REQUESTED = TRAIN_COLUMNS.index("requested_power_w")
 
 
 #: the fused step's arguments in one compiled object (``netsim.jit.call_arguments``): the
@@ -158,6 +159,7 @@ class _Lane(NamedTuple):
     version: int  # the slots' (the running trains')
     active: int  # the driver's target slots
     supply: PowerState
+    storage: bool  # the supply has storage units (their step follows the solve's)
     call: SteadyCall
     args: Any
     ctx: FloatArray
@@ -249,11 +251,11 @@ class FusedStep:
         the general path from the plan (from the same state)."""
         supply, dt = lane.supply, engine.dt
         _, chain, speed, _, cond, buffer = running
-        demand = buffer.copy()  # (a result's arrays are never written after it)
         solver = supply.solver
         calls = solver.steady_calls
         if out[0] != 0:  # not steady: the general path from the plan (from the same state)
             self.handed_over += 1
+            demand = buffer.copy()  # (a result's arrays are never written after it)
             values = lane.values
             effort = EffortPlan(dt_s=dt, values=values, electrical=ElectricalSplit(values))
             # (the sources change modes: the solver's passes go on from the call's)
@@ -273,13 +275,14 @@ class FusedStep:
             return new_speed, block, sources, res.status, res.max_load_factor
         self.steps += 1
         engine.state.time_s += dt  # (as ``move_step``)
-        calls.finish(lane.call, out)
+        finish(solver, lane.call, out)
         src_f = out[5]
         src_v, src_i = src_f[SRC_U], src_f[SRC_CURRENT]
-        supply.ledger.added(dt, solver.advance_sources(src_v, src_i, dt))
-        # the result is made when read (``Engine.last_solve``); the chainages are the
-        # record's own row (the same values, never written after)
-        make = partial(calls.result, lane.call, out, demand)
+        storage = solver.advance_sources(src_v, src_i, dt) if lane.storage else None
+        supply.ledger.added(dt, storage)
+        # the result is made when read (``Engine.last_solve``); the demand and chainages
+        # are the record's own rows (the same values, never written after)
+        make = partial(calls.result, lane.call, out, block[_REQUESTED])
         engine._keep(make, cond, block[_CHAINAGE], out[6], out[3][TR_U])
         return lane.speed, block, (src_v, src_i, src_f[SRC_POWER]), "ok", 1.0
 
@@ -307,8 +310,9 @@ class FusedStep:
         head = engine.head.arguments(engine, act, (track, chain, speed, stopped))
         args = step_args(plan, call.args, move, accounts, onboard, gather, (of_track, track, cond),
                          tally, head)  # fmt: skip
-        return _Lane(engine.slots.version, engine.driver.active_slots, supply, call, args,
-                     plan[0], plan[1], move[0])  # fmt: skip
+        storage = bool(supply.solver.storage.table.ids)
+        return _Lane(engine.slots.version, engine.driver.active_slots, supply, storage, call,
+                     args, plan[0], plan[1], move[0])  # fmt: skip
 
     def _arguments(
         self,

@@ -198,11 +198,7 @@ class SteadyCalls:
             and call.sp is solver.storage.source_params(solver.net.tables.substations)
         )
 
-    def finish(self, call: SteadyCall, out: Any) -> None:
-        """The solver's state after a :meth:`call` whose status is 0 (:func:`finish`)."""
-        finish(self.solver, call, out)
-
     def result(self, call: SteadyCall, out: Any, power_w: FloatArray) -> PowerResult:
         """The result of a :meth:`call` whose status is 0, as ``PowerSolver.solve`` gives
-        it (:func:`result`; :meth:`finish` took the solver's state from it)."""
+        it (:func:`result`; :func:`finish` took the solver's state from it)."""
         return result(call, out, power_w=power_w, onboard=self.solver._zeros(power_w.size))
