@@ -54,7 +54,7 @@ from netsim.power.steady import (
     TR_P,
     TR_U,
 )
-from netsim.power.steady_call import SteadyCall, finish
+from netsim.power.steady_call import SteadyCall, finish, result
 from netsim.power.tables import FloatArray, IntArray
 from netsim.traffic import step_kernel
 from netsim.traffic.efforts import EffortPlan, ElectricalSplit, StepContext
@@ -124,6 +124,16 @@ def steady_step(args: Any) -> Any:
     out = steady._step(*solve)
     if out[0] != 0:
         return out, np.empty((0, 0))
+    return out, steady_tail(args, out)
+
+
+@njit(cache=True, error_model="numpy")
+def steady_tail(args: Any, out: Any) -> Any:
+    """The rest of a steady step after its solve, from the steady kernel's answer ``out``
+    (status 0: :func:`steady_step`'s pass, or the passes that went on from it,
+    ``SteadyCalls.resume``): the motion, the ledger's step, the solver's next warm start
+    written into the solve's own, the record's block (returned) and the tally's step."""
+    solve, act = args.solve, args.plan[3]
     tr_i, tr_f, src_f, cat_loss, rail_loss = out[2], out[3], out[5], out[7], out[8]
     u, p = tr_f[TR_U], tr_f[TR_P]
     step_kernel.move_line(args.move, u, p)
@@ -135,7 +145,7 @@ def steady_step(args: Any) -> Any:
     solve[ARG_WARM][:] = u
     block = gather_line(args.gather, solve[LINE_P], p, u, tr_f[TR_I], tr_f[TR_CURTAILED])
     tally_step(act, u, *args.tally)
-    return out, block
+    return block
 
 
 @njit(cache=True, error_model="numpy")
@@ -160,6 +170,7 @@ class _Lane(NamedTuple):
     active: int  # the driver's target slots
     supply: PowerState
     storage: bool  # the supply has storage units (their step follows the solve's)
+    onboard: FloatArray  # the trains' on-board absorption in the results: zeros
     call: SteadyCall
     args: Any
     ctx: FloatArray
@@ -246,45 +257,53 @@ class FusedStep:
     def _answer(  # noqa: PLR0917
         self, engine: Engine, lane: _Lane, act: IntArray, running: Running, out: Any, block: Any
     ) -> Answer:
-        """The step's answer from the call's: where its status is 0, the solver's state and
-        the ledger's rest from it (its result made when read, ``Engine.last_solve``), else
-        the general path from the plan (from the same state)."""
+        """The step's answer from the call's: where its status is 0, or the sources change
+        modes and the steady passes going on from it solve the step
+        (``SteadyCalls.resume``: then the rest of the step in one compiled call,
+        :func:`steady_tail`), the solver's state and the ledger's rest from it (its result
+        made when read, ``Engine.last_solve``); else the general path from the plan (from
+        the same state)."""
         supply, dt = lane.supply, engine.dt
-        _, chain, speed, _, cond, buffer = running
         solver = supply.solver
-        calls = solver.steady_calls
-        if out[0] != 0:  # not steady: the general path from the plan (from the same state)
+        src_mode = lane.call.src_mode
+        if out[0] != 0:  # not steady
             self.handed_over += 1
-            demand = buffer.copy()  # (a result's arrays are never written after it)
-            values = lane.values
-            effort = EffortPlan(dt_s=dt, values=values, electrical=ElectricalSplit(values))
-            # (the sources change modes: the solver's passes go on from the call's)
-            res = calls.resume(lane.call, out, demand)
-            if res is not None:
-                self.resumed += 1
-                engine._account(res, act, cond, chain)
-            else:
-                res = engine._power(act, cond, chain, demand=demand)
-                assert res is not None
-            line = (res.train_voltage_v, res.train_power_w)
-            fleet, st = engine.model.fleet, engine.state
-            new_speed = move_step(fleet, st, effort, StepContext(lane.ctx), trains=act, line=line)
-            block = engine._gather(values, act, chain, speed, demand, res)
-            engine.tally.step(act, res.train_voltage_v, dt)
-            sources = (res.source_voltage_v, res.source_current_a, res.source_power_w)
-            return new_speed, block, sources, res.status, res.max_load_factor
-        self.steps += 1
+            resumed = solver.steady_calls.resume(lane.call, out)
+            if resumed is None:
+                return self._general(engine, lane, act, running)
+            self.resumed += 1
+            src_mode, out = resumed
+            block = steady_tail(lane.args, out)
+        else:
+            self.steps += 1
         engine.state.time_s += dt  # (as ``move_step``)
-        finish(solver, lane.call, out)
+        finish(solver, lane.call, out, src_mode)
         src_f = out[5]
         src_v, src_i = src_f[SRC_U], src_f[SRC_CURRENT]
         storage = solver.advance_sources(src_v, src_i, dt) if lane.storage else None
         supply.ledger.added(dt, storage)
         # the result is made when read (``Engine.last_solve``); the demand and chainages
         # are the record's own rows (the same values, never written after)
-        make = partial(calls.result, lane.call, out, block[_REQUESTED])
-        engine._keep(make, cond, block[_CHAINAGE], out[6], out[3][TR_U])
+        make = partial(result, out, src_mode, power_w=block[_REQUESTED], onboard=lane.onboard)
+        engine._keep(make, running[4], block[_CHAINAGE], out[6], out[3][TR_U])
         return lane.speed, block, (src_v, src_i, src_f[SRC_POWER]), "ok", 1.0
+
+    def _general(self, engine: Engine, lane: _Lane, act: IntArray, running: Running) -> Answer:
+        """The step by the general path from the call's plan (from the same state: the call
+        changed nothing else), the motion and the rest as separate calls."""
+        _, chain, speed, _, cond, buffer = running
+        dt, values = engine.dt, lane.values
+        demand = buffer.copy()  # (a result's arrays are never written after it)
+        effort = EffortPlan(dt_s=dt, values=values, electrical=ElectricalSplit(values))
+        res = engine._power(act, cond, chain, demand=demand)
+        assert res is not None
+        line = (res.train_voltage_v, res.train_power_w)
+        fleet, st = engine.model.fleet, engine.state
+        new_speed = move_step(fleet, st, effort, StepContext(lane.ctx), trains=act, line=line)
+        block = engine._gather(values, act, chain, speed, demand, res)
+        engine.tally.step(act, res.train_voltage_v, dt)
+        sources = (res.source_voltage_v, res.source_current_a, res.source_power_w)
+        return new_speed, block, sources, res.status, res.max_load_factor
 
     def _lane_for(self, engine: Engine, act: IntArray, running: Running) -> _Lane | None:
         """The lane of this step (the solve's call prepared, ``SteadyCalls.call``, and the
@@ -311,8 +330,8 @@ class FusedStep:
         args = step_args(plan, call.args, move, accounts, onboard, gather, (of_track, track, cond),
                          tally, head)  # fmt: skip
         storage = bool(supply.solver.storage.table.ids)
-        return _Lane(engine.slots.version, engine.driver.active_slots, supply, storage, call,
-                     args, plan[0], plan[1], move[0])  # fmt: skip
+        return _Lane(engine.slots.version, engine.driver.active_slots, supply, storage,
+                     np.zeros(act.size), call, args, plan[0], plan[1], move[0])  # fmt: skip
 
     def _arguments(
         self,

@@ -14,9 +14,10 @@ step (numba keeps one compiled variant per set of types):
 - the power solver's general and steady paths, and the energy ledger's, on a copy of the
   solver and of the ledger with one train for two solves, so that the run's own warm start,
   storage and accounts are untouched; then the fused steady step
-  (:mod:`netsim.engine.steady_step`) with that train on those copies and copies of the
-  trains' state, driver, commands and tally; where a collapse is searched in the kernel (diodes
-  alone, no limitation tables), two collapsing solves on another copy.
+  (:mod:`netsim.engine.steady_step`, with and without the step's head, and the rest of a
+  step after resumed passes, ``steady_tail``) with that train on those copies and copies
+  of the trains' state, driver, commands and tally; where a collapse is searched in the
+  kernel (diodes alone, no limitation tables), two collapsing solves on another copy.
 """
 
 from __future__ import annotations
@@ -30,7 +31,7 @@ import numpy as np
 from netsim.engine.gather import gather_trains
 from netsim.engine.head import StepHead
 from netsim.engine.record import TRAIN_COLUMNS
-from netsim.engine.steady_step import FusedStep
+from netsim.engine.steady_step import FusedStep, steady_step, steady_tail
 from netsim.power import kernel as power_kernel
 from netsim.power import laws, newton, steady, terminal_newton
 from netsim.traffic.step import move_step, plan_step
@@ -105,6 +106,13 @@ def _warm_steady_step(  # noqa: PLR0917
         running = (track, pos, np.zeros(1), np.zeros(1, np.bool_), cond.copy(), np.zeros(1))
         probe.fused_step(probe, slot, running)
         probe.fused_step.headed(probe, slot, running, False)
+        # the rest of a step after passes that went on from the call's, called from Python
+        # (``FusedStep._answer``): with a step's answer as the call's
+        lane = probe.fused_step._lane
+        if lane is not None:
+            out, _ = steady_step(lane.args)
+            if out[0] == 0:
+                steady_tail(lane.args, out)
 
 
 def _warm_power(engine: Engine) -> None:

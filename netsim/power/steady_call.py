@@ -35,7 +35,6 @@ from netsim.power.steady import (
     LINE_P,
     Packed,
     Static,
-    _adopt,
     _passes,
     _power_result,
     _seen,
@@ -93,24 +92,27 @@ def prepare(
                       src_mode, sp, static, lim)  # fmt: skip
 
 
-def finish(solver: PowerSolver, call: SteadyCall, out: Any) -> None:
-    """The solver's state after a :func:`prepare`d call that solved the step (status 0), as
-    ``steady_solve`` leaves it (its result: :func:`result`). The solver's warm start is
-    the call's own warm-start arrays (``ARG_TR_MODE``, ``ARG_WARM``: the solver's, which
-    nothing else holds), into which the compiled step wrote the answer's modes and voltages
-    (``steady_step``), so that the same call can be made again at the next instant
-    (:class:`SteadyCalls`)."""
+def finish(solver: PowerSolver, call: SteadyCall, out: Any, src_mode: IntArray) -> None:
+    """The solver's state after a :func:`prepare`d call's step, solved (status 0) at
+    ``src_mode`` (the call's own, or the modes the passes going on from it ended in,
+    :meth:`SteadyCalls.resume`), as ``steady_solve`` leaves it (its result:
+    :func:`result`). The solver's warm start is the call's own warm-start arrays
+    (``ARG_TR_MODE``, ``ARG_WARM``: the solver's, which nothing else holds), into which the
+    compiled step wrote the answer's modes and voltages (``steady_step``), so that the same
+    call can be made again at the next instant (:class:`SteadyCalls`)."""
     assert out[0] == 0
     into = (call.args[ARG_TR_MODE], call.args[ARG_WARM])
-    _take(solver, out[2], out[3], out[6], call.src_mode, into)
+    _take(solver, out[2], out[3], out[6], src_mode, into)
 
 
-def result(call: SteadyCall, out: Any, *, power_w: FloatArray, onboard: FloatArray) -> PowerResult:
-    """The result of a :func:`prepare`d call that solved the step (status 0), as
+def result(
+    out: Any, src_mode: IntArray, *, power_w: FloatArray, onboard: FloatArray
+) -> PowerResult:
+    """The result of a step a :func:`prepare`d call solved (status 0) at ``src_mode``, as
     ``steady_solve`` gives it. It may be made later (after other calls): ``out``'s arrays
-    are the call's answer, never written after it."""
-    return _power_result(Packed(*out[2:]), power_w=power_w, onboard=onboard,
-                         src_mode=call.src_mode, iters=out[1])  # fmt: skip
+    are the answer's, never written after it."""
+    return _power_result(Packed(*out[2:]), power_w=power_w, onboard=onboard, src_mode=src_mode,
+                         iters=out[1])  # fmt: skip
 
 
 class SteadyCalls:
@@ -136,8 +138,9 @@ class SteadyCalls:
         """The steady kernel's first pass of this instant, for a compiled step to make, as
         ``PowerSolver.solve`` with these arguments (no on-board storage, warm) would make
         it; ``line_p`` is the demand, which may be written until the call. None: ``solve``
-        takes the step. The call's answer goes to :meth:`result` if its status is 0, else
-        the step to ``solve`` (from the same state: the call changed none of it). The same
+        takes the step. The call's answer goes to :func:`finish` and :func:`result` if its
+        status is 0, to :meth:`resume` if it is 6, else the step to ``solve`` (from the same
+        state: the call changed none of it). The same
         call is given again while the same arrays come in and it holds the solver's state
         (:meth:`holds`); the compiled step that makes it empties its record of mode sets
         tried (``ARG_SEEN``'s count) first, each instant."""
@@ -171,22 +174,23 @@ class SteadyCalls:
             self._kept = (prepared, given)
         return prepared
 
-    def resume(self, call: SteadyCall, out: Any, power_w: FloatArray) -> PowerResult | None:
+    def resume(self, call: SteadyCall, out: Any) -> tuple[IntArray, Any] | None:
         """Where a :meth:`call`'s status is 6 (the sources change modes), the steady passes
         ``PowerSolver.solve`` would make with the same arguments, the first being the call's
-        (``out``: not made again), and its result. None where ``solve`` must take the step:
-        another status, or passes that end in the general path's case (nothing of the
-        solver's state was changed then: ``solve`` makes the step from the same state)."""
+        (``out``: not made again): the source modes they end in and their answer (as the
+        call's, status 0; to :func:`finish` and :func:`result`). None where ``solve`` must
+        take the step: another status, or passes that end in the general path's case
+        (nothing of the solver's state was changed: ``solve`` makes the step from the same
+        state)."""
         if out[0] != 6:
             return None
-        solver, a = self.solver, call.args
-        got = _passes(solver, call.sp, call.static, call.lim, call.src_mode, a[ARG_TR_MODE],
-                      a[ARG_WARM], first=(out, a[ARG_SEEN]))  # fmt: skip
+        a = call.args
+        got = _passes(self.solver, call.sp, call.static, call.lim, call.src_mode,
+                      a[ARG_TR_MODE], a[ARG_WARM], first=(out, a[ARG_SEEN]))  # fmt: skip
         if got is None:
             return None
         _, src_mode, iters, pk = got
-        return _adopt(solver, pk, power_w=power_w, onboard=solver._zeros(power_w.size),
-                      src_mode=src_mode, iters=iters)  # fmt: skip
+        return src_mode, (0, iters, *pk)
 
     def holds(self, call: SteadyCall) -> bool:
         """Whether ``call`` holds the solver's state now."""
@@ -197,8 +201,3 @@ class SteadyCalls:
             and call.src_mode is solver._src_mode
             and call.sp is solver.storage.source_params(solver.net.tables.substations)
         )
-
-    def result(self, call: SteadyCall, out: Any, power_w: FloatArray) -> PowerResult:
-        """The result of a :meth:`call` whose status is 0, as ``PowerSolver.solve`` gives
-        it (:func:`result`; :func:`finish` took the solver's state from it)."""
-        return result(call, out, power_w=power_w, onboard=self.solver._zeros(power_w.size))
