@@ -199,6 +199,9 @@ class FusedStep:
         self._args: tuple[tuple[Any, ...], tuple[Any, ...], tuple[Any, ...], FloatArray,
                           tuple[Any, ...]]  # fmt: skip
         self._lane: _Lane | None = None
+        #: the lane's source modes now, in an array never written (the call's own are
+        #: written where it is made for new modes; a result keeps these)
+        self._modes = np.zeros(0, np.int64)
 
     def __call__(self, engine: Engine, act: IntArray, running: Running) -> Answer | None:
         """``plan_step``, the solve, ``move_step``, the ledger's step, the record's block
@@ -265,19 +268,24 @@ class FusedStep:
         the same state)."""
         supply, dt = lane.supply, engine.dt
         solver = supply.solver
-        src_mode = lane.call.src_mode
+        src_mode = self._modes
         if out[0] != 0:  # not steady
             self.handed_over += 1
             resumed = solver.steady_calls.resume(lane.call, out)
             if resumed is None:
                 return self._general(engine, lane, act, running)
             self.resumed += 1
-            src_mode, out = resumed
+            ms, src_mode, out = resumed
             block = steady_tail(lane.args, out)
+            # the call made for the new modes in place: the lane holds at the next step
+            held = src_mode
+            if solver.steady_calls.switch(lane.call, src_mode, ms):
+                held, self._modes = lane.call.src_mode, src_mode
         else:
             self.steps += 1
+            held = lane.call.src_mode
         engine.state.time_s += dt  # (as ``move_step``)
-        finish(solver, lane.call, out, src_mode)
+        finish(solver, lane.call, out, held)
         src_f = out[5]
         src_v, src_i = src_f[SRC_U], src_f[SRC_CURRENT]
         storage = solver.advance_sources(src_v, src_i, dt) if lane.storage else None
@@ -330,6 +338,7 @@ class FusedStep:
         args = step_args(plan, call.args, move, accounts, onboard, gather, (of_track, track, cond),
                          tally, head)  # fmt: skip
         storage = bool(supply.solver.storage.table.ids)
+        self._modes = call.src_mode.copy()
         return _Lane(engine.slots.version, engine.driver.active_slots, supply, storage,
                      np.zeros(act.size), call, args, plan[0], plan[1], move[0])  # fmt: skip
 

@@ -43,7 +43,7 @@ from netsim.power.steady import (
     _step_args,
     _take,
 )
-from netsim.power.steady_modes import NONE, mode_set
+from netsim.power.steady_modes import NONE, ModeSet, mode_set
 from netsim.power.tables import FloatArray, IntArray
 
 if TYPE_CHECKING:
@@ -63,6 +63,9 @@ class SteadyCall(NamedTuple):
     sp: L.SourceParams
     static: Static
     lim: Any
+    #: the source modes' formulation in the arguments, where the call owns its arrays
+    #: (:meth:`SteadyCalls.switch` writes another mode set's into them); else None
+    ms: ModeSet | None = None
 
 
 def prepare(
@@ -71,13 +74,17 @@ def prepare(
     position_m: FloatArray,
     line_p: FloatArray,
     lim: Any,
+    *,
+    own: bool = False,
 ) -> SteadyCall | None:
     """``steady_solve``'s first pass as a call of ``steady._step`` that another compiled
     step makes (``netsim.engine.steady_step``), which hands its answer to :func:`finish`;
-    None where ``steady_solve`` would hand over before that pass, or would need Python after it (a
-    formulation whose answer is verified on the full netlist). ``line_p`` may be written
-    until the call (the trains' demand, planned in the same compiled step). A status other
-    than 0 is the general path's step (``solver.solve`` from the same state)."""
+    None where ``steady_solve`` would hand over before that pass, or would need Python
+    after it (a formulation whose answer is verified on the full netlist). ``line_p`` may
+    be written until the call (the trains' demand, planned in the same compiled step). A
+    status other than 0 is the general path's step (``solver.solve`` from the same
+    state). ``own``: the call's formulation arrays are copies of its own (the mode set's
+    are the solver's caches'), so that :meth:`SteadyCalls.switch` can write into them."""
     start = _start(solver, conductor)
     if start is None:
         return None
@@ -86,10 +93,19 @@ def prepare(
     ms = mode_set(solver, solver._fast, sp, src_mode)
     if ms is None or ms.verify:
         return None
+    owned = _owned(ms) if own else None
     static = _static(solver, sp, conductor, position_m, line_p, lim)
     seen = _seen(src_mode, prev_mode)
-    return SteadyCall(_step_args(solver, sp, static, ms, src_mode, prev_mode, warm, NONE, seen),
-                      src_mode, sp, static, lim)  # fmt: skip
+    args = _step_args(solver, sp, static, owned or ms, src_mode, prev_mode, warm, NONE, seen)
+    return SteadyCall(args, src_mode, sp, static, lim, owned)
+
+
+def _owned(ms: ModeSet) -> ModeSet:
+    """A copy of ``ms`` in arrays of its own."""
+    sources, p, a, b = ms.term
+    term = (sources.copy(), p.copy(), a.copy(), b.copy())
+    return ModeSet(ms.zf.copy(), ms.v0.copy(), ms.law_a.copy(), ms.law_b.copy(), term,
+                   ms.floating, ms.verify)  # fmt: skip
 
 
 def finish(solver: PowerSolver, call: SteadyCall, out: Any, src_mode: IntArray) -> None:
@@ -121,6 +137,7 @@ class SteadyCalls:
 
     def __init__(self, solver: PowerSolver) -> None:
         self.solver = solver
+        self.switched = 0  #: calls made for new source modes in place (:meth:`switch`)
         #: the last call prepared, and what it was prepared with (keys, limits, conductors,
         #: positions, demand: the arrays themselves)
         self._kept: tuple[SteadyCall, tuple[Any, ...]] | None = None
@@ -164,7 +181,10 @@ class SteadyCalls:
             # one into them; a result's arrays are never written after it)
             solver._tr_mode, solver._tr_u = solver._tr_mode.copy(), solver._tr_u.copy()
         lim = solver._limits(conductor.size, max_voltage_v, 0.0, 0.0, limitation)
-        prepared = prepare(solver, conductor, position_m, line_p, lim)
+        # (a call that can last several instants owns its formulation: without storage
+        # units the sources' parameters do not move; with them a call lasts one instant)
+        own = not solver.storage.table.ids
+        prepared = prepare(solver, conductor, position_m, line_p, lim, own=own)
         if prepared is None or prepared.args[LINE_P] is not line_p:
             return None  # (a demand copied on the way would not be the one planned)
         # (the call reads the given arrays themselves, or views of them: in place is seen)
@@ -174,11 +194,12 @@ class SteadyCalls:
             self._kept = (prepared, given)
         return prepared
 
-    def resume(self, call: SteadyCall, out: Any) -> tuple[IntArray, Any] | None:
+    def resume(self, call: SteadyCall, out: Any) -> tuple[ModeSet, IntArray, Any] | None:
         """Where a :meth:`call`'s status is 6 (the sources change modes), the steady passes
         ``PowerSolver.solve`` would make with the same arguments, the first being the call's
-        (``out``: not made again): the source modes they end in and their answer (as the
-        call's, status 0; to :func:`finish` and :func:`result`). None where ``solve`` must
+        (``out``: not made again): the source modes they end in, their formulation, and
+        their answer (as the call's, status 0; to :func:`finish` and :func:`result`, and
+        the modes to :meth:`switch`). None where ``solve`` must
         take the step: another status, or passes that end in the general path's case
         (nothing of the solver's state was changed: ``solve`` makes the step from the same
         state)."""
@@ -189,8 +210,32 @@ class SteadyCalls:
                       a[ARG_TR_MODE], a[ARG_WARM], first=(out, a[ARG_SEEN]))  # fmt: skip
         if got is None:
             return None
-        _, src_mode, iters, pk = got
-        return src_mode, (0, iters, *pk)
+        ms, src_mode, iters, pk = got
+        return ms, src_mode, (0, iters, *pk)
+
+    def switch(self, call: SteadyCall, src_mode: IntArray, ms: ModeSet) -> bool:
+        """After :meth:`resume` ended in other source modes ``src_mode`` (their formulation
+        ``ms``), the call made for them in place, as :func:`prepare` would make it at the
+        next instant: its source modes and formulation written into its own arrays (its
+        warm start is written by the compiled step). Where it owns them, the new
+        formulation has the same kind and shapes (the base modes' has no linear laws, the
+        others' have), and ``steady_solve`` would start from those modes. True: done (the
+        call holds the solver's state once :func:`finish` is given ``call.src_mode``);
+        False: the call is as it was (the next instant's is prepared anew)."""
+        own = call.ms
+        if own is None or ms.verify or ms.floating != own.floating:
+            return False
+        if not call.sp.simple and L.on_delivery_limit(src_mode):
+            return False  # (``_start``: the general path's low starts apply)
+        pairs = ((own.zf, ms.zf), (own.v0, ms.v0), (own.law_a, ms.law_a),
+                 (own.law_b, ms.law_b), *zip(own.term, ms.term, strict=True))  # fmt: skip
+        if any(a.shape != b.shape or a.dtype != b.dtype for a, b in pairs):
+            return False
+        for a, b in pairs:
+            a[...] = b
+        call.src_mode[:] = src_mode
+        self.switched += 1
+        return True
 
     def holds(self, call: SteadyCall) -> bool:
         """Whether ``call`` holds the solver's state now."""

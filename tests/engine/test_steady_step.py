@@ -125,6 +125,10 @@ def test_the_fused_step_gives_the_separate_calls_results(  # noqa: PLR0917
         # most hand-overs are the sources changing modes: the passes go on from the call's
         step = fused.fused_step
         assert step.handed_over >= step.resumed > 0.5 * step.handed_over
+        # and a good part of them end with the call made for the new modes in place
+        assert fused.solver is not None and apart.solver is not None
+        assert fused.solver.steady_calls.switched > 0.2 * step.resumed
+        assert apart.solver.steady_calls.switched == 0
     # the head made every step with trains, most of them to the signals, and the stops'
     # part (a stop began or ended, a train entered) as separate calls where it had to
     assert apart.head.steps == 0
