@@ -86,7 +86,8 @@ class PowerSolver:
         self._v_fixed: FloatArray | None = None
         self._collapsed = False  # the last solve's status was voltage_collapse
         self._steady_net = steady_inputs(self) if self._fast is not None else ()
-        self._steady_mode: tuple[Any, ...] | None = None  # last source mode set (steady.py)
+        # the source mode sets' formulations (steady_modes.mode_set), for these parameters
+        self._steady_modes: tuple[Any, bytes, dict[bytes, Any]] | None = None
         #: the steady kernel's pass prepared for a compiled step outside the solver (the
         #: engine's fused steady step), and kept while it holds (steady_call.py)
         self.steady_calls = SteadyCalls(self)

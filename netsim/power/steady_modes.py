@@ -26,6 +26,8 @@ __all__ = ["NONE", "ModeSet", "mode_set"]
 
 #: an empty float array (an absent law or warm start)
 NONE = np.zeros(0)
+#: mode sets' formulations kept for one set of source parameters, at most
+_KEPT = 256
 
 
 @dataclass(frozen=True, slots=True)
@@ -53,11 +55,16 @@ def mode_set(
 ) -> ModeSet | None:
     """The formulation of the general path's first pass for ``src_mode`` (``FastCore.solve``:
     the mode network, else the power terminals', else the Woodbury elimination, which is left
-    to the general path, else the compensated one); the last one is kept on the solver."""
+    to the general path, else the compensated one); kept on the solver for these source
+    parameters (a hand-over's passes go through a few mode sets and back, step after step)."""
     key = src_mode.tobytes()
-    last = solver._steady_mode
-    if last is not None and last[0] is sp and last[1] == key and last[2] == sp.e_v.tobytes():
-        cached: ModeSet = last[3]
+    kept = solver._steady_modes
+    e_v = sp.e_v.tobytes()
+    if kept is None or kept[0] is not sp or kept[1] != e_v or len(kept[2]) >= _KEPT:
+        kept = solver._steady_modes = (sp, e_v, {})
+    sets = kept[2]
+    cached: ModeSet | None = sets.get(key)
+    if cached is not None:
         return cached
     out: ModeSet | None
     if bool(src_mode.any()):
@@ -76,7 +83,7 @@ def mode_set(
                 return None
     else:
         out = ModeSet(core.zf, core.base_voltages(sp), NONE, NONE)
-    solver._steady_mode = (sp, key, sp.e_v.tobytes(), out)
+    sets[key] = out
     return out
 
 
