@@ -149,6 +149,7 @@ def _newton(  # noqa: PLR0917 (numba: positional)
     f = np.empty(m)
     norm = _state(x, fixed, u_fixed, p, a, b, tab_u, tab_f, top, z, u0, u, i, col, f)
     jac = np.empty((m, m))
+    dx = np.empty(m)
     for it in range(1, 16):
         if norm <= tol:
             return 0, it - 1, u, i
@@ -157,7 +158,9 @@ def _newton(  # noqa: PLR0917 (numba: positional)
                 jac[k, ll] = z[k, ll] * col[ll]
             if not fixed[k]:
                 jac[k, k] += 1.0
-        dx = np.linalg.solve(jac, -f)
+            dx[k] = -f[k]
+        if not dense_solve(jac, dx):
+            return 2, it, x, i
         x_new = x + dx
         ratio = 1.0
         for k in range(m):
@@ -170,6 +173,41 @@ def _newton(  # noqa: PLR0917 (numba: positional)
             return 3, it, x, i
         x, norm = x_new, norm_new
     return 4, 15, x, i
+
+
+@njit(cache=True)
+def dense_solve(a: Any, b: Any) -> bool:
+    """Solve ``a x = b`` in place (``a`` becomes its LU factors, ``b`` the answer) by
+    Gaussian elimination with partial pivoting: the terminals' Newton systems, a few to a
+    few dozen unknowns, where LAPACK's call through ``np.linalg.solve`` (its copies, its
+    checks) cost more than the elimination. False where a pivot is zero or not finite
+    (singular, or a NaN in the system): ``a`` and ``b`` are then left part-way."""
+    n = b.size
+    for c in range(n):
+        p, best = c, abs(a[c, c])
+        for r in range(c + 1, n):
+            v = abs(a[r, c])
+            if v > best:
+                p, best = r, v
+        if not (best > 0.0 and np.isfinite(best)):
+            return False
+        if p != c:
+            for j in range(n):
+                a[c, j], a[p, j] = a[p, j], a[c, j]
+            b[c], b[p] = b[p], b[c]
+        inv = 1.0 / a[c, c]
+        for r in range(c + 1, n):
+            f = a[r, c] * inv
+            if f != 0.0:
+                for j in range(c + 1, n):
+                    a[r, j] -= f * a[c, j]
+                b[r] -= f * b[c]
+    for c in range(n - 1, -1, -1):
+        s = b[c]
+        for j in range(c + 1, n):
+            s -= a[c, j] * b[j]
+        b[c] = s / a[c, c]
+    return bool(np.isfinite(b).all())
 
 
 @njit(cache=True)
@@ -280,13 +318,11 @@ def damped_newton(  # noqa: PLR0917 (numba: positional)
                 for ll in range(m):
                     one = 1.0 if ll == k and not fixed[k] else 0.0
                     jac[k, ll] = z[k, ll] * col[ll] + one
-            try:
-                step = np.linalg.solve(jac, f)
-            except Exception:  # numba's solve raises on a singular or non-finite matrix
+            for k in range(m):
+                dx[k] = -f[k]
+            if not dense_solve(jac, dx):  # a singular or non-finite matrix
                 si[NR.I_SOLVED] = 0
                 continue
-            for k in range(m):
-                dx[k] = -step[k]
             for k in range(ncp):
                 dv[k] = dx[cp[k]]
         else:

@@ -240,9 +240,14 @@ class SteadyCalls:
     def holds(self, call: SteadyCall) -> bool:
         """Whether ``call`` holds the solver's state now."""
         solver, a = self.solver, call.args
+        # (a call that owns its formulation is one without storage units, whose sources'
+        # parameters do not move: ``call``'s ``own``)
         return (
             a[ARG_TR_MODE] is solver._tr_mode
             and a[ARG_WARM] is solver._tr_u
             and call.src_mode is solver._src_mode
-            and call.sp is solver.storage.source_params(solver.net.tables.substations)
+            and (
+                call.ms is not None
+                or call.sp is solver.storage.source_params(solver.net.tables.substations)
+            )
         )

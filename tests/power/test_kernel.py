@@ -315,3 +315,26 @@ def test_the_collapse_search_probes_in_the_kernel_give_the_reference_answer(
         results.append(res)
     assert in_kernel[0] >= 5  # the search's probes, with the kernel on
     _same(*results)
+
+
+@pytest.mark.parametrize("m", [1, 3, 8, 20])
+def test_the_newton_systems_elimination_solves_as_lapack_does(m: int) -> None:
+    """``kernel.dense_solve`` (the terminals' Newton steps) against numpy's LAPACK solve on
+    random systems that need pivoting (a zero on the diagonal), to rounding; a singular
+    system and one with a NaN are refused."""
+    rng = np.random.default_rng(m)
+    a = rng.normal(size=(m, m)) + m * np.eye(m)
+    if m > 1:
+        a[0, 0] = 0.0  # the first pivot is another row's
+    b = rng.normal(size=m)
+    x, work = b.copy(), a.copy()
+    assert kernel.dense_solve(work, x)
+    np.testing.assert_allclose(x, np.linalg.solve(a, b), rtol=1e-10, atol=1e-12)
+    np.testing.assert_allclose(a @ x, b, rtol=1e-10, atol=1e-10)
+    if m > 1:
+        singular = a.copy()
+        singular[1] = singular[0]
+        assert not kernel.dense_solve(singular, b.copy())
+    bad = a.copy()
+    bad[-1, -1] = np.nan
+    assert not kernel.dense_solve(bad, b.copy())

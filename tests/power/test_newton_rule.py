@@ -33,9 +33,18 @@ def _compiled(z: np.ndarray, u0: np.ndarray, p: np.ndarray, x0: np.ndarray) -> N
     return outcome(x, si)
 
 
+def _solve(jac: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+    """``jac⁻¹ rhs`` by the compiled driver's own elimination (``kernel.dense_solve``), on
+    copies: the same linear solve in both drivers (LAPACK's rounds differently)."""
+    a, x = jac.copy(), np.array(rhs, np.float64)
+    if not kernel.dense_solve(a, x):
+        raise np.linalg.LinAlgError("singular")
+    return x
+
+
 def _python(z: np.ndarray, u0: np.ndarray, p: np.ndarray, x0: np.ndarray) -> NewtonOutcome:
     """The same equations through the Python driver: residual and Jacobian from the
-    kernel's ``_state``, the step by numpy's solve."""
+    kernel's ``_state``, the step by the same elimination (:func:`_solve`)."""
     m = p.size
     tab_u, tab_f = np.zeros((m, 1)), np.ones((m, 1))
     fixed, u_fixed = np.zeros(m, np.bool_), np.zeros(m)
@@ -45,7 +54,7 @@ def _python(z: np.ndarray, u0: np.ndarray, p: np.ndarray, x0: np.ndarray) -> New
         u, i, col, f = np.empty(m), np.empty(m), np.empty(m), np.empty(m)
         kernel._state(x, fixed, u_fixed, p, NONE, NONE, tab_u, tab_f, top, z, u0, u, i, col, f)
         jac = z * col + np.eye(m)
-        return f, lambda rhs: np.linalg.solve(jac, rhs), u[np.abs(p) > 0.0]
+        return f, lambda rhs: _solve(jac, rhs), u[np.abs(p) > 0.0]
 
     def voltages(dx: np.ndarray) -> np.ndarray:
         return dx[np.abs(p) > 0.0]
