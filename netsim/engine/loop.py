@@ -589,21 +589,9 @@ class Engine:
             if not supply.complete:
                 sub_v, sub_i, sub_p, sto_p, sto_soc = self._scatter(sub_v, sub_i, sub_p, sto_p)
             ledger = supply.ledger
-        rec = StepRecord(
-            time_s=self.time_s,
-            step_s=self.dt,
-            slot=act,
-            track=track,
-            train_values=block,
-            substation_voltage_v=sub_v,
-            substation_current_a=sub_i,
-            substation_power_w=sub_p,
-            storage_power_w=sto_p,
-            storage_soc=sto_soc,
-            status=status,
-            load_factor=factor,
-            ledger=ledger,
-        )
+        # (positional, in the fields' order: a third cheaper than by keyword, every step)
+        rec = StepRecord(self.time_s, self.dt, act, track, block, sub_v, sub_i, sub_p, sto_p,
+                         sto_soc, status, factor, None, None, ledger)  # fmt: skip
         every = self.profile_every
         if ledger is not None and every and self.steps % every == 0:
             assert supply is not None

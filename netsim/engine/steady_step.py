@@ -25,7 +25,6 @@ which runs that pass again, then the motion and the ledger as separate calls).
 
 from __future__ import annotations
 
-from functools import partial
 from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
@@ -292,8 +291,9 @@ class FusedStep:
         supply.ledger.added(dt, storage)
         # the result is made when read (``Engine.last_solve``); the demand and chainages
         # are the record's own rows (the same values, never written after)
-        make = partial(result, out, src_mode, power_w=block[_REQUESTED], onboard=lane.onboard)
-        engine._keep(make, running[4], block[_CHAINAGE], out[6], out[3][TR_U])
+        power_w, onboard = block[_REQUESTED], lane.onboard
+        engine._keep(lambda: result(out, src_mode, power_w=power_w, onboard=onboard),
+                     running[4], block[_CHAINAGE], out[6], out[3][TR_U])  # fmt: skip
         return lane.speed, block, (src_v, src_i, src_f[SRC_POWER]), "ok", 1.0
 
     def _general(self, engine: Engine, lane: _Lane, act: IntArray, running: Running) -> Answer:
