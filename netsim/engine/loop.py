@@ -350,11 +350,13 @@ class Engine:
             ended = was & ~stopped
             fresh = self.slots.slot_of
             todo = act[ended]
-            self.stops.departed(todo, self.time_s, st.position_m)
-            self._turning[todo] = False
+            if todo.size:  # (no stop ended, a stop began: nothing to aim again)
+                self.stops.departed(todo, self.time_s, st.position_m)
+                self._turning[todo] = False
             if new:
                 todo = np.union1d(todo, [fresh[i] for i in new]).astype(np.intp)
-            self._retarget(todo)
+            if todo.size:
+                self._retarget(todo)
         if changed:
             began = ~was & stopped
             if began.any():
