@@ -95,7 +95,7 @@ def coupled(
 
 
 def parts(window: tuple[float, float] = QUICK) -> None:
-    from netsim.engine import loop, steady_step
+    from netsim.engine import head, loop, steady_step
 
     with coupled("direttissima", *window, warm_steps=50) as (traffic, engine, _):
         clock = Clock()
@@ -108,10 +108,14 @@ def parts(window: tuple[float, float] = QUICK) -> None:
         clock.wrap(engine.ledger, "add", "ledger.add")
         clock.wrap(engine.tally, "step", "tally.step")
         clock.wrap(engine, "_record", "step record")
-        clock.wrap(engine, "head", "head (sync, signals)")
+        # (since session 22 most steps' head is in the fused call, ``headed_step``: the
+        # head's own call runs where the fused step's arguments did not hold)
+        clock.wrap(head, "step_head", "head apart")
         clock.wrap(engine, "_signals", "signals (apart)")
+        clock.wrap(engine.fused_step, "_lane_for", "the lane made")
+        clock.wrap(engine.solver.steady_calls, "resume", "resume (hand-overs)")
         clock.wrap(steady_step, "steady_step", "the fused step's call")
-        clock.wrap(steady_step, "headed_step", "the call with the head")
+        clock.wrap(steady_step, "headed_step", "the call with head")
         n0, t = engine.steps, time.perf_counter()
         engine.run()
         wall, n = time.perf_counter() - t, engine.steps - n0
