@@ -18,9 +18,13 @@ one compiled object (``StepArgs``, ``netsim.jit.call_arguments``): numba unboxed
 about 110 arrays of the call every time, 8 µs (docs/performance.md, sessions 20 and 21).
 
 Where the pass is not the step's answer (its status is not 0: a mode changes, a train is
-unfed, Newton hands over), the call returns after the plan and the solve's pass: the
-engine's step goes on with the general path from the same state (``PowerSolver.solve``,
-which runs that pass again, then the motion and the ledger as separate calls).
+unfed, Newton hands over), the call returns after the plan and the solve's pass. Where the
+sources change modes, the solver's steady passes go on from it (``SteadyCalls.resume``)
+and the rest of the step is :func:`steady_tail`, the same tail in one compiled call;
+otherwise the engine's step goes on with the general path from the same state
+(``PowerSolver.solve``, which runs that pass again, then the motion and the ledger as
+separate calls). Where the fused step's arguments hold from the last step (its lane), the
+step's head is made in the same call (:func:`headed_step`).
 """
 
 from __future__ import annotations
@@ -169,7 +173,7 @@ class _Lane(NamedTuple):
     active: int  # the driver's target slots
     supply: PowerState
     storage: bool  # the supply has storage units (their step follows the solve's)
-    onboard: FloatArray  # the trains' on-board absorption in the results: zeros
+    onboard: FloatArray  # the trains' on-board absorption (the ledger's, the results'): 0
     call: SteadyCall
     args: Any
     ctx: FloatArray
@@ -340,7 +344,7 @@ class FusedStep:
         storage = bool(supply.solver.storage.table.ids)
         self._modes = call.src_mode.copy()
         return _Lane(engine.slots.version, engine.driver.active_slots, supply, storage,
-                     np.zeros(act.size), call, args, plan[0], plan[1], move[0])  # fmt: skip
+                     onboard, call, args, plan[0], plan[1], move[0])  # fmt: skip
 
     def _arguments(
         self,
