@@ -64,6 +64,7 @@ from netsim.power.solver import PowerSolver
 from netsim.power.storage import StorageStep
 from netsim.scenario import format_time
 from netsim.traffic.driver import SIGNAL_SLOT, STOP_SLOT, new_driver, set_target
+from netsim.traffic.efforts import EffortPlan, StepContext
 from netsim.traffic.signals import update_red_signals
 from netsim.traffic.state import Commands, new_state, sync_from_sumo
 from netsim.traffic.step import HOLD_BRAKE, move_step, plan_step
@@ -464,11 +465,7 @@ class Engine:
                 trains=act, stopped=stopped, hold_brake=HOLD_BRAKE,
             )  # fmt: skip
             res = self._power(act, None if self.power is None else cond, chain, demand=demand)
-            line = None if res is None else (res.train_voltage_v, res.train_power_w)
-            new_speed = move_step(fleet, st, plan, ctx, trains=act, line=line)
-            block = self._gather(plan.values, act, chain, speed, demand, res)
-            self.tally.step(act, block[_VOLTAGE], self.dt)
-            steady = (new_speed, block, *_sources(res))
+            steady = self._after_solve(plan, ctx, act, chain, speed, demand, res)
         new_speed, block, sources, status, factor = steady
         self.traffic.set_speed(ids, new_speed)
         rec = self._record(act, track, block, sources, status, factor)
@@ -478,6 +475,25 @@ class Engine:
         for sink in self.sinks:
             sink.step(rec)
         return rec
+
+    def _after_solve(  # noqa: PLR0917
+        self,
+        plan: EffortPlan,
+        ctx: StepContext,
+        act: IntArray,
+        chain: FloatArray,
+        speed: FloatArray,
+        demand: FloatArray,
+        res: PowerResult | None,
+    ) -> Answer:
+        """The general path's step after its solve ``res`` (None: the ideal supply): the
+        motion (``move_step``), the record's train block, the tally, and the step's
+        answer as the fused step gives it."""
+        line = None if res is None else (res.train_voltage_v, res.train_power_w)
+        new_speed = move_step(self.model.fleet, self.state, plan, ctx, trains=act, line=line)
+        block = self._gather(plan.values, act, chain, speed, demand, res)
+        self.tally.step(act, block[_VOLTAGE], self.dt)
+        return (new_speed, block, *_sources(res))
 
     def _limits(self, act: IntArray) -> tuple[Limitation, FloatArray]:
         """The running trains' limitation tables and regeneration limits (on change only)."""

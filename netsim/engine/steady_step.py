@@ -62,7 +62,7 @@ from netsim.power.tables import FloatArray, IntArray
 from netsim.traffic import step_kernel
 from netsim.traffic.efforts import EffortPlan, ElectricalSplit, StepContext
 from netsim.traffic.kernel import CTX_ROWS, PLAN_ROWS
-from netsim.traffic.step import HOLD_BRAKE, move_args, move_step, plan_args
+from netsim.traffic.step import HOLD_BRAKE, move_args, plan_args
 
 if TYPE_CHECKING:
     from netsim.engine.loop import Engine, Sources
@@ -309,13 +309,7 @@ class FusedStep:
         effort = EffortPlan(dt_s=dt, values=values, electrical=ElectricalSplit(values))
         res = engine._power(act, cond, chain, demand=demand)
         assert res is not None
-        line = (res.train_voltage_v, res.train_power_w)
-        fleet, st = engine.model.fleet, engine.state
-        new_speed = move_step(fleet, st, effort, StepContext(lane.ctx), trains=act, line=line)
-        block = engine._gather(values, act, chain, speed, demand, res)
-        engine.tally.step(act, res.train_voltage_v, dt)
-        sources = (res.source_voltage_v, res.source_current_a, res.source_power_w)
-        return new_speed, block, sources, res.status, res.max_load_factor
+        return engine._after_solve(effort, StepContext(lane.ctx), act, chain, speed, demand, res)
 
     def _lane_for(self, engine: Engine, act: IntArray, running: Running) -> _Lane | None:
         """The lane of this step (the solve's call prepared, ``SteadyCalls.call``, and the
